@@ -1,0 +1,1 @@
+"""``top bench``: speed targets measured side by side in one run."""

@@ -1,0 +1,60 @@
+"""Run every bench section in one process and write ``bench.json`` and ``bench.md``.
+
+Sections that belong to parts of TOP not built yet are listed under ``missing`` instead of
+being given made-up numbers.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import time
+from pathlib import Path
+from typing import Any
+
+from top_app.bench import engine
+
+NOT_BUILT_YET = {
+    "sim": "physics steps/s and render times (simulator, issue 3)",
+    "detector": "detector latency and mAP against the OpenCV baseline (perception, issue 4)",
+    "planning": "planner success and times side by side (motion, issue 5)",
+    "mission": "demo mission wall and robot time (application, issue 6)",
+}
+
+
+def run_bench(out: Path, quick: bool) -> dict[str, Any]:
+    started = time.perf_counter()
+    results: dict[str, Any] = {
+        "quick": quick,
+        "machine": {"python": platform.python_version(), "processor": platform.machine()},
+        "engine": engine.measure(quick),
+        "missing": NOT_BUILT_YET,
+    }
+    results["bench_wall_s"] = round(time.perf_counter() - started, 2)
+    (out / "bench.json").write_text(json.dumps(results, indent=2) + "\n", encoding="utf-8")
+    (out / "bench.md").write_text(to_markdown(results), encoding="utf-8")
+    return results
+
+
+def to_markdown(results: dict[str, Any]) -> str:
+    e = results["engine"]
+    verdict = "meets" if e["meets_target"] else "MISSES"
+    lines = [
+        "# TOP bench" + (" (quick)" if results["quick"] else ""),
+        "",
+        "## Engine: trivial-state transitions per second, three-level machine",
+        "",
+        "| variant | transitions/s |",
+        "|---|---:|",
+        f"| TOP engine, hook on the root (target >= {e['target_per_s']:,}: {verdict}) "
+        f"| {e['transitions_per_s']:,} |",
+        f"| TOP engine, no hooks | {e['transitions_per_s_no_hooks']:,} |",
+        f"| plain Python loop over the same table (floor) | {e['plain_python_loop_per_s']:,} |",
+        "",
+        f"{e['transitions_per_execute']} transitions per execute.",
+        "",
+        "## Not measured yet",
+        "",
+    ]
+    lines += [f"- {name}: {what}" for name, what in results["missing"].items()]
+    return "\n".join(lines) + "\n"

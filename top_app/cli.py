@@ -1,0 +1,56 @@
+"""``top``: the command line. Each sub-command lives in its own module; this file only wires
+them to argparse. Bad input exits with code 2 and a message naming what was wrong."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from top_app import commands
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="top",
+        description="TOP, the Tiny Objects Program: find, pick and place tiny flat objects with "
+        "a simulated HSR-like robot's suction cup.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+
+    demo = sub.add_parser("demo", help="run the default demo headless and write its report")
+    demo.add_argument("--out", metavar="DIR", help="output folder (default runs/demo-<time>/)")
+    demo.add_argument("--quiet", action="store_true", help="do not print transitions")
+    demo.set_defaults(func=commands.demo)
+
+    bench = sub.add_parser("bench", help="measure speed targets side by side; writes bench.json "
+                                         "and bench.md")
+    bench.add_argument("--quick", action="store_true", help="short run for everyday use")
+    bench.add_argument("--out", metavar="DIR", help="output folder (default runs/bench-<time>/)")
+    bench.set_defaults(func=commands.bench)
+
+    graph = sub.add_parser("graph", help="export a state machine as Mermaid or Graphviz DOT")
+    graph.add_argument("--machine", choices=sorted(commands.MACHINES), default="tour",
+                       help="which machine to export (default: tour)")
+    graph.add_argument("--format", choices=["mermaid", "dot"], default="mermaid")
+    graph.add_argument("--out", metavar="FILE", help="write to FILE instead of standard output")
+    graph.set_defaults(func=commands.graph)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except commands.BadInput as exc:
+        print(f"top {args.command}: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"top {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,9 @@
+"""The sub-commands of ``top``. Each imports its heavy dependencies only when it runs, so
+``top --help`` stays instant."""
+
+from top_app.commands.bench import bench
+from top_app.commands.common import MACHINES, BadInput
+from top_app.commands.demo import demo
+from top_app.commands.graph import graph
+
+__all__ = ["MACHINES", "BadInput", "bench", "demo", "graph"]

@@ -1,0 +1,65 @@
+"""``top demo``: what ``make demo`` runs.
+
+The simulated robot does not exist yet, so the demo is the engine tour (see
+``top_app/engine_tour.py``), and it says so. Its report and transition log are written even when
+the run fails or is interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+from top_app.engine import EventLog, MachineEvent, UserData, to_mermaid
+from top_app.run_dir import make_run_dir
+
+
+def _printer(t0: float):
+    def hook(event: MachineEvent) -> None:
+        if event.kind == "transition":
+            print(f"  t={event.time - t0:6.3f}s  {event.state_path} --{event.outcome}--> "
+                  f"{event.target}")
+    return hook
+
+
+def demo(args: argparse.Namespace) -> int:
+    from top_app.engine_tour import build_tour
+
+    out = make_run_dir("demo", args.out)
+    tour = build_tour()
+    log = EventLog()
+    tour.add_hook(log)
+    t0 = tour.clock.now()
+    if not args.quiet:
+        tour.add_transition_hook(_printer(t0))
+    print("TOP demo: the simulated robot is not built yet; touring the state-machine engine "
+          "(nested machines, an Iterator, workers with feedback, a watchdog Concurrence).")
+    (out / "machine.mmd").write_text(to_mermaid(tour), encoding="utf-8")
+    ud = UserData(deadline_s=0.2)
+    report: dict[str, Any] = {"demo": "engine-tour", "outcome": "error"}
+    started = time.perf_counter()
+    try:
+        report["outcome"] = tour.execute(ud)
+        report["counted"] = ud.get("counted")
+    except KeyboardInterrupt:
+        report["outcome"] = "interrupted"
+        raise
+    finally:
+        report["wall_time_s"] = round(time.perf_counter() - started, 4)
+        report["transitions"] = [
+            {"time_s": round(e.time - t0, 4), "state": e.state_path, "outcome": e.outcome,
+             "to": e.target}
+            for e in log.events if e.kind == "transition"
+        ]
+        _write_json(out / "report.json", report)
+        log.write_jsonl(out / "events.jsonl")
+        print(f"outcome: {report['outcome']}; report: {out / 'report.json'}; events: "
+              f"{out / 'events.jsonl'}; graph: {out / 'machine.mmd'}")
+    return 0 if report["outcome"] == "succeeded" else 1
+
+
+def _write_json(path: Path, data: dict[str, Any]) -> None:
+    path.write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
