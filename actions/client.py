@@ -71,7 +71,9 @@ def finish_after_timeout(
 
 
 def run_worker(
-    worker: Worker[Any, R], goal: Any, timeout: float | None = None,
+    worker: Worker[Any, R],
+    goal: Any,
+    timeout: float | None = None,
     feedback_cb: FeedbackCallback | None = None,
 ) -> ActionResult[R]:
     """Run one worker on its own, as the terminal menu does for single commands."""

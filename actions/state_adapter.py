@@ -80,8 +80,9 @@ class WorkerState(State):
         try:
             result = handle.wait_since_sent(self._timeout)
             if result is None:
-                result = finish_after_timeout(handle, self._timeout,
-                                              self.client.worker.cancel_grace_s)
+                result = finish_after_timeout(
+                    handle, self._timeout, self.client.worker.cancel_grace_s
+                )
         finally:
             with self._handle_lock:
                 self._handle = None

@@ -213,15 +213,25 @@ class Worker(ABC, Generic[G, R]):
         ctx = GoalContext(handle, self.clock)
         try:
             value = self.run(handle.goal, ctx)
-            result = ActionResult(GoalStatus.SUCCEEDED, value, None, None, False, started,
-                                  self.clock.now())
+            result = ActionResult(
+                GoalStatus.SUCCEEDED, value, None, None, False, started, self.clock.now()
+            )
         except Canceled as exc:
-            result = ActionResult(GoalStatus.PREEMPTED, exc.value, "cancelled", None, False,
-                                  started, self.clock.now())
+            result = ActionResult(
+                GoalStatus.PREEMPTED, exc.value, "cancelled", None, False, started, self.clock.now()
+            )
         except Aborted as exc:
-            result = ActionResult(GoalStatus.ABORTED, exc.value, exc.reason, None, False,
-                                  started, self.clock.now())
+            result = ActionResult(
+                GoalStatus.ABORTED, exc.value, exc.reason, None, False, started, self.clock.now()
+            )
         except BaseException as exc:  # a crash ends the goal ABORTED; nothing is swallowed
-            result = ActionResult(GoalStatus.ABORTED, None, f"{type(exc).__name__}: {exc}", exc,
-                                  False, started, self.clock.now())
+            result = ActionResult(
+                GoalStatus.ABORTED,
+                None,
+                f"{type(exc).__name__}: {exc}",
+                exc,
+                False,
+                started,
+                self.clock.now(),
+            )
         handle._finish(result)

@@ -24,15 +24,20 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--quiet", action="store_true", help="do not print transitions")
     demo.set_defaults(func=commands.demo)
 
-    bench = sub.add_parser("bench", help="measure speed targets side by side; writes bench.json "
-                                         "and bench.md")
+    bench = sub.add_parser(
+        "bench", help="measure speed targets side by side; writes bench.json and bench.md"
+    )
     bench.add_argument("--quick", action="store_true", help="short run for everyday use")
     bench.add_argument("--out", metavar="DIR", help="output folder (default runs/bench-<time>/)")
     bench.set_defaults(func=commands.bench)
 
     graph = sub.add_parser("graph", help="export a state machine as Mermaid or Graphviz DOT")
-    graph.add_argument("--machine", choices=sorted(commands.MACHINES), default="tour",
-                       help="which machine to export (default: tour)")
+    graph.add_argument(
+        "--machine",
+        choices=sorted(commands.MACHINES),
+        default="tour",
+        help="which machine to export (default: tour)",
+    )
     graph.add_argument("--format", choices=["mermaid", "dot"], default="mermaid")
     graph.add_argument("--out", metavar="FILE", help="write to FILE instead of standard output")
     graph.set_defaults(func=commands.graph)

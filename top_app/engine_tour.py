@@ -50,32 +50,61 @@ def _watchdog(ud: Any, state: CBState) -> str:
 
 def build_tour(tick_s: float = 0.01) -> StateMachine:
     """The tour machine: TOUR -> EACH_ITEM (Iterator of PROCESS machines) -> GUARDED -> REPORT."""
-    process = StateMachine(["processed"], input_keys=["item", "counts"],
-                           output_keys=["counts"], name="PROCESS")
-    process.add("COUNT", WorkerState(CountingWorker(tick_s), goal_cb=lambda ud: len(ud.item),
-                                     input_keys=["item"], result_key="ticks"),
-                {"succeeded": "RECORD", "aborted": "processed"})
-    process.add("RECORD", CBState(_record, ["recorded"], ["item", "ticks", "counts"], ["counts"]),
-                {"recorded": "processed"})
+    process = StateMachine(
+        ["processed"], input_keys=["item", "counts"], output_keys=["counts"], name="PROCESS"
+    )
+    process.add(
+        "COUNT",
+        WorkerState(
+            CountingWorker(tick_s),
+            goal_cb=lambda ud: len(ud.item),
+            input_keys=["item"],
+            result_key="ticks",
+        ),
+        {"succeeded": "RECORD", "aborted": "processed"},
+    )
+    process.add(
+        "RECORD",
+        CBState(_record, ["recorded"], ["item", "ticks", "counts"], ["counts"]),
+        {"recorded": "processed"},
+    )
 
-    each = Iterator(process, items_key="items", item_key="item", input_keys=["counts"],
-                    output_keys=["counts"], outcomes=["all_done"], exhausted_outcome="all_done",
-                    loop_outcomes=["processed"], body_label="PROCESS", name="EACH_ITEM")
+    each = Iterator(
+        process,
+        items_key="items",
+        item_key="item",
+        input_keys=["counts"],
+        output_keys=["counts"],
+        outcomes=["all_done"],
+        exhausted_outcome="all_done",
+        loop_outcomes=["processed"],
+        body_label="PROCESS",
+        name="EACH_ITEM",
+    )
 
-    guarded = Concurrence(["finished", "stopped_by_watchdog"], default_outcome="finished",
-                          outcome_map={"stopped_by_watchdog": {"WATCHDOG": "deadline"}},
-                          input_keys=["deadline_s"], first_finisher=True, name="GUARDED")
+    guarded = Concurrence(
+        ["finished", "stopped_by_watchdog"],
+        default_outcome="finished",
+        outcome_map={"stopped_by_watchdog": {"WATCHDOG": "deadline"}},
+        input_keys=["deadline_s"],
+        first_finisher=True,
+        name="GUARDED",
+    )
     guarded.add("LONG_TASK", WorkerState(CountingWorker(tick_s), goal=10_000))
     guarded.add("WATCHDOG", CBState(_watchdog, ["deadline"], ["deadline_s"]))
 
-    tour = StateMachine(["succeeded", "failed"], input_keys=["deadline_s"],
-                        output_keys=["counted"], name="TOUR")
-    tour.add("PREPARE", CBState(_prepare, ["ready"], output_keys=["items"]),
-             {"ready": "INIT_COUNTS"})
-    tour.add("INIT_COUNTS", CBState(lambda ud: setattr(ud, "counts", {}) or "ok", ["ok"],
-                                    output_keys=["counts"]), {"ok": "EACH_ITEM"})
+    tour = StateMachine(
+        ["succeeded", "failed"], input_keys=["deadline_s"], output_keys=["counted"], name="TOUR"
+    )
+    tour.add(
+        "PREPARE", CBState(_prepare, ["ready"], output_keys=["items"]), {"ready": "INIT_COUNTS"}
+    )
+    tour.add(
+        "INIT_COUNTS",
+        CBState(lambda ud: setattr(ud, "counts", {}) or "ok", ["ok"], output_keys=["counts"]),
+        {"ok": "EACH_ITEM"},
+    )
     tour.add("EACH_ITEM", each, {"all_done": "GUARDED"})
     tour.add("GUARDED", guarded, {"finished": "failed", "stopped_by_watchdog": "REPORT"})
-    tour.add("REPORT", CBState(_report, ["done"], ["counts"], ["counted"]),
-             {"done": "succeeded"})
+    tour.add("REPORT", CBState(_report, ["done"], ["counts"], ["counted"]), {"done": "succeeded"})
     return tour

@@ -142,8 +142,11 @@ class TestWorkerState:
     def test_default_mapping_and_result_key(self):
         """SUCCEEDED becomes ``succeeded`` and the value lands in userdata."""
         sm = StateMachine(["done", "failed"], output_keys=["count"], name="TOP")
-        sm.add("COUNT", WorkerState(Stepper(gated=False), goal=3, result_key="count"),
-               {"succeeded": "done", "aborted": "failed"})
+        sm.add(
+            "COUNT",
+            WorkerState(Stepper(gated=False), goal=3, result_key="count"),
+            {"succeeded": "done", "aborted": "failed"},
+        )
         ud: dict = {}
         assert sm.execute(ud) == "done"
         assert ud == {"count": 3}
@@ -156,8 +159,11 @@ class TestWorkerState:
                 return {"found": False, "instead": ["coin"]}
 
         state = WorkerState(
-            Find(), goal="card", outcomes=["found", "not_found", "aborted"],
-            result_cb=lambda ud, r: "found" if r.value["found"] else "not_found")
+            Find(),
+            goal="card",
+            outcomes=["found", "not_found", "aborted"],
+            result_cb=lambda ud, r: "found" if r.value["found"] else "not_found",
+        )
         sm = StateMachine(["ok", "next_viewpoint", "failed"], name="TOP")
         sm.add("FIND", state, {"found": "ok", "not_found": "next_viewpoint", "aborted": "failed"})
         assert sm.execute() == "next_viewpoint"
@@ -168,9 +174,13 @@ class TestWorkerState:
         clock = ManualClock()
         worker = Stepper(clock=clock)
         sm = StateMachine(["ok", "late"], name="TOP", clock=clock)
-        sm.add("MOVE", WorkerState(worker, goal=5, timeout_s=1.0,
-                                   outcomes=["succeeded", "aborted", "timeout"]),
-               {"succeeded": "ok", "aborted": "late", "timeout": "late"})
+        sm.add(
+            "MOVE",
+            WorkerState(
+                worker, goal=5, timeout_s=1.0, outcomes=["succeeded", "aborted", "timeout"]
+            ),
+            {"succeeded": "ok", "aborted": "late", "timeout": "late"},
+        )
         outcome: list[str] = []
         runner = threading.Thread(target=lambda: outcome.append(sm.execute()))
         runner.start()

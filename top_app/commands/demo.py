@@ -20,8 +20,11 @@ from top_app.run_dir import make_run_dir
 def _printer(t0: float):
     def hook(event: MachineEvent) -> None:
         if event.kind == "transition":
-            print(f"  t={event.time - t0:6.3f}s  {event.state_path} --{event.outcome}--> "
-                  f"{event.target}")
+            print(
+                f"  t={event.time - t0:6.3f}s  {event.state_path} --{event.outcome}--> "
+                f"{event.target}"
+            )
+
     return hook
 
 
@@ -35,8 +38,10 @@ def demo(args: argparse.Namespace) -> int:
     t0 = tour.clock.now()
     if not args.quiet:
         tour.add_transition_hook(_printer(t0))
-    print("TOP demo: the simulated robot is not built yet; touring the state-machine engine "
-          "(nested machines, an Iterator, workers with feedback, a watchdog Concurrence).")
+    print(
+        "TOP demo: the simulated robot is not built yet; touring the state-machine engine "
+        "(nested machines, an Iterator, workers with feedback, a watchdog Concurrence)."
+    )
     (out / "machine.mmd").write_text(to_mermaid(tour), encoding="utf-8")
     ud = UserData(deadline_s=0.2)
     report: dict[str, Any] = {"demo": "engine-tour", "outcome": "error"}
@@ -50,14 +55,21 @@ def demo(args: argparse.Namespace) -> int:
     finally:
         report["wall_time_s"] = round(time.perf_counter() - started, 4)
         report["transitions"] = [
-            {"time_s": round(e.time - t0, 4), "state": e.state_path, "outcome": e.outcome,
-             "to": e.target}
-            for e in log.events if e.kind == "transition"
+            {
+                "time_s": round(e.time - t0, 4),
+                "state": e.state_path,
+                "outcome": e.outcome,
+                "to": e.target,
+            }
+            for e in log.events
+            if e.kind == "transition"
         ]
         _write_json(out / "report.json", report)
         log.write_jsonl(out / "events.jsonl")
-        print(f"outcome: {report['outcome']}; report: {out / 'report.json'}; events: "
-              f"{out / 'events.jsonl'}; graph: {out / 'machine.mmd'}")
+        print(
+            f"outcome: {report['outcome']}; report: {out / 'report.json'}; events: "
+            f"{out / 'events.jsonl'}; graph: {out / 'machine.mmd'}"
+        )
     return 0 if report["outcome"] == "succeeded" else 1
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable, Iterable
 from typing import Any
 
@@ -26,10 +27,7 @@ class CBState(State):
         if not callable(cb):
             raise TypeError(f"CBState needs a callable, got {cb!r}")
         self._cb = cb
-        code = getattr(cb, "__code__", None)
-        self._pass_self = code is not None and code.co_argcount - (
-            1 if hasattr(cb, "__self__") else 0
-        ) >= 2
+        self._pass_self = _takes_two(cb)
 
     def execute(self, ud: Any) -> str:
         return self._cb(ud, self) if self._pass_self else self._cb(ud)
@@ -38,6 +36,16 @@ class CBState(State):
         data = super().describe()
         data["callback"] = getattr(self._cb, "__qualname__", repr(self._cb))
         return data
+
+
+def _takes_two(cb: Callable[..., str]) -> bool:
+    """Whether ``cb`` accepts a second positional argument (functions, partials, objects)."""
+    try:
+        params = inspect.signature(cb).parameters.values()
+    except (TypeError, ValueError):  # some built-ins have no signature: call with ud only
+        return False
+    positional = [p for p in params if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)]
+    return len(positional) >= 2 or any(p.kind is p.VAR_POSITIONAL for p in params)
 
 
 def cb_state(

@@ -59,9 +59,8 @@ class Concurrence(Container):
     # -- running --------------------------------------------------------------------------------
     def _preempt_children(self) -> None:
         with self._lock:
-            active = list(self._active.values())
-        for child in active:
-            child.request_preempt()
+            for child in self._active.values():
+                child.request_preempt()
 
     def _ends_all(self, label: str, outcome: str, results: dict[str, str]) -> bool:
         if outcome == PREEMPTED:
@@ -112,7 +111,10 @@ class Concurrence(Container):
         for t in threads:
             t.join()
         if errors:
-            raise errors[0]
+            first = errors[0]
+            for other in errors[1:]:
+                first.add_note(f"another concurrent child also raised: {other!r}")
+            raise first
         preempted = self.preempt_requested
         outcome = PREEMPTED if preempted else self._resolve(results)
         now = self.clock.now()
@@ -132,42 +134,72 @@ class Concurrence(Container):
         if not self._children:
             problems.append(Problem("empty", self.path, "the concurrence has no children"))
         if self._default not in self._outcomes:
-            problems.append(Problem("unknown_outcome", self.path,
-                                    f"default outcome {self._default!r} is not declared"))
+            problems.append(
+                Problem(
+                    "unknown_outcome",
+                    self.path,
+                    f"default outcome {self._default!r} is not declared",
+                )
+            )
         for outcome, required in self._outcome_map.items():
             if outcome not in self._outcomes:
-                problems.append(Problem("unknown_outcome", self.path,
-                                        f"outcome_map key {outcome!r} is not declared"))
+                problems.append(
+                    Problem(
+                        "unknown_outcome", self.path, f"outcome_map key {outcome!r} is not declared"
+                    )
+                )
             for label, want in required.items():
                 child = self._children.get(label)
                 if child is None:
-                    problems.append(Problem("unknown_target", self.path,
-                                            f"outcome_map[{outcome!r}] names unknown child {label!r}"))
+                    problems.append(
+                        Problem(
+                            "unknown_target",
+                            self.path,
+                            f"outcome_map[{outcome!r}] names unknown child {label!r}",
+                        )
+                    )
                 elif want not in child.outcomes:
-                    problems.append(Problem("unknown_outcome", child.path,
-                                            f"outcome_map[{outcome!r}] expects {want!r}, "
-                                            f"which the child does not declare"))
+                    problems.append(
+                        Problem(
+                            "unknown_outcome",
+                            child.path,
+                            f"outcome_map[{outcome!r}] expects {want!r}, "
+                            f"which the child does not declare",
+                        )
+                    )
         for label in self._finishers or ():
             if label not in self._children:
-                problems.append(Problem("unknown_target", self.path,
-                                        f"first_finisher names unknown child {label!r}"))
+                problems.append(
+                    Problem(
+                        "unknown_target", self.path, f"first_finisher names unknown child {label!r}"
+                    )
+                )
         mapped = {self._default, *self._outcome_map}
         problems += [
             Problem("unreached_outcome", self.path, f"outcome {o!r} is reached by no rule")
-            for o in self._outcomes if o != PREEMPTED and o not in mapped
+            for o in self._outcomes
+            if o != PREEMPTED and o not in mapped
         ]
         writers: dict[str, str] = {}
         for label, child in self._children.items():
             for key in sorted(self._reads(label) - set(self.input_keys)):
-                problems.append(Problem(
-                    "unwritten_input", child.path,
-                    f"reads {key!r}, which is not an input key of the concurrence "
-                    f"{self.path!r} (siblings run at the same time and cannot provide it)"))
+                problems.append(
+                    Problem(
+                        "unwritten_input",
+                        child.path,
+                        f"reads {key!r}, which is not an input key of the concurrence "
+                        f"{self.path!r} (siblings run at the same time and cannot provide it)",
+                    )
+                )
             for key in sorted(self._writes(label)):
                 if key in writers:
-                    problems.append(Problem(
-                        "concurrent_write", child.path,
-                        f"writes {key!r}, which sibling {writers[key]!r} writes too"))
+                    problems.append(
+                        Problem(
+                            "concurrent_write",
+                            child.path,
+                            f"writes {key!r}, which sibling {writers[key]!r} writes too",
+                        )
+                    )
                 writers.setdefault(key, label)
         problems.extend(self._unwritten_outputs())
         return problems

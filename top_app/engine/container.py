@@ -32,7 +32,9 @@ class Container(State):
         super().__init__(outcomes, input_keys, output_keys)
         if name is not None:
             if not isinstance(name, str) or not name or "/" in name:
-                raise ValueError(f"container name must be a non-empty string without '/', got {name!r}")
+                raise ValueError(
+                    f"container name must be a non-empty string without '/', got {name!r}"
+                )
             self._label = name
         self._clock = clock
         self._children: dict[str, State] = {}
@@ -57,7 +59,9 @@ class Container(State):
         remap = dict(remapping or {})
         for k, v in remap.items():
             if not (isinstance(k, str) and isinstance(v, str) and k and v):
-                raise ValueError(f"{where}: remapping entries must be non-empty strings: {k!r}: {v!r}")
+                raise ValueError(
+                    f"{where}: remapping entries must be non-empty strings: {k!r}: {v!r}"
+                )
         state._parent = self
         state._label = label
         self._children[label] = state
@@ -99,8 +103,14 @@ class Container(State):
         for hooks in self._hooks.values():
             hooks.append(hook)
 
-    def _emit(self, kind: EventKind, time: float, state: str | None = None,
-              outcome: str | None = None, target: str | None = None) -> None:
+    def _emit(
+        self,
+        kind: EventKind,
+        time: float,
+        state: str | None = None,
+        outcome: str | None = None,
+        target: str | None = None,
+    ) -> None:
         event = MachineEvent(kind, self.path, time, state, outcome, target)
         node: State | None = self
         while isinstance(node, Container):
@@ -111,13 +121,12 @@ class Container(State):
     # -- preemption -----------------------------------------------------------------------------
     def request_preempt(self) -> None:
         """Preempt this run and forward the request to the active children."""
-        with self._lock:
-            if not self._running:
+        with self._lock:  # forwarding under the lock: a child that finished cannot be re-entered
+            if not self._running:  # before the request reaches it, so no request goes stale
                 return
             self._preempt.set()
-            active = list(self._active.values())
-        for child in active:
-            child.request_preempt()
+            for child in self._active.values():
+                child.request_preempt()
         self.on_preempt()
 
     def _enter_child(self, label: str) -> State | None:
@@ -161,8 +170,11 @@ class Container(State):
         self._emit("start", clock.now())
         try:
             outcome = self._execute_children(local)
-        except BaseException:
-            self._emit("end", clock.now())
+        except BaseException as exc:
+            try:
+                self._emit("end", clock.now())
+            except BaseException as hook_error:  # keep the original error, report both
+                exc.add_note(f"an end hook of {self.path!r} also raised: {hook_error!r}")
             raise
         for key in self.output_keys:
             if key in local:
@@ -190,11 +202,14 @@ class Container(State):
             declared = set(child.input_keys) | set(child.output_keys)
             for key in self._remappings[label]:
                 if key not in declared:
-                    found.append(Problem(
-                        "undeclared_remapping", child.path,
-                        f"remapping of {key!r}, which the state does not declare as an input "
-                        f"or output key ({', '.join(sorted(declared)) or 'none declared'})",
-                    ))
+                    found.append(
+                        Problem(
+                            "undeclared_remapping",
+                            child.path,
+                            f"remapping of {key!r}, which the state does not declare as an input "
+                            f"or output key ({', '.join(sorted(declared)) or 'none declared'})",
+                        )
+                    )
             if isinstance(child, Container):
                 found.extend(child.problems())
         return found
@@ -215,12 +230,16 @@ class Container(State):
         for label in self._children:
             written |= self._writes(label)
         return [
-            Problem("unwritten_output", self.path,
-                    f"output key {key!r} is written by no child and is not an input key")
-            for key in self.output_keys if key not in written
+            Problem(
+                "unwritten_output",
+                self.path,
+                f"output key {key!r} is written by no child and is not an input key",
+            )
+            for key in self.output_keys
+            if key not in written
         ]
 
-    # -- introspection ------------------------------------------------------------------------------
+    # -- introspection ---------------------------------------------------------------------------
     def _active_paths(self) -> list[str]:
         with self._lock:
             active = list(self._active.values())

@@ -67,8 +67,7 @@ def to_mermaid(machine: Container) -> str:
         for label, outcome, target in _child_edges(node):
             src_child = node["children"][label]
             src = _ident(src_child["path"])
-            dst = (_ident(f"{path}/{target}") if target in node["children"]
-                   else out_id(path, target))
+            dst = _ident(f"{path}/{target}") if target in node["children"] else out_id(path, target)
             lines.append(f"{indent}{src} --> {dst} : {outcome}")
         if node["type"] == "Concurrence":
             for outcome, req in node["outcome_map"].items():
@@ -109,20 +108,23 @@ def to_dot(machine: Container) -> str:
             else:
                 lines.append(f'{indent}  "{child["path"]}" [label="{label}"];')
         for outcome in _exits(node):
-            lines.append(f'{indent}  {out_id(path, outcome)} [label="{outcome}", '
-                         f'shape=doublecircle, fillcolor="#fdf1d6", fontsize=10];')
+            lines.append(
+                f'{indent}  {out_id(path, outcome)} [label="{outcome}", '
+                f'shape=doublecircle, fillcolor="#fdf1d6", fontsize=10];'
+            )
         lines.append(f"{indent}}}")
         for label, outcome, target in _child_edges(node):
             child = node["children"][label]
-            if "children" in child:
-                src = out_id(child["path"], outcome)
-            else:
-                src = f'"{child["path"]}"'
+            nested = "children" in child
+            src = out_id(child["path"], outcome) if nested else f'"{child["path"]}"'
             if target in node["children"]:
                 dst = node_id(node, target)
                 target_child = node["children"][target]
-                extra = (f', lhead="cluster_{target_child["path"]}"'
-                         if "children" in target_child else "")
+                extra = (
+                    f', lhead="cluster_{target_child["path"]}"'
+                    if "children" in target_child
+                    else ""
+                )
             else:
                 dst, extra = out_id(path, target), ""
             if "children" in child and outcome not in child["outcomes"]:

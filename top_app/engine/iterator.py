@@ -53,7 +53,8 @@ class Iterator(Container):
     def _execute_children(self, local: UserData) -> str:
         clock = self.clock
         label = self._body_label
-        for index, item in enumerate(list(local[self._items_key])):
+        items = list(local[self._items_key])
+        for index, item in enumerate(items):
             local[self._item_key] = item
             if self._index_key is not None:
                 local[self._index_key] = index
@@ -68,7 +69,10 @@ class Iterator(Container):
                 self._emit("transition", clock.now(), label, outcome, PREEMPTED)
                 return PREEMPTED
             if outcome in self._loop:
-                self._emit("transition", clock.now(), label, outcome, label)
+                last = index == len(items) - 1
+                self._emit(
+                    "transition", clock.now(), label, outcome, self._exhausted if last else label
+                )
                 continue
             target = self._break[outcome]
             self._emit("transition", clock.now(), label, outcome, target)
@@ -79,44 +83,79 @@ class Iterator(Container):
         body = self._children[self._body_label]
         problems: list[Problem] = []
         if self._exhausted not in self._outcomes:
-            problems.append(Problem("unknown_outcome", self.path,
-                                    f"exhausted outcome {self._exhausted!r} is not declared"))
+            problems.append(
+                Problem(
+                    "unknown_outcome",
+                    self.path,
+                    f"exhausted outcome {self._exhausted!r} is not declared",
+                )
+            )
         for outcome in body.outcomes:
             if outcome == PREEMPTED:
                 continue
             if outcome not in self._loop and outcome not in self._break:
-                problems.append(Problem("unmapped_outcome", body.path,
-                                        f"outcome {outcome!r} is neither a loop nor a break outcome"))
+                problems.append(
+                    Problem(
+                        "unmapped_outcome",
+                        body.path,
+                        f"outcome {outcome!r} is neither a loop nor a break outcome",
+                    )
+                )
         for outcome, target in self._break.items():
             if outcome not in body.outcomes:
-                problems.append(Problem("unknown_outcome", body.path,
-                                        f"break outcome {outcome!r} is not declared by the body"))
+                problems.append(
+                    Problem(
+                        "unknown_outcome",
+                        body.path,
+                        f"break outcome {outcome!r} is not declared by the body",
+                    )
+                )
             if target not in self._outcomes:
-                problems.append(Problem("unknown_target", body.path,
-                                        f"break outcome {outcome!r} maps to {target!r}, which "
-                                        f"is not an outcome of {self.path!r}"))
+                problems.append(
+                    Problem(
+                        "unknown_target",
+                        body.path,
+                        f"break outcome {outcome!r} maps to {target!r}, which "
+                        f"is not an outcome of {self.path!r}",
+                    )
+                )
         for outcome in self._loop - set(body.outcomes):
-            problems.append(Problem("unknown_outcome", body.path,
-                                    f"loop outcome {outcome!r} is not declared by the body"))
+            problems.append(
+                Problem(
+                    "unknown_outcome",
+                    body.path,
+                    f"loop outcome {outcome!r} is not declared by the body",
+                )
+            )
         reached = {self._exhausted, *self._break.values()}
         problems += [
             Problem("unreached_outcome", self.path, f"outcome {o!r} is reached by no path")
-            for o in self._outcomes if o != PREEMPTED and o not in reached
+            for o in self._outcomes
+            if o != PREEMPTED and o not in reached
         ]
         available = set(self.input_keys) | {self._item_key}
         if self._index_key is not None:
             available.add(self._index_key)
         for key in sorted(self._reads(self._body_label) - available):
-            problems.append(Problem(
-                "unwritten_input", body.path,
-                f"reads {key!r}, which is neither the item key {self._item_key!r} nor an input "
-                f"key of the iterator {self.path!r}"))
+            problems.append(
+                Problem(
+                    "unwritten_input",
+                    body.path,
+                    f"reads {key!r}, which is neither the item key {self._item_key!r} nor an input "
+                    f"key of the iterator {self.path!r}",
+                )
+            )
         problems.extend(self._unwritten_outputs())
         return problems
 
     def describe(self) -> dict[str, Any]:
         data = super().describe()
-        data.update(items_key=self._items_key, item_key=self._item_key,
-                    index_key=self._index_key, exhausted_outcome=self._exhausted,
-                    loop_outcomes=sorted(self._loop), break_outcomes=dict(self._break))
+        data.update(
+            items_key=self._items_key,
+            item_key=self._item_key,
+            index_key=self._index_key,
+            exhausted_outcome=self._exhausted,
+            loop_outcomes=sorted(self._loop),
+            break_outcomes=dict(self._break),
+        )
         return data

@@ -82,6 +82,10 @@ class StateMachine(Container):
                 self._emit("transition", clock.now(), label, outcome, PREEMPTED)
                 return PREEMPTED
             target = self._transitions[label][outcome]
+            if target not in self._outcomes and self.preempt_requested:
+                # preempted between states: the next state never starts, and the event says so
+                self._emit("transition", clock.now(), label, outcome, PREEMPTED)
+                return PREEMPTED
             self._emit("transition", clock.now(), label, outcome, target)
             if target in self._outcomes:
                 return target
@@ -101,27 +105,42 @@ class StateMachine(Container):
         if not self._children:
             return [Problem("empty", self.path, "the machine has no states")]
         if self._initial not in self._children:
-            problems.append(Problem("unknown_initial", self.path,
-                                    f"initial state {self._initial!r} is not a child"))
+            problems.append(
+                Problem(
+                    "unknown_initial", self.path, f"initial state {self._initial!r} is not a child"
+                )
+            )
             return problems
         for label, child in self._children.items():
             trans = self._transitions[label]
             for outcome in child.outcomes:
                 if outcome != PREEMPTED and outcome not in trans:
-                    problems.append(Problem(
-                        "unmapped_outcome", child.path,
-                        f"outcome {outcome!r} is mapped nowhere (add it to the transitions)"))
+                    problems.append(
+                        Problem(
+                            "unmapped_outcome",
+                            child.path,
+                            f"outcome {outcome!r} is mapped nowhere (add it to the transitions)",
+                        )
+                    )
             for outcome, target in trans.items():
                 if outcome not in child.outcomes:
-                    problems.append(Problem(
-                        "unknown_outcome", child.path,
-                        f"transition for {outcome!r}, which the state does not declare "
-                        f"(declared: {', '.join(child.outcomes)})"))
+                    problems.append(
+                        Problem(
+                            "unknown_outcome",
+                            child.path,
+                            f"transition for {outcome!r}, which the state does not declare "
+                            f"(declared: {', '.join(child.outcomes)})",
+                        )
+                    )
                 if target not in self._children and target not in self._outcomes:
-                    problems.append(Problem(
-                        "unknown_target", child.path,
-                        f"outcome {outcome!r} goes to {target!r}, which is neither a state "
-                        f"label here nor an outcome of {self.path!r}"))
+                    problems.append(
+                        Problem(
+                            "unknown_target",
+                            child.path,
+                            f"outcome {outcome!r} goes to {target!r}, which is neither a state "
+                            f"label here nor an outcome of {self.path!r}",
+                        )
+                    )
         problems.extend(self._reachability_problems())
         problems.extend(self._dataflow_problems())
         problems.extend(self._unwritten_outputs())
@@ -140,14 +159,22 @@ class StateMachine(Container):
                 elif target in self._outcomes:
                     reached_outcomes.add(target)
         problems = [
-            Problem("unreachable_state", child.path,
-                    f"no path from the initial state {self._initial!r} reaches it")
-            for label, child in self._children.items() if label not in seen
+            Problem(
+                "unreachable_state",
+                child.path,
+                f"no path from the initial state {self._initial!r} reaches it",
+            )
+            for label, child in self._children.items()
+            if label not in seen
         ]
         problems += [
-            Problem("unreached_outcome", self.path,
-                    f"container outcome {outcome!r} is reached by no path")
-            for outcome in self._outcomes if outcome != PREEMPTED and outcome not in reached_outcomes
+            Problem(
+                "unreached_outcome",
+                self.path,
+                f"container outcome {outcome!r} is reached by no path",
+            )
+            for outcome in self._outcomes
+            if outcome != PREEMPTED and outcome not in reached_outcomes
         ]
         return problems
 
@@ -161,11 +188,15 @@ class StateMachine(Container):
                 path = witness_path(self._initial, label, key, edges, writes)
                 local = next((k for k, v in self._remappings[label].items() if v == key), key)
                 shown = repr(local) if local == key else f"{local!r} (remapped to {key!r})"
-                problems.append(Problem(
-                    "unwritten_input", child.path,
-                    f"reads {shown}, which is not written on every path that reaches it, "
-                    f"e.g. {describe_path(self._initial, path)}; write it in an earlier "
-                    f"state or declare it an input key of {self.path!r}"))
+                problems.append(
+                    Problem(
+                        "unwritten_input",
+                        child.path,
+                        f"reads {shown}, which is not written on every path that reaches it, "
+                        f"e.g. {describe_path(self._initial, path)}; write it in an earlier "
+                        f"state or declare it an input key of {self.path!r}",
+                    )
+                )
         return problems
 
     def describe(self) -> dict[str, Any]:

@@ -31,7 +31,9 @@ class UserData(MutableMapping[str, Any]):
         try:
             return self._data[key]
         except KeyError:
-            raise UserDataError(f"userdata has no key {key!r} (keys: {sorted(self._data)})") from None
+            raise UserDataError(
+                f"userdata has no key {key!r} (keys: {sorted(self._data)})"
+            ) from None
 
     def __setitem__(self, key: str, value: Any) -> None:
         self._data[key] = value
@@ -124,7 +126,7 @@ class StateView:
 
     def get(self, key: str, default: Any = None) -> Any:
         """Read a declared input key, or ``default`` when nothing has written it yet."""
-        return self[key] if key in self else default
+        return self[key] if key in self else default  # noqa: SIM401 - self.get is this
 
     def __getattr__(self, key: str) -> Any:
         if key.startswith("_"):

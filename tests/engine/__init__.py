@@ -1,0 +1,1 @@
+"""Tests of TOP's state-machine engine (top_app.engine), written tick by tick."""
