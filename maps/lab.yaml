@@ -1,0 +1,13 @@
+# The thesis's lab (chapter 5): the robot starts 40 cm in front of a small desk (base front to
+# desk edge), gazing at a point 1 m ahead and 0.3 m up in its base frame. The storage box stands
+# to the robot's left, the handover point behind it.
+waypoints:
+  start: {x: 0.0, y: 0.0, yaw_deg: 0, gaze: [1.0, 0.0, 0.3]}
+  view_desk: {x: 0.0, y: 0.0, yaw_deg: 0, gaze: [1.0, 0.0, 0.3]}
+  view_desk_left: {x: 0.25, y: 0.55, yaw_deg: -60, gaze: [0.9, 0.0, 0.3]}
+  drop: {x: 0.0, y: 0.9, yaw_deg: 90, gaze: [0.7, 0.0, 0.2]}
+  handover: {x: -0.6, y: 0.0, yaw_deg: 180, gaze: [1.0, 0.0, 1.0]}
+start: start
+viewpoints: [view_desk, view_desk_left]
+drop_point: drop
+handover_point: handover

@@ -1,0 +1,181 @@
+"""Cross-reference checks of a mission: what lies on what, which names exist, what fits.
+
+Pydantic checks each value alone; these check the world as a whole, so an object on a missing
+table, an unknown object type, an object hanging off its table or two objects in one place
+are reported before anything is simulated.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from top_app.missions.loader import MissionError
+from top_app.missions.schema import MissionSpec, ObjectSpec
+
+_EPS = 1e-6
+
+
+def object_names(spec: MissionSpec) -> list[str]:
+    """Each object's name: its ``name`` or ``<type>``, ``<type>_2``, ... in file order."""
+    names, counts = [], {}
+    for obj in spec.world.objects:
+        if obj.name:
+            names.append(obj.name)
+            continue
+        counts[obj.type] = counts.get(obj.type, 0) + 1
+        names.append(obj.type if counts[obj.type] == 1 else f"{obj.type}_{counts[obj.type]}")
+    return names
+
+
+def footprint(obj: ObjectSpec, size: tuple[float, float, float]) -> np.ndarray:
+    """Corners of the object's footprint in its support's top frame (``at`` placements)."""
+    assert obj.at is not None
+    yaw = math.radians(obj.yaw_deg or 0.0)
+    c, s = math.cos(yaw), math.sin(yaw)
+    hx, hy = size[0] / 2, size[1] / 2
+    local = np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]])
+    return local @ np.array([[c, s], [-s, c]]) + np.array(obj.at)
+
+
+def overlaps(a: np.ndarray, b: np.ndarray) -> bool:
+    """Separating-axis test for two convex quadrilaterals."""
+    for poly in (a, b):
+        for i in range(4):
+            edge = poly[(i + 1) % 4] - poly[i]
+            axis = np.array([-edge[1], edge[0]])
+            pa, pb = a @ axis, b @ axis
+            if pa.max() <= pb.min() + _EPS or pb.max() <= pa.min() + _EPS:
+                return False
+    return True
+
+
+def check_mission(spec: MissionSpec, path: Path) -> None:
+    from top_app.sim.object_catalog import object_type
+
+    world = spec.world
+    tables = {}
+    for i, table in enumerate(world.tables):
+        if table.name in tables:
+            raise MissionError(
+                path, f"duplicate table name {table.name!r}", f"world.tables[{i}].name"
+            )
+        tables[table.name] = table
+    names = object_names(spec)
+    by_name: dict[str, int] = {}
+    for i, name in enumerate(names):
+        if name in by_name or name in tables:
+            raise MissionError(path, f"duplicate name {name!r}", f"world.objects[{i}]")
+        by_name[name] = i
+
+    sizes = []
+    for i, obj in enumerate(world.objects):
+        key = f"world.objects[{i}]"
+        try:
+            kind = object_type(obj.type)
+        except KeyError as exc:
+            raise MissionError(path, str(exc.args[0]), f"{key}.type") from None
+        sizes.append(kind.size_m)
+        if obj.surface is not None and kind.shape != "cylinder":
+            raise MissionError(
+                path, f"'surface' applies to coins only, not {obj.type!r}", f"{key}.surface"
+            )
+        if obj.on not in tables and obj.on not in by_name:
+            raise MissionError(
+                path,
+                f"{obj.on!r} is neither a table nor an object "
+                f"(tables: {', '.join(tables) or 'none'}; objects: "
+                f"{', '.join(names)})",
+                f"{key}.on",
+            )
+        if obj.on == names[i]:
+            raise MissionError(path, "an object cannot lie on itself", f"{key}.on")
+
+    _check_support_chains(spec, names, path)
+    _check_fit(spec, names, sizes, tables, path)
+    _check_people_and_tasks(spec, names, path)
+
+
+def _check_support_chains(spec: MissionSpec, names: list[str], path: Path) -> None:
+    index = {n: i for i, n in enumerate(names)}
+    for i, obj in enumerate(spec.world.objects):
+        seen, on = {names[i]}, obj.on
+        while on in index:
+            if on in seen:
+                raise MissionError(
+                    path,
+                    f"objects support each other in a loop through {on!r}",
+                    f"world.objects[{i}].on",
+                )
+            seen.add(on)
+            on = spec.world.objects[index[on]].on
+
+
+def _check_fit(spec, names, sizes, tables, path) -> None:
+    index = {n: i for i, n in enumerate(names)}
+    placed: dict[str, list[tuple[int, np.ndarray]]] = {}
+    for i, obj in enumerate(spec.world.objects):
+        key = f"world.objects[{i}]"
+        if obj.on in tables:
+            length, width = tables[obj.on].size[0], tables[obj.on].size[1]
+        else:
+            base = sizes[index[obj.on]]
+            length, width = base[0], base[1]
+        half = np.array([length / 2, width / 2])
+        if obj.region is not None:
+            lo, hi = np.array(obj.region[0]), np.array(obj.region[1])
+            if (lo < -half - _EPS).any() or (hi > half + _EPS).any():
+                raise MissionError(
+                    path,
+                    f"region {[list(c) for c in obj.region]} reaches "
+                    f"beyond the top of {obj.on!r} (x within +-{half[0]:.3f}, "
+                    f"y within +-{half[1]:.3f})",
+                    f"{key}.region",
+                )
+            continue
+        corners = footprint(obj, sizes[i])
+        if (np.abs(corners) > half + _EPS).any():
+            raise MissionError(
+                path,
+                f"at {list(obj.at)} with yaw {obj.yaw_deg or 0.0} deg, "
+                f"the {obj.type} overhangs the top of {obj.on!r} "
+                f"({length:.3f} x {width:.3f} m)",
+                f"{key}.at",
+            )
+        for j, other in placed.get(obj.on, []):
+            if overlaps(corners, other):
+                raise MissionError(
+                    path,
+                    f"the {obj.type} overlaps {names[j]!r} on "
+                    f"{obj.on!r}; stack it with on: {names[j]}",
+                    f"{key}.at",
+                )
+        placed.setdefault(obj.on, []).append((i, corners))
+
+
+def _check_people_and_tasks(spec: MissionSpec, names: list[str], path: Path) -> None:
+    person = spec.world.person
+    if person is not None and isinstance(person.at, str) and person.at not in spec.map.waypoints:
+        raise MissionError(
+            path,
+            f"unknown waypoint {person.at!r} (waypoints: {', '.join(sorted(spec.map.waypoints))})",
+            "world.person.at",
+        )
+    types = {o.type for o in spec.world.objects}
+    for i, task in enumerate(spec.tasks):
+        target = task.pick or task.find
+        verb = "pick" if task.pick else "find"
+        if target not in types and target not in names:
+            raise MissionError(
+                path,
+                f"no object {target!r} in the world (objects: {', '.join(names) or 'none'})",
+                f"tasks[{i}].{verb}",
+            )
+        if task.then == "lay_down" and spec.world.storage_box is None:
+            raise MissionError(path, "then: lay_down needs world.storage_box", f"tasks[{i}].then")
+        if task.then == "lay_down" and spec.map.drop_point is None:
+            raise MissionError(path, "then: lay_down needs map.drop_point", f"tasks[{i}].then")
+        if task.then == "handover" and spec.map.handover_point is None:
+            raise MissionError(path, "then: handover needs map.handover_point", f"tasks[{i}].then")

@@ -1,0 +1,187 @@
+"""The mission file schema (a contract: extend it, keep its keys and meanings).
+
+Lengths in metres, angles in degrees, positions in the map frame unless stated. Every model
+forbids unknown keys and NaN or infinite numbers, so a typo or a bad value is reported instead
+of silently defaulted.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+Probability = Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
+Name = Annotated[str, Field(min_length=1, pattern=r"^[A-Za-z0-9_\-]+$")]
+XY = tuple[Finite, Finite]
+XYZ = tuple[Finite, Finite, Finite]
+
+
+class Spec(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+# -- map -----------------------------------------------------------------------------------------
+class Waypoint(Spec):
+    """A named base pose; ``gaze`` is a point in the robot's base frame to look at there."""
+
+    x: Finite
+    y: Finite
+    yaw_deg: Finite = 0.0
+    gaze: XYZ | None = None
+
+
+class MapSpec(Spec):
+    waypoints: dict[Name, Waypoint]
+    start: Name
+    viewpoints: list[Name] = Field(min_length=1)
+    drop_point: Name | None = None
+    handover_point: Name | None = None
+
+    @model_validator(mode="after")
+    def _references(self) -> MapSpec:
+        known = set(self.waypoints)
+        refs = [("start", self.start)] + [
+            (f"viewpoints[{i}]", v) for i, v in enumerate(self.viewpoints)
+        ]
+        refs += [
+            (k, getattr(self, k))
+            for k in ("drop_point", "handover_point")
+            if getattr(self, k) is not None
+        ]
+        for key, name in refs:
+            if name not in known:
+                raise ValueError(
+                    f"{key}: unknown waypoint {name!r} (waypoints: {', '.join(sorted(known))})"
+                )
+        return self
+
+
+# -- world -------------------------------------------------------------------------------------
+class TableSpec(Spec):
+    """``size``: [length along its x, width along its y, height of the top]."""
+
+    name: Name
+    x: Finite
+    y: Finite
+    yaw_deg: Finite = 0.0
+    size: tuple[Positive, Positive, Positive]
+    tilt_deg: Annotated[float, Field(ge=-30, le=30, allow_inf_nan=False)] = 0.0
+    tilt_axis: Literal["x", "y"] = "y"  # tilting about y slopes the top along the table's x
+    texture_seed: int = 0
+
+
+class StorageBoxSpec(Spec):
+    x: Finite
+    y: Finite
+    yaw_deg: Finite = 0.0
+    size: tuple[Positive, Positive, Positive] = (0.3, 0.25, 0.2)
+    marker_id: Annotated[int, Field(ge=0, le=49)] = 7  # ArUco DICT_4X4_50
+
+
+class ObjectSpec(Spec):
+    """An object lying on a table or on another object (stacking).
+
+    ``at`` is [x, y] in the top frame of what it lies on (origin at the centre of the top
+    surface, x along its length); ``region`` is [[x_min, y_min], [x_max, y_max]] in that frame,
+    sampled by the mission seed. Exactly one of the two is given.
+    """
+
+    type: Name
+    name: Name | None = None
+    on: Name
+    at: XY | None = None
+    region: tuple[XY, XY] | None = None
+    yaw_deg: Finite | None = None  # None: 0 with ``at``, random with ``region``
+    side: Literal["front", "back"] = "front"
+    surface: Literal["smooth", "embossed"] | None = None
+
+    @model_validator(mode="after")
+    def _placement(self) -> ObjectSpec:
+        if (self.at is None) == (self.region is None):
+            raise ValueError("give exactly one of 'at' and 'region'")
+        if self.region is not None:
+            (x0, y0), (x1, y1) = self.region
+            if not (x0 <= x1 and y0 <= y1):
+                raise ValueError(
+                    f"region corners must be [[x_min, y_min], [x_max, y_max]], "
+                    f"got {[list(c) for c in self.region]}"
+                )
+        return self
+
+
+class PersonSpec(Spec):
+    """A person who takes what is held out to them, after ``take_delay_s``."""
+
+    at: Name | XY
+    take_delay_s: NonNegative = 1.0
+    pull_force_n: Positive = 6.0
+
+
+class PersonCrossing(Spec):
+    at_s: NonNegative
+    type: Literal["person_crossing"]
+    from_: XY = Field(alias="from")
+    to: XY
+    speed: Positive = 0.8
+
+
+class WorldSpec(Spec):
+    tables: list[TableSpec] = Field(default_factory=list)
+    storage_box: StorageBoxSpec | None = None
+    objects: list[ObjectSpec] = Field(default_factory=list)
+    person: PersonSpec | None = None
+    events: list[PersonCrossing] = Field(default_factory=list)
+
+
+# -- faults, sim settings, robot settings, tasks ---------------------------------------------------
+class FaultSpec(Spec):
+    controller_failure_rate: Probability = 0.0  # per executed trajectory (thesis: 3 in 45)
+    sensor_dropout_rate: Probability = 0.0  # per camera frame
+
+
+class SimSpec(Spec):
+    """Simulator settings; the defaults are the realistic ones."""
+
+    physics_hz: Annotated[int, Field(ge=60, le=2000)] = 240
+    head_camera: tuple[
+        Annotated[int, Field(ge=32, le=1920)], Annotated[int, Field(ge=24, le=1080)]
+    ] = (640, 480)
+    depth_realism: bool = True
+    suction_max_force_n: Positive = 3.0
+
+
+class SettingsSpec(Spec):
+    planner: str = "RRTstar"
+    planning_time_s: Positive = 1.0
+    planning_attempts: Annotated[int, Field(ge=1, le=50)] = 1
+    detection_threshold: Probability = 0.6
+    approach_offset_m: Annotated[float, Field(ge=0.0, le=0.5, allow_inf_nan=False)] = 0.10
+
+
+class TaskSpec(Spec):
+    pick: Name | None = None
+    find: Name | None = None
+    then: Literal["lay_down", "handover", "hold"] = "hold"
+
+    @model_validator(mode="after")
+    def _one_verb(self) -> TaskSpec:
+        if (self.pick is None) == (self.find is None):
+            raise ValueError("a task is either {pick: OBJECT, then: ...} or {find: OBJECT}")
+        if self.find is not None and "then" in self.model_fields_set:
+            raise ValueError("'then' applies only to pick tasks")
+        return self
+
+
+class MissionSpec(Spec):
+    name: Name
+    seed: Annotated[int, Field(ge=0)] = 0
+    map: MapSpec
+    world: WorldSpec
+    faults: FaultSpec = Field(default_factory=FaultSpec)
+    sim: SimSpec = Field(default_factory=SimSpec)
+    settings: SettingsSpec = Field(default_factory=SettingsSpec)
+    tasks: list[TaskSpec] = Field(default_factory=list)
