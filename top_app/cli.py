@@ -8,6 +8,7 @@ import sys
 from collections.abc import Sequence
 
 from top_app import commands
+from top_app.missions.loader import MissionError
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -31,6 +32,16 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--out", metavar="DIR", help="output folder (default runs/bench-<time>/)")
     bench.set_defaults(func=commands.bench)
 
+    scene = sub.add_parser(
+        "scene",
+        help="write pictures of a mission's world (head camera "
+        "view and overview) without running it",
+    )
+    scene.add_argument("mission", metavar="MISSION.yaml")
+    scene.add_argument("--out", metavar="DIR", required=True, help="folder for the PNG files")
+    scene.add_argument("--seed", type=int, default=None, help="override the mission's seed")
+    scene.set_defaults(func=commands.scene)
+
     graph = sub.add_parser("graph", help="export a state machine as Mermaid or Graphviz DOT")
     graph.add_argument(
         "--machine",
@@ -49,7 +60,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except commands.BadInput as exc:
+    except (commands.BadInput, MissionError) as exc:
         print(f"top {args.command}: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

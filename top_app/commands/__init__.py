@@ -5,5 +5,6 @@ from top_app.commands.bench import bench
 from top_app.commands.common import MACHINES, BadInput
 from top_app.commands.demo import demo
 from top_app.commands.graph import graph
+from top_app.commands.scene import scene
 
-__all__ = ["MACHINES", "BadInput", "bench", "demo", "graph"]
+__all__ = ["MACHINES", "BadInput", "bench", "demo", "graph", "scene"]

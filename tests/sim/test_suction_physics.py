@@ -1,0 +1,139 @@
+"""Suction physics in the simulator: the effects the thesis's failures came from.
+
+Each test drives the robot only through the robot interface (as the software will) and judges
+the outcome through the ground-truth module (as scoring will).
+"""
+
+from __future__ import annotations
+
+import pytest
+from worlds import UNDER_CUP, descend, lift_for, mission, over, session, smooth_move
+
+TOP = 0.72  # desk height
+
+
+def card_at(dy: float = 0.0, **extra) -> dict:
+    return {
+        "type": "card",
+        "on": "desk",
+        "at": [UNDER_CUP[0], UNDER_CUP[1] + dy],
+        "yaw_deg": 0,
+        **extra,
+    }
+
+
+def pick(s, cup_above: float = 0.75):
+    """Cup above the object, suction on, slow descent to a seal or contact, settle, slow lift."""
+    r = s.robot
+    over(r, cup_above)
+    r.set_suction(True)
+    result = descend(r, TOP - 0.008)
+    r.wait(0.5)
+    sealed = r.suction().sucked
+    smooth_move(r, {"arm_lift_joint": lift_for(0.82)}, 2.0)
+    return result, sealed
+
+
+@pytest.fixture
+def world(tmp_path):
+    sessions = []
+
+    def make(objects, **extra):
+        s = session(tmp_path, mission(objects, **extra))
+        sessions.append(s)
+        return s
+
+    yield make
+    for s in sessions:
+        s.close()
+
+
+def test_a_sealed_card_lifts_and_stays_on_through_arm_motion(world):
+    """Cup centred on the card: seal, lift, swing the arm and turn the base; it stays on."""
+    s = world([card_at()])
+    result, sealed = pick(s)
+    assert result.reason == "sealed" and sealed
+    assert s.truth.location("card").kind == "on_cup"
+    assert s.robot.move_joints({"arm_flex_joint": -1.1, "wrist_flex_joint": -2.0}).succeeded
+    assert s.robot.move_joints({"base_yaw_joint": 1.2, "arm_roll_joint": 0.8}).succeeded
+    assert s.truth.location("card").kind == "on_cup"
+    assert s.robot.suction().sucked
+
+
+def test_an_edge_grasp_holds_gently_but_drops_under_acceleration(world):
+    """Cup over the card's long edge: a partial seal lifts it on a smooth motion, and a jerky
+    arm swing pulls it off (the thesis's 'card dropped after an edge grasp')."""
+    s = world([card_at(dy=0.021)])
+    _, sealed = pick(s)
+    assert sealed and 0.0 < s.robot.cup.attachment.quality < 0.6
+    assert s.truth.location("card").kind == "on_cup"
+    s.robot.move_joints({"arm_flex_joint": -1.1, "wrist_flex_joint": -2.0})
+    assert s.truth.location("card").kind in ("on_table", "on_floor")
+    assert not s.robot.suction().sucked
+
+
+def test_an_embossed_coin_never_seals_and_a_smooth_one_does(world):
+    """The default coin is embossed: the descent ends at contact, the sensor stays false."""
+    coin = {"type": "coin", "on": "desk", "at": UNDER_CUP}
+    s = world([coin])
+    result, sealed = pick(s)
+    assert result.reason == "contact" and not sealed
+    assert s.truth.location("coin").kind == "on_table"
+    smooth = world([{**coin, "surface": "smooth"}])
+    result, sealed = pick(smooth)
+    assert sealed and smooth.truth.location("coin").kind == "on_cup"
+
+
+def test_a_cup_off_the_object_does_not_pick_it(world):
+    """Cup on the bare desk next to the card: the desk may seal, but nothing comes up."""
+    s = world([card_at(dy=0.08)])
+    pick(s)
+    assert s.truth.location("card").kind == "on_table"
+    assert not s.robot.suction().sucked  # lifted off the desk: the seal is gone
+
+
+def test_residual_vacuum_keeps_the_card_until_dragged_against_an_edge(world):
+    """Suction off: the card stays stuck (sensor still true), until the cup drags it over the
+    side of the spam can, which scrapes it off (the thesis's lay-down manoeuvre)."""
+    spam = {"type": "spam", "on": "desk", "at": [UNDER_CUP[0] + 0.02, UNDER_CUP[1] - 0.12]}
+    s = world([card_at(), spam])
+    pick(s)
+    r = s.robot
+    r.set_suction(False)
+    r.wait(3.0)
+    assert s.truth.location("card").kind == "on_cup" and r.suction().sucked
+    smooth_move(r, {"arm_lift_joint": lift_for(TOP + 0.05)}, 1.5)  # card below the can's top
+    r.move_joints({"base_y_joint": -0.2})  # sweep the card into the can's side
+    assert s.truth.location("card").kind != "on_cup"
+    assert not r.suction().sucked
+
+
+def test_residual_vacuum_decays_and_the_card_falls_within_about_a_minute(world):
+    """Pressure sensor: false before, true on the seal, still true a while after suction off,
+    false as the residual decays; the card falls once the hold drops below its weight."""
+    s = world([card_at()])
+    r = s.robot
+    assert not r.suction().sucked
+    _, sealed = pick(s)
+    assert sealed
+    r.set_suction(False)
+    readings, fell_at = [], None
+    for second in range(1, 91):
+        r.wait(1.0)
+        readings.append(r.suction().sucked)
+        if fell_at is None and s.truth.location("card").kind != "on_cup":
+            fell_at = second
+    assert readings[0] and readings[10]  # still stuck, still reading true
+    assert not readings[-1]
+    assert fell_at is not None and 30 <= fell_at <= 75
+
+
+def test_a_hand_driven_into_a_card_displaces_it(world):
+    """The thesis's most common pick failure: the hand pushes the card along the desk."""
+    s = world([card_at(dy=0.05)])
+    r = s.robot
+    over(r, TOP + 0.003)
+    descend(r, TOP + 0.0005, stop_on_seal=False)  # cup rim beside the card, below its top
+    r.move_joints({"base_y_joint": 0.06})  # sweep the hand into the card's edge
+    assert s.truth.displacement("card") > 0.02
+    assert s.truth.location("card").kind == "on_table"

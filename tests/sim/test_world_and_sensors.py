@@ -1,0 +1,206 @@
+"""The rest of the simulated world: the person, faults, sensors, and worlds built from files."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from worlds import UNDER_CUP, descend, lift_for, mission, over, session, smooth_move
+
+from top_app.cli import main
+from top_app.robot.types import MotionStatus
+
+TOP = 0.72
+
+
+@pytest.fixture
+def world(tmp_path):
+    made = []
+
+    def make(objects, **extra):
+        s = session(tmp_path, mission(objects, **extra))
+        made.append(s)
+        return s
+
+    yield make
+    for s in made:
+        s.close()
+
+
+def test_the_person_takes_the_object_and_the_wrist_feels_the_pull(world):
+    """Held out within reach, the card is pulled: the wrist force grows, the robot switches
+    suction off, and the person ends up holding the card."""
+    s = world(
+        [{"type": "card", "on": "desk", "at": UNDER_CUP}],
+        world={"person": {"at": "handover", "take_delay_s": 0.5, "pull_force_n": 6.0}},
+    )
+    r = s.robot
+    over(r, 0.75)
+    r.set_suction(True)
+    descend(r, TOP - 0.008)
+    r.wait(0.5)
+    smooth_move(r, {"arm_lift_joint": 0.69}, 2.0)
+    smooth_move(r, {"base_yaw_joint": math.pi / 2}, 3.0)  # face the person at (0, 0.6)
+    r.wait(0.2)
+    rest = r.wrist_wrench().force
+    pulled = r.wait(
+        5.0,
+        monitor=lambda rb: "pull" if np.linalg.norm(rb.wrist_wrench().force - rest) > 1.0 else None,
+    )
+    assert pulled.status is MotionStatus.STOPPED, "the wrist never felt the person's pull"
+    r.set_suction(False)
+    r.wait(3.0)
+    assert s.truth.location("card").kind == "handed_over"
+
+
+def test_a_controller_fault_aborts_the_trajectory(world):
+    """With faults at rate 1, the motion stops part-way with controller_failure."""
+    s = world([], faults={"controller_failure_rate": 1.0})
+    result = s.robot.move_joints({"arm_lift_joint": 0.5})
+    assert result.status is MotionStatus.CONTROLLER_FAILURE
+    assert 0.02 < s.robot.joint_state()["arm_lift_joint"] < 0.48
+    assert s.robot.faults.controller_failures == 1
+
+
+def test_the_same_seed_fails_the_same_trajectories(world):
+    """Fault draws follow the mission seed: two runs fail in the same places."""
+    runs = []
+    for _ in range(2):
+        s = world([], faults={"controller_failure_rate": 0.5}, seed=7)
+        runs.append(
+            [
+                s.robot.move_joints({"head_pan_joint": a}).status
+                for a in (0.3, -0.3, 0.3, -0.3, 0.3, -0.3)
+            ]
+        )
+    assert runs[0] == runs[1]
+    assert MotionStatus.CONTROLLER_FAILURE in runs[0] and MotionStatus.SUCCEEDED in runs[0]
+
+
+def test_head_camera_depth_is_realistic_and_can_be_switched_off(world):
+    """Depth is metric and close to the truth; noise grows with distance; shiny coins return
+    almost nothing; with realism off, depth is exact and complete within range."""
+    coin = {"type": "coin", "on": "desk", "at": [0.0, 0.0]}
+    real = world([coin])
+    exact = world([coin], sim={"depth_realism": False})
+    f_real, f_exact = real.robot.head_rgbd(), exact.robot.head_rgbd()
+    assert f_real.rgb.shape == (480, 640, 3) and f_real.depth.shape == (480, 640)
+    seg = _coin_pixels(exact)
+    assert seg.sum() > 30
+    assert np.isnan(f_real.depth[seg]).mean() > 0.7  # shiny: mostly missing
+    assert np.isfinite(f_exact.depth[seg]).all()
+    both = np.isfinite(f_real.depth) & np.isfinite(f_exact.depth) & ~seg
+    error = np.abs(f_real.depth[both] - f_exact.depth[both])
+    near = both & (f_exact.depth < 1.0)
+    far = both & (f_exact.depth > 2.0)
+    assert np.median(error) < 0.01
+    assert np.std((f_real.depth - f_exact.depth)[far]) > np.std(
+        (f_real.depth - f_exact.depth)[near]
+    )
+
+
+def _coin_pixels(s) -> np.ndarray:
+    from top_app.sim.cameras import render
+
+    pose = s.robot.link_pose("head_rgbd_sensor_optical_frame")
+    r = render(s.sim.client, s.robot.head_info, pose.position, pose.quaternion, segmentation=True)
+    return r.segmentation == s.sim.bodies["coin"].id
+
+
+def test_camera_resolution_is_configurable_and_dropouts_happen(world):
+    """A mission can ask for 320x240; with dropout rate 1 every frame is marked dropped."""
+    s = world([], sim={"head_camera": [320, 240]}, faults={"sensor_dropout_rate": 1.0})
+    frame = s.robot.head_rgbd()
+    assert frame.rgb.shape == (240, 320, 3) and frame.info.fx == pytest.approx(537.5 / 2)
+    assert frame.dropped and np.isnan(frame.depth).all()
+
+
+def test_the_tilted_table_tilts_what_lies_on_it(world):
+    """A 10 degree desk: the card rests on it, tilted with it, and does not slide."""
+    s = world(
+        [{"type": "card", "on": "desk", "at": [0.0, 0.0]}],
+        world={
+            "tables": [
+                {"name": "desk", "x": 0.8, "y": 0.0, "size": [0.5, 0.8, 0.72], "tilt_deg": 10}
+            ]
+        },
+    )
+    s.robot.wait(2.0)
+    _, quat = s.truth.pose("card")
+    from scipy.spatial.transform import Rotation
+
+    normal = Rotation.from_quat(quat).apply([0, 0, 1])
+    assert math.degrees(math.acos(normal[2])) == pytest.approx(10, abs=0.5)
+    assert s.truth.displacement("card") < 0.002
+    assert s.truth.location("card").kind == "on_table"
+
+
+@pytest.mark.parametrize(
+    ("change", "key", "words"),
+    [
+        (
+            lambda m: m["world"]["objects"].append({"type": "stapler", "on": "desk", "at": [0, 0]}),
+            "world.objects[1].type",
+            "unknown object type 'stapler'",
+        ),
+        (
+            lambda m: m["world"]["tables"][0].update(size=[0.5, -0.8, 0.72]),
+            "world.tables[0].size[1]",
+            "greater than 0",
+        ),
+        (
+            lambda m: m["world"]["objects"][0].update(on="bench"),
+            "world.objects[0].on",
+            "'bench' is neither a table nor an object",
+        ),
+    ],
+)
+def test_a_bad_world_fails_with_a_clear_message_and_exit_code_2(
+    tmp_path, capsys, change, key, words
+):
+    """Unknown type, negative size, missing table: `top scene` names the file, key and value."""
+    data = mission([{"type": "card", "on": "desk", "at": [0.0, 0.0]}])
+    change(data)
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    assert main(["scene", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert str(path) in err and key in err and words in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_top_scene_writes_both_pictures_for_the_default_mission(tmp_path):
+    """The default mission's head-camera view and overview come out as real images."""
+    import cv2
+
+    out = tmp_path / "scene"
+    demo = Path(__file__).resolve().parents[2] / "missions" / "demo.yaml"
+    assert main(["scene", str(demo), "--out", str(out)]) == 0
+    head = cv2.imread(str(out / "head_camera.png"))
+    overview = cv2.imread(str(out / "overview.png"))
+    assert head.shape == (480, 1280, 3) and overview.shape == (720, 960, 3)
+    assert head.std() > 10 and overview.std() > 10  # not blank
+
+
+def test_lift_for_helper_matches_the_kinematics(world):
+    """The tests' pick-pose shortcut puts the cup where it says (guards the other tests)."""
+    s = world([])
+    over(s.robot, 0.80)
+    cup = s.robot.link_pose("suction_cup_link").position
+    assert cup[2] == pytest.approx(0.80, abs=0.003)
+    assert lift_for(0.80) == pytest.approx(s.robot.joint_state()["arm_lift_joint"], abs=0.003)
+
+
+@pytest.mark.parametrize("point", [[1.0, 0.0, 0.3], [0.8, 0.5, 0.72], [2.0, -1.0, 1.5]])
+def test_gaze_at_puts_the_point_on_the_optical_axis(world, point):
+    """The thesis's start: gaze at a point; the head camera then looks straight at it."""
+    s = world([])
+    assert s.robot.gaze_at(point).succeeded
+    pose = s.robot.link_pose("head_rgbd_sensor_optical_frame")
+    to_point = np.asarray(point) - pose.position
+    axis = pose.rotation.apply([0.0, 0.0, 1.0])
+    angle = math.degrees(math.acos(axis @ to_point / np.linalg.norm(to_point)))
+    assert angle < 0.2

@@ -1,0 +1,127 @@
+"""The abstract robot: everything states and workers may ask of the HSR.
+
+Calls that move the robot block until the motion ends and return a :class:`MotionResult`; a
+``monitor`` is called at every control tick and may stop the motion (the pick's descent stops
+when the pressure sensor reports a seal), and a ``cancel`` event stops it promptly (a worker's
+cancel). Time passes on :attr:`clock`; in the simulator that is simulated time, advanced only
+while the robot moves or waits, so runs are deterministic.
+
+The simulator implements this in :mod:`top_app.sim.sim_robot`; a real HSR driver could
+implement it over ROS. Neither states nor workers may import the implementation.
+"""
+
+from __future__ import annotations
+
+import threading
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from top_app.engine.clock import Clock
+from top_app.robot.types import (
+    CameraFrame,
+    JointState,
+    JointTrajectory,
+    MotionResult,
+    Pose,
+    Pose2D,
+    SuctionReading,
+    Wrench,
+)
+
+Monitor = Callable[["Robot"], "str | None"]  # a reason to stop, or None to go on
+
+
+class Robot(ABC):
+    """An HSR-like mobile manipulator with a suction cup."""
+
+    #: arm and head joints the robot controls, besides the three virtual base joints
+    ARM_JOINTS = (
+        "arm_lift_joint",
+        "arm_flex_joint",
+        "arm_roll_joint",
+        "wrist_flex_joint",
+        "wrist_roll_joint",
+    )
+    HEAD_JOINTS = ("head_pan_joint", "head_tilt_joint")
+    BASE_JOINTS = ("base_x_joint", "base_y_joint", "base_yaw_joint")
+
+    @property
+    @abstractmethod
+    def clock(self) -> Clock:
+        """The robot's clock (simulated time in the simulator)."""
+
+    def now(self) -> float:
+        return self.clock.now()
+
+    # -- state -----------------------------------------------------------------------------------
+    @abstractmethod
+    def joint_state(self) -> JointState:
+        """Positions and velocities of every controlled joint, base joints included."""
+
+    @abstractmethod
+    def base_pose(self) -> Pose2D:
+        """Odometry: the base pose in the map frame."""
+
+    @abstractmethod
+    def link_pose(self, link: str) -> Pose:
+        """Pose of a named robot frame in the map frame, from joint states and odometry."""
+
+    # -- sensors ---------------------------------------------------------------------------------
+    @abstractmethod
+    def head_rgbd(self) -> CameraFrame:
+        """One frame of the head RGB-D camera."""
+
+    @abstractmethod
+    def hand_camera(self) -> CameraFrame:
+        """One frame of the palm camera (RGB only)."""
+
+    @abstractmethod
+    def wrist_wrench(self) -> Wrench:
+        """The wrist force/torque sensor."""
+
+    @abstractmethod
+    def suction(self) -> SuctionReading:
+        """The suction command and the pressure sensor."""
+
+    # -- commands --------------------------------------------------------------------------------
+    @abstractmethod
+    def set_suction(self, on: bool) -> None:
+        """Switch the suction pump on or off."""
+
+    @abstractmethod
+    def follow_trajectory(
+        self,
+        trajectory: JointTrajectory,
+        *,
+        monitor: Monitor | None = None,
+        cancel: threading.Event | None = None,
+    ) -> MotionResult:
+        """Follow a joint trajectory (base joints included) with position control."""
+
+    @abstractmethod
+    def move_joints(
+        self,
+        targets: dict[str, float],
+        *,
+        monitor: Monitor | None = None,
+        cancel: threading.Event | None = None,
+    ) -> MotionResult:
+        """Move the named joints to ``targets`` at their speed limits, in a straight line."""
+
+    @abstractmethod
+    def gaze_at(
+        self, point: Sequence[float] | np.ndarray, *, cancel: threading.Event | None = None
+    ) -> MotionResult:
+        """Turn the head so the RGB-D camera looks at ``point`` (map frame)."""
+
+    @abstractmethod
+    def wait(
+        self,
+        seconds: float,
+        *,
+        monitor: Monitor | None = None,
+        cancel: threading.Event | None = None,
+    ) -> MotionResult:
+        """Let ``seconds`` pass holding the current pose."""

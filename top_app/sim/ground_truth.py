@@ -1,0 +1,94 @@
+"""GROUND TRUTH — the only code that reads simulator truth to judge outcomes.
+
+It is for scoring and reports only: where the target ended (on the cup, in the box, handed
+over, on a table, on the floor), which other objects moved and by how much, and which bodies
+the robot touched. States, workers, perception and planning never import this module; they
+see the world only through the robot's sensors and the map (see docs/architecture.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as p
+
+from top_app.sim.simulation import Simulation
+from top_app.sim.suction import SuctionCup
+
+
+@dataclass(frozen=True)
+class Location:
+    """Where an object is: ``kind`` is on_cup, in_box, handed_over, on_table, on_object,
+    on_floor or elsewhere; ``support`` names the table or object it rests on."""
+
+    kind: str
+    support: str | None = None
+
+
+class GroundTruth:
+    def __init__(self, sim: Simulation, cup: SuctionCup, person_holding=None) -> None:
+        self.sim, self.cup = sim, cup
+        self._person_holding = person_holding  # callable -> body id the person holds, or None
+        self.initial = {b.name: self.pose(b.name) for b in sim.objects()}
+        self.contacts: dict[str, float] = {}  # robot contact with non-target bodies: max force
+        self._ignore: set[int] = set()
+        sim.on_post_step(self._record_contacts)
+
+    def pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        pos, quat = p.getBasePositionAndOrientation(
+            self.sim.bodies[name].id, physicsClientId=self.sim.client
+        )
+        return np.array(pos), np.array(quat)
+
+    def set_target(self, name: str | None) -> None:
+        """Contacts with the target (and the floor) do not count as collisions."""
+        self._ignore = {self.sim.bodies["floor"].id}
+        if name is not None:
+            self._ignore.add(self.sim.bodies[name].id)
+
+    def _record_contacts(self, dt: float) -> None:
+        robot = self.sim.robot.id
+        for c in p.getContactPoints(bodyA=robot, physicsClientId=self.sim.client):
+            other = c[2]
+            if other == robot or other in self._ignore:
+                continue
+            body = self.sim.body_by_id(other)
+            name = body.name if body else f"body{other}"
+            self.contacts[name] = max(self.contacts.get(name, 0.0), float(c[9]))
+
+    def displacement(self, name: str) -> float:
+        return float(np.linalg.norm(self.pose(name)[0] - self.initial[name][0]))
+
+    def moved_objects(self, threshold_m: float = 0.005, exclude: str | None = None) -> dict:
+        return {
+            n: d for n in self.initial if n != exclude and (d := self.displacement(n)) > threshold_m
+        }
+
+    def location(self, name: str) -> Location:
+        body = self.sim.bodies[name]
+        if self.cup.attached_body == body.id:
+            return Location("on_cup")
+        if self._person_holding is not None and self._person_holding() == body.id:
+            return Location("handed_over")
+        pos = self.pose(name)[0]
+        box = self.sim.bodies.get("storage_box")
+        if box is not None and _inside_box(pos, box):
+            return Location("in_box")
+        for c in p.getContactPoints(bodyA=body.id, physicsClientId=self.sim.client):
+            other = self.sim.body_by_id(c[2])
+            if other is None or c[7][2] < 0.3:  # the normal on the support must point up
+                continue
+            kind = {"table": "on_table", "object": "on_object", "floor": "on_floor"}.get(other.kind)
+            if kind:
+                return Location(kind, None if other.kind == "floor" else other.name)
+        if pos[2] < 0.05:
+            return Location("on_floor")
+        return Location("elsewhere")
+
+
+def _inside_box(pos: np.ndarray, box) -> bool:
+    frame = box.info["frame"]
+    local = frame.rotation.inv().apply(pos - frame.position)
+    lx, ly, h = box.spec.size
+    return abs(local[0]) < lx / 2 and abs(local[1]) < ly / 2 and -0.01 < local[2] < h

@@ -1,0 +1,166 @@
+"""People in the world: one who takes what is held out to them, and ones who walk across.
+
+The handover person reaches for an object held on the suction cup within arm's reach, waits
+``take_delay_s``, then pulls it towards themselves with a force that grows over one second to
+``pull_force_n`` (the wrist sensor feels the pull grow, as with a real hand). Once it comes off
+the cup they hold it. A crossing person is a body that walks
+a straight line at a set time, for testing the robot's collision monitoring.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as p
+
+from top_app.missions.schema import PersonCrossing, PersonSpec
+from top_app.sim.simulation import Body, Simulation
+from top_app.sim.suction import SuctionCup
+
+REACH_M = 0.55
+HAND_HEIGHT_M = 1.0
+BODY_RADIUS_M = 0.18
+BODY_HEIGHT_M = 1.7
+
+
+def _person_body(sim: Simulation, xy: np.ndarray, rgba: list[float]) -> int:
+    c = sim.client
+    col = p.createCollisionShape(
+        p.GEOM_CYLINDER, radius=BODY_RADIUS_M, height=BODY_HEIGHT_M, physicsClientId=c
+    )
+    vis = p.createVisualShape(
+        p.GEOM_CYLINDER,
+        radius=BODY_RADIUS_M,
+        length=BODY_HEIGHT_M,
+        rgbaColor=rgba,
+        physicsClientId=c,
+    )
+    return p.createMultiBody(
+        0, col, vis, [float(xy[0]), float(xy[1]), BODY_HEIGHT_M / 2], physicsClientId=c
+    )
+
+
+@dataclass
+class HandoverState:
+    reaching_since: float | None = None
+    holding: int | None = None  # body id of the object taken
+    constraint: int | None = None
+
+
+class HandoverPerson:
+    """Stands at ``xy`` facing the robot's side of the room."""
+
+    def __init__(self, sim: Simulation, spec: PersonSpec, xy: np.ndarray, cup: SuctionCup) -> None:
+        self.sim, self.spec, self.cup = sim, spec, cup
+        self.xy = np.asarray(xy, dtype=float)
+        self.body = sim.add_body(
+            Body("person", _person_body(sim, self.xy, [0.3, 0.5, 0.8, 1]), "person", "person", spec)
+        )
+        self.state = HandoverState()
+        sim.on_pre_step(self._pull)
+        sim.on_post_step(self._update)
+
+    @property
+    def hand_point(self) -> np.ndarray:
+        return np.array([self.xy[0], self.xy[1], HAND_HEIGHT_M])
+
+    def _offered(self) -> int | None:
+        body = self.cup.attached_body
+        if body is None:
+            return None
+        pos = np.array(p.getBasePositionAndOrientation(body, physicsClientId=self.sim.client)[0])
+        return body if np.linalg.norm(pos - self.hand_point) <= REACH_M else None
+
+    def _pull(self, dt: float) -> None:
+        st = self.state
+        body = self._offered()
+        if body is None or st.holding is not None:
+            st.reaching_since = None if body is None else st.reaching_since
+            return
+        now = self.sim.clock.now()
+        if st.reaching_since is None:
+            st.reaching_since = now
+        if now - st.reaching_since < self.spec.take_delay_s:
+            return
+        pulling_for = now - st.reaching_since - self.spec.take_delay_s
+        force = self.spec.pull_force_n * min(1.0, pulling_for / 1.0)
+        pos = np.array(p.getBasePositionAndOrientation(body, physicsClientId=self.sim.client)[0])
+        towards = self.hand_point - pos
+        towards[2] = 0.0  # the hand takes the object where it is held, pulling it level
+        direction = towards / max(np.linalg.norm(towards), 1e-6)
+        p.applyExternalForce(
+            body,
+            -1,
+            (direction * force).tolist(),
+            pos.tolist(),
+            p.WORLD_FRAME,
+            physicsClientId=self.sim.client,
+        )
+        self._last_pulled = body
+
+    def _update(self, dt: float) -> None:
+        """Once the pulled object is off the cup, take it: hold it and draw it to the hand."""
+        st = self.state
+        pulled = getattr(self, "_last_pulled", None)
+        self._last_pulled = None
+        if st.holding is not None or pulled is None or self.cup.attached_body == pulled:
+            return
+        pos = np.array(p.getBasePositionAndOrientation(pulled, physicsClientId=self.sim.client)[0])
+        if np.linalg.norm(pos - self.hand_point) > REACH_M + 0.1:
+            return
+        towards = self.hand_point - pos
+        towards[2] = 0.0
+        grip = pos + 0.15 * towards / max(np.linalg.norm(towards), 1e-6)  # away from the cup
+        base = np.array([*self.xy, BODY_HEIGHT_M / 2])
+        st.holding = pulled
+        st.constraint = p.createConstraint(
+            self.body.id,
+            -1,
+            pulled,
+            -1,
+            p.JOINT_FIXED,
+            [0, 0, 0],
+            parentFramePosition=(grip - base).tolist(),
+            childFramePosition=[0, 0, 0],
+            physicsClientId=self.sim.client,
+        )
+        p.changeConstraint(st.constraint, maxForce=20.0, physicsClientId=self.sim.client)
+
+
+class CrossingPerson:
+    """Walks from ``from`` to ``to`` at ``speed``, starting ``at_s`` seconds into the run."""
+
+    def __init__(self, sim: Simulation, event: PersonCrossing, index: int) -> None:
+        self.sim, self.event = sim, event
+        self.start = np.array(event.from_, dtype=float)
+        self.end = np.array(event.to, dtype=float)
+        self.body = sim.add_body(
+            Body(
+                f"walker_{index}",
+                _person_body(sim, np.array([50.0 + index, 50.0]), [0.8, 0.4, 0.3, 1]),
+                "person",
+                "walker",
+                event,
+            )
+        )
+        sim.on_pre_step(self._move)
+
+    def position_at(self, t: float) -> np.ndarray | None:
+        """Where the walker is at time ``t``, or None before they appear or after they left."""
+        elapsed = t - self.event.at_s
+        length = float(np.linalg.norm(self.end - self.start))
+        if elapsed < 0 or elapsed * self.event.speed > length:
+            return None
+        return self.start + (self.end - self.start) * (elapsed * self.event.speed / length)
+
+    def _move(self, dt: float) -> None:
+        xy = self.position_at(self.sim.clock.now())
+        if xy is None:
+            xy = np.array([50.0, 50.0])  # off stage
+        p.resetBasePositionAndOrientation(
+            self.body.id,
+            [float(xy[0]), float(xy[1]), BODY_HEIGHT_M / 2],
+            [0, 0, 0, 1],
+            physicsClientId=self.sim.client,
+        )

@@ -1,0 +1,225 @@
+"""Suction-cup physics: seal, vacuum, hold, peel, residual vacuum and the pressure sensor.
+
+The thesis's failures came from this physics, so it is modelled, not assumed:
+
+* Seal: rays along the cup axis from the rim and its centre must land on one flat face of one
+  object, within an angle tolerance and a small gap. The fraction that does gives the seal
+  quality; an edge grasp seals partly, a cup off the object does not seal, and embossed
+  surfaces (the default coin) never seal.
+* Vacuum: the pump pulls the level towards the seal quality (a partial seal leaks); with
+  the pump off a sealed cup keeps a residual vacuum that decays over about a minute.
+* Hold: a fixed constraint whose maxForce is the holding force (max force x quality x vacuum),
+  so gravity, accelerations and collisions can pull an object off. The load is also checked as
+  a peel: weight and inertia acting at the object's centre of mass, off the cup axis, lever
+  the rim open (an edge grasp drops under acceleration).
+* Pressure sensor: true while the vacuum is above its threshold.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as p
+from scipy.spatial.transform import Rotation
+
+from top_app.sim.robot_body import RAY_MASK_WORLD, RobotBody
+
+
+@dataclass(frozen=True)
+class SuctionParams:
+    max_force_n: float = 3.0  # the thesis's figure for the HSR's suction pad
+    cup_radius_m: float = 0.009
+    rim_samples: int = 16
+    angle_tolerance_deg: float = 20.0
+    seal_gap_m: float = 0.002
+    full_seal_fraction: float = 0.999  # every sample on the face
+    min_seal_fraction: float = 0.55  # below this the cup leaks too much to hold anything
+    pump_time_constant_s: float = 0.12
+    residual_time_constant_s: float = 14.0  # a card (5 g) falls after about 58 s
+    leak_time_constant_s: float = 0.03
+    sensor_threshold: float = 0.1
+    detach_distance_m: float = 0.004
+    reseal_delay_s: float = 0.3  # a body pulled off cannot seal again at once
+
+
+@dataclass
+class Attachment:
+    body: int
+    constraint: int
+    quality: float
+    com_in_cup: np.ndarray  # the object's centre of mass in the cup frame
+    pull: float = 0.0  # last peel load (N), for diagnostics
+
+
+SurfaceOf = Callable[[int], str]  # body id -> "flat" | "embossed" | "curved" | "static"
+
+
+class SuctionCup:
+    """The cup on the robot's hand; :meth:`update` runs after every physics step."""
+
+    def __init__(
+        self, robot: RobotBody, surface_of: SurfaceOf, params: SuctionParams | None = None
+    ) -> None:
+        self.robot = robot
+        self.client = robot.client
+        self.params = params or SuctionParams()
+        self.surface_of = surface_of
+        self.commanded = False
+        self.vacuum = 0.0
+        self.seal_quality = 0.0
+        self.sealed_body: int | None = None
+        self.attachment: Attachment | None = None
+        self._broken: tuple[int, float] | None = None  # (body, seconds left) after a pull-off
+        self._cup_link = robot.link_index["suction_cup_link"]
+        n = self.params.rim_samples
+        angles = np.linspace(0, 2 * math.pi, n, endpoint=False)
+        r = self.params.cup_radius_m
+        self._samples = np.vstack([[0.0, 0.0], np.c_[r * np.cos(angles), r * np.sin(angles)]])
+
+    # -- sensors ---------------------------------------------------------------------------------
+    @property
+    def sucked(self) -> bool:
+        """The boolean pressure sensor, as on the real HSR."""
+        return self.vacuum > self.params.sensor_threshold
+
+    @property
+    def holding_force(self) -> float:
+        quality = self.attachment.quality if self.attachment else self.seal_quality
+        return self.params.max_force_n * quality * self.vacuum
+
+    def cup_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.robot.link_pose("suction_cup_link")
+
+    # -- seal ------------------------------------------------------------------------------------
+    def measure_seal(self) -> tuple[int | None, float]:
+        """(body, fraction of rim samples on one flat face of it) at the current cup pose."""
+        pos, quat = self.cup_pose()
+        rot = Rotation.from_quat(quat).as_matrix()
+        axis = rot[:, 2]
+        points = pos + self._samples @ rot[:, :2].T
+        starts = points - 0.003 * axis
+        ends = points + self.params.seal_gap_m * axis
+        hits = p.rayTestBatch(
+            starts.tolist(),
+            ends.tolist(),
+            collisionFilterMask=RAY_MASK_WORLD,
+            physicsClientId=self.client,
+        )
+        cos_tol = math.cos(math.radians(self.params.angle_tolerance_deg))
+        counts: dict[int, int] = {}
+        for hit in hits:
+            body, normal = hit[0], np.array(hit[4])
+            if body < 0 or body == self.robot.id:
+                continue
+            if float(normal @ -axis) >= cos_tol:
+                counts[body] = counts.get(body, 0) + 1
+        if not counts:
+            return None, 0.0
+        body = max(counts, key=lambda b: (counts[b], -b))
+        return body, counts[body] / len(hits)
+
+    def _quality(self, body: int | None, fraction: float) -> float:
+        if body is None or self.surface_of(body) in ("embossed", "curved"):
+            return 0.0
+        lo, hi = self.params.min_seal_fraction, self.params.full_seal_fraction
+        return float(np.clip((fraction - lo) / (hi - lo), 0.0, 1.0))
+
+    # -- dynamics --------------------------------------------------------------------------------
+    def update(self, dt: float) -> None:
+        prm = self.params
+        if self.attachment is None and (self.commanded or self.vacuum > 1e-4):
+            body, fraction = self.measure_seal()
+            self.sealed_body, self.seal_quality = body, self._quality(body, fraction)
+        elif self.attachment is None:
+            self.sealed_body, self.seal_quality = None, 0.0
+        quality = self.attachment.quality if self.attachment else self.seal_quality
+        if self.commanded:
+            target = quality
+            self.vacuum += (target - self.vacuum) * (1 - math.exp(-dt / prm.pump_time_constant_s))
+        elif quality > 0:
+            self.vacuum *= math.exp(-dt / prm.residual_time_constant_s)
+        else:
+            self.vacuum *= math.exp(-dt / prm.leak_time_constant_s)
+        if self.attachment is None:
+            self._maybe_attach(dt)
+        else:
+            self._update_attachment(dt)
+
+    def _maybe_attach(self, dt: float) -> None:
+        body = self.sealed_body
+        if self._broken is not None:
+            broken_body, left = self._broken
+            self._broken = (broken_body, left - dt) if left > dt else None
+            if body == broken_body and left > dt:
+                return
+        if body is None or self.seal_quality <= 0 or self.surface_of(body) == "static":
+            return
+        if self.holding_force < 0.01:
+            return
+        cup_pos, cup_quat = self.cup_pose()
+        com_pos, com_quat = self._cup_com_frame()
+        obj_pos, obj_quat = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
+        inv_pos, inv_quat = p.invertTransform(com_pos, com_quat)
+        rel_pos, rel_quat = p.multiplyTransforms(inv_pos, inv_quat, obj_pos, obj_quat)
+        constraint = p.createConstraint(
+            self.robot.id,
+            self._cup_link,
+            body,
+            -1,
+            p.JOINT_FIXED,
+            [0, 0, 0],
+            parentFramePosition=rel_pos,
+            childFramePosition=[0, 0, 0],
+            parentFrameOrientation=rel_quat,
+            physicsClientId=self.client,
+        )
+        p.changeConstraint(constraint, maxForce=self.holding_force, physicsClientId=self.client)
+        rot = Rotation.from_quat(cup_quat)
+        com_in_cup = rot.inv().apply(np.array(obj_pos) - cup_pos)
+        self.attachment = Attachment(body, constraint, self.seal_quality, com_in_cup)
+
+    def _cup_com_frame(self) -> tuple[tuple, tuple]:
+        state = p.getLinkState(self.robot.id, self._cup_link, physicsClientId=self.client)
+        return state[0], state[1]
+
+    def _update_attachment(self, dt: float) -> None:
+        att = self.attachment
+        assert att is not None
+        hold = self.holding_force
+        p.changeConstraint(att.constraint, maxForce=max(hold, 1e-6), physicsClientId=self.client)
+        cup_pos, cup_quat = self.cup_pose()
+        obj_pos, _ = p.getBasePositionAndOrientation(att.body, physicsClientId=self.client)
+        rot = Rotation.from_quat(cup_quat)
+        drift = np.linalg.norm(rot.inv().apply(np.array(obj_pos) - cup_pos) - att.com_in_cup)
+        # What the cup supplies to the object (force and torque at the object's centre of
+        # mass); torque about the rim levers it open, so it counts through the rim radius.
+        applied = p.getConstraintState(att.constraint, physicsClientId=self.client)
+        force, torque = np.array(applied[:3]), np.array(applied[3:6])
+        axis = rot.as_matrix()[:, 2]
+        lever = rot.apply(att.com_in_cup)
+        moment = torque + np.cross(lever, force)  # about the cup centre
+        moment_perp = moment - (moment @ axis) * axis
+        along = float(force @ axis)  # > 0: the cup pushes the object (compression, no load)
+        shear = np.linalg.norm(force - along * axis)
+        att.pull = float(
+            max(0.0, -along) + shear + np.linalg.norm(moment_perp) / self.params.cup_radius_m
+        )
+        if drift > self.params.detach_distance_m or att.pull > hold:
+            self.release(broken=True)
+
+    def release(self, broken: bool = False) -> None:
+        """Drop the attachment (the object came off or the seal broke)."""
+        if self.attachment is not None:
+            p.removeConstraint(self.attachment.constraint, physicsClientId=self.client)
+            if broken:
+                self._broken = (self.attachment.body, self.params.reseal_delay_s)
+            self.attachment = None
+        if broken:
+            self.sealed_body, self.seal_quality = None, 0.0
+
+    @property
+    def attached_body(self) -> int | None:
+        return self.attachment.body if self.attachment else None

@@ -1,0 +1,256 @@
+"""Build a simulated world from a mission's ``world:`` section.
+
+Tables (size, height, pose, tilt), the storage box with its ArUco marker, objects on tables or
+on other objects (at a position or at random in a region, by the mission seed) and a person.
+Everything is static except the objects. Placement errors that only show when building (a
+region with no room left) raise :class:`WorldError` naming the key, like the loader does.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pybullet as p
+from scipy.spatial.transform import Rotation
+
+from top_app.missions.checks import footprint, object_names, overlaps
+from top_app.missions.loader import MissionError
+from top_app.missions.schema import MissionSpec, ObjectSpec, StorageBoxSpec, TableSpec
+from top_app.sim import textures
+from top_app.sim.object_catalog import load_object, object_type
+from top_app.sim.simulation import Body, Simulation
+
+MARKER_QUAD = Path(__file__).resolve().parents[2] / "models" / "markers" / "quad.obj"
+TABLE_TOP_THICKNESS = 0.03
+WALL = 0.01
+
+
+class WorldError(MissionError):
+    """A world that passed the schema but cannot be built (exit code 2)."""
+
+
+@dataclass(frozen=True)
+class Frame:
+    """A pose in the world; objects lie in the top frame of their support."""
+
+    position: np.ndarray
+    rotation: Rotation
+
+    def apply(self, local: np.ndarray) -> np.ndarray:
+        return self.position + self.rotation.apply(local)
+
+
+def table_top_frame(t: TableSpec) -> Frame:
+    """Origin at the centre of the top surface, x along the table's length, z its normal."""
+    tilt = Rotation.from_euler(t.tilt_axis, t.tilt_deg, degrees=True)
+    rotation = Rotation.from_euler("z", t.yaw_deg, degrees=True) * tilt
+    return Frame(np.array([t.x, t.y, t.size[2]]), rotation)
+
+
+def _static_compound(
+    sim: Simulation, boxes: list[tuple[np.ndarray, np.ndarray]], frame: Frame, rgba: list[float]
+) -> int:
+    """A static body made of boxes given as (centre, half extents) in ``frame``."""
+    c = sim.client
+    centres = [b[0].tolist() for b in boxes]
+    halves = [b[1].tolist() for b in boxes]
+    col = p.createCollisionShapeArray(
+        [p.GEOM_BOX] * len(boxes),
+        halfExtents=halves,
+        collisionFramePositions=centres,
+        physicsClientId=c,
+    )
+    vis = p.createVisualShapeArray(
+        [p.GEOM_BOX] * len(boxes),
+        halfExtents=halves,
+        visualFramePositions=centres,
+        rgbaColors=[rgba] * len(boxes),
+        physicsClientId=c,
+    )
+    return p.createMultiBody(
+        0, col, vis, frame.position.tolist(), frame.rotation.as_quat().tolist(), physicsClientId=c
+    )
+
+
+def build_table(sim: Simulation, t: TableSpec, texture_dir: Path | None) -> Body:
+    length, width, height = t.size
+    top = (
+        np.array([0, 0, -TABLE_TOP_THICKNESS / 2]),
+        np.array([length / 2, width / 2, TABLE_TOP_THICKNESS / 2]),
+    )
+    leg_h = height - TABLE_TOP_THICKNESS
+    legs = [
+        (
+            np.array(
+                [
+                    sx * (length / 2 - 0.04),
+                    sy * (width / 2 - 0.04),
+                    -TABLE_TOP_THICKNESS - leg_h / 2,
+                ]
+            ),
+            np.array([0.02, 0.02, leg_h / 2]),
+        )
+        for sx in (-1, 1)
+        for sy in (-1, 1)
+    ]
+    frame = table_top_frame(t)
+    body = _static_compound(sim, [top, *legs], frame, [0.72, 0.56, 0.38, 1])
+    tex = p.loadTexture(
+        str(textures.table_texture_path(texture_dir, t.texture_seed)), physicsClientId=sim.client
+    )
+    p.changeVisualShape(
+        body, -1, textureUniqueId=tex, rgbaColor=[1, 1, 1, 1], physicsClientId=sim.client
+    )
+    p.changeDynamics(body, -1, lateralFriction=0.6, physicsClientId=sim.client)
+    return sim.add_body(Body(t.name, body, "table", "table", t, {"top_frame": frame}))
+
+
+def build_storage_box(sim: Simulation, b: StorageBoxSpec, texture_dir: Path | None) -> Body:
+    """An open box; the marker plate faces out of its front wall (the box's -x side)."""
+    lx, ly, h = b.size
+    frame = Frame(np.array([b.x, b.y, 0.0]), Rotation.from_euler("z", b.yaw_deg, degrees=True))
+    half = np.array([lx / 2, ly / 2, h / 2])
+    parts = [
+        (np.array([0, 0, WALL / 2]), np.array([half[0], half[1], WALL / 2])),
+        (np.array([half[0] - WALL / 2, 0, h / 2]), np.array([WALL / 2, half[1], half[2]])),
+        (np.array([-half[0] + WALL / 2, 0, h / 2]), np.array([WALL / 2, half[1], half[2]])),
+        (np.array([0, half[1] - WALL / 2, h / 2]), np.array([half[0], WALL / 2, half[2]])),
+        (np.array([0, -half[1] + WALL / 2, h / 2]), np.array([half[0], WALL / 2, half[2]])),
+    ]
+    body = _static_compound(sim, parts, frame, [0.35, 0.45, 0.62, 1])
+    side = 0.8 * min(h, ly)
+    plate_rot = frame.rotation * Rotation.from_euler("y", -90, degrees=True)
+    plate_pos = frame.apply(np.array([-half[0] - 0.001, 0.0, h / 2]))
+    vis = p.createVisualShape(
+        p.GEOM_MESH,
+        fileName=str(MARKER_QUAD),
+        meshScale=[side, side, 1],
+        physicsClientId=sim.client,
+    )
+    plate = p.createMultiBody(
+        0, -1, vis, plate_pos.tolist(), plate_rot.as_quat().tolist(), physicsClientId=sim.client
+    )
+    tex = p.loadTexture(
+        str(textures.marker_texture_path(texture_dir, b.marker_id)), physicsClientId=sim.client
+    )
+    p.changeVisualShape(
+        plate, -1, textureUniqueId=tex, rgbaColor=[1, 1, 1, 1], physicsClientId=sim.client
+    )
+    marker_side = side * textures.marker_square_fraction()  # the black square, not the plate
+    info = {"frame": frame, "marker_body": plate, "marker_side_m": marker_side}
+    return sim.add_body(Body("storage_box", body, "storage_box", "storage_box", b, info))
+
+
+def _support_frame(sim: Simulation, on: str) -> Frame:
+    body = sim.bodies[on]
+    if body.kind == "table":
+        return body.info["top_frame"]
+    pos, quat = p.getBasePositionAndOrientation(body.id, physicsClientId=sim.client)
+    rot = Rotation.from_quat(quat)
+    size = object_type(body.type).size_m
+    return Frame(np.array(pos) + rot.apply([0, 0, size[2] / 2]), rot)
+
+
+def _support_extent(sim: Simulation, on: str) -> tuple[float, float]:
+    body = sim.bodies[on]
+    if body.kind == "table":
+        return body.spec.size[0], body.spec.size[1]
+    size = object_type(body.type).size_m
+    return size[0], size[1]
+
+
+def place_object(
+    sim: Simulation,
+    obj: ObjectSpec,
+    name: str,
+    index: int,
+    path: Path,
+    placed: dict[str, list[np.ndarray]],
+    texture_dir: Path | None,
+) -> Body:
+    kind = object_type(obj.type, obj.surface)
+    at, yaw = obj.at, obj.yaw_deg
+    if obj.region is not None:
+        (x0, y0), (x1, y1) = obj.region
+        for _ in range(200):
+            candidate = (float(sim.rng.uniform(x0, x1)), float(sim.rng.uniform(y0, y1)))
+            cand_yaw = yaw if yaw is not None else float(sim.rng.uniform(0, 360))
+            trial = obj.model_copy(update={"at": candidate, "region": None, "yaw_deg": cand_yaw})
+            corners = footprint(trial, kind.size_m)
+            half = np.array(_support_extent(sim, obj.on)) / 2
+            if (np.abs(corners) <= half).all() and not any(
+                overlaps(corners, c) for c in placed.get(obj.on, [])
+            ):
+                at, yaw = candidate, cand_yaw
+                break
+        else:
+            raise WorldError(
+                path,
+                f"no free place for the {obj.type} in region "
+                f"{[list(c) for c in obj.region]} on {obj.on!r} after 200 tries",
+                f"world.objects[{index}].region",
+            )
+    assert at is not None
+    fixed = obj.model_copy(update={"at": at, "region": None, "yaw_deg": yaw or 0.0})
+    placed.setdefault(obj.on, []).append(footprint(fixed, kind.size_m))
+    frame = _support_frame(sim, obj.on)
+    position = frame.apply(np.array([at[0], at[1], kind.size_m[2] / 2 + 0.0005]))
+    rotation = frame.rotation * Rotation.from_euler("z", yaw or 0.0, degrees=True)
+    body = load_object(
+        sim.client,
+        kind.name,
+        position.tolist(),
+        rotation.as_quat().tolist(),
+        side=obj.side,
+        surface=obj.surface,
+        texture_dir=texture_dir,
+    )
+    p.changeDynamics(body, -1, lateralFriction=kind.lateral_friction, physicsClientId=sim.client)
+    info = {"suction_surface": kind.suction_surface, "yaw_deg": yaw or 0.0, "at": at}
+    return sim.add_body(Body(name, body, "object", kind.name, obj, info))
+
+
+def _support_order(spec: MissionSpec, names: list[str]) -> list[int]:
+    """Objects in an order where every support is placed before what lies on it."""
+    index = {n: i for i, n in enumerate(names)}
+    order: list[int] = []
+    done: set[int] = set()
+
+    def visit(i: int) -> None:
+        if i in done:
+            return
+        on = spec.world.objects[i].on
+        if on in index:
+            visit(index[on])
+        done.add(i)
+        order.append(i)
+
+    for i in range(len(names)):
+        visit(i)
+    return order
+
+
+def build_world(
+    sim: Simulation,
+    spec: MissionSpec,
+    path: Path,
+    texture_dir: Path | None = None,
+    settle_s: float = 1.0,
+) -> None:
+    """Populate ``sim`` with the mission's world and let it come to rest."""
+    for table in spec.world.tables:
+        build_table(sim, table, texture_dir)
+    if spec.world.storage_box is not None:
+        build_storage_box(sim, spec.world.storage_box, texture_dir)
+    names = object_names(spec)
+    placed: dict[str, list[np.ndarray]] = {}
+    for i in _support_order(spec, names):
+        place_object(sim, spec.world.objects[i], names[i], i, path, placed, texture_dir)
+    if settle_s > 0:
+        sim.settle(settle_s)
+
+
+def yaw_of(quaternion: np.ndarray) -> float:
+    return float(Rotation.from_quat(quaternion).as_euler("zyx")[0])
