@@ -204,3 +204,70 @@ def test_gaze_at_puts_the_point_on_the_optical_axis(world, point):
     axis = pose.rotation.apply([0.0, 0.0, 1.0])
     angle = math.degrees(math.acos(axis @ to_point / np.linalg.norm(to_point)))
     assert angle < 0.2
+
+
+def test_region_placement_follows_the_seed(world):
+    """Objects placed at random in a region land in the same place for the same seed, and
+    elsewhere for another; they never overlap and stay on the desk."""
+    objs = [
+        {"type": "card", "on": "desk", "region": [[-0.2, -0.3], [0.2, 0.3]]},
+        {"type": "box", "on": "desk", "region": [[-0.2, -0.3], [0.2, 0.3]]},
+    ]
+    a, b, c = (world(objs, seed=s) for s in (3, 3, 4))
+    pa, pb, pc = (x.truth.pose("card")[0] for x in (a, b, c))
+    assert np.allclose(pa, pb) and not np.allclose(pa, pc)
+    for s in (a, b, c):
+        assert s.truth.location("card").kind == "on_table"
+        assert s.truth.location("box").kind == "on_table"
+
+
+def test_a_card_can_lie_on_the_box(world):
+    """Stacking (the thesis's missed 'card on the box'): the card rests on the box's top."""
+    s = world(
+        [
+            {"type": "box", "on": "desk", "at": [0.0, 0.0]},
+            {"type": "card", "on": "box", "at": [0.0, 0.0], "yaw_deg": 90},
+        ]
+    )
+    s.robot.wait(1.0)
+    assert s.truth.location("card") == s.truth.location("card").__class__("on_object", "box")
+    assert s.truth.pose("card")[0][2] == pytest.approx(TOP + 0.028 + 0.0004, abs=0.002)
+
+
+def test_a_person_crosses_the_room_at_the_set_time(world):
+    """The walker appears at its start at at_s and walks the line at its speed."""
+    s = world(
+        [],
+        world={
+            "events": [
+                {
+                    "at_s": 1.0,
+                    "type": "person_crossing",
+                    "from": [1.5, -1.0],
+                    "to": [1.5, 1.0],
+                    "speed": 1.0,
+                }
+            ]
+        },
+    )
+    walker = s.sim.bodies["walker_0"].id
+    import pybullet as p
+
+    def where():
+        return np.array(p.getBasePositionAndOrientation(walker, physicsClientId=s.sim.client)[0])
+
+    s.robot.wait(0.5)
+    assert np.linalg.norm(where()[:2] - [1.5, -1.0]) > 10  # not there yet
+    s.robot.wait(1.5)  # t = 2.0 s: one metre along
+    assert where()[:2] == pytest.approx([1.5, 0.0], abs=0.05)
+
+
+def test_move_base_drives_to_a_pose_and_odometry_follows(world):
+    """Base motion to a pose through the interface; odometry reports where it ended."""
+    from top_app.robot.types import Pose2D
+
+    s = world([])
+    assert s.robot.move_base(Pose2D(-0.4, 0.3, math.radians(120))).succeeded
+    pose = s.robot.base_pose()
+    assert (pose.x, pose.y) == pytest.approx((-0.4, 0.3), abs=0.003)
+    assert pose.yaw == pytest.approx(math.radians(120), abs=0.005)

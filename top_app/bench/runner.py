@@ -12,10 +12,9 @@ import time
 from pathlib import Path
 from typing import Any
 
-from top_app.bench import engine
+from top_app.bench import engine, sim
 
 NOT_BUILT_YET = {
-    "sim": "physics steps/s and render times (simulator, issue 3)",
     "detector": "detector latency and mAP against the OpenCV baseline (perception, issue 4)",
     "planning": "planner success and times side by side (motion, issue 5)",
     "mission": "demo mission wall and robot time (application, issue 6)",
@@ -28,6 +27,7 @@ def run_bench(out: Path, quick: bool) -> dict[str, Any]:
         "quick": quick,
         "machine": {"python": platform.python_version(), "processor": platform.machine()},
         "engine": engine.measure(quick),
+        "sim": sim.measure(quick),
         "missing": NOT_BUILT_YET,
     }
     results["bench_wall_s"] = round(time.perf_counter() - started, 2)
@@ -37,7 +37,7 @@ def run_bench(out: Path, quick: bool) -> dict[str, Any]:
 
 
 def to_markdown(results: dict[str, Any]) -> str:
-    e = results["engine"]
+    e, s = results["engine"], results["sim"]
     verdict = "meets" if e["meets_target"] else "MISSES"
     lines = [
         "# TOP bench" + (" (quick)" if results["quick"] else ""),
@@ -52,6 +52,22 @@ def to_markdown(results: dict[str, Any]) -> str:
         f"| plain Python loop over the same table (floor) | {e['plain_python_loop_per_s']:,} |",
         "",
         f"{e['transitions_per_execute']} transitions per execute.",
+        "",
+        "## Simulator: the robot and ten objects",
+        "",
+        "| measure | value | target |",
+        "|---|---:|---:|",
+        f"| physics steps/s, robot holding its pose (control, suction, bookkeeping) "
+        f"| {s['steps_per_s']:,} | >= {s['targets']['steps_per_s']:,} |",
+        f"| physics steps/s, stepping alone (no control loop) "
+        f"| {s['steps_per_s_without_control']:,} | |",
+        f"| real-time factor at {1 / 240:.4f} s steps | {s['real_time_factor']}x | |",
+        f"| head camera render 640x480 (ms) | {s['render_ms_640x480']} "
+        f"| <= {s['targets']['render_ms_640x480']} |",
+        f"| head camera render 320x240 (ms) | {s['render_ms_320x240']} "
+        f"| <= {s['targets']['render_ms_320x240']} |",
+        f"| head RGB-D frame 640x480 with depth realism (ms) "
+        f"| {s['head_rgbd_ms_640x480_with_depth_realism']} | |",
         "",
         "## Not measured yet",
         "",

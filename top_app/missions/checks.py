@@ -136,12 +136,12 @@ def _check_fit(spec, names, sizes, tables, path) -> None:
                 )
             continue
         corners = footprint(obj, sizes[i])
-        if (np.abs(corners) > half + _EPS).any():
+        if (np.abs(np.array(obj.at)) > half - _EPS).any():  # an overhang is fine, a fall is not
             raise MissionError(
                 path,
-                f"at {list(obj.at)} with yaw {obj.yaw_deg or 0.0} deg, "
-                f"the {obj.type} overhangs the top of {obj.on!r} "
-                f"({length:.3f} x {width:.3f} m)",
+                f"at {list(obj.at)} the {obj.type}'s centre is not over the top of "
+                f"{obj.on!r} ({length:.3f} x {width:.3f} m: x within +-{half[0]:.3f}, "
+                f"y within +-{half[1]:.3f}); it would fall",
                 f"{key}.at",
             )
         for j, other in placed.get(obj.on, []):

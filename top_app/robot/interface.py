@@ -110,6 +110,16 @@ class Robot(ABC):
     ) -> MotionResult:
         """Move the named joints to ``targets`` at their speed limits, in a straight line."""
 
+    def move_base(
+        self, pose: Pose2D, *, monitor: Monitor | None = None, cancel: threading.Event | None = None
+    ) -> MotionResult:
+        """Drive the holonomic base straight to ``pose`` (map frame), turning on the way."""
+        return self.move_joints(
+            {"base_x_joint": pose.x, "base_y_joint": pose.y, "base_yaw_joint": pose.yaw},
+            monitor=monitor,
+            cancel=cancel,
+        )
+
     @abstractmethod
     def gaze_at(
         self, point: Sequence[float] | np.ndarray, *, cancel: threading.Event | None = None

@@ -44,7 +44,7 @@ class Simulation:
         p.setTimeStep(self.dt, physicsClientId=self.client)
         p.setGravity(0, 0, -9.81, physicsClientId=self.client)
         p.setPhysicsEngineParameter(
-            deterministicOverlappingPairs=1, numSolverIterations=60, physicsClientId=self.client
+            deterministicOverlappingPairs=1, numSolverIterations=50, physicsClientId=self.client
         )
         self.bodies: dict[str, Body] = {}
         self._by_id: dict[int, Body] = {}

@@ -207,7 +207,14 @@ def place_object(
         surface=obj.surface,
         texture_dir=texture_dir,
     )
-    p.changeDynamics(body, -1, lateralFriction=kind.lateral_friction, physicsClientId=sim.client)
+    # resting objects may sleep (Bullet wakes them on contact): about twice the steps per second
+    p.changeDynamics(
+        body,
+        -1,
+        lateralFriction=kind.lateral_friction,
+        activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING,
+        physicsClientId=sim.client,
+    )
     info = {"suction_surface": kind.suction_surface, "yaw_deg": yaw or 0.0, "at": at}
     return sim.add_body(Body(name, body, "object", kind.name, obj, info))
 
