@@ -6,8 +6,7 @@ the outcome through the ground-truth module (as scoring will).
 
 from __future__ import annotations
 
-import pytest
-from worlds import UNDER_CUP, descend, lift_for, mission, over, session, smooth_move
+from worlds import UNDER_CUP, descend, lift_for, over, smooth_move
 
 TOP = 0.72  # desk height
 
@@ -32,20 +31,6 @@ def pick(s, cup_above: float = 0.75):
     sealed = r.suction().sucked
     smooth_move(r, {"arm_lift_joint": lift_for(0.82)}, 2.0)
     return result, sealed
-
-
-@pytest.fixture
-def world(tmp_path):
-    sessions = []
-
-    def make(objects, **extra):
-        s = session(tmp_path, mission(objects, **extra))
-        sessions.append(s)
-        return s
-
-    yield make
-    for s in sessions:
-        s.close()
 
 
 def test_a_sealed_card_lifts_and_stays_on_through_arm_motion(world):

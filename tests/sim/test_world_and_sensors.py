@@ -8,26 +8,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from worlds import UNDER_CUP, descend, lift_for, mission, over, session, smooth_move
+from worlds import UNDER_CUP, descend, lift_for, mission, over, smooth_move
 
 from top_app.cli import main
 from top_app.robot.types import MotionStatus
 
 TOP = 0.72
-
-
-@pytest.fixture
-def world(tmp_path):
-    made = []
-
-    def make(objects, **extra):
-        s = session(tmp_path, mission(objects, **extra))
-        made.append(s)
-        return s
-
-    yield make
-    for s in made:
-        s.close()
 
 
 def test_the_person_takes_the_object_and_the_wrist_feels_the_pull(world):

@@ -143,6 +143,20 @@ class Container(State):
         with self._lock:
             self._active.pop(label, None)
 
+    def _step(self, label: str, local: UserData) -> str:
+        """Run child ``label`` once; ``preempted`` (with its event) if it did not run or was
+        preempted. Containers that run children one at a time share this."""
+        child = self._enter_child(label)
+        if child is None:
+            return PREEMPTED
+        try:
+            outcome = self._run_child(child, local)
+        finally:
+            self._leave_child(label)
+        if outcome == PREEMPTED:
+            self._emit("transition", self.clock.now(), label, outcome, PREEMPTED)
+        return outcome
+
     def _run_child(self, child: State, local: UserData) -> str:
         view = StateView(
             local, child.path, child.input_keys, child.output_keys, self._remappings[child.label]

@@ -58,15 +58,8 @@ class Iterator(Container):
             local[self._item_key] = item
             if self._index_key is not None:
                 local[self._index_key] = index
-            child = self._enter_child(label)
-            if child is None:
-                return PREEMPTED
-            try:
-                outcome = self._run_child(child, local)
-            finally:
-                self._leave_child(label)
+            outcome = self._step(label, local)
             if outcome == PREEMPTED:
-                self._emit("transition", clock.now(), label, outcome, PREEMPTED)
                 return PREEMPTED
             if outcome in self._loop:
                 last = index == len(items) - 1

@@ -71,15 +71,8 @@ class StateMachine(Container):
         label = self._initial
         assert label is not None  # validate() guarantees it
         while True:
-            child = self._enter_child(label)
-            if child is None:
-                return PREEMPTED
-            try:
-                outcome = self._run_child(child, local)
-            finally:
-                self._leave_child(label)
+            outcome = self._step(label, local)
             if outcome == PREEMPTED:
-                self._emit("transition", clock.now(), label, outcome, PREEMPTED)
                 return PREEMPTED
             target = self._transitions[label][outcome]
             if target not in self._outcomes and self.preempt_requested:

@@ -18,7 +18,21 @@ from typing import Any
 from top_app.engine.errors import InputMutationError, UserDataError
 
 
-class UserData(MutableMapping[str, Any]):
+class _Attributes:
+    """``ud.key`` as a spelling of ``ud["key"]`` (SMACH users write it so)."""
+
+    __slots__ = ()
+
+    def __getattr__(self, key: str) -> Any:
+        if key.startswith("_"):
+            raise AttributeError(key)
+        return self[key]  # type: ignore[index]
+
+    def __setattr__(self, key: str, value: Any) -> None:
+        self[key] = value  # type: ignore[index]
+
+
+class UserData(_Attributes, MutableMapping[str, Any]):
     """A plain blackboard of named values; ``ud["key"]`` and ``ud.key`` both work."""
 
     def __init__(self, initial: Mapping[str, Any] | None = None, **values: Any) -> None:
@@ -47,14 +61,6 @@ class UserData(MutableMapping[str, Any]):
     def __len__(self) -> int:
         return len(self._data)
 
-    def __getattr__(self, key: str) -> Any:
-        if key.startswith("_"):
-            raise AttributeError(key)
-        return self[key]
-
-    def __setattr__(self, key: str, value: Any) -> None:
-        self[key] = value
-
     def __repr__(self) -> str:
         return f"UserData({self._data!r})"
 
@@ -71,7 +77,7 @@ def fingerprint(value: Any) -> bytes | None:
         return None
 
 
-class StateView:
+class StateView(_Attributes):
     """What one state sees of its parent's blackboard: declared keys only, remapped."""
 
     __slots__ = ("_owner", "_read", "_remap", "_seen", "_store", "_write")
@@ -127,14 +133,6 @@ class StateView:
     def get(self, key: str, default: Any = None) -> Any:
         """Read a declared input key, or ``default`` when nothing has written it yet."""
         return self[key] if key in self else default  # noqa: SIM401 - self.get is this
-
-    def __getattr__(self, key: str) -> Any:
-        if key.startswith("_"):
-            raise AttributeError(key)
-        return self[key]
-
-    def __setattr__(self, key: str, value: Any) -> None:
-        self[key] = value
 
     def check_inputs(self) -> None:
         """Raise if an input-only value read through this view was changed since it was read."""
