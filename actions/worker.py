@@ -147,6 +147,11 @@ class GoalContext:
     def cancel_requested(self) -> bool:
         return self._handle.cancel_requested
 
+    @property
+    def cancel_event(self) -> threading.Event:
+        """Set on cancel; pass it to robot motions so they stop promptly too."""
+        return self._handle._cancel
+
     def feedback(self, message: Any) -> None:
         """Publish a feedback message (kept as the handle's latest; callbacks run here)."""
         self._handle._publish(message)

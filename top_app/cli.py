@@ -42,6 +42,44 @@ def build_parser() -> argparse.ArgumentParser:
     scene.add_argument("--seed", type=int, default=None, help="override the mission's seed")
     scene.set_defaults(func=commands.scene)
 
+    ds = sub.add_parser("dataset", help="render a labelled detection data set (COCO JSON)")
+    ds.add_argument("--out", metavar="DIR", required=True)
+    ds.add_argument("--images", type=int, required=True)
+    ds.add_argument("--seed", type=int, default=0)
+    ds.add_argument(
+        "--split",
+        choices=["train", "heldout"],
+        default="train",
+        help="heldout over-represents the hard cases, from other seeds",
+    )
+    ds.add_argument("--workers", type=int, default=2, help="parallel render processes")
+    ds.set_defaults(func=commands.dataset)
+
+    tr = sub.add_parser(
+        "train-detector",
+        help="train the detector from scratch on the CPU, "
+        "then evaluate it and write its model card",
+    )
+    tr.add_argument("--data", metavar="DIR", required=True)
+    tr.add_argument("--out", metavar="DIR", default="models/detector/")
+    tr.add_argument("--epochs", type=int, default=14)
+    tr.add_argument("--batch", type=int, default=16)
+    tr.add_argument("--seed", type=int, default=0)
+    tr.set_defaults(func=commands.train_detector)
+
+    ev = sub.add_parser(
+        "eval-detector",
+        help="mAP per class, centre error and latency of the detector and of the OpenCV baseline",
+    )
+    ev.add_argument(
+        "--data",
+        metavar="DIR",
+        help="a data set (default: the shipped held-out set, regenerated deterministically)",
+    )
+    ev.add_argument("--json", metavar="FILE", help="also write the results as JSON")
+    ev.add_argument("--model", metavar="DIR", help="weights folder (default models/detector/)")
+    ev.set_defaults(func=commands.eval_detector)
+
     graph = sub.add_parser("graph", help="export a state machine as Mermaid or Graphviz DOT")
     graph.add_argument(
         "--machine",

@@ -4,7 +4,18 @@
 from top_app.commands.bench import bench
 from top_app.commands.common import MACHINES, BadInput
 from top_app.commands.demo import demo
+from top_app.commands.detector import dataset, eval_detector, train_detector
 from top_app.commands.graph import graph
 from top_app.commands.scene import scene
 
-__all__ = ["MACHINES", "BadInput", "bench", "demo", "graph", "scene"]
+__all__ = [
+    "MACHINES",
+    "BadInput",
+    "bench",
+    "dataset",
+    "demo",
+    "eval_detector",
+    "graph",
+    "scene",
+    "train_detector",
+]

@@ -1,0 +1,118 @@
+"""The find worker: detect the requested object in the head camera and localise it.
+
+As in the thesis's Find_Object_Action_Server: a missing object is a known outcome, not an
+error, so the goal succeeds with ``found=False`` and says what was seen instead; before giving
+up, the robot lowers its head for a second, slightly different look. Among several objects of
+the requested class it takes the one nearest the lower image edge (the thesis's rule), or the
+best-scored or nearest one if the goal says so.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any, Literal, Protocol
+
+import numpy as np
+
+from actions.worker import GoalContext, Worker
+from top_app.perception.detector.infer import Detection
+from top_app.perception.localize import ObjectEstimate, localize
+from top_app.robot.interface import Robot
+from top_app.robot.types import CameraFrame
+
+Choice = Literal["lowest", "best", "nearest"]
+
+
+class DetectorLike(Protocol):
+    def detect(self, rgb: np.ndarray, threshold: float = ...) -> list[Detection]: ...
+
+
+@dataclass(frozen=True)
+class FindGoal:
+    label: str  # detector class: card, box or coin
+    threshold: float = 0.6
+    choose: Choice = "lowest"
+    looks: int = 2  # the second look is with the head lowered
+    look_down_rad: float = 0.2
+
+
+@dataclass
+class FindResult:
+    found: bool
+    label: str
+    estimate: ObjectEstimate | None = None
+    detection: Detection | None = None
+    instead: list[str] = field(default_factory=list)  # what else was seen (thesis: "coin")
+    looks: int = 0
+    detection_time_s: float = 0.0
+    frame: CameraFrame | None = None
+
+    def summary(self) -> dict[str, Any]:
+        return {
+            "found": self.found,
+            "label": self.label,
+            "looks": self.looks,
+            "instead": self.instead,
+            "detection_time_s": round(self.detection_time_s, 4),
+            "estimate": None if self.estimate is None else self.estimate.to_dict(),
+        }
+
+
+class FindWorker(Worker[FindGoal, FindResult]):
+    def __init__(self, robot: Robot, detector: DetectorLike, table_finder=None) -> None:
+        super().__init__(name="find", clock=robot.clock)
+        self.robot = robot
+        self.detector = detector
+        self.table_finder = table_finder  # frame -> (point, normal) | None, for shiny objects
+
+    def _pick(self, goal: FindGoal, matches: list[Detection], frame: CameraFrame) -> Detection:
+        if goal.choose == "best":
+            return max(matches, key=lambda d: d.score)
+        if goal.choose == "nearest":
+            depth = frame.depth
+            return min(
+                matches,
+                key=lambda d: (
+                    float(np.nanmedian(depth[d.mask]))
+                    if depth is not None and np.isfinite(depth[d.mask]).any()
+                    else np.inf
+                ),
+            )
+        return max(matches, key=lambda d: d.box[3])  # lowest in the image: nearest the robot
+
+    def run(self, goal: FindGoal, ctx: GoalContext) -> FindResult:
+        result = FindResult(False, goal.label)
+        seen: set[str] = set()
+        for look in range(goal.looks):
+            ctx.check_cancel()
+            if look > 0:
+                tilt = self.robot.joint_state()["head_tilt_joint"] - goal.look_down_rad
+                self.robot.move_joints({"head_tilt_joint": tilt}, cancel=ctx.cancel_event)
+            frame = self.robot.head_rgbd()
+            result.looks = look + 1
+            if frame.dropped:
+                ctx.feedback({"look": look + 1, "dropped_frame": True})
+                continue
+            start = time.perf_counter()
+            detections = self.detector.detect(frame.rgb, threshold=goal.threshold)
+            result.detection_time_s += time.perf_counter() - start
+            matches = [d for d in detections if d.label == goal.label]
+            seen |= {d.label for d in detections if d.label != goal.label}
+            ctx.feedback({"look": look + 1, "seen": sorted(d.label for d in detections)})
+            if not matches:
+                continue
+            chosen = self._pick(goal, matches, frame)
+            table = self.table_finder(frame) if self.table_finder is not None else None
+            estimate = localize(chosen, frame, table)
+            if estimate is None:
+                continue
+            result.found, result.estimate, result.detection, result.frame = (
+                True,
+                estimate,
+                chosen,
+                frame,
+            )
+            break
+        result.instead = sorted(seen)
+        return result

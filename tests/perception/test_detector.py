@@ -1,0 +1,199 @@
+"""The detector's pieces: training targets, decoding, the COCO evaluation, and a tiny training
+run that must learn three synthetic shapes (so the whole training path is exercised)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+import torch
+from pycocotools import mask as mask_utils
+
+from top_app.perception.detector import baseline
+from top_app.perception.detector.evaluate import evaluate
+from top_app.perception.detector.infer import Detection, decode
+from top_app.perception.detector.model import STRIDE, TinyTOP
+from top_app.perception.detector.targets import IGNORE, Instance, make_targets
+from top_app.perception.detector.train import TrainConfig, train
+
+H, W = 256, 320
+
+
+def shapes_image(rng: np.random.Generator):
+    """A grey table with a white card, a red box and a gold coin at random places."""
+    image = np.full((H, W, 3), rng.integers(70, 130), np.uint8)
+    image = np.clip(image + rng.normal(0, 6, image.shape), 0, 255).astype(np.uint8)
+    objects = []
+    for label, colour, size in (
+        ("card", (245, 245, 240), (44, 28)),
+        ("box", (200, 25, 55), (40, 34)),
+        ("coin", (205, 160, 60), (12, 12)),
+    ):
+        for _ in range(50):
+            x, y = int(rng.integers(4, W - size[0] - 4)), int(rng.integers(4, H - size[1] - 4))
+            if all(abs(x - o[1]) > 50 or abs(y - o[2]) > 45 for o in objects):
+                break
+        m = np.zeros((H, W), np.uint8)
+        if label == "coin":
+            cv2.circle(m, (x + 6, y + 6), 6, 1, -1)
+        else:
+            m[y : y + size[1], x : x + size[0]] = 1
+        image[m.astype(bool)] = colour
+        objects.append((label, x, y, m.astype(bool)))
+    return image, objects
+
+
+def write_coco(root: Path, n: int, seed: int) -> Path:
+    rng = np.random.default_rng(seed)
+    (root / "images").mkdir(parents=True)
+    cats = [{"id": 1, "name": "card"}, {"id": 2, "name": "box"}, {"id": 3, "name": "coin"}]
+    ids = {c["name"]: c["id"] for c in cats}
+    images, anns = [], []
+    for i in range(n):
+        image, objects = shapes_image(rng)
+        name = f"{i:06d}.png"
+        cv2.imwrite(str(root / "images" / name), cv2.cvtColor(image, cv2.COLOR_RGB2BGR))
+        images.append({"id": i, "file_name": name, "width": W, "height": H})
+        for label, _, _, m in objects:
+            rle = mask_utils.encode(np.asfortranarray(m.astype(np.uint8)))
+            bbox = [float(v) for v in mask_utils.toBbox(rle)]
+            rle["counts"] = rle["counts"].decode()
+            anns.append(
+                {
+                    "id": len(anns) + 1,
+                    "image_id": i,
+                    "category_id": ids[label],
+                    "segmentation": rle,
+                    "bbox": bbox,
+                    "area": float(m.sum()),
+                    "iscrowd": 0,
+                    "distance_m": 1.0,
+                }
+            )
+    (root / "annotations.json").write_text(
+        json.dumps({"images": images, "annotations": anns, "categories": cats})
+    )
+    return root
+
+
+def test_targets_put_a_peak_at_each_centre_and_ignore_crowds():
+    """A card gets a 1.0 peak at its centre cell with its log size; an ignored one only
+    zeroes the loss weight and marks its pixels as ignore."""
+    card = np.zeros((H, W), bool)
+    card[40:68, 100:144] = True
+    faint = np.zeros((H, W), bool)
+    faint[200:204, 20:24] = True
+    t = make_targets(
+        [
+            Instance(0, np.array([100.0, 40, 144, 68]), card, False),
+            Instance(2, np.array([20.0, 200, 24, 204]), faint, True),
+        ],
+        H,
+        W,
+        3,
+    )
+    cx, cy = 122 // STRIDE, 54 // STRIDE
+    assert t.heatmap[0, cy, cx] == 1.0 and t.heatmap[0].max() == 1.0
+    assert t.heatmap[2].max() == 0.0
+    assert t.sizes[0].tolist() == pytest.approx([np.log(44), np.log(28)])
+    assert t.heat_weight[50, 5] == 0.0 and t.heat_weight[cy, cx] == 1.0
+    assert t.semantic[cy, cx] == 1 and t.semantic[50, 5] == IGNORE
+
+
+def test_decode_turns_peaks_into_boxes_and_suppresses_duplicates():
+    """Two neighbouring peaks of one object give one detection with the encoded box."""
+    gh, gw = H // STRIDE, W // STRIDE
+    out = {
+        "heatmap": torch.full((1, 3, gh, gw), -9.0),
+        "size": torch.zeros(1, 2, gh, gw),
+        "offset": torch.zeros(1, 2, gh, gw),
+        "mask": torch.zeros(1, 4, gh, gw),
+    }
+    out["heatmap"][0, 1, 20, 30] = 4.0
+    out["heatmap"][0, 1, 20, 32] = 3.0  # same object, weaker duplicate
+    out["size"][0, :, 20, 30] = torch.log(torch.tensor([40.0, 32.0]))
+    out["size"][0, :, 20, 32] = torch.log(torch.tensor([40.0, 32.0]))
+    out["offset"][0, :, 20, 30] = 0.5
+    out["mask"][0, 2, 16:25, 25:36] = 5.0
+    (det,) = decode(out, H, W, ("card", "box", "coin"), threshold=0.3)
+    assert det.label == "box" and det.score == pytest.approx(torch.sigmoid(torch.tensor(4.0)))
+    assert det.box == pytest.approx((122 - 20, 82 - 16, 122 + 20, 82 + 16))
+    assert det.mask.any() and not det.mask[0, 0]
+
+
+def test_evaluation_scores_perfect_and_empty_detectors(tmp_path):
+    """pycocotools gives 1.0 to the labels themselves and 0 to a detector that sees nothing."""
+    data = write_coco(tmp_path / "set", 4, seed=1)
+    coco = json.loads((data / "annotations.json").read_text())
+    names = {c["id"]: c["name"] for c in coco["categories"]}
+
+    def oracle(rgb: np.ndarray) -> list[Detection]:
+        image = next(
+            i
+            for i in coco["images"]
+            if np.array_equal(
+                cv2.cvtColor(cv2.imread(str(data / "images" / i["file_name"])), cv2.COLOR_BGR2RGB),
+                rgb,
+            )
+        )
+        out = []
+        for a in coco["annotations"]:
+            if a["image_id"] == image["id"]:
+                x, y, w, h = a["bbox"]
+                rle = {
+                    "size": a["segmentation"]["size"],
+                    "counts": a["segmentation"]["counts"].encode(),
+                }
+                out.append(
+                    Detection(
+                        names[a["category_id"]],
+                        1.0,
+                        (x, y, x + w, y + h),
+                        mask_utils.decode(rle).astype(bool),
+                    )
+                )
+        return out
+
+    perfect = evaluate(oracle, data)
+    empty = evaluate(lambda rgb: [], data)
+    for cls in ("card", "box", "coin"):
+        assert perfect[cls]["map50"] == pytest.approx(1.0)
+        assert perfect[cls]["center_error_mm"] == pytest.approx(0.0)
+        assert empty[cls]["map50"] == 0.0
+    assert perfect["images"] == 4
+
+
+def test_the_opencv_baseline_finds_clean_synthetic_shapes(tmp_path):
+    """The baseline is weak on renders, but it must work where its assumptions hold."""
+    data = write_coco(tmp_path / "set", 4, seed=2)
+    scores = evaluate(baseline.detect, data)
+    assert scores["card"]["map50"] > 0.5 and scores["box"]["map50"] > 0.5
+
+
+def test_a_short_training_run_learns_three_shapes(tmp_path):
+    """Training end to end (data loading, targets, losses, saving) on synthetic shapes: after
+    a couple of hundred steps the model finds each class where it is."""
+    data = write_coco(tmp_path / "train", 24, seed=3)
+    out = tmp_path / "model"
+    cfg = TrainConfig(epochs=40, batch=8, crop=(H, W), lr=4e-3, width=16, seed=0)
+    config = train(data, out, cfg)
+    assert (out / "tinytop.pt").is_file() and config["width"] == 16
+    from top_app.perception.detector.infer import Detector
+
+    detector = Detector(out)
+    test = write_coco(tmp_path / "test", 6, seed=4)
+    scores = evaluate(lambda rgb: detector.detect(rgb, threshold=0.2), test)
+    assert scores["card"]["map50"] > 0.7 and scores["box"]["map50"] > 0.7
+    assert scores["coin"]["map50"] > 0.5
+
+
+def test_tinytop_output_shapes_and_size():
+    """Stride-4 outputs for a 640x480 frame; the weights stay far below the 20 MB budget."""
+    model = TinyTOP(32).eval()
+    with torch.inference_mode():
+        out = model(torch.zeros(1, 3, 480, 640))
+    assert out["heatmap"].shape == (1, 3, 120, 160) and out["mask"].shape == (1, 4, 120, 160)
+    assert sum(p.numel() for p in model.parameters()) * 4 / 1e6 < 20

@@ -1,0 +1,104 @@
+"""``top dataset``, ``top train-detector`` and ``top eval-detector``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import tempfile
+from pathlib import Path
+
+from top_app.commands.common import BadInput
+
+HELDOUT_IMAGES = 60
+HELDOUT_SEED = 1000
+
+
+def dataset(args: argparse.Namespace) -> int:
+    from top_app.perception.dataset import generate
+
+    if args.images < 1:
+        raise BadInput(f"--images must be at least 1, got {args.images}")
+    path = generate(Path(args.out), args.images, args.seed, split=args.split, workers=args.workers)
+    print(f"wrote {args.images} images and {path}")
+    return 0
+
+
+def default_heldout(cache: Path | None = None) -> Path:
+    """The shipped evaluation set, regenerated deterministically when not cached."""
+    from top_app.perception.dataset import generate
+
+    root = cache or Path(tempfile.gettempdir()) / f"top-heldout-{HELDOUT_SEED}-{HELDOUT_IMAGES}"
+    if not (root / "annotations.json").is_file():
+        generate(root, HELDOUT_IMAGES, HELDOUT_SEED, split="heldout", workers=2)
+    return root
+
+
+def _check_data(path: str | None) -> Path | None:
+    if path is None:
+        return None
+    data = Path(path)
+    if not (data / "annotations.json").is_file():
+        raise BadInput(f"--data {path}: no annotations.json there (make one with top dataset)")
+    return data
+
+
+def evaluate_both(data: Path, model_dir: Path | None = None):
+    from top_app.perception.detector import baseline
+    from top_app.perception.detector.evaluate import evaluate
+    from top_app.perception.detector.infer import MODEL_DIR, Detector
+
+    detector = Detector(model_dir or MODEL_DIR)
+    return evaluate(detector.detect, data), evaluate(baseline.detect, data)
+
+
+def eval_detector(args: argparse.Namespace) -> int:
+    from top_app.perception.detector.evaluate import write_json
+
+    data = _check_data(args.data) or default_heldout()
+    model_dir = Path(args.model) if args.model else None
+    ours, base = evaluate_both(data, model_dir)
+    print(f"{'':8} {'mAP@0.5':>9} {'mAP@.5:.95':>11} {'centre mm':>10}   baseline mAP@0.5")
+    for cls in ("card", "box", "coin"):
+        o, b = ours[cls], base[cls]
+        print(
+            f"{cls:8} {o['map50']:>9.3f} {o['map50_95']:>11.3f} "
+            f"{o['center_error_mm'] or float('nan'):>10.2f}   {b['map50']:.3f}"
+        )
+    print(
+        f"latency: {ours['latency_ms']} ms per frame (baseline {base['latency_ms']} ms), "
+        f"{ours['images']} images from {data}"
+    )
+    if args.json:
+        write_json(Path(args.json), ours, base)
+        print(f"wrote {args.json}")
+    return 0
+
+
+def train_detector(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from top_app.perception.detector.model_card import write_model_card
+    from top_app.perception.detector.train import TrainConfig, train
+
+    data = _check_data(args.data)
+    out = Path(args.out)
+    cfg = TrainConfig(epochs=args.epochs, seed=args.seed, batch=args.batch)
+    bar = tqdm(total=None, unit="step", desc="training")
+
+    def progress(step: int, total: int, losses: dict[str, float]) -> None:
+        bar.total = total
+        bar.update(1)
+        bar.set_postfix({k: f"{v:.3f}" for k, v in losses.items()})
+
+    config = train(data, out, cfg, progress)
+    bar.close()
+    config["weights_mb"] = round((out / "tinytop.pt").stat().st_size / 1e6, 2)
+    heldout = default_heldout()
+    ours, base = evaluate_both(heldout, out)
+    config["heldout"] = {"detector": ours, "baseline": base}
+    (out / "config.json").write_text(json.dumps(config, indent=2) + "\n", encoding="utf-8")
+    write_model_card(
+        out / "MODEL_CARD.md", config, ours, base, {"images": HELDOUT_IMAGES, "seed": HELDOUT_SEED}
+    )
+    print(f"wrote {out / 'tinytop.pt'}, config.json and MODEL_CARD.md")
+    return 0

@@ -1,0 +1,180 @@
+"""Where a detected object is: position, yaw and surface normal in the map frame.
+
+The thesis took the depth at the centre pixel of the bounding box; TOP uses every depth pixel
+inside the mask. It fits a plane to them (robust to the edge pixels that see the table behind),
+projects all mask pixels onto that plane, and takes the centre and the long side's direction
+from their minimum-area rectangle, so a partly occluded card or a tilted table still yields a
+good estimate. Shiny objects (coins) return almost no depth: their mask is then intersected
+with the table plane raised by the object's known thickness.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from top_app.perception.detector.infer import Detection
+from top_app.perception.pointcloud import camera_to_map, depth_to_points
+from top_app.robot.types import CameraFrame
+
+#: nominal thickness (m) of each detector class: object knowledge, like a CAD model
+THICKNESS = {"card": 0.0008, "box": 0.028, "coin": 0.0023}
+MIN_DEPTH_POINTS = 25
+
+
+@dataclass(frozen=True)
+class ObjectEstimate:
+    label: str
+    position: np.ndarray  # centre of the top surface, map frame
+    normal: np.ndarray  # unit normal of the top surface, pointing up
+    yaw: float  # direction of the long side in the map's x-y plane, radians in (-pi/2, pi/2]
+    extent: tuple[float, float]  # length and width of the visible top surface (m)
+    depth_points: int
+    method: str  # "depth" or "table_plane"
+    score: float
+
+    def to_dict(self) -> dict:
+        return {
+            "label": self.label,
+            "x": float(self.position[0]),
+            "y": float(self.position[1]),
+            "z": float(self.position[2]),
+            "yaw_deg": math.degrees(self.yaw),
+            "normal": [float(v) for v in self.normal],
+            "extent_m": list(self.extent),
+            "depth_points": self.depth_points,
+            "method": self.method,
+            "score": self.score,
+        }
+
+
+def depth_tolerance(distance: float, fx: float, baseline: float = 0.075) -> float:
+    """How far a depth point on a plane may stray from it: three sigma of structured-light
+    noise plus one disparity step (1/8 pixel), both growing with the square of distance."""
+    return 0.002 + 3 * (0.0012 + 0.0019 * (distance - 0.4) ** 2) + distance**2 / (fx * baseline * 8)
+
+
+def fit_plane(
+    points: np.ndarray,
+    inlier_m: float = 0.003,
+    min_up: float = 0.7,
+    hypotheses: int = 80,
+    seed: int = 0,
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """The top surface among the mask's points: (centre, unit normal pointing up, support).
+
+    A mask also covers the sides of a box and edge pixels that see the table behind, so the
+    plane is chosen by RANSAC among roughly upward-facing planes (``normal.z >= min_up``, which
+    admits tables tilted by up to 45 degrees), then refit by least squares on its inliers.
+    """
+    rng = np.random.default_rng(seed)
+    best, best_count = None, -1
+    for _ in range(hypotheses):
+        a, b, c = points[rng.choice(len(points), 3, replace=False)]
+        n = np.cross(b - a, c - a)
+        norm = np.linalg.norm(n)
+        if norm < 1e-9:
+            continue
+        n = n / norm if n[2] >= 0 else -n / norm
+        if n[2] < min_up:
+            continue
+        count = int((np.abs((points - a) @ n) < inlier_m).sum())
+        if count > best_count:
+            best, best_count = (a, n), count
+    if best is None:
+        best = (points.mean(axis=0), np.array([0.0, 0.0, 1.0]))
+    keep = np.abs((points - best[0]) @ best[1]) < inlier_m
+    sel = points[keep] if keep.sum() >= 3 else points
+    centre = sel.mean(axis=0)
+    normal = np.linalg.svd(sel - centre, full_matrices=False)[2][-1]
+    normal = normal if normal[2] >= 0 else -normal
+    return centre, normal / np.linalg.norm(normal), int(keep.sum())
+
+
+def _rays(frame: CameraFrame, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    info = frame.info  # pixel (row, col) has its centre at (col + 0.5, row + 0.5)
+    d = np.column_stack(
+        [(cols + 0.5 - info.cx) / info.fx, (rows + 0.5 - info.cy) / info.fy, np.ones(len(rows))]
+    )
+    return camera_to_map(d, frame) - frame.pose.position  # directions in the map frame
+
+
+def _on_plane(frame: CameraFrame, mask: np.ndarray, centre: np.ndarray, normal: np.ndarray):
+    rows, cols = np.nonzero(mask)
+    dirs = _rays(frame, rows.astype(float), cols.astype(float))
+    origin = frame.pose.position
+    denom = dirs @ normal
+    ok = np.abs(denom) > 1e-6
+    t = ((centre - origin) @ normal) / np.where(ok, denom, 1.0)
+    ok &= t > 0
+    return origin + dirs[ok] * t[ok, None]
+
+
+def _top_face_pixels(
+    frame: CameraFrame,
+    mask: np.ndarray,
+    centre: np.ndarray,
+    normal: np.ndarray,
+    inlier_m: float = 0.004,
+) -> np.ndarray:
+    """Mask pixels whose depth lies on the fitted top plane, projected exactly onto it."""
+    points = depth_to_points(frame, mask)
+    on = points[np.abs((points - centre) @ normal) < inlier_m]
+    return on - np.outer((on - centre) @ normal, normal)
+
+
+def _plane_axes(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """In-plane axes: ``a`` is the map x axis projected on the plane, ``b`` completes it."""
+    ref = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    a = ref - (ref @ normal) * normal
+    a /= np.linalg.norm(a)
+    return a, np.cross(normal, a)
+
+
+def localize(
+    detection: Detection, frame: CameraFrame, table: tuple[np.ndarray, np.ndarray] | None = None
+) -> ObjectEstimate | None:
+    """Estimate from the mask's depth; ``table`` = (point, normal) of the table plane, used
+    when the object gives too little depth. None when neither is possible."""
+    mask = detection.mask
+    core = cv2.erode(mask.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
+    points = depth_to_points(frame, core if core.sum() >= MIN_DEPTH_POINTS else mask)
+    method = "depth"
+    if len(points) >= MIN_DEPTH_POINTS:
+        inlier = depth_tolerance(
+            float(np.median(np.linalg.norm(points - frame.pose.position, axis=1))), frame.info.fx
+        )
+        centre, normal, support = fit_plane(points, inlier)
+    elif table is not None:
+        normal = np.asarray(table[1], float) / np.linalg.norm(table[1])
+        centre = np.asarray(table[0], float) + normal * THICKNESS.get(detection.label, 0.0)
+        method, support = "table_plane", len(points)
+    else:
+        return None
+    if method == "depth":  # the top face only: side faces would stretch the rectangle
+        on_plane = _top_face_pixels(frame, mask, centre, normal, inlier)
+    else:
+        on_plane = _on_plane(frame, mask, centre, normal)
+    if len(on_plane) < 3:
+        return None
+    a, b = _plane_axes(normal)
+    local = np.column_stack([(on_plane - centre) @ a, (on_plane - centre) @ b]).astype(np.float32)
+    (cx, cy), (w, h), angle = cv2.minAreaRect(local)
+    position = centre + cx * a + cy * b
+    long_axis = math.radians(angle) if w >= h else math.radians(angle + 90.0)
+    direction = math.cos(long_axis) * a + math.sin(long_axis) * b
+    yaw = math.atan2(direction[1], direction[0])
+    yaw = (yaw + math.pi / 2) % math.pi - math.pi / 2  # a side has no sign
+    return ObjectEstimate(
+        detection.label,
+        position,
+        normal,
+        yaw,
+        (max(w, h), min(w, h)),
+        support,
+        method,
+        detection.score,
+    )
