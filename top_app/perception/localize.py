@@ -95,9 +95,9 @@ def fit_plane(
 
 
 def _rays(frame: CameraFrame, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
-    info = frame.info  # pixel (row, col) has its centre at (col + 0.5, row + 0.5)
+    info = frame.info  # OpenCV convention: pixel (row, col) is centred at (u, v) = (col, row)
     d = np.column_stack(
-        [(cols + 0.5 - info.cx) / info.fx, (rows + 0.5 - info.cy) / info.fy, np.ones(len(rows))]
+        [(cols - info.cx) / info.fx, (rows - info.cy) / info.fy, np.ones(len(rows))]
     )
     return camera_to_map(d, frame) - frame.pose.position  # directions in the map frame
 

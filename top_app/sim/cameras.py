@@ -35,12 +35,17 @@ def view_matrix(position: np.ndarray, quaternion: np.ndarray) -> list[float]:
 
 
 def projection_matrix(info: CameraInfo, near: float = 0.05, far: float = 8.0) -> list[float]:
-    """OpenGL projection (column-major) matching the intrinsics, principal point included."""
+    """OpenGL projection (column-major) matching the intrinsics, principal point included.
+
+    Intrinsics follow OpenCV: pixel (col, row) has its centre at (u, v) = (col, row). OpenGL
+    puts pixel edges at integers, so the principal point moves by half a pixel here.
+    """
     w, h = info.width, info.height
+    cx, cy = info.cx + 0.5, info.cy + 0.5
     proj = np.array(
         [
-            [2 * info.fx / w, 0.0, 1 - 2 * info.cx / w, 0.0],
-            [0.0, 2 * info.fy / h, 2 * info.cy / h - 1, 0.0],
+            [2 * info.fx / w, 0.0, 1 - 2 * cx / w, 0.0],
+            [0.0, 2 * info.fy / h, 2 * cy / h - 1, 0.0],
             [0.0, 0.0, -(far + near) / (far - near), -2 * far * near / (far - near)],
             [0.0, 0.0, -1.0, 0.0],
         ]
