@@ -59,6 +59,14 @@ class FindResult:
         }
 
 
+def table_from_frame(frame: CameraFrame) -> tuple[np.ndarray, np.ndarray] | None:
+    """(point, normal) of the table under the objects, from the same frame's depth."""
+    from top_app.perception.table_plane import find_table
+
+    table = find_table(frame)
+    return None if table is None else (table.centre, table.normal)
+
+
 class FindWorker(Worker[FindGoal, FindResult]):
     def __init__(self, robot: Robot, detector: DetectorLike, table_finder=None) -> None:
         super().__init__(name="find", clock=robot.clock)

@@ -24,6 +24,12 @@ from top_app.perception.detector.infer import Detection
 DetectFn = Callable[[np.ndarray], list[Detection]]
 
 
+def image_path(data: Path, file_name: str) -> Path:
+    """COCO file names are relative to the data set folder, or to its ``images/`` folder."""
+    direct = data / file_name
+    return direct if direct.is_file() else data / "images" / file_name
+
+
 def _quiet(fn: Callable[[], Any]) -> Any:
     with contextlib.redirect_stdout(io.StringIO()):
         return fn()
@@ -50,7 +56,7 @@ def evaluate(detect: DetectFn, data: Path, fx: float = 537.5) -> dict[str, Any]:
     results, latencies, errors = [], [], {n: [] for n in names.values()}
     for image_id in sorted(gt.getImgIds()):
         info = gt.loadImgs(image_id)[0]
-        rgb = cv2.cvtColor(cv2.imread(str(data / "images" / info["file_name"])), cv2.COLOR_BGR2RGB)
+        rgb = cv2.cvtColor(cv2.imread(str(image_path(data, info["file_name"]))), cv2.COLOR_BGR2RGB)
         scale = info["width"] / 640.0
         start = time.perf_counter()
         detections = detect(rgb)

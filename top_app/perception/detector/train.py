@@ -20,6 +20,7 @@ import torch
 from pycocotools import mask as mask_utils
 from torch.nn import functional as F
 
+from top_app.perception.detector.evaluate import image_path
 from top_app.perception.detector.infer import CONFIG, WEIGHTS
 from top_app.perception.detector.model import CLASSES, STRIDE, TinyTOP
 from top_app.perception.detector.targets import IGNORE, Instance, Targets, make_targets
@@ -52,7 +53,7 @@ def load_samples(data: Path, classes: tuple[str, ...] = CLASSES) -> list[Sample]
         by_image.setdefault(ann["image_id"], []).append(ann)
     samples = []
     for info in coco["images"]:
-        bgr = cv2.imread(str(data / "images" / info["file_name"]), cv2.IMREAD_COLOR)
+        bgr = cv2.imread(str(image_path(data, info["file_name"])), cv2.IMREAD_COLOR)
         if bgr is None:
             raise FileNotFoundError(f"{data / 'images' / info['file_name']}: unreadable image")
         image = cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
