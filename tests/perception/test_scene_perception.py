@@ -234,6 +234,7 @@ def test_voxel_maps_of_two_views_merge(scene):
 
 # -- the storage box marker ----------------------------------------------------------------------
 
+
 def _look_at_box(s, m):
     """Drive to the map's drop point and look at the middle of the box's front wall."""
     wp = m.spec.map.waypoints[m.spec.map.drop_point]
@@ -251,7 +252,7 @@ def test_the_storage_box_is_located_from_its_marker(scene):
     s, m = scene(ROOT / "missions" / "demo.yaml")
     frame = _look_at_box(s, m)
     b = m.spec.world.storage_box
-    side = s.sim.bodies["storage_box"].info["marker_side_m"]  # the printed size, a map fact
+    side = m.spec.world.storage_box.marker_side()  # the printed size, a map fact
     markers = detect_markers(frame, side)
     assert [mk.id for mk in markers] == [b.marker_id]
     mk = markers[0]
@@ -272,7 +273,7 @@ def test_the_storage_box_is_located_from_its_marker(scene):
 def test_other_dictionaries_and_ids_are_not_reported(scene):
     s, m = scene(ROOT / "missions" / "demo.yaml")
     frame = _look_at_box(s, m)
-    side = s.sim.bodies["storage_box"].info["marker_side_m"]
+    side = m.spec.world.storage_box.marker_side()
     assert detect_markers(frame, side, ids={3}) == []
     assert detect_markers(frame, side, dictionary=cv2.aruco.DICT_6X6_250) == []
     assert detect_markers(replace(frame, dropped=True), side) == []

@@ -80,6 +80,23 @@ class StorageBoxSpec(Spec):
     yaw_deg: Finite = 0.0
     size: tuple[Positive, Positive, Positive] = (0.3, 0.25, 0.2)
     marker_id: Annotated[int, Field(ge=0, le=49)] = 7  # ArUco DICT_4X4_50
+    marker_size_m: Positive | None = None  # the printed black square; default 0.6 x min(h, w)
+
+    def marker_side(self) -> float:
+        """Side of the marker's black square, centred on the outside of the front (-x) wall:
+        a fact the robot knows, like the map, to measure the box's pose from its marker."""
+        return self.marker_size_m or 0.6 * min(self.size[1], self.size[2])
+
+    @model_validator(mode="after")
+    def _marker_fits(self) -> StorageBoxSpec:
+        wall = min(self.size[1], self.size[2])
+        # the black square fills 3/4 of the printed plate (textures.marker_square_fraction)
+        if self.marker_size_m is not None and self.marker_size_m / 0.75 > wall:
+            raise ValueError(
+                f"marker_size_m {self.marker_size_m} with its white border does "
+                f"not fit on the front wall ({self.size[1]} x {self.size[2]} m)"
+            )
+        return self
 
 
 class ObjectSpec(Spec):

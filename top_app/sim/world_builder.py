@@ -120,7 +120,7 @@ def build_storage_box(sim: Simulation, b: StorageBoxSpec, texture_dir: Path | No
         (np.array([0, -half[1] + WALL / 2, h / 2]), np.array([half[0], WALL / 2, half[2]])),
     ]
     body = _static_compound(sim, parts, frame, [0.35, 0.45, 0.62, 1])
-    side = 0.8 * min(h, ly)
+    side = b.marker_side() / textures.marker_square_fraction()  # the plate, white border too
     plate_rot = frame.rotation * Rotation.from_euler("y", -90, degrees=True)
     plate_pos = frame.apply(np.array([-half[0] - 0.001, 0.0, h / 2]))
     vis = p.createVisualShape(
@@ -138,7 +138,7 @@ def build_storage_box(sim: Simulation, b: StorageBoxSpec, texture_dir: Path | No
     p.changeVisualShape(
         plate, -1, textureUniqueId=tex, rgbaColor=[1, 1, 1, 1], physicsClientId=sim.client
     )
-    marker_side = side * textures.marker_square_fraction()  # the black square, not the plate
+    marker_side = b.marker_side()
     info = {"frame": frame, "marker_body": plate, "marker_side_m": marker_side}
     return sim.add_body(Body("storage_box", body, "storage_box", "storage_box", b, info))
 
