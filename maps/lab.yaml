@@ -1,5 +1,6 @@
-# The thesis's lab (chapter 5): the robot starts 40 cm in front of a small desk (base front to
-# desk edge), gazing at a point 1 m ahead and 0.3 m up in its base frame. The storage box stands
+# The thesis's lab (chapter 5): the robot starts 40 cm from a small desk (base centre to the
+# desk's front edge), gazing at a point 1 m ahead and 0.3 m up in its base frame, so the whole
+# desk top is in view and the arm needs the base to reach the far side. The storage box stands
 # to the robot's left, the handover point behind it.
 waypoints:
   start: {x: 0.0, y: 0.0, yaw_deg: 0, gaze: [1.0, 0.0, 0.3]}

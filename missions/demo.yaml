@@ -5,7 +5,7 @@ seed: 0
 map: ../maps/lab.yaml
 world:
   tables:
-    - {name: desk, x: 0.81, y: 0.0, yaw_deg: 0, size: [0.4, 0.8, 0.72]}
+    - {name: desk, x: 0.60, y: 0.0, yaw_deg: 0, size: [0.4, 0.8, 0.72]}
   storage_box: {x: 0.0, y: 1.55, yaw_deg: 90, size: [0.3, 0.25, 0.2], marker_id: 7}
   objects:
     - {type: card, on: desk, at: [-0.05, 0.05], yaw_deg: 90, side: front}

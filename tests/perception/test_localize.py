@@ -24,7 +24,7 @@ from top_app.perception.localize import localize
 from top_app.sim.cameras import render
 from top_app.sim.session import start_session
 
-DESK = {"name": "desk", "x": 0.81, "y": 0.0, "size": [0.4, 0.8, 0.72]}
+DESK = {"name": "desk", "x": 0.60, "y": 0.0, "size": [0.4, 0.8, 0.72]}
 
 
 def session(tmp_path, objects, desk=DESK):

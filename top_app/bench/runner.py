@@ -12,10 +12,9 @@ import time
 from pathlib import Path
 from typing import Any
 
-from top_app.bench import engine, sim
+from top_app.bench import detector, engine, sim
 
 NOT_BUILT_YET = {
-    "detector": "detector latency and mAP against the OpenCV baseline (perception, issue 4)",
     "planning": "planner success and times side by side (motion, issue 5)",
     "mission": "demo mission wall and robot time (application, issue 6)",
 }
@@ -28,6 +27,7 @@ def run_bench(out: Path, quick: bool) -> dict[str, Any]:
         "machine": {"python": platform.python_version(), "processor": platform.machine()},
         "engine": engine.measure(quick),
         "sim": sim.measure(quick),
+        "detector": detector.measure(quick),
         "missing": NOT_BUILT_YET,
     }
     results["bench_wall_s"] = round(time.perf_counter() - started, 2)
@@ -37,7 +37,7 @@ def run_bench(out: Path, quick: bool) -> dict[str, Any]:
 
 
 def to_markdown(results: dict[str, Any]) -> str:
-    e, s = results["engine"], results["sim"]
+    e, s, d = results["engine"], results["sim"], results["detector"]
     verdict = "meets" if e["meets_target"] else "MISSES"
     lines = [
         "# TOP bench" + (" (quick)" if results["quick"] else ""),
@@ -68,6 +68,19 @@ def to_markdown(results: dict[str, Any]) -> str:
         f"| <= {s['targets']['render_ms_320x240']} |",
         f"| head RGB-D frame 640x480 with depth realism (ms) "
         f"| {s['head_rgbd_ms_640x480_with_depth_realism']} | |",
+        "",
+        "## Detector: TinyTOP beside the OpenCV baseline, held-out renders",
+        "",
+        "| | card mAP@0.5 | box mAP@0.5 | coin mAP@0.5 | ms per 640x480 frame |",
+        "|---|---:|---:|---:|---:|",
+        f"| TinyTOP | {d['map50_per_class']['card']} | {d['map50_per_class']['box']} | "
+        f"{d['map50_per_class']['coin']} "
+        f"| {d['ms_per_frame']} (target <= {d['target_ms']}) |",
+        f"| OpenCV colour and contour | {d['baseline_map50_per_class']['card']} | "
+        f"{d['baseline_map50_per_class']['box']} | {d['baseline_map50_per_class']['coin']} "
+        f"| {d['baseline_ms_per_frame']} |",
+        "",
+        f"{d['images']} held-out images.",
         "",
         "## Not measured yet",
         "",

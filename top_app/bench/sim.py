@@ -41,7 +41,7 @@ def bench_mission(root: Path, width: int = 640, height: int = 480) -> Path:
             "viewpoints": ["start"],
         },
         "world": {
-            "tables": [{"name": "desk", "x": 0.81, "y": 0.0, "size": [0.4, 0.8, 0.72]}],
+            "tables": [{"name": "desk", "x": 0.60, "y": 0.0, "size": [0.4, 0.8, 0.72]}],
             "objects": _TEN_OBJECTS,
         },
         "sim": {"head_camera": [width, height]},
