@@ -67,6 +67,12 @@ def test_states_workers_perception_and_the_robot_interface_never_touch_the_simul
     assert bad == []
 
 
+def test_planning_never_reads_the_simulation():
+    """The planner checks collisions in its own pybullet client, filled from perception."""
+    bad = offenders(sources("top_app/planning"), lambda n: n.startswith("top_app.sim"))
+    assert bad == []
+
+
 def test_ground_truth_is_read_only_where_outcomes_are_scored():
     """Only the session (which hands it to scoring) imports the ground-truth module."""
     allowed = {"top_app/sim/session.py", "top_app/sim/ground_truth.py"}

@@ -1,0 +1,168 @@
+"""Straight-line moves of the suction cup: descend onto an object, lift, back off.
+
+A pick's last centimetres must be a straight line along the cup axis, or the rim slides over
+the card and pushes it away (as the thesis's hand did). The line is followed as a dense chain
+of IK solutions, each from the previous one, in small steps, the cup's orientation held; every
+step is checked for collisions (the caller names what the cup may touch, e.g. the table and
+the target, in ``ignore``), and joint jumps are refused. The result is a joint trajectory at a
+given cup speed with a gentle ramp, slowed wherever a joint would exceed its speed limit.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Collection, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from top_app.planning.collision import CollisionWorld
+from top_app.planning.kinematics import CupJacobian, cup_pose, solve_dls
+from top_app.planning.robot_model import MOVING, YAW, Limits, weighted_distance
+from top_app.robot.types import JointTrajectory
+
+N = len(MOVING)
+STEP = 0.005  # m of cup travel between IK solutions
+MAX_JUMP = 0.05  # weighted joint distance allowed per step (a 5 mm step needs about 5 mm)
+
+
+@dataclass(frozen=True)
+class CartesianResult:
+    """A straight cup move: ``configurations`` (full, CONTROLLED order) and their timing.
+
+    ``fraction`` of the distance was reached; when ``ok`` is False the trajectory covers that
+    fraction only (None if not even one step), and ``reason`` is ik_failed, jump or collision.
+    """
+
+    ok: bool
+    trajectory: JointTrajectory | None
+    configurations: list[np.ndarray] = field(default_factory=list)
+    fraction: float = 0.0
+    reason: str = ""
+    details: tuple[str, ...] = ()
+
+
+def _times(
+    s: np.ndarray, qs: list[np.ndarray], limits: Limits, speed: float, acceleration: float
+) -> np.ndarray:
+    """Times at cup arc lengths ``s``: a trapezoidal speed profile, stretched where a joint
+    would exceed its speed limit between two configurations."""
+    total = float(s[-1])
+    ramp = speed**2 / acceleration  # distance to speed up and slow down together
+    if total < ramp:
+        v_peak = math.sqrt(total * acceleration)
+        t_acc, t_total = v_peak / acceleration, 2 * v_peak / acceleration
+    else:
+        v_peak = speed
+        t_acc = speed / acceleration
+        t_total = 2 * t_acc + (total - ramp) / speed
+
+    def t_of(x: float) -> float:
+        d_acc = 0.5 * acceleration * t_acc**2
+        if x <= d_acc:
+            return math.sqrt(2 * x / acceleration)
+        if x >= total - d_acc:
+            return t_total - math.sqrt(max(2 * (total - x) / acceleration, 0.0))
+        return t_acc + (x - d_acc) / v_peak
+
+    nominal = np.array([t_of(float(x)) for x in s])
+    vel = limits.velocity[:N]
+    times = [0.0]
+    for k in range(1, len(s)):
+        dq = np.abs(qs[k][:N] - qs[k - 1][:N])
+        dt = max(nominal[k] - nominal[k - 1], float(np.max(dq / vel)), 1e-4)
+        times.append(times[-1] + dt)
+    return np.array(times)
+
+
+def move_cup(
+    world: CollisionWorld,
+    q_start: Sequence[float] | np.ndarray,
+    direction: Sequence[float],
+    distance: float,
+    *,
+    speed: float = 0.05,
+    acceleration: float = 0.25,
+    step: float = STEP,
+    ignore: Collection[str] = (),
+    check_collisions: bool = True,
+    move_base: bool = True,
+) -> CartesianResult:
+    """Move the cup ``distance`` metres along the map-frame ``direction`` in a straight line,
+    its orientation fixed, from ``q_start`` (full configuration). ``move_base=False`` keeps the
+    base still (then only moves the arm can make exactly are possible, e.g. vertical ones)."""
+    q_start = np.asarray(q_start, dtype=float)
+    d = np.asarray(direction, dtype=float)
+    d = d / np.linalg.norm(d)
+    start = cup_pose(world, q_start)
+    rotation = start.rotation.as_matrix()
+    head = q_start[N:].copy()
+    kin = CupJacobian(world, head)
+    lim = world.limits
+    lower, upper = lim.lower[:N].copy(), lim.upper[:N].copy()
+    x0 = q_start[:N]
+    lower[YAW], upper[YAW] = x0[YAW] - math.pi, x0[YAW] + math.pi
+    if not move_base:
+        lower[:3], upper[:3] = x0[:3], x0[:3]
+    else:
+        lower[:2], upper[:2] = x0[:2] - 0.5, x0[:2] + 0.5
+    n = max(1, math.ceil(abs(distance) / step))
+    qs = [q_start.copy()]
+    reason, details = "", ()
+    if check_collisions:
+        bad = world.collisions(q_start, ignore)
+        if bad:
+            return CartesianResult(False, None, qs, 0.0, "collision", tuple(bad))
+    x = x0.copy()
+    for k in range(1, n + 1):
+        target = start.position + d * (distance * k / n)
+        nxt = solve_dls(kin, x, target, rotation, lower, upper, 30, 2e-4, 1e-3)
+        if nxt is None:
+            reason = "ik_failed"
+            break
+        if weighted_distance(nxt, x) > MAX_JUMP:
+            reason = "jump"
+            break
+        q = kin.full(nxt)
+        if check_collisions and world.in_collision(q, ignore):
+            reason, details = "collision", tuple(world.collisions(q, ignore))
+            break
+        x = nxt
+        qs.append(q)
+    fraction = (len(qs) - 1) / n
+    trajectory = None
+    if len(qs) > 1:
+        s = np.abs(distance) * np.arange(len(qs)) / n
+        times = _times(s, qs, lim, speed, acceleration)
+        trajectory = JointTrajectory(MOVING, times, np.array([q[:N] for q in qs]))
+    return CartesianResult(not reason, trajectory, qs, fraction, reason, details)
+
+
+def move_along_axis(
+    world: CollisionWorld, q_start: Sequence[float] | np.ndarray, distance: float, **kwargs
+) -> CartesianResult:
+    """Move the cup along its own axis: positive ``distance`` goes out of the cup (descend
+    onto a surface), negative backs off. Keywords as for :func:`move_cup`."""
+    axis = cup_pose(world, q_start).rotation.as_matrix()[:, 2]
+    return move_cup(world, q_start, axis, distance, **kwargs)
+
+
+def descend(
+    world: CollisionWorld, q_start: Sequence[float] | np.ndarray, distance: float, **kwargs
+) -> CartesianResult:
+    """Approach along the cup axis by ``distance`` m (the pick's and the lay-down's last part)."""
+    return move_along_axis(world, q_start, abs(distance), **kwargs)
+
+
+def back_off(
+    world: CollisionWorld, q_start: Sequence[float] | np.ndarray, distance: float, **kwargs
+) -> CartesianResult:
+    """Retreat against the cup axis by ``distance`` m."""
+    return move_along_axis(world, q_start, -abs(distance), **kwargs)
+
+
+def lift(
+    world: CollisionWorld, q_start: Sequence[float] | np.ndarray, height: float, **kwargs
+) -> CartesianResult:
+    """Raise the cup straight up (map z) by ``height`` m, orientation held."""
+    return move_cup(world, q_start, (0.0, 0.0, 1.0), abs(height), **kwargs)
