@@ -9,37 +9,24 @@ from __future__ import annotations
 
 import math
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 from scipy.spatial.transform import Rotation
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "sim"))
 
-from top_app.missions.loader import load_mission
+from desks import DESK, THESIS_POSITIONS, desk_session
+
 from top_app.perception.detector.infer import Detection
 from top_app.perception.localize import localize
 from top_app.sim.cameras import render
-from top_app.sim.session import start_session
-
-DESK = {"name": "desk", "x": 0.60, "y": 0.0, "size": [0.4, 0.8, 0.72]}
 
 
 def session(tmp_path, objects, desk=DESK):
-    data = {
-        "name": "loc",
-        "map": {
-            "waypoints": {"start": {"x": 0, "y": 0, "yaw_deg": 0, "gaze": [1.0, 0.0, 0.3]}},
-            "start": "start",
-            "viewpoints": ["start"],
-        },
-        "world": {"tables": [desk], "objects": objects},
-    }
-    path = tmp_path / "m.yaml"
-    path.write_text(yaml.safe_dump(data))
-    return start_session(load_mission(path))
+    return desk_session(tmp_path / "m.yaml", objects, desk)
 
 
 def oracle(s, name: str, frame) -> Detection:
@@ -64,17 +51,6 @@ def top_centre(s, name: str, thickness: float) -> tuple[np.ndarray, np.ndarray, 
 def _yaw_error(a: float, b: float) -> float:
     d = (a - b + math.pi / 2) % math.pi - math.pi / 2
     return abs(math.degrees(d))
-
-
-# the thesis's five card positions (x along the desk's depth, y across): 1 and 2 vertical and
-# horizontal, 3 and 4 near the desk's front edge, 5 far
-THESIS_POSITIONS = [
-    ([-0.05, 0.1], 0),
-    ([-0.05, 0.1], 90),
-    ([-0.15, -0.15], 0),
-    ([-0.15, 0.15], 45),
-    ([0.14, 0.0], 0),
-]
 
 
 @pytest.mark.parametrize(("at", "yaw"), THESIS_POSITIONS)
@@ -115,9 +91,12 @@ def test_a_shiny_coin_is_placed_on_the_table_plane(tmp_path):
     s = session(tmp_path, [{"type": "coin", "on": "desk", "at": [-0.05, 0.05]}])
     frame = s.robot.head_rgbd()
     det = oracle(s, "coin", frame)
-    assert np.isfinite(frame.depth[det.mask]).sum() < 25  # too little to fit a plane
+    assert np.isnan(frame.depth[det.mask]).mean() > 0.8  # the sensor mostly gets nothing back
+    depth = frame.depth.copy()
+    depth[det.mask] = np.nan  # the worst case: not one return from the coin
+    frame = replace(frame, depth=depth)
     assert localize(det, frame) is None  # without a table plane there is nothing to go on
-    table = (np.array([0.86, 0.0, 0.72]), np.array([0.0, 0.0, 1.0]))
+    table = (np.array([0.60, 0.0, 0.72]), np.array([0.0, 0.0, 1.0]))
     est = localize(det, frame, table)
     truth, _, _ = top_centre(s, "coin", 0.0023)
     assert est.method == "table_plane"

@@ -1,0 +1,106 @@
+"""The find worker with the shipped detector, on the thesis's scenes and the cases its
+detector failed: spam in front of the card, a card on the box, the tilted table, look-alikes,
+and a scene without the target (not found after the second, lower look)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from desks import DESK, THESIS_POSITIONS, desk_session
+from scipy.spatial.transform import Rotation
+
+from actions import run_worker
+from actions.find import FindGoal, FindWorker
+from top_app.perception.detector.infer import Detector
+
+
+@pytest.fixture(scope="module")
+def detector():
+    return Detector()
+
+
+@pytest.fixture
+def find(tmp_path, detector):
+    sessions = []
+
+    def run(objects, label="card", desk=DESK, **goal):
+        s = desk_session(tmp_path / f"m{len(sessions)}.yaml", objects, desk)
+        sessions.append(s)
+        result = run_worker(FindWorker(s.robot, detector), FindGoal(label, **goal)).value
+        return s, result
+
+    yield run
+    for s in sessions:
+        s.close()
+
+
+def top_of(s, name: str, thickness: float) -> np.ndarray:
+    pos, quat = s.truth.pose(name)
+    return pos + Rotation.from_quat(quat).apply([0, 0, thickness / 2])
+
+
+@pytest.mark.parametrize(("at", "yaw"), THESIS_POSITIONS)
+def test_the_card_is_found_at_the_thesis_positions(find, at, yaw):
+    """Experiment 1's five positions: found on the first look, within 5 mm."""
+    s, r = find([{"type": "card", "on": "desk", "at": at, "yaw_deg": yaw}])
+    assert r.found and r.looks == 1
+    assert np.linalg.norm(r.estimate.position - top_of(s, "card", 0.0008)) < 0.005
+
+
+def test_the_card_is_found_with_spam_in_front_of_it(find):
+    """Experiment 3 (thesis: found 2 of 5): spam between the robot and the card."""
+    s, r = find(
+        [
+            {"type": "card", "on": "desk", "at": [0.05, 0.0], "yaw_deg": 90},
+            {"type": "spam", "on": "desk", "at": [-0.1, 0.02]},
+            {"type": "mustard", "on": "desk", "at": [0.0, -0.2]},
+        ]
+    )
+    assert r.found
+    assert np.linalg.norm(r.estimate.position - top_of(s, "card", 0.0008)) < 0.008
+
+
+def test_a_card_on_the_box_and_the_box_under_it_are_both_found(find, detector):
+    """The thesis's Figure 5.4a: the card lying on the gelatin box."""
+    objects = [
+        {"type": "box", "on": "desk", "at": [0.0, 0.0]},
+        {"type": "card", "on": "box", "at": [0.0, 0.0], "yaw_deg": 90},
+    ]
+    s, card = find(objects, "card")
+    assert card.found
+    assert np.linalg.norm(card.estimate.position - top_of(s, "card", 0.0008)) < 0.008
+    s2, box = find(objects, "box")
+    assert box.found
+    assert np.linalg.norm(box.estimate.position[:2] - top_of(s2, "box", 0.028)[:2]) < 0.02
+
+
+def test_the_card_on_the_tilted_table(find):
+    """Experiment 5: the desk tilted by 10 degrees; the normal comes out tilted too."""
+    s, r = find([{"type": "card", "on": "desk", "at": [0.0, 0.0]}], desk={**DESK, "tilt_deg": 10})
+    assert r.found
+    assert np.linalg.norm(r.estimate.position - top_of(s, "card", 0.0008)) < 0.005
+    assert math.degrees(math.acos(r.estimate.normal[2])) == pytest.approx(10, abs=2)
+
+
+def test_the_box_among_look_alikes(find):
+    """Experiment 4's confusion (a card reported instead of the box): box and card side by
+    side, each found as itself."""
+    objects = [
+        {"type": "box", "on": "desk", "at": [0.0, 0.12]},
+        {"type": "card", "on": "desk", "at": [0.0, -0.1]},
+        {"type": "spam", "on": "desk", "at": [0.12, 0.3]},
+    ]
+    s, box = find(objects, "box")
+    assert box.found
+    assert np.linalg.norm(box.estimate.position - top_of(s, "box", 0.028)) < 0.008
+    assert "card" in box.instead
+
+
+def test_no_target_means_not_found_after_the_second_look(find):
+    """Nothing to find: two looks (the second with the head lowered), then not found, with
+    what was seen instead."""
+    s, r = find([{"type": "box", "on": "desk", "at": [0.0, 0.0]}], "card")
+    assert not r.found and r.looks == 2 and r.instead == ["box"]
+    assert s.robot.joint_state()["head_tilt_joint"] < -0.7  # it looked lower the second time
