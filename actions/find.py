@@ -31,7 +31,7 @@ class DetectorLike(Protocol):
 @dataclass(frozen=True)
 class FindGoal:
     label: str  # detector class: card, box or coin
-    threshold: float = 0.6
+    threshold: float = 0.5
     choose: Choice = "lowest"
     looks: int = 2  # the second look is with the head lowered
     look_down_rad: float = 0.2

@@ -175,7 +175,7 @@ class SettingsSpec(Spec):
     planner: str = "RRTstar"
     planning_time_s: Positive = 1.0
     planning_attempts: Annotated[int, Field(ge=1, le=50)] = 1
-    detection_threshold: Probability = 0.6
+    detection_threshold: Probability = 0.5
     approach_offset_m: Annotated[float, Field(ge=0.0, le=0.5, allow_inf_nan=False)] = 0.10
 
 

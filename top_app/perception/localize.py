@@ -23,7 +23,6 @@ from top_app.robot.types import CameraFrame
 #: nominal thickness (m) of each detector class: object knowledge, like a CAD model
 THICKNESS = {"card": 0.0008, "box": 0.028, "coin": 0.0023}
 MIN_DEPTH_POINTS = 25
-FLAT_M = 0.005  # thinner than this, an object's top is coplanar with its table in depth
 
 
 @dataclass(frozen=True)
@@ -127,45 +126,6 @@ def _top_face_pixels(
     return on - np.outer((on - centre) @ normal, normal)
 
 
-def _within_box(detection: Detection) -> np.ndarray:
-    """The mask clipped to the detection's own box (masks are grown a little for safety)."""
-    x0, y0, x1, y1 = detection.box
-    clip = np.zeros_like(detection.mask)
-    clip[int(y0) : int(np.ceil(y1)), int(x0) : int(np.ceil(x1))] = True
-    clipped = detection.mask & clip
-    return clipped if clipped.any() else detection.mask
-
-
-def _box_centre_on_plane(
-    detection: Detection, frame: CameraFrame, centre: np.ndarray, normal: np.ndarray
-) -> np.ndarray | None:
-    """The object's centre from its box: the box's four edge midpoints meet the plane at the
-    object's extreme points, whose mean is the centre of a symmetric object. (The ray through
-    the box's centre pixel would land short: perspective draws the near half larger.)"""
-    x0, y0, x1, y1 = detection.box
-    cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
-    # boxes follow COCO (pixel i spans [i, i + 1)); the camera model follows OpenCV (pixel i is
-    # centred at i): the extreme pixels of the box are at x0 and x1 - 1 there
-    cx, cy = cx - 0.5, cy - 0.5
-    edges = [(cx, y0), (cx, y1 - 1.0), (x0, cy), (x1 - 1.0, cy)]
-    points = [_on_plane_rays(frame, u, v, centre, normal) for u, v in edges]
-    if any(p is None for p in points):
-        return None
-    return np.mean(points, axis=0)
-
-
-def _on_plane_rays(
-    frame: CameraFrame, u: float, v: float, centre: np.ndarray, normal: np.ndarray
-) -> np.ndarray | None:
-    """Where the ray through image point (u, v) meets the plane, or None."""
-    direction = _rays(frame, np.array([v]), np.array([u]))[0]
-    denom = float(direction @ normal)
-    if abs(denom) < 1e-9:
-        return None
-    t = float((centre - frame.pose.position) @ normal) / denom
-    return frame.pose.position + t * direction if t > 0 else None
-
-
 def _plane_axes(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """In-plane axes: ``a`` is the map x axis projected on the plane, ``b`` completes it."""
     ref = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
@@ -179,8 +139,7 @@ def localize(
 ) -> ObjectEstimate | None:
     """Estimate from the mask's depth; ``table`` = (point, normal) of the table plane, used
     when the object gives too little depth. None when neither is possible."""
-    flat = THICKNESS.get(detection.label, 0.0) < FLAT_M
-    mask = _within_box(detection) if flat else detection.mask
+    mask = detection.mask
     core = cv2.erode(mask.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
     points = depth_to_points(frame, core if core.sum() >= MIN_DEPTH_POINTS else mask)
     method = "depth"
@@ -205,11 +164,6 @@ def localize(
     local = np.column_stack([(on_plane - centre) @ a, (on_plane - centre) @ b]).astype(np.float32)
     (cx, cy), (w, h), angle = cv2.minAreaRect(local)
     position = centre + cx * a + cy * b
-    if flat:  # the table beside a card or coin is coplanar with it, so a mask that spills onto
-        # the table cannot be trimmed by depth; the box centre's ray is steadier there
-        from_box = _box_centre_on_plane(detection, frame, centre, normal)
-        if from_box is not None:
-            position = from_box
     long_axis = math.radians(angle) if w >= h else math.radians(angle + 90.0)
     direction = math.cos(long_axis) * a + math.sin(long_axis) * b
     yaw = math.atan2(direction[1], direction[0])
