@@ -6,23 +6,11 @@ import math
 
 import numpy as np
 import pytest
-from planning_scenes import DESK_TOP, DOWN, NEUTRAL_Q, above_target, desk_world
+from planning_scenes import DESK_TOP
 
 from top_app.planning.cartesian import back_off, descend, lift
-from top_app.planning.kinematics import cup_pose, solve_cup_pose
+from top_app.planning.kinematics import cup_pose
 from top_app.planning.robot_model import MOVING
-
-
-@pytest.fixture(scope="module")
-def world():
-    w = desk_world(padding=0.01)
-    yield w
-    w.close()
-
-
-@pytest.fixture(scope="module")
-def pregrasp(world):
-    return solve_cup_pose(world, above_target(0.0, 0.0, 0.1), DOWN, 0.0, NEUTRAL_Q)[0]
 
 
 def test_descent_goes_ten_centimetres_straight_down_with_the_axis_fixed(world, pregrasp):

@@ -7,33 +7,12 @@ import math
 
 import numpy as np
 import pytest
-from planning_scenes import DOWN, NEUTRAL_Q, TARGET, above_target, desk_world, pick_pose
+from planning_scenes import DOWN, NEUTRAL_Q, TARGET, pick_pose
 
 from top_app.planning import planner as planning
 from top_app.planning.kinematics import cup_pose, solve_cup_pose
 from top_app.planning.planner import motion_free, plan, plan_to_cup_pose
 from top_app.planning.robot_model import path_cost, weighted_distance
-
-
-@pytest.fixture(scope="module")
-def world():
-    w = desk_world(padding=0.01)
-    yield w
-    w.close()
-
-
-@pytest.fixture(scope="module")
-def bare():
-    """The same scene without padding: the robot's true geometry, to verify paths on."""
-    w = desk_world(padding=0.0)
-    yield w
-    w.close()
-
-
-@pytest.fixture(scope="module")
-def pregrasp(world):
-    """The cup 10 cm above the card, between the two spam cans."""
-    return solve_cup_pose(world, above_target(0.0, 0.0, 0.1), DOWN, 0.0, NEUTRAL_Q)[0]
 
 
 def assert_free(world, path, step=0.01):
