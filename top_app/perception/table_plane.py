@@ -272,3 +272,28 @@ def find_table(frame: CameraFrame, **kwargs) -> TablePlane | None:
     """The dominant table top in view (see :func:`find_tables` for the keywords), or None."""
     tables = find_tables(frame, max_tables=1, **kwargs)
     return tables[0] if tables else None
+
+
+def same_table(a: TablePlane, b: TablePlane, angle_deg: float = 3.0, gap_m: float = 0.01) -> bool:
+    """Whether two fitted planes are one table top seen twice: parallel, at the same height,
+    and with outlines that touch."""
+    angle = math.degrees(math.acos(float(np.clip(a.normal @ b.normal, -1.0, 1.0))))
+    if angle > angle_deg or abs(float(a.signed_distance(b.centre)[0])) > gap_m:
+        return False
+    return bool(a.inside(b.polygon(), margin=0.05).any() or b.inside(a.polygon(), 0.05).any())
+
+
+def merge_tables(a: TablePlane, b: TablePlane) -> TablePlane:
+    """One table from two views of it (see :func:`same_table`): the later plane, and the
+    outline around both, so a part hidden behind the arm in one view is still known."""
+    points = np.vstack([a.polygon(), b.polygon()])
+    merged = _table_from_inliers(points, b.normal, b.offset, b.rms)
+    return TablePlane(
+        merged.normal,
+        merged.offset,
+        merged.frame,
+        merged.size,
+        merged.hull,
+        a.inliers + b.inliers,
+        b.rms,
+    )

@@ -374,6 +374,18 @@ class CollisionWorld:
         state = p.getLinkState(self.robot, self.link_index[link], physicsClientId=self.client)
         return np.array(state[4]), np.array(state[5])
 
+    def link_boxes(self, q: Sequence[float] | np.ndarray, grow: float = 0.0) -> np.ndarray:
+        """(L, 2, 3) axis-aligned boxes (min, max) of the robot's collision links and the held
+        object at ``q``, grown by ``grow``: a conservative swept volume for path monitoring."""
+        self.set_configuration(q)
+        boxes = [p.getAABB(self.robot, i, physicsClientId=self.client) for i in self._links]
+        if self._held is not None:
+            boxes.append(p.getAABB(self._held, -1, physicsClientId=self.client))
+        out = np.array(boxes, dtype=float)
+        out[:, 0] -= grow
+        out[:, 1] += grow
+        return out
+
     # -- queries -----------------------------------------------------------------------------
     def _closest(self, a: int, la: int, b: int, lb: int, distance: float) -> list:
         """Points of a pair closer than ``distance`` (strictly; touching at 0 is free)."""

@@ -70,8 +70,9 @@ class Robot(ABC):
 
     # -- sensors ---------------------------------------------------------------------------------
     @abstractmethod
-    def head_rgbd(self) -> CameraFrame:
-        """One frame of the head RGB-D camera."""
+    def head_rgbd(self, resolution: tuple[int, int] | None = None) -> CameraFrame:
+        """One frame of the head RGB-D camera; ``resolution`` (width, height) asks for a
+        smaller image, as the execution monitor does to watch the path at 10 Hz."""
 
     @abstractmethod
     def hand_camera(self) -> CameraFrame:

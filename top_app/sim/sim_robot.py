@@ -104,9 +104,9 @@ class SimRobot(Robot):
     def _shiny_ids(self) -> list[int]:
         return [b.id for b in self.sim.objects() if b.type == "coin"]
 
-    def head_rgbd(self) -> CameraFrame:
+    def head_rgbd(self, resolution: tuple[int, int] | None = None) -> CameraFrame:
         pose = self.link_pose("head_rgbd_sensor_optical_frame")
-        info = self.head_info
+        info = self.head_info if resolution is None else self.head_info.scaled(*resolution)
         rng = self._rng()
         if self.faults.drop_frame():
             return CameraFrame(

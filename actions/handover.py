@@ -1,0 +1,107 @@
+"""The handover worker: hold the object out, wait for a person's pull, let go, fold back.
+
+The robot cannot see a hand close around a card, but its wrist can feel the pull: once the
+force departs from what it was while holding still, suction goes off and the object is the
+person's. If nobody takes it within the timeout the goal ends with ``timeout`` and the robot
+keeps holding it (an honest outcome; the state machine decides what next).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from actions.motion import MotionSettings, Mover
+from actions.moves import neutral_configuration
+from actions.worker import GoalContext, Worker
+from top_app.perception.scene import perceive_scene
+from top_app.planning.scene import PlanningScene
+from top_app.robot.interface import Robot
+
+#: where the cup is held out, in the base frame: ahead, at a person's hand height, facing them
+OFFER_AT = (0.45, 0.0, 0.95)
+PULL_N = 1.0  # wrist force change that is a person pulling
+PULL_TICKS = 3
+RELEASE_WAIT_S = 3.0
+
+
+@dataclass(frozen=True)
+class HandoverGoal:
+    timeout_s: float = 20.0
+    offer_at: tuple[float, float, float] = OFFER_AT
+
+
+@dataclass
+class HandoverResult:
+    """``outcome``: handed_over, timeout (still holding), no_plan, collision, aborted."""
+
+    outcome: str
+    reason: str = ""
+    waited_s: float = 0.0
+    planning_time_s: float = 0.0
+
+    def summary(self) -> dict:
+        return {"outcome": self.outcome, "reason": self.reason, "waited_s": round(self.waited_s, 2)}
+
+
+class HandoverWorker(Worker[HandoverGoal, HandoverResult]):
+    def __init__(
+        self, robot: Robot, scene: PlanningScene, settings: MotionSettings | None = None
+    ) -> None:
+        super().__init__(name="handover", clock=robot.clock)
+        self.robot, self.scene = robot, scene
+        self.mover = Mover(robot, scene, settings or MotionSettings())
+
+    def run(self, goal: HandoverGoal, ctx: GoalContext) -> HandoverResult:
+        robot, mover = self.robot, self.mover
+        frame = robot.head_rgbd()
+        if not frame.dropped:
+            self.scene.update(perceive_scene(frame, find_table=False), mover.q_now(), keep_box=True)
+        base = robot.base_pose()
+        c, s = math.cos(base.yaw), math.sin(base.yaw)
+        fx, fy, z = goal.offer_at
+        point = np.array([base.x + c * fx - s * fy, base.y + s * fx + c * fy, z])
+        facing = np.array([c, s, 0.0])
+        planned = mover.plan_to_cup(point, facing, base.yaw + math.pi / 2)
+        result = HandoverResult("no_plan", planned.reason, planning_time_s=planned.planning_time_s)
+        if not planned.ok:
+            return result
+        motion = mover.execute(planned, cancel=ctx.cancel_event)
+        if not motion.ok:
+            ctx.check_cancel()
+            result.outcome, result.reason = motion.status, motion.reason
+            return result
+        ctx.feedback({"phase": "offering", "timeout_s": goal.timeout_s})
+        samples: list[np.ndarray] = []
+        robot.wait(0.3, monitor=lambda r: samples.append(r.wrist_wrench().force))
+        baseline = np.mean(samples, axis=0)
+        count = [0]
+
+        def pulled(r: Robot) -> str | None:
+            if not r.suction().sucked:
+                return "taken"  # pulled off before the robot let go
+            change = np.linalg.norm(r.wrist_wrench().force - baseline)
+            count[0] = count[0] + 1 if change > PULL_N else 0
+            return "pulled" if count[0] >= PULL_TICKS else None
+
+        t0 = robot.now()
+        waited = robot.wait(goal.timeout_s, monitor=pulled, cancel=ctx.cancel_event)
+        result.waited_s = robot.now() - t0
+        if waited.status.value == "canceled":
+            ctx.check_cancel()
+        if waited.succeeded:  # the whole timeout passed without a pull
+            result.outcome, result.reason = "timeout", f"nobody took it in {goal.timeout_s:.0f} s"
+            return result
+        robot.set_suction(False)
+        robot.wait(RELEASE_WAIT_S, monitor=lambda r: None if r.suction().sucked else "released")
+        if robot.suction().sucked:
+            result.outcome, result.reason = "timeout", "the person pulled but it stayed on the cup"
+            return result
+        self.scene.detach()
+        ctx.feedback({"phase": "released"})
+        back = mover.move_to(neutral_configuration(mover.q_now()), cancel=ctx.cancel_event)
+        result.outcome = "handed_over" if back.ok else back.status
+        result.reason = back.reason
+        return result

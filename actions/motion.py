@@ -1,0 +1,244 @@
+"""Planned, timed and watched motion: what every moving worker shares.
+
+:class:`Mover` plans in the worker's :class:`PlanningScene` (OMPL), times the path with ruckig,
+and follows it on the robot while two monitors run: the wrist force sensor (an unexpected
+push on the hand) and :class:`PathWatch` (something new in depth on the path still ahead).
+The robot's own safety stop covers contacts elsewhere on the arm. The outcome is one of the
+thesis's: ``succeeded``, ``collision`` (the states go to neutral and replan), ``aborted`` (a
+controller fault), ``canceled`` (preempted), or ``no_plan`` with the planner's reason.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from actions.path_watch import PathWatch
+from top_app.perception.obstacles import ExcludeBox
+from top_app.planning.cartesian import CartesianResult
+from top_app.planning.planner import PlanResult, plan, plan_to_cup_pose
+from top_app.planning.robot_model import CONTROLLED, MOVING
+from top_app.planning.scene import PlanningScene
+from top_app.planning.timing import time_path
+from top_app.robot.interface import Monitor, Robot
+from top_app.robot.types import JointTrajectory, MotionResult, MotionStatus
+
+N = len(MOVING)
+Listener = Callable[[Robot], None]
+
+
+@dataclass(frozen=True)
+class MotionSettings:
+    """The knobs a user turns (the menu's SETTINGS, a mission's ``settings:``)."""
+
+    planner: str = "RRTstar"
+    planning_time_s: float = 1.0
+    planning_attempts: int = 1
+    seed: int = 0
+    padding_m: float = 0.01
+    approach_offset_m: float = 0.10
+    speed_scale: float = 1.0
+    watch_path: bool = True
+    watch_period_s: float = 0.1
+    contact_force_n: float = 15.0  # change of wrist force while moving: an unexpected push
+
+    def plan_kwargs(self) -> dict:
+        return {
+            "planner": self.planner,
+            "time_s": self.planning_time_s,
+            "attempts": self.planning_attempts,
+            "seed": self.seed,
+        }
+
+
+@dataclass
+class Motion:
+    """How one planned or straight motion went."""
+
+    status: str  # succeeded | collision | aborted | canceled | stopped | no_plan
+    reason: str = ""
+    duration_s: float = 0.0
+    planning_time_s: float = 0.0
+    path: list[np.ndarray] = field(default_factory=list)
+    contacts: tuple[str, ...] = ()
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "succeeded"
+
+
+_STATUS = {
+    MotionStatus.SUCCEEDED: "succeeded",
+    MotionStatus.COLLISION: "collision",
+    MotionStatus.CONTROLLER_FAILURE: "aborted",
+    MotionStatus.CANCELED: "canceled",
+    MotionStatus.STOPPED: "stopped",
+}
+
+
+def force_monitor(robot: Robot, limit_n: float) -> Monitor:
+    """Stop when the wrist force departs from its value at the start by ``limit_n``."""
+    baseline = robot.wrist_wrench().force.copy()
+
+    def check(r: Robot) -> str | None:
+        change = float(np.linalg.norm(r.wrist_wrench().force - baseline))
+        return (
+            f"unexpected contact: wrist force changed by {change:.1f} N"
+            if change > limit_n
+            else None
+        )
+
+    return check
+
+
+def combine(*monitors: Monitor | None) -> Monitor:
+    """One monitor from several: the first reason wins."""
+    active = [m for m in monitors if m is not None]
+
+    def check(r: Robot) -> str | None:
+        for m in active:
+            reason = m(r)
+            if reason:
+                return reason
+        return None
+
+    return check
+
+
+class Mover:
+    """Plans and executes in one planning scene for one robot."""
+
+    def __init__(self, robot: Robot, scene: PlanningScene, settings: MotionSettings) -> None:
+        self.robot, self.scene, self.settings = robot, scene, settings
+        self.listeners: list[Listener] = []  # called at every control tick (telemetry)
+        self.watch_exclude: list[ExcludeBox] = []
+        self.last_watch: PathWatch | None = None
+
+    @property
+    def world(self):
+        return self.scene.world
+
+    def q_now(self) -> np.ndarray:
+        js = self.robot.joint_state()
+        return np.array([js[name] for name in CONTROLLED], dtype=float)
+
+    # -- planning ----------------------------------------------------------------------------
+    def plan_to(self, q_goal: np.ndarray, ignore: Sequence[str] = ()) -> PlanResult:
+        return plan(self.world, self.q_now(), q_goal, ignore=ignore, **self.settings.plan_kwargs())
+
+    def plan_to_cup(
+        self, position: np.ndarray, axis: np.ndarray, yaw: float, ignore: Sequence[str] = ()
+    ) -> PlanResult:
+        return plan_to_cup_pose(
+            self.world,
+            self.q_now(),
+            position,
+            axis,
+            yaw,
+            ignore=ignore,
+            **self.settings.plan_kwargs(),
+        )
+
+    # -- execution ---------------------------------------------------------------------------
+    def _ticking(self, monitor: Monitor | None) -> Monitor:
+        listeners = self.listeners
+
+        def check(r: Robot) -> str | None:
+            for listen in listeners:
+                listen(r)
+            return monitor(r) if monitor is not None else None
+
+        return check
+
+    def _watch(self, trajectory: JointTrajectory) -> PathWatch | None:
+        if not self.settings.watch_path:
+            return None
+        world = self.world
+        tables = [self.scene.table] if self.scene.table is not None else []
+        watch = PathWatch(
+            world,
+            trajectory,
+            self.q_now()[N:],
+            known=self.scene.voxels,
+            tables=tables,
+            exclude=[*self.watch_exclude, *self.scene.known_regions()],
+            period_s=self.settings.watch_period_s,
+        )
+        self.last_watch = watch
+        return watch.start(self.robot.now())
+
+    def follow(
+        self,
+        trajectory: JointTrajectory,
+        *,
+        monitor: Monitor | None = None,
+        watch: bool = True,
+        contact: bool = True,
+        cancel: threading.Event | None = None,
+    ) -> Motion:
+        """Follow a trajectory with the monitors; the outcome as a :class:`Motion`."""
+        monitors: list[Monitor | None] = [monitor]
+        if contact:
+            monitors.append(force_monitor(self.robot, self.settings.contact_force_n))
+        if watch:
+            monitors.append(self._watch(trajectory))
+        result = self.robot.follow_trajectory(
+            trajectory, monitor=self._ticking(combine(*monitors)), cancel=cancel
+        )
+        return motion_from(result, monitor_stops_are_collisions=monitor is None)
+
+    def execute(
+        self, planned: PlanResult, *, cancel: threading.Event | None = None, watch: bool = True
+    ) -> Motion:
+        """Time a planned path with ruckig and follow it, watched."""
+        if not planned.ok:
+            return Motion("no_plan", planned.reason, planning_time_s=planned.planning_time_s)
+        trajectory = time_path(
+            planned.path, self.world.limits, speed_scale=self.settings.speed_scale
+        )
+        motion = self.follow(trajectory, watch=watch, cancel=cancel)
+        motion.planning_time_s, motion.path = planned.planning_time_s, planned.path
+        return motion
+
+    def move_to(
+        self,
+        q_goal: np.ndarray,
+        *,
+        ignore: Sequence[str] = (),
+        cancel: threading.Event | None = None,
+    ) -> Motion:
+        return self.execute(self.plan_to(q_goal, ignore), cancel=cancel)
+
+    def straight(
+        self,
+        result: CartesianResult,
+        *,
+        monitor: Monitor | None = None,
+        contact: bool = False,
+        watch: bool = False,
+        cancel: threading.Event | None = None,
+    ) -> Motion:
+        """Follow a Cartesian cup move (descend, lift, drag); a partial one too, if it got
+        anywhere (the caller decides whether a fraction is enough)."""
+        if result.trajectory is None:
+            return Motion("no_plan", result.reason or "cartesian move impossible")
+        motion = self.follow(
+            result.trajectory, monitor=monitor, watch=watch, contact=contact, cancel=cancel
+        )
+        motion.path = result.configurations
+        return motion
+
+
+def motion_from(result: MotionResult, monitor_stops_are_collisions: bool = True) -> Motion:
+    """A robot motion result as a worker outcome. A stop by the path watch or the force
+    monitor is a collision (the thesis's outcome for "the motion was stopped"); a stop the
+    caller asked for (a seal during the descent) is ``stopped``."""
+    status = _STATUS[result.status]
+    if status == "stopped" and (
+        monitor_stops_are_collisions or result.reason.startswith(("obstacle", "unexpected"))
+    ):
+        status = "collision"
+    return Motion(status, result.reason, result.duration, contacts=result.contacts)

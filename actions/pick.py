@@ -1,0 +1,172 @@
+"""The pick worker: plan to the pre-grasp, suction on, descend until seal or contact, lift.
+
+The thesis's Pick_Object_Action_Server planned for the gripper centre only, so the hand pushed
+the card away. Here the planning scene holds the hand, fingers and cup, built from the frame the
+object was found in; the pre-grasp is the cup ``approach_offset_m`` above the object along its
+surface normal (a tilted table's too), cup axis against the normal, the hand's long side along
+the object's; if that has no plan, the same pose turned by 90 degrees. The descent is a straight
+line along the cup axis that stops the moment the pressure sensor reports a seal or the wrist
+feels the surface: it never pushes through. Whether the grasp holds is Check_Pick's question.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from actions.motion import Motion, MotionSettings, Mover
+from actions.worker import GoalContext, Worker
+from top_app.perception.localize import THICKNESS, ObjectEstimate
+from top_app.perception.scene import perceive_scene, target_exclusion
+from top_app.planning.cartesian import back_off, descend
+from top_app.planning.scene import TABLE, HeldObject, PlanningScene
+from top_app.robot.interface import Robot
+from top_app.robot.types import CameraFrame
+
+DESCENT_OVERSHOOT_M = 0.015  # how far past the expected surface the descent may go
+DESCENT_SPEED = 0.03  # m/s along the cup axis
+TOUCH_N = 5.0  # wrist force change that means the cup touches the surface
+TOUCH_TICKS = 2  # control ticks in a row above it (one-tick spikes are the arm's own motion)
+SETTLE_S = 0.25  # the hand rests before the descent, for a clean force baseline
+SEAL_WAIT_S = 0.6  # after touching without a seal, how long the vacuum may take to build
+VACUUM_BUILD_S = 0.4  # after the seal, let the pump reach full vacuum (3 time constants)
+
+
+@dataclass(frozen=True)
+class PickGoal:
+    estimate: ObjectEstimate
+    frame: CameraFrame  # the frame the object was found in: the planning scene comes from it
+    mask: np.ndarray | None = None  # the detector's mask of the target in that frame
+
+
+@dataclass
+class PickResult:
+    """``outcome``: picked (the motion completed; the seal is Check_Pick's to judge),
+    no_plan (both grasp yaws failed; ``reason`` says why), collision, aborted."""
+
+    outcome: str
+    reason: str = ""
+    sucked: bool = False
+    planning_time_s: float = 0.0
+    attempts: list[dict] = field(default_factory=list)
+    path: list[np.ndarray] = field(default_factory=list)
+    descent_stop: str = ""
+    cup_error_m: float | None = None  # planned pre-grasp vs the cup where it got
+
+    def summary(self) -> dict:
+        return {
+            "outcome": self.outcome,
+            "reason": self.reason,
+            "sucked": self.sucked,
+            "planning_time_s": round(self.planning_time_s, 4),
+            "descent_stop": self.descent_stop,
+            "attempts": self.attempts,
+        }
+
+
+def grasp_yaws(estimate: ObjectEstimate) -> list[float]:
+    """The hand's long side along the object's, then turned by 90 degrees."""
+    return [estimate.yaw, estimate.yaw + math.pi / 2]
+
+
+def held_object(estimate: ObjectEstimate) -> HeldObject:
+    length, width = estimate.extent
+    return HeldObject(float(length), float(width), THICKNESS.get(estimate.label, 0.01))
+
+
+class PickWorker(Worker[PickGoal, PickResult]):
+    def __init__(
+        self, robot: Robot, scene: PlanningScene, settings: MotionSettings | None = None
+    ) -> None:
+        super().__init__(name="pick", clock=robot.clock)
+        self.robot, self.scene = robot, scene
+        self.mover = Mover(robot, scene, settings or MotionSettings())
+
+    @property
+    def settings(self) -> MotionSettings:
+        return self.mover.settings
+
+    def run(self, goal: PickGoal, ctx: GoalContext) -> PickResult:
+        est = goal.estimate
+        self.scene.detach()
+        self.scene.update(
+            perceive_scene(goal.frame, target=est, target_mask=goal.mask), self.mover.q_now()
+        )
+        self.mover.watch_exclude = [target_exclusion(est, margin=0.03)]
+        normal = np.asarray(est.normal, float) / np.linalg.norm(est.normal)
+        pregrasp = np.asarray(est.position, float) + normal * self.settings.approach_offset_m
+        result = PickResult("no_plan")
+        motion: Motion | None = None
+        for yaw in grasp_yaws(est):
+            ctx.check_cancel()
+            planned = self.mover.plan_to_cup(pregrasp, -normal, yaw)
+            result.planning_time_s += planned.planning_time_s
+            result.attempts.append(
+                {
+                    "yaw_deg": round(math.degrees(yaw), 1),
+                    "ok": planned.ok,
+                    "reason": planned.reason,
+                    "planning_time_s": round(planned.planning_time_s, 4),
+                }
+            )
+            ctx.feedback({"phase": "plan", "yaw_deg": math.degrees(yaw), "ok": planned.ok})
+            if planned.ok:
+                ctx.feedback({"phase": "approach", "waypoints": len(planned.path)})
+                motion = self.mover.execute(planned, cancel=ctx.cancel_event)
+                result.path = planned.path
+                break
+            result.reason = planned.reason
+        if motion is None:
+            return result
+        if not motion.ok:
+            return self._failed(result, motion, ctx)
+        cup = self.robot.link_pose("suction_cup_link").position
+        result.cup_error_m = float(np.linalg.norm(cup - pregrasp))
+        return self._descend_and_lift(goal, result, ctx)
+
+    def _failed(self, result: PickResult, motion: Motion, ctx: GoalContext) -> PickResult:
+        ctx.check_cancel()  # a cancelled motion ends the goal as preempted
+        result.outcome = "collision" if motion.status == "collision" else "aborted"
+        result.reason = motion.reason
+        return result
+
+    def _descend_and_lift(self, goal: PickGoal, result: PickResult, ctx: GoalContext) -> PickResult:
+        robot, mover = self.robot, self.mover
+        robot.set_suction(True)
+        ctx.feedback({"phase": "descend"})
+        distance = self.settings.approach_offset_m + DESCENT_OVERSHOOT_M
+        path = descend(mover.world, mover.q_now(), distance, speed=DESCENT_SPEED, ignore=(TABLE,))
+        samples: list[np.ndarray] = []
+        robot.wait(SETTLE_S, monitor=lambda r: samples.append(r.wrist_wrench().force))
+        baseline = np.mean(samples, axis=0) if samples else robot.wrist_wrench().force
+        above = [0]
+
+        def sealed_or_touching(r: Robot) -> str | None:
+            if r.suction().sucked:
+                return "sealed"
+            pushed = np.linalg.norm(r.wrist_wrench().force - baseline) > TOUCH_N
+            above[0] = above[0] + 1 if pushed else 0
+            return "touched" if above[0] >= TOUCH_TICKS else None
+
+        motion = mover.straight(path, monitor=sealed_or_touching, cancel=ctx.cancel_event)
+        if motion.status in ("collision", "aborted", "canceled"):
+            robot.set_suction(False)
+            return self._failed(result, motion, ctx)
+        result.descent_stop = motion.reason or ("end_of_descent" if path.ok else path.reason)
+        if not robot.suction().sucked:  # the vacuum may need a moment after touching down
+            robot.wait(SEAL_WAIT_S, monitor=lambda r: "sealed" if r.suction().sucked else None)
+        result.sucked = robot.suction().sucked
+        if result.sucked:
+            robot.wait(VACUUM_BUILD_S)
+            self.scene.attach(held_object(goal.estimate))
+        ctx.feedback({"phase": "lift", "sucked": result.sucked})
+        up = back_off(
+            mover.world, mover.q_now(), self.settings.approach_offset_m, ignore=(TABLE,), speed=0.08
+        )
+        motion = mover.straight(up, contact=False, cancel=ctx.cancel_event)
+        if not motion.ok and motion.status != "no_plan":
+            return self._failed(result, motion, ctx)
+        result.outcome = "picked"
+        return result

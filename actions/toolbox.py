@@ -1,0 +1,63 @@
+"""Every worker of one robot, sharing one planning scene: what the states and the menu use.
+
+The workers run one at a time on one arm, so they share a single :class:`PlanningScene`: the
+object the pick attached to the cup is still there when the lay-down plans, and the table seen
+at the last viewpoint is remembered while the base drives.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from actions.find import DetectorLike, FindWorker, table_from_frame
+from actions.handover import HandoverWorker
+from actions.lay_down import LayDownWorker
+from actions.motion import Listener, MotionSettings
+from actions.moves import BaseMoveWorker, GazeWorker, NeutralWorker
+from actions.pick import PickWorker
+from top_app.planning.scene import PlanningScene
+from top_app.robot.interface import Robot
+
+
+@dataclass
+class Toolbox:
+    robot: Robot
+    detector: DetectorLike
+    settings: MotionSettings = field(default_factory=MotionSettings)
+    scene: PlanningScene = field(init=False)
+    find: FindWorker = field(init=False)
+    pick: PickWorker = field(init=False)
+    neutral: NeutralWorker = field(init=False)
+    gaze: GazeWorker = field(init=False)
+    base: BaseMoveWorker = field(init=False)
+    lay_down: LayDownWorker = field(init=False)
+    handover: HandoverWorker = field(init=False)
+
+    def __post_init__(self) -> None:
+        robot, settings = self.robot, self.settings
+        self.scene = PlanningScene(settings.padding_m)
+        self.find = FindWorker(robot, self.detector, table_from_frame)
+        self.pick = PickWorker(robot, self.scene, settings)
+        self.neutral = NeutralWorker(robot, self.scene, settings)
+        self.gaze = GazeWorker(robot)
+        self.base = BaseMoveWorker(robot, self.scene, settings)
+        self.lay_down = LayDownWorker(robot, self.scene, settings)
+        self.handover = HandoverWorker(robot, self.scene, settings)
+
+    def movers(self):
+        return [w.mover for w in (self.pick, self.neutral, self.base, self.lay_down, self.handover)]
+
+    def configure(self, settings: MotionSettings) -> None:
+        """New settings for every moving worker (the menu's SETTINGS)."""
+        self.settings = settings
+        for mover in self.movers():
+            mover.settings = settings
+        self.scene.world.set_padding(settings.padding_m)
+
+    def add_listener(self, listener: Listener) -> None:
+        """Called at every control tick of every planned motion (telemetry)."""
+        for mover in self.movers():
+            mover.listeners.append(listener)
+
+    def close(self) -> None:
+        self.scene.close()

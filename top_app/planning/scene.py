@@ -1,0 +1,166 @@
+"""The planning scene: collision geometry made only of what the robot perceived.
+
+A worker keeps one :class:`PlanningScene` (one pybullet collision client with the robot model)
+for its whole life and replaces the perceived obstacles before each goal: the floor, the table
+box under the objects, the obstacle voxels, the storage box located by its marker, and the
+object held on the cup while it is carried. Nothing here reads the simulator.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from top_app.perception.obstacles import ExcludeBox, VoxelMap
+from top_app.perception.scene import PerceivedScene
+from top_app.perception.table_plane import TablePlane, merge_tables, same_table
+from top_app.planning.collision import CollisionWorld
+from top_app.robot.types import Pose
+
+TABLE, VOXELS, BOX, FLOOR = "table", "voxels", "storage_box", "floor"
+SELF_GROW_M = 0.04  # depth this close to the robot's own links is the robot
+PERCEIVED = (TABLE, VOXELS, BOX)
+
+
+@dataclass(frozen=True)
+class StorageBoxModel:
+    """The robot's knowledge of its storage box, like a CAD model: outer size (length along
+    the box's x, width, height), wall thickness and the marker on its front (-x) wall."""
+
+    size: tuple[float, float, float]
+    marker_id: int
+    marker_side_m: float
+    wall_m: float = 0.01
+
+    def walls(self, pose: Pose) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """(centre, half extents, quaternion) of the bottom and the four walls, map frame;
+        ``pose`` is the box centre (at half height) from the marker."""
+        lx, ly, h = self.size
+        w = self.wall_m
+        hx, hy, hz = lx / 2, ly / 2, h / 2
+        local = [
+            ((0.0, 0.0, -hz + w / 2), (hx, hy, w / 2)),
+            ((hx - w / 2, 0.0, 0.0), (w / 2, hy, hz)),
+            ((-hx + w / 2, 0.0, 0.0), (w / 2, hy, hz)),
+            ((0.0, hy - w / 2, 0.0), (hx, w / 2, hz)),
+            ((0.0, -hy + w / 2, 0.0), (hx, w / 2, hz)),
+        ]
+        out = []
+        for c, half in local:
+            centre = pose.transform_points(np.array([c]))[0]
+            out.append((centre, np.array(half), pose.quaternion.copy()))
+        return out
+
+    def rim_height(self, pose: Pose) -> float:
+        return float(pose.position[2] + self.size[2] / 2)
+
+
+@dataclass(frozen=True)
+class HeldObject:
+    """What the cup carries, as the planner sees it: a box of the object's size hanging below
+    the cup (its top face on the rim), its long side along the hand's long side."""
+
+    length: float
+    width: float
+    thickness: float
+
+    def half_extents(self) -> tuple[float, float, float]:
+        # cup frame: z out of the cup, y along the hand's long side
+        return (self.width / 2, self.length / 2, self.thickness / 2)
+
+    def pose_in_cup(self) -> tuple[tuple[float, float, float], tuple[float, ...]]:
+        return ((0.0, 0.0, self.thickness / 2 + 0.001), (0.0, 0.0, 0.0, 1.0))
+
+
+def inside_boxes(points: np.ndarray, boxes: np.ndarray) -> np.ndarray:
+    """Which points (N, 3) lie in at least one axis-aligned box of ``boxes`` (M, 2, 3)."""
+    if len(points) == 0 or len(boxes) == 0:
+        return np.zeros(len(points), dtype=bool)
+    lo, hi = boxes[:, 0], boxes[:, 1]
+    out = np.zeros(len(points), dtype=bool)
+    near = ((points >= lo.min(0)) & (points <= hi.max(0))).all(axis=1)
+    if near.any():
+        pts = points[near]
+        out[near] = ((pts[:, None, :] >= lo[None]) & (pts[:, None, :] <= hi[None])).all(2).any(1)
+    return out
+
+
+class PlanningScene:
+    """A :class:`CollisionWorld` with a floor, refilled from perception before each goal."""
+
+    def __init__(self, padding: float = 0.01) -> None:
+        self.world = CollisionWorld(padding=padding)
+        self.world.add_floor()
+        self.box_pose: Pose | None = None
+        self._box_model: StorageBoxModel | None = None
+        self.table: TablePlane | None = None
+        self.voxels: VoxelMap | None = None
+
+    def clear(self) -> None:
+        """Forget every perceived obstacle (the floor stays)."""
+        for base in PERCEIVED:
+            for name in self.names(base):
+                self.world.remove(name)
+        self.box_pose, self.table, self.voxels = None, None, None
+
+    def update(
+        self,
+        perceived: PerceivedScene,
+        q: np.ndarray | None = None,
+        keep_box: bool = False,
+    ) -> None:
+        """Replace the voxels with ``perceived``'s, less those on the robot itself at ``q``
+        (its configuration when the frame was taken). The table is remembered: a new view of
+        the same top widens its outline; a view without a table keeps the last one. The
+        storage box stays if asked."""
+        box = self.box_pose if keep_box else None
+        model = self._box_model
+        table = perceived.table
+        if self.table is not None and (table is None or same_table(self.table, table)):
+            table = self.table if table is None else merge_tables(self.table, table)
+        voxels = perceived.voxels
+        if q is not None and len(voxels):
+            on_robot = inside_boxes(voxels.centres(), self.world.link_boxes(q, SELF_GROW_M))
+            voxels = VoxelMap(voxels.keys[~on_robot], voxels.voxel)
+        self.clear()
+        self.table, self.voxels = table, voxels
+        if table is not None:
+            self.world.add_table(TABLE, table)
+        if len(voxels):
+            self.world.add_voxel_map(VOXELS, voxels)
+        if box is not None and model is not None:
+            self.set_storage_box(model, box)
+
+    def set_storage_box(self, model: StorageBoxModel, pose: Pose) -> None:
+        """The storage box at ``pose`` (from its marker): bottom and walls, ``storage_box#k``."""
+        for name in self.names(BOX):
+            self.world.remove(name)
+        for k, (centre, half, quat) in enumerate(model.walls(pose)):
+            self.world.add_box(f"{BOX}#{k}", centre, half, quat)
+        self.box_pose, self._box_model = pose, model
+
+    def known_regions(self) -> list[ExcludeBox]:
+        """Regions modelled other than by voxels (the storage box), for the path watch."""
+        if self.box_pose is None or self._box_model is None:
+            return []
+        x = self.box_pose.rotation.apply([1.0, 0.0, 0.0])
+        half = np.array(self._box_model.size) / 2
+        return [ExcludeBox(self.box_pose.position, half, math.atan2(x[1], x[0]), 0.03)]
+
+    def names(self, base: str) -> list[str]:
+        """Every obstacle name belonging to ``base`` (the storage box has several parts)."""
+        return [n for n in self.world.obstacles() if n == base or n.startswith(base + "#")]
+
+    def box_parts(self) -> list[str]:
+        return self.names(BOX)
+
+    def attach(self, held: HeldObject) -> None:
+        self.world.attach_box(held.half_extents(), held.pose_in_cup())
+
+    def detach(self) -> None:
+        self.world.detach()
+
+    def close(self) -> None:
+        self.world.close()
