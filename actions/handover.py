@@ -16,15 +16,17 @@ import numpy as np
 from actions.motion import MotionSettings, Mover
 from actions.moves import neutral_configuration
 from actions.worker import GoalContext, Worker
+from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
 from top_app.planning.scene import PlanningScene
 from top_app.robot.interface import Robot
 
 #: where the cup is held out, in the base frame: ahead, at a person's hand height, facing them
-OFFER_AT = (0.45, 0.0, 0.95)
+OFFER_AT = (0.30, 0.0, 0.95)
 PULL_N = 1.0  # wrist force change that is a person pulling
 PULL_TICKS = 3
 RELEASE_WAIT_S = 3.0
+RELEASED_M = 0.15  # half size of the space around the cup the handed-over object is in
 
 
 @dataclass(frozen=True)
@@ -101,7 +103,14 @@ class HandoverWorker(Worker[HandoverGoal, HandoverResult]):
             return result
         self.scene.detach()
         ctx.feedback({"phase": "released"})
-        back = mover.move_to(neutral_configuration(mover.q_now()), cancel=ctx.cancel_event)
+        # what was just handed over is in the person's hand, right at the cup: not an obstacle
+        # that appeared, so the retreat's path watch leaves that space out
+        cup = robot.link_pose("suction_cup_link").position
+        mover.watch_exclude = [ExcludeBox(cup, np.full(3, RELEASED_M), 0.0, 0.0)]
+        try:
+            back = mover.move_to(neutral_configuration(mover.q_now()), cancel=ctx.cancel_event)
+        finally:
+            mover.watch_exclude = []
         result.outcome = "handed_over" if back.ok else back.status
         result.reason = back.reason
         return result

@@ -1,9 +1,9 @@
 """Planned, timed and watched motion: what every moving worker shares.
 
 :class:`Mover` plans in the worker's :class:`PlanningScene` (OMPL), times the path with ruckig,
-and follows it on the robot while two monitors run: the wrist force sensor (an unexpected
-push on the hand) and :class:`PathWatch` (something new in depth on the path still ahead).
-The robot's own safety stop covers contacts elsewhere on the arm. The outcome is one of the
+and follows it on the robot while :class:`PathWatch` looks for something new in depth on the
+path still ahead; the controllers' own safety stop (their contact-force limit) covers contact
+anywhere on the robot, and a wrist-force monitor can be switched on. The outcome is one of the
 thesis's: ``succeeded``, ``collision`` (the states go to neutral and replan), ``aborted`` (a
 controller fault), ``canceled`` (preempted), or ``no_plan`` with the planner's reason.
 """
@@ -43,7 +43,9 @@ class MotionSettings:
     speed_scale: float = 1.0
     watch_path: bool = True
     watch_period_s: float = 0.1
-    contact_force_n: float = 15.0  # change of wrist force while moving: an unexpected push
+    #: change of wrist force that stops a planned motion; 0 leaves contacts to the controllers'
+    #: safety stop (a moving wrist's own inertia and gravity swing the reading by 20 N and more)
+    contact_force_n: float = 0.0
 
     def plan_kwargs(self) -> dict:
         return {
@@ -165,6 +167,7 @@ class Mover:
             known=self.scene.voxels,
             tables=tables,
             exclude=[*self.watch_exclude, *self.scene.known_regions()],
+            reference=self.scene.frame,
             period_s=self.settings.watch_period_s,
         )
         self.last_watch = watch
@@ -181,7 +184,7 @@ class Mover:
     ) -> Motion:
         """Follow a trajectory with the monitors; the outcome as a :class:`Motion`."""
         monitors: list[Monitor | None] = [monitor]
-        if contact:
+        if contact and self.settings.contact_force_n > 0:
             monitors.append(force_monitor(self.robot, self.settings.contact_force_n))
         if watch:
             monitors.append(self._watch(trajectory))

@@ -16,12 +16,12 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from top_app.perception.obstacles import ExcludeBox, VoxelMap
-from top_app.perception.pointcloud import depth_to_points
+from top_app.perception.pointcloud import depth_to_points, in_image, project
 from top_app.perception.table_plane import TablePlane
 from top_app.planning.collision import CollisionWorld
 from top_app.planning.scene import inside_boxes
 from top_app.robot.interface import Robot
-from top_app.robot.types import JointTrajectory
+from top_app.robot.types import CameraFrame, JointTrajectory
 
 SAMPLE_S = 0.1  # trajectory sampling for the swept volume
 SWEEP_GROW_M = 0.03  # margin around the links' boxes ahead
@@ -29,6 +29,41 @@ SELF_GROW_M = 0.05  # points this close to the robot's boxes now are the robot i
 FLOOR_Z = 0.03
 TABLE_MARGIN_M = 0.025
 MAX_RANGE_M = 3.0
+SHADOW_M, SHADOW_SAMPLES = 0.3, 6  # an unseen body may reach this far behind what is seen
+FREE_MARGIN_M = 0.04  # in front of the reference surface by this much (plus noise) is new
+
+
+def seen_free(
+    points: np.ndarray, reference: CameraFrame, margin_m: float = FREE_MARGIN_M
+) -> np.ndarray:
+    """Which points lie where ``reference`` (the frame the plan was made from) saw free space:
+    inside its image and clearly in front of the surface it measured along that pixel's ray.
+    What it could not see (behind an obstacle, outside the image) is not called new: only a
+    change in space the robot had seen empty stops a motion. No return counts as free to the
+    sensor's range."""
+    u, v, z = project(points, reference)
+    inside = in_image(u, v, reference.info)
+    out = np.zeros(len(points), dtype=bool)
+    if not inside.any() or reference.depth is None:
+        return out
+    rows = np.round(v[inside]).astype(int)
+    cols = np.round(u[inside]).astype(int)
+    measured = reference.depth[rows, cols].astype(float)
+    measured = np.where(np.isfinite(measured), measured, MAX_RANGE_M)
+    zi = z[inside]
+    out[inside] = zi < measured - (margin_m + 0.01 * zi**2)
+    return out
+
+
+def shadowed(points: np.ndarray, eye: np.ndarray, boxes: np.ndarray) -> np.ndarray:
+    """Which new points, or the space up to ``SHADOW_M`` behind them along the camera's ray,
+    lie in ``boxes``: depth shows a body's near surface only, the rest of it is unseen."""
+    rays = points - np.asarray(eye, dtype=float)
+    rays /= np.maximum(np.linalg.norm(rays, axis=1, keepdims=True), 1e-9)
+    hit = np.zeros(len(points), dtype=bool)
+    for depth in np.linspace(0.0, SHADOW_M, SHADOW_SAMPLES):
+        hit |= inside_boxes(points + rays * depth, boxes)
+    return hit
 
 
 def dilate(voxels: VoxelMap, cells: int = 1) -> VoxelMap:
@@ -56,9 +91,13 @@ class PathWatch:
     known: VoxelMap | None = None
     tables: Sequence[TablePlane] = ()
     exclude: Sequence[ExcludeBox] = ()
+    reference: CameraFrame | None = None  # the frame the plan was made from
     period_s: float = 0.1
     resolution: tuple[int, int] = (160, 120)
-    min_points: int = 12
+    min_points: int = 20
+    #: how far something seen may come towards the path before the next look and the stop
+    #: (a person walking at 0.8 m/s for one period and a bit)
+    approach_m: float = 0.1
     _times: np.ndarray = field(init=False)
     _boxes: list[np.ndarray] = field(init=False)
     _known: VoxelMap | None = field(init=False, default=None)
@@ -79,6 +118,21 @@ class PathWatch:
     def full_at(self, t: float) -> np.ndarray:
         return np.concatenate([self.trajectory.sample(t), self.head])
 
+    def swept(self, elapsed: float, grow: float = 0.0) -> np.ndarray:
+        """(M, 2, 3) boxes the robot will still sweep ``elapsed`` seconds into the motion,
+        grown by ``grow`` beyond the links' own boxes."""
+        ahead = [b for t, b in zip(self._times, self._boxes, strict=True) if t >= elapsed - 1e-9]
+        if not ahead:
+            return np.zeros((0, 2, 3))
+        boxes = np.concatenate(ahead).copy()
+        boxes[:, 0] += SWEEP_GROW_M - grow
+        boxes[:, 1] -= SWEEP_GROW_M - grow
+        return boxes
+
+    @property
+    def started_at(self) -> float:
+        return self._t0
+
     def start(self, now: float) -> PathWatch:
         self._t0, self._next = now, now
         return self
@@ -97,6 +151,8 @@ class PathWatch:
             pts = pts[~self._known.occupied(pts)]
         if len(pts):
             pts = pts[~inside_boxes(pts, self.world.link_boxes(q_now, SELF_GROW_M))]
+        if len(pts) and self.reference is not None:
+            pts = pts[seen_free(pts, self.reference)]
         return pts
 
     def __call__(self, robot: Robot) -> str | None:
@@ -114,11 +170,10 @@ class PathWatch:
         pts = self._unexplained(pts, q_now)
         if len(pts) < self.min_points:
             return None
-        elapsed = now - self._t0
-        ahead = [b for t, b in zip(self._times, self._boxes, strict=True) if t >= elapsed - 1e-9]
-        if not ahead:
+        ahead = self.swept(now - self._t0, SWEEP_GROW_M + self.approach_m)
+        if len(ahead) == 0:
             return None
-        hits = int(inside_boxes(pts, np.concatenate(ahead)).sum())
+        hits = int(shadowed(pts, frame.pose.position, ahead).sum())
         self.seen = max(self.seen, hits)
         if hits >= self.min_points:
             return f"obstacle on the path: {hits} new depth points in the volume still to sweep"

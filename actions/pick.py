@@ -26,9 +26,10 @@ from top_app.robot.interface import Robot
 from top_app.robot.types import CameraFrame
 
 DESCENT_OVERSHOOT_M = 0.015  # how far past the expected surface the descent may go
-DESCENT_SPEED = 0.03  # m/s along the cup axis
+DESCENT_SPEED = 0.05  # m/s along the cup axis, down to SLOW_ZONE_M above the surface
+SLOW_ZONE_M = 0.02
+SLOW_SPEED = 0.01  # the last part: contact comes gently
 TOUCH_N = 5.0  # wrist force change that means the cup touches the surface
-TOUCH_TICKS = 2  # control ticks in a row above it (one-tick spikes are the arm's own motion)
 SETTLE_S = 0.25  # the hand rests before the descent, for a clean force baseline
 SEAL_WAIT_S = 0.6  # after touching without a seal, how long the vacuum may take to build
 VACUUM_BUILD_S = 0.4  # after the seal, let the pump reach full vacuum (3 time constants)
@@ -136,19 +137,27 @@ class PickWorker(Worker[PickGoal, PickResult]):
         robot, mover = self.robot, self.mover
         robot.set_suction(True)
         ctx.feedback({"phase": "descend"})
-        distance = self.settings.approach_offset_m + DESCENT_OVERSHOOT_M
-        path = descend(mover.world, mover.q_now(), distance, speed=DESCENT_SPEED, ignore=(TABLE,))
+        offset = self.settings.approach_offset_m
+        # quickly to just above the surface, then slowly the last part, where contact may come
+        fast = max(0.0, offset - SLOW_ZONE_M)
+        if fast > 0.005:
+            path = descend(mover.world, mover.q_now(), fast, speed=DESCENT_SPEED, ignore=(TABLE,))
+            motion = mover.straight(path, cancel=ctx.cancel_event)
+            if motion.status in ("collision", "aborted", "canceled"):
+                robot.set_suction(False)
+                return self._failed(result, motion, ctx)
+        remaining = offset - fast + DESCENT_OVERSHOOT_M
+        path = descend(mover.world, mover.q_now(), remaining, speed=SLOW_SPEED, ignore=(TABLE,))
         samples: list[np.ndarray] = []
         robot.wait(SETTLE_S, monitor=lambda r: samples.append(r.wrist_wrench().force))
         baseline = np.mean(samples, axis=0) if samples else robot.wrist_wrench().force
-        above = [0]
 
         def sealed_or_touching(r: Robot) -> str | None:
             if r.suction().sucked:
                 return "sealed"
-            pushed = np.linalg.norm(r.wrist_wrench().force - baseline) > TOUCH_N
-            above[0] = above[0] + 1 if pushed else 0
-            return "touched" if above[0] >= TOUCH_TICKS else None
+            if np.linalg.norm(r.wrist_wrench().force - baseline) > TOUCH_N:
+                return "touched"
+            return None
 
         motion = mover.straight(path, monitor=sealed_or_touching, cancel=ctx.cancel_event)
         if motion.status in ("collision", "aborted", "canceled"):

@@ -90,6 +90,23 @@ def build_parser() -> argparse.ArgumentParser:
     graph.add_argument("--format", choices=["mermaid", "dot"], default="mermaid")
     graph.add_argument("--out", metavar="FILE", help="write to FILE instead of standard output")
     graph.set_defaults(func=commands.graph)
+
+    run = sub.add_parser("run", help="run a mission file in the simulator")
+    run.add_argument("mission", metavar="MISSION.yaml")
+    run.add_argument("--seed", type=int, help="override the mission's seed")
+    run.add_argument("--report", metavar="FILE.json", help="default: runs/<mission>-<time>/")
+    run.add_argument("--record", metavar="FILE.rrd", help="default: runs/<mission>-<time>/")
+    run.add_argument("--no-record", action="store_true", help="write no rerun recording")
+    live = run.add_mutually_exclusive_group()
+    live.add_argument("--viewer", action="store_true", help="spawn a rerun viewer, stream live")
+    live.add_argument("--connect", metavar="ADDR", help="stream to a running rerun viewer")
+    run.add_argument("--out", metavar="DIR", help="folder for the default report and recording")
+    run.add_argument("--quiet", action="store_true", help="print only the result")
+    run.set_defaults(func=commands.run)
+
+    val = sub.add_parser("validate", help="check maps and missions without running them")
+    val.add_argument("files", nargs="+", metavar="FILE")
+    val.set_defaults(func=commands.validate)
     return parser
 
 

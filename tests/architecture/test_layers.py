@@ -74,12 +74,23 @@ def test_planning_never_reads_the_simulation():
 
 
 def test_ground_truth_is_read_only_where_outcomes_are_scored():
-    """Only the session (which hands it to scoring) imports the ground-truth module."""
-    allowed = {"top_app/sim/session.py", "top_app/sim/ground_truth.py"}
+    """Only the session (which hands it over) and the scoring module import ground truth."""
+    allowed = {"top_app/sim/session.py", "top_app/sim/ground_truth.py", "top_app/scoring.py"}
     files = [
         p
         for p in sources("top_app", "actions", "states")
         if p.relative_to(ROOT).as_posix() not in allowed
     ]
     bad = offenders(files, lambda n: n == "top_app.sim.ground_truth")
+    assert bad == []
+
+
+def test_the_robot_software_never_holds_the_truth():
+    """No state, worker, perception or planning module so much as names the session's truth."""
+    files = sources("states", "actions", "top_app/perception", "top_app/planning")
+    bad = [
+        str(p.relative_to(ROOT))
+        for p in files
+        if ".truth" in p.read_text(encoding="utf-8") or "GroundTruth" in p.read_text("utf-8")
+    ]
     assert bad == []

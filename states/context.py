@@ -1,0 +1,95 @@
+"""What the TOP states share: the robot's workers and map (fixed for a run) and one task's
+progress (``TaskRun``, carried in userdata as ``run``).
+
+The states know only what the robot knows: its workers, the waypoint map it was given, the
+model of its storage box, the settings and the retry bounds. Simulator truth never reaches them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from actions.find import FindResult
+from actions.pick import PickResult
+from actions.toolbox import Toolbox
+from top_app.planning.scene import StorageBoxModel
+from top_app.robot.types import Pose2D
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    """A named base pose of the map; ``gaze`` is a point in the robot's base frame to look at."""
+
+    name: str
+    pose: Pose2D
+    gaze: tuple[float, float, float] | None = None
+
+    def gaze_in_map(self) -> tuple[float, float, float] | None:
+        if self.gaze is None:
+            return None
+        c, s = math.cos(self.pose.yaw), math.sin(self.pose.yaw)
+        gx, gy, gz = self.gaze
+        return (self.pose.x + c * gx - s * gy, self.pose.y + s * gx + c * gy, gz)
+
+
+@dataclass(frozen=True)
+class RobotMap:
+    waypoints: dict[str, Waypoint]
+    viewpoints: tuple[str, ...]
+    drop_point: str | None = None
+    handover_point: str | None = None
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """Every retry loop of the machine is bounded: no mission can loop forever."""
+
+    pick_retries: int = 2  # after a collision stop or controller fault: neutral, pick again
+    find_again: int = 2  # after a pick that did not hold: back to the viewpoint, find again
+    blocked_viewpoints: int = 4  # viewpoint moves that may fail in one task
+    handover_timeout_s: float = 20.0
+
+
+@dataclass
+class TopContext:
+    """The fixed part of a run, given to every state at construction."""
+
+    tools: Toolbox
+    map: RobotMap
+    box: StorageBoxModel | None = None
+    bounds: Bounds = field(default_factory=Bounds)
+    detection_threshold: float = 0.5
+    #: every worker's feedback and every state's note, for the report and the recording
+    on_note: Callable[[str, dict[str, Any], Any], None] | None = None
+
+    def note(self, source: str, data: dict[str, Any], payload: Any = None) -> None:
+        """``payload``: the worker result behind ``data`` (frames, detections, paths)."""
+        if self.on_note is not None:
+            self.on_note(source, data, payload)
+
+
+@dataclass
+class TaskRun:
+    """One task's progress through the TOP machine (the thesis's userdata, as one record)."""
+
+    target: str  # the detector class to find: card, box or coin
+    then: str = "hold"  # lay_down | handover | hold | find (a find-only task)
+    next_viewpoint: int = 0
+    last_viewpoint: str | None = None
+    find: FindResult | None = None
+    pick: PickResult | None = None
+    pick_retries: int = 0
+    find_again: int = 0
+    blocked: int = 0
+    failure: str | None = None
+    planning_time_s: float = 0.0
+    detection_time_s: float = 0.0
+    outcomes: dict[str, str] = field(default_factory=dict)  # the last outcome of each state
+    events: list[dict[str, Any]] = field(default_factory=list)
+
+    def fail(self, reason: str) -> str:
+        self.failure = reason
+        return "failed"

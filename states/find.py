@@ -1,0 +1,26 @@
+"""Find_Object: detect and localise the task's object from where the robot stands."""
+
+from __future__ import annotations
+
+from actions.find import FindGoal, FindResult
+from states.base import TopState
+from states.context import TaskRun, TopContext
+
+
+class FindObject(TopState):
+    """found (go and pick it) | found_only (a find task: done) | not_found."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        super().__init__(ctx, ("found", "found_only", "not_found"))
+
+    def step(self, run: TaskRun) -> str:
+        goal = FindGoal(run.target, threshold=self.ctx.detection_threshold)
+        result: FindResult = self.call(self.ctx.tools.find, goal)
+        run.detection_time_s += result.detection_time_s
+        run.find = result
+        self.ctx.note(self.label, result.summary(), result)
+        if not result.found:
+            run.failure = "not_found"
+            return "not_found"
+        run.failure = None
+        return "found_only" if run.then == "find" else "found"

@@ -1,0 +1,21 @@
+"""Go_To_Neutral: fold the arm to its carrying pose, planned around what the robot sees."""
+
+from __future__ import annotations
+
+from actions.moves import NeutralGoal
+from states.base import TopState
+from states.context import TaskRun, TopContext
+
+
+class GoToNeutral(TopState):
+    """done | failed."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        super().__init__(ctx, ("done", "failed"))
+
+    def step(self, run: TaskRun) -> str:
+        result = self.call(self.ctx.tools.neutral, NeutralGoal())
+        self.ctx.note(self.label, result.summary())
+        if result.outcome != "succeeded":
+            return run.fail(f"go to neutral: {result.outcome} ({result.reason})")
+        return "done"

@@ -1,0 +1,70 @@
+"""Pick_Object and Check_Pick: the suction pick, then the pressure sensor's verdict."""
+
+from __future__ import annotations
+
+from actions.find import FindGoal
+from actions.moves import GazeGoal
+from actions.pick import PickGoal, PickResult
+from states.base import TopState
+from states.context import TaskRun, TopContext
+
+
+class PickObject(TopState):
+    """picked | no_plan (both grasp yaws failed: next viewpoint) | collision (a collision stop
+    or a controller fault: go to neutral and pick again) | failed (too many retries)."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        super().__init__(ctx, ("picked", "no_plan", "collision", "failed"))
+
+    def step(self, run: TaskRun) -> str:
+        if run.find is None or run.find.estimate is None or run.find.frame is None:
+            return run.fail("nothing to pick: no object was found")
+        if run.pick_retries > 0:
+            self._look_again(run)
+        found = run.find
+        goal = PickGoal(
+            found.estimate, found.frame, None if found.detection is None else found.detection.mask
+        )
+        result: PickResult = self.call(self.ctx.tools.pick, goal)
+        run.pick = result
+        run.planning_time_s += result.planning_time_s
+        self.ctx.note(self.label, result.summary(), result)
+        if result.outcome == "picked":
+            return "picked"
+        if result.outcome == "no_plan":
+            run.failure = f"no_plan: {result.reason}"
+            return "no_plan"
+        if run.pick_retries >= self.ctx.bounds.pick_retries:
+            return run.fail(f"{result.outcome}: {result.reason} (after {run.pick_retries} retries)")
+        run.pick_retries += 1
+        run.failure = f"{result.outcome}: {result.reason}"
+        return "collision"
+
+    def _look_again(self, run: TaskRun) -> None:
+        """From where the robot now stands, a fresh frame for the planning scene (the object
+        may have been pushed); keep the old estimate if it is not seen."""
+        assert run.find is not None and run.find.estimate is not None
+        self.call(
+            self.ctx.tools.gaze, GazeGoal(tuple(float(v) for v in run.find.estimate.position))
+        )
+        again = self.call(
+            self.ctx.tools.find, FindGoal(run.target, threshold=self.ctx.detection_threshold)
+        )
+        run.detection_time_s += again.detection_time_s
+        if again.found:
+            run.find = again
+
+
+class CheckPick(TopState):
+    """The pressure sensor after the lift: holding | lost (back to the last viewpoint)."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        super().__init__(ctx, ("holding", "lost"))
+
+    def step(self, run: TaskRun) -> str:
+        reading = self.ctx.tools.robot.suction()
+        self.ctx.note(self.label, {"sucked": reading.sucked})
+        if reading.sucked:
+            return "holding"
+        run.failure = "the pressure sensor reads false after the pick"
+        return "lost"

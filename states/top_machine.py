@@ -1,0 +1,162 @@
+"""The TOP machine (the thesis's Figure 4.1) and the mission machine that runs it per task.
+
+MISSION iterates over the mission's tasks; each task is a small machine, TASK, that prepares
+the task's record, runs TOP as a sub-machine and files the outcome. TOP itself is the thesis's
+graph: viewpoint -> find -> pick -> check -> neutral -> drop point -> lay-down or handover,
+with its error paths (next viewpoint, neutral and replan, back to the last viewpoint).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from states.context import TaskRun, TopContext
+from states.find import FindObject
+from states.neutral import GoToNeutral
+from states.pick import CheckPick, PickObject
+from states.place import Handover, LayDown
+from states.viewpoints import MoveToDropPoint, MoveToLastViewpoint, MoveToNextViewpoint
+from top_app.engine import CBState, Iterator, StateMachine
+
+TOP_OUTCOMES = ("succeeded", "failed", "aborted")
+
+
+def build_top_machine(ctx: TopContext) -> StateMachine:
+    sm = StateMachine(TOP_OUTCOMES, input_keys=["run"], output_keys=["run"], name="TOP")
+    ab = {"aborted": "aborted"}
+    sm.add(
+        "MOVE_TO_NEXT_VIEWPOINT",
+        MoveToNextViewpoint(ctx),
+        {
+            "reached": "FIND_OBJECT",
+            "blocked": "MOVE_TO_NEXT_VIEWPOINT",
+            "none_left": "failed",
+            **ab,
+        },
+    )
+    sm.add(
+        "FIND_OBJECT",
+        FindObject(ctx),
+        {
+            "found": "PICK_OBJECT",
+            "found_only": "succeeded",
+            "not_found": "MOVE_TO_NEXT_VIEWPOINT",
+            **ab,
+        },
+    )
+    sm.add(
+        "PICK_OBJECT",
+        PickObject(ctx),
+        {
+            "picked": "CHECK_PICK",
+            "no_plan": "MOVE_TO_NEXT_VIEWPOINT",
+            "collision": "NEUTRAL_AND_REPLAN",
+            "failed": "failed",
+            **ab,
+        },
+    )
+    sm.add(
+        "NEUTRAL_AND_REPLAN", GoToNeutral(ctx), {"done": "PICK_OBJECT", "failed": "failed", **ab}
+    )
+    sm.add(
+        "CHECK_PICK",
+        CheckPick(ctx),
+        {"holding": "GO_TO_NEUTRAL", "lost": "MOVE_TO_LAST_VIEWPOINT", **ab},
+    )
+    sm.add(
+        "MOVE_TO_LAST_VIEWPOINT",
+        MoveToLastViewpoint(ctx),
+        {"reached": "FIND_OBJECT", "failed": "failed", **ab},
+    )
+    sm.add(
+        "GO_TO_NEUTRAL", GoToNeutral(ctx), {"done": "MOVE_TO_DROP_POINT", "failed": "failed", **ab}
+    )
+    sm.add(
+        "MOVE_TO_DROP_POINT",
+        MoveToDropPoint(ctx),
+        {
+            "lay_down": "LAY_DOWN",
+            "handover": "HANDOVER",
+            "hold": "succeeded",
+            "blocked": "failed",
+            **ab,
+        },
+    )
+    sm.add("LAY_DOWN", LayDown(ctx), {"placed": "succeeded", "failed": "failed", **ab})
+    sm.add("HANDOVER", Handover(ctx), {"handed_over": "succeeded", "failed": "failed", **ab})
+    return sm
+
+
+def _prepare(ud: Any) -> str:
+    task = ud.task
+    ud.run = TaskRun(target=task["target"], then=task["then"])
+    return "ready"
+
+
+def _filer(outcome: str):
+    def file(ud: Any) -> str:
+        run: TaskRun = ud.run
+        ud.results = [*ud.results, {"outcome": outcome, "run": run}]
+        return "aborted" if outcome == "aborted" else "filed"
+
+    return file
+
+
+def build_task_machine(ctx: TopContext) -> StateMachine:
+    task = StateMachine(
+        ["filed", "aborted"], input_keys=["task", "results"], output_keys=["results"], name="TASK"
+    )
+    task.add("PREPARE", CBState(_prepare, ["ready"], ["task"], ["run"]), {"ready": "TOP"})
+    task.add(
+        "TOP",
+        build_top_machine(ctx),
+        {"succeeded": "FILE_SUCCEEDED", "failed": "FILE_FAILED", "aborted": "FILE_ABORTED"},
+    )
+    for outcome in TOP_OUTCOMES:
+        task.add(
+            f"FILE_{outcome.upper()}",
+            CBState(_filer(outcome), ["filed", "aborted"], ["run", "results"], ["results"]),
+            {"filed": "filed", "aborted": "aborted"},
+        )
+    return task
+
+
+def _summarise(ud: Any) -> str:
+    outcomes = [r["outcome"] for r in ud.results]
+    return "succeeded" if outcomes and all(o == "succeeded" for o in outcomes) else "failed"
+
+
+def build_mission_machine(ctx: TopContext) -> StateMachine:
+    """MISSION: every task in ``ud.tasks`` ({"target": label, "then": ...}) through TOP; the
+    records end up in ``ud.results``."""
+    mission = StateMachine(
+        ["succeeded", "failed", "aborted"],
+        input_keys=["tasks"],
+        output_keys=["results"],
+        name="MISSION",
+    )
+    mission.add(
+        "START",
+        CBState(lambda ud: setattr(ud, "results", []) or "ok", ["ok"], output_keys=["results"]),
+        {"ok": "EACH_TASK"},
+    )
+    each = Iterator(
+        build_task_machine(ctx),
+        items_key="tasks",
+        item_key="task",
+        input_keys=["results"],
+        output_keys=["results"],
+        outcomes=["done", "aborted"],
+        exhausted_outcome="done",
+        loop_outcomes=["filed"],
+        break_outcomes={"aborted": "aborted"},
+        body_label="TASK",
+        name="EACH_TASK",
+    )
+    mission.add("EACH_TASK", each, {"done": "SUMMARY", "aborted": "aborted"})
+    mission.add(
+        "SUMMARY",
+        CBState(_summarise, ["succeeded", "failed"], ["results"]),
+        {"succeeded": "succeeded", "failed": "failed"},
+    )
+    return mission

@@ -1,0 +1,105 @@
+"""Moving between the map's waypoints: the next viewpoint, back to the last one, the drop point.
+
+A viewpoint is a base pose and a point to look at. A drive that the planning scene shows to be
+blocked, or that stops on an obstacle, is the thesis's "viewpoint blocked": try the next one.
+"""
+
+from __future__ import annotations
+
+import math
+
+from actions.moves import BaseGoal, GazeGoal, NeutralGoal
+from states.base import TopState
+from states.context import TaskRun, TopContext, Waypoint
+
+ARRIVED_M, ARRIVED_RAD = 0.01, math.radians(1.0)
+
+
+class _Driving(TopState):
+    def drive(self, wp: Waypoint) -> str:
+        """Drive to ``wp`` (unless already there) and look at its gaze point: the outcome of the
+        base move (succeeded, blocked, collision, aborted)."""
+        robot = self.ctx.tools.robot
+        here = robot.base_pose()
+        turn = abs(math.remainder(here.yaw - wp.pose.yaw, 2 * math.pi))
+        if here.distance_to(wp.pose) > ARRIVED_M or turn > ARRIVED_RAD:
+            moved = self.call(self.ctx.tools.base, BaseGoal(wp.pose, wp.name))
+            self.ctx.note(self.label, {"drive": wp.name, **moved.summary()})
+            if moved.outcome != "succeeded":
+                return moved.outcome
+        gaze = wp.gaze_in_map()
+        if gaze is not None:
+            self.call(self.ctx.tools.gaze, GazeGoal(gaze))
+        return "succeeded"
+
+    def fold_arm(self) -> None:
+        self.call(self.ctx.tools.neutral, NeutralGoal())
+
+
+class MoveToNextViewpoint(_Driving):
+    """reached | blocked (try the next one) | none_left."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        super().__init__(ctx, ("reached", "blocked", "none_left"))
+
+    def step(self, run: TaskRun) -> str:
+        views = self.ctx.map.viewpoints
+        if run.next_viewpoint >= len(views) or run.blocked >= self.ctx.bounds.blocked_viewpoints:
+            if run.failure is None:
+                seen = run.find is not None and run.find.instead
+                run.failure = "not_found" + (
+                    f" (saw {', '.join(run.find.instead)})" if seen else ""
+                )
+            return "none_left"
+        name = views[run.next_viewpoint]
+        run.next_viewpoint += 1
+        outcome = self.drive(self.ctx.map.waypoints[name])
+        if outcome != "succeeded":
+            run.blocked += 1
+            run.failure = f"viewpoint {name} blocked ({outcome})"
+            return "blocked"
+        run.failure = None
+        run.last_viewpoint = name
+        return "reached"
+
+
+class MoveToLastViewpoint(_Driving):
+    """After a grasp that did not hold: suction off, fold the arm, back to where the object was
+    found, to find it again (bounded). reached | failed."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        super().__init__(ctx, ("reached", "failed"))
+
+    def step(self, run: TaskRun) -> str:
+        if run.find_again >= self.ctx.bounds.find_again:
+            return run.fail(f"no_seal: the grasp did not hold after {run.find_again + 1} picks")
+        run.find_again += 1
+        self.ctx.tools.robot.set_suction(False)
+        self.fold_arm()
+        name = run.last_viewpoint or self.ctx.map.viewpoints[0]
+        outcome = self.drive(self.ctx.map.waypoints[name])
+        if outcome != "succeeded":
+            return run.fail(f"could not return to viewpoint {name} ({outcome})")
+        return "reached"
+
+
+class MoveToDropPoint(_Driving):
+    """To the drop point (lay_down) or the handover point (handover); ``hold`` ends the task
+    holding the object. lay_down | handover | hold | blocked."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        super().__init__(ctx, ("lay_down", "handover", "hold", "blocked"))
+
+    def step(self, run: TaskRun) -> str:
+        if run.then not in ("lay_down", "handover"):
+            return "hold"
+        m = self.ctx.map
+        name = m.drop_point if run.then == "lay_down" else m.handover_point
+        if name is None:
+            run.failure = f"the map has no {'drop' if run.then == 'lay_down' else 'handover'} point"
+            return "blocked"
+        outcome = self.drive(m.waypoints[name])
+        if outcome != "succeeded":
+            run.failure = f"could not reach {name} ({outcome})"
+            return "blocked"
+        return run.then

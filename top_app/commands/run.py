@@ -1,0 +1,80 @@
+"""``top run MISSION.yaml`` and ``top validate FILE...``.
+
+Exit codes: 0 when every task succeeded, 1 when a task failed (or the run was interrupted), 2
+for bad input (a mission or map that does not load, with the file, key and value named).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from top_app.commands.common import BadInput
+from top_app.run_dir import make_run_dir
+
+
+def validate(args: argparse.Namespace) -> int:
+    from top_app.missions.loader import load_map, load_mission
+
+    for name in args.files:
+        path = Path(name)
+        if not path.is_file():
+            raise BadInput(f"{name}: no such file")
+        text = path.read_text(encoding="utf-8", errors="replace")
+        if _looks_like_map(text):
+            load_map(path)
+            print(f"{name}: a valid map")
+        else:
+            mission = load_mission(path)
+            print(f"{name}: a valid mission ({len(mission.spec.tasks)} tasks)")
+    return 0
+
+
+def _looks_like_map(text: str) -> bool:
+    import yaml
+
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError:
+        return False
+    return isinstance(data, dict) and "waypoints" in data and "tasks" not in data
+
+
+def run(args: argparse.Namespace) -> int:
+    from top_app.mission_run.runner import MissionRun, RunOptions
+    from top_app.missions.loader import load_mission
+
+    path = Path(args.mission)
+    if not path.is_file():
+        raise BadInput(f"{args.mission}: no such mission file")
+    if args.seed is not None and args.seed < 0:
+        raise BadInput(f"--seed must be a non-negative integer, got {args.seed}")
+    mission = load_mission(path)
+    out = None
+    if args.report is None or args.record is None:
+        out = make_run_dir(mission.spec.name, args.out)
+    report = Path(args.report) if args.report else out / "report.json"
+    record = Path(args.record) if args.record else out / "recording.rrd"
+    recorder = None
+    if not args.no_record:
+        from top_app.mission_run.telemetry import RunRecorder
+
+        recorder = RunRecorder(mission.spec.name, record, args.viewer, args.connect)
+    options = RunOptions(args.seed, report, None if args.no_record else record, quiet=args.quiet)
+    result = MissionRun(mission, options, recorder).run()
+    ok = result["outcome"] == "succeeded"
+    if not args.quiet:
+        for i, task in enumerate(result["tasks"]):
+            score = " ".join(f"{k}={v}" for k, v in task["score"].items() if v is not None)
+            why = f"  ({task['failure']})" if task["failure"] else ""
+            print(f"task {i + 1} {task['task']}: {task['outcome']}  {score}{why}")
+        print(
+            f"mission {result['mission']}: {result['outcome']} in {result['wall_time_s']:.1f} s "
+            f"wall, {result['sim_time_s']:.1f} s robot time"
+        )
+        print(f"report: {report}")
+        if recorder is not None:
+            print(f"recording: {record}")
+    if result.get("error") == "interrupted":
+        return 1
+    return 0 if ok else 1

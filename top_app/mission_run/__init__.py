@@ -1,0 +1,1 @@
+"""Running a mission file: the simulated world, the robot's workers, the machine, the report."""

@@ -1,0 +1,71 @@
+"""The mission report (``--report``): a contract for outside checks, see issue 6.
+
+Written when the run ends, however it ends: a crash or Ctrl-C still leaves a report saying
+what happened up to then.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+from top_app.engine.events import MachineEvent
+
+
+def _round(value: Any) -> Any:
+    if isinstance(value, float):
+        return round(value, 4) if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _round(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_round(v) for v in value]
+    return value
+
+
+def transition_row(event: MachineEvent, t0: float) -> dict[str, Any]:
+    return {
+        "sim_time_s": event.time - t0,
+        "state": event.state_path,
+        "outcome": event.outcome,
+        "to": event.target,
+    }
+
+
+def task_entry(plan, outcome: str, run, score) -> dict[str, Any]:
+    """One task's report entry: ``plan`` a TaskPlan, ``run`` the robot's TaskRun (or None if
+    the task never started), ``score`` its TaskScore (or None)."""
+    est = None
+    if run is not None and run.find is not None and run.find.estimate is not None:
+        x, y, z = (float(v) for v in run.find.estimate.position)
+        est = {"x": x, "y": y, "z": z}
+    failure = None if outcome == "succeeded" else (run.failure if run else plan.problem)
+    entry = {
+        "task": plan.spec,
+        "outcome": "succeeded" if outcome == "succeeded" else "failed",
+        "score": score.as_dict()
+        if score is not None
+        else dict.fromkeys(("found", "planned", "picked", "stable", "collision", "placed")),
+        "failure": failure or (None if outcome == "succeeded" else outcome),
+        "estimate": est,
+        "sim_time_s": 0.0,
+        "planning_time_s": run.planning_time_s if run else 0.0,
+        "detection_time_s": run.detection_time_s if run else 0.0,
+    }
+    if score is not None:
+        entry["truth"] = {
+            "target": score.target,
+            "estimate_error_m": score.estimate_error_m,
+            "touched": score.touched,
+            "moved": score.moved,
+            "final_location": score.final_location,
+        }
+    return entry
+
+
+def write_report(path: Path, report: dict[str, Any]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps(_round(report), indent=2) + "\n", encoding="utf-8")
+    tmp.replace(path)

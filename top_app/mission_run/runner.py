@@ -1,0 +1,212 @@
+"""``top run``: one mission, start to end, in the simulator; the report and the recording.
+
+The machine runs in a thread of its own so that the main thread can take Ctrl-C: it asks the
+machine to preempt (which cancels the running worker, so the arm stops), waits for it, and
+still writes the report and flushes the recording. Scoring watches from outside the robot's
+software (:mod:`top_app.scoring`).
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from actions.toolbox import Toolbox
+from states.context import Bounds, TopContext
+from states.top_machine import build_mission_machine
+from top_app.engine import UserData
+from top_app.engine.events import MachineEvent
+from top_app.mission_run.report import task_entry, transition_row, write_report
+from top_app.mission_run.setup import TaskPlan, box_model, motion_settings, robot_map, task_plans
+from top_app.missions.loader import Mission
+from top_app.scoring import TaskScorer
+from top_app.sim.session import SimSession, start_session
+
+Printer = Callable[[str], None]
+
+
+@dataclass
+class RunOptions:
+    seed: int | None = None
+    report: Path | None = None
+    record: Path | None = None
+    viewer: bool = False
+    connect: str | None = None
+    quiet: bool = False
+    bounds: Bounds = field(default_factory=Bounds)
+
+
+@dataclass
+class _Book:
+    """What the hooks collect while the machine runs."""
+
+    t0: float
+    transitions: list[dict[str, Any]] = field(default_factory=list)
+    scorers: list[TaskScorer] = field(default_factory=list)
+    task_times: list[list[float]] = field(default_factory=list)
+
+
+class MissionRun:
+    """Set up once, :meth:`run` once."""
+
+    def __init__(self, mission: Mission, options: RunOptions, recorder=None) -> None:
+        self.mission, self.options = mission, options
+        self.seed = mission.spec.seed if options.seed is None else options.seed
+        self.plans = task_plans(mission)
+        self.recorder = recorder
+        self.session: SimSession | None = None
+        self.tools: Toolbox | None = None
+        self.print: Printer = (lambda _msg: None) if options.quiet else print
+
+    # -- set-up ------------------------------------------------------------------------------
+    def _setup(self) -> TopContext:
+        from top_app.perception.detector.infer import Detector
+
+        spec = self.mission.spec
+        self.session = start_session(self.mission, self.seed)
+        robot = self.session.robot
+        self.tools = Toolbox(robot, Detector(), motion_settings(spec, self.seed))
+        ctx = TopContext(
+            self.tools,
+            robot_map(spec),
+            box_model(spec),
+            self.options.bounds,
+            spec.settings.detection_threshold,
+        )
+        if self.recorder is not None:
+            self.recorder.attach(ctx, self.tools)
+        return ctx
+
+    # -- hooks -------------------------------------------------------------------------------
+    def _hook(self, book: _Book, runnable: list[TaskPlan]) -> Callable[[MachineEvent], None]:
+        truth = self.session.truth if self.session else None
+
+        def hook(event: MachineEvent) -> None:
+            if event.kind != "transition":
+                return
+            book.transitions.append(transition_row(event, book.t0))
+            if event.machine.endswith("TASK") and event.state == "PREPARE" and truth is not None:
+                plan = runnable[len(book.scorers)]
+                book.scorers.append(TaskScorer(truth, list(plan.candidates), plan.then))
+                book.task_times.append([event.time, event.time])
+            elif book.scorers and "/TOP" in event.machine:
+                book.scorers[-1].hook(event)
+            elif book.scorers and (event.state or "").startswith("FILE_"):
+                book.scorers[-1].close()
+                book.task_times[-1][1] = event.time
+            if "/TOP" in event.machine:
+                self.print(
+                    f"  t={event.time - book.t0:6.2f}s  {event.state} --{event.outcome}--> "
+                    f"{event.target}"
+                )
+
+        return hook
+
+    # -- running -----------------------------------------------------------------------------
+    def run(self) -> dict[str, Any]:
+        """Run the mission; the report as a dict (also written to ``options.report``)."""
+        wall0 = time.perf_counter()
+        report: dict[str, Any] = {
+            "mission": self.mission.spec.name,
+            "seed": self.seed,
+            "outcome": "failed",
+        }
+        ud = UserData()
+        book = _Book(0.0)
+        error: BaseException | None = None
+        outcome = "failed"
+        runnable = [p for p in self.plans if p.problem is None]
+        try:
+            ctx = self._setup()
+            assert self.session is not None
+            machine = build_mission_machine(ctx)
+            machine.clock = self.session.robot.clock
+            book.t0 = machine.clock.now()
+            machine.add_hook(self._hook(book, runnable))
+            if self.recorder is not None:
+                self.recorder.watch_machine(machine)
+            ud.tasks = [p.for_machine() for p in runnable]
+            outcome = self._execute(machine, ud)
+        except BaseException as exc:
+            error = exc
+            outcome = "aborted"
+        finally:
+            report.update(self._summary(ud, book, outcome, wall0, error))
+            if self.options.report is not None:
+                write_report(self.options.report, report)
+            if self.recorder is not None:
+                self.recorder.close()
+            if self.tools is not None:
+                self.tools.close()
+            if self.session is not None:
+                self.session.close()
+        if error is not None and not isinstance(error, KeyboardInterrupt):
+            raise error
+        return report
+
+    def _execute(self, machine, ud: UserData) -> str:
+        """The machine in its own thread; Ctrl-C here preempts it and waits for it to stop."""
+        box: dict[str, Any] = {}
+
+        def target() -> None:
+            try:
+                box["outcome"] = machine.execute(ud)
+            except BaseException as exc:
+                box["error"] = exc
+
+        thread = threading.Thread(target=target, name="top-mission", daemon=True)
+        thread.start()
+        try:
+            while thread.is_alive():
+                thread.join(0.1)
+        except KeyboardInterrupt:
+            self.print("interrupted: stopping the robot")
+            machine.request_preempt()
+            thread.join(30.0)
+            box.setdefault("outcome", "preempted")
+            box["interrupted"] = True
+        if "error" in box:
+            raise box["error"]
+        if box.get("interrupted"):
+            raise KeyboardInterrupt
+        return box["outcome"]
+
+    def _summary(self, ud, book: _Book, outcome: str, wall0: float, error) -> dict[str, Any]:
+        results = ud.get("results", [])
+        tasks, k = [], 0
+        for plan in self.plans:
+            if plan.problem is not None:
+                tasks.append(task_entry(plan, "failed", None, None))
+                continue
+            record = results[k] if k < len(results) else None
+            scorer = book.scorers[k] if k < len(book.scorers) else None
+            run = record["run"] if record else None
+            score = scorer.finish(run) if scorer is not None and run is not None else None
+            entry = task_entry(plan, record["outcome"] if record else "failed", run, score)
+            if k < len(book.task_times):
+                start, end = book.task_times[k]
+                entry["sim_time_s"] = max(0.0, end - start)
+            if record is None:
+                entry["failure"] = "interrupted" if error is not None else "not run"
+            tasks.append(entry)
+            k += 1
+        ok = bool(tasks) and all(t["outcome"] == "succeeded" for t in tasks)
+        robot = self.session.robot if self.session is not None else None
+        summary: dict[str, Any] = {
+            "outcome": "succeeded" if ok and outcome == "succeeded" else "failed",
+            "wall_time_s": time.perf_counter() - wall0,
+            "sim_time_s": (robot.now() - book.t0) if robot is not None else 0.0,
+            "tasks": tasks,
+            "transitions": book.transitions,
+        }
+        if outcome not in ("succeeded", "failed"):
+            summary["ended"] = outcome
+        if error is not None:
+            summary["error"] = (
+                "interrupted" if isinstance(error, KeyboardInterrupt) else repr(error)
+            )
+        return summary

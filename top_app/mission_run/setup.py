@@ -1,0 +1,87 @@
+"""From a mission file to what the robot is given: its map, box model, settings and tasks.
+
+This is the line between the mission (which also describes the simulated world) and the
+robot's software: only the map, the storage box's model, the settings and the task list cross
+it. Where the world's objects are stays on the simulator's side.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from actions.motion import MotionSettings
+from states.context import RobotMap, Waypoint
+from top_app.missions.checks import object_names
+from top_app.missions.loader import Mission
+from top_app.missions.schema import MissionSpec
+from top_app.planning.scene import StorageBoxModel
+from top_app.robot.types import Pose2D
+from top_app.sim.object_catalog import object_type
+
+
+@dataclass(frozen=True)
+class TaskPlan:
+    """One task as the robot gets it (``target`` is a detector class) and, for scoring only,
+    the names of the world's objects it may mean."""
+
+    spec: dict
+    target: str
+    then: str
+    candidates: tuple[str, ...]
+    problem: str | None = None  # why the robot cannot do it (no detector class for the type)
+
+    def for_machine(self) -> dict:
+        return {"target": self.target, "then": self.then}
+
+
+def robot_map(spec: MissionSpec) -> RobotMap:
+    m = spec.map
+    waypoints = {
+        name: Waypoint(
+            name,
+            Pose2D(wp.x, wp.y, math.radians(wp.yaw_deg)),
+            None if wp.gaze is None else tuple(float(v) for v in wp.gaze),
+        )
+        for name, wp in m.waypoints.items()
+    }
+    return RobotMap(waypoints, tuple(m.viewpoints), m.drop_point, m.handover_point)
+
+
+def box_model(spec: MissionSpec) -> StorageBoxModel | None:
+    b = spec.world.storage_box
+    if b is None:
+        return None
+    return StorageBoxModel(tuple(float(v) for v in b.size), b.marker_id, b.marker_side())
+
+
+def motion_settings(spec: MissionSpec, seed: int) -> MotionSettings:
+    s = spec.settings
+    return MotionSettings(
+        planner=s.planner,
+        planning_time_s=s.planning_time_s,
+        planning_attempts=s.planning_attempts,
+        seed=seed,
+        approach_offset_m=s.approach_offset_m,
+    )
+
+
+def task_plans(mission: Mission) -> list[TaskPlan]:
+    spec = mission.spec
+    objects = list(spec.world.objects)
+    names = object_names(spec)  # the simulator's body names
+    plans = []
+    for task in spec.tasks:
+        wanted = task.pick or task.find
+        assert wanted is not None
+        then = task.then if task.pick else "find"
+        pairs = [(n, o) for n, o in zip(names, objects, strict=True) if wanted in (o.type, n)]
+        chosen = [n for n, _ in pairs]
+        kinds = {object_type(o.type).detector_class for _, o in pairs}
+        label = next(iter(kinds)) if len(kinds) == 1 else None
+        problem = None
+        if label is None:
+            problem = f"{wanted!r} is not an object the detector knows (it finds card, box, coin)"
+        spec_dict = task.model_dump(exclude_none=True, exclude_unset=True)
+        plans.append(TaskPlan(spec_dict, label or str(wanted), then, tuple(chosen), problem))
+    return plans

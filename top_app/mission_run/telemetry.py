@@ -1,0 +1,142 @@
+"""What a mission run sends to rerun: the bridge between the machine, the workers and the
+:mod:`top_app.telemetry` recorder.
+
+Robot state goes out at most ``ROBOT_HZ`` times per simulated second (the control loop runs at
+60 Hz), the head camera with its detections whenever Find_Object looked, the table, voxels and
+planned cup path whenever a pick planned, and every transition and worker note as text.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import threading
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from actions.find import FindResult
+from actions.pick import PickResult
+from top_app.planning.kinematics import cup_pose
+from top_app.planning.robot_model import MIMIC_RATIO, TORSO
+from top_app.robot.interface import Robot
+from top_app.telemetry import open_recorder
+
+ROBOT_HZ = 15.0
+
+
+class RunRecorder:
+    """Owns one recorder for one run; safe to call from the machine's and workers' threads."""
+
+    def __init__(
+        self, app_id: str, path: Path | None, viewer: bool = False, connect: str | None = None
+    ) -> None:
+        self.rec = open_recorder(app_id, path=path, spawn_viewer=viewer, connect=connect)
+        self._lock = threading.Lock()
+        self._next_tick = 0.0
+        self._structure: dict[str, Any] | None = None
+        self._robot: Robot | None = None
+        self._tools = None
+        self._closed = False
+
+    # -- wiring ------------------------------------------------------------------------------
+    def attach(self, ctx, tools) -> None:
+        ctx.on_note = self.note
+        self._tools, self._robot = tools, tools.robot
+        tools.add_listener(self.tick)
+
+    def watch_machine(self, machine) -> None:
+        self._structure = machine.structure()
+        with self._lock:
+            self.rec.set_time(machine.clock.now())
+            self.rec.log_machine(self._structure, None)
+        machine.add_hook(self.event)
+
+    # -- streams -----------------------------------------------------------------------------
+    def tick(self, robot: Robot) -> None:
+        now = robot.now()
+        if now < self._next_tick:
+            return
+        self._next_tick = now + 1.0 / ROBOT_HZ
+        self._log_robot(robot, now)
+
+    def _log_robot(self, robot: Robot, now: float) -> None:
+        js = robot.joint_state()
+        joints = {n: float(v) for n, v in zip(js.names, js.positions, strict=True)}
+        joints[TORSO] = MIMIC_RATIO * joints.get("arm_lift_joint", 0.0)
+        base = (joints["base_x_joint"], joints["base_y_joint"], joints["base_yaw_joint"])
+        cup = robot.link_pose("suction_cup_link").position
+        s = robot.suction()
+        with self._lock:
+            if self._closed:
+                return
+            self.rec.set_time(now)
+            self.rec.log_robot(joints, base)
+            self.rec.log_cup(cup)
+            self.rec.log_suction(s.commanded, s.sucked, s.vacuum)
+
+    def event(self, event) -> None:
+        if event.kind != "transition":
+            return
+        with self._lock:
+            if self._closed:
+                return
+            self.rec.set_time(event.time)
+            active = None
+            if event.target and event.target.isupper():
+                active = f"{event.machine}/{event.target}"
+            self.rec.log_machine(self._structure or {}, active)
+            self.rec.log_text(f"{event.state_path} --{event.outcome}--> {event.target}")
+
+    def note(self, source: str, data: dict[str, Any], payload: Any = None) -> None:
+        robot = self._robot
+        with self._lock:
+            if self._closed:
+                return
+            if robot is not None:
+                self.rec.set_time(robot.now())
+            self.rec.log_text(f"{source}: {json.dumps(data, default=str)}", "DEBUG")
+            if isinstance(payload, FindResult) and payload.frame is not None:
+                self._log_find(payload)
+            if isinstance(payload, PickResult) and payload.path:
+                self._log_pick(payload)
+
+    def _log_find(self, found: FindResult) -> None:
+        self.rec.log_camera("head_camera", found.frame)
+        if found.detection is not None:
+            self.rec.log_detections("head_camera", [found.detection], found.frame)
+        if found.estimate is not None:
+            self.rec.log_estimate(found.estimate)
+
+    def _log_pick(self, picked: PickResult) -> None:
+        scene = self._tools.scene if self._tools is not None else None
+        if scene is None:
+            return
+        if scene.table is not None:
+            self.rec.log_table(scene.table)
+        if scene.voxels is not None and len(scene.voxels):
+            self.rec.log_voxels(scene.voxels)
+        q_saved = scene.world.configuration
+        points = np.array([cup_pose(scene.world, q).position for q in _dense(picked.path)])
+        scene.world.set_configuration(q_saved)
+        self.rec.log_path("pick", points)
+
+    def close(self) -> None:
+        with self._lock:
+            if self._closed:
+                return
+            self._closed = True
+            if self._robot is not None:
+                self.rec.set_time(self._robot.now())
+            self.rec.close()
+
+
+def _dense(path: list[np.ndarray], per_segment: int = 10) -> list[np.ndarray]:
+    """Joint-space waypoints with points between them, so the cup's curve shows."""
+    out: list[np.ndarray] = []
+    for a, b in itertools.pairwise(path):
+        for k in range(per_segment):
+            out.append(np.asarray(a) + (np.asarray(b) - np.asarray(a)) * k / per_segment)
+    out.append(np.asarray(path[-1]))
+    return out

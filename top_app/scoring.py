@@ -1,0 +1,130 @@
+"""Scoring with simulator ground truth: the one place the truth meets the robot's results.
+
+The thesis's scoring system (chapter 5.1): Found, Planned, Picked, Stable and Collision, one or
+zero each, and a failure stops the scoring of the categories after it (``None`` here: not
+reached); TOP adds Placed for lay-down and handover. The robot's software never sees any of
+this: the scorer watches the machine's transitions from outside, takes snapshots of the truth
+at the moments that decide a category, and combines them with what the robot reported.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from top_app.engine.events import MachineEvent
+from top_app.sim.ground_truth import GroundTruth
+from top_app.sim.object_catalog import object_type
+
+FOUND_WITHIN_M = 0.03  # an estimate this close to the object's true top centre is "found"
+CATEGORIES = ("found", "planned", "picked", "stable", "collision", "placed")
+
+
+@dataclass
+class TaskScore:
+    target: str | None  # the object's name in the world, as the scorer resolved it
+    found: int | None = None
+    planned: int | None = None
+    picked: int | None = None
+    stable: int | None = None
+    collision: int | None = None
+    placed: int | None = None
+    estimate_error_m: float | None = None
+    touched: dict[str, float] = field(default_factory=dict)
+    moved: dict[str, float] = field(default_factory=dict)
+    final_location: str = ""
+
+    def as_dict(self) -> dict[str, int | None]:
+        return {c: getattr(self, c) for c in CATEGORIES}
+
+
+def _top_surface(truth: GroundTruth, name: str) -> np.ndarray:
+    """The centre of an object's top face (what the robot's estimate refers to)."""
+    pos, quat = truth.pose(name)
+    height = object_type(truth.sim.bodies[name].type).size_m[2]
+    return pos + Rotation.from_quat(quat).apply([0.0, 0.0, height / 2])
+
+
+class TaskScorer:
+    """Scores one task. Call :meth:`hook` on every machine event of the task's TOP machine,
+    then :meth:`finish` with the robot's record of the task."""
+
+    def __init__(self, truth: GroundTruth, candidates: list[str], then: str) -> None:
+        self.truth, self.candidates, self.then = truth, candidates, then
+        self.target: str | None = candidates[0] if len(candidates) == 1 else None
+        truth.contacts.clear()
+        truth.set_target(self.target)
+        self.on_cup_after_pick = False
+        self.on_cup_at_drop: bool | None = None
+        self._final: tuple[str, dict[str, float], dict[str, float]] | None = None
+        self.at_find: dict[str, np.ndarray] = {}  # true top centres when the robot last looked
+
+    def close(self) -> None:
+        """The task ended: where the target is now, what was touched and moved."""
+        if self.target is not None:
+            where = self.truth.location(self.target).kind
+            moved = self.truth.moved_objects(exclude=self.target)
+            self._final = (where, dict(self.truth.contacts), moved)
+
+    def resolve(self, estimate: np.ndarray | None) -> None:
+        """Of several objects of the requested type, the one the robot went for."""
+        if self.target is None and estimate is not None and self.candidates:
+            self.target = min(
+                self.candidates, key=lambda n: float(np.linalg.norm(self._seen(n) - estimate))
+            )
+            self.truth.set_target(self.target)
+
+    def _seen(self, name: str) -> np.ndarray:
+        return self.at_find.get(name, _top_surface(self.truth, name))
+
+    def hook(self, event: MachineEvent) -> None:
+        if event.kind != "transition":
+            return
+        if event.state == "FIND_OBJECT":
+            self.at_find = {n: _top_surface(self.truth, n) for n in self.candidates}
+        if self.target is None:
+            return
+        where = self.truth.location(self.target).kind
+        if event.state == "PICK_OBJECT" and event.outcome == "picked":
+            self.on_cup_after_pick = self.on_cup_after_pick or where == "on_cup"
+        if event.state == "MOVE_TO_DROP_POINT":
+            self.on_cup_at_drop = where == "on_cup"
+
+    def finish(self, run: Any) -> TaskScore:
+        """``run`` is the robot's :class:`states.context.TaskRun` for the task."""
+        est = None
+        if run.find is not None and run.find.estimate is not None:
+            est = np.asarray(run.find.estimate.position, dtype=float)
+        self.resolve(est)
+        score = TaskScore(self.target)
+        if self.target is None:
+            score.found = 0
+            return score
+        if self._final is None:
+            self.close()
+        assert self._final is not None
+        score.final_location, score.touched, score.moved = self._final
+        if est is not None:
+            score.estimate_error_m = float(np.linalg.norm(self._seen(self.target) - est))
+        score.found = int(est is not None and score.estimate_error_m <= FOUND_WITHIN_M)
+        if self.then == "find" or not score.found:
+            return score
+        planned = run.pick is not None and run.pick.outcome != "no_plan"
+        score.planned = int(planned)
+        if not planned:
+            return score
+        score.picked = int(self.on_cup_after_pick)
+        if not score.picked:
+            return score
+        at_drop = self.on_cup_at_drop if self.on_cup_at_drop is not None else None
+        if at_drop is None:  # a hold task, or it never got to the drive: is it still on?
+            at_drop = score.final_location == "on_cup"
+        score.stable = int(at_drop)
+        score.collision = int(not score.touched and not score.moved)
+        if self.then in ("lay_down", "handover") and score.stable:
+            wanted = "in_box" if self.then == "lay_down" else "handed_over"
+            score.placed = int(score.final_location == wanted)
+        return score
