@@ -3,6 +3,12 @@
 Side by side: bare physics steps, and the robot holding its pose through its control loop
 (suction model, controllers and ground-truth bookkeeping included); renders of the head camera
 at 640x480 and 320x240, exact and with depth realism.
+
+Renders go through the robot's own path (``cameras.render`` from the head's optical frame, with
+the segmentation mask exactly when ``head_rgbd`` asks for one: coins in view of a realistic
+depth sensor). Targets are checked on wall-clock medians; the process CPU time of the same
+renders is reported beside them (``render_cpu_ms_*``), since the renderer is single-threaded
+and CPU time does not grow when other processes share the machine.
 """
 
 from __future__ import annotations
@@ -52,12 +58,18 @@ def bench_mission(root: Path, width: int = 640, height: int = 480) -> Path:
 
 
 def _median_ms(fn, n: int) -> float:
-    times = []
+    return _timed_ms(fn, n)[0]
+
+
+def _timed_ms(fn, n: int) -> tuple[float, float]:
+    """Median wall-clock and median process CPU milliseconds of ``n`` calls."""
+    wall, cpu = [], []
     for _ in range(n):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         fn()
-        times.append((time.perf_counter() - start) * 1000)
-    return statistics.median(times)
+        wall.append((time.perf_counter() - start) * 1000)
+        cpu.append((time.process_time() - start_cpu) * 1000)
+    return statistics.median(wall), statistics.median(cpu)
 
 
 def measure(quick: bool = False) -> dict[str, Any]:
@@ -83,15 +95,18 @@ def measure(quick: bool = False) -> dict[str, Any]:
             out["real_time_factor"] = round(held * sim.dt, 1)
             out["bodies"] = len(sim.bodies) + 1
             pose = robot.link_pose("head_rgbd_sensor_optical_frame")
+            # as head_rgbd renders: with the mask when coins need it for their depth dropout
+            seg = robot.realism.enabled and any(b.type == "coin" for b in sim.objects())
             for info in (robot.head_info, robot.head_info.scaled(320, 240)):
                 key = f"{info.width}x{info.height}"
-                out[f"render_ms_{key}"] = round(
-                    _median_ms(
-                        lambda i=info: render(sim.client, i, pose.position, pose.quaternion),
-                        renders,
+                wall, cpu = _timed_ms(
+                    lambda i=info: render(
+                        sim.client, i, pose.position, pose.quaternion, segmentation=seg
                     ),
-                    1,
+                    renders,
                 )
+                out[f"render_ms_{key}"] = round(wall, 1)
+                out[f"render_cpu_ms_{key}"] = round(cpu, 1)
             out["head_rgbd_ms_640x480_with_depth_realism"] = round(
                 _median_ms(robot.head_rgbd, renders), 1
             )

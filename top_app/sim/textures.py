@@ -366,6 +366,24 @@ def table_texture(seed: int = 0, size_px: int = 512) -> Image:
     return _noise(np.clip(img, 0, 255).astype(np.uint8), rng, 3.0)
 
 
+#: texels of pybullet's default checker on a GEOM_PLANE (measured on its TinyRenderer images):
+#: 1 m squares, blue where floor(x) + floor(y) is even, white where it is odd
+FLOOR_WHITE, FLOOR_BLUE = (255, 255, 255), (173, 199, 255)
+
+
+def floor_checker(square_px: int = 1) -> Image:
+    """One 2 x 2 period of pybullet's floor checker, ``square_px`` texels per square.
+
+    pybullet flips textures vertically on load, so the blue squares sit on the anti-diagonal
+    here and on the diagonal of texture space: texel (0, 0) is the square at even x and even y.
+    """
+    n = square_px
+    img = _canvas(2 * n, 2 * n, FLOOR_WHITE)
+    img[n:, :n] = FLOOR_BLUE
+    img[:n, n:] = FLOOR_BLUE
+    return img
+
+
 OBJECT_TEXTURES: dict[str, Callable[[], Image]] = {
     "card_front_up": lambda: card_atlas("front"),
     "card_back_up": lambda: card_atlas("back"),
@@ -419,4 +437,12 @@ def table_texture_path(cache_dir: Path | None, seed: int, size_px: int = 512) ->
     return _cached(
         Path(cache_dir or default_cache_dir()) / f"table_{seed}_{size_px}.png",
         lambda: table_texture(seed, size_px),
+    )
+
+
+def floor_texture_path(cache_dir: Path | None, square_px: int = 1) -> Path:
+    """The PNG of the floor checker (:func:`floor_checker`), generated on first use."""
+    return _cached(
+        Path(cache_dir or default_cache_dir()) / f"floor_checker_{square_px}.png",
+        lambda: floor_checker(square_px),
     )

@@ -25,6 +25,13 @@ from top_app.sim.simulation import Body, Simulation
 MARKER_QUAD = Path(__file__).resolve().parents[2] / "models" / "markers" / "quad.obj"
 TABLE_TOP_THICKNESS = 0.03
 WALL = 0.01
+THIN_M = 0.005  # coins thinner than this get stiff contacts (see place_object)
+THIN_CONTACT_STIFFNESS, THIN_CONTACT_DAMPING = 1e5, 300.0
+#: pybullet draws a GEOM_PLANE as a 256 m square of 1 m checker squares centred on its origin
+FLOOR_HALF_M = 128.0
+#: the floor mesh: 1 m cells (the checker's squares) up to 6 m from the origin, then cells
+#: twice as wide at each step out to the edge
+FLOOR_FINE_M, FLOOR_FINE_HALF_M = 1.0, 6.0
 
 
 class WorldError(MissionError):
@@ -143,6 +150,59 @@ def build_storage_box(sim: Simulation, b: StorageBoxSpec, texture_dir: Path | No
     return sim.add_body(Body("storage_box", body, "storage_box", "storage_box", b, info))
 
 
+def floor_lines(fine_m: float = FLOOR_FINE_M, fine_half_m: float = FLOOR_FINE_HALF_M) -> np.ndarray:
+    """Grid lines of the floor mesh along x and along y, from -FLOOR_HALF_M to FLOOR_HALF_M."""
+    outer, step, x = [], fine_m, fine_half_m
+    while x < FLOOR_HALF_M:
+        step *= 2
+        x = min(x + step, FLOOR_HALF_M)
+        outer.append(x)
+    inner = np.arange(-fine_half_m, fine_half_m + fine_m / 2, fine_m)
+    return np.concatenate([-np.array(outer[::-1]), inner, outer])
+
+
+def build_floor_visual(sim: Simulation, texture_dir: Path | None) -> int:
+    """Draw the floor as a tessellated mesh with the plane's look; the plane stays for physics.
+
+    Why: TinyRenderer rasterises every pixel of a triangle's screen bounding box and shades
+    each pixel that passes the depth test, in the order bodies were made. The plane's two
+    256 m triangles reach behind the camera, so they are clipped into triangles whose boxes
+    cover the whole image, and as the first body it is shaded everywhere before the tables
+    cover most of it: more than half of a head camera frame. This mesh has the plane's checker
+    texture, coordinates, colour and normal (the same image, pixel for pixel up to a few
+    pixels on square edges), small cells near the robot, and it is made after the world, so
+    only its visible pixels are shaded. The plane gets alpha 0, which TinyRenderer skips; the
+    mesh has no collision shape, and its body id is kept in the floor's ``info["visual_id"]``.
+    """
+    c = sim.client
+    floor = sim.bodies["floor"]
+    rgba = list(p.getVisualShapeData(floor.id, physicsClientId=c)[0][7])
+    lines = floor_lines()
+    n = len(lines)
+    x, y = np.meshgrid(lines, lines, indexing="ij")
+    vertices = np.column_stack([x.ravel(), y.ravel(), np.zeros(n * n)])
+    uvs = (vertices[:, :2] + FLOOR_HALF_M) / 2.0  # one texture period: two squares, 2 m
+    i, j = np.meshgrid(np.arange(n - 1), np.arange(n - 1), indexing="ij")
+    a = (i * n + j).ravel()
+    b, d = a + n, a + 1  # the +x and the +y neighbours; counter-clockwise seen from above
+    indices = np.column_stack([a, b, b + 1, a, b + 1, d]).ravel()
+    vis = p.createVisualShape(
+        p.GEOM_MESH,
+        vertices=vertices.tolist(),
+        indices=indices.tolist(),
+        uvs=uvs.tolist(),
+        normals=[[0.0, 0.0, 1.0]] * len(vertices),
+        rgbaColor=rgba,
+        physicsClientId=c,
+    )
+    body = p.createMultiBody(0, -1, vis, physicsClientId=c)
+    tex = p.loadTexture(str(textures.floor_texture_path(texture_dir)), physicsClientId=c)
+    p.changeVisualShape(body, -1, textureUniqueId=tex, rgbaColor=rgba, physicsClientId=c)
+    p.changeVisualShape(floor.id, -1, rgbaColor=[*rgba[:3], 0.0], physicsClientId=c)
+    floor.info["visual_id"] = body
+    return body
+
+
 def _support_frame(sim: Simulation, on: str) -> Frame:
     body = sim.bodies[on]
     if body.kind == "table":
@@ -215,6 +275,17 @@ def place_object(
         activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING,
         physicsClientId=sim.client,
     )
+    if kind.shape == "cylinder" and kind.size_m[2] < THIN_M:
+        # a coin: a few grams, 2 mm thick, between the heavy arm and the table; Bullet's default
+        # contacts let the cup sink through it into the table (mass ratio, implicit cylinder); a
+        # stiff contact spring keeps the cup on top, so the wrist feels the touch
+        p.changeDynamics(
+            body,
+            -1,
+            contactStiffness=THIN_CONTACT_STIFFNESS,
+            contactDamping=THIN_CONTACT_DAMPING,
+            physicsClientId=sim.client,
+        )
     info = {"suction_surface": kind.suction_surface, "yaw_deg": yaw or 0.0, "at": at}
     return sim.add_body(Body(name, body, "object", kind.name, obj, info))
 
@@ -255,6 +326,7 @@ def build_world(
     placed: dict[str, list[np.ndarray]] = {}
     for i in _support_order(spec, names):
         place_object(sim, spec.world.objects[i], names[i], i, path, placed, texture_dir)
+    build_floor_visual(sim, texture_dir)  # after the world: drawn last (see there)
     if settle_s > 0:
         sim.settle(settle_s)
 
