@@ -27,6 +27,7 @@ from top_app.robot.interface import Monitor, Robot
 from top_app.robot.types import JointTrajectory, MotionResult, MotionStatus
 
 N = len(MOVING)
+LIMIT_SLACK = 3e-3  # rad or m
 Listener = Callable[[Robot], None]
 
 
@@ -124,8 +125,14 @@ class Mover:
         return self.scene.world
 
     def q_now(self) -> np.ndarray:
+        """The measured configuration (CONTROLLED order); a joint that tracking left a hair
+        beyond its limit (up to ``LIMIT_SLACK``) is read as on it, so plans can start there."""
         js = self.robot.joint_state()
-        return np.array([js[name] for name in CONTROLLED], dtype=float)
+        q = np.array([js[name] for name in CONTROLLED], dtype=float)
+        clipped = self.world.limits.clip(q)
+        near = np.abs(clipped - q) <= LIMIT_SLACK
+        q[near] = clipped[near]
+        return q
 
     # -- planning ----------------------------------------------------------------------------
     def plan_to(self, q_goal: np.ndarray, ignore: Sequence[str] = ()) -> PlanResult:
@@ -227,7 +234,10 @@ class Mover:
         """Follow a Cartesian cup move (descend, lift, drag); a partial one too, if it got
         anywhere (the caller decides whether a fraction is enough)."""
         if result.trajectory is None:
-            return Motion("no_plan", result.reason or "cartesian move impossible")
+            why = result.reason or "cartesian move impossible"
+            if result.details:
+                why += ": " + ", ".join(result.details)
+            return Motion("no_plan", why)
         motion = self.follow(
             result.trajectory, monitor=monitor, watch=watch, contact=contact, cancel=cancel
         )

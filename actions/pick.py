@@ -163,7 +163,12 @@ class PickWorker(Worker[PickGoal, PickResult]):
         if motion.status in ("collision", "aborted", "canceled"):
             robot.set_suction(False)
             return self._failed(result, motion, ctx)
-        result.descent_stop = motion.reason or ("end_of_descent" if path.ok else path.reason)
+        if motion.reason:
+            result.descent_stop = motion.reason
+        elif path.ok:
+            result.descent_stop = "end_of_descent"
+        else:  # the straight line ended early in the planning scene: say where and why
+            result.descent_stop = f"{path.reason} at {path.fraction:.0%}: {', '.join(path.details)}"
         if not robot.suction().sucked:  # the vacuum may need a moment after touching down
             robot.wait(SEAL_WAIT_S, monitor=lambda r: "sealed" if r.suction().sucked else None)
         result.sucked = robot.suction().sucked

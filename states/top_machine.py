@@ -113,10 +113,11 @@ def build_task_machine(ctx: TopContext) -> StateMachine:
         {"succeeded": "FILE_SUCCEEDED", "failed": "FILE_FAILED", "aborted": "FILE_ABORTED"},
     )
     for outcome in TOP_OUTCOMES:
+        ends = "aborted" if outcome == "aborted" else "filed"
         task.add(
             f"FILE_{outcome.upper()}",
-            CBState(_filer(outcome), ["filed", "aborted"], ["run", "results"], ["results"]),
-            {"filed": "filed", "aborted": "aborted"},
+            CBState(_filer(outcome), [ends], ["run", "results"], ["results"]),
+            {ends: ends},
         )
     return task
 

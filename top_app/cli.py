@@ -20,10 +20,18 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
 
-    demo = sub.add_parser("demo", help="run the default demo headless and write its report")
+    demo = sub.add_parser(
+        "demo", help="run the default mission headless; writes a report and a rerun recording"
+    )
     demo.add_argument("--out", metavar="DIR", help="output folder (default runs/demo-<time>/)")
+    demo.add_argument("--seed", type=int, help="override the mission's seed")
     demo.add_argument("--quiet", action="store_true", help="do not print transitions")
     demo.set_defaults(func=commands.demo)
+
+    tour = sub.add_parser("tour", help="tour the state-machine engine alone (no robot)")
+    tour.add_argument("--out", metavar="DIR", help="output folder (default runs/tour-<time>/)")
+    tour.add_argument("--quiet", action="store_true", help="do not print transitions")
+    tour.set_defaults(func=commands.tour)
 
     bench = sub.add_parser(
         "bench", help="measure speed targets side by side; writes bench.json and bench.md"
@@ -84,10 +92,10 @@ def build_parser() -> argparse.ArgumentParser:
     graph.add_argument(
         "--machine",
         choices=sorted(commands.MACHINES),
-        default="tour",
-        help="which machine to export (default: tour)",
+        default="mission",
+        help="which machine to export (default: mission, the whole hierarchy)",
     )
-    graph.add_argument("--format", choices=["mermaid", "dot"], default="mermaid")
+    graph.add_argument("--format", choices=["mermaid", "dot", "png"], default="mermaid")
     graph.add_argument("--out", metavar="FILE", help="write to FILE instead of standard output")
     graph.set_defaults(func=commands.graph)
 

@@ -8,6 +8,7 @@ from top_app.commands.detector import dataset, eval_detector, train_detector
 from top_app.commands.graph import graph
 from top_app.commands.run import run, validate
 from top_app.commands.scene import scene
+from top_app.commands.tour import tour
 
 __all__ = [
     "MACHINES",
@@ -19,6 +20,7 @@ __all__ = [
     "graph",
     "run",
     "scene",
+    "tour",
     "train_detector",
     "validate",
 ]

@@ -17,4 +17,28 @@ def _tour() -> StateMachine:
     return build_tour()
 
 
-MACHINES: dict[str, Callable[[], StateMachine]] = {"tour": _tour}
+def _top_context():
+    """A context for drawing the machines: no robot, only the structure (the states keep it
+    and touch it only when they run)."""
+    from states.context import RobotMap, TopContext
+
+    return TopContext(tools=None, map=RobotMap({}, ()))  # type: ignore[arg-type]
+
+
+def _top() -> StateMachine:
+    from states.top_machine import build_top_machine
+
+    return build_top_machine(_top_context())
+
+
+def _mission() -> StateMachine:
+    from states.top_machine import build_mission_machine
+
+    return build_mission_machine(_top_context())
+
+
+MACHINES: dict[str, Callable[[], StateMachine]] = {
+    "mission": _mission,
+    "top": _top,
+    "tour": _tour,
+}

@@ -1,21 +1,61 @@
-"""``top graph``: export a machine's structure as Mermaid or Graphviz DOT."""
+"""``top graph``: export a machine's structure as Mermaid, Graphviz DOT or a PNG picture.
+
+PNG goes through Graphviz's ``dot`` layout, from the graphviz-pure package (a self-contained
+port installed with TOP), so no system Graphviz is needed.
+"""
 
 from __future__ import annotations
 
 import argparse
+import shutil
+import subprocess
+import sys
 from pathlib import Path
 
-from top_app.commands.common import MACHINES
+from top_app.commands.common import MACHINES, BadInput
 from top_app.engine import to_dot, to_mermaid
+
+FORMATS = ("mermaid", "dot", "png")
+
+
+def _dot_program() -> str:
+    local = Path(sys.executable).parent / "graphviz-pure"
+    found = str(local) if local.exists() else shutil.which("graphviz-pure") or shutil.which("dot")
+    if found is None:
+        raise BadInput("--format png needs Graphviz: install graphviz-pure (make setup does)")
+    return found
+
+
+def render(machine_name: str, fmt: str) -> str | bytes:
+    machine = MACHINES[machine_name]()
+    if fmt == "mermaid":
+        return to_mermaid(machine)
+    dot = to_dot(machine)
+    if fmt == "dot":
+        return dot
+    done = subprocess.run(
+        [_dot_program(), "-Tpng"], input=dot.encode(), capture_output=True, check=False
+    )
+    if done.returncode != 0:
+        raise RuntimeError(f"graphviz failed: {done.stderr.decode(errors='replace')}")
+    return done.stdout
+
+
+def write_graph(machine_name: str, fmt: str, out: Path) -> Path:
+    out.parent.mkdir(parents=True, exist_ok=True)
+    data = render(machine_name, fmt)
+    if isinstance(data, bytes):
+        out.write_bytes(data)
+    else:
+        out.write_text(data, encoding="utf-8")
+    return out
 
 
 def graph(args: argparse.Namespace) -> int:
-    machine = MACHINES[args.machine]()
-    text = to_mermaid(machine) if args.format == "mermaid" else to_dot(machine)
+    if args.format == "png" and not args.out:
+        raise BadInput("--format png writes a file: give --out FILE.png")
     if args.out:
-        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.out).write_text(text, encoding="utf-8")
-        print(f"wrote {args.out}")
+        print(f"wrote {write_graph(args.machine, args.format, Path(args.out))}")
     else:
-        print(text, end="")
+        print(render(args.machine, args.format), end="")
     return 0

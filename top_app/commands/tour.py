@@ -1,8 +1,8 @@
-"""``top demo``: what ``make demo`` runs.
+"""``top tour``: the state-machine engine on its own, without a robot.
 
-The simulated robot does not exist yet, so the demo is the engine tour (see
-``top_app/engine_tour.py``), and it says so. Its report and transition log are written even when
-the run fails or is interrupted.
+A small machine that exercises every container (see ``top_app/engine_tour.py``): a quick way to
+see the engine's transitions, hooks and preemption. Its report and transition log are written
+even when the run fails or is interrupted.
 """
 
 from __future__ import annotations
@@ -28,10 +28,10 @@ def _printer(t0: float):
     return hook
 
 
-def demo(args: argparse.Namespace) -> int:
+def tour(args: argparse.Namespace) -> int:
     from top_app.engine_tour import build_tour
 
-    out = make_run_dir("demo", args.out)
+    out = make_run_dir("tour", args.out)
     tour = build_tour()
     log = EventLog()
     tour.add_hook(log)
@@ -39,12 +39,12 @@ def demo(args: argparse.Namespace) -> int:
     if not args.quiet:
         tour.add_transition_hook(_printer(t0))
     print(
-        "TOP demo: the simulated robot is not built yet; touring the state-machine engine "
-        "(nested machines, an Iterator, workers with feedback, a watchdog Concurrence)."
+        "TOP engine tour: nested machines, an Iterator, workers with feedback, a watchdog "
+        "Concurrence (no robot)."
     )
     (out / "machine.mmd").write_text(to_mermaid(tour), encoding="utf-8")
     ud = UserData(deadline_s=0.2)
-    report: dict[str, Any] = {"demo": "engine-tour", "outcome": "error"}
+    report: dict[str, Any] = {"tour": "engine-tour", "outcome": "error"}
     started = time.perf_counter()
     try:
         report["outcome"] = tour.execute(ud)

@@ -20,11 +20,12 @@ from states.context import Bounds, TopContext
 from states.top_machine import build_mission_machine
 from top_app.engine import UserData
 from top_app.engine.events import MachineEvent
+from top_app.mission_run.app import build_app
 from top_app.mission_run.report import task_entry, transition_row, write_report
-from top_app.mission_run.setup import TaskPlan, box_model, motion_settings, robot_map, task_plans
+from top_app.mission_run.setup import TaskPlan, task_plans
 from top_app.missions.loader import Mission
 from top_app.scoring import TaskScorer
-from top_app.sim.session import SimSession, start_session
+from top_app.sim.session import SimSession
 
 Printer = Callable[[str], None]
 
@@ -64,22 +65,11 @@ class MissionRun:
 
     # -- set-up ------------------------------------------------------------------------------
     def _setup(self) -> TopContext:
-        from top_app.perception.detector.infer import Detector
-
-        spec = self.mission.spec
-        self.session = start_session(self.mission, self.seed)
-        robot = self.session.robot
-        self.tools = Toolbox(robot, Detector(), motion_settings(spec, self.seed))
-        ctx = TopContext(
-            self.tools,
-            robot_map(spec),
-            box_model(spec),
-            self.options.bounds,
-            spec.settings.detection_threshold,
-        )
+        app = build_app(self.mission, self.seed, self.options.bounds)
+        self.session, self.tools = app.session, app.tools
         if self.recorder is not None:
-            self.recorder.attach(ctx, self.tools)
-        return ctx
+            self.recorder.attach(app.ctx, app.tools)
+        return app.ctx
 
     # -- hooks -------------------------------------------------------------------------------
     def _hook(self, book: _Book, runnable: list[TaskPlan]) -> Callable[[MachineEvent], None]:

@@ -31,11 +31,12 @@ class PerceivedScene:
     table: TablePlane | None
     voxels: VoxelMap
     stamp: float
+    frame: CameraFrame | None = None  # the frame it came from (what was seen free, too)
 
     def merge(self, other: PerceivedScene) -> PerceivedScene:
         """Two looks at one scene: the later table (if any) and the union of the voxels."""
         return PerceivedScene(
-            other.table or self.table, self.voxels.merge(other.voxels), other.stamp
+            other.table or self.table, self.voxels.merge(other.voxels), other.stamp, other.frame
         )
 
 
@@ -75,4 +76,4 @@ def perceive_scene(
         voxels = VoxelMap(np.zeros(0, dtype=np.int64), voxel)
     else:
         voxels = VoxelMap.from_frame(frame, table, [*boxes, *masks], voxel)
-    return PerceivedScene(table, voxels, frame.stamp)
+    return PerceivedScene(table, voxels, frame.stamp, None if frame.dropped else frame)

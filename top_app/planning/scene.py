@@ -17,7 +17,7 @@ from top_app.perception.obstacles import ExcludeBox, VoxelMap
 from top_app.perception.scene import PerceivedScene
 from top_app.perception.table_plane import TablePlane, merge_tables, same_table
 from top_app.planning.collision import CollisionWorld
-from top_app.robot.types import Pose
+from top_app.robot.types import CameraFrame, Pose
 
 TABLE, VOXELS, BOX, FLOOR = "table", "voxels", "storage_box", "floor"
 SELF_GROW_M = 0.04  # depth this close to the robot's own links is the robot
@@ -97,13 +97,14 @@ class PlanningScene:
         self._box_model: StorageBoxModel | None = None
         self.table: TablePlane | None = None
         self.voxels: VoxelMap | None = None
+        self.frame: CameraFrame | None = None  # the frame the scene was last built from
 
     def clear(self) -> None:
         """Forget every perceived obstacle (the floor stays)."""
         for base in PERCEIVED:
             for name in self.names(base):
                 self.world.remove(name)
-        self.box_pose, self.table, self.voxels = None, None, None
+        self.box_pose, self.table, self.voxels, self.frame = None, None, None, None
 
     def update(
         self,
@@ -125,7 +126,7 @@ class PlanningScene:
             on_robot = inside_boxes(voxels.centres(), self.world.link_boxes(q, SELF_GROW_M))
             voxels = VoxelMap(voxels.keys[~on_robot], voxels.voxel)
         self.clear()
-        self.table, self.voxels = table, voxels
+        self.table, self.voxels, self.frame = table, voxels, perceived.frame
         if table is not None:
             self.world.add_table(TABLE, table)
         if len(voxels):

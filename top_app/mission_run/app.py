@@ -1,0 +1,60 @@
+"""One robot in one simulated world, set up from a mission file: what ``top run`` and the
+terminal menu both drive.
+
+The simulator side (:class:`SimSession`, with the ground truth for scoring) and the robot's
+side (its workers in a :class:`Toolbox`, and the :class:`TopContext` the states share) are
+built together but stay apart: the robot's side gets only the map, the box model, the
+settings and its own sensors.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from actions.motion import MotionSettings
+from actions.toolbox import Toolbox
+from states.context import Bounds, TopContext
+from top_app.mission_run.setup import box_model, motion_settings, robot_map
+from top_app.missions.loader import Mission
+from top_app.sim.session import SimSession, start_session
+
+
+@dataclass
+class RobotApp:
+    mission: Mission
+    seed: int
+    session: SimSession
+    tools: Toolbox
+    ctx: TopContext
+
+    @property
+    def robot(self):
+        return self.session.robot
+
+    def configure(self, settings: MotionSettings, detection_threshold: float | None = None) -> None:
+        """New settings for every worker and state (the menu's SETTINGS)."""
+        self.tools.configure(settings)
+        if detection_threshold is not None:
+            self.ctx.detection_threshold = detection_threshold
+
+    def close(self) -> None:
+        self.tools.close()
+        self.session.close()
+
+
+def build_app(mission: Mission, seed: int | None = None, bounds: Bounds | None = None) -> RobotApp:
+    """Start the world of ``mission`` and the robot's software on it."""
+    from top_app.perception.detector.infer import Detector
+
+    spec = mission.spec
+    seed = spec.seed if seed is None else seed
+    session = start_session(mission, seed)
+    tools = Toolbox(session.robot, Detector(), motion_settings(spec, seed))
+    ctx = TopContext(
+        tools,
+        robot_map(spec),
+        box_model(spec),
+        bounds or Bounds(),
+        spec.settings.detection_threshold,
+    )
+    return RobotApp(mission, seed, session, tools, ctx)
