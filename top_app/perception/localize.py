@@ -23,6 +23,7 @@ from top_app.robot.types import CameraFrame
 #: nominal thickness (m) of each detector class: object knowledge, like a CAD model
 THICKNESS = {"card": 0.0008, "box": 0.028, "coin": 0.0023}
 MIN_DEPTH_POINTS = 25
+FLAT_PRIOR_DEG = 6.0
 
 
 @dataclass(frozen=True)
@@ -134,6 +135,25 @@ def _plane_axes(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return a, np.cross(normal, a)
 
 
+def _lying_flat(
+    points: np.ndarray,
+    centre: np.ndarray,
+    normal: np.ndarray,
+    table: tuple[np.ndarray, np.ndarray],
+    inlier_m: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """A top face within ``FLAT_PRIOR_DEG`` of the table's normal is taken as parallel to it:
+    tiny flat objects lie flat, and the table's plane, fitted to thousands of points, gives a
+    better normal than a few hundred on a card (a box's top came out 3 degrees off)."""
+    t_normal = np.asarray(table[1], float) / np.linalg.norm(table[1])
+    angle = math.degrees(math.acos(float(np.clip(normal @ t_normal, -1.0, 1.0))))
+    if angle > FLAT_PRIOR_DEG:
+        return centre, normal
+    near = points[np.abs((points - centre) @ normal) < inlier_m]
+    height = float(np.median(near @ t_normal)) if len(near) else float(centre @ t_normal)
+    return centre + (height - float(centre @ t_normal)) * t_normal, t_normal
+
+
 def localize(
     detection: Detection, frame: CameraFrame, table: tuple[np.ndarray, np.ndarray] | None = None
 ) -> ObjectEstimate | None:
@@ -148,6 +168,8 @@ def localize(
             float(np.median(np.linalg.norm(points - frame.pose.position, axis=1))), frame.info.fx
         )
         centre, normal, support = fit_plane(points, inlier)
+        if table is not None:
+            centre, normal = _lying_flat(points, centre, normal, table, inlier)
     elif table is not None:
         normal = np.asarray(table[1], float) / np.linalg.norm(table[1])
         centre = np.asarray(table[0], float) + normal * THICKNESS.get(detection.label, 0.0)

@@ -21,6 +21,8 @@ from top_app.robot.types import CameraFrame, Pose
 
 TABLE, VOXELS, BOX, FLOOR = "table", "voxels", "storage_box", "floor"
 SELF_GROW_M = 0.04  # depth this close to the robot's own links is the robot
+LEVEL_DEG = 1.0  # a table tilted less than this is treated as level
+TABLE_SLAB_M = 0.03  # thickness of a tilted table's top, as the planner models it
 PERCEIVED = (TABLE, VOXELS, BOX)
 
 
@@ -72,6 +74,31 @@ class HeldObject:
 
     def pose_in_cup(self) -> tuple[tuple[float, float, float], tuple[float, ...]]:
         return ((0.0, 0.0, self.thickness / 2 + 0.001), (0.0, 0.0, 0.0, 1.0))
+
+
+def table_boxes(table: TablePlane) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """Collision boxes of a perceived table: for a level one a box from the top to the floor;
+    for a tilted one a slab under the top and, under its lowest point, an upright box over the
+    top's footprint (legs stand vertically: a box leaning along the normal would reach out
+    over the floor towards the robot, 12 cm at 10 degrees on a 0.72 m table)."""
+    if table.tilt_deg < LEVEL_DEG:
+        return [table.collision_box()]
+    hx, hy = table.size / 2
+    frame = table.frame
+    slab_centre = frame.transform_points(np.array([[0.0, 0.0, -TABLE_SLAB_M / 2]]))[0]
+    slab = (slab_centre, np.array([hx, hy, TABLE_SLAB_M / 2]), frame.quaternion.copy())
+    under = table.corners() - table.normal * TABLE_SLAB_M
+    low = float(under[:, 2].min())
+    x_axis = frame.rotation.apply([1.0, 0.0, 0.0])
+    yaw = math.atan2(x_axis[1], x_axis[0])
+    c, s = math.cos(yaw), math.sin(yaw)
+    centre_xy = table.corners()[:, :2].mean(axis=0)
+    rel = table.corners()[:, :2] - centre_xy
+    local = np.column_stack([c * rel[:, 0] + s * rel[:, 1], -s * rel[:, 0] + c * rel[:, 1]])
+    half_xy = np.abs(local).max(axis=0)
+    legs_centre = np.array([centre_xy[0], centre_xy[1], low / 2])
+    quat = np.array([0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)])
+    return [slab, (legs_centre, np.array([half_xy[0], half_xy[1], low / 2]), quat)]
 
 
 def inside_boxes(points: np.ndarray, boxes: np.ndarray) -> np.ndarray:
@@ -128,7 +155,8 @@ class PlanningScene:
         self.clear()
         self.table, self.voxels, self.frame = table, voxels, perceived.frame
         if table is not None:
-            self.world.add_table(TABLE, table)
+            for k, (centre, half, quat) in enumerate(table_boxes(table)):
+                self.world.add_box(TABLE if k == 0 else f"{TABLE}#{k}", centre, half, quat)
         if len(voxels):
             self.world.add_voxel_map(VOXELS, voxels)
         if box is not None and model is not None:
