@@ -46,6 +46,7 @@ class LayDownResult:
     planning_time_s: float = 0.0
     released_after_m: float | None = None
     steps: list[str] = field(default_factory=list)
+    path: list[np.ndarray] = field(default_factory=list)  # the planned path to above the box
 
     def summary(self) -> dict:
         pose = self.box_pose
@@ -103,6 +104,7 @@ class LayDownWorker(Worker[LayDownGoal, LayDownResult]):
             result.reason = planned.reason
             return result
         motion = mover.execute(planned, cancel=ctx.cancel_event)
+        result.path = planned.path
         if not motion.ok:
             return self._failed(result, motion.status, motion.reason, ctx)
         result.steps.append("above_box")

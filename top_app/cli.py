@@ -112,6 +112,11 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--quiet", action="store_true", help="print only the result")
     run.set_defaults(func=commands.run)
 
+    menu = sub.add_parser("menu", help="the thesis's terminal menu: single states by hand")
+    menu.add_argument("--mission", metavar="FILE", help="default: missions/demo.yaml")
+    menu.add_argument("--seed", type=int, help="override the mission's seed")
+    menu.set_defaults(func=commands.menu)
+
     val = sub.add_parser("validate", help="check maps and missions without running them")
     val.add_argument("files", nargs="+", metavar="FILE")
     val.set_defaults(func=commands.validate)

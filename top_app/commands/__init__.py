@@ -6,6 +6,7 @@ from top_app.commands.common import MACHINES, BadInput
 from top_app.commands.demo import demo
 from top_app.commands.detector import dataset, eval_detector, train_detector
 from top_app.commands.graph import graph
+from top_app.commands.menu import menu
 from top_app.commands.run import run, validate
 from top_app.commands.scene import scene
 from top_app.commands.tour import tour
@@ -18,6 +19,7 @@ __all__ = [
     "demo",
     "eval_detector",
     "graph",
+    "menu",
     "run",
     "scene",
     "tour",

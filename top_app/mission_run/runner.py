@@ -139,24 +139,32 @@ class MissionRun:
         return report
 
     def _execute(self, machine, ud: UserData) -> str:
-        """The machine in its own thread; Ctrl-C here preempts it and waits for it to stop."""
+        """The machine in its own thread; Ctrl-C here preempts it and waits for it to stop.
+
+        The wait is on an Event, not ``Thread.join``: on CPython 3.11 a join interrupted by
+        Ctrl-C can leave ``is_alive()`` False while the thread still runs."""
         box: dict[str, Any] = {}
+        finished = threading.Event()
 
         def target() -> None:
             try:
                 box["outcome"] = machine.execute(ud)
-            except BaseException as exc:
+            except BaseException as exc:  # handed to the main thread
                 box["error"] = exc
+            finally:
+                finished.set()
 
         thread = threading.Thread(target=target, name="top-mission", daemon=True)
         thread.start()
         try:
-            while thread.is_alive():
-                thread.join(0.1)
+            while not finished.wait(0.1):
+                pass
         except KeyboardInterrupt:
             self.print("interrupted: stopping the robot")
-            machine.request_preempt()
-            thread.join(30.0)
+            deadline = time.monotonic() + 30.0
+            while not finished.is_set() and time.monotonic() < deadline:
+                machine.request_preempt()  # again, in case it arrived between two states
+                finished.wait(0.5)
             box.setdefault("outcome", "preempted")
             box["interrupted"] = True
         if "error" in box:

@@ -1,0 +1,64 @@
+"""``top menu`` with piped standard input, and its bad-input exits (code 2)."""
+
+from __future__ import annotations
+
+import re
+
+from menu_terminal import run_piped
+
+MENU_HEADER = "TOP menu ("
+
+
+def test_piped_session_finds_picks_and_reports_the_pressure_sensor():
+    done = run_piped("i\nx\nf\np\ni\nq\n", "menu", "--mission", "missions/demo.yaml")
+    out = done.stdout
+    assert done.returncode == 0, done.stderr[-3000:]
+    # the menu at the start, and again after the unknown command x
+    assert out.count(MENU_HEADER) == 2
+    unknown = out.index("unknown command 'x'")
+    assert out.index(MENU_HEADER, unknown) > unknown
+    # the first INFO, before any find
+    first_info = out[: out.index("top> x")]
+    assert "pressure sensor false" in first_info
+    assert "last detections: none" in first_info
+    # f: the card found, with its transition in robot seconds
+    assert re.search(r"  FIND_OBJECT --found--> found\s+\[t=\d+\.\d\d s\]", out)
+    assert re.search(r"found card at x=[-\d.]+ y=[-\d.]+ z=[-\d.]+ m", out)
+    # p: picked, through its transition, holding it
+    assert re.search(r"  PICK_OBJECT --picked--> picked\s+\[t=\d+\.\d\d s\]", out)
+    assert "PICK_UP: picked" in out
+    # the second INFO: the pressure sensor reads true, the last find and outcome are shown
+    last_info = out[out.rindex("INFO\n") :]
+    assert "pressure sensor true" in last_info
+    assert "last detections: look 1: card" in last_info
+    assert "last outcome: PICK_UP: picked" in last_info
+    assert "QUIT: bye" in out
+
+
+def test_end_of_input_quits_cleanly():
+    done = run_piped("i\n", "menu")  # the default mission, no q: end of input quits
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "INFO" in done.stdout and "QUIT: bye" in done.stdout
+    assert "Traceback" not in done.stderr
+
+
+def test_a_missing_mission_file_exits_2_with_a_message(tmp_path):
+    done = run_piped("q\n", "menu", "--mission", str(tmp_path / "nope.yaml"))
+    assert done.returncode == 2
+    assert "nope.yaml: no such mission file" in done.stderr
+    assert "Traceback" not in done.stderr
+
+
+def test_malformed_yaml_exits_2_with_a_message(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: [unclosed\nseed: 0\n", encoding="utf-8")
+    done = run_piped("q\n", "menu", "--mission", str(bad))
+    assert done.returncode == 2
+    assert "malformed YAML" in done.stderr and "bad.yaml" in done.stderr
+    assert "Traceback" not in done.stderr
+
+
+def test_a_negative_seed_exits_2():
+    done = run_piped("q\n", "menu", "--seed", "-1")
+    assert done.returncode == 2
+    assert "--seed must be a non-negative integer" in done.stderr

@@ -1,0 +1,103 @@
+"""Run one command's robot work in a thread of its own, so that Ctrl-C can preempt it.
+
+The main thread never runs a state or a worker itself: it starts the job thread and waits for
+it. While a job runs, SIGINT is caught by a handler that only sets an event (no
+KeyboardInterrupt can then land halfway through starting the thread, leaving a job running that
+nobody stops); the waiting main thread sees it, asks the job to stop (``request_preempt()`` on
+the running state or machine, a cancel of the running worker goal) and waits for it to finish,
+so the arm is still when the menu comes back. More Ctrl-Cs while it winds down change nothing.
+
+The wait is on an Event the job sets when it ends, not on ``Thread.join``: in CPython 3.11 a
+join cut short by a KeyboardInterrupt can leave the thread reported as not alive while it
+still runs.
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Any
+
+#: wall seconds a preempted job gets to stop before the menu gives up waiting for it
+STOP_GRACE_S = 30.0
+POLL_S = 0.05
+
+
+@dataclass
+class JobResult:
+    value: Any = None
+    error: BaseException | None = None
+    interrupted: bool = False
+    stopped: bool = True  # False: the job ignored the preempt for STOP_GRACE_S
+
+    @property
+    def ok(self) -> bool:
+        return self.error is None and not self.interrupted
+
+
+def run_job(
+    work: Callable[[], Any],
+    stop: Callable[[], None],
+    on_started: Callable[[], None] | None = None,
+) -> JobResult:
+    """``work()`` in a thread; on Ctrl-C call ``stop()`` (from this thread) and wait for it.
+
+    ``on_started`` is called once the thread runs and Ctrl-C is caught: what it prints (such as
+    "Ctrl-C stops it") is then true.
+    """
+    box = JobResult()
+    done, interrupt = threading.Event(), threading.Event()
+
+    def target() -> None:
+        try:
+            box.value = work()
+        except BaseException as exc:  # reported to the menu, which keeps running
+            box.error = exc
+        finally:
+            done.set()
+
+    with _sigint_sets(interrupt):
+        threading.Thread(target=target, name="top-menu-job", daemon=True).start()
+        if on_started is not None:
+            on_started()
+        while not done.wait(POLL_S):
+            if interrupt.is_set():
+                box.interrupted = True
+                box.stopped = _stop_and_wait(done, stop, STOP_GRACE_S)
+                break
+    return box
+
+
+@contextmanager
+def _sigint_sets(event: threading.Event) -> Iterator[None]:
+    """While inside, SIGINT sets ``event`` instead of raising KeyboardInterrupt (main thread
+    only: elsewhere Python delivers no SIGINT anyway, and the handler cannot be changed)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, lambda *_: event.set())
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _stop_and_wait(done: threading.Event, stop: Callable[[], None], grace_s: float) -> bool:
+    """Ask the job to stop and wait up to ``grace_s`` wall seconds; True if it ended.
+
+    The request is repeated every half second: a preempt reaches only a state that is running,
+    so one sent in the instant before the job's machine started (or between a worker's goals)
+    would otherwise be lost. Repeats are harmless by the engine's preempt protocol.
+    """
+    deadline = time.monotonic() + grace_s
+    next_request = 0.0
+    while not done.is_set() and time.monotonic() < deadline:
+        if time.monotonic() >= next_request:
+            stop()
+            next_request = time.monotonic() + 0.5
+        done.wait(POLL_S)
+    return done.is_set()

@@ -1,0 +1,74 @@
+"""The state of one menu session: the robot app, the shared task run, the map, the settings.
+
+Single commands share one :class:`TaskRun`, as the thesis's menu shares its userdata, so PICK_UP
+picks what the last FIND_OBJECT found. START_STATEMACHINE runs a fresh one, which then becomes
+the shared run (INFO shows its detections, a later PICK_UP can use its find).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from states.context import TaskRun
+from top_app.menu.io import MenuIO
+from top_app.menu.map_draft import MapDraft
+from top_app.menu.settings import MenuSettings, apply_settings, settings_from_app
+
+
+@dataclass
+class MenuSession:
+    app: Any  # a RobotApp (app.robot, app.tools, app.ctx)
+    io: MenuIO
+    settings: MenuSettings = field(default_factory=MenuSettings)
+    run: TaskRun = field(init=False)
+    draft: MapDraft = field(init=False)
+    last_outcome: str | None = None
+    #: what the find worker saw at each look of the last find (its feedback)
+    last_looks: list[dict[str, Any]] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.run = self.new_run()
+        mission = self.app.mission
+        source = str(mission.map_path) if mission.map_path is not None else "mission map"
+        self.draft = MapDraft.from_spec(mission.spec.map, source)
+        previous = self.app.ctx.on_note
+
+        def note(source: str, data: dict[str, Any], payload: Any = None) -> None:
+            if source == "find" and isinstance(data, dict) and "look" in data:
+                self.last_looks.append(dict(data))
+            if previous is not None:
+                previous(source, data, payload)
+
+        self.app.ctx.on_note = note
+
+    @staticmethod
+    def start(app: Any, io: MenuIO) -> MenuSession:
+        """A session with the settings the mission started with."""
+        return MenuSession(app, io, settings_from_app(app))
+
+    @property
+    def robot(self) -> Any:
+        return self.app.robot
+
+    def new_run(self) -> TaskRun:
+        return TaskRun(target=self.settings.target, then=self.settings.then)
+
+    def use_settings(self, settings: MenuSettings) -> None:
+        """New settings for the robot; a new target starts a new task run (the old find was
+        of another object)."""
+        old = self.settings
+        self.settings = settings
+        apply_settings(self.app, settings)
+        if settings.target != old.target:
+            self.run = self.new_run()
+            self.io.say(
+                f"  target is now {settings.target}: a new task run (the last find is gone)"
+            )
+        else:
+            self.run.then = settings.then
+
+    def use_map(self, draft: MapDraft) -> None:
+        """Rebuild the robot's map from the edited draft, for the next command."""
+        self.draft = draft
+        self.app.ctx.map = draft.robot_map()
