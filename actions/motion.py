@@ -10,7 +10,9 @@ controller fault), ``canceled`` (preempted), or ``no_plan`` with the planner's r
 
 from __future__ import annotations
 
+import dataclasses
 import threading
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -19,6 +21,8 @@ import numpy as np
 from actions.path_watch import PathWatch
 from top_app.perception.obstacles import ExcludeBox
 from top_app.planning.cartesian import CartesianResult
+from top_app.planning.kinematics import solve_cup_pose
+from top_app.planning.planner import DEFAULT as DEFAULT_PLANNER
 from top_app.planning.planner import PlanResult, plan, plan_to_cup_pose
 from top_app.planning.robot_model import CONTROLLED, MOVING
 from top_app.planning.scene import PlanningScene
@@ -28,6 +32,7 @@ from top_app.robot.types import JointTrajectory, MotionResult, MotionStatus
 
 N = len(MOVING)
 LIMIT_SLACK = 3e-3  # rad or m
+CARRY_SPEED_SCALE = 0.5
 Listener = Callable[[Robot], None]
 
 
@@ -35,7 +40,7 @@ Listener = Callable[[Robot], None]
 class MotionSettings:
     """The knobs a user turns (the menu's SETTINGS, a mission's ``settings:``)."""
 
-    planner: str = "RRTstar"
+    planner: str = DEFAULT_PLANNER
     planning_time_s: float = 1.0
     planning_attempts: int = 1
     seed: int = 0
@@ -139,17 +144,41 @@ class Mover:
         return plan(self.world, self.q_now(), q_goal, ignore=ignore, **self.settings.plan_kwargs())
 
     def plan_to_cup(
-        self, position: np.ndarray, axis: np.ndarray, yaw: float, ignore: Sequence[str] = ()
+        self,
+        position: np.ndarray,
+        axis: np.ndarray,
+        yaw: float,
+        ignore: Sequence[str] = (),
+        goal_ok: Callable[[np.ndarray], bool] | None = None,
+        max_goals: int = 3,
     ) -> PlanResult:
-        return plan_to_cup_pose(
-            self.world,
-            self.q_now(),
-            position,
-            axis,
-            yaw,
-            ignore=ignore,
-            **self.settings.plan_kwargs(),
-        )
+        """Plan to a cup pose. ``goal_ok`` screens the IK solutions first (the pick keeps only
+        those from which the straight descent is free); ``no_ik`` says none was left."""
+        if goal_ok is None:
+            return plan_to_cup_pose(
+                self.world,
+                self.q_now(),
+                position,
+                axis,
+                yaw,
+                ignore=ignore,
+                **self.settings.plan_kwargs(),
+            )
+        t0 = time.perf_counter()
+        q0 = self.q_now()
+        goals = [g for g in solve_cup_pose(self.world, position, axis, yaw, q0) if goal_ok(g)]
+        last = PlanResult(False, reason="no_ik")
+        for goal in goals[:max_goals]:
+            last = plan(self.world, q0, goal, ignore=ignore, **self.settings.plan_kwargs())
+            if last.ok:
+                break
+        return dataclasses.replace(last, planning_time_s=time.perf_counter() - t0)
+
+    def speed_scale(self) -> float:
+        """Full speed, or ``CARRY_SPEED_SCALE`` of it with an object on the cup: the suction
+        holds 3 N at most, and a fast swing peels a 97 g box off."""
+        scale = self.settings.speed_scale
+        return min(scale, CARRY_SPEED_SCALE) if self.world.holding else scale
 
     # -- execution ---------------------------------------------------------------------------
     def _ticking(self, monitor: Monitor | None) -> Monitor:
@@ -206,9 +235,7 @@ class Mover:
         """Time a planned path with ruckig and follow it, watched."""
         if not planned.ok:
             return Motion("no_plan", planned.reason, planning_time_s=planned.planning_time_s)
-        trajectory = time_path(
-            planned.path, self.world.limits, speed_scale=self.settings.speed_scale
-        )
+        trajectory = time_path(planned.path, self.world.limits, speed_scale=self.speed_scale())
         motion = self.follow(trajectory, watch=watch, cancel=cancel)
         motion.planning_time_s, motion.path = planned.planning_time_s, planned.path
         return motion

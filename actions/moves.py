@@ -152,7 +152,7 @@ class BaseMoveWorker(_MoverWorker):
                 )
             if not motion_free(mover.world, start, target, resolution=0.02):
                 return MoveResult("blocked", f"the straight drive to {goal.name} is obstructed")
-        trajectory = time_path([start, target], mover.world.limits)
+        trajectory = time_path([start, target], mover.world.limits, speed_scale=mover.speed_scale())
         ctx.feedback({"phase": "drive", "to": goal.name, "duration_s": trajectory.duration})
         motion = mover.follow(trajectory, watch=goal.check, cancel=ctx.cancel_event)
         return self._end(ctx, motion)

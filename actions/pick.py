@@ -102,7 +102,7 @@ class PickWorker(Worker[PickGoal, PickResult]):
         motion: Motion | None = None
         for yaw in grasp_yaws(est):
             ctx.check_cancel()
-            planned = self.mover.plan_to_cup(pregrasp, -normal, yaw)
+            planned = self.mover.plan_to_cup(pregrasp, -normal, yaw, goal_ok=self._descent_free)
             result.planning_time_s += planned.planning_time_s
             result.attempts.append(
                 {
@@ -127,6 +127,11 @@ class PickWorker(Worker[PickGoal, PickResult]):
         result.cup_error_m = float(np.linalg.norm(cup - pregrasp))
         return self._descend_and_lift(goal, result, ctx)
 
+    def _descent_free(self, q: np.ndarray) -> bool:
+        """Whether the cup can go straight down from ``q`` to the object (table ignored)."""
+        down = descend(self.mover.world, q, self.settings.approach_offset_m, ignore=(TABLE,))
+        return down.ok
+
     def _failed(self, result: PickResult, motion: Motion, ctx: GoalContext) -> PickResult:
         ctx.check_cancel()  # a cancelled motion ends the goal as preempted
         result.outcome = "collision" if motion.status == "collision" else "aborted"
@@ -140,14 +145,17 @@ class PickWorker(Worker[PickGoal, PickResult]):
         offset = self.settings.approach_offset_m
         # quickly to just above the surface, then slowly the last part, where contact may come
         fast = max(0.0, offset - SLOW_ZONE_M)
+        start = mover.q_now()
         if fast > 0.005:
-            path = descend(mover.world, mover.q_now(), fast, speed=DESCENT_SPEED, ignore=(TABLE,))
+            path = descend(mover.world, start, fast, speed=DESCENT_SPEED, ignore=(TABLE,))
             motion = mover.straight(path, cancel=ctx.cancel_event)
             if motion.status in ("collision", "aborted", "canceled"):
                 robot.set_suction(False)
                 return self._failed(result, motion, ctx)
+            if path.configurations:  # go on along the checked line, not from where tracking
+                start = path.configurations[-1]  # left the arm (a hair off it)
         remaining = offset - fast + DESCENT_OVERSHOOT_M
-        path = descend(mover.world, mover.q_now(), remaining, speed=SLOW_SPEED, ignore=(TABLE,))
+        path = descend(mover.world, start, remaining, speed=SLOW_SPEED, ignore=(TABLE,))
         samples: list[np.ndarray] = []
         robot.wait(SETTLE_S, monitor=lambda r: samples.append(r.wrist_wrench().force))
         baseline = np.mean(samples, axis=0) if samples else robot.wrist_wrench().force

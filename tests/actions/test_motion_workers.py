@@ -106,7 +106,7 @@ def test_a_goal_out_of_reach_is_no_plan_with_its_reason(scene):
 
 def test_on_the_tilted_table_the_approach_follows_its_normal(scene):
     desk = {**CARD_DESK, "tilt_deg": 10}
-    s = scene([{**CARD, "at": [-0.05, 0.05]}], desk=desk, settings={"planner": "RRTConnect"})
+    s = scene([{**CARD, "at": [-0.05, 0.05]}], desk=desk)
     found = s.find()
     axes = []
 

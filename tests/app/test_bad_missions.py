@@ -83,3 +83,17 @@ def test_every_shipped_mission_and_map_validates(capsys):
     assert main(["validate", *files, str(root / "maps" / "lab.yaml")]) == 0
     out = capsys.readouterr().out
     assert out.count("a valid mission") == len(files) and "a valid map" in out
+
+
+def test_the_mission_schema_knows_exactly_the_planners_there_are(tmp_path, capsys):
+    from top_app.missions.schema import PLANNER_NAMES
+    from top_app.planning.planner import DEFAULT, PLANNERS
+
+    assert (*PLANNERS, "thesis") == PLANNER_NAMES and PLANNER_NAMES[0] == DEFAULT
+    data = demo_data()
+    data["settings"]["planner"] = "dijkstra"
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "settings.planner" in err and "dijkstra" in err

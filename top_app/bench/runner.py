@@ -1,7 +1,7 @@
 """Run every bench section in one process and write ``bench.json`` and ``bench.md``.
 
-Sections that belong to parts of TOP not built yet are listed under ``missing`` instead of
-being given made-up numbers.
+Sections that belong to parts of TOP not built yet would be listed under ``missing`` instead of
+being given made-up numbers; today every section is measured.
 """
 
 from __future__ import annotations
@@ -12,12 +12,9 @@ import time
 from pathlib import Path
 from typing import Any
 
-from top_app.bench import detector, engine, sim
+from top_app.bench import detector, engine, mission, planning, sim
 
-NOT_BUILT_YET = {
-    "planning": "planner success and times side by side (motion, issue 5)",
-    "mission": "demo mission wall and robot time (application, issue 6)",
-}
+NOT_BUILT_YET: dict[str, str] = {}
 
 
 def run_bench(out: Path, quick: bool) -> dict[str, Any]:
@@ -28,6 +25,8 @@ def run_bench(out: Path, quick: bool) -> dict[str, Any]:
         "engine": engine.measure(quick),
         "sim": sim.measure(quick),
         "detector": detector.measure(quick),
+        "planning": planning.measure(quick),
+        "mission": mission.measure(quick),
         "missing": NOT_BUILT_YET,
     }
     results["bench_wall_s"] = round(time.perf_counter() - started, 2)
@@ -82,8 +81,10 @@ def to_markdown(results: dict[str, Any]) -> str:
         "",
         f"{d['images']} held-out images.",
         "",
-        "## Not measured yet",
-        "",
+        *planning.markdown(results["planning"]),
+        *mission.markdown(results["mission"]),
     ]
-    lines += [f"- {name}: {what}" for name, what in results["missing"].items()]
+    if results["missing"]:
+        lines += ["## Not measured yet", ""]
+        lines += [f"- {name}: {what}" for name, what in results["missing"].items()]
     return "\n".join(lines) + "\n"

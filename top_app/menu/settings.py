@@ -15,6 +15,7 @@ from typing import Any
 
 from top_app.menu.io import MenuIO
 from top_app.menu.parsing import BadValue, parse_choice, parse_float, parse_int
+from top_app.missions.schema import PLANNER_NAMES
 
 TARGETS = ("card", "box", "coin")
 AFTER_PICK = ("lay_down", "handover", "hold")
@@ -30,7 +31,7 @@ def planners() -> tuple[str, ...]:
 class MenuSettings:
     target: str = "card"
     then: str = "hold"
-    planner: str = "RRTstar"
+    planner: str = PLANNER_NAMES[0]  # the default planner
     planning_time_s: float = 1.0
     planning_attempts: int = 1
     detection_threshold: float = 0.5

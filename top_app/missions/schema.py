@@ -171,8 +171,22 @@ class SimSpec(Spec):
     suction_max_force_n: Positive = 3.0
 
 
+#: the planners ``top_app.planning.planner`` offers (a test keeps the two lists equal); the
+#: default is RRT-Connect in the informed box with restarts (see top bench for why not RRT*)
+PLANNER_NAMES = (
+    "informed-RRTConnect",
+    "RRTstar",
+    "RRTConnect",
+    "InformedRRTstar",
+    "BITstar",
+    "AORRTC",
+    "thesis",
+)
+PlannerName = Literal[PLANNER_NAMES]  # type: ignore[valid-type]
+
+
 class SettingsSpec(Spec):
-    planner: str = "RRTstar"
+    planner: PlannerName = "informed-RRTConnect"
     planning_time_s: Positive = 1.0
     planning_attempts: Annotated[int, Field(ge=1, le=50)] = 1
     detection_threshold: Probability = 0.5

@@ -14,7 +14,8 @@ import cv2
 import numpy as np
 
 from top_app.perception.localize import THICKNESS, ObjectEstimate
-from top_app.perception.obstacles import ExcludeBox, VoxelMap
+from top_app.perception.obstacles import ExcludeBox, VoxelMap, keep_mask
+from top_app.perception.pointcloud import depth_to_points
 from top_app.perception.table_plane import TablePlane
 from top_app.perception.table_plane import find_table as fit_table
 from top_app.robot.types import CameraFrame
@@ -22,6 +23,9 @@ from top_app.robot.types import CameraFrame
 VOXEL_M = 0.015
 TARGET_MARGIN_M = 0.015  # kept free around the target's footprint
 MASK_DILATE_PX = 9  # the detector's mask grown by this, for depth edge pixels
+SHADOW_M = 0.08  # the unseen space behind what depth shows, taken as occupied
+CUT_OFF_ROWS, CUT_OFF_UP_M = 4, 0.25  # obstacles cut off by the image's top edge go on up
+CUT_OFF_RANGE_M = 1.5  # only near the robot: far walls at the top of the view are no concern
 
 
 @dataclass(frozen=True)
@@ -76,4 +80,57 @@ def perceive_scene(
         voxels = VoxelMap(np.zeros(0, dtype=np.int64), voxel)
     else:
         voxels = VoxelMap.from_frame(frame, table, [*boxes, *masks], voxel)
+        voxels = shadow_fill(voxels, frame.pose.position, table, boxes)
+        voxels = voxels.merge(cut_off_fill(frame, table, boxes, voxel))
     return PerceivedScene(table, voxels, frame.stamp, None if frame.dropped else frame)
+
+
+def cut_off_fill(
+    frame: CameraFrame,
+    table: TablePlane | None,
+    keep_free: list[ExcludeBox],
+    voxel: float,
+    rows: int = CUT_OFF_ROWS,
+    up_m: float = CUT_OFF_UP_M,
+) -> VoxelMap:
+    """What rises out of the top of the image: an obstacle seen in its top rows may go on
+    above what the camera shows (a mustard bottle taller than the head's view), so the space
+    above those points, up to ``up_m``, is taken as occupied."""
+    border = np.zeros(frame.depth.shape, dtype=bool)
+    border[:rows] = True
+    pts = depth_to_points(frame, mask=border)
+    pts = pts[keep_mask(pts, table, keep_free)]
+    pts = pts[np.linalg.norm(pts - frame.pose.position, axis=1) <= CUT_OFF_RANGE_M]
+    if len(pts) == 0:
+        return VoxelMap(np.zeros(0, dtype=np.int64), voxel)
+    steps = np.arange(0.0, up_m + 1e-9, voxel)
+    column = (pts[:, None, :] + np.array([0.0, 0.0, 1.0]) * steps[None, :, None]).reshape(-1, 3)
+    return VoxelMap.from_points(column, voxel)
+
+
+def shadow_fill(
+    voxels: VoxelMap,
+    eye: np.ndarray,
+    table: TablePlane | None,
+    keep_free: list[ExcludeBox],
+    depth_m: float = SHADOW_M,
+) -> VoxelMap:
+    """The voxels and the space up to ``depth_m`` behind each along the camera's ray.
+
+    Depth shows the near faces of things only: a path planned through the unseen back of the
+    mustard bottle hits it. The hidden space behind each seen voxel is therefore taken as
+    occupied (the octomap's unknown-is-occupied), except below the table top and in the regions
+    that must stay free (the target)."""
+    if len(voxels) == 0:
+        return voxels
+    centres = voxels.centres()
+    rays = centres - np.asarray(eye, dtype=float)
+    rays /= np.maximum(np.linalg.norm(rays, axis=1, keepdims=True), 1e-9)
+    steps = np.arange(1, int(np.ceil(depth_m / voxels.voxel)) + 1) * voxels.voxel
+    behind = (centres[:, None, :] + rays[:, None, :] * steps[None, :, None]).reshape(-1, 3)
+    keep = behind[:, 2] > 0.0
+    if table is not None:
+        keep &= ~((table.signed_distance(behind) < voxels.voxel) & table.inside(behind, 0.02))
+    for box in keep_free:
+        keep &= ~box.contains(behind)
+    return voxels.merge(VoxelMap.from_points(behind[keep], voxels.voxel))

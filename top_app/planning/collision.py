@@ -38,6 +38,7 @@ HELD = "held"  # the name of the attached object in collision reports
 _MAX_COMPOUND = 16  # pybullet keeps only the first 16 shapes of a createCollisionShapeArray
 _MAX_LINKS = 127  # and at most 127 links per multibody
 _IDENTITY = (0.0, 0.0, 0.0, 1.0)
+_FEW_PARTS = 64  # obstacle parts up to which the broad phase compares every pair at once
 
 
 @dataclass
@@ -349,8 +350,8 @@ class CollisionWorld:
 
     # -- configurations ----------------------------------------------------------------------
     def _reset(self, q: np.ndarray) -> None:
-        values = [[float(v)] for v in q]
-        values.append([MIMIC_RATIO * float(q[self._lift])])
+        values = [[v] for v in np.asarray(q, dtype=float).tolist()]
+        values.append([MIMIC_RATIO * values[self._lift][0]])
         p.resetJointStatesMultiDof(self.robot, self._q_idx, values, physicsClientId=self.client)
 
     def set_configuration(self, q: Sequence[float] | np.ndarray) -> None:
@@ -405,6 +406,9 @@ class CollisionWorld:
         if len(self._parts) == 0:
             return np.zeros((0, 2), dtype=int)
         plo, phi = self._part_lo, self._part_hi
+        if len(plo) <= _FEW_PARTS:  # the prefilter costs more than it saves
+            hit = ((lo[:, None, :] <= phi[None]) & (hi[:, None, :] >= plo[None])).all(axis=2)
+            return np.argwhere(hit & ~skip)
         near = np.flatnonzero(((plo <= hi.max(axis=0)) & (phi >= lo.min(axis=0))).all(axis=1))
         if len(near) == 0:
             return np.zeros((0, 2), dtype=int)
@@ -439,11 +443,10 @@ class CollisionWorld:
         names = self.link_name
         # self pairs (AABBs grown by the self padding)
         sp = self.self_padding
+        lo, hi = aabb[:, 0], aabb[:, 1]
         ra, rb = self._pair_rows[:, 0], self._pair_rows[:, 1]
-        near = np.all(aabb[ra, 0] - sp <= aabb[rb, 1], axis=1) & np.all(
-            aabb[rb, 0] - sp <= aabb[ra, 1], axis=1
-        )
-        for k in np.flatnonzero(near):
+        near = ((lo[ra] - sp <= hi[rb]) & (lo[rb] - sp <= hi[ra])).all(axis=1)
+        for k in np.flatnonzero(near).tolist():
             a, b = self._self_pairs[k]
             if self._closest(self.robot, a, self.robot, b, sp):
                 found.append(f"{names[a]} touches {names[b]}")
@@ -452,7 +455,7 @@ class CollisionWorld:
         # robot links against obstacles
         skip = self._part_allowed | self._ignored(ignore)[None, :] if ignore else self._part_allowed
         pad = self._link_pad[:, None]
-        for row, m in self._candidates(aabb[:, 0] - pad, aabb[:, 1] + pad, skip):
+        for row, m in self._candidates(lo - pad, hi + pad, skip).tolist():
             name, body, link = self._parts[m]
             if self._closest(self.robot, self._links[row], body, link, self._link_pad[row]):
                 found.append(f"{names[self._links[row]]} touches {name}")

@@ -1,0 +1,135 @@
+"""The default planner (informed RRT-Connect): seeded, within its budget, collision-free, and the
+planning section of ``top bench`` on a tiny run. No wall-clock times are asserted: budgets are
+counted in collision checks."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+
+import numpy as np
+import pytest
+from planning_scenes import DOWN, NEUTRAL_Q, TARGET
+
+from top_app.bench import planning as bench
+from top_app.planning import planner as planning
+from top_app.planning.kinematics import solve_cup_pose
+from top_app.planning.planner import motion_free, plan
+from top_app.planning.robot_model import path_cost, weighted_distance
+
+LOW = TARGET[2] + 0.04  # 4 cm above the desk: the spam cans stand 5 cm tall
+
+
+@pytest.fixture(scope="module")
+def queries(world):
+    """Moves the straight line cannot make: between low poses on either side of a spam can,
+    and from neutral to pre-grasps beside the cans (where the straight move is tried too)."""
+    beside = [solve_cup_pose(world, (0.75, y, LOW), DOWN, 0.0, NEUTRAL_Q)[0] for y in (0, 0.26)]
+    out = [(beside[0], beside[1]), (beside[1], beside[0])]
+    for x, y, yaw in ((0.75, 0.0, 0.0), (0.70, 0.06, 1.0), (0.80, -0.05, 2.0)):
+        goal = solve_cup_pose(world, (x, y, TARGET[2] + 0.1), DOWN, yaw, NEUTRAL_Q)[0]
+        out.append((NEUTRAL_Q.copy(), goal))
+    return out
+
+
+def test_the_default_is_the_informed_rrt_connect():
+    assert planning.DEFAULT in planning.PLANNERS
+    assert plan.__defaults__[0] == planning.DEFAULT
+    assert set(bench.DESCRIPTIONS) == {*planning.PLANNERS, "thesis"}
+
+
+def test_the_same_seed_gives_the_same_path_over_the_spam(world, queries):
+    a, b = queries[0]
+    assert not motion_free(world, a, b)
+    first = plan(world, a, b, seed=3)
+    second = plan(world, a, b, seed=3)
+    assert first.ok and second.ok
+    assert first.checks == second.checks  # the same work, not only the same answer
+    assert len(first.path) == len(second.path)
+    assert all(np.array_equal(x, y) for x, y in zip(first.path, second.path, strict=True))
+
+
+def test_desk_queries_succeed_within_the_budget_and_are_free_in_the_bare_world(
+    world, bare, queries
+):
+    budget = 1.0 * planning.CHECKS_PER_S
+    for k, (a, b) in enumerate(queries):
+        result = plan(world, a, b, time_s=1.0, seed=k, try_straight=False)
+        assert result.ok, (k, result.reason)
+        assert result.planner == planning.DEFAULT
+        # the budget is in collision checks; one restart may end a round of shortcuts past it
+        assert result.checks <= 1.5 * budget, k
+        assert np.array_equal(result.path[0], a) and np.array_equal(result.path[-1], b)
+        for p, q in itertools.pairwise(result.path):  # true geometry at 1 cm steps
+            assert motion_free(bare, p, q, resolution=0.01), k
+        straight = weighted_distance(a[:8], b[:8])
+        assert result.cost == pytest.approx(path_cost([q[:8] for q in result.path]))
+        assert straight - 1e-9 <= result.cost < 1.5 * straight
+
+
+def test_a_cost_threshold_of_zero_spends_the_whole_budget(world, queries):
+    a, b = queries[0]
+    result = plan(world, a, b, seed=0, time_s=0.1, cost_threshold=0.0)
+    assert result.ok
+    assert result.checks >= 0.1 * planning.CHECKS_PER_S
+
+
+def test_the_mission_settings_still_plan(world, queries):
+    a, b = queries[2]
+    for name in ("RRTstar", "thesis"):
+        time_s = 0.2 if name == "RRTstar" else 1.0
+        result = plan(world, a, b, planner=name, time_s=time_s, seed=1)
+        assert result.ok and result.planner == "RRTstar", name
+
+
+@pytest.fixture
+def tiny_bench(monkeypatch):
+    """The quick section on three queries, the thesis preset cut to a fraction of a second."""
+    monkeypatch.setitem(bench.QUERIES, True, 3)
+    monkeypatch.setitem(bench.RUCKIG_SEGMENTS, True, 10)
+    monkeypatch.setattr(bench, "QUICK_VARIANTS", (planning.DEFAULT, "RRTConnect", "thesis"))
+    monkeypatch.setitem(planning.THESIS, "time_s", 0.2)
+    monkeypatch.setitem(planning.THESIS, "attempts", 1)
+
+
+def test_the_bench_section_reports_every_variant_on_the_same_queries(tiny_bench):
+    section = bench.measure(quick=True)
+    json.dumps(section)  # plain data for bench.json
+    assert section["queries"] == 3 and section["default"] == planning.DEFAULT
+    assert set(section["variants"]) == {planning.DEFAULT, "RRTConnect", "thesis"}
+    for name, row in section["variants"].items():
+        for key in (
+            "success_rate",
+            "success_within_budget",
+            "median_planning_s",
+            "p95_planning_s",
+            "median_cost",
+            "median_motion_s",
+            "cost_vs_thesis_median",
+            "cost_vs_thesis_max",
+            "description",
+        ):
+            assert key in row, (name, key)
+        assert row["queries"] == (len(section["thesis_subset"]) if name == "thesis" else 3)
+    assert section["variants"][planning.DEFAULT]["success_rate"] == 1.0
+    assert 0 < section["ruckig_ms_per_segment"] < math.inf
+    assert set(section["meets_targets"]) == {
+        "success_rate",
+        "median_planning_s",
+        "cost_vs_thesis",
+        "ruckig_ms_per_segment",
+    }
+    text = "\n".join(bench.markdown(section))
+    assert "## Planning" in text and f"**{planning.DEFAULT}** (default)" in text
+
+
+def test_queries_depend_only_on_their_seed():
+    world = bench.desk_world()
+    try:
+        a, b = bench.make_query(world, 4), bench.make_query(world, 4)
+        assert a.scene == b.scene == bench.SCENES[4 % 3]
+        assert a.card == b.card and a.obstacles == b.obstacles
+        assert np.array_equal(a.goal, b.goal)
+    finally:
+        world.close()

@@ -1,0 +1,130 @@
+"""The demo mission's wall time and robot time, against a lower bound on the robot's time.
+
+The lower bound: every motion the task needs, as a straight joint-space line between the
+configurations the run actually reached (start, pre-grasp, down to the card and back, the
+carrying pose, the drop point, above the box, into it and back), each taken at the HSR's joint
+speed limits with no acceleration phase. No real robot can beat it; the ratio of the robot's
+time to it says how much the pipeline's caution (slow descent, settling, planning detours,
+looks) costs.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from actions.lay_down import BELOW_RIM_M, CLEARANCE_M, LayDownResult
+from actions.moves import neutral_configuration
+from actions.pick import PickResult
+from top_app.planning.robot_model import CONTROLLED
+
+DEMO = Path(__file__).resolve().parents[2] / "missions" / "demo.yaml"
+TARGET_WALL_S, TARGET_ROBOT_S = 15.0, 45.0
+
+
+class _Observer:
+    """Collects what the lower bound needs; plugs in where a recorder would."""
+
+    def __init__(self) -> None:
+        self.pick: PickResult | None = None
+        self.lay_down: LayDownResult | None = None
+        self.start: np.ndarray | None = None
+        self.velocity: np.ndarray | None = None
+
+    def attach(self, ctx, tools) -> None:
+        js = tools.robot.joint_state()
+        self.start = np.array([js[n] for n in CONTROLLED], dtype=float)
+        self.velocity = tools.scene.world.limits.velocity.copy()
+
+        def note(source: str, data: dict, payload: Any = None) -> None:
+            if isinstance(payload, PickResult) and payload.path:
+                self.pick = payload
+            if isinstance(payload, LayDownResult) and payload.path:
+                self.lay_down = payload
+
+        ctx.on_note = note
+
+    def watch_machine(self, machine) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+def _leg(a: np.ndarray, b: np.ndarray, velocity: np.ndarray) -> float:
+    moving = slice(0, 8)  # base and arm; the head moves alongside
+    d = np.abs(b[moving] - a[moving])
+    return float(np.max(d / velocity[moving]))
+
+
+def lower_bound(obs: _Observer, approach_offset_m: float) -> float | None:
+    if obs.pick is None or obs.lay_down is None or obs.start is None:
+        return None
+    v = obs.velocity
+    assert v is not None
+    lift_v = float(v[CONTROLLED.index("arm_lift_joint")])
+    pre = np.asarray(obs.pick.path[-1], dtype=float)
+    carry = neutral_configuration(pre)
+    above = np.asarray(obs.lay_down.path[-1], dtype=float)
+    drop = neutral_configuration(np.asarray(obs.lay_down.path[0], dtype=float))
+    return (
+        _leg(obs.start, pre, v)
+        + 2 * approach_offset_m / lift_v  # down to the card and back up
+        + _leg(pre, carry, v)
+        + _leg(carry, drop, v)
+        + _leg(drop, above, v)
+        + 2 * (CLEARANCE_M + BELOW_RIM_M) / lift_v  # into the box and out
+    )
+
+
+def measure(quick: bool = False) -> dict[str, Any]:
+    """One run of the demo mission (two without ``quick``: the median wall time)."""
+    from top_app.mission_run.runner import MissionRun, RunOptions
+    from top_app.missions.loader import load_mission
+
+    mission = load_mission(DEMO)
+    walls, report, obs = [], None, _Observer()
+    for _ in range(1 if quick else 2):
+        obs = _Observer()
+        started = time.perf_counter()
+        report = MissionRun(mission, RunOptions(quiet=True), obs).run()
+        walls.append(time.perf_counter() - started)
+    assert report is not None
+    bound = lower_bound(obs, mission.spec.settings.approach_offset_m)
+    robot = float(report["sim_time_s"])
+    wall = float(np.median(walls))
+    return {
+        "mission": report["mission"],
+        "outcome": report["outcome"],
+        "wall_s": round(wall, 2),
+        "wall_s_in_report": round(float(report["wall_time_s"]), 2),
+        "robot_s": round(robot, 2),
+        "lower_bound_s": None if bound is None else round(bound, 2),
+        "robot_over_lower_bound": None if not bound else round(robot / bound, 2),
+        "targets": {"wall_s": TARGET_WALL_S, "robot_s": TARGET_ROBOT_S},
+        "meets_targets": report["outcome"] == "succeeded"
+        and wall <= TARGET_WALL_S
+        and robot <= TARGET_ROBOT_S,
+    }
+
+
+def markdown(m: dict[str, Any]) -> list[str]:
+    verdict = "meets" if m["meets_targets"] else "MISSES"
+    t = m["targets"]
+    return [
+        f"## The demo mission ({m['mission']}, {m['outcome']}; targets: {verdict})",
+        "",
+        "| measure | value | target |",
+        "|---|---:|---:|",
+        f"| wall time, headless (s) | {m['wall_s']} | <= {t['wall_s']} |",
+        f"| robot (simulated) time (s) | {m['robot_s']} | <= {t['robot_s']} |",
+        f"| lower bound on robot time (s) | {m['lower_bound_s']} | |",
+        f"| robot time / lower bound | {m['robot_over_lower_bound']} | |",
+        "",
+        "The lower bound: straight joint-space lines between the configurations the run "
+        "reached, at the joint speed limits, with no acceleration.",
+        "",
+    ]
