@@ -175,10 +175,11 @@ def test_the_opencv_baseline_finds_clean_synthetic_shapes(tmp_path):
 
 def test_a_short_training_run_learns_three_shapes(tmp_path):
     """Training end to end (data loading, targets, losses, saving) on synthetic shapes: after
-    a couple of hundred steps the model finds each class where it is."""
+    a few hundred steps the model finds each class where it is. (40 epochs left the box at
+    mAP 0.69 on some CPUs: 60 reach 1.0, so the bar stays far from the result.)"""
     data = write_coco(tmp_path / "train", 24, seed=3)
     out = tmp_path / "model"
-    cfg = TrainConfig(epochs=40, batch=8, crop=(H, W), lr=4e-3, width=16, seed=0)
+    cfg = TrainConfig(epochs=60, batch=8, crop=(H, W), lr=4e-3, width=16, seed=0)
     config = train(data, out, cfg)
     assert (out / "tinytop.pt").is_file() and config["width"] == 16
     from top_app.perception.detector.infer import Detector
