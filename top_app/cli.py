@@ -112,6 +112,31 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--quiet", action="store_true", help="print only the result")
     run.set_defaults(func=commands.run)
 
+    exp = sub.add_parser(
+        "experiments",
+        help="the thesis's experiments 1-5 and an extended set; writes report.md, "
+        "results.json and a chart",
+    )
+    exp.add_argument("--out", metavar="DIR", help="default: runs/experiments-<time>/")
+    exp.add_argument(
+        "--trials",
+        type=int,
+        default=5,
+        metavar="N",
+        help="tries per fixed layout (default 5, as the thesis)",
+    )
+    exp.add_argument(
+        "--random",
+        type=int,
+        default=0,
+        metavar="N",
+        help="randomised tries per experiment (default 0)",
+    )
+    exp.add_argument("--seed", type=int, default=0, metavar="S", help="base seed (default 0)")
+    exp.add_argument("--workers", type=int, default=1, metavar="W", help="processes (default 1)")
+    exp.add_argument("--only", metavar="NAME", help="one experiment (or NAME,NAME,...)")
+    exp.set_defaults(func=commands.experiments)
+
     menu = sub.add_parser("menu", help="the thesis's terminal menu: single states by hand")
     menu.add_argument("--mission", metavar="FILE", help="default: missions/demo.yaml")
     menu.add_argument("--seed", type=int, help="override the mission's seed")

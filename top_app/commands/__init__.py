@@ -5,6 +5,7 @@ from top_app.commands.bench import bench
 from top_app.commands.common import MACHINES, BadInput
 from top_app.commands.demo import demo
 from top_app.commands.detector import dataset, eval_detector, train_detector
+from top_app.commands.experiments import experiments
 from top_app.commands.graph import graph
 from top_app.commands.menu import menu
 from top_app.commands.run import run, validate
@@ -18,6 +19,7 @@ __all__ = [
     "dataset",
     "demo",
     "eval_detector",
+    "experiments",
     "graph",
     "menu",
     "run",

@@ -1,0 +1,142 @@
+"""Every experiment's tries are valid missions (loaded by the real loader, nothing simulated),
+laid out as the thesis describes, with seeds that depend only on the try itself."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from top_app.experiments.catalog import EXPERIMENTS, build_tries, try_seed
+from top_app.experiments.layouts import CROSSING, THESIS_POSITIONS
+from top_app.missions.checks import footprint
+from top_app.missions.loader import load_mission
+from top_app.missions.schema import ObjectSpec
+
+THE_NAMES = [
+    "exp1_card",
+    "exp2_obstacles",
+    "exp3_spam_front",
+    "exp4_box",
+    "exp5_tilted",
+    "coin",
+    "card_on_box",
+    "crowded",
+    "person_crossing",
+    "controller_faults",
+    "lay_down",
+    "handover",
+]
+
+
+def load(tmp_path: Path, mission: dict):
+    path = tmp_path / f"{mission['name']}.yaml"
+    path.write_text(yaml.safe_dump(mission, sort_keys=False), encoding="utf-8")
+    return load_mission(path)
+
+
+def test_the_experiment_names():
+    assert list(EXPERIMENTS) == THE_NAMES
+    assert [n for n, e in EXPERIMENTS.items() if e.thesis] == THE_NAMES[:5]
+
+
+@pytest.mark.parametrize("name", THE_NAMES)
+def test_every_try_is_a_valid_mission(tmp_path, name):
+    tries = build_tries([name], trials=2, random=6, base_seed=7)
+    assert [t.series for t in tries].count("random") == 6
+    for t in tries:
+        mission = load(tmp_path, t.mission)
+        spec = mission.spec
+        assert spec.seed == t.seed
+        assert spec.map.start == "start" and spec.map.waypoints["start"].gaze == (1.0, 0.0, 0.3)
+        assert spec.world.tables[0].name == "desk"
+        assert len(spec.tasks) == 1 and spec.tasks[0].then == EXPERIMENTS[name].then
+
+
+def test_experiment_1_is_the_pattern_with_the_card_turned_over_between_tries():
+    tries = build_tries(["exp1_card"])
+    assert len(tries) == 25  # five positions, five tries each
+    for n, t in enumerate(tries):
+        (card,) = t.mission["world"]["objects"]
+        at, yaw = THESIS_POSITIONS[n // 5]
+        assert card["at"] == list(at) and card["yaw_deg"] == yaw
+        assert card["side"] == ("front" if n % 5 % 2 == 0 else "back")
+    assert len(build_tries(["exp1_card"], trials=1)) == 5
+
+
+def test_the_other_layouts():
+    def world(name: str) -> dict:
+        return build_tries([name], trials=1)[0].mission["world"]
+
+    assert [o["type"] for o in world("exp2_obstacles")["objects"]] == ["card", "spam", "mustard"]
+    exp3 = world("exp3_spam_front")["objects"]
+    assert exp3[1]["type"] == "spam" and exp3[1]["at"][0] < exp3[0]["at"][0]  # nearer the robot
+    assert build_tries(["exp4_box"], trials=1)[0].mission["tasks"][0]["pick"] == "box"
+    assert world("exp5_tilted")["tables"][0]["tilt_deg"] == 10.0
+    assert len(world("crowded")["objects"]) >= 6
+    assert world("card_on_box")["objects"][1]["on"] == "box"
+    assert world("lay_down")["storage_box"]["marker_id"] == 7
+    assert world("handover")["person"] == {"at": "handover"}
+    faults = build_tries(["controller_faults"], trials=1)[0].mission["faults"]
+    assert faults["controller_failure_rate"] == pytest.approx(0.067)
+    assert build_tries(["exp1_card"], trials=1)[0].mission["faults"]["controller_failure_rate"] == 0
+
+
+def test_the_crossing_person_passes_through_the_arms_workspace_but_sweeps_no_object():
+    for t in build_tries(["person_crossing"], trials=1, random=20):
+        (event,) = t.mission["world"]["events"]
+        assert event == CROSSING
+        x = event["from"][0]
+        (card,) = t.mission["world"]["objects"]
+        corners = footprint(ObjectSpec.model_validate(card), (0.086, 0.054, 0.0008))
+        near_edge = 0.60 + corners[:, 0].min()  # the desk's centre is at x = 0.60
+        assert x + 0.18 <= near_edge  # the walker's front stays before the card
+        assert x - 0.18 > 0.21  # and clear of the robot's base at the start
+        # in front of the robot's centre line about 1.5 s into the run
+        t_centre = event["at_s"] + abs(event["from"][1]) / event["speed"]
+        assert t_centre == pytest.approx(1.5, abs=0.1)
+
+
+def test_seeds_depend_on_the_try_not_on_what_runs_beside_it():
+    alone = build_tries(["exp3_spam_front"], trials=3, random=2, base_seed=5)
+    everything = [t for t in build_tries(trials=3, random=2, base_seed=5)]
+    same = [t for t in everything if t.experiment == "exp3_spam_front"]
+    assert [(t.seed, t.mission) for t in alone] == [(t.seed, t.mission) for t in same]
+    assert [t.id for t in everything] == list(range(len(everything)))
+    assert len({t.seed for t in everything}) == len(everything)
+    assert try_seed(5, "exp3_spam_front", "fixed", 0) != try_seed(6, "exp3_spam_front", "fixed", 0)
+    # the randomised layouts differ from try to try
+    layouts = [t.mission["world"]["objects"][0]["at"] for t in alone if t.series == "random"]
+    assert layouts[0] != layouts[1]
+
+
+def test_unknown_names_are_refused_with_the_list():
+    with pytest.raises(KeyError, match="known: exp1_card, exp2_obstacles"):
+        build_tries(["exp9"])
+
+
+def test_the_fixed_layouts_are_those_of_the_thesis_missions(tmp_path):
+    """The catalog mirrors missions/thesis_exp*.yaml (experiment 3 adds the thesis's mustard),
+    and runs the robot with their settings."""
+    root = Path(__file__).resolve().parents[2] / "missions"
+    files = {
+        "exp1_card": "thesis_exp1_card.yaml",
+        "exp2_obstacles": "thesis_exp2_obstacles_aside.yaml",
+        "exp3_spam_front": "thesis_exp3_spam_in_front.yaml",
+        "exp4_box": "thesis_exp4_box.yaml",
+        "exp5_tilted": "thesis_exp5_tilted.yaml",
+    }
+    for name, file in files.items():
+        theirs = load_mission(root / file).spec
+        ours = load(tmp_path, build_tries([name], trials=1)[0].mission).spec
+
+        def placed(objects):  # a yaw left out with ``at`` is 0
+            return [o.model_copy(update={"yaw_deg": o.yaw_deg or 0.0}) for o in objects]
+
+        mine = [o for o in ours.world.objects if not (name == "exp3_spam_front" and
+                                                      o.type == "mustard")]  # fmt: skip
+        assert placed(mine) == placed(theirs.world.objects), name
+        assert ours.world.tables == theirs.world.tables, name
+        assert ours.settings == theirs.settings, name
+        assert ours.map == theirs.map and ours.tasks == theirs.tasks, name

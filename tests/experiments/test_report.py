@@ -1,0 +1,130 @@
+"""report.md, the chart and results.json from hand-made results (no simulator)."""
+
+from __future__ import annotations
+
+from top_app.experiments.catalog import build_tries
+from top_app.experiments.chart import draw_chart
+from top_app.experiments.outcome import failure_reason, result_of
+from top_app.experiments.report_md import render
+from top_app.experiments.runner import categories, run_tries
+from top_app.experiments.store import ResultsFile, read_results
+
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def fake_report(score: dict, failure: str | None = None, touched=None) -> dict:
+    full = dict.fromkeys(("found", "planned", "picked", "stable", "collision", "placed"))
+    ok = failure is None
+    task = {
+        "outcome": "succeeded" if ok else "failed",
+        "score": {**full, **score},
+        "failure": failure,
+        "truth": {"touched": touched or {}, "moved": {}, "estimate_error_m": 0.002},
+        "planning_time_s": 0.5,
+        "detection_time_s": 0.1,
+    }
+    return {"sim_time_s": 12.0, "tasks": [task]}
+
+
+ALL = {"found": 1, "planned": 1, "picked": 1, "stable": 1, "collision": 1}
+MISSED = {"found": 1, "planned": 1, "picked": 0}
+
+
+def fake_runner(t):
+    """A stand-in for a simulated try: the second try of each series misses the pick, the
+    third touches the spam can."""
+    if t.index == 1:
+        report = fake_report(MISSED, "no_seal: the grasp did not hold after 3 picks")
+    elif t.index == 2:
+        report = fake_report({**ALL, "collision": 0}, touched={"spam": 3.0})
+    else:
+        report = fake_report(ALL)
+    return result_of(t, report, categories(t.experiment), 1.5)
+
+
+def test_failure_reasons_name_what_went_wrong():
+    cats = categories("exp2_obstacles")
+    assert failure_reason(fake_report(ALL)["tasks"][0], cats) is None
+    missed = fake_report(MISSED, "no_seal: the grasp did not hold")["tasks"][0]
+    assert failure_reason(missed, cats) == "no_seal: the grasp did not hold"
+    touched = fake_report({**ALL, "collision": 0}, touched={"spam": 3.0})["tasks"][0]
+    assert failure_reason(touched, cats) == "touched spam"
+    # without obstacles the touch is not rated, so it is no failure
+    assert failure_reason(touched, categories("exp1_card")) is None
+
+
+def test_report_tables_totals_and_the_thesis_beside_them(tmp_path):
+    tries = build_tries(["exp2_obstacles", "lay_down"], trials=5, random=3)
+    results = run_tries(tries, 1, progress=False, runner=fake_runner)
+    assert [r["id"] for r in results] == list(range(len(tries)))
+    text = render(results, {"options": {"seed": 0}, "planned_tries": len(tries), "complete": True})
+    assert "## exp2_obstacles: 2. card with spam and mustard aside (Table 5.2)" in text
+    head = "| Try | Layout | Seed | Found | Planned | Picked | Stable | Collision | Failure |"
+    assert head in text
+    assert "| 2 | layout 2 | " in text and "| 1 | 1 | 0 | - | - | no_seal" in text
+    assert "| **total** |  |  | **5/5** | **5/5** | **4/5** | **4/4** | **3/4** |  |" in text
+    assert "| thesis, Table 5.2 | 5/5 (100 %) | 5/5 (100 %) | 3/5 (60 %) | 3/3 (100 %)" in text
+    assert "| **thesis, Figure 5.5** | exp. 1-4, 5 repeated | 45 | 41/45 (91 %)" in text
+    assert "touched spam" in text
+    assert "Placed" in text.split("## lay_down")[1]  # lay-down rates Placed...
+    assert "Collision" not in text.split("## lay_down")[1]  # ...but no collisions
+    assert "### randomised tries" in text
+    # the chart, from the same results
+    png = draw_chart(tmp_path / "c.png", results)
+    assert png.read_bytes()[:8] == PNG
+
+
+def test_results_file_keeps_every_finished_try(tmp_path):
+    tries = build_tries(["exp1_card"], trials=1)
+    store = ResultsFile(tmp_path / "results.json", {"trials": 1}, len(tries))
+    seen: list[int] = []
+
+    def on_result(results):
+        store.write(results)
+        seen.append(read_results(tmp_path / "results.json")["finished_tries"])
+
+    results = run_tries(tries, 1, on_result=on_result, progress=False, runner=fake_runner)
+    assert seen == [1, 2, 3, 4, 5]  # written after every try
+    store.write(results, complete=True)
+    data = read_results(tmp_path / "results.json")
+    assert data["complete"] and data["planned_tries"] == 5
+    entry = data["tries"][1]
+    assert entry["key"] == "exp1_card/fixed/2" and entry["seed"] == tries[1].seed
+    assert entry["mission"] == tries[1].mission
+    assert entry["failure"].startswith("no_seal")
+    for key in ("sim_time_s", "wall_time_s", "planning_time_s", "detection_time_s", "score"):
+        assert key in entry
+
+
+def test_an_empty_run_still_renders(tmp_path):
+    text = render([], {"options": {}, "planned_tries": 5, "complete": False})
+    assert "INTERRUPTED" in text and "No try finished" in text
+    assert draw_chart(tmp_path / "c.png", []).read_bytes()[:8] == PNG
+
+
+def test_ctrl_c_keeps_the_finished_tries_and_still_writes_the_report(tmp_path, monkeypatch):
+    from top_app.cli import main
+    from top_app.experiments import runner
+
+    def interrupted_at_the_third(t):
+        if t.index == 2:
+            raise KeyboardInterrupt
+        return fake_runner(t)
+
+    monkeypatch.setattr(runner, "run_try", interrupted_at_the_third)
+    out = tmp_path / "run"
+    assert main(["experiments", "--only", "exp1_card", "--trials", "1", "--out", str(out)]) == 130
+    data = read_results(out / "results.json")
+    assert not data["complete"] and [t["id"] for t in data["tries"]] == [0, 1]
+    report = (out / "report.md").read_text()
+    assert "2 of 5 tries finished (INTERRUPTED" in report
+    assert (out / "categories.png").read_bytes()[:8] == PNG
+
+
+def test_bad_options_exit_2_with_the_list_of_names(capsys):
+    from top_app.cli import main
+
+    assert main(["experiments", "--only", "exp9"]) == 2
+    assert "known: exp1_card, exp2_obstacles" in capsys.readouterr().err
+    assert main(["experiments", "--workers", "0"]) == 2
+    assert main(["experiments", "--trials", "0"]) == 2  # and --random 0: nothing to run

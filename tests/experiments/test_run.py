@@ -1,0 +1,55 @@
+"""``top experiments`` for real: one try per pattern position of experiment 1, the files it
+writes, and the same results from two worker processes as from one."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import pytest
+
+from top_app.cli import main
+from top_app.experiments.catalog import build_tries
+from top_app.experiments.runner import run_tries
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("experiments")
+    assert main(["experiments", "--only", "exp1_card", "--trials", "1", "--out", str(out)]) == 0
+    return out
+
+
+def test_the_run_writes_a_consistent_report_chart_and_results(run_dir):
+    data = json.loads((run_dir / "results.json").read_text())
+    assert data["complete"] and data["finished_tries"] == data["planned_tries"] == 5
+    tries = data["tries"]
+    assert [t["id"] for t in tries] == list(range(5))
+    assert [t["label"] for t in tries] == [f"pos {i}, front" for i in range(1, 6)]
+    for t in tries:
+        assert set(t["score"]) >= {"found", "planned", "picked", "stable", "collision"}
+        assert t["wall_time_s"] > 0 and t["sim_time_s"] > 0
+        assert t["mission"]["seed"] == t["seed"]
+        failed = any(t["score"][c] == 0 for c in ("found", "planned", "picked", "stable"))
+        assert (t["failure"] is not None) or not failed
+    report = (run_dir / "report.md").read_text()
+    # the totals row agrees with the tries
+    for c in ("found", "planned", "picked", "stable"):
+        values = [t["score"][c] for t in tries if t["score"][c] is not None]
+        assert f"{sum(values)}/{len(values)}" in report
+    total = re.search(r"\| \*\*total\*\* \|  \|  \| (.*) \|", report)
+    assert total is not None
+    found = sum(t["score"]["found"] or 0 for t in tries)
+    assert total.group(1).startswith(f"**{found}/5**")
+    assert "thesis, Table 5.1" in report and "categories.png" in report
+    assert (run_dir / "categories.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_two_workers_give_the_results_of_one(run_dir):
+    """Each try has its own seed and runs alone: the first two tries again, in two spawned
+    processes, must score as they did in the single-process run above."""
+    one = json.loads((run_dir / "results.json").read_text())["tries"][:2]
+    tries = build_tries(["exp1_card"], trials=1)[:2]
+    two = run_tries(tries, workers=2, progress=False)
+    assert [r["seed"] for r in two] == [r["seed"] for r in one]
+    assert [(r["score"], r["failure"]) for r in two] == [(r["score"], r["failure"]) for r in one]

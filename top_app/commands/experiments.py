@@ -1,0 +1,83 @@
+"""``top experiments``: the thesis's chapter 5 experiments, and more, in the simulator.
+
+Writes results.json after every try, and report.md and the chart when the run ends, however
+it ends: Ctrl-C stops the tries and still writes both for the tries that finished. Exit
+codes: 0 when every try ran (failed tries are results, not errors), 2 for bad options, 130
+when interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from top_app.commands.common import BadInput
+from top_app.run_dir import make_run_dir
+
+
+def _names(only: str | None) -> list[str] | None:
+    from top_app.experiments.catalog import EXPERIMENTS, known
+
+    if only is None:
+        return None
+    names = [n.strip() for n in only.split(",") if n.strip()]
+    unknown = [n for n in names if n not in EXPERIMENTS]
+    if unknown or not names:
+        raise BadInput(f"unknown experiment {', '.join(unknown) or repr(only)}; known: {known()}")
+    return names
+
+
+def _check(args: argparse.Namespace) -> None:
+    for key in ("trials", "random", "seed"):
+        if getattr(args, key) < 0:
+            raise BadInput(f"--{key} must be a non-negative integer, got {getattr(args, key)}")
+    if args.workers < 1:
+        raise BadInput(f"--workers must be at least 1, got {args.workers}")
+    if args.trials == 0 and args.random == 0:
+        raise BadInput("nothing to run: --trials 0 and --random 0")
+
+
+def experiments(args: argparse.Namespace) -> int:
+    from top_app.experiments.catalog import build_tries
+    from top_app.experiments.chart import draw_chart
+    from top_app.experiments.report_md import CHART, write_report
+    from top_app.experiments.runner import run_tries
+    from top_app.experiments.store import ResultsFile
+
+    _check(args)
+    tries = build_tries(_names(args.only), args.trials, args.random, args.seed)
+    out = make_run_dir("experiments", args.out)
+    options = {k: getattr(args, k) for k in ("trials", "random", "seed", "workers", "only")}
+    store = ResultsFile(out / "results.json", options, len(tries))
+    finished: list[dict] = []
+
+    def keep(results: list[dict]) -> None:
+        finished[:] = results
+        store.write(results)
+
+    wall0, complete = time.perf_counter(), False
+    print(f"{len(tries)} tries, {args.workers} worker(s); writing to {out}", file=sys.stderr)
+    try:
+        run_tries(tries, args.workers, on_result=keep)
+        complete = True
+    except KeyboardInterrupt:
+        print("interrupted: writing the report of the finished tries", file=sys.stderr)
+    finally:
+        store.write(finished, complete)
+        meta = {"options": options, "started": store.started, "planned_tries": len(tries),
+                "complete": complete, "wall_s": time.perf_counter() - wall0}  # fmt: skip
+        write_report(out / "report.md", finished, meta)
+        draw_chart(out / CHART, finished)
+    _print_summary(out, finished)
+    return 0 if complete else 130
+
+
+def _print_summary(out: Path, results: list[dict]) -> None:
+    from top_app.experiments.series import group
+
+    for g in group(results):
+        cells = " ".join(f"{c}={t.fraction()}" for c, t in g.totals.items())
+        print(f"{g.experiment:18s} {g.series:6s} {len(g.results):3d} tries  {cells}")
+    print(f"report: {out / 'report.md'}\nresults: {out / 'results.json'}")

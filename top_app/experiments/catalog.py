@@ -1,0 +1,244 @@
+"""The experiments and their tries: each try is a complete mission, with its own seed.
+
+Experiments 1 to 5 are the thesis's (chapter 5); the others extend them to what the thesis
+only mentions (coins, a card on a box, a crowded desk) or did not try (a person crossing,
+injected controller failures at the thesis's rate, lay-down and handover completion). Every
+try gets a seed derived from the base seed and the try's own name, so a try is the same
+mission whichever others run beside it, in whatever order or process.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import zlib
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from top_app.experiments import layouts as L
+from top_app.experiments.layouts import Layout
+
+ROOT = Path(__file__).resolve().parents[2]
+MAP_FILE = ROOT / "maps" / "lab.yaml"
+#: the robot's settings in every try are those of the thesis missions (one source of truth)
+SETTINGS_FILE = ROOT / "missions" / "thesis_exp1_card.yaml"
+THESIS_FAULT_RATE = 0.067  # 3 controller failures in the thesis's 45 tries
+SERIES = ("fixed", "random")
+
+Fixed = Callable[[int], list[Layout]]
+Random = Callable[[np.random.Generator], Layout]
+
+
+@dataclass(frozen=True)
+class Experiment:
+    name: str
+    title: str
+    fixed: Fixed  # trials -> the fixed layouts, one per try
+    random: Random  # a randomised layout from a generator
+    obstacles: bool = False  # Collision is rated (the thesis: only with obstacles)
+    then: str = "hold"
+    thesis: bool = False  # one of the thesis's experiments 1 to 5
+    note: str = ""  # what the report says about the set-up
+
+
+NOTES = {
+    "exp1_card": "The five pattern positions of Figure 5.2b, the card turned over between tries.",
+    "exp3_spam_front": "The spam can 18 cm in front of the card and the mustard aside, as in "
+    "Table 5.3 (missions/thesis_exp3_spam_in_front.yaml has no mustard).",
+    "exp5_tilted": "TOP approaches with approach_offset_m 0.10 in every try; the thesis's first "
+    "series (Table 5.5) and its repeat with a larger offset (Table 5.6, used in Figure 5.5) "
+    "are both shown.",
+    "coin": "The default embossed coin: its relief does not seal, so no_seal is the expected "
+    "end (the thesis never picked a coin either).",
+    "person_crossing": "A person (a 0.36 m wide cylinder) walks at 1.4 m/s across the front "
+    "of the desk, 0.42 m from the robot, in front of its centre line 1.5 s into the run, "
+    "while the arm moves to the pre-grasp.",
+    "controller_faults": "Controller failures are drawn per executed trajectory at 0.067 (3 in "
+    "the thesis's 45 tries); a try executes several trajectories, so more tries meet one "
+    "than the thesis's 3 in 45.",
+}
+
+
+@dataclass(frozen=True)
+class Try:
+    id: int  # position in the run's order; results are reported in this order
+    experiment: str
+    series: str  # "fixed" (the thesis's layouts) or "random"
+    index: int  # within the experiment's series, from 0
+    label: str
+    seed: int
+    mission: dict[str, Any]
+
+    @property
+    def key(self) -> str:
+        return f"{self.experiment}/{self.series}/{self.index + 1}"
+
+
+def _same(label: str, objects: Callable[[], list[dict]], target: str = "card", **kw) -> Fixed:
+    """One layout repeated (the thesis's experiments 2 to 5)."""
+    return lambda n: [Layout(label, L.world(objects(), **kw), target) for _ in range(n)]
+
+
+def _rand(objects: Callable[[np.random.Generator], list[dict]], target="card", **kw) -> Random:
+    return lambda rng: Layout("random", L.world(objects(rng), **kw), target)
+
+
+def _exp1(n: int) -> list[Layout]:
+    return [Layout(label, L.world([c])) for label, c in L.positions(n)]
+
+
+def _faults(n: int) -> list[Layout]:
+    faults = {"faults": {"controller_failure_rate": THESIS_FAULT_RATE}}
+    return [Layout(label, L.world([c]), extra=faults) for label, c in L.positions(n, False)]
+
+
+def _faults_random(rng: np.random.Generator) -> Layout:
+    faults = {"faults": {"controller_failure_rate": THESIS_FAULT_RATE}}
+    return Layout("random", L.world(L.random_card(rng)), extra=faults)
+
+
+def _coin(n: int) -> list[Layout]:
+    return [
+        Layout(f"pos {i % 5 + 1}", L.world([L.obj("coin", *L.THESIS_POSITIONS[i % 5])]), "coin")
+        for i in range(n)
+    ]
+
+
+def _card_on_box(n: int) -> list[Layout]:
+    return [Layout("on the box", L.world(L.card_on_box(L.alternate(k)))) for k in range(n)]
+
+
+def _crossing_card(rng: np.random.Generator) -> list[dict]:
+    return L.random_card(rng, x=(L.CROSSING_CLEAR_X, 0.14))
+
+
+BOX_WORLD = {"storage_box": L.STORAGE_BOX}
+PERSON_WORLD = {"person": {"at": "handover"}}
+CROSSING_WORLD = {"events": [L.CROSSING]}
+LAY_DOWN_CARD = [L.card((-0.05, 0.05), 90, "front")]
+
+EXPERIMENTS: dict[str, Experiment] = {
+    e.name: e
+    for e in (
+        Experiment("exp1_card", "1. card only, five pattern positions (Table 5.1)", _exp1,
+                   _rand(L.random_card), thesis=True),
+        Experiment("exp2_obstacles", "2. card with spam and mustard aside (Table 5.2)",
+                   _same("layout 2", L.exp2_objects), _rand(L.random_beside("card")),
+                   obstacles=True, thesis=True),
+        Experiment("exp3_spam_front", "3. spam in front of the card, mustard aside (Table 5.3)",
+                   _same("layout 3", L.exp3_objects), _rand(L.random_spam_front),
+                   obstacles=True, thesis=True),
+        Experiment("exp4_box", "4. gelatin box with spam and mustard aside (Table 5.4)",
+                   _same("layout 4", L.exp4_objects, "box"),
+                   _rand(L.random_beside("box"), "box"), obstacles=True, thesis=True),
+        Experiment("exp5_tilted", "5. card on the desk tilted by 10 degrees (Tables 5.5, 5.6)",
+                   _same("tilted", lambda: [L.card((-0.05, 0.05), 90)], tilt_deg=10.0),
+                   _rand(L.random_card, tilt_deg=10.0), thesis=True),
+        Experiment("coin", "embossed coin at the pattern positions", _coin,
+                   _rand(lambda rng: [L.Desk(rng).draw("coin", L.CARD_X, L.CARD_Y)], "coin")),
+        Experiment("card_on_box", "card lying on the gelatin box", _card_on_box,
+                   _rand(L.random_card_on_box), obstacles=True),
+        Experiment("crowded", "crowded desk: card, two boxes, coin, spam, mustard",
+                   _same("crowded", L.crowded_objects), _rand(L.random_crowded),
+                   obstacles=True),
+        Experiment("person_crossing", "a person crosses in front of the desk during the pick",
+                   _same("crossing", lambda: [L.card((0.04, 0.05), 90)], **CROSSING_WORLD),
+                   _rand(_crossing_card, **CROSSING_WORLD), obstacles=True),
+        Experiment("controller_faults", "card only, controller failures at 0.067 per motion",
+                   _faults, _faults_random),
+        Experiment("lay_down", "card picked and laid into the storage box",
+                   _same("to the box", lambda: list(LAY_DOWN_CARD), **BOX_WORLD),
+                   _rand(L.random_card, **BOX_WORLD), then="lay_down"),
+        Experiment("handover", "card picked and handed to a person",
+                   _same("to the person", lambda: list(LAY_DOWN_CARD), **PERSON_WORLD),
+                   _rand(L.random_card, **PERSON_WORLD), then="handover"),
+    )
+}  # fmt: skip
+
+
+EXPERIMENTS = {n: dataclasses.replace(e, note=NOTES.get(n, e.note)) for n, e in EXPERIMENTS.items()}
+
+
+def try_seed(base_seed: int, experiment: str, series: str, index: int) -> int:
+    """A seed from the try's name: stable across runs, --only and any number of workers."""
+    key = f"{experiment}/{series}/{index}".encode()
+    return (base_seed * 1_000_003 + zlib.crc32(key)) % 2**31
+
+
+@cache
+def settings() -> dict[str, Any]:
+    """The robot's settings (planner, budgets, detection threshold, approach offset) from
+    missions/thesis_exp1_card.yaml, so the experiments run what the thesis missions run."""
+    from top_app.missions.loader import load_yaml
+
+    return dict(load_yaml(SETTINGS_FILE).get("settings") or {})
+
+
+@cache
+def lab_map() -> dict[str, Any]:
+    """maps/lab.yaml, inlined into every try so that results.json holds whole missions."""
+    from top_app.missions.loader import load_yaml
+
+    return load_yaml(MAP_FILE)
+
+
+def mission(exp: Experiment, layout: Layout, series: str, index: int, seed: int) -> dict:
+    """The try as a mission file's content; a deep copy, so no two tries share a part (YAML
+    would write shared parts as anchors, and a change to one would change the other)."""
+    faults = {"controller_failure_rate": 0.0, **layout.extra.get("faults", {})}
+    return copy.deepcopy(
+        {
+            "name": f"{exp.name}-{series}-{index + 1:03d}",
+            "seed": seed,
+            "map": lab_map(),
+            "world": layout.world,
+            "faults": faults,
+            "settings": settings(),
+            "tasks": [{"pick": layout.target, "then": exp.then}],
+        }
+    )
+
+
+def describe(layout: Layout) -> str:
+    """A randomised layout in a few words: where the target lies."""
+    for o in layout.world["objects"]:
+        if o.get("name", o["type"]) == layout.target:
+            (x, y), yaw = o["at"], o.get("yaw_deg", 0.0)
+            side = f", {o['side']}" if "side" in o and o["type"] == "card" else ""
+            where = "" if o["on"] == "desk" else f" on the {o['on']}"
+            return f"({x:+.2f}, {y:+.2f}) {yaw:.0f} deg{side}{where}"
+    return "random"
+
+
+def build_tries(
+    names: Sequence[str] | None = None, trials: int = 5, random: int = 0, base_seed: int = 0
+) -> list[Try]:
+    """The tries of the named experiments (all by default), in catalog order: the fixed
+    layouts (``trials`` each; per position in experiment 1), then ``random`` randomised ones."""
+    unknown = [n for n in names or () if n not in EXPERIMENTS]
+    if unknown:
+        raise KeyError(f"unknown experiment(s) {', '.join(unknown)}; known: {known()}")
+    wanted = [e for n, e in EXPERIMENTS.items() if names is None or n in names]
+    tries: list[Try] = []
+    for exp in wanted:
+        for series, count in (("fixed", trials), ("random", random)):
+            if count <= 0:
+                continue
+            layouts = exp.fixed(count) if series == "fixed" else [None] * count
+            for index, layout in enumerate(layouts):
+                seed = try_seed(base_seed, exp.name, series, index)
+                if layout is None:  # drawn from the try's seed (kept apart from the sim's)
+                    drawn = exp.random(np.random.default_rng([seed, 0x1A7]))
+                    layout = Layout(describe(drawn), drawn.world, drawn.target, drawn.extra)
+                spec = mission(exp, layout, series, index, seed)
+                tries.append(Try(len(tries), exp.name, series, index, layout.label, seed, spec))
+    return tries
+
+
+def known() -> str:
+    return ", ".join(EXPERIMENTS)

@@ -1,0 +1,81 @@
+"""One try's result: the mission report cut down to what the experiment tables need.
+
+The Failure column of the thesis's tables names what went wrong in a try, including what the
+robot never noticed (a touched spam can, the wrong object found). The robot's own failure
+reason covers what it noticed; ground truth (``truth`` in the report) covers the rest.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from top_app.experiments.catalog import Try
+
+
+def _names(d: dict[str, Any] | None) -> str:
+    return ", ".join(sorted(d or {}))
+
+
+def failure_reason(task: dict[str, Any], categories: Sequence[str]) -> str | None:
+    """Why a try failed: for the first rated category that scored 0, the robot's reason or,
+    where the robot saw nothing wrong, what the truth says; None for a try without a 0."""
+    score, truth = task.get("score") or {}, task.get("truth") or {}
+    robot = task.get("failure")
+    for c in categories:
+        if score.get(c) != 0:
+            continue
+        if c == "found":
+            err = truth.get("estimate_error_m")
+            if err is not None:
+                # over 3 cm off: something else was found (or the target, badly located)
+                where = f"located {100 * err:.1f} cm off the target"
+                return f"{where}; {robot}" if robot else where
+            return robot or "not found"
+        if c == "collision":
+            parts = []
+            if truth.get("touched"):
+                parts.append(f"touched {_names(truth['touched'])}")
+            if truth.get("moved"):
+                parts.append(f"moved {_names(truth['moved'])}")
+            return "; ".join(parts) or "collision"
+        if c == "stable":
+            return robot or f"dropped (ended {truth.get('final_location') or 'off the cup'})"
+        if c == "placed":
+            return robot or f"not placed (ended {truth.get('final_location') or '?'})"
+        return robot or f"not {c}"
+    if task.get("outcome") != "succeeded":
+        return robot or "failed"
+    return None
+
+
+def result_of(
+    t: Try, report: dict[str, Any] | None, categories: Sequence[str], wall_s: float, error=None
+) -> dict[str, Any]:
+    """The results.json entry of one try."""
+    task = (report or {}).get("tasks", [{}])[0] if report and report.get("tasks") else {}
+    error = error or (report or {}).get("error")
+    score = task.get("score") or dict.fromkeys(("found", "planned", "picked", "stable",
+                                                "collision", "placed"))  # fmt: skip
+    reason = f"error: {error}" if error else failure_reason(task, categories)
+    return {
+        "id": t.id,
+        "key": t.key,
+        "experiment": t.experiment,
+        "series": t.series,
+        "index": t.index,
+        "label": t.label,
+        "seed": t.seed,
+        "score": score,
+        "failure": reason,
+        "robot_failure": task.get("failure"),
+        "outcome": task.get("outcome", "failed"),
+        "truth": task.get("truth"),
+        "estimate": task.get("estimate"),
+        "sim_time_s": float((report or {}).get("sim_time_s", 0.0)),
+        "wall_time_s": wall_s,
+        "planning_time_s": float(task.get("planning_time_s", 0.0)),
+        "detection_time_s": float(task.get("detection_time_s", 0.0)),
+        "error": error,
+        "mission": t.mission,
+    }

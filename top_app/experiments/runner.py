@@ -1,0 +1,130 @@
+"""Running the tries: one after another in this process, or in a pool of processes.
+
+Each try is a mission file of its own with its own seed, run by the same ``MissionRun`` as
+``top run``; nothing is shared between tries but the process, so the results do not depend
+on the number of workers (the tests check it). Results come back in any order and are handed
+on ordered by try id after every finished try, so a caller can write them as they come and
+an interrupted run keeps what finished.
+
+Ctrl-C: in this process ``MissionRun`` preempts the robot and the run stops after that try.
+Pool workers ignore SIGINT (otherwise each would print a traceback from wherever it waits);
+the main process cancels the queued tries and terminates the workers instead.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import signal
+import sys
+import tempfile
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from top_app.experiments.catalog import EXPERIMENTS, Try
+from top_app.experiments.outcome import result_of
+from top_app.experiments.tally import categories_for
+
+Result = dict[str, Any]
+OnResult = Callable[[list[Result]], None]
+
+
+def categories(experiment: str) -> tuple[str, ...]:
+    exp = EXPERIMENTS[experiment]
+    return categories_for(exp.obstacles, exp.then != "hold")
+
+
+def run_try(t: Try) -> Result:
+    """Write the try's mission to a temporary file and run it; never raises for a failed
+    try (a crash is a result with ``error``), only for Ctrl-C."""
+    from top_app.mission_run.runner import MissionRun, RunOptions
+    from top_app.missions.loader import load_mission
+
+    wall0 = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="top-experiment-") as tmp:
+        path = Path(tmp) / f"{t.mission['name']}.yaml"
+        path.write_text(yaml.safe_dump(t.mission, sort_keys=False), encoding="utf-8")
+        try:
+            options = RunOptions(seed=t.seed, quiet=True, report=None)
+            report = MissionRun(load_mission(path), options, recorder=None).run()
+        except Exception as exc:  # one broken try must not end the whole series
+            return result_of(t, None, categories(t.experiment), time.perf_counter() - wall0, exc)
+    if report.get("error") == "interrupted":
+        raise KeyboardInterrupt
+    return result_of(t, report, categories(t.experiment), time.perf_counter() - wall0)
+
+
+def _ignore_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _progress(total: int, enabled: bool):
+    from tqdm import tqdm
+
+    return tqdm(total=total, file=sys.stderr, unit="try", desc="experiments", disable=not enabled)
+
+
+def run_tries(
+    tries: Sequence[Try],
+    workers: int = 1,
+    on_result: OnResult | None = None,
+    progress: bool = True,
+    runner: Callable[[Try], Result] | None = None,
+) -> list[Result]:
+    """Run ``tries``; the results ordered by try id. ``on_result`` gets all results so far
+    (ordered) after each try. On Ctrl-C it raises KeyboardInterrupt after handing on what
+    finished. ``runner`` (default :func:`run_try`) must be picklable for ``workers > 1``."""
+    runner = runner or run_try
+    if workers < 1:
+        raise ValueError(f"workers must be at least 1, got {workers}")
+    done: dict[int, Result] = {}
+    bar = _progress(len(tries), progress)
+
+    def finished(result: Result) -> None:
+        done[result["id"]] = result
+        bar.set_postfix_str(f"{result['key']}: {result['failure'] or 'ok'}", refresh=False)
+        bar.update()
+        if on_result is not None:
+            on_result([done[i] for i in sorted(done)])
+
+    try:
+        if workers == 1 or len(tries) <= 1:
+            for t in tries:
+                finished(runner(t))
+        else:
+            _run_pool(tries, min(workers, len(tries)), runner, finished)
+    finally:
+        bar.close()
+    return [done[i] for i in sorted(done)]
+
+
+def _run_pool(tries, workers: int, runner, finished: Callable[[Result], None]) -> None:
+    ctx = mp.get_context("spawn")  # a fresh interpreter: no pybullet or torch state forked
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_ignore_sigint)
+    pending: set[Future] = set()
+    try:
+        pending = {pool.submit(runner, t) for t in tries}
+        while pending:
+            ready, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
+            for fut in ready:
+                finished(fut.result())
+    except BaseException:
+        _stop(pool, pending)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _stop(pool: ProcessPoolExecutor, pending: set[Future]) -> None:
+    """Cancel what has not started and end the workers that run a try now: their tries are
+    lost, the finished ones are kept. ProcessPoolExecutor has no public way to end running
+    calls before Python 3.14 (``terminate_workers``), hence ``_processes``."""
+    for fut in pending:
+        fut.cancel()
+    for proc in list(getattr(pool, "_processes", {}).values()):
+        if proc.is_alive():
+            proc.terminate()
+    pool.shutdown(wait=True, cancel_futures=True)
