@@ -13,12 +13,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from actions.motion import MotionSettings, Mover
+from actions.motion import MovingWorker
 from actions.moves import neutral_configuration
-from actions.worker import GoalContext, Worker
+from actions.worker import GoalContext
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
-from top_app.planning.scene import PlanningScene
 from top_app.robot.interface import Robot
 
 #: where the cup is held out, in the base frame: ahead, at a person's hand height, facing them
@@ -48,13 +47,8 @@ class HandoverResult:
         return {"outcome": self.outcome, "reason": self.reason, "waited_s": round(self.waited_s, 2)}
 
 
-class HandoverWorker(Worker[HandoverGoal, HandoverResult]):
-    def __init__(
-        self, robot: Robot, scene: PlanningScene, settings: MotionSettings | None = None
-    ) -> None:
-        super().__init__(name="handover", clock=robot.clock)
-        self.robot, self.scene = robot, scene
-        self.mover = Mover(robot, scene, settings or MotionSettings())
+class HandoverWorker(MovingWorker):
+    action = "handover"
 
     def run(self, goal: HandoverGoal, ctx: GoalContext) -> HandoverResult:
         robot, mover = self.robot, self.mover

@@ -14,13 +14,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from actions.motion import MotionSettings, Mover
-from actions.worker import GoalContext, Worker
+from actions.motion import MovingWorker
+from actions.worker import GoalContext
 from top_app.perception.markers import box_pose_from_marker, detect_markers
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
 from top_app.planning.cartesian import back_off, descend, move_cup
-from top_app.planning.scene import PlanningScene, StorageBoxModel
+from top_app.planning.scene import StorageBoxModel
 from top_app.robot.interface import Robot
 from top_app.robot.types import CameraFrame, Pose
 
@@ -58,13 +58,8 @@ class LayDownResult:
         }
 
 
-class LayDownWorker(Worker[LayDownGoal, LayDownResult]):
-    def __init__(
-        self, robot: Robot, scene: PlanningScene, settings: MotionSettings | None = None
-    ) -> None:
-        super().__init__(name="lay_down", clock=robot.clock)
-        self.robot, self.scene = robot, scene
-        self.mover = Mover(robot, scene, settings or MotionSettings())
+class LayDownWorker(MovingWorker):
+    action = "lay_down"
 
     def find_box(self, goal: LayDownGoal, ctx: GoalContext) -> tuple[Pose, CameraFrame] | None:
         """Look for the box's marker, panning the head if it is not in view."""

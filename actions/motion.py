@@ -19,7 +19,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from actions.path_watch import PathWatch
+from actions.worker import Worker
 from top_app.perception.obstacles import ExcludeBox
+from top_app.perception.scene import perceive_scene
 from top_app.planning.cartesian import CartesianResult
 from top_app.planning.kinematics import solve_cup_pose
 from top_app.planning.planner import DEFAULT as DEFAULT_PLANNER
@@ -282,3 +284,27 @@ def motion_from(result: MotionResult, monitor_stops_are_collisions: bool = True)
     ):
         status = "collision"
     return Motion(status, result.reason, result.duration, contacts=result.contacts)
+
+
+class MovingWorker(Worker):
+    """A worker that moves the robot: its own :class:`Mover` in the shared planning scene."""
+
+    #: the worker's name (the action's name), set by each subclass
+    action = "move"
+
+    def __init__(
+        self, robot: Robot, scene: PlanningScene, settings: MotionSettings | None = None
+    ) -> None:
+        super().__init__(name=self.action, clock=robot.clock)
+        self.robot, self.scene = robot, scene
+        self.mover = Mover(robot, scene, settings or MotionSettings())
+
+    @property
+    def settings(self) -> MotionSettings:
+        return self.mover.settings
+
+    def look(self) -> None:
+        """Refresh the planning scene's table and voxels from the head camera."""
+        frame = self.robot.head_rgbd()
+        if not frame.dropped:
+            self.scene.update(perceive_scene(frame), self.mover.q_now(), keep_box=True)

@@ -12,13 +12,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from actions.motion import Motion, MotionSettings, Mover
+from actions.motion import Motion, MovingWorker
 from actions.worker import Aborted, GoalContext, Worker
-from top_app.perception.scene import perceive_scene
 from top_app.planning.cartesian import back_off
 from top_app.planning.planner import motion_free
 from top_app.planning.robot_model import CONTROLLED, wrap_near
-from top_app.planning.scene import PlanningScene
 from top_app.planning.timing import time_path
 from top_app.robot.interface import Robot
 from top_app.robot.types import Pose2D
@@ -74,29 +72,14 @@ def neutral_configuration(q: np.ndarray) -> np.ndarray:
     return out
 
 
-class _MoverWorker(Worker):
-    def __init__(
-        self, name: str, robot: Robot, scene: PlanningScene, settings: MotionSettings | None
-    ) -> None:
-        super().__init__(name=name, clock=robot.clock)
-        self.robot, self.scene = robot, scene
-        self.mover = Mover(robot, scene, settings or MotionSettings())
-
-    def look(self) -> None:
-        """Refresh the planning scene's table and voxels from the head camera."""
-        frame = self.robot.head_rgbd()
-        if not frame.dropped:
-            self.scene.update(perceive_scene(frame), self.mover.q_now(), keep_box=True)
-
-    def _end(self, ctx: GoalContext, motion: Motion) -> MoveResult:
-        if motion.status == "canceled":
-            ctx.check_cancel()
-        return MoveResult.of(motion)
+def _end(ctx: GoalContext, motion: Motion) -> MoveResult:
+    if motion.status == "canceled":
+        ctx.check_cancel()
+    return MoveResult.of(motion)
 
 
-class NeutralWorker(_MoverWorker):
-    def __init__(self, robot: Robot, scene: PlanningScene, settings: MotionSettings | None = None):
-        super().__init__("neutral", robot, scene, settings)
+class NeutralWorker(MovingWorker):
+    action = "neutral"
 
     def run(self, goal: NeutralGoal, ctx: GoalContext) -> MoveResult:
         if goal.refresh_scene:
@@ -113,7 +96,7 @@ class NeutralWorker(_MoverWorker):
             if not planned.ok and planned.reason == "start_in_collision":
                 planned = mover.plan_to(goal_q, ignore=self.scene.world.obstacles())
         ctx.feedback({"phase": "move", "planned": planned.ok, "reason": planned.reason})
-        return self._end(ctx, mover.execute(planned, cancel=ctx.cancel_event))
+        return _end(ctx, mover.execute(planned, cancel=ctx.cancel_event))
 
 
 class GazeWorker(Worker[GazeGoal, MoveResult]):
@@ -131,9 +114,8 @@ class GazeWorker(Worker[GazeGoal, MoveResult]):
         return MoveResult("succeeded" if result.succeeded else "aborted", result.reason)
 
 
-class BaseMoveWorker(_MoverWorker):
-    def __init__(self, robot: Robot, scene: PlanningScene, settings: MotionSettings | None = None):
-        super().__init__("base", robot, scene, settings)
+class BaseMoveWorker(MovingWorker):
+    action = "base"
 
     def run(self, goal: BaseGoal, ctx: GoalContext) -> MoveResult:
         mover = self.mover
@@ -155,4 +137,4 @@ class BaseMoveWorker(_MoverWorker):
         trajectory = time_path([start, target], mover.world.limits, speed_scale=mover.speed_scale())
         ctx.feedback({"phase": "drive", "to": goal.name, "duration_s": trajectory.duration})
         motion = mover.follow(trajectory, watch=goal.check, cancel=ctx.cancel_event)
-        return self._end(ctx, motion)
+        return _end(ctx, motion)

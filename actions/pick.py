@@ -16,12 +16,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from actions.motion import Motion, MotionSettings, Mover
-from actions.worker import GoalContext, Worker
+from actions.motion import Motion, MovingWorker
+from actions.worker import GoalContext
 from top_app.perception.localize import THICKNESS, ObjectEstimate
 from top_app.perception.scene import perceive_scene, target_exclusion
 from top_app.planning.cartesian import back_off, descend
-from top_app.planning.scene import TABLE, HeldObject, PlanningScene
+from top_app.planning.scene import TABLE, HeldObject
 from top_app.robot.interface import Robot
 from top_app.robot.types import CameraFrame
 
@@ -77,17 +77,8 @@ def held_object(estimate: ObjectEstimate) -> HeldObject:
     return HeldObject(float(length), float(width), THICKNESS.get(estimate.label, 0.01))
 
 
-class PickWorker(Worker[PickGoal, PickResult]):
-    def __init__(
-        self, robot: Robot, scene: PlanningScene, settings: MotionSettings | None = None
-    ) -> None:
-        super().__init__(name="pick", clock=robot.clock)
-        self.robot, self.scene = robot, scene
-        self.mover = Mover(robot, scene, settings or MotionSettings())
-
-    @property
-    def settings(self) -> MotionSettings:
-        return self.mover.settings
+class PickWorker(MovingWorker):
+    action = "pick"
 
     def run(self, goal: PickGoal, ctx: GoalContext) -> PickResult:
         est = goal.estimate
