@@ -30,6 +30,7 @@ NEUTRAL_ARM = {
     "wrist_roll_joint": 0.0,
 }
 UNSTICK_M = 0.03  # after a collision stop, back the cup off this far before planning
+CLEAR_TRIES, CLEAR_WAIT_S = 5, 1.0  # folding waits this often, this long, for a clear path
 
 
 @dataclass(frozen=True)
@@ -82,8 +83,21 @@ class NeutralWorker(MovingWorker):
     action = "neutral"
 
     def run(self, goal: NeutralGoal, ctx: GoalContext) -> MoveResult:
-        if goal.refresh_scene:
-            self.look()
+        """Fold the arm; when something is in the way (a person still standing where the arm
+        stopped), wait a moment and look again, ``CLEAR_TRIES`` times at most."""
+        for attempt in range(CLEAR_TRIES):
+            if goal.refresh_scene or attempt > 0:
+                self.look()
+            motion = self._fold(ctx)
+            blocked = motion.status == "collision" and motion.reason.startswith("obstacle")
+            if not blocked or attempt == CLEAR_TRIES - 1:
+                break
+            ctx.feedback({"phase": "waiting", "for": "the path to clear", "try": attempt + 1})
+            self.robot.wait(CLEAR_WAIT_S, cancel=ctx.cancel_event)
+            ctx.check_cancel()
+        return _end(ctx, motion)
+
+    def _fold(self, ctx: GoalContext) -> Motion:
         mover = self.mover
         goal_q = neutral_configuration(mover.q_now())
         planned = mover.plan_to(goal_q)
@@ -96,7 +110,7 @@ class NeutralWorker(MovingWorker):
             if not planned.ok and planned.reason == "start_in_collision":
                 planned = mover.plan_to(goal_q, ignore=self.scene.world.obstacles())
         ctx.feedback({"phase": "move", "planned": planned.ok, "reason": planned.reason})
-        return _end(ctx, mover.execute(planned, cancel=ctx.cancel_event))
+        return mover.execute(planned, cancel=ctx.cancel_event)
 
 
 class GazeWorker(Worker[GazeGoal, MoveResult]):
