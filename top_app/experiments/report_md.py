@@ -156,8 +156,9 @@ def render(results: Sequence[Result], meta: dict[str, Any]) -> str:
         *timing_lines(results),
         f"Robot settings in every try (from {SETTINGS_FILE.relative_to(ROOT)}): "
         + ", ".join(f"{k} {v}" for k, v in settings().items())
-        + ". The thesis planned with RRT* in 10 s and 5 attempts. Planning budgets are "
-        "wall-clock seconds, so a loaded machine (more workers than free cores) plans less.",
+        + ". The thesis planned with RRT* in 10 s and 5 attempts. The default planner's "
+        "budget is counted in collision checks (1 s = 5,000), so a loaded machine plans the "
+        "same paths, only more slowly.",
         "",
         "Scoring as in the thesis (section 5.1): Found, Planned, Picked, Stable, Collision, 1 "
         "or 0 each; after a failure the later categories are not scored (-) and their maximum "
