@@ -110,6 +110,7 @@ def build_parser() -> argparse.ArgumentParser:
     live.add_argument("--connect", metavar="ADDR", help="stream to a running rerun viewer")
     run.add_argument("--out", metavar="DIR", help="folder for the default report and recording")
     run.add_argument("--quiet", action="store_true", help="print only the result")
+    run.add_argument("--gui", action="store_true", help="open pybullet's window (needs a display)")
     run.set_defaults(func=commands.run)
 
     exp = sub.add_parser(

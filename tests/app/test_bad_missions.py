@@ -97,3 +97,11 @@ def test_the_mission_schema_knows_exactly_the_planners_there_are(tmp_path, capsy
     assert main(["validate", str(path)]) == 2
     err = capsys.readouterr().err
     assert "settings.planner" in err and "dijkstra" in err
+
+
+def test_gui_without_a_display_is_bad_input(tmp_path, capsys, monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert main(["run", str(DEMO), "--gui", "--out", str(tmp_path / "out")]) == 2
+    assert "display" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()

@@ -7,6 +7,8 @@ for bad input (a mission or map that does not load, with the file, key and value
 from __future__ import annotations
 
 import argparse
+import os
+import sys
 from pathlib import Path
 
 from top_app.commands.common import BadInput
@@ -49,6 +51,9 @@ def run(args: argparse.Namespace) -> int:
         raise BadInput(f"{args.mission}: no such mission file")
     if args.seed is not None and args.seed < 0:
         raise BadInput(f"--seed must be a non-negative integer, got {args.seed}")
+    if getattr(args, "gui", False) and sys.platform.startswith("linux"):
+        if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+            raise BadInput("--gui opens a window and needs a display: DISPLAY is not set")
     mission = load_mission(path)
     out = None
     if args.report is None or args.record is None:
@@ -60,7 +65,13 @@ def run(args: argparse.Namespace) -> int:
         from top_app.mission_run.telemetry import RunRecorder
 
         recorder = RunRecorder(mission.spec.name, record, args.viewer, args.connect)
-    options = RunOptions(args.seed, report, None if args.no_record else record, quiet=args.quiet)
+    options = RunOptions(
+        args.seed,
+        report,
+        None if args.no_record else record,
+        quiet=args.quiet,
+        gui=getattr(args, "gui", False),
+    )
     result = MissionRun(mission, options, recorder).run()
     ok = result["outcome"] == "succeeded"
     if not args.quiet:

@@ -42,13 +42,16 @@ class RobotApp:
         self.session.close()
 
 
-def build_app(mission: Mission, seed: int | None = None, bounds: Bounds | None = None) -> RobotApp:
-    """Start the world of ``mission`` and the robot's software on it."""
+def build_app(
+    mission: Mission, seed: int | None = None, bounds: Bounds | None = None, gui: bool = False
+) -> RobotApp:
+    """Start the world of ``mission`` and the robot's software on it (``gui``: pybullet's
+    window too)."""
     from top_app.perception.detector.infer import Detector
 
     spec = mission.spec
     seed = spec.seed if seed is None else seed
-    session = start_session(mission, seed)
+    session = start_session(mission, seed, gui=gui)
     tools = Toolbox(session.robot, Detector(), motion_settings(spec, seed))
     ctx = TopContext(
         tools,

@@ -38,6 +38,7 @@ class RunOptions:
     viewer: bool = False
     connect: str | None = None
     quiet: bool = False
+    gui: bool = False
     bounds: Bounds = field(default_factory=Bounds)
 
 
@@ -65,7 +66,7 @@ class MissionRun:
 
     # -- set-up ------------------------------------------------------------------------------
     def _setup(self) -> TopContext:
-        app = build_app(self.mission, self.seed, self.options.bounds)
+        app = build_app(self.mission, self.seed, self.options.bounds, gui=self.options.gui)
         self.session, self.tools = app.session, app.tools
         if self.recorder is not None:
             self.recorder.attach(app.ctx, app.tools)

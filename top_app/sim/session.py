@@ -32,11 +32,11 @@ class SimSession:
 
 
 def start_session(
-    mission: Mission, seed: int | None = None, texture_dir: Path | None = None
+    mission: Mission, seed: int | None = None, texture_dir: Path | None = None, gui: bool = False
 ) -> SimSession:
     spec = mission.spec
     seed = spec.seed if seed is None else seed
-    sim = Simulation(physics_hz=spec.sim.physics_hz, seed=seed)
+    sim = Simulation(physics_hz=spec.sim.physics_hz, seed=seed, gui=gui)
     build_world(sim, spec, mission.path, texture_dir)
     start = spec.map.waypoints[spec.map.start]
     pose = {

@@ -35,8 +35,12 @@ class Body:
 class Simulation:
     """Owns the pybullet client; everything that touches physics goes through it."""
 
-    def __init__(self, physics_hz: int = 240, seed: int = 0) -> None:
-        self.client = p.connect(p.DIRECT)
+    def __init__(self, physics_hz: int = 240, seed: int = 0, gui: bool = False) -> None:
+        """``gui`` opens pybullet's own window (it needs a display) to watch the world; the
+        cameras still render with TinyRenderer, so what the robot sees is the same."""
+        self.client = p.connect(p.GUI if gui else p.DIRECT)
+        if self.client < 0:
+            raise RuntimeError("pybullet could not open its window (is there a display?)")
         self.dt = 1.0 / physics_hz
         self.physics_hz = physics_hz
         self.seed = seed
