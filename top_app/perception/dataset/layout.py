@@ -37,7 +37,7 @@ class Rates:
     want_visible: tuple[float, float]  # aimed-for visible fraction of an occluded target
 
 
-TRAIN = Rates(0.3, 0.15, 0.2, 0.2, 0.15, 0.5, 0.5, 0.3, (0.15, 0.85))
+TRAIN = Rates(0.45, 0.3, 0.35, 0.3, 0.25, 0.55, 0.5, 0.3, (0.15, 0.85))
 HELDOUT = Rates(0.6, 0.4, 0.4, 0.35, 0.35, 0.92, 0.6, 0.35, (0.2, 0.6))
 HARD_CASES = ("occlusion", "stacked", "lookalike", "far", "tilted")
 
