@@ -6,6 +6,7 @@ the outcome through the ground-truth module (as scoring will).
 
 from __future__ import annotations
 
+import pybullet as p
 import pytest
 from worlds import UNDER_CUP, descend, lift_for, over, smooth_move
 
@@ -46,15 +47,44 @@ def test_a_sealed_card_lifts_and_stays_on_through_arm_motion(world):
     assert s.robot.suction().sucked
 
 
-def test_an_edge_grasp_holds_gently_but_drops_under_acceleration(world):
-    """Cup over the card's long edge: a partial seal lifts it on a smooth motion, and a jerky
-    arm swing pulls it off (the thesis's 'card dropped after an edge grasp')."""
+def pull_sideways(s, newtons: float, seconds: float = 0.3) -> None:
+    """A steady sideways pull on the held card, as a snag on an edge would give."""
+    sim = s.sim
+    body = sim.bodies["card"].id
+    active = [True]
+
+    def pull(dt: float) -> None:
+        if not active[0]:
+            return
+        pos, _ = p.getBasePositionAndOrientation(body, physicsClientId=sim.client)
+        p.applyExternalForce(
+            body, -1, [0.0, newtons, 0.0], pos, p.WORLD_FRAME, physicsClientId=sim.client
+        )
+
+    sim.on_pre_step(pull)
+    try:
+        s.robot.wait(seconds)
+    finally:
+        active[0] = False
+
+
+def test_an_edge_grasp_holds_gently_but_a_pull_a_full_seal_resists_tears_it_off(world):
+    """Cup over the card's long edge: a partial seal lifts it on a smooth motion, but holds
+    less: a 1.2 N pull that a centred grasp shrugs off tears it away (the thesis's 'card
+    dropped after an edge grasp'). The arm's own accelerations are far too small for that on a
+    5 g card once the servo moves its targets at every physics step."""
+    full = world([card_at()])
+    pick(full)
+    pull_sideways(full, 1.2)
+    assert full.truth.location("card").kind == "on_cup"
     s = world([card_at(dy=0.021)])
     _, sealed = pick(s)
     assert sealed and 0.0 < s.robot.cup.attachment.quality < 0.6
     assert s.truth.location("card").kind == "on_cup"
     s.robot.move_joints({"arm_flex_joint": -1.1, "wrist_flex_joint": -2.0})
-    assert s.truth.location("card").kind in ("on_table", "on_floor")
+    assert s.truth.location("card").kind == "on_cup"  # gentle enough for a light card
+    pull_sideways(s, 1.2)
+    assert s.truth.location("card").kind in ("on_table", "on_floor", "elsewhere")
     assert not s.robot.suction().sucked
 
 

@@ -195,10 +195,14 @@ class SimRobot(Robot):
         end = trajectory.duration
         contact_at_start = self._contact_forces()
         while True:
-            targets = base_targets.copy()
-            targets[columns] = trajectory.sample(min(t, end))
-            self.body.command(targets)
-            self.sim.step(self._substeps)
+            # the targets move on at every physics step, as a servo loop far faster than the
+            # 60 Hz supervision would: a target that jumps once per tick jolts the arm, and the
+            # jolt tears a held box off the cup
+            for k in range(1, self._substeps + 1):
+                targets = base_targets.copy()
+                targets[columns] = trajectory.sample(min(t + k * self.sim.dt, end))
+                self.body.command(targets)
+                self.sim.step(1)
             t += control_dt
             elapsed = self.now() - start
             if cancel is not None and cancel.is_set():

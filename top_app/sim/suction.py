@@ -11,7 +11,8 @@ The thesis's failures came from this physics, so it is modelled, not assumed:
 * Hold: a fixed constraint whose maxForce is the holding force (max force x quality x vacuum),
   so gravity, accelerations and collisions can pull an object off. The load is also checked as
   a peel: weight and inertia acting at the object's centre of mass, off the cup axis, lever
-  the rim open (an edge grasp drops under acceleration).
+  the rim open; the seal feels it low-passed over ``seal_response_s`` (rubber and air smooth
+  a 4 ms solver spike). An edge grasp holds less: a snag a full seal resists tears it off.
 * Pressure sensor: true while the vacuum is above its threshold.
 """
 
@@ -43,6 +44,7 @@ class SuctionParams:
     sensor_threshold: float = 0.1
     detach_distance_m: float = 0.004
     reseal_delay_s: float = 0.3  # a body pulled off cannot seal again at once
+    seal_response_s: float = 0.03  # how fast the seal feels a change of load
 
 
 @dataclass
@@ -52,6 +54,7 @@ class Attachment:
     quality: float
     com_in_cup: np.ndarray  # the object's centre of mass in the cup frame
     pull: float = 0.0  # last peel load (N), for diagnostics
+    load: float = 0.0  # the peel load as the seal feels it: low-passed over the cup's response
 
 
 SurfaceOf = Callable[[int], str]  # body id -> "flat" | "embossed" | "curved" | "static"
@@ -207,7 +210,10 @@ class SuctionCup:
         att.pull = float(
             max(0.0, -along) + shear + np.linalg.norm(moment_perp) / self.params.cup_radius_m
         )
-        if drift > self.params.detach_distance_m or att.pull > hold:
+        # the rubber cup and the air in it smooth the load: a one-step spike of the solver's
+        # constraint force (4 ms) does not open a seal, a sustained pull does
+        att.load += (att.pull - att.load) * (1.0 - math.exp(-dt / self.params.seal_response_s))
+        if drift > self.params.detach_distance_m or att.load > hold:
             self.release(broken=True)
 
     def release(self, broken: bool = False) -> None:
