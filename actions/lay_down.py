@@ -86,10 +86,10 @@ class LayDownWorker(MovingWorker):
         pose, frame = located
         result = LayDownResult("no_plan", box_pose=pose)
         ctx.feedback({"phase": "box", "at": [float(v) for v in pose.position]})
-        region = ExcludeBox(pose.position, np.array(box.size) / 2, _yaw(pose), margin=0.03)
+        region = ExcludeBox(pose.position, np.array(box.size) / 2, pose.heading, margin=0.03)
         self.scene.update(perceive_scene(frame, exclude=[region], find_table=False), mover.q_now())
         self.scene.set_storage_box(box, pose)
-        yaw = _yaw(pose)  # the hand's long side (and the object's) along the box's length
+        yaw = pose.heading  # the hand's long side (and the object's) along the box's length
         along = np.array([math.cos(yaw), math.sin(yaw), 0.0])
         rim = box.rim_height(pose)
         above = np.array([pose.position[0], pose.position[1], rim + CLEARANCE_M])
@@ -158,8 +158,3 @@ class LayDownWorker(MovingWorker):
         result.outcome = status if status in ("collision", "aborted") else "no_plan"
         result.reason = reason
         return result
-
-
-def _yaw(pose: Pose) -> float:
-    x = pose.rotation.apply([1.0, 0.0, 0.0])
-    return math.atan2(x[1], x[0])

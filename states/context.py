@@ -88,7 +88,6 @@ class TaskRun:
     planning_time_s: float = 0.0
     detection_time_s: float = 0.0
     outcomes: dict[str, str] = field(default_factory=dict)  # the last outcome of each state
-    events: list[dict[str, Any]] = field(default_factory=list)
 
     def fail(self, reason: str) -> str:
         self.failure = reason

@@ -37,12 +37,6 @@ class PerceivedScene:
     stamp: float
     frame: CameraFrame | None = None  # the frame it came from (what was seen free, too)
 
-    def merge(self, other: PerceivedScene) -> PerceivedScene:
-        """Two looks at one scene: the later table (if any) and the union of the voxels."""
-        return PerceivedScene(
-            other.table or self.table, self.voxels.merge(other.voxels), other.stamp, other.frame
-        )
-
 
 def target_exclusion(estimate: ObjectEstimate, margin: float = TARGET_MARGIN_M) -> ExcludeBox:
     """The region of the target itself: its top face's footprint down to the table."""

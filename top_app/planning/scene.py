@@ -19,7 +19,7 @@ from top_app.perception.table_plane import TablePlane, merge_tables, same_table
 from top_app.planning.collision import CollisionWorld
 from top_app.robot.types import CameraFrame, Pose
 
-TABLE, VOXELS, BOX, FLOOR = "table", "voxels", "storage_box", "floor"
+TABLE, VOXELS, BOX = "table", "voxels", "storage_box"
 SELF_GROW_M = 0.04  # depth this close to the robot's own links is the robot
 LEVEL_DEG = 1.0  # a table tilted less than this is treated as level
 TABLE_SLAB_M = 0.03  # thickness of a tilted table's top, as the planner models it
@@ -89,8 +89,7 @@ def table_boxes(table: TablePlane) -> list[tuple[np.ndarray, np.ndarray, np.ndar
     slab = (slab_centre, np.array([hx, hy, TABLE_SLAB_M / 2]), frame.quaternion.copy())
     under = table.corners() - table.normal * TABLE_SLAB_M
     low = float(under[:, 2].min())
-    x_axis = frame.rotation.apply([1.0, 0.0, 0.0])
-    yaw = math.atan2(x_axis[1], x_axis[0])
+    yaw = frame.heading
     c, s = math.cos(yaw), math.sin(yaw)
     centre_xy = table.corners()[:, :2].mean(axis=0)
     rel = table.corners()[:, :2] - centre_xy
@@ -174,16 +173,12 @@ class PlanningScene:
         """Regions modelled other than by voxels (the storage box), for the path watch."""
         if self.box_pose is None or self._box_model is None:
             return []
-        x = self.box_pose.rotation.apply([1.0, 0.0, 0.0])
         half = np.array(self._box_model.size) / 2
-        return [ExcludeBox(self.box_pose.position, half, math.atan2(x[1], x[0]), 0.03)]
+        return [ExcludeBox(self.box_pose.position, half, self.box_pose.heading, 0.03)]
 
     def names(self, base: str) -> list[str]:
         """Every obstacle name belonging to ``base`` (the storage box has several parts)."""
         return [n for n in self.world.obstacles() if n == base or n.startswith(base + "#")]
-
-    def box_parts(self) -> list[str]:
-        return self.names(BOX)
 
     def attach(self, held: HeldObject) -> None:
         self.world.attach_box(held.half_extents(), held.pose_in_cup())

@@ -44,6 +44,13 @@ class Pose:
         m[:3, 3] = self.position
         return m
 
+    @property
+    def heading(self) -> float:
+        """Direction of this frame's x axis in the parent's x-y plane (rad): the yaw of an
+        upright thing such as a box seen by its marker, or a table top."""
+        x = self.rotation.apply([1.0, 0.0, 0.0])
+        return math.atan2(float(x[1]), float(x[0]))
+
     def transform_points(self, points: np.ndarray) -> np.ndarray:
         """Map (N, 3) points from this frame into the parent frame."""
         return points @ self.rotation.as_matrix().T + self.position
