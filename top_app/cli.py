@@ -86,6 +86,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ev.add_argument("--json", metavar="FILE", help="also write the results as JSON")
     ev.add_argument("--model", metavar="DIR", help="weights folder (default models/detector/)")
+    ev.add_argument(
+        "--write-card",
+        action="store_true",
+        help="store the held-out scores in the weights' config.json and rewrite MODEL_CARD.md",
+    )
     ev.set_defaults(func=commands.eval_detector)
 
     graph = sub.add_parser("graph", help="export a state machine as Mermaid or Graphviz DOT")

@@ -4,6 +4,7 @@ run that must learn three synthetic shapes (so the whole training path is exerci
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import cv2
@@ -162,8 +163,16 @@ def test_evaluation_scores_perfect_and_empty_detectors(tmp_path):
     for cls in ("card", "box", "coin"):
         assert perfect[cls]["map50"] == pytest.approx(1.0)
         assert perfect[cls]["center_error_mm"] == pytest.approx(0.0)
+        assert perfect[cls]["recall"] == 1.0 and perfect[cls]["precision"] == 1.0
         assert empty[cls]["map50"] == 0.0
     assert perfect["images"] == 4
+
+    # Right but unsure: the ranking is perfect (mAP 1), yet nothing reaches the robot's
+    # threshold, so the operating point it acts on has no recall.
+    unsure = evaluate(lambda rgb: [replace(d, score=0.2) for d in oracle(rgb)], data)
+    for cls in ("card", "box", "coin"):
+        assert unsure[cls]["map50"] == pytest.approx(1.0)
+        assert unsure[cls]["recall"] == 0.0 and unsure[cls]["center_error_mm"] is None
 
 
 def test_the_opencv_baseline_finds_clean_synthetic_shapes(tmp_path):
@@ -189,6 +198,28 @@ def test_a_short_training_run_learns_three_shapes(tmp_path):
     scores = evaluate(lambda rgb: detector.detect(rgb, threshold=0.2), test)
     assert scores["card"]["map50"] > 0.7 and scores["box"]["map50"] > 0.7
     assert scores["coin"]["map50"] > 0.5
+
+
+def test_folding_batch_norms_keeps_the_outputs():
+    """Inference folds each batch norm into its convolution: same outputs, fewer layers."""
+    from top_app.perception.detector.infer import fold_batch_norms
+
+    torch.manual_seed(0)
+    model = TinyTOP(16)
+    for m in model.modules():  # non-trivial running statistics, as after training
+        if isinstance(m, torch.nn.BatchNorm2d):
+            m.running_mean.uniform_(-0.5, 0.5)
+            m.running_var.uniform_(0.5, 2.0)
+            m.weight.data.uniform_(0.5, 1.5)
+    model.eval()
+    x = torch.rand(1, 3, 64, 96)
+    with torch.inference_mode():
+        before = model(x)
+        fold_batch_norms(model)
+        after = model(x)
+    assert not any(isinstance(m, torch.nn.BatchNorm2d) for m in model.modules())
+    for key in before:
+        assert torch.allclose(before[key], after[key], atol=1e-4)
 
 
 def test_tinytop_output_shapes_and_size():

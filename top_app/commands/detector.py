@@ -44,11 +44,21 @@ def _check_data(path: str | None) -> Path | None:
 
 def evaluate_both(data: Path, model_dir: Path | None = None):
     from top_app.perception.detector import baseline
-    from top_app.perception.detector.evaluate import evaluate
+    from top_app.perception.detector.evaluate import (
+        COCO_MAX_DETECTIONS,
+        COCO_SCORE_THRESHOLD,
+        OPERATING_THRESHOLD,
+        evaluate,
+    )
     from top_app.perception.detector.infer import MODEL_DIR, Detector
 
     detector = Detector(model_dir or MODEL_DIR)
-    return evaluate(detector.detect, data), evaluate(baseline.detect, data)
+    ours = evaluate(
+        lambda rgb: detector.detect(rgb, COCO_SCORE_THRESHOLD, top_k=COCO_MAX_DETECTIONS),
+        data,
+        timed=lambda rgb: detector.detect(rgb, OPERATING_THRESHOLD),
+    )
+    return ours, evaluate(baseline.detect, data)
 
 
 def eval_detector(args: argparse.Namespace) -> int:
@@ -57,13 +67,21 @@ def eval_detector(args: argparse.Namespace) -> int:
     data = _check_data(args.data) or default_heldout()
     model_dir = Path(args.model) if args.model else None
     ours, base = evaluate_both(data, model_dir)
-    print(f"{'':8} {'mAP@0.5':>9} {'mAP@.5:.95':>11} {'centre mm':>10}   baseline mAP@0.5")
+    print(
+        f"{'':8} {'mAP@0.5':>9} {'mAP@.5:.95':>11} {'recall':>7} {'precision':>9} "
+        f"{'centre mm':>10}   baseline mAP@0.5"
+    )
     for cls in ("card", "box", "coin"):
         o, b = ours[cls], base[cls]
         print(
-            f"{cls:8} {o['map50']:>9.3f} {o['map50_95']:>11.3f} "
-            f"{o['center_error_mm'] or float('nan'):>10.2f}   {b['map50']:.3f}"
+            f"{cls:8} {o['map50']:>9.3f} {o['map50_95']:>11.3f} {_num(o['recall']):>7.3f} "
+            f"{_num(o['precision']):>9.3f} {_num(o['center_error_mm']):>10.2f}   "
+            f"{b['map50']:.3f}"
         )
+    print(
+        f"mAP over every detection scoring 0.05 or more (COCO); recall, precision and centre "
+        f"error at the operating threshold {ours['operating_threshold']}"
+    )
     print(
         f"latency: {ours['latency_ms']} ms per frame (baseline {base['latency_ms']} ms), "
         f"{ours['images']} images from {data}"
@@ -71,13 +89,40 @@ def eval_detector(args: argparse.Namespace) -> int:
     if args.json:
         write_json(Path(args.json), ours, base)
         print(f"wrote {args.json}")
+    if args.write_card:
+        if args.data is not None:
+            raise BadInput("--write-card scores the shipped held-out set: leave out --data")
+        folder = write_card(model_dir, ours, base)
+        print(f"wrote {folder / 'config.json'} and {folder / 'MODEL_CARD.md'}")
     return 0
+
+
+def _num(value: float | None) -> float:
+    return float("nan") if value is None else value
+
+
+def write_card(model_dir: Path | None, ours: dict, base: dict) -> Path:
+    """Store held-out scores in the weights' config.json and rewrite their model card."""
+    from top_app.perception.detector.infer import MODEL_DIR
+    from top_app.perception.detector.model_card import write_model_card
+
+    folder = model_dir or MODEL_DIR
+    config = json.loads((folder / "config.json").read_text(encoding="utf-8"))
+    config["heldout"] = {"detector": ours, "baseline": base}
+    (folder / "config.json").write_text(json.dumps(config, indent=2) + "\n", encoding="utf-8")
+    write_model_card(
+        folder / "MODEL_CARD.md",
+        config,
+        ours,
+        base,
+        {"images": HELDOUT_IMAGES, "seed": HELDOUT_SEED},
+    )
+    return folder
 
 
 def train_detector(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from top_app.perception.detector.model_card import write_model_card
     from top_app.perception.detector.train import TrainConfig, train
 
     data = _check_data(args.data)
@@ -93,12 +138,7 @@ def train_detector(args: argparse.Namespace) -> int:
     config = train(data, out, cfg, progress)
     bar.close()
     config["weights_mb"] = round((out / "tinytop.pt").stat().st_size / 1e6, 2)
-    heldout = default_heldout()
-    ours, base = evaluate_both(heldout, out)
-    config["heldout"] = {"detector": ours, "baseline": base}
     (out / "config.json").write_text(json.dumps(config, indent=2) + "\n", encoding="utf-8")
-    write_model_card(
-        out / "MODEL_CARD.md", config, ours, base, {"images": HELDOUT_IMAGES, "seed": HELDOUT_SEED}
-    )
+    write_card(out, *evaluate_both(default_heldout(), out))
     print(f"wrote {out / 'tinytop.pt'}, config.json and MODEL_CARD.md")
     return 0

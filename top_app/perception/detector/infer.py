@@ -8,7 +8,9 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from torch import nn
 from torch.nn import functional as F
+from torch.nn.utils.fusion import fuse_conv_bn_eval
 
 from top_app.perception.detector.model import CLASSES, STRIDE, TinyTOP
 
@@ -37,6 +39,18 @@ def _iou(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return inter / np.maximum(area - inter, 1e-9)
 
 
+def fold_batch_norms(module: nn.Module) -> None:
+    """Replace every Conv2d-then-BatchNorm2d pair of a Sequential with one convolution."""
+    for child in module.children():
+        fold_batch_norms(child)
+    if isinstance(module, nn.Sequential):
+        for k in range(len(module) - 1):
+            conv, bn = module[k], module[k + 1]
+            if isinstance(conv, nn.Conv2d) and isinstance(bn, nn.BatchNorm2d):
+                module[k] = fuse_conv_bn_eval(conv, bn)
+                module[k + 1] = nn.Identity()
+
+
 class Detector:
     """Loads ``models/detector/`` (or another folder) and detects cards, boxes and coins."""
 
@@ -53,12 +67,16 @@ class Detector:
         state = torch.load(weights_path, map_location="cpu", weights_only=True)
         self.model.load_state_dict(state)
         self.model.eval()
+        # Folding each batch norm into its convolution is exact in eval mode and saves ~10 %.
+        fold_batch_norms(self.model)
         if threads:
             torch.set_num_threads(threads)
 
     @torch.inference_mode()
     def raw(self, rgb: np.ndarray) -> dict[str, torch.Tensor]:
-        image = torch.from_numpy(np.ascontiguousarray(rgb)).permute(2, 0, 1)[None].float() / 255
+        # contiguous(): a permuted HWC image is channels-last in memory, 30 % slower here.
+        image = torch.from_numpy(np.ascontiguousarray(rgb)).permute(2, 0, 1)[None]
+        image = image.float().contiguous() / 255
         h, w = image.shape[-2:]
         ph, pw = (-h) % 32, (-w) % 32
         if ph or pw:

@@ -10,14 +10,16 @@ CLASSES_TEXT = "card (ID-1 card, either side), box (gelatin box), coin (embossed
 
 def _table(metrics: dict[str, Any], baseline: dict[str, Any]) -> list[str]:
     rows = [
-        "| class | mAP@0.5 | mAP@0.5:0.95 | mask mAP@0.5 | centre error (mm) | baseline mAP@0.5 |",
-        "|---|---:|---:|---:|---:|---:|",
+        "| class | mAP@0.5 | mAP@0.5:0.95 | mask mAP@0.5 | recall | precision "
+        "| centre error (mm) | baseline mAP@0.5 |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for cls in ("card", "box", "coin"):
         m, b = metrics.get(cls, {}), baseline.get(cls, {})
         rows.append(
-            f"| {cls} | {m.get('map50')} | {m.get('map50_95')} | "
-            f"{m.get('mask_map50')} | {m.get('center_error_mm')} | {b.get('map50')} |"
+            f"| {cls} | {m.get('map50')} | {m.get('map50_95')} | {m.get('mask_map50')} | "
+            f"{m.get('recall')} | {m.get('precision')} | {m.get('center_error_mm')} | "
+            f"{b.get('map50')} |"
         )
     return rows
 
@@ -64,6 +66,11 @@ def write_model_card(
         "## Held-out metrics (pycocotools), against the OpenCV colour-and-contour baseline",
         "",
         *_table(metrics, baseline),
+        "",
+        "mAP follows the COCO protocol: every detection down to a score of 0.05, at most 100 "
+        "per image. Recall, precision and the centre error are the operating point the robot "
+        f"acts on: detections scoring at least {metrics.get('operating_threshold')} (the "
+        "missions' default `detection_threshold`), matched one-to-one at IoU 0.5.",
         "",
         f"Latency per 640x480 frame, 2 CPU threads: {metrics.get('latency_ms')} ms "
         f"(baseline {baseline.get('latency_ms')} ms). Images evaluated: "
