@@ -14,13 +14,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from actions.motion import MovingWorker
+from actions.motion import MovingWorker, touch_monitor
 from actions.worker import GoalContext
 from top_app.perception.markers import box_pose_from_marker, detect_markers
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
 from top_app.planning.cartesian import back_off, descend, move_cup
-from top_app.planning.scene import StorageBoxModel
+from top_app.planning.scene import BOX, StorageBoxModel
 from top_app.robot.interface import Robot
 from top_app.robot.types import CameraFrame, Pose
 
@@ -28,6 +28,9 @@ DOWN = np.array([0.0, 0.0, -1.0])
 CLEARANCE_M = 0.06  # cup above the rim before lowering
 BELOW_RIM_M = 0.04  # how deep the cup goes below the rim
 SEARCH_PAN_RAD = (0.0, 0.45, -0.45)
+PRESS_N = 4.0  # wrist force that means the held object rests on the wall's top
+RIM_CLEARANCE_M = 0.02  # the held object above the rim while it moves over a wall
+SLOW_M_S = 0.01  # feeling for the rim
 
 
 @dataclass(frozen=True)
@@ -111,12 +114,16 @@ class LayDownWorker(MovingWorker):
         result.steps.append("lowered")
         robot.set_suction(False)
         robot.wait(0.2)
+        held = self.scene.held
         self.scene.detach()  # from here on the object may touch the walls; the hand may not
         if robot.suction().sucked:
             self._drag(goal, along, result, ctx)
         if robot.suction().sucked:
+            self._scrape_on_rim(goal, pose, along, held, result, ctx)
+        if robot.suction().sucked:
             result.outcome, result.reason = "still_attached", "the pressure sensor still reads true"
-        up = back_off(mover.world, mover.q_now(), CLEARANCE_M + BELOW_RIM_M, speed=0.08)
+        rise = rim + CLEARANCE_M - robot.link_pose("suction_cup_link").position[2]
+        up = back_off(mover.world, mover.q_now(), rise, speed=0.08)
         motion = mover.straight(up, cancel=ctx.cancel_event)
         result.steps.append("raised")
         if result.outcome == "still_attached":
@@ -151,6 +158,75 @@ class LayDownWorker(MovingWorker):
             if travelled:
                 result.released_after_m = travelled[0]
                 return
+
+    def _scrape_on_rim(
+        self, goal: LayDownGoal, pose: Pose, along: np.ndarray, held, result, ctx
+    ) -> None:  # ``along``: the box's x axis
+        """For an object that no wall can catch before the hand does (a coin lies within the
+        hand's footprint), and a floor the arm cannot reach: feel the far wall's top with the
+        object, then, from just inside, slide the object across the wall's inner edge so low
+        that only the object hits it (its lower part, the cup face passing just above). The
+        edge shears it off the weakened seal and it falls inside. The height comes from the
+        touch, not the marker, because a millimetre decides it."""
+        robot, mover, box = self.robot, self.mover, goal.box
+        wall = f"{BOX}#2"  # the front (-x) wall, the one nearest the robot: the far one is
+        along = -along  # out of reach without driving the base into the box
+        centre = np.asarray(pose.position, float)
+        half_inner = box.size[0] / 2 - box.wall_m
+        thickness = held.thickness if held is not None else 0.002
+        radius = held.width / 2 if held is not None else 0.012
+        rim = box.rim_height(pose)
+        cup = robot.link_pose("suction_cup_link").position
+        rise = rim + RIM_CLEARANCE_M - cup[2]
+        steps = [
+            ("rise", lambda q: back_off(mover.world, q, rise, speed=0.05)),
+            (
+                "over_wall",
+                lambda q: self._cup_to(q, centre + along * (half_inner + box.wall_m / 2)),
+            ),
+        ]
+        for name, make in steps:
+            motion = mover.straight(make(mover.q_now()), cancel=ctx.cancel_event)
+            if not motion.ok:
+                result.steps.append(f"{name}_failed")
+                return
+        down = descend(
+            mover.world, mover.q_now(), RIM_CLEARANCE_M + 0.01, speed=SLOW_M_S, ignore=(wall,)
+        )
+        motion = mover.straight(
+            down, monitor=touch_monitor(robot, PRESS_N), cancel=ctx.cancel_event
+        )
+        if motion.reason != "touched":
+            result.steps.append("rim_not_felt")
+            return
+        result.steps.append("rim_felt")
+        lift = 0.01
+        back = box.wall_m / 2 + radius + 0.01
+        for move in (
+            lambda q: back_off(mover.world, q, lift, speed=0.05, ignore=(wall,)),
+            lambda q: move_cup(mover.world, q, -along, back, speed=0.05, ignore=(wall,)),
+            lambda q: descend(
+                mover.world, q, lift + 0.6 * thickness, speed=SLOW_M_S, ignore=(wall,)
+            ),
+        ):
+            if not mover.straight(move(mover.q_now()), cancel=ctx.cancel_event).ok:
+                result.steps.append("scrape_set_up_failed")
+                return
+        slide = move_cup(
+            mover.world, mover.q_now(), along, back + radius, speed=0.03, ignore=(wall,)
+        )
+        mover.straight(
+            slide,
+            monitor=lambda r: None if r.suction().sucked else "released",
+            cancel=ctx.cancel_event,
+        )
+        result.steps.append("scrape")
+
+    def _cup_to(self, q: np.ndarray, target: np.ndarray):
+        """A straight horizontal cup move to above ``target`` (its x and y)."""
+        cup = self.robot.link_pose("suction_cup_link").position
+        delta = np.array([target[0] - cup[0], target[1] - cup[1], 0.0])
+        return move_cup(self.mover.world, q, delta, float(np.linalg.norm(delta)), speed=0.05)
 
     def _failed(self, result: LayDownResult, status: str, reason: str, ctx: GoalContext):
         if status == "canceled":

@@ -104,6 +104,20 @@ def force_monitor(robot: Robot, limit_n: float) -> Monitor:
     return check
 
 
+def touch_monitor(robot: Robot, limit_n: float, settle_s: float = 0.25) -> Monitor:
+    """Stop with "touched" once the wrist force departs by ``limit_n`` from its mean over
+    ``settle_s`` of rest first (the hand's own swing would otherwise read as a touch)."""
+    samples: list[np.ndarray] = []
+    robot.wait(settle_s, monitor=lambda r: samples.append(r.wrist_wrench().force))
+    baseline = np.mean(samples, axis=0) if samples else robot.wrist_wrench().force
+
+    def check(r: Robot) -> str | None:
+        touching = np.linalg.norm(r.wrist_wrench().force - baseline) > limit_n
+        return "touched" if touching else None
+
+    return check
+
+
 def combine(*monitors: Monitor | None) -> Monitor:
     """One monitor from several: the first reason wins."""
     active = [m for m in monitors if m is not None]

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from actions.motion import Motion, MovingWorker
+from actions.motion import Motion, MovingWorker, touch_monitor
 from actions.worker import GoalContext
 from top_app.perception.localize import THICKNESS, ObjectEstimate
 from top_app.perception.scene import perceive_scene, target_exclusion
@@ -147,16 +147,10 @@ class PickWorker(MovingWorker):
                 start = path.configurations[-1]  # left the arm (a hair off it)
         remaining = offset - fast + DESCENT_OVERSHOOT_M
         path = descend(mover.world, start, remaining, speed=SLOW_SPEED, ignore=(TABLE,))
-        samples: list[np.ndarray] = []
-        robot.wait(SETTLE_S, monitor=lambda r: samples.append(r.wrist_wrench().force))
-        baseline = np.mean(samples, axis=0) if samples else robot.wrist_wrench().force
+        touching = touch_monitor(robot, TOUCH_N, SETTLE_S)
 
         def sealed_or_touching(r: Robot) -> str | None:
-            if r.suction().sucked:
-                return "sealed"
-            if np.linalg.norm(r.wrist_wrench().force - baseline) > TOUCH_N:
-                return "touched"
-            return None
+            return "sealed" if r.suction().sucked else touching(r)
 
         motion = mover.straight(path, monitor=sealed_or_touching, cancel=ctx.cancel_event)
         if motion.status in ("collision", "aborted", "canceled"):

@@ -55,6 +55,8 @@ NOTES = {
     "are both shown.",
     "coin": "The default embossed coin: its relief does not seal, so no_seal is the expected "
     "end (the thesis never picked a coin either).",
+    "coin_smooth": "A smooth-faced coin (a token that can seal), picked and laid into the "
+    "storage box; Placed is the issue's 'picked and placed'.",
     "person_crossing": "A person (a 0.36 m wide cylinder) walks at 1.4 m/s across the front "
     "of the desk, 0.42 m from the robot, in front of its centre line 1.5 s into the run, "
     "while the arm moves to the pre-grasp.",
@@ -102,11 +104,24 @@ def _faults_random(rng: np.random.Generator) -> Layout:
     return Layout("random", L.world(L.random_card(rng)), extra=faults)
 
 
-def _coin(n: int) -> list[Layout]:
-    return [
-        Layout(f"pos {i % 5 + 1}", L.world([L.obj("coin", *L.THESIS_POSITIONS[i % 5])]), "coin")
-        for i in range(n)
-    ]
+def _coins(surface: str, **world: Any) -> Fixed:
+    """A coin of ``surface`` at the pattern positions, one position per try in turn."""
+
+    def layouts(n: int) -> list[Layout]:
+        return [
+            Layout(
+                f"pos {i % 5 + 1}",
+                L.world([L.obj("coin", *L.THESIS_POSITIONS[i % 5], surface=surface)], **world),
+                "coin",
+            )
+            for i in range(n)
+        ]
+
+    return layouts
+
+
+def _random_coin(surface: str) -> Callable[[np.random.Generator], list[dict]]:
+    return lambda rng: [L.Desk(rng).draw("coin", L.CARD_X, L.CARD_Y, surface=surface)]
 
 
 def _card_on_box(n: int) -> list[Layout]:
@@ -139,8 +154,11 @@ EXPERIMENTS: dict[str, Experiment] = {
         Experiment("exp5_tilted", "5. card on the desk tilted by 10 degrees (Tables 5.5, 5.6)",
                    _same("tilted", lambda: [L.card((-0.05, 0.05), 90)], tilt_deg=10.0),
                    _rand(L.random_card, tilt_deg=10.0), thesis=True),
-        Experiment("coin", "embossed coin at the pattern positions", _coin,
-                   _rand(lambda rng: [L.Desk(rng).draw("coin", L.CARD_X, L.CARD_Y)], "coin")),
+        Experiment("coin", "embossed coin at the pattern positions", _coins("embossed"),
+                   _rand(_random_coin("embossed"), "coin")),
+        Experiment("coin_smooth", "smooth-faced coin picked and laid into the storage box",
+                   _coins("smooth", **BOX_WORLD),
+                   _rand(_random_coin("smooth"), "coin", **BOX_WORLD), then="lay_down"),
         Experiment("card_on_box", "card lying on the gelatin box", _card_on_box,
                    _rand(L.random_card_on_box), obstacles=True),
         Experiment("crowded", "crowded desk: card, two boxes, coin, spam, mustard",

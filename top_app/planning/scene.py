@@ -124,6 +124,7 @@ class PlanningScene:
         self.table: TablePlane | None = None
         self.voxels: VoxelMap | None = None
         self.frame: CameraFrame | None = None  # the frame the scene was last built from
+        self.held: HeldObject | None = None  # what hangs on the cup, as the planner sees it
 
     def clear(self) -> None:
         """Forget every perceived obstacle (the floor stays)."""
@@ -182,9 +183,11 @@ class PlanningScene:
 
     def attach(self, held: HeldObject) -> None:
         self.world.attach_box(held.half_extents(), held.pose_in_cup())
+        self.held = held
 
     def detach(self) -> None:
         self.world.detach()
+        self.held = None
 
     def close(self) -> None:
         self.world.close()
