@@ -54,6 +54,9 @@ class MotionSettings:
     #: change of wrist force that stops a planned motion; 0 leaves contacts to the controllers'
     #: safety stop (a moving wrist's own inertia and gravity swing the reading by 20 N and more)
     contact_force_n: float = 0.0
+    #: objects whose longest visible side is below this get a second, close look with the
+    #: hand camera from the hover before the descent (0 turns it off; 0.04 catches coins)
+    refine_below_m: float = 0.04
 
     def plan_kwargs(self) -> dict:
         return {

@@ -12,11 +12,12 @@ feels the surface: it never pushes through. Whether the grasp holds is Check_Pic
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from actions.motion import Motion, MovingWorker, touch_monitor
+from actions.refine import refine_over
 from actions.worker import GoalContext
 from top_app.perception.localize import THICKNESS, ObjectEstimate
 from top_app.perception.scene import perceive_scene, target_exclusion
@@ -55,6 +56,7 @@ class PickResult:
     path: list[np.ndarray] = field(default_factory=list)
     descent_stop: str = ""
     cup_error_m: float | None = None  # planned pre-grasp vs the cup where it got
+    refinement: dict | None = None  # the hand camera's close look, when it was made
 
     def summary(self) -> dict:
         return {
@@ -64,6 +66,7 @@ class PickResult:
             "planning_time_s": round(self.planning_time_s, 4),
             "descent_stop": self.descent_stop,
             "attempts": self.attempts,
+            "refinement": self.refinement,
         }
 
 
@@ -90,8 +93,38 @@ class PickWorker(MovingWorker):
         normal = np.asarray(est.normal, float) / np.linalg.norm(est.normal)
         pregrasp = np.asarray(est.position, float) + normal * self.settings.approach_offset_m
         result = PickResult("no_plan")
-        motion: Motion | None = None
-        for yaw in grasp_yaws(est):
+        motion, yaw = self._hover(pregrasp, normal, grasp_yaws(est), result, ctx)
+        if motion is None:
+            return result
+        if not motion.ok:
+            return self._failed(result, motion, ctx)
+        cup = self.robot.link_pose("suction_cup_link").position
+        result.cup_error_m = float(np.linalg.norm(cup - pregrasp))
+        if 0 < max(est.extent) < self.settings.refine_below_m:
+
+            def replan(centre: np.ndarray) -> Motion:
+                hover = centre + normal * self.settings.approach_offset_m
+                again, _ = self._hover(hover, normal, [yaw, yaw + math.pi / 2], result, ctx)
+                return again or Motion("no_plan", result.reason)
+
+            look = refine_over(self.robot, self.mover, est, replan, ctx)
+            result.refinement = look.summary()
+            if not look.ok:
+                return self._failed(result, look.motion, ctx)
+            goal = replace(goal, estimate=look.estimate)
+        return self._descend_and_lift(goal, result, ctx)
+
+    def _hover(
+        self,
+        pregrasp: np.ndarray,
+        normal: np.ndarray,
+        yaws: list[float],
+        result: PickResult,
+        ctx: GoalContext,
+    ) -> tuple[Motion | None, float]:
+        """Plan to the cup at ``pregrasp`` for each yaw in turn and go with the first plan;
+        (None, yaw) when none has a plan, ``result`` keeps every attempt."""
+        for yaw in yaws:
             ctx.check_cancel()
             planned = self.mover.plan_to_cup(pregrasp, -normal, yaw, goal_ok=self._descent_free)
             result.planning_time_s += planned.planning_time_s
@@ -106,17 +139,10 @@ class PickWorker(MovingWorker):
             ctx.feedback({"phase": "plan", "yaw_deg": math.degrees(yaw), "ok": planned.ok})
             if planned.ok:
                 ctx.feedback({"phase": "approach", "waypoints": len(planned.path)})
-                motion = self.mover.execute(planned, cancel=ctx.cancel_event)
                 result.path = planned.path
-                break
+                return self.mover.execute(planned, cancel=ctx.cancel_event), yaw
             result.reason = planned.reason
-        if motion is None:
-            return result
-        if not motion.ok:
-            return self._failed(result, motion, ctx)
-        cup = self.robot.link_pose("suction_cup_link").position
-        result.cup_error_m = float(np.linalg.norm(cup - pregrasp))
-        return self._descend_and_lift(goal, result, ctx)
+        return None, yaws[-1]
 
     def _descent_free(self, q: np.ndarray) -> bool:
         """Whether the cup can go straight down from ``q`` to the object (table ignored)."""

@@ -33,6 +33,7 @@ class TaskScore:
     collision: int | None = None
     placed: int | None = None
     estimate_error_m: float | None = None
+    cup_offset_m: float | None = None  # object centre to cup axis, once it was on the cup
     touched: dict[str, float] = field(default_factory=dict)
     moved: dict[str, float] = field(default_factory=dict)
     final_location: str = ""
@@ -59,6 +60,7 @@ class TaskScorer:
         truth.set_target(self.target)
         self.on_cup_after_pick = False
         self.on_cup_at_drop: bool | None = None
+        self.cup_offset: float | None = None
         self._final: tuple[str, dict[str, float], dict[str, float]] | None = None
         self.at_find: dict[str, np.ndarray] = {}  # true top centres when the robot last looked
 
@@ -90,6 +92,8 @@ class TaskScorer:
         where = self.truth.location(self.target).kind
         if event.state == "PICK_OBJECT" and event.outcome == "picked":
             self.on_cup_after_pick = self.on_cup_after_pick or where == "on_cup"
+            if where == "on_cup":
+                self.cup_offset = self.truth.cup_offset(self.target)
         if event.state == "MOVE_TO_DROP_POINT":
             self.on_cup_at_drop = where == "on_cup"
 
@@ -107,6 +111,7 @@ class TaskScorer:
             self.close()
         assert self._final is not None
         score.final_location, score.touched, score.moved = self._final
+        score.cup_offset_m = self.cup_offset
         if est is not None:
             score.estimate_error_m = float(np.linalg.norm(self._seen(self.target) - est))
         score.found = int(est is not None and score.estimate_error_m <= FOUND_WITHIN_M)

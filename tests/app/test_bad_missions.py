@@ -29,6 +29,14 @@ CASES = [
         "stapler",
     ),
     (
+        "a coin surface there is not",
+        lambda m: m["world"]["objects"].append(
+            {"type": "coin", "surface": "shiny", "on": "desk", "at": [0, 0]}
+        ),
+        "world.objects[1]",
+        "shiny",
+    ),
+    (
         "object on a missing table",
         lambda m: m["world"]["objects"][0].update(on="bench"),
         "world.objects[0].on",

@@ -72,6 +72,7 @@ def result_of(
         "outcome": task.get("outcome", "failed"),
         "truth": task.get("truth"),
         "estimate": task.get("estimate"),
+        "refinement": (task.get("pick") or {}).get("refinement"),
         "sim_time_s": float((report or {}).get("sim_time_s", 0.0)),
         "wall_time_s": wall_s,
         "planning_time_s": float(task.get("planning_time_s", 0.0)),

@@ -52,11 +52,13 @@ def task_entry(plan, outcome: str, run, score) -> dict[str, Any]:
         "sim_time_s": 0.0,
         "planning_time_s": run.planning_time_s if run else 0.0,
         "detection_time_s": run.detection_time_s if run else 0.0,
+        "pick": run.pick.summary() if run is not None and run.pick is not None else None,
     }
     if score is not None:
         entry["truth"] = {
             "target": score.target,
             "estimate_error_m": score.estimate_error_m,
+            "cup_offset_m": score.cup_offset_m,
             "touched": score.touched,
             "moved": score.moved,
             "final_location": score.final_location,

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pybullet as p
+from scipy.spatial.transform import Rotation
 
 from top_app.sim.simulation import Simulation
 from top_app.sim.suction import SuctionCup
@@ -40,6 +41,13 @@ class GroundTruth:
             self.sim.bodies[name].id, physicsClientId=self.sim.client
         )
         return np.array(pos), np.array(quat)
+
+    def cup_offset(self, name: str) -> float:
+        """How far the object's centre lies from the cup's axis (m): the grasp's precision."""
+        cup_pos, cup_quat = self.cup.cup_pose()
+        axis = Rotation.from_quat(cup_quat).as_matrix()[:, 2]
+        d = self.pose(name)[0] - np.asarray(cup_pos)
+        return float(np.linalg.norm(d - (d @ axis) * axis))
 
     def set_target(self, name: str | None) -> None:
         """Contacts with the target (and the floor) do not count as collisions."""

@@ -1,0 +1,134 @@
+"""The pick's close look: from the hover, the hand camera re-locates a small object and the cup
+moves over its centre before the descent.
+
+This is the thesis's own proposal for the coin it never picked: the head camera's estimate of
+a 23 mm coin can be a centimetre off, the cup is 18 mm wide and must land within a few
+millimetres of the centre to seal. Each look measures the offset between the cup's target
+and the object's centre; the cup moves by it in a straight, checked line, and the next look
+confirms it (or corrects again) until the offset is under ``DONE_M``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from actions.motion import Motion, Mover
+from actions.worker import GoalContext
+from top_app.perception.hand_look import SEARCH_M, locate_disc
+from top_app.perception.localize import ObjectEstimate
+from top_app.planning.cartesian import move_cup
+from top_app.robot.interface import Robot
+
+#: the close-range locator knows round objects: their diameters (m)
+DIAMETER = {"coin": 0.0232}
+MAX_LOOKS = 3
+SETTLE_S = 0.15  # the hand stops swinging before the picture
+DONE_M = 0.0008  # an offset this small is not worth a move
+CORRECTION_SPEED = 0.03  # m/s
+
+
+@dataclass
+class CloseLook:
+    """What the close look saw and did; ``estimate`` is the corrected one."""
+
+    estimate: ObjectEstimate
+    looks: list[dict] = field(default_factory=list)
+    correction: np.ndarray = field(default_factory=lambda: np.zeros(3))  # of the estimate
+    residual_m: float | None = None  # the last look's cup-to-centre offset, if it needed no move
+    motion: Motion | None = None  # a correction move that failed
+    reason: str = ""
+
+    @property
+    def ok(self) -> bool:
+        return self.motion is None or self.motion.ok
+
+    def summary(self) -> dict:
+        return {
+            "looks": len(self.looks),
+            "seen": any(look.get("seen") for look in self.looks),
+            "correction_mm": [round(1000 * float(c), 2) for c in self.correction],
+            "correction_norm_mm": round(1000 * float(np.linalg.norm(self.correction)), 2),
+            "residual_mm": None if self.residual_m is None else round(1000 * self.residual_m, 2),
+            "reason": self.reason,
+            "fixes": self.looks,
+        }
+
+
+def _cup_on_plane(robot: Robot, point: np.ndarray, normal: np.ndarray) -> np.ndarray:
+    """Where the cup's axis meets the object's surface plane."""
+    cup = robot.link_pose("suction_cup_link")
+    axis = cup.rotation.as_matrix()[:, 2]
+    denom = float(axis @ normal)
+    if abs(denom) < 1e-6:
+        return cup.position
+    return cup.position + float((point - cup.position) @ normal) / denom * axis
+
+
+def refine_over(
+    robot: Robot,
+    mover: Mover,
+    estimate: ObjectEstimate,
+    replan: Callable[[np.ndarray], Motion],
+    ctx: GoalContext,
+) -> CloseLook:
+    """Look down with the hand camera (the cup hovering above ``estimate``) and move the cup
+    over the object's centre; the estimate comes back corrected. ``replan(centre)`` plans and
+    executes a motion to the hover above ``centre``, for corrections no straight line makes."""
+    out = CloseLook(estimate)
+    diameter = DIAMETER.get(estimate.label)
+    if diameter is None:
+        out.reason = f"no close-range locator for {estimate.label}"
+        return out
+    normal = np.asarray(estimate.normal, float) / np.linalg.norm(estimate.normal)
+    for k in range(MAX_LOOKS):
+        ctx.check_cancel()
+        robot.wait(SETTLE_S)
+        fix = locate_disc(robot.hand_camera(), out.estimate.position, normal, diameter)
+        if fix is None:
+            out.looks.append({"look": k + 1, "seen": False})
+            out.reason = f"not seen by the hand camera on look {k + 1}: the last estimate stands"
+            return out
+        # against where the cup really is (joint states), not where it was sent: the arm
+        # settles a few millimetres off its target, which is as much as a coin forgives
+        offset = fix.position - _cup_on_plane(robot, fix.position, normal)
+        offset -= (offset @ normal) * normal  # along the surface only: the plane is known
+        distance = float(np.linalg.norm(offset))
+        out.looks.append(
+            {"look": k + 1, "seen": True, "offset_mm": round(1000 * distance, 2), **fix.summary()}
+        )
+        if distance > SEARCH_M:
+            out.reason = "implausible offset: the first estimate stands"
+            return out
+        if distance < DONE_M:
+            out.residual_m = distance
+            return out
+        ctx.feedback({"phase": "refine", "look": k + 1, "offset_mm": 1000 * distance})
+        # a straight move of the arm alone, else of arm and base; where neither line is free
+        # (the base beside the table), a planned motion to the corrected hover
+        for move_base in (False, True):
+            path = move_cup(
+                mover.world,
+                mover.q_now(),
+                offset,
+                distance,
+                speed=CORRECTION_SPEED,
+                move_base=move_base,
+            )
+            if path.ok:
+                motion = mover.straight(path, cancel=ctx.cancel_event)
+                break
+        else:
+            motion = replan(fix.position)
+        if motion.status == "no_plan":  # nothing moved: descend from here, check-pick judges
+            out.reason = f"no correction move ({motion.reason}): descending from here"
+            return out
+        if not motion.ok:
+            out.motion, out.reason = motion, f"correction move: {motion.reason}"
+            return out
+        out.correction = out.correction + (fix.position - out.estimate.position)
+        out.estimate = replace(out.estimate, position=fix.position)
+    out.reason = f"still moving after {MAX_LOOKS} looks"
+    return out

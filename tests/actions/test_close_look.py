@@ -1,0 +1,83 @@
+"""The pick's close look with the hand camera: the disc locator on a drawn image, and in the
+simulator the correction of a coin estimate that is 1 to 2 cm off, which the descent alone
+would miss (the cup is 18 mm wide, the coin 23 mm)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import cv2
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from actions.pick import PickGoal
+from top_app.perception.hand_look import locate_disc
+from top_app.robot.types import CameraFrame, CameraInfo, Pose
+
+INFO = CameraInfo(320, 240, 210.0, 210.0, 160.0, 120.0, near=0.01, far=2.0)
+COIN = {"type": "coin", "surface": "smooth", "on": "desk", "at": [-0.05, 0.05]}
+
+
+def grain(rng: np.random.Generator) -> np.ndarray:
+    """Wood-like streaks: noise blurred far more along the rows than across them."""
+    noise = rng.normal(0, 18, (240, 320)).astype(np.float32)
+    return cv2.GaussianBlur(noise, (0, 0), sigmaX=9.0, sigmaY=1.5)
+
+
+def looking_down(height: float) -> Pose:
+    """A camera ``height`` above the origin looking straight down (optical z = -map z)."""
+    quat = Rotation.from_euler("x", 180, degrees=True).as_quat()
+    return Pose(np.array([0.0, 0.0, height]), quat)
+
+
+@pytest.mark.parametrize("shift_mm", [(0.0, 0.0), (12.0, -7.0), (-15.0, 10.0)])
+def test_the_disc_locator_finds_a_drawn_coin_to_a_millimetre(shift_mm):
+    """A 23 mm brass disc on a grainy table, 15 cm below the camera: the located centre is
+    within 1 mm of the truth although the prior (the first estimate) is 1-2 cm off."""
+    rng = np.random.default_rng(3)
+    pose, z = looking_down(0.15), 0.15
+    g = grain(rng)
+    table = np.clip(np.stack([150 + g, 105 + g, 70 + g], -1), 0, 255).astype(np.uint8)
+    truth = np.array([0.004, -0.006, 0.0])
+    u = INFO.fx * truth[0] / z + INFO.cx  # optical x = map x, optical y = -map y
+    v = INFO.fy * -truth[1] / z + INFO.cy
+    r = INFO.fx * 0.0116 / z
+    cv2.circle(table, (round(u * 16), round(v * 16)), round(r * 16), (200, 165, 95), -1,
+               cv2.LINE_AA, shift=4)  # fmt: skip
+    frame = CameraFrame(table, None, INFO, pose, 0.0)
+    prior = truth + np.array([*shift_mm, 0.0]) / 1000
+    fix = locate_disc(frame, prior, np.array([0.0, 0.0, 1.0]), 0.0232)
+    assert fix is not None
+    assert np.linalg.norm(fix.position - truth) < 0.001
+    assert fix.position[2] == pytest.approx(0.0, abs=1e-9)  # on the prior's plane
+
+
+def test_the_disc_locator_reports_nothing_on_a_bare_table():
+    rng = np.random.default_rng(4)
+    table = np.clip(np.stack([150 + grain(rng)] * 3, -1), 0, 255).astype(np.uint8)
+    frame = CameraFrame(table, None, INFO, looking_down(0.15), 0.0)
+    assert locate_disc(frame, np.zeros(3), np.array([0.0, 0.0, 1.0]), 0.0232) is None
+
+
+def test_a_coin_estimate_off_by_one_and_a_half_cm_is_corrected_before_the_descent(scene):
+    s = scene([COIN])
+    found = s.find("coin")
+    (coin,) = [n for n, b in s.session.sim.bodies.items() if b.type == "coin"]
+    shift = np.array([0.012, -0.009, 0.0])  # 15 mm: the cup would land on the coin's rim
+    off = replace(found.estimate, position=found.estimate.position + shift)
+    picked = s.run(s.tools.pick, PickGoal(off, found.frame, found.detection.mask))
+    look = picked.refinement
+    assert look is not None and look["seen"], look
+    correction = np.array(look["correction_mm"][:2]) / 1000
+    assert np.linalg.norm(correction + shift[:2]) < 0.004  # it undid the shift
+    assert picked.sucked, picked.summary()
+    assert s.truth.cup_offset(coin) < 0.003  # the cup sealed near the coin's centre
+
+
+def test_cards_are_not_looked_at_twice(scene):
+    """The close look is for small objects (``refine_below_m``): a card goes straight down."""
+    s = scene([{"type": "card", "on": "desk", "at": [-0.05, 0.05], "yaw_deg": 90}])
+    found = s.find("card")
+    picked = s.run(s.tools.pick, PickGoal(found.estimate, found.frame, found.detection.mask))
+    assert picked.refinement is None and picked.sucked
