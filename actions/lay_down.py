@@ -193,20 +193,32 @@ class LayDownWorker(MovingWorker):
         down = descend(
             mover.world, mover.q_now(), RIM_CLEARANCE_M + 0.01, speed=SLOW_M_S, ignore=(wall,)
         )
-        motion = mover.straight(
-            down, monitor=touch_monitor(robot, PRESS_N), cancel=ctx.cancel_event
-        )
-        if motion.reason != "touched":
+        touching = touch_monitor(robot, PRESS_N)
+        felt: list[float] = []
+
+        def on_rim(r: Robot) -> str | None:
+            hit = touching(r)
+            if hit:  # the height at the touch, not where the arm came to rest after it
+                felt.append(float(r.link_pose("suction_cup_link").position[2]))
+            return hit
+
+        motion = mover.straight(down, monitor=on_rim, cancel=ctx.cancel_event)
+        if motion.reason != "touched" or not felt:
             result.steps.append("rim_not_felt")
             return
         result.steps.append("rim_felt")
         lift = 0.01
         back = box.wall_m / 2 + radius + 0.01
+        low = felt[0] - 0.6 * thickness  # the cup face just above the rim, the object below it
         for move in (
             lambda q: back_off(mover.world, q, lift, speed=0.05, ignore=(wall,)),
             lambda q: move_cup(mover.world, q, -along, back, speed=0.05, ignore=(wall,)),
             lambda q: descend(
-                mover.world, q, lift + 0.6 * thickness, speed=SLOW_M_S, ignore=(wall,)
+                mover.world,
+                q,
+                robot.link_pose("suction_cup_link").position[2] - low,
+                speed=SLOW_M_S,
+                ignore=(wall,),
             ),
         ):
             if not mover.straight(move(mover.q_now()), cancel=ctx.cancel_event).ok:

@@ -144,23 +144,6 @@ def test_lay_down_drags_the_card_off_into_the_box(scene):
     assert s.truth.location("card").kind == "in_box"
 
 
-def test_lay_down_scrapes_a_coin_off_on_the_rim(scene):
-    """A coin lies within the hand's footprint, so no wall catches it in the drag: the robot
-    feels the front wall's top with it and slides it across the wall's inner edge."""
-    s = scene([{"type": "coin", "surface": "smooth", "on": "desk", "at": [-0.05, 0.05]}])
-    assert s.run(s.tools.pick, pick_goal(s.find("coin"))).sucked
-    assert s.run(s.tools.neutral, NeutralGoal()).outcome == "succeeded"
-    drive(s, "drop")
-    box = s.session.sim.bodies["storage_box"].spec
-    model = StorageBoxModel(tuple(box.size), box.marker_id, box.marker_side())
-    placed = s.run(s.tools.lay_down, LayDownGoal(model))
-    assert placed.outcome == "placed", placed.summary()
-    assert {"drag", "rim_felt", "scrape"} <= set(placed.steps)
-    assert not s.robot.suction().sucked
-    (coin,) = [n for n, b in s.session.sim.bodies.items() if b.type == "coin"]
-    assert s.truth.location(coin).kind == "in_box"
-
-
 def test_handover_completes(scene):
     s = scene([CARD], person={"at": "handover"})
     assert s.run(s.tools.pick, pick_goal(s.find())).sucked

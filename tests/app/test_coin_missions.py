@@ -1,0 +1,55 @@
+"""Coins end to end, chosen by the mission's ``surface``: a smooth one is picked with the hand
+camera's close look and laid into the box; an embossed one cannot seal, and the task ends as
+failed with ``no_seal`` after the retry bound instead of looping."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import yaml
+
+from top_app.cli import main
+from top_app.missions.loader import load_yaml
+
+DEMO = Path(__file__).resolve().parents[2] / "missions" / "demo.yaml"
+
+
+def coin_mission(tmp_path: Path, surface: str) -> Path:
+    data = load_yaml(DEMO)
+    data["map"] = str(DEMO.parent / data["map"])
+    data["name"] = f"coin-{surface}"
+    data["world"]["objects"] = [
+        {"type": "coin", "surface": surface, "on": "desk", "at": [-0.05, 0.05]}
+    ]
+    data["tasks"] = [{"pick": "coin", "then": "lay_down"}]
+    path = tmp_path / f"coin_{surface}.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def run(tmp_path: Path, surface: str) -> tuple[int, dict]:
+    out = tmp_path / surface
+    code = main(["run", str(coin_mission(tmp_path, surface)), "--out", str(out), "--no-record",
+                 "--quiet"])  # fmt: skip
+    return code, json.loads((out / "report.json").read_text())
+
+
+def test_a_smooth_coin_is_picked_precisely_and_laid_into_the_box(tmp_path):
+    code, report = run(tmp_path, "smooth")
+    (task,) = report["tasks"]
+    assert code == 0 and task["outcome"] == "succeeded", task
+    assert task["score"]["placed"] == 1
+    look = task["pick"]["refinement"]
+    assert look is not None and look["seen"], look
+    assert task["truth"]["cup_offset_m"] < 0.003  # ground truth: the cup near the centre
+
+
+def test_an_embossed_coin_ends_in_no_seal_within_the_retry_bound(tmp_path):
+    code, report = run(tmp_path, "embossed")
+    (task,) = report["tasks"]
+    assert code == 1 and task["outcome"] == "failed"
+    assert task["failure"].startswith("no_seal"), task["failure"]
+    assert task["score"]["picked"] == 0
+    picks = [t for t in report["transitions"] if t["state"].endswith("PICK_OBJECT")]
+    assert 1 < len(picks) <= 3  # the bound (find again twice), then it stops
