@@ -9,7 +9,7 @@ world:
     - {type: card, on: desk, at: [-0.05, 0.05], yaw_deg: 90, side: back}
     - {type: spam, on: desk, at: [-0.05, 0.17]}
     - {type: mustard, on: desk, at: [-0.04, -0.08], yaw_deg: 90}
-settings: {planner: informed-RRTConnect, planning_time_s: 1.0, planning_attempts: 1,
+settings: {planner: informed-RRTstar, planning_time_s: 1.0, planning_attempts: 1,
            detection_threshold: 0.5, approach_offset_m: 0.10}
 tasks:
   - {pick: card, then: hold}

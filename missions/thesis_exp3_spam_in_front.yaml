@@ -9,7 +9,7 @@ world:
   objects:
     - {type: card, on: desk, at: [0.08, 0.0], yaw_deg: 90, side: front}
     - {type: spam, on: desk, at: [-0.1, 0.0]}
-settings: {planner: informed-RRTConnect, planning_time_s: 1.0, planning_attempts: 1,
+settings: {planner: informed-RRTstar, planning_time_s: 1.0, planning_attempts: 1,
            detection_threshold: 0.5, approach_offset_m: 0.10}
 tasks:
   - {pick: card, then: hold}

@@ -9,7 +9,7 @@ world:
     - {type: box, on: desk, at: [-0.03, 0.03], yaw_deg: 0}
     - {type: spam, on: desk, at: [-0.03, 0.16]}
     - {type: mustard, on: desk, at: [-0.02, -0.11], yaw_deg: 90}
-settings: {planner: informed-RRTConnect, planning_time_s: 1.0, planning_attempts: 1,
+settings: {planner: informed-RRTstar, planning_time_s: 1.0, planning_attempts: 1,
            detection_threshold: 0.5, approach_offset_m: 0.10}
 tasks:
   - {pick: box, then: hold}

@@ -1,6 +1,6 @@
-"""The default planner (informed RRT-Connect): seeded, within its budget, collision-free, and the
-planning section of ``top bench`` on a tiny run. No wall-clock times are asserted: budgets are
-counted in collision checks."""
+"""The default planner (informed RRT*): RRT* does the work, seeded, within its budget,
+collision-free; the restart logic on a scripted planner; the planning section of ``top bench``
+on a tiny run. No wall-clock times are asserted: budgets are counted in collision checks."""
 
 from __future__ import annotations
 
@@ -13,7 +13,9 @@ import pytest
 from planning_scenes import DOWN, NEUTRAL_Q, TARGET
 
 from top_app.bench import planning as bench
+from top_app.planning import informed
 from top_app.planning import planner as planning
+from top_app.planning.budget import Budget
 from top_app.planning.kinematics import solve_cup_pose
 from top_app.planning.planner import motion_free, plan
 from top_app.planning.robot_model import path_cost, weighted_distance
@@ -33,10 +35,107 @@ def queries(world):
     return out
 
 
-def test_the_default_is_the_informed_rrt_connect():
-    assert planning.DEFAULT in planning.PLANNERS
+def test_the_default_is_informed_rrt_star():
+    assert planning.DEFAULT == "informed-RRTstar" and planning.DEFAULT in planning.PLANNERS
     assert plan.__defaults__[0] == planning.DEFAULT
+    assert informed.SCHEMES[planning.DEFAULT].algo == "RRTstar"
+    assert "informed-RRTConnect" in planning.PLANNERS  # the previous default, for comparison
     assert set(bench.DESCRIPTIONS) == {*planning.PLANNERS, "thesis"}
+
+
+def test_rrt_star_grown_from_the_goal_plans_every_desk_query(world, queries, monkeypatch):
+    """No run falls back to RRT-Connect here: RRT* finds the paths and the restarts improve
+    them (the fallback is for scenes where RRT* finds no first path)."""
+    runs = []
+    solve = planning._solve
+
+    def recording(*args, **kwargs):
+        runs.append((kwargs["planner"], kwargs["reverse"], kwargs["box"]))
+        return solve(*args, **kwargs)
+
+    monkeypatch.setattr(planning, "_solve", recording)
+    for k, (a, b) in enumerate(queries):
+        assert plan(world, a, b, seed=k, try_straight=False).ok, k
+    assert runs and all(algo == "RRTstar" and reverse for algo, reverse, _ in runs)
+    assert all(box is not None for *_, box in runs)  # every run in an informed box
+
+
+def test_a_run_from_the_goal_returns_the_path_from_the_start(world, queries):
+    a, b = queries[0]
+    start, goal = a[:8].copy(), b[:8].copy()
+    raw = planning._solve(
+        world,
+        start,
+        goal,
+        a[8:],
+        "RRTstar",
+        0,
+        math.inf,
+        Budget(5000, 5.0),
+        True,
+        0.01,
+        (),
+        box=informed.BOX,
+        params=informed.RRTSTAR_PARAMS,
+        reverse=True,
+    )
+    assert raw is not None
+    assert np.allclose(raw[0], start, atol=1e-6) and np.allclose(raw[-1], goal, atol=1e-6)
+    full = [np.concatenate([np.array(x), a[8:]]) for x in raw]
+    assert all(motion_free(world, p, q, 0.01) for p, q in itertools.pairwise(full))
+
+
+def _budget(checks: float) -> Budget:
+    """A budget of collision checks, with no clock to run out of."""
+    return Budget(checks, math.inf)
+
+
+def _scripted(costs: dict[str, list[float | None]], calls: list):
+    """A solve that spends 100 checks a run and returns, per planner in turn, a straight
+    two-point path of the given cost (None: no path)."""
+
+    def solve(algo, k, budget, box, params, reverse):
+        calls.append((algo, k, box, reverse))
+        budget.used += 100
+        cost = costs[algo].pop(0) if costs[algo] else None
+        return None if cost is None else [np.zeros(8), np.r_[cost, np.zeros(7)]]
+
+    return solve
+
+
+def test_the_restarts_fall_back_to_rrt_connect_only_for_a_first_path():
+    scheme = informed.SCHEMES[planning.DEFAULT]
+    calls: list = []
+    solve = _scripted({"RRTstar": [None, None, None, 1.04], "RRTConnect": [1.2]}, calls)
+    found = informed.restarts(scheme, solve, _budget(5000), 1.05, 1.0, 8)
+    tries = scheme.first_tries
+    assert [c[0] for c in calls] == ["RRTstar"] * tries + ["RRTConnect"] + ["RRTstar"]
+    assert [c[1] for c in calls] == list(range(tries + 2))  # a new seed every run
+    assert all(c[2] == informed.BOX for c in calls[: tries + 1])  # all in the first box
+    assert calls[-1][2] == pytest.approx(1.2)  # then the box of the best cost
+    assert [c[3] for c in calls] == [True] * tries + [False, True]
+    assert [path_cost(p) for p in found] == pytest.approx([1.2, 1.04])  # stopped: good enough
+
+
+def test_the_restarts_widen_to_the_full_bounds_and_stop_when_no_longer_improving():
+    scheme = informed.SCHEMES[planning.DEFAULT]
+    calls: list = []
+    rrt_star = [None] * scheme.first_tries + [None, 1.3, 1.299, 1.298, 1.0]
+    solve = _scripted({"RRTstar": rrt_star, "RRTConnect": [None, 1.5]}, calls)
+    found = informed.restarts(scheme, solve, _budget(5000), 1.05, 1.0, 8)
+    boxes = [c[2] for c in calls]
+    assert boxes[: scheme.first_tries + 1] == [informed.BOX] * (scheme.first_tries + 1)
+    assert boxes[scheme.first_tries + 1] is None  # RRT-Connect in the full bounds
+    # 1.5 (RRT-Connect), a run without a path, 1.3, then two runs that gained under 1 %:
+    # stopped before the 1.0
+    assert [path_cost(p) for p in found] == pytest.approx([1.5, 1.3, 1.299, 1.298])
+
+
+def test_a_threshold_of_zero_restarts_until_the_budget_is_spent():
+    calls: list = []
+    solve = _scripted({"RRTstar": [1.2] * 100, "RRTConnect": []}, calls)
+    informed.restarts(informed.SCHEMES[planning.DEFAULT], solve, _budget(1000), 0.0, 1.0, 8)
+    assert len(calls) == 10
 
 
 def test_the_same_seed_gives_the_same_path_over_the_spam(world, queries):

@@ -166,8 +166,10 @@ def _scene(world: CollisionWorld, query: Query) -> Iterator[CollisionWorld]:
 
 #: what each planner name stands for, for reports
 DESCRIPTIONS = {
-    planning.DEFAULT: "RRT-Connect in the informed box, shortcut, restarted until within 5 % "
-    "of the straight line, no longer improving, or out of budget",
+    planning.DEFAULT: "RRT* grown from the goal in the informed box, first solution, shortcut, "
+    "restarted in the box of the best cost until within 5 % of the straight line, no longer "
+    "improving, or out of budget (RRT-Connect only if RRT* finds no first path in 3 tries)",
+    "informed-RRTConnect": "the same restarts with RRT-Connect (the previous default)",
     "RRTstar": "OMPL RRT*, stops at a good-enough cost, shortcut",
     "RRTConnect": "OMPL RRT-Connect, first solution, shortcut",
     "InformedRRTstar": "OMPL Informed RRT*, stops at a good-enough cost, shortcut",
@@ -179,6 +181,7 @@ DESCRIPTIONS = {
 #: the variants side by side: name -> plan() settings (the thesis preset runs on a subset)
 VARIANTS: dict[str, dict[str, Any]] = {
     planning.DEFAULT: {"planner": planning.DEFAULT},
+    "informed-RRTConnect": {"planner": "informed-RRTConnect"},
     "RRTConnect": {"planner": "RRTConnect"},
     "RRTstar": {"planner": "RRTstar"},
     "BITstar": {"planner": "BITstar"},

@@ -172,8 +172,9 @@ class SimSpec(Spec):
 
 
 #: the planners ``top_app.planning.planner`` offers (a test keeps the two lists equal); the
-#: default is RRT-Connect in the informed box with restarts (see top bench for why not RRT*)
+#: default is RRT* grown from the goal in the informed box, with restarts (``planning.informed``)
 PLANNER_NAMES = (
+    "informed-RRTstar",
     "informed-RRTConnect",
     "RRTstar",
     "RRTConnect",
@@ -186,7 +187,7 @@ PlannerName = Literal[PLANNER_NAMES]  # type: ignore[valid-type]
 
 
 class SettingsSpec(Spec):
-    planner: PlannerName = "informed-RRTConnect"
+    planner: PlannerName = "informed-RRTstar"
     planning_time_s: Positive = 1.0
     planning_attempts: Annotated[int, Field(ge=1, le=50)] = 1
     detection_threshold: Probability = 0.5

@@ -12,20 +12,20 @@ wall clock only as a safety cap, so a seed gives the same path on a busy machine
 one. Collision checks run in Python (about 6-12k per second here), and that decides the
 default; ``top bench`` measures the planners side by side on the thesis's pick queries:
 
-* ``DEFAULT`` ("informed RRT-Connect"): RRT-Connect inside the box that can hold a path at
-  most ``BOX`` times the straight-line length (every such path lies in the ellipsoid with
-  start and goal as foci, and the ellipsoid in the box: detours are never sampled), then
-  shortcutting; restarts with the next seed inside the box of the best cost so far. It stops
-  once the path is within ``GOOD_ENOUGH`` of the straight-line length (a lower bound of the
-  optimum, so the path is then provably within 5 % of optimal), after ``PATIENCE`` restarts
-  that gained under ``IMPROVEMENT``, or when the budget is spent. A first box without a path
-  widens to the full bounds.
-* The issue asked for RRT* by default. With checks this slow it is not fit for it: its single
-  tree rewires eagerly (many checks per sample), so within a 1 s budget it found no path at
-  all for 31 of the bench's 100 queries, and its first paths are long. BIT* (lazy checks) is
-  fast but ended up to 9 % above the thesis preset's cost; AORRTC matches that cost but spends
-  its whole budget on every blocked query. The default ended within 2.4 % of it. RRT*, Informed
-  RRT*, BIT* and AORRTC stay selectable; the optimising ones stop at a "good enough" cost
+* ``DEFAULT`` ("informed-RRTstar", see :mod:`top_app.planning.informed`): OMPL's RRT* grown
+  from the goal inside the bounding box of the informed ellipsoid (``informed.BOX`` times the
+  straight line at first), each run stopped at its first solution and shortcut, restarted with
+  the next seed in the box of the best cost so far, until within ``informed.GOOD_ENOUGH`` of
+  the straight line (provably within 5 % of optimal), no longer improving, or out of budget.
+  RRT-Connect only looks for a first path if three RRT* runs in the first box found none
+  (never on the bench's queries). On the bench: 100 of 100 within 1 s, median 0.03 s, cost at
+  most 4.7 % above the thesis preset's. ``"informed-RRTConnect"``, the previous default, is
+  the same loop with RRT-Connect (at most 2.4 % above it).
+* Plain RRT* (``"RRTstar"``) rewires eagerly from the start over the whole bounds: within a
+  1 s budget it found no path for 31 of the bench's 100 queries, and its first paths are
+  long. BIT* (lazy checks) is fast but ended up to 9 % above the thesis preset's cost; AORRTC
+  matches that cost but spends its whole budget on every blocked query. RRT*, Informed RRT*,
+  BIT* and AORRTC stay selectable; the optimising ones stop at a "good enough" cost
   (``GOOD_ENOUGH_OPTIMISING`` times the straight line) instead of spending their budget.
   AORRTC's paths are checked before use: OMPL 2.0.1's AORRTC returns a zero-length path when
   the straight line is free (and can loop if solved again), so a free straight line is
@@ -50,6 +50,8 @@ from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
 
+from top_app.planning import informed
+from top_app.planning.budget import Budget, Overrun
 from top_app.planning.collision import CollisionWorld
 from top_app.planning.kinematics import solve_cup_pose
 from top_app.planning.robot_model import (
@@ -63,24 +65,27 @@ from top_app.planning.robot_model import (
 )
 
 N = len(MOVING)
-DEFAULT = "informed-RRTConnect"
-PLANNERS = (DEFAULT, "RRTstar", "RRTConnect", "InformedRRTstar", "BITstar", "AORRTC")
+DEFAULT = "informed-RRTstar"
+PLANNERS = (
+    DEFAULT,
+    "informed-RRTConnect",
+    "RRTstar",
+    "RRTConnect",
+    "InformedRRTstar",
+    "BITstar",
+    "AORRTC",
+)
 #: the thesis's MoveIt configuration: RRT*, 10 s each, 5 attempts, no early stop
 THESIS = {"planner": "RRTstar", "time_s": 10.0, "attempts": 5, "cost_threshold": 0.0}
 #: weighted joint distance between two checked states: the padding, at most 1 cm, at least 5 mm
 MAX_RESOLUTION, MIN_RESOLUTION = 0.01, 0.005
 CHECKS_PER_S = 5000  # the check budget per second of time_s (the wall clock is only a cap)
-GOOD_ENOUGH = 1.05  # the default stops at this multiple of the straight-line length
-GOOD_ENOUGH_OPTIMISING = 1.5  # optimising planners stop at this multiple of it
-BOX = 1.3  # the default's first box holds every path up to this multiple of the straight line
-RESTART_SHARE = 0.4  # of the default's budget one restart may spend before it is given up
-PATIENCE, IMPROVEMENT = 2, 0.01  # the default stops after 2 restarts that gained under 1 %
+GOOD_ENOUGH_OPTIMISING = 1.5  # optimising planners stop at this multiple of the straight line
 BASE_MARGIN = 0.4  # m the base may stray outside the box around start and goal
 YAW_MARGIN = math.pi / 2  # and rad the base may turn beyond the start and goal yaws
 LIMIT_TOLERANCE = 1e-3  # start or goal this close beyond a joint limit is moved onto it
 SIMPLIFY_ROUNDS = 3  # rounds of vertex reduction, partial shortcuts and collapsing
 SHORTCUT_STEPS = (50, 10)  # partial shortcut attempts per round, and without improvement
-OVERRUN_CHECKS, OVERRUN_S = 2000, 1.0  # past the budget by this much, a solve is broken off
 LOG_LEVEL = ou.LOG_WARN
 #: planner settings beyond OMPL's defaults (method name -> value)
 PLANNER_PARAMS: dict[str, dict[str, float]] = {}
@@ -98,33 +103,6 @@ class PlanResult:
     planner: str = ""
     details: tuple[str, ...] = ()  # what collides, for a start or goal in collision
     checks: int = 0  # collision checks spent (the budget's unit)
-
-
-class _Overrun(Exception):
-    """A planner went far past its budget without asking its termination condition."""
-
-
-class _Budget:
-    """Collision checks left, and the wall-clock cap: the planners' termination condition.
-    ``count`` raises :class:`_Overrun` when a solve runs far past both (OMPL 2.0.1's AORRTC
-    can loop without asking), which ends ``solve()`` from inside the validity checker."""
-
-    def __init__(self, checks: float, seconds: float) -> None:
-        self.max_checks = checks
-        self.used = 0
-        self.deadline = time.perf_counter() + seconds
-        self.solving = False
-
-    def spent(self) -> bool:
-        return self.used >= self.max_checks or time.perf_counter() >= self.deadline
-
-    def count(self) -> None:
-        self.used += 1
-        if self.solving and (
-            self.used > 1.5 * self.max_checks + OVERRUN_CHECKS
-            or time.perf_counter() > self.deadline + OVERRUN_S
-        ):
-            raise _Overrun
 
 
 def _resolve(
@@ -167,14 +145,9 @@ def _bounds(
     lo[3:], hi[3:] = world.limits.lower[3:N], world.limits.upper[3:N]
     lo, hi = lo * WEIGHTS, hi * WEIGHTS
     a, b = start * WEIGHTS, goal * WEIGHTS
-    d = float(np.linalg.norm(b - a))
-    if box is not None and d > 1e-9:
-        # the ellipsoid with foci a, b and transverse diameter box * d, and its bounding box
-        u = (b - a) / d
-        major, minor = box * d / 2, math.sqrt(max(box * box - 1.0, 0.0)) * d / 2
-        half = np.sqrt(major**2 * u**2 + minor**2 * (1.0 - u**2))
-        mid = (a + b) / 2
-        lo, hi = np.maximum(lo, mid - half), np.minimum(hi, mid + half)
+    if box is not None and float(np.linalg.norm(b - a)) > 1e-9:
+        low, high = informed.ellipsoid_box(a, b, box)
+        lo, hi = np.maximum(lo, low), np.minimum(hi, high)
     return lo, hi
 
 
@@ -186,15 +159,19 @@ def _solve(
     planner: str,
     seed: int,
     threshold: float,
-    budget: _Budget,
+    budget: Budget,
     simplify: bool,
     resolution: float,
     ignore: Collection[str],
     box: float | None = None,
     enough: float = 0.0,
+    params: dict[str, float | bool] | None = None,
+    reverse: bool = False,
 ) -> list[list[float]] | None:
     """One OMPL run in the scaled space; the path as plain lists of moving joints, or None.
-    Shortcutting stops early once the path is no longer than ``enough``."""
+    Shortcutting stops early once the path is no longer than ``enough``. ``params`` replace
+    ``PLANNER_PARAMS``; with ``reverse`` the planner grows from the goal (a path is as free
+    and as long either way) and the path is turned round."""
     ou.setLogLevel(ou.LOG_NONE)  # setSeed complains once any RNG exists; it still reseeds
     ou.RNG.setSeed(seed + 1)  # OMPL takes 0 as "no seed"
     # AORRTC logs an error for its zero-length path, which is checked for below
@@ -220,19 +197,21 @@ def _solve(
     s, g = si.allocState(), si.allocState()
     s[0:N] = (start * WEIGHTS).tolist()
     g[0:N] = (goal * WEIGHTS).tolist()
+    if reverse:
+        s, g = g, s
     ss.setStartAndGoalStates(s, g)
     objective = ob.PathLengthOptimizationObjective(si)
     objective.setCostThreshold(ob.Cost(threshold))
     ss.setOptimizationObjective(objective)
     algo = getattr(og, planner)(si)
-    for key, value in PLANNER_PARAMS.get(planner, {}).items():
+    for key, value in (PLANNER_PARAMS.get(planner, {}) if params is None else params).items():
         getattr(algo, key)(value)
     ss.setPlanner(algo)
     ss.setup()
     budget.solving = True
     try:
         ss.solve(ob.PlannerTerminationCondition(budget.spent))
-    except _Overrun:
+    except Overrun:
         return None
     finally:
         budget.solving = False
@@ -259,7 +238,7 @@ def _solve(
         [v / w for v, w in zip(path.getState(i)[0:N], WEIGHTS, strict=True)]
         for i in range(path.getStateCount())
     ]
-    return out
+    return out[::-1] if reverse else out
 
 
 def _threshold(name: str, cost_threshold: float | None, straight: float) -> float:
@@ -267,7 +246,8 @@ def _threshold(name: str, cost_threshold: float | None, straight: float) -> floa
     if name == "RRTConnect" or cost_threshold == math.inf:
         return math.inf
     if cost_threshold is None:
-        return (GOOD_ENOUGH if name == DEFAULT else GOOD_ENOUGH_OPTIMISING) * straight
+        good = informed.GOOD_ENOUGH if name in informed.SCHEMES else GOOD_ENOUGH_OPTIMISING
+        return good * straight
     return cost_threshold if cost_threshold > 0 else 0.0
 
 
@@ -292,15 +272,16 @@ def plan(
     ``planner``: one of ``PLANNERS`` (``DEFAULT`` unless told) or "thesis" (which overrides
     time, attempts and threshold). ``time_s`` is the budget of one attempt, counted as
     ``CHECKS_PER_S`` collision checks per second (deterministic) and capped by the wall
-    clock. The default restarts within ``attempts * time_s``; other planners run ``attempts``
-    times (seeds ``seed``, ``seed + 1``, ...) and the cheapest path wins. ``cost_threshold``:
-    None stops at ``GOOD_ENOUGH`` (the default) or ``GOOD_ENOUGH_OPTIMISING`` (the optimising
-    planners) times the straight-line length, ``math.inf`` at the first solution, 0 never (the
-    whole budget); otherwise an absolute weighted length. With ``try_straight`` a
-    collision-free straight move is returned without planning. ``resolution`` is the checking
-    step (weighted joint distance; default from the padding); ``ignore`` names obstacles left
-    out of every check. A start or goal within 1 mm (1 mrad) beyond a joint limit is moved onto
-    the limit, so ``path[0]`` may differ from ``q_start`` by that much.
+    clock. The informed planners (the default) restart within ``attempts * time_s``; the
+    others run ``attempts`` times (seeds ``seed``, ``seed + 1``, ...) and the cheapest path
+    wins. ``cost_threshold``: None stops at ``informed.GOOD_ENOUGH`` (the informed ones) or
+    ``GOOD_ENOUGH_OPTIMISING`` (the optimising planners) times the straight-line length,
+    ``math.inf`` at the first solution, 0 never (the whole budget); otherwise an absolute
+    weighted length. With ``try_straight`` a collision-free straight move is returned without
+    planning. ``resolution`` is the checking step (weighted joint distance; default from the
+    padding); ``ignore`` names obstacles left out of every check. A start or goal within 1 mm
+    (1 mrad) beyond a joint limit is moved onto the limit, so ``path[0]`` may differ from
+    ``q_start`` by that much.
     """
     t0 = time.perf_counter()
     if resolution is None:
@@ -341,12 +322,29 @@ def plan(
 
     common = {"world": world, "start": start, "goal": goal, "head": head, "simplify": simplify}
     common |= {"resolution": resolution, "ignore": ignore}
-    common["enough"] = threshold if name == DEFAULT else 0.0  # the others shortcut to the end
+    restarting = name in informed.SCHEMES  # its runs stop at their first solution
+    common["enough"] = threshold if restarting else 0.0  # the others shortcut to the end
 
-    def solve(algo: str, k: int, budget: _Budget, box: float | None) -> list[np.ndarray] | None:
+    def solve(
+        algo: str,
+        k: int,
+        budget: Budget,
+        box: float | None,
+        params: dict[str, float | bool] | None = None,
+        reverse: bool = False,
+    ) -> list[np.ndarray] | None:
         before = budget.used
-        stop = threshold if algo != "RRTConnect" else math.inf
-        raw = _solve(planner=algo, seed=seed + k, threshold=stop, budget=budget, box=box, **common)
+        stop = math.inf if restarting or algo == "RRTConnect" else threshold
+        raw = _solve(
+            planner=algo,
+            seed=seed + k,
+            threshold=stop,
+            budget=budget,
+            box=box,
+            params=params,
+            reverse=reverse,
+            **common,
+        )
         used[0] += budget.used - before
         if raw is None:
             return None
@@ -355,11 +353,14 @@ def plan(
         return path
 
     candidates: list[list[np.ndarray]] = []
-    if name == DEFAULT:
-        candidates = _informed_restarts(solve, attempts * time_s, threshold, straight)
+    if restarting:
+        seconds = attempts * time_s
+        budget = Budget(seconds * CHECKS_PER_S, seconds)
+        scheme = informed.SCHEMES[name]
+        candidates = informed.restarts(scheme, solve, budget, threshold, straight, N)
     else:
         for k in range(attempts):
-            path = solve(name, k, _Budget(time_s * rate, time_s), None)
+            path = solve(name, k, Budget(time_s * rate, time_s), None)
             if path is not None:
                 candidates.append(path)
         if (
@@ -372,38 +373,6 @@ def plan(
         return result(False, reason="timeout")
     best = min(candidates, key=lambda p: path_cost([q[:N] for q in p]))
     return result(True, best, cost=path_cost([q[:N] for q in best]))
-
-
-def _informed_restarts(solve, seconds: float, threshold: float, straight: float) -> list:
-    """The default: RRT-Connect in the informed box of the best cost so far (``BOX`` times the
-    straight line at first), restarted with the next seed until the best path is within the
-    threshold, ``PATIENCE`` restarts in a row gained less than ``IMPROVEMENT`` (unless the
-    threshold is 0: then the whole budget), or the budget is spent. A restart may spend
-    ``RESTART_SHARE`` of the budget; a first box without a path widens to the full bounds."""
-    budget = _Budget(seconds * CHECKS_PER_S, seconds)
-    total = budget.max_checks
-    found: list[list[np.ndarray]] = []
-    best = math.inf
-    box: float | None = BOX
-    k = idle = 0
-    while budget.used < total and time.perf_counter() < budget.deadline:
-        budget.max_checks = min(total, budget.used + int(RESTART_SHARE * total))
-        path = solve("RRTConnect", k, budget, box)
-        budget.max_checks = total
-        k += 1
-        if path is None and not found and box is not None:
-            box = None  # nothing within the first box: widen to the full bounds
-            continue
-        cost = path_cost([q[:N] for q in path]) if path is not None else math.inf
-        if path is not None:
-            found.append(path)
-        idle = 0 if cost < (1.0 - IMPROVEMENT) * best else idle + 1  # inf: no gain
-        best = min(best, cost)
-        if best <= threshold or (threshold > 0 and idle >= PATIENCE):
-            break
-        if found:
-            box = best / straight if straight > 1e-9 else None
-    return found
 
 
 def plan_to_cup_pose(
