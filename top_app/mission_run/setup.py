@@ -63,6 +63,7 @@ def motion_settings(spec: MissionSpec, seed: int) -> MotionSettings:
         planning_attempts=s.planning_attempts,
         seed=seed,
         approach_offset_m=s.approach_offset_m,
+        refine_below_m=s.refine_below_m,
     )
 
 

@@ -192,6 +192,8 @@ class SettingsSpec(Spec):
     planning_attempts: Annotated[int, Field(ge=1, le=50)] = 1
     detection_threshold: Probability = 0.5
     approach_offset_m: Annotated[float, Field(ge=0.0, le=0.5, allow_inf_nan=False)] = 0.10
+    #: objects smaller than this get the hand camera's close look before the descent (0: never)
+    refine_below_m: Annotated[float, Field(ge=0.0, le=0.5, allow_inf_nan=False)] = 0.04
 
 
 class TaskSpec(Spec):
