@@ -21,6 +21,7 @@ THE_NAMES = [
     "exp4_box",
     "exp5_tilted",
     "coin",
+    "coin_smooth",
     "card_on_box",
     "crowded",
     "person_crossing",
