@@ -20,7 +20,7 @@ from top_app.perception.markers import box_pose_from_marker, detect_markers
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
 from top_app.planning.cartesian import back_off, descend, move_cup
-from top_app.planning.scene import BOX, StorageBoxModel
+from top_app.planning.scene import BOX, HeldObject, StorageBoxModel
 from top_app.robot.interface import Robot
 from top_app.robot.types import CameraFrame, Pose
 
@@ -119,7 +119,9 @@ class LayDownWorker(MovingWorker):
         if robot.suction().sucked:
             self._drag(goal, along, result, ctx)
         if robot.suction().sucked:
-            self._scrape_on_rim(goal, pose, along, held, result, ctx)
+            # the front (-x) wall, nearest the robot: the far one is out of reach without
+            # driving the base into the box
+            self._scrape_on_rim(goal, pose, -along, f"{BOX}#2", held, result, ctx)
         if robot.suction().sucked:
             result.outcome, result.reason = "still_attached", "the pressure sensor still reads true"
         rise = rim + CLEARANCE_M - robot.link_pose("suction_cup_link").position[2]
@@ -160,17 +162,22 @@ class LayDownWorker(MovingWorker):
                 return
 
     def _scrape_on_rim(
-        self, goal: LayDownGoal, pose: Pose, along: np.ndarray, held, result, ctx
-    ) -> None:  # ``along``: the box's x axis
+        self,
+        goal: LayDownGoal,
+        pose: Pose,
+        toward: np.ndarray,
+        wall: str,
+        held: HeldObject | None,
+        result: LayDownResult,
+        ctx: GoalContext,
+    ) -> None:
         """For an object that no wall can catch before the hand does (a coin lies within the
-        hand's footprint), and a floor the arm cannot reach: feel the far wall's top with the
-        object, then, from just inside, slide the object across the wall's inner edge so low
-        that only the object hits it (its lower part, the cup face passing just above). The
-        edge shears it off the weakened seal and it falls inside. The height comes from the
-        touch, not the marker, because a millimetre decides it."""
+        hand's footprint), and a floor the arm cannot reach: feel the top of ``wall`` (ahead,
+        along ``toward``) with the object, then, from just inside, slide it across the wall's
+        inner edge so low that only the object hits it (its lower part, the cup face passing
+        just above). The edge shears it off the weakened seal and it falls inside. The height
+        comes from the touch, not the marker, because a millimetre decides it."""
         robot, mover, box = self.robot, self.mover, goal.box
-        wall = f"{BOX}#2"  # the front (-x) wall, the one nearest the robot: the far one is
-        along = -along  # out of reach without driving the base into the box
         centre = np.asarray(pose.position, float)
         half_inner = box.size[0] / 2 - box.wall_m
         thickness = held.thickness if held is not None else 0.002
@@ -182,7 +189,7 @@ class LayDownWorker(MovingWorker):
             ("rise", lambda q: back_off(mover.world, q, rise, speed=0.05)),
             (
                 "over_wall",
-                lambda q: self._cup_to(q, centre + along * (half_inner + box.wall_m / 2)),
+                lambda q: self._cup_to(q, centre + toward * (half_inner + box.wall_m / 2)),
             ),
         ]
         for name, make in steps:
@@ -212,7 +219,7 @@ class LayDownWorker(MovingWorker):
         low = felt[0] - 0.6 * thickness  # the cup face just above the rim, the object below it
         for move in (
             lambda q: back_off(mover.world, q, lift, speed=0.05, ignore=(wall,)),
-            lambda q: move_cup(mover.world, q, -along, back, speed=0.05, ignore=(wall,)),
+            lambda q: move_cup(mover.world, q, -toward, back, speed=0.05, ignore=(wall,)),
             lambda q: descend(
                 mover.world,
                 q,
@@ -225,7 +232,7 @@ class LayDownWorker(MovingWorker):
                 result.steps.append("scrape_set_up_failed")
                 return
         slide = move_cup(
-            mover.world, mover.q_now(), along, back + radius, speed=0.03, ignore=(wall,)
+            mover.world, mover.q_now(), toward, back + radius, speed=0.03, ignore=(wall,)
         )
         mover.straight(
             slide,

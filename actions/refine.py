@@ -18,12 +18,10 @@ import numpy as np
 from actions.motion import Motion, Mover
 from actions.worker import GoalContext
 from top_app.perception.hand_look import SEARCH_M, locate_disc
-from top_app.perception.localize import ObjectEstimate
+from top_app.perception.localize import DIAMETER, ObjectEstimate
 from top_app.planning.cartesian import move_cup
 from top_app.robot.interface import Robot
 
-#: the close-range locator knows round objects: their diameters (m)
-DIAMETER = {"coin": 0.0232}
 MAX_LOOKS = 3
 SETTLE_S = 0.15  # the hand stops swinging before the picture
 DONE_M = 0.0008  # an offset this small is not worth a move
@@ -100,7 +98,7 @@ def refine_over(
             {"look": k + 1, "seen": True, "offset_mm": round(1000 * distance, 2), **fix.summary()}
         )
         if distance > SEARCH_M:
-            out.reason = "implausible offset: the first estimate stands"
+            out.reason = f"implausible offset on look {k + 1}: the last estimate stands"
             return out
         if distance < DONE_M:
             out.residual_m = distance

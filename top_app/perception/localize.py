@@ -22,6 +22,8 @@ from top_app.robot.types import CameraFrame
 
 #: nominal thickness (m) of each detector class: object knowledge, like a CAD model
 THICKNESS = {"card": 0.0008, "box": 0.028, "coin": 0.0023}
+#: the round ones among them, by diameter: what the hand camera's disc locator looks for
+DIAMETER = {"coin": 0.0232}
 MIN_DEPTH_POINTS = 25
 FLAT_PRIOR_DEG = 6.0
 
