@@ -35,6 +35,9 @@ class FindGoal:
     choose: Choice = "lowest"
     looks: int = 2  # the second look is with the head lowered
     look_down_rad: float = 0.2
+    #: places (map frame) a closer look found empty: detections located there are passed over
+    ruled_out: tuple[tuple[float, float, float], ...] = ()
+    ruled_out_m: float = 0.03
 
 
 @dataclass
@@ -74,12 +77,15 @@ class FindWorker(Worker[FindGoal, FindResult]):
         self.detector = detector
         self.table_finder = table_finder  # frame -> (point, normal) | None, for shiny objects
 
-    def _pick(self, goal: FindGoal, matches: list[Detection], frame: CameraFrame) -> Detection:
+    def _ranked(
+        self, goal: FindGoal, matches: list[Detection], frame: CameraFrame
+    ) -> list[Detection]:
+        """The matches, the one ``goal.choose`` prefers first."""
         if goal.choose == "best":
-            return max(matches, key=lambda d: d.score)
+            return sorted(matches, key=lambda d: -d.score)
         if goal.choose == "nearest":
             depth = frame.depth
-            return min(
+            return sorted(
                 matches,
                 key=lambda d: (
                     float(np.nanmedian(depth[d.mask]))
@@ -87,7 +93,36 @@ class FindWorker(Worker[FindGoal, FindResult]):
                     else np.inf
                 ),
             )
-        return max(matches, key=lambda d: d.box[3])  # lowest in the image: nearest the robot
+        return sorted(matches, key=lambda d: -d.box[3])  # lowest in the image: nearest the robot
+
+    def _first_usable(
+        self,
+        goal: FindGoal,
+        matches: list[Detection],
+        frame: CameraFrame,
+        table: tuple[np.ndarray, np.ndarray] | None,
+        ctx: GoalContext,
+        look: int,
+    ) -> tuple[Detection, ObjectEstimate] | None:
+        """The preferred match that localises and is not at a ruled-out place, with its
+        estimate; None if there is none (each is localised only when its turn comes)."""
+        passed = 0
+        for detection in self._ranked(goal, matches, frame):
+            estimate = localize(detection, frame, table)
+            if estimate is None:
+                continue
+            if not self._ruled_out(goal, estimate):
+                return detection, estimate
+            passed += 1
+        if passed:
+            ctx.feedback({"look": look + 1, "passed_over": passed})
+        return None
+
+    def _ruled_out(self, goal: FindGoal, estimate: ObjectEstimate) -> bool:
+        return any(
+            np.linalg.norm(np.asarray(estimate.position) - np.asarray(p)) < goal.ruled_out_m
+            for p in goal.ruled_out
+        )
 
     def run(self, goal: FindGoal, ctx: GoalContext) -> FindResult:
         result = FindResult(False, goal.label)
@@ -110,11 +145,11 @@ class FindWorker(Worker[FindGoal, FindResult]):
             ctx.feedback({"look": look + 1, "seen": sorted(d.label for d in detections)})
             if not matches:
                 continue
-            chosen = self._pick(goal, matches, frame)
             table = self.table_finder(frame) if self.table_finder is not None else None
-            estimate = localize(chosen, frame, table)
-            if estimate is None:
+            picked = self._first_usable(goal, matches, frame, table, ctx, look)
+            if picked is None:
                 continue
+            chosen, estimate = picked
             result.found, result.estimate, result.detection, result.frame = (
                 True,
                 estimate,

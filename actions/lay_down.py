@@ -28,7 +28,11 @@ DOWN = np.array([0.0, 0.0, -1.0])
 CLEARANCE_M = 0.06  # cup above the rim before lowering
 BELOW_RIM_M = 0.04  # how deep the cup goes below the rim
 SEARCH_PAN_RAD = (0.0, 0.45, -0.45)
-PRESS_N = 4.0  # wrist force that means the held object rests on the wall's top
+PRESS_N = 2.5  # wrist force that means the held object rests on the wall's top
+#: how far inside the wall's inner face the held object's centre is when it feels the wall's
+#: top: a seal the press breaks leaves it tipping into the box, not lying on the wall
+RIM_OVERHANG_M = 0.004
+SCRAPE_DEPTHS = (0.6, 0.9)  # a second, lower slide if the first left it on the cup
 RIM_CLEARANCE_M = 0.02  # the held object above the rim while it moves over a wall
 SLOW_M_S = 0.01  # feeling for the rim
 
@@ -41,7 +45,8 @@ class LayDownGoal:
 
 @dataclass
 class LayDownResult:
-    """``outcome``: placed, box_not_found, no_plan, still_attached, collision, aborted."""
+    """``outcome``: placed, nothing_held, box_not_found, no_plan, still_attached, collision,
+    aborted."""
 
     outcome: str
     reason: str = ""
@@ -83,6 +88,8 @@ class LayDownWorker(MovingWorker):
 
     def run(self, goal: LayDownGoal, ctx: GoalContext) -> LayDownResult:
         robot, mover, box = self.robot, self.mover, goal.box
+        if not robot.suction().sucked:  # lost on the way: placing nothing is no success
+            return LayDownResult("nothing_held", "the pressure sensor reads false")
         located = self.find_box(goal, ctx)
         if located is None:
             return LayDownResult("box_not_found", f"marker {box.marker_id} not seen")
@@ -189,7 +196,7 @@ class LayDownWorker(MovingWorker):
             ("rise", lambda q: back_off(mover.world, q, rise, speed=0.05)),
             (
                 "over_wall",
-                lambda q: self._cup_to(q, centre + toward * (half_inner + box.wall_m / 2)),
+                lambda q: self._cup_to(q, centre + toward * (half_inner - RIM_OVERHANG_M)),
             ),
         ]
         for name, make in steps:
@@ -214,32 +221,34 @@ class LayDownWorker(MovingWorker):
             result.steps.append("rim_not_felt")
             return
         result.steps.append("rim_felt")
-        lift = 0.01
-        back = box.wall_m / 2 + radius + 0.01
-        low = felt[0] - 0.6 * thickness  # the cup face just above the rim, the object below it
-        for move in (
-            lambda q: back_off(mover.world, q, lift, speed=0.05, ignore=(wall,)),
-            lambda q: move_cup(mover.world, q, -toward, back, speed=0.05, ignore=(wall,)),
-            lambda q: descend(
-                mover.world,
-                q,
-                robot.link_pose("suction_cup_link").position[2] - low,
-                speed=SLOW_M_S,
-                ignore=(wall,),
-            ),
-        ):
-            if not mover.straight(move(mover.q_now()), cancel=ctx.cancel_event).ok:
-                result.steps.append("scrape_set_up_failed")
+        back = radius - RIM_OVERHANG_M + 0.01  # the object's leading edge 1 cm inside
+        for depth in SCRAPE_DEPTHS:  # of the object's thickness below the felt height
+            if not robot.suction().sucked:
                 return
-        slide = move_cup(
-            mover.world, mover.q_now(), toward, back + radius, speed=0.03, ignore=(wall,)
-        )
-        mover.straight(
-            slide,
-            monitor=lambda r: None if r.suction().sucked else "released",
-            cancel=ctx.cancel_event,
-        )
-        result.steps.append("scrape")
+            low = felt[0] - depth * thickness
+            for move in (
+                lambda q: back_off(mover.world, q, 0.01, speed=0.05, ignore=(wall,)),
+                lambda q: move_cup(mover.world, q, -toward, back, speed=0.05, ignore=(wall,)),
+                lambda q, low=low: descend(
+                    mover.world,
+                    q,
+                    robot.link_pose("suction_cup_link").position[2] - low,
+                    speed=SLOW_M_S,
+                    ignore=(wall,),
+                ),
+            ):
+                if not mover.straight(move(mover.q_now()), cancel=ctx.cancel_event).ok:
+                    result.steps.append("scrape_set_up_failed")
+                    return
+            slide = move_cup(
+                mover.world, mover.q_now(), toward, back + radius, speed=0.03, ignore=(wall,)
+            )
+            mover.straight(
+                slide,
+                monitor=lambda r: None if r.suction().sucked else "released",
+                cancel=ctx.cancel_event,
+            )
+            result.steps.append("scrape")
 
     def _cup_to(self, q: np.ndarray, target: np.ndarray):
         """A straight horizontal cup move to above ``target`` (its x and y)."""

@@ -46,7 +46,8 @@ class PickGoal:
 @dataclass
 class PickResult:
     """``outcome``: picked (the motion completed; the seal is Check_Pick's to judge),
-    no_plan (both grasp yaws failed; ``reason`` says why), collision, aborted."""
+    no_plan (both grasp yaws failed; ``reason`` says why), not_there (the hand camera's close
+    look found no such object under the hover), collision, aborted."""
 
     outcome: str
     reason: str = ""
@@ -111,6 +112,9 @@ class PickWorker(MovingWorker):
             result.refinement = look.summary()
             if not look.ok:
                 return self._failed(result, look.motion, ctx)
+            if look.absent:  # nothing there to descend on: the head camera saw something else
+                result.outcome, result.reason = "not_there", look.reason
+                return result
             goal = replace(goal, estimate=look.estimate)
         return self._descend_and_lift(goal, result, ctx)
 

@@ -43,6 +43,11 @@ class CloseLook:
     def ok(self) -> bool:
         return self.motion is None or self.motion.ok
 
+    @property
+    def absent(self) -> bool:
+        """The very first look saw no such object: it is not where it was thought to be."""
+        return bool(self.looks) and not any(look.get("seen") for look in self.looks)
+
     def summary(self) -> dict:
         return {
             "looks": len(self.looks),

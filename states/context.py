@@ -12,7 +12,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from actions.find import FindResult
+from actions.find import FindGoal, FindResult
 from actions.pick import PickResult
 from actions.toolbox import Toolbox
 from top_app.planning.scene import StorageBoxModel
@@ -85,9 +85,16 @@ class TaskRun:
     find_again: int = 0
     blocked: int = 0
     failure: str | None = None
+    #: places the hand camera's close look found empty, and why each pick missed
+    ruled_out: list[tuple[float, float, float]] = field(default_factory=list)
+    misses: list[str] = field(default_factory=list)  # no_seal | not_there, per find again
     planning_time_s: float = 0.0
     detection_time_s: float = 0.0
     outcomes: dict[str, str] = field(default_factory=dict)  # the last outcome of each state
+
+    def find_goal(self, threshold: float) -> FindGoal:
+        """What to look for, passing over the places already found empty."""
+        return FindGoal(self.target, threshold=threshold, ruled_out=tuple(self.ruled_out))
 
     def fail(self, reason: str) -> str:
         self.failure = reason

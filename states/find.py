@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from actions.find import FindGoal, FindResult
+from actions.find import FindResult
 from states.base import TopState
 from states.context import TaskRun, TopContext
 
@@ -14,7 +14,7 @@ class FindObject(TopState):
         super().__init__(ctx, ("found", "found_only", "not_found"))
 
     def step(self, run: TaskRun) -> str:
-        goal = FindGoal(run.target, threshold=self.ctx.detection_threshold)
+        goal = run.find_goal(self.ctx.detection_threshold)
         result: FindResult = self.call(self.ctx.tools.find, goal)
         run.detection_time_s += result.detection_time_s
         run.find = result

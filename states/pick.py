@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from actions.find import FindGoal
 from actions.moves import GazeGoal
 from actions.pick import PickGoal, PickResult
 from states.base import TopState
@@ -10,11 +9,13 @@ from states.context import TaskRun, TopContext
 
 
 class PickObject(TopState):
-    """picked | no_plan (both grasp yaws failed: next viewpoint) | collision (a collision stop
-    or a controller fault: go to neutral and pick again) | failed (too many retries)."""
+    """picked | no_plan (both grasp yaws failed: next viewpoint) | not_there (the hand camera
+    saw no such object under the hover: back to the viewpoint, find again passing over that
+    place) | collision (a collision stop or a controller fault: go to neutral and pick again)
+    | failed (too many retries)."""
 
     def __init__(self, ctx: TopContext) -> None:
-        super().__init__(ctx, ("picked", "no_plan", "collision", "failed"))
+        super().__init__(ctx, ("picked", "no_plan", "not_there", "collision", "failed"))
 
     def step(self, run: TaskRun) -> str:
         if run.find is None or run.find.estimate is None or run.find.frame is None:
@@ -34,6 +35,11 @@ class PickObject(TopState):
         if result.outcome == "no_plan":
             run.failure = f"no_plan: {result.reason}"
             return "no_plan"
+        if result.outcome == "not_there":
+            run.ruled_out.append(tuple(float(v) for v in found.estimate.position))
+            run.misses.append("not_there")
+            run.failure = f"not_there: {result.reason}"
+            return "not_there"
         if run.pick_retries >= self.ctx.bounds.pick_retries:
             return run.fail(f"{result.outcome}: {result.reason} (after {run.pick_retries} retries)")
         run.pick_retries += 1
@@ -47,9 +53,7 @@ class PickObject(TopState):
         self.call(
             self.ctx.tools.gaze, GazeGoal(tuple(float(v) for v in run.find.estimate.position))
         )
-        again = self.call(
-            self.ctx.tools.find, FindGoal(run.target, threshold=self.ctx.detection_threshold)
-        )
+        again = self.call(self.ctx.tools.find, run.find_goal(self.ctx.detection_threshold))
         run.detection_time_s += again.detection_time_s
         if again.found:
             run.find = again
@@ -67,4 +71,5 @@ class CheckPick(TopState):
         if reading.sucked:
             return "holding"
         run.failure = "the pressure sensor reads false after the pick"
+        run.misses.append("no_seal")
         return "lost"

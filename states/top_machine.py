@@ -50,6 +50,7 @@ def build_top_machine(ctx: TopContext) -> StateMachine:
         {
             "picked": "CHECK_PICK",
             "no_plan": "MOVE_TO_NEXT_VIEWPOINT",
+            "not_there": "MOVE_TO_LAST_VIEWPOINT",
             "collision": "NEUTRAL_AND_REPLAN",
             "failed": "failed",
             **ab,

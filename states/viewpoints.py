@@ -72,7 +72,7 @@ class MoveToLastViewpoint(_Driving):
 
     def step(self, run: TaskRun) -> str:
         if run.find_again >= self.ctx.bounds.find_again:
-            return run.fail(f"no_seal: the grasp did not hold after {run.find_again + 1} picks")
+            return run.fail(self._why(run))
         run.find_again += 1
         self.ctx.tools.robot.set_suction(False)
         self.fold_arm()
@@ -81,6 +81,17 @@ class MoveToLastViewpoint(_Driving):
         if outcome != "succeeded":
             return run.fail(f"could not return to viewpoint {name} ({outcome})")
         return "reached"
+
+    @staticmethod
+    def _why(run: TaskRun) -> str:
+        """The ending once the bound is reached: no_seal if any grasp was tried and lost."""
+        tries = run.find_again + 1
+        if "no_seal" in run.misses or not run.misses:
+            return f"no_seal: the grasp did not hold after {tries} picks"
+        return (
+            f"not_found: the hand camera saw no {run.target} where the head camera found one, "
+            f"{tries} times"
+        )
 
 
 class MoveToDropPoint(_Driving):

@@ -53,3 +53,15 @@ def test_an_embossed_coin_ends_in_no_seal_within_the_retry_bound(tmp_path):
     assert task["score"]["picked"] == 0
     picks = [t for t in report["transitions"] if t["state"].endswith("PICK_OBJECT")]
     assert 1 < len(picks) <= 3  # the bound (find again twice), then it stops
+
+
+def test_the_ending_says_whether_the_object_was_there_at_all():
+    """After the bound: no_seal if a grasp was tried and lost, not_found if the hand camera
+    found every place the head camera pointed to empty."""
+    from states.context import TaskRun
+    from states.viewpoints import MoveToLastViewpoint
+
+    run = TaskRun("coin", find_again=2, misses=["not_there", "not_there", "not_there"])
+    assert MoveToLastViewpoint._why(run).startswith("not_found: the hand camera saw no coin")
+    run.misses[1] = "no_seal"
+    assert MoveToLastViewpoint._why(run).startswith("no_seal")

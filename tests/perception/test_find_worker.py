@@ -106,3 +106,22 @@ def test_no_target_means_not_found_after_the_second_look(find):
     s, r = find([{"type": "box", "on": "desk", "at": [0.0, 0.0]}], "card")
     assert not r.found and r.looks == 2 and "box" in r.instead
     assert s.robot.joint_state()["head_tilt_joint"] < -0.7  # it looked lower the second time
+
+
+def test_a_place_found_empty_is_passed_over(find):
+    """Two cards: the one nearest the robot is chosen, unless a closer look ruled its place
+    out (the pick's hand camera saw nothing there); then the other one is."""
+    objects = [
+        {"type": "card", "on": "desk", "at": [-0.1, 0.1], "yaw_deg": 90},
+        {"type": "card", "on": "desk", "at": [0.1, -0.15], "yaw_deg": 90, "name": "far_card"},
+    ]
+    s, first = find(objects, "card")
+    assert first.found
+    near = top_of(s, "card", 0.0008)
+    assert np.linalg.norm(first.estimate.position - near) < 0.01
+    ruled_out = (tuple(float(v) for v in first.estimate.position),)
+    s2, other = find(objects, "card", ruled_out=ruled_out)
+    assert other.found
+    assert np.linalg.norm(other.estimate.position - top_of(s2, "far_card", 0.0008)) < 0.01
+    _, none = find(objects, "card", ruled_out=(*ruled_out, tuple(other.estimate.position)))
+    assert not none.found

@@ -64,32 +64,67 @@ def ray_on_plane(
     return frame.pose.position + t * d if t > 0 else None
 
 
-def _support(gx: np.ndarray, gy: np.ndarray, mag: np.ndarray, c: tuple[float, float, float]):
-    """Share of outline samples whose brightness gradient is strong and points along the
-    radius (in or out: a coin may be lighter or darker than the table)."""
-    u, v, r = c
-    h, w = mag.shape
-    a = np.linspace(0.0, 2 * math.pi, OUTLINE_SAMPLES, endpoint=False)
-    cu, cv_ = np.cos(a), np.sin(a)
-    xs = np.clip(np.round(u + r * cu).astype(int), 0, w - 1)
-    ys = np.clip(np.round(v + r * cv_).astype(int), 0, h - 1)
-    inside = (u + r * cu >= 0) & (u + r * cu < w) & (v + r * cv_ >= 0) & (v + r * cv_ < h)
-    g = mag[ys, xs]
-    radial = np.abs(gx[ys, xs] * cu + gy[ys, xs] * cv_) / np.maximum(g, 1e-6)
-    strong = g > max(MIN_EDGE, float(np.percentile(mag, 90)))
-    return float(np.mean(inside & strong & (radial > 0.8)))
+class _Edges:
+    """The lightness gradient of one image, and how much of a circle's outline it supports."""
+
+    def __init__(self, smooth: np.ndarray) -> None:
+        image = smooth.astype(np.float32)
+        self.gx = cv2.Sobel(image, cv2.CV_32F, 1, 0, ksize=3) / 8.0
+        self.gy = cv2.Sobel(image, cv2.CV_32F, 0, 1, ksize=3) / 8.0
+        self.mag = np.hypot(self.gx, self.gy)
+        self.strong = max(MIN_EDGE, float(np.percentile(self.mag, 90)))
+        a = np.linspace(0.0, 2 * math.pi, OUTLINE_SAMPLES, endpoint=False)
+        self.cos, self.sin = np.cos(a), np.sin(a)
+
+    def support(self, circles: np.ndarray) -> np.ndarray:
+        """Per circle (rows u, v, r): the share of its outline samples whose gradient is strong
+        and points along the radius (in or out: a coin may be lighter or darker than the
+        table). Samples outside the image count as unsupported."""
+        c = np.atleast_2d(circles)
+        h, w = self.mag.shape
+        x = c[:, :1] + c[:, 2:] * self.cos
+        y = c[:, 1:2] + c[:, 2:] * self.sin
+        inside = (x >= 0) & (x <= w - 1) & (y >= 0) & (y <= h - 1)
+        xi = np.clip(np.round(x).astype(int), 0, w - 1)
+        yi = np.clip(np.round(y).astype(int), 0, h - 1)
+        g = self.mag[yi, xi]
+        radial = np.abs(self.gx[yi, xi] * self.cos + self.gy[yi, xi] * self.sin)
+        ok = inside & (g > self.strong) & (radial > 0.8 * np.maximum(g, 1e-6))
+        return ok.mean(axis=1)
+
+    def best_near(self, circle: tuple[float, float, float], expected: float) -> np.ndarray:
+        """The best-supported circle within 4 pixels and 15 % of the expected radius of
+        ``circle``: Hough's peaks and radii are coarse, an embossed coin's relief misleads."""
+        du = np.arange(-4.0, 4.5, 1.0)
+        radii = expected * np.arange(0.85, 1.16, 0.05)
+        uu, vv, rr = np.meshgrid(circle[0] + du, circle[1] + du, radii, indexing="ij")
+        grid = np.column_stack([uu.ravel(), vv.ravel(), rr.ravel()])
+        return grid[int(np.argmax(self.support(grid)))]
+
+    def climb(self, circle: tuple[float, float, float], expected: float) -> np.ndarray:
+        """:meth:`best_near` repeated from its own answer (a peak up to 12 pixels off)."""
+        best = np.asarray(circle, float)
+        for _ in range(3):
+            step = self.best_near((best[0], best[1], best[2]), expected)
+            if np.allclose(step[:2], best[:2]):
+                break
+            best = step
+        return best
 
 
 def _fit_outline(
-    gx: np.ndarray, gy: np.ndarray, mag: np.ndarray, c: tuple[float, float, float]
+    edges: _Edges, c: tuple[float, float, float], expected: float
 ) -> tuple[float, float, float]:
-    """Sub-pixel circle: along rays from the Hough centre, the strongest radial edge within
-    30 % of the radius, then a least-squares (Kasa) circle through those points, refitted once
-    without the points more than 1.5 pixels off it (a finger's edge, grain)."""
-    u, v, r = c
-    h, w = mag.shape
+    """Sub-pixel circle: along rays from the Hough centre, the strongest radial edge near the
+    ``expected`` radius (weighted towards it, so an embossed coin's inner relief ring loses to
+    its rim), then a least-squares (Kasa) circle through those points, refitted once without
+    the points more than 1.5 pixels off it (a finger's edge, grain)."""
+    u, v, _ = c
+    gx, gy = edges.gx, edges.gy
+    h, w = edges.mag.shape
     pts = []
-    radii = np.linspace(0.7 * r, 1.3 * r, 25)
+    radii = np.linspace(RADIUS_RANGE[0] * expected, RADIUS_RANGE[1] * expected, 25)
+    prefer = np.exp(-(((radii - expected) / (0.15 * expected)) ** 2))
     for a in np.linspace(0.0, 2 * math.pi, 2 * OUTLINE_SAMPLES, endpoint=False):
         cu, cv_ = math.cos(a), math.sin(a)
         xs, ys = u + radii * cu, v + radii * cv_
@@ -98,7 +133,7 @@ def _fit_outline(
             continue
         xi, yi = np.round(xs).astype(int), np.round(ys).astype(int)
         radial = np.abs(gx[yi, xi] * cu + gy[yi, xi] * cv_)
-        k = int(np.argmax(radial))
+        k = int(np.argmax(radial * prefer))
         if radial[k] > MIN_EDGE and 0 < k < len(radii) - 1:
             pts.append((xs[k], ys[k]))
     if len(pts) < OUTLINE_SAMPLES // 2:
@@ -144,7 +179,7 @@ def locate_disc(
         smooth,
         cv2.HOUGH_GRADIENT,
         dp=1,
-        minDist=max(expected, 4.0),
+        minDist=max(expected / 2, 3.0),
         param1=40,
         param2=8,
         minRadius=max(int(RADIUS_RANGE[0] * expected), 2),
@@ -155,16 +190,19 @@ def locate_disc(
     near = [c for c in circles[0] if math.hypot(c[0] - u0, c[1] - v0) <= window]
     if not near:
         return None
-    gx = cv2.Sobel(smooth.astype(np.float32), cv2.CV_32F, 1, 0, ksize=3) / 8.0
-    gy = cv2.Sobel(smooth.astype(np.float32), cv2.CV_32F, 0, 1, ksize=3) / 8.0
-    mag = np.hypot(gx, gy)
-    rated = [(_support(gx, gy, mag, tuple(map(float, c))), c) for c in near]
-    support, best = max(rated, key=lambda sc: (sc[0], -math.hypot(sc[1][0] - u0, sc[1][1] - v0)))
+    edges = _Edges(smooth)
+    best = np.array([edges.climb(tuple(float(x) for x in c), expected) for c in near])
+    rated = edges.support(best)
+    k = int(np.argmax(rated - 1e-4 * np.hypot(best[:, 0] - u0, best[:, 1] - v0)))
+    support = float(rated[k])
     if support < min_support:
         return None
-    u, v, r = _fit_outline(gx, gy, mag, tuple(float(x) for x in best))
-    if not RADIUS_RANGE[0] * expected <= r <= RADIUS_RANGE[1] * expected:
-        return None
+    # sub-pixel: a least-squares fit to the outline, kept where it is supported as well
+    u, v, r = (float(x) for x in best[k])
+    fit = _fit_outline(edges, (u, v, r), expected)
+    in_range = RADIUS_RANGE[0] * expected <= fit[2] <= RADIUS_RANGE[1] * expected
+    if in_range and edges.support(np.array(fit))[0] >= 0.8 * support:
+        u, v, r = fit
     position = ray_on_plane(frame, u, v, prior, normal)
     if position is None:
         return None
