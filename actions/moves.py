@@ -8,6 +8,7 @@ sees before it starts; a blocked viewpoint is an outcome (the state machine trie
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -15,7 +16,7 @@ import numpy as np
 from actions.motion import Motion, MovingWorker
 from actions.worker import Aborted, GoalContext, Worker
 from top_app.planning.cartesian import back_off
-from top_app.planning.planner import motion_free
+from top_app.planning.planner import PlanResult, motion_free, plan
 from top_app.planning.robot_model import CONTROLLED, wrap_near
 from top_app.planning.timing import time_path
 from top_app.robot.interface import Robot
@@ -31,6 +32,10 @@ NEUTRAL_ARM = {
 }
 UNSTICK_M = 0.03  # after a collision stop, back the cup off this far before planning
 CLEAR_TRIES, CLEAR_WAIT_S = 5, 1.0  # folding waits this often, this long, for a clear path
+FOLD_LOOK_AHEAD_M, FOLD_LOOK_Z_M = 0.5, 0.5  # where the head looks before folding the arm
+BACK_AWAY_M = (0.1, 0.2, 0.3)  # the base backs off this far when the folded arm would collide
+DRIVE_PLAN_S = 3.0  # planning budget of a drive around a table (a long way, a big space)
+UNSTICK_BASE_M = 0.05  # a base found inside a table's padding backs off this far, unchecked
 
 
 @dataclass(frozen=True)
@@ -73,6 +78,14 @@ def neutral_configuration(q: np.ndarray) -> np.ndarray:
     return out
 
 
+def backed(q: np.ndarray, distance: float) -> np.ndarray:
+    """``q`` with the base moved ``distance`` metres backwards along its heading."""
+    out = np.asarray(q, dtype=float).copy()
+    out[0] -= math.cos(out[2]) * distance
+    out[1] -= math.sin(out[2]) * distance
+    return out
+
+
 def _end(ctx: GoalContext, motion: Motion) -> MoveResult:
     if motion.status == "canceled":
         ctx.check_cancel()
@@ -87,7 +100,7 @@ class NeutralWorker(MovingWorker):
         stopped), wait a moment and look again, ``CLEAR_TRIES`` times at most."""
         for attempt in range(CLEAR_TRIES):
             if goal.refresh_scene or attempt > 0:
-                self.look()
+                self._look_at_the_fold(ctx)
             motion = self._fold(ctx)
             blocked = motion.status == "collision" and motion.reason.startswith("obstacle")
             if not blocked or attempt == CLEAR_TRIES - 1:
@@ -97,20 +110,58 @@ class NeutralWorker(MovingWorker):
             ctx.check_cancel()
         return _end(ctx, motion)
 
+    def _look_at_the_fold(self, ctx: GoalContext) -> None:
+        """Look where the folding arm will sweep, just in front of the base, before planning:
+        after a reach across a table the base may stand beside a part of it (a corner) that
+        no earlier frame showed, and the planning scene knows only what was seen."""
+        q = self.mover.q_now()
+        c, s = math.cos(q[2]), math.sin(q[2])
+        ahead = FOLD_LOOK_AHEAD_M
+        self.robot.gaze_at(np.array([q[0] + c * ahead, q[1] + s * ahead, FOLD_LOOK_Z_M]),
+                           cancel=ctx.cancel_event)  # fmt: skip
+        self.look()
+
     def _fold(self, ctx: GoalContext) -> Motion:
         mover = self.mover
-        goal_q = neutral_configuration(mover.q_now())
-        planned = mover.plan_to(goal_q)
+        planned = self._plan_fold(ctx)
+        ctx.feedback({"phase": "move", "planned": planned.ok, "reason": planned.reason})
+        return mover.execute(planned, cancel=ctx.cancel_event)
+
+    def _plan_fold(self, ctx: GoalContext) -> PlanResult:
+        """The arm folded where the base stands, else with the base backed away from what the
+        folded arm would hit; a start inside the padding (a reach that ended close to a
+        table seen better since) is left the way it came, without the padding."""
+        mover = self.mover
+        q = mover.q_now()
+        planned = mover.plan_to(neutral_configuration(q))
         if not planned.ok and planned.reason == "start_in_collision":
             # stopped against something: back the cup straight off first, unchecked but short
             ctx.feedback({"phase": "unstick", "touching": list(planned.details)})
-            unstick = back_off(mover.world, mover.q_now(), UNSTICK_M, check_collisions=False)
+            unstick = back_off(mover.world, q, UNSTICK_M, check_collisions=False)
             mover.straight(unstick, cancel=ctx.cancel_event)
-            planned = mover.plan_to(goal_q)
+            q = mover.q_now()
+            planned = mover.plan_to(neutral_configuration(q))
+            if not planned.ok and any(d.startswith("base_link") for d in planned.details):
+                # the base stands against a part of the table seen only now: back it away
+                ctx.feedback({"phase": "unstick_base", "touching": list(planned.details)})
+                mover.follow(self._drive([q, backed(q, UNSTICK_BASE_M)]), cancel=ctx.cancel_event)
+                q = mover.q_now()
+                planned = mover.plan_to(neutral_configuration(q))
             if not planned.ok and planned.reason == "start_in_collision":
-                planned = mover.plan_to(goal_q, ignore=self.scene.world.obstacles())
-        ctx.feedback({"phase": "move", "planned": planned.ok, "reason": planned.reason})
-        return mover.execute(planned, cancel=ctx.cancel_event)
+                with mover.world.padding_as(0.0):
+                    planned = mover.plan_to(neutral_configuration(q))
+            if not planned.ok and planned.reason == "start_in_collision":
+                planned = mover.plan_to(
+                    neutral_configuration(q), ignore=self.scene.world.obstacles()
+                )
+        for back in BACK_AWAY_M:
+            if planned.ok or planned.reason != "goal_in_collision":
+                break
+            planned = mover.plan_to(neutral_configuration(backed(q, back)))
+        return planned
+
+    def _drive(self, path: list[np.ndarray]):
+        return time_path(path, self.mover.world.limits, speed_scale=self.mover.speed_scale())
 
 
 class GazeWorker(Worker[GazeGoal, MoveResult]):
@@ -146,9 +197,33 @@ class BaseMoveWorker(MovingWorker):
                 return MoveResult(
                     "blocked", f"waypoint {goal.name or goal.pose} occupied: {bad[0]}"
                 )
-            if not motion_free(mover.world, start, target, resolution=0.02):
-                return MoveResult("blocked", f"the straight drive to {goal.name} is obstructed")
-        trajectory = time_path([start, target], mover.world.limits, speed_scale=mover.speed_scale())
+            path = self._free_drive(start, target)
+            if path is None:  # around the table: the whole-body planner, the arm folded
+                kwargs = mover.settings.plan_kwargs()
+                kwargs["time_s"] = max(kwargs["time_s"], DRIVE_PLAN_S)  # long ways round
+                planned = plan(mover.world, start, target, **kwargs)
+                if not planned.ok:
+                    why = f"the drive to {goal.name} is obstructed ({planned.reason})"
+                    return MoveResult("blocked", why)
+                ctx.feedback({"phase": "drive", "to": goal.name, "planned": len(planned.path)})
+                return _end(ctx, mover.execute(planned, cancel=ctx.cancel_event))
+        else:
+            path = [start, target]
+        trajectory = time_path(path, mover.world.limits, speed_scale=mover.speed_scale())
         ctx.feedback({"phase": "drive", "to": goal.name, "duration_s": trajectory.duration})
         motion = mover.follow(trajectory, watch=goal.check, cancel=ctx.cancel_event)
         return _end(ctx, motion)
+
+    def _free_drive(self, start: np.ndarray, target: np.ndarray) -> list[np.ndarray] | None:
+        """The straight drive, or, when a table is in the way (the base left beside it after
+        a reach), backing away first and then straight: checked in the planning scene."""
+        world = self.mover.world
+        if motion_free(world, start, target, resolution=0.02):
+            return [start, target]
+        for back in BACK_AWAY_M:
+            via = backed(start, back)
+            if motion_free(world, start, via, resolution=0.02) and motion_free(
+                world, via, target, resolution=0.02
+            ):
+                return [start, via, target]
+        return None
