@@ -19,6 +19,7 @@ from actions.moves import BaseGoal, GazeGoal, NeutralGoal
 from actions.pick import PickGoal
 from top_app.perception.localize import ObjectEstimate
 from top_app.planning.kinematics import cup_axis
+from top_app.planning.planner import motion_free
 from top_app.planning.scene import StorageBoxModel
 from top_app.robot.types import Pose2D
 
@@ -183,3 +184,23 @@ def test_a_person_walking_into_the_planned_path_stops_the_arm_within_0_2_s(scene
     assert entered is not None, "the person never entered the planned path"
     assert 0.0 <= stopped_at - entered <= 0.2, (entered, stopped_at)
     assert "walker_0" not in s.truth.contacts  # stopped before touching them
+
+
+def test_a_drive_with_the_table_in_the_way_goes_round_it(scene):
+    """From beside the desk to its other side: the straight line runs through the desk, so
+    the drive is planned round it (the desk was seen from the start and is remembered), and
+    the robot never touches it."""
+    s = scene([CARD])
+    right, left = Pose2D(0.3, -0.85, math.pi / 2), Pose2D(0.3, 0.85, math.pi / 2)
+    assert s.run(s.tools.base, BaseGoal(right, "right")).outcome == "succeeded"
+    s.truth.contacts.clear()
+    mover = s.tools.base.mover
+    q_right = mover.q_now()
+    q_left = q_right.copy()
+    q_left[1] = left.y
+    moved = s.run(s.tools.base, BaseGoal(left, "left"))
+    assert not motion_free(mover.world, q_right, q_left)  # the straight drive was no option
+    assert moved.outcome == "succeeded", moved.summary()
+    x, y, _ = mover.q_now()[:3]
+    assert math.hypot(x - left.x, y - left.y) < 0.03
+    assert "desk" not in s.truth.contacts
