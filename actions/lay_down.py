@@ -28,10 +28,10 @@ DOWN = np.array([0.0, 0.0, -1.0])
 CLEARANCE_M = 0.06  # cup above the rim before lowering
 BELOW_RIM_M = 0.04  # how deep the cup goes below the rim
 SEARCH_PAN_RAD = (0.0, 0.45, -0.45)
-PRESS_N = 2.5  # wrist force that means the held object rests on the wall's top
+PRESS_N = 2.0  # wrist force that means the held object rests on the wall's top
 #: how far inside the wall's inner face the held object's centre is when it feels the wall's
 #: top: a seal the press breaks leaves it tipping into the box, not lying on the wall
-RIM_OVERHANG_M = 0.004
+RIM_OVERHANG_M = 0.007
 SCRAPE_DEPTHS = (0.6, 0.9)  # a second, lower slide if the first left it on the cup
 RIM_CLEARANCE_M = 0.02  # the held object above the rim while it moves over a wall
 SLOW_M_S = 0.01  # feeling for the rim
@@ -103,7 +103,7 @@ class LayDownWorker(MovingWorker):
         along = np.array([math.cos(yaw), math.sin(yaw), 0.0])
         rim = box.rim_height(pose)
         above = np.array([pose.position[0], pose.position[1], rim + CLEARANCE_M])
-        planned = mover.plan_to_cup(above, DOWN, yaw)
+        planned = mover.plan_to_cup(above, DOWN, yaw, goal_ok=self._lowering_free)
         result.planning_time_s = planned.planning_time_s
         if not planned.ok:
             result.reason = planned.reason
@@ -167,6 +167,11 @@ class LayDownWorker(MovingWorker):
             if travelled:
                 result.released_after_m = travelled[0]
                 return
+
+    def _lowering_free(self, q: np.ndarray) -> bool:
+        """Whether the cup can go straight down from ``q`` into the box (an arm near its lift
+        limit above the box could not)."""
+        return descend(self.mover.world, q, CLEARANCE_M + BELOW_RIM_M).ok
 
     def _scrape_on_rim(
         self,

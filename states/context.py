@@ -15,6 +15,7 @@ from typing import Any
 from actions.find import FindGoal, FindResult
 from actions.pick import PickResult
 from actions.toolbox import Toolbox
+from top_app.perception.localize import DIAMETER
 from top_app.planning.scene import StorageBoxModel
 from top_app.robot.types import Pose2D
 
@@ -62,8 +63,17 @@ class TopContext:
     box: StorageBoxModel | None = None
     bounds: Bounds = field(default_factory=Bounds)
     detection_threshold: float = 0.5
+    #: the threshold for objects the pick's close look verifies before it descends (a coin):
+    #: a false detection costs one approach there, a missed coin the whole task
+    verified_threshold: float = 0.3
     #: every worker's feedback and every state's note, for the report and the recording
     on_note: Callable[[str, dict[str, Any], Any], None] | None = None
+
+    def threshold_for(self, label: str) -> float:
+        """The detection threshold for ``label``: lower where the close look verifies it."""
+        if label in DIAMETER and self.tools.settings.refine_below_m > 0:
+            return min(self.detection_threshold, self.verified_threshold)
+        return self.detection_threshold
 
     def note(self, source: str, data: dict[str, Any], payload: Any = None) -> None:
         """``payload``: the worker result behind ``data`` (frames, detections, paths)."""

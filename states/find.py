@@ -14,7 +14,7 @@ class FindObject(TopState):
         super().__init__(ctx, ("found", "found_only", "not_found"))
 
     def step(self, run: TaskRun) -> str:
-        goal = run.find_goal(self.ctx.detection_threshold)
+        goal = run.find_goal(self.ctx.threshold_for(run.target))
         result: FindResult = self.call(self.ctx.tools.find, goal)
         run.detection_time_s += result.detection_time_s
         run.find = result

@@ -53,7 +53,7 @@ class PickObject(TopState):
         self.call(
             self.ctx.tools.gaze, GazeGoal(tuple(float(v) for v in run.find.estimate.position))
         )
-        again = self.call(self.ctx.tools.find, run.find_goal(self.ctx.detection_threshold))
+        again = self.call(self.ctx.tools.find, run.find_goal(self.ctx.threshold_for(run.target)))
         run.detection_time_s += again.detection_time_s
         if again.found:
             run.find = again

@@ -59,5 +59,6 @@ def build_app(
         box_model(spec),
         bounds or Bounds(),
         spec.settings.detection_threshold,
+        spec.settings.verified_detection_threshold,
     )
     return RobotApp(mission, seed, session, tools, ctx)

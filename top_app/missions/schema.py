@@ -191,6 +191,8 @@ class SettingsSpec(Spec):
     planning_time_s: Positive = 1.0
     planning_attempts: Annotated[int, Field(ge=1, le=50)] = 1
     detection_threshold: Probability = 0.5
+    #: for objects the pick's close look verifies before the descent (coins)
+    verified_detection_threshold: Probability = 0.3
     approach_offset_m: Annotated[float, Field(ge=0.0, le=0.5, allow_inf_nan=False)] = 0.10
     #: objects smaller than this get the hand camera's close look before the descent (0: never)
     refine_below_m: Annotated[float, Field(ge=0.0, le=0.5, allow_inf_nan=False)] = 0.04
