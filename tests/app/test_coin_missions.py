@@ -65,3 +65,15 @@ def test_the_ending_says_whether_the_object_was_there_at_all():
     assert MoveToLastViewpoint._why(run).startswith("not_found: the hand camera saw no coin")
     run.misses[1] = "no_seal"
     assert MoveToLastViewpoint._why(run).startswith("no_seal")
+
+
+def test_objects_the_close_look_verifies_are_accepted_at_a_lower_score():
+    from types import SimpleNamespace
+
+    from actions.motion import MotionSettings
+    from states.context import TopContext
+
+    ctx = TopContext(SimpleNamespace(settings=MotionSettings()), None, detection_threshold=0.5)
+    assert ctx.threshold_for("coin") == 0.3 and ctx.threshold_for("card") == 0.5
+    ctx.tools.settings = MotionSettings(refine_below_m=0.0)  # no close look: no lower bar
+    assert ctx.threshold_for("coin") == 0.5
