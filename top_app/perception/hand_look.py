@@ -24,6 +24,9 @@ from top_app.robot.types import CameraFrame
 
 SEARCH_M = 0.03  # how far from the first estimate the object may be
 MIN_SUPPORT = 0.45  # share of the outline that must show a radial edge
+#: or, for a faint outline (an embossed coin's rim), a body that stands out from the ring
+#: around it by this many of the ring's standard deviations (wood grain: under 2)
+MIN_CONTRAST = 2.5
 RADIUS_RANGE = (0.75, 1.3)  # of the expected radius in pixels
 OUTLINE_SAMPLES = 48
 MIN_EDGE = 2.0  # lightness change per pixel that counts as an edge (wood grain: about 1)
@@ -112,6 +115,33 @@ class _Edges:
         return best
 
 
+def _standing_out(rgb: np.ndarray, circle: np.ndarray, expected: float) -> np.ndarray:
+    """The disc of the expected radius within 5 pixels of ``circle`` whose body stands out
+    most from the ring around it."""
+    grid = [
+        np.array([circle[0] + du, circle[1] + dv, expected])
+        for du in range(-5, 6)
+        for dv in range(-5, 6)
+    ]
+    return max(grid, key=lambda c: _contrast(rgb, c))
+
+
+def _contrast(rgb: np.ndarray, circle: np.ndarray) -> float:
+    """How far the disc's inner part differs in colour (Lab) from a ring around it, in the
+    ring's standard deviations: a coin stands out, a circle drawn in wood grain does not."""
+    u, v, r = (float(x) for x in circle)
+    h, w = rgb.shape[:2]
+    x0, x1 = max(int(u - 1.8 * r), 0), min(int(u + 1.8 * r) + 1, w)
+    y0, y1 = max(int(v - 1.8 * r), 0), min(int(v + 1.8 * r) + 1, h)
+    lab = cv2.cvtColor(np.ascontiguousarray(rgb[y0:y1, x0:x1]), cv2.COLOR_RGB2LAB)
+    yy, xx = np.mgrid[y0:y1, x0:x1]
+    d = np.hypot(xx - u, yy - v)
+    inner, ring = lab[d < 0.7 * r].astype(float), lab[(d > 1.2 * r) & (d < 1.7 * r)].astype(float)
+    if len(inner) < 10 or len(ring) < 10:
+        return 0.0
+    return float(np.linalg.norm(inner.mean(0) - ring.mean(0)) / (ring.std(0).mean() + 2.0))
+
+
 def _fit_outline(
     edges: _Edges, c: tuple[float, float, float], expected: float
 ) -> tuple[float, float, float]:
@@ -194,14 +224,17 @@ def locate_disc(
     best = np.array([edges.climb(tuple(float(x) for x in c), expected) for c in near])
     rated = edges.support(best)
     k = int(np.argmax(rated - 1e-4 * np.hypot(best[:, 0] - u0, best[:, 1] - v0)))
-    support = float(rated[k])
-    if support < min_support:
-        return None
-    # sub-pixel: a least-squares fit to the outline, kept where it is supported as well
-    u, v, r = (float(x) for x in best[k])
+    circle, support = best[k], float(rated[k])
+    if support < min_support:  # a faint outline (an embossed rim): is there a disc's body?
+        circle = _standing_out(frame.rgb, circle, expected)
+        support = float(edges.support(circle)[0])
+        if _contrast(frame.rgb, circle) < MIN_CONTRAST:
+            return None
+    # sub-pixel: a least-squares fit to the outline, kept where it agrees
+    u, v, r = (float(x) for x in circle)
     fit = _fit_outline(edges, (u, v, r), expected)
     in_range = RADIUS_RANGE[0] * expected <= fit[2] <= RADIUS_RANGE[1] * expected
-    if in_range and edges.support(np.array(fit))[0] >= 0.8 * support:
+    if in_range and math.hypot(fit[0] - u, fit[1] - v) < 2.0:
         u, v, r = fit
     position = ray_on_plane(frame, u, v, prior, normal)
     if position is None:
