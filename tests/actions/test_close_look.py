@@ -81,3 +81,21 @@ def test_cards_are_not_looked_at_twice(scene):
     found = s.find("card")
     picked = s.run(s.tools.pick, PickGoal(found.estimate, found.frame, found.detection.mask))
     assert picked.refinement is None and picked.sucked
+
+
+def test_a_disc_with_a_faint_outline_is_found_by_its_body():
+    """An embossed coin's rim shows little edge; its body still stands out from the table."""
+    rng = np.random.default_rng(5)
+    z = 0.15
+    g = grain(rng)
+    table = np.stack([150 + g, 105 + g, 70 + g], -1)
+    disc = np.zeros((240, 320), np.float32)
+    cv2.circle(disc, (150, 130), round(INFO.fx * 0.0116 / z), 1.0, -1, cv2.LINE_AA)
+    disc = cv2.GaussianBlur(disc, (0, 0), 2.5)[..., None]  # a soft rim
+    image = np.clip(table * (1 - disc) + np.array([205, 170, 100]) * disc, 0, 255)
+    frame = CameraFrame(image.astype(np.uint8), None, INFO, looking_down(z), 0.0)
+    truth = np.array([(150 - INFO.cx) * z / INFO.fx, -(130 - INFO.cy) * z / INFO.fy, 0.0])
+    prior = truth + np.array([0.01, 0.008, 0.0])
+    fix = locate_disc(frame, prior, np.array([0.0, 0.0, 1.0]), 0.0232)
+    assert fix is not None
+    assert np.linalg.norm(fix.position - truth) < 0.0015

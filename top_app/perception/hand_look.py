@@ -102,7 +102,8 @@ class _Edges:
         radii = expected * np.arange(0.85, 1.16, 0.05)
         uu, vv, rr = np.meshgrid(circle[0] + du, circle[1] + du, radii, indexing="ij")
         grid = np.column_stack([uu.ravel(), vv.ravel(), rr.ravel()])
-        return grid[int(np.argmax(self.support(grid)))]
+        support = self.support(grid)
+        return grid[support >= support.max() - 1e-9].mean(axis=0)  # the middle of a tie
 
     def climb(self, circle: tuple[float, float, float], expected: float) -> np.ndarray:
         """:meth:`best_near` repeated from its own answer (a peak up to 12 pixels off)."""
