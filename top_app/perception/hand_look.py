@@ -25,8 +25,8 @@ from top_app.robot.types import CameraFrame
 SEARCH_M = 0.03  # how far from the first estimate the object may be
 MIN_SUPPORT = 0.45  # share of the outline that must show a radial edge
 #: or, for a faint outline (an embossed coin's rim), a body that stands out from the ring
-#: around it by this many of the ring's standard deviations (wood grain: under 2)
-MIN_CONTRAST = 2.5
+#: around it by this many of the ring's standard deviations per channel (wood grain: under 2)
+MIN_CONTRAST = 3.0
 RADIUS_RANGE = (0.75, 1.3)  # of the expected radius in pixels
 OUTLINE_SAMPLES = 48
 MIN_EDGE = 2.0  # lightness change per pixel that counts as an edge (wood grain: about 1)
@@ -117,19 +117,20 @@ class _Edges:
 
 
 def _standing_out(rgb: np.ndarray, circle: np.ndarray, expected: float) -> np.ndarray:
-    """The disc of the expected radius within 5 pixels of ``circle`` whose body stands out
-    most from the ring around it."""
-    grid = [
-        np.array([circle[0] + du, circle[1] + dv, expected])
-        for du in range(-5, 6)
-        for dv in range(-5, 6)
-    ]
-    return max(grid, key=lambda c: _contrast(rgb, c))
+    """The disc of the expected radius near ``circle`` whose body stands out most from the
+    ring around it: a coarse search within 8 pixels, then a fine one around its best."""
+    best = np.array([circle[0], circle[1], expected])
+    for span, step in ((8, 2), (2, 1)):
+        offsets = range(-span, span + 1, step)
+        grid = [best + np.array([du, dv, 0.0]) for du in offsets for dv in offsets]
+        best = max(grid, key=lambda c: _contrast(rgb, c))
+    return best
 
 
 def _contrast(rgb: np.ndarray, circle: np.ndarray) -> float:
-    """How far the disc's inner part differs in colour (Lab) from a ring around it, in the
-    ring's standard deviations: a coin stands out, a circle drawn in wood grain does not."""
+    """How far the disc's inner part differs in colour (Lab) from a ring around it, each
+    channel in the ring's standard deviations: a coin stands out, a circle in wood grain
+    does not."""
     u, v, r = (float(x) for x in circle)
     h, w = rgb.shape[:2]
     x0, x1 = max(int(u - 1.8 * r), 0), min(int(u + 1.8 * r) + 1, w)
@@ -140,7 +141,9 @@ def _contrast(rgb: np.ndarray, circle: np.ndarray) -> float:
     inner, ring = lab[d < 0.7 * r].astype(float), lab[(d > 1.2 * r) & (d < 1.7 * r)].astype(float)
     if len(inner) < 10 or len(ring) < 10:
         return 0.0
-    return float(np.linalg.norm(inner.mean(0) - ring.mean(0)) / (ring.std(0).mean() + 2.0))
+    # per channel: a brass coin on wood differs most in b* (yellow), while the grain's
+    # lightness swings would drown that in a plain colour distance
+    return float(np.linalg.norm((inner.mean(0) - ring.mean(0)) / (ring.std(0) + 1.0)))
 
 
 def _fit_outline(
