@@ -35,6 +35,7 @@ CLEAR_TRIES, CLEAR_WAIT_S = 5, 1.0  # folding waits this often, this long, for a
 FOLD_LOOK_AHEAD_M, FOLD_LOOK_Z_M = 0.5, 0.5  # where the head looks before folding the arm
 BACK_AWAY_M = (0.1, 0.2, 0.3)  # the base backs off this far when the folded arm would collide
 DRIVE_PLAN_S = 3.0  # planning budget of a drive around a table (a long way, a big space)
+FOLDED_TOLERANCE = 0.02  # rad or m: an arm this close to neutral counts as folded
 UNSTICK_BASE_M = 0.05  # a base found inside a table's padding backs off this far, unchecked
 
 
@@ -96,13 +97,17 @@ class NeutralWorker(MovingWorker):
     action = "neutral"
 
     def run(self, goal: NeutralGoal, ctx: GoalContext) -> MoveResult:
-        """Fold the arm; when something is in the way (a person still standing where the arm
-        stopped), wait a moment and look again, ``CLEAR_TRIES`` times at most."""
+        """Fold the arm; when something is in the way or was touched (a person still standing
+        where the arm stopped, or walking into it), wait a moment and look again,
+        ``CLEAR_TRIES`` times at most. An arm already folded has nothing to do."""
+        q = self.mover.q_now()
+        if np.abs(neutral_configuration(q) - q).max() < FOLDED_TOLERANCE:
+            return MoveResult("succeeded", "already folded")
         for attempt in range(CLEAR_TRIES):
             if goal.refresh_scene or attempt > 0:
                 self._look_at_the_fold(ctx)
             motion = self._fold(ctx)
-            blocked = motion.status == "collision" and motion.reason.startswith("obstacle")
+            blocked = motion.status == "collision"  # seen in the way, or touched: wait, retry
             if not blocked or attempt == CLEAR_TRIES - 1:
                 break
             ctx.feedback({"phase": "waiting", "for": "the path to clear", "try": attempt + 1})
@@ -111,14 +116,21 @@ class NeutralWorker(MovingWorker):
         return _end(ctx, motion)
 
     def _look_at_the_fold(self, ctx: GoalContext) -> None:
-        """Look where the folding arm will sweep, just in front of the base, before planning:
-        after a reach across a table the base may stand beside a part of it (a corner) that
-        no earlier frame showed, and the planning scene knows only what was seen."""
+        """Look where the folding arm will sweep, just in front of the base, then back where
+        the head looked: after a reach across a table the base may stand beside a part of it
+        (a corner) no earlier frame showed, and the planning scene knows only what was seen.
+        The table is remembered from the first look; the obstacles come from the second,
+        which also keeps the head on what the path watch was watching (a person passing)."""
         q = self.mover.q_now()
+        head = {
+            k: v for k, v in self.robot.joint_state().as_dict().items() if k.startswith("head_")
+        }
         c, s = math.cos(q[2]), math.sin(q[2])
         ahead = FOLD_LOOK_AHEAD_M
         self.robot.gaze_at(np.array([q[0] + c * ahead, q[1] + s * ahead, FOLD_LOOK_Z_M]),
                            cancel=ctx.cancel_event)  # fmt: skip
+        self.look()
+        self.robot.move_joints(head, cancel=ctx.cancel_event)
         self.look()
 
     def _fold(self, ctx: GoalContext) -> Motion:
