@@ -35,6 +35,7 @@ CLEAR_TRIES, CLEAR_WAIT_S = 5, 1.0  # folding waits this often, this long, for a
 FOLD_LOOK_AHEAD_M, FOLD_LOOK_Z_M = 0.5, 0.5  # where the head looks before folding the arm
 BACK_AWAY_M = (0.1, 0.2, 0.3)  # the base backs off this far when the folded arm would collide
 DRIVE_PLAN_S = 3.0  # planning budget of a drive around a table (a long way, a big space)
+MOVED_M = 0.15  # a base this far from where the scene was seen looks at the fold first
 FOLDED_TOLERANCE = 0.02  # rad or m: an arm this close to neutral counts as folded
 UNSTICK_BASE_M = 0.05  # a base found inside a table's padding backs off this far, unchecked
 
@@ -105,7 +106,9 @@ class NeutralWorker(MovingWorker):
             return MoveResult("succeeded", "already folded")
         for attempt in range(CLEAR_TRIES):
             if goal.refresh_scene or attempt > 0:
-                self._look_at_the_fold(ctx)
+                seen = self.scene.seen_from
+                moved = seen is None or np.linalg.norm(self.mover.q_now()[:2] - seen) > MOVED_M
+                self._look_at_the_fold(ctx) if moved else self.look()
             motion = self._fold(ctx)
             blocked = motion.status == "collision"  # seen in the way, or touched: wait, retry
             if not blocked or attempt == CLEAR_TRIES - 1:
@@ -116,21 +119,14 @@ class NeutralWorker(MovingWorker):
         return _end(ctx, motion)
 
     def _look_at_the_fold(self, ctx: GoalContext) -> None:
-        """Look where the folding arm will sweep, just in front of the base, then back where
-        the head looked: after a reach across a table the base may stand beside a part of it
-        (a corner) no earlier frame showed, and the planning scene knows only what was seen.
-        The table is remembered from the first look; the obstacles come from the second,
-        which also keeps the head on what the path watch was watching (a person passing)."""
+        """Look where the folding arm will sweep, just in front of the base: after a reach
+        across a table the base may stand beside a part of it (a corner) no earlier frame
+        showed, and the planning scene knows only what was seen."""
         q = self.mover.q_now()
-        head = {
-            k: v for k, v in self.robot.joint_state().as_dict().items() if k.startswith("head_")
-        }
         c, s = math.cos(q[2]), math.sin(q[2])
         ahead = FOLD_LOOK_AHEAD_M
         self.robot.gaze_at(np.array([q[0] + c * ahead, q[1] + s * ahead, FOLD_LOOK_Z_M]),
                            cancel=ctx.cancel_event)  # fmt: skip
-        self.look()
-        self.robot.move_joints(head, cancel=ctx.cancel_event)
         self.look()
 
     def _fold(self, ctx: GoalContext) -> Motion:

@@ -125,6 +125,7 @@ class PlanningScene:
         self.voxels: VoxelMap | None = None
         self.frame: CameraFrame | None = None  # the frame the scene was last built from
         self.held: HeldObject | None = None  # what hangs on the cup, as the planner sees it
+        self.seen_from: np.ndarray | None = None  # base x, y when the scene was last seen
 
     def clear(self) -> None:
         """Forget every perceived obstacle (the floor stays)."""
@@ -154,6 +155,7 @@ class PlanningScene:
             voxels = VoxelMap(voxels.keys[~on_robot], voxels.voxel)
         self.clear()
         self.table, self.voxels, self.frame = table, voxels, perceived.frame
+        self.seen_from = None if q is None else np.asarray(q[:2], float).copy()
         if table is not None:
             for k, (centre, half, quat) in enumerate(table_boxes(table)):
                 self.world.add_box(TABLE if k == 0 else f"{TABLE}#{k}", centre, half, quat)
