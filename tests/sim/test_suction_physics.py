@@ -6,6 +6,8 @@ the outcome through the ground-truth module (as scoring will).
 
 from __future__ import annotations
 
+import math
+
 import pybullet as p
 import pytest
 from worlds import UNDER_CUP, descend, lift_for, over, smooth_move
@@ -155,3 +157,28 @@ def test_a_hand_driven_into_a_card_displaces_it(world):
     assert "card" in s.truth.contacts  # no target set: touching the card counts as contact
     assert s.truth.moved_objects() == {"card": pytest.approx(s.truth.displacement("card"))}
     assert s.truth.location("card").kind == "on_table"
+
+
+def test_the_seal_feels_a_hanging_box_s_weight(world):
+    """Lifted, the gelatin box (97 g) loads the seal with its weight, 0.95 N of the 3 N a full
+    seal holds. (It once counted as a push: pybullet gives the constraint's force on the cup,
+    the opposite of the force on the box, and the weight of what hung was never felt.)"""
+    box = {"type": "box", "on": "desk", "at": UNDER_CUP, "yaw_deg": 0}
+    s = world([box])
+    _, sealed = pick(s, cup_above=0.78)
+    assert sealed and s.truth.location("box").kind == "on_cup"
+    s.robot.wait(0.5)
+    assert s.robot.cup.attachment.load == pytest.approx(0.097 * 9.81, rel=0.15)
+
+
+def test_a_cup_tilted_by_a_degree_draws_a_flat_face_in_for_a_full_seal(world):
+    """The first touch of a slightly tilted cup meets part of its rim only; the vacuum pulls
+    the rest of a card's flat face in, so the seal is full, not the first touch's."""
+    s = world([card_at()])
+    over(s.robot, 0.75)
+    s.robot.move_joints({"wrist_flex_joint": -math.pi / 2 + math.radians(1.5)})
+    s.robot.set_suction(True)
+    descend(s.robot, TOP - 0.008)
+    s.robot.wait(0.5)
+    assert s.robot.cup.attachment is not None
+    assert s.robot.cup.attachment.quality == pytest.approx(1.0)

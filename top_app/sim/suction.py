@@ -45,6 +45,9 @@ class SuctionParams:
     detach_distance_m: float = 0.004
     reseal_delay_s: float = 0.3  # a body pulled off cannot seal again at once
     seal_response_s: float = 0.03  # how fast the seal feels a change of load
+    #: the vacuum draws a face that covers the cup flush against the lip: the seal holds what
+    #: lies within the bellows' travel, not just what the first touch met
+    draw_in_m: float = 0.005
 
 
 @dataclass
@@ -97,14 +100,15 @@ class SuctionCup:
         return self.robot.link_pose("suction_cup_link")
 
     # -- seal ------------------------------------------------------------------------------------
-    def measure_seal(self) -> tuple[int | None, float]:
-        """(body, fraction of rim samples on one flat face of it) at the current cup pose."""
+    def measure_seal(self, gap_m: float | None = None) -> tuple[int | None, float]:
+        """(body, fraction of rim samples on one flat face of it within ``gap_m`` of the lip,
+        by default the seal gap) at the current cup pose."""
         pos, quat = self.cup_pose()
         rot = Rotation.from_quat(quat).as_matrix()
         axis = rot[:, 2]
         points = pos + self._samples @ rot[:, :2].T
         starts = points - 0.003 * axis
-        ends = points + self.params.seal_gap_m * axis
+        ends = points + (self.params.seal_gap_m if gap_m is None else gap_m) * axis
         hits = p.rayTestBatch(
             starts.tolist(),
             ends.tolist(),
@@ -182,7 +186,13 @@ class SuctionCup:
         p.changeConstraint(constraint, maxForce=self.holding_force, physicsClientId=self.client)
         rot = Rotation.from_quat(cup_quat)
         com_in_cup = rot.inv().apply(np.array(obj_pos) - cup_pos)
-        self.attachment = Attachment(body, constraint, self.seal_quality, com_in_cup)
+        # the first touch of a cup tilted by a degree meets part of the rim; the vacuum then
+        # pulls the rest of a flat face in (a face that ends under the rim stays partial)
+        drawn, fraction = self.measure_seal(self.params.draw_in_m)
+        quality = self.seal_quality
+        if drawn == body:
+            quality = max(quality, self._quality(body, fraction))
+        self.attachment = Attachment(body, constraint, quality, com_in_cup)
 
     def _cup_com_frame(self) -> tuple[tuple, tuple]:
         state = p.getLinkState(self.robot.id, self._cup_link, physicsClientId=self.client)
@@ -199,8 +209,10 @@ class SuctionCup:
         drift = np.linalg.norm(rot.inv().apply(np.array(obj_pos) - cup_pos) - att.com_in_cup)
         # What the cup supplies to the object (force and torque at the object's centre of
         # mass); torque about the rim levers it open, so it counts through the rim radius.
+        # (pybullet reports the constraint's force and torque on the parent, the cup: a hanging
+        # card gives +0.049 N along the cup's axis, down; on the object they are the opposite)
         applied = p.getConstraintState(att.constraint, physicsClientId=self.client)
-        force, torque = np.array(applied[:3]), np.array(applied[3:6])
+        force, torque = -np.array(applied[:3]), -np.array(applied[3:6])
         axis = rot.as_matrix()[:, 2]
         lever = rot.apply(att.com_in_cup)
         moment = torque + np.cross(lever, force)  # about the cup centre
