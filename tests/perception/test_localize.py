@@ -21,7 +21,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "sim"))
 from desks import DESK, THESIS_POSITIONS, desk_session
 
 from top_app.perception.detector.infer import Detection
-from top_app.perception.localize import localize
+from top_app.perception.localize import _lying_flat, fit_plane, localize
 from top_app.sim.cameras import render
 
 
@@ -102,3 +102,23 @@ def test_a_shiny_coin_is_placed_on_the_table_plane(tmp_path):
     assert est.method == "table_plane"
     assert np.linalg.norm(est.position - truth) < 0.005
     s.close()
+
+
+def test_a_box_top_seen_edge_on_far_away_is_taken_parallel_to_the_table():
+    """0.8 m away the depth tolerance (9.5 mm) spans a box's top seen at a grazing angle and
+    the side below it, and RANSAC's best plane slices through both, 13 degrees off (the cup
+    then met the top at that angle and never sealed). The face is taken parallel to the table
+    and at the top's height, where most of the slice's points lie."""
+    rng = np.random.default_rng(0)
+    ray = np.array([0.8, 0.0, -0.5]) / np.linalg.norm([0.8, 0.0, -0.5])  # noise along the view
+    top = np.column_stack([rng.uniform(-0.0365, 0.0365, 150), rng.uniform(-0.0425, 0.0425, 150),
+                           np.full(150, 0.028)])  # fmt: skip
+    side = np.column_stack([np.full(400, -0.0365), rng.uniform(-0.0425, 0.0425, 400),
+                            rng.uniform(0.0, 0.028, 400)])  # fmt: skip
+    points = np.vstack([top, side]) + np.outer(rng.normal(0, 0.004, 550), ray)
+    centre, normal, _ = fit_plane(points, 0.0095)
+    assert math.degrees(math.acos(normal[2])) > 10.0  # the slice
+    table = (np.zeros(3), np.array([0.0, 0.0, 1.0]))
+    centre, normal = _lying_flat(points, centre, normal, table, 0.0095)
+    assert normal == pytest.approx([0.0, 0.0, 1.0])
+    assert centre[2] == pytest.approx(0.028, abs=0.002)

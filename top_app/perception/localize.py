@@ -26,6 +26,7 @@ THICKNESS = {"card": 0.0008, "box": 0.028, "coin": 0.0023}
 DIAMETER = {"coin": 0.0232}
 MIN_DEPTH_POINTS = 25
 FLAT_PRIOR_DEG = 6.0
+SLICED_DEG = 20.0
 
 
 @dataclass(frozen=True)
@@ -137,6 +138,14 @@ def _plane_axes(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return a, np.cross(normal, a)
 
 
+def _densest_level(heights: np.ndarray, band: float) -> float:
+    """The height most points share within ``band`` (a tie: the higher one)."""
+    levels = np.arange(heights.min(), heights.max() + 1e-4, 0.001)
+    counts = (np.abs(heights[None, :] - levels[:, None]) < band).sum(axis=1)
+    best = levels[int(np.argmax(counts + 1e-3 * np.arange(len(levels))))]
+    return float(np.median(heights[np.abs(heights - best) < band]))
+
+
 def _lying_flat(
     points: np.ndarray,
     centre: np.ndarray,
@@ -146,14 +155,24 @@ def _lying_flat(
 ) -> tuple[np.ndarray, np.ndarray]:
     """A top face within ``FLAT_PRIOR_DEG`` of the table's normal is taken as parallel to it:
     tiny flat objects lie flat, and the table's plane, fitted to thousands of points, gives a
-    better normal than a few hundred on a card (a box's top came out 3 degrees off)."""
+    better normal than a few hundred on a card (a box's top came out 3 degrees off). Up to
+    ``SLICED_DEG`` the fit is taken for a slice through the top and the side below it: far
+    away, the depth tolerance spans a box's top seen at a grazing angle and its side, and a
+    plane through both came out 10 to 16 degrees off; the top is then the level most of the
+    slice's points share (a side spreads its points over its height)."""
     t_normal = np.asarray(table[1], float) / np.linalg.norm(table[1])
     angle = math.degrees(math.acos(float(np.clip(normal @ t_normal, -1.0, 1.0))))
-    if angle > FLAT_PRIOR_DEG:
+    if angle > SLICED_DEG:
         return centre, normal
-    near = points[np.abs((points - centre) @ normal) < inlier_m]
-    height = float(np.median(near @ t_normal)) if len(near) else float(centre @ t_normal)
-    return centre + (height - float(centre @ t_normal)) * t_normal, t_normal
+    near = np.abs((points - centre) @ normal) < inlier_m
+    if not near.any():
+        return centre, t_normal
+    heights = points[near] @ t_normal
+    if angle <= FLAT_PRIOR_DEG:
+        level = float(np.median(heights))
+    else:
+        level = _densest_level(heights, max(0.002, inlier_m / 4))
+    return centre + (level - float(centre @ t_normal)) * t_normal, t_normal
 
 
 def localize(
