@@ -19,7 +19,7 @@ import numpy as np
 from actions.motion import Motion, MovingWorker, touch_monitor
 from actions.refine import refine_over
 from actions.worker import GoalContext
-from top_app.perception.localize import THICKNESS, ObjectEstimate
+from top_app.perception.localize import THICKNESS, ObjectEstimate, nominal_size
 from top_app.perception.scene import perceive_scene, target_exclusion
 from top_app.planning.cartesian import back_off, descend
 from top_app.planning.scene import TABLE, HeldObject
@@ -87,10 +87,7 @@ class PickWorker(MovingWorker):
     def run(self, goal: PickGoal, ctx: GoalContext) -> PickResult:
         est = goal.estimate
         self.scene.detach()
-        self.scene.update(
-            perceive_scene(goal.frame, target=est, target_mask=goal.mask), self.mover.q_now()
-        )
-        self.mover.watch_exclude = [target_exclusion(est, margin=0.03)]
+        self._perceive(goal, est)
         normal = np.asarray(est.normal, float) / np.linalg.norm(est.normal)
         pregrasp = np.asarray(est.position, float) + normal * self.settings.approach_offset_m
         result = PickResult("no_plan")
@@ -101,7 +98,8 @@ class PickWorker(MovingWorker):
             return self._failed(result, motion, ctx)
         cup = self.robot.link_pose("suction_cup_link").position
         result.cup_error_m = float(np.linalg.norm(cup - pregrasp))
-        if 0 < max(est.extent) < self.settings.refine_below_m:
+        size = nominal_size(est.label) or max(est.extent)
+        if 0 < size < self.settings.refine_below_m:
 
             def replan(centre: np.ndarray) -> Motion:
                 hover = centre + normal * self.settings.approach_offset_m
@@ -116,7 +114,19 @@ class PickWorker(MovingWorker):
                 result.outcome, result.reason = "not_there", look.reason
                 return result
             goal = replace(goal, estimate=look.estimate)
+            if look.seen:  # the planning scene leaves out the object where it really is
+                self._perceive(goal, look.estimate)
         return self._descend_and_lift(goal, result, ctx)
+
+    def _perceive(self, goal: PickGoal, est: ObjectEstimate) -> None:
+        """The planning scene from the frame the object was found in, the object left out: by
+        its mask and by its footprint where ``est`` puts it (a partial mask leaves the rest of
+        a box in the voxels, where the descent would stop on it, until a close look corrects
+        the estimate)."""
+        self.scene.update(
+            perceive_scene(goal.frame, target=est, target_mask=goal.mask), self.mover.q_now()
+        )
+        self.mover.watch_exclude = [target_exclusion(est, margin=0.03)]
 
     def _hover(
         self,

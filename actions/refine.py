@@ -1,31 +1,81 @@
-"""The pick's close look: from the hover, the hand camera re-locates a small object and the cup
+"""The pick's close look: from the hover, the hand camera re-locates the object and the cup
 moves over its centre before the descent.
 
 This is the thesis's own proposal for the coin it never picked: the head camera's estimate of
 a 23 mm coin can be a centimetre off, the cup is 18 mm wide and must land within a few
 millimetres of the centre to seal. Each look measures the offset between the cup's target
 and the object's centre; the cup moves by it in a straight, checked line, and the next look
-confirms it (or corrects again) until the offset is under ``DONE_M``.
+confirms it (or corrects again) until the offset is under the object's tolerance. Cards and
+boxes (looked at where ``refine_below_m`` admits them) get the rectangle locator: near a
+table's edge their first estimate comes out a few millimetres off.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from typing import Protocol
 
 import numpy as np
 
 from actions.motion import Motion, Mover
 from actions.worker import GoalContext
-from top_app.perception.hand_look import SEARCH_M, locate_disc
-from top_app.perception.localize import DIAMETER, ObjectEstimate
+from top_app.perception.hand_look import locate_disc, locate_rectangle
+from top_app.perception.localize import DIAMETER, FOOTPRINT, ObjectEstimate
 from top_app.planning.cartesian import move_cup
 from top_app.robot.interface import Robot
+from top_app.robot.types import CameraFrame
 
 MAX_LOOKS = 3
 SETTLE_S = 0.15  # the hand stops swinging before the picture
-DONE_M = 0.0008  # an offset this small is not worth a move
+#: offsets this small are not worth a move: a coin must be sealed within a few millimetres of
+#: its centre; a card or a box top seals anywhere the cup is 9 mm inside its sides, and
+#: centring it to 3 mm keeps the held load balanced
+DONE_M = {"disc": 0.0008, "rectangle": 0.003}
 CORRECTION_SPEED = 0.03  # m/s
+IMPLAUSIBLE_M = 0.04  # a fix this far from the cup is another object's, not the estimate's
+
+
+class Fix(Protocol):
+    """A locator's answer: the face's centre in the map frame (a rectangle's also has a yaw)."""
+
+    position: np.ndarray
+
+    def summary(self) -> dict: ...
+
+
+@dataclass(frozen=True)
+class Locator:
+    """How the hand camera finds one class: ``locate(frame, prior)`` gives a fix (with a
+    ``position``, maybe a ``yaw``) or None. ``verifies``: a miss means nothing is there (the
+    coin's detector fires on wood grain; a card's never does, so a card's miss is the
+    locator's and the first estimate stands)."""
+
+    shape: str
+    locate: Callable[[CameraFrame, np.ndarray], Fix | None]
+    verifies: bool
+    size: tuple[float, float]  # the top face's extent (long, short): the estimate's once seen
+
+    @property
+    def done_m(self) -> float:
+        return DONE_M[self.shape]
+
+
+def locator_for(estimate: ObjectEstimate) -> Locator | None:
+    """The close-range locator for the estimate's class, None where its shape is not known."""
+    normal = np.asarray(estimate.normal, float) / np.linalg.norm(estimate.normal)
+    if estimate.label in DIAMETER:
+        d = DIAMETER[estimate.label]
+        return Locator("disc", lambda f, prior: locate_disc(f, prior, normal, d), True, (d, d))
+    if estimate.label in FOOTPRINT:
+        size, yaw = FOOTPRINT[estimate.label], estimate.yaw
+        return Locator(
+            "rectangle",
+            lambda frame, prior: locate_rectangle(frame, prior, normal, yaw, size),
+            False,
+            size,
+        )
+    return None
 
 
 @dataclass
@@ -38,20 +88,26 @@ class CloseLook:
     residual_m: float | None = None  # the last look's cup-to-centre offset, if it needed no move
     motion: Motion | None = None  # a correction move that failed
     reason: str = ""
+    verifies: bool = True  # whether a first look that sees nothing means nothing is there
 
     @property
     def ok(self) -> bool:
         return self.motion is None or self.motion.ok
 
     @property
+    def seen(self) -> bool:
+        return any(look.get("seen") for look in self.looks)
+
+    @property
     def absent(self) -> bool:
-        """The very first look saw no such object: it is not where it was thought to be."""
-        return bool(self.looks) and not any(look.get("seen") for look in self.looks)
+        """The very first look saw no such object, and the locator is one that would have: it
+        is not where it was thought to be."""
+        return self.verifies and bool(self.looks) and not self.seen
 
     def summary(self) -> dict:
         return {
             "looks": len(self.looks),
-            "seen": any(look.get("seen") for look in self.looks),
+            "seen": self.seen,
             "correction_mm": [round(1000 * float(c), 2) for c in self.correction],
             "correction_norm_mm": round(1000 * float(np.linalg.norm(self.correction)), 2),
             "residual_mm": None if self.residual_m is None else round(1000 * self.residual_m, 2),
@@ -81,15 +137,16 @@ def refine_over(
     over the object's centre; the estimate comes back corrected. ``replan(centre)`` plans and
     executes a motion to the hover above ``centre``, for corrections no straight line makes."""
     out = CloseLook(estimate)
-    diameter = DIAMETER.get(estimate.label)
-    if diameter is None:
+    locator = locator_for(estimate)
+    if locator is None:
         out.reason = f"no close-range locator for {estimate.label}"
         return out
+    out.verifies = locator.verifies
     normal = np.asarray(estimate.normal, float) / np.linalg.norm(estimate.normal)
     for k in range(MAX_LOOKS):
         ctx.check_cancel()
         robot.wait(SETTLE_S)
-        fix = locate_disc(robot.hand_camera(), out.estimate.position, normal, diameter)
+        fix = locator.locate(robot.hand_camera(), out.estimate.position)
         if fix is None:
             out.looks.append({"look": k + 1, "seen": False})
             out.reason = f"not seen by the hand camera on look {k + 1}: the last estimate stands"
@@ -102,10 +159,13 @@ def refine_over(
         out.looks.append(
             {"look": k + 1, "seen": True, "offset_mm": round(1000 * distance, 2), **fix.summary()}
         )
-        if distance > SEARCH_M:
+        if distance > IMPLAUSIBLE_M:
             out.reason = f"implausible offset on look {k + 1}: the last estimate stands"
             return out
-        if distance < DONE_M:
+        out.correction = out.correction + (fix.position - out.estimate.position)
+        yaw = getattr(fix, "yaw", out.estimate.yaw)  # a rectangle's sides, measured closer
+        out.estimate = replace(out.estimate, position=fix.position, yaw=yaw, extent=locator.size)
+        if distance < locator.done_m:
             out.residual_m = distance
             return out
         ctx.feedback({"phase": "refine", "look": k + 1, "offset_mm": 1000 * distance})
@@ -131,7 +191,5 @@ def refine_over(
         if not motion.ok:
             out.motion, out.reason = motion, f"correction move: {motion.reason}"
             return out
-        out.correction = out.correction + (fix.position - out.estimate.position)
-        out.estimate = replace(out.estimate, position=fix.position)
     out.reason = f"still moving after {MAX_LOOKS} looks"
     return out

@@ -71,7 +71,7 @@ class TopContext:
 
     def threshold_for(self, label: str) -> float:
         """The detection threshold for ``label``: lower where the close look verifies it."""
-        if label in DIAMETER and self.tools.settings.refine_below_m > 0:
+        if label in DIAMETER and DIAMETER[label] < self.tools.settings.refine_below_m:
             return min(self.detection_threshold, self.verified_threshold)
         return self.detection_threshold
 

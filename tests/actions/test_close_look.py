@@ -4,31 +4,23 @@ would miss (the cup is 18 mm wide, the coin 23 mm)."""
 
 from __future__ import annotations
 
+import sys
 from dataclasses import replace
+from pathlib import Path
 
 import cv2
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "perception"))
+
+from drawn import INFO, grain, looking_down
 
 from actions.pick import PickGoal
 from top_app.perception.hand_look import locate_disc
-from top_app.robot.types import CameraFrame, CameraInfo, Pose
+from top_app.robot.types import CameraFrame
 
-INFO = CameraInfo(320, 240, 210.0, 210.0, 160.0, 120.0, near=0.01, far=2.0)
 COIN = {"type": "coin", "surface": "smooth", "on": "desk", "at": [-0.05, 0.05]}
-
-
-def grain(rng: np.random.Generator) -> np.ndarray:
-    """Wood-like streaks: noise blurred far more along the rows than across them."""
-    noise = rng.normal(0, 18, (240, 320)).astype(np.float32)
-    return cv2.GaussianBlur(noise, (0, 0), sigmaX=9.0, sigmaY=1.5)
-
-
-def looking_down(height: float) -> Pose:
-    """A camera ``height`` above the origin looking straight down (optical z = -map z)."""
-    quat = Rotation.from_euler("x", 180, degrees=True).as_quat()
-    return Pose(np.array([0.0, 0.0, height]), quat)
 
 
 @pytest.mark.parametrize("shift_mm", [(0.0, 0.0), (12.0, -7.0), (-15.0, 10.0)])
@@ -73,6 +65,23 @@ def test_a_coin_estimate_off_by_one_and_a_half_cm_is_corrected_before_the_descen
     assert np.linalg.norm(correction + shift[:2]) < 0.004  # it undid the shift
     assert picked.sucked, picked.summary()
     assert s.truth.cup_offset(coin) < 0.003  # the cup sealed near the coin's centre
+
+
+def test_a_card_estimate_a_centimetre_off_is_corrected_when_cards_get_the_close_look(scene):
+    """With ``refine_below_m`` raised over a card's size, the rectangle locator moves the cup
+    from a first estimate 12 mm off to within 2 mm of the card's centre."""
+    card = {"type": "card", "on": "desk", "at": [-0.05, 0.05], "yaw_deg": 90}
+    s = scene([card], settings={"refine_below_m": 0.12})
+    found = s.find("card")
+    (name,) = [n for n, b in s.session.sim.bodies.items() if b.type == "card"]
+    shift = np.array([-0.007, 0.01, 0.0])
+    off = replace(found.estimate, position=found.estimate.position + shift)
+    picked = s.run(s.tools.pick, PickGoal(off, found.frame, found.detection.mask))
+    look = picked.refinement
+    assert look is not None and look["seen"] and look["looks"] >= 2, look
+    assert np.linalg.norm(np.array(look["correction_mm"][:2]) / 1000 + shift[:2]) < 0.004
+    assert picked.sucked, picked.summary()
+    assert s.truth.cup_offset(name) < 0.002
 
 
 def test_cards_are_not_looked_at_twice(scene):

@@ -24,6 +24,8 @@ from top_app.robot.types import CameraFrame
 THICKNESS = {"card": 0.0008, "box": 0.028, "coin": 0.0023}
 #: the round ones among them, by diameter: what the hand camera's disc locator looks for
 DIAMETER = {"coin": 0.0232}
+#: the rectangular top faces (long, short side): what its rectangle locator looks for
+FOOTPRINT = {"card": (0.086, 0.054), "box": (0.085, 0.073)}
 MIN_DEPTH_POINTS = 25
 FLAT_PRIOR_DEG = 6.0
 SLICED_DEG = 20.0
@@ -53,6 +55,13 @@ class ObjectEstimate:
             "method": self.method,
             "score": self.score,
         }
+
+
+def nominal_size(label: str) -> float | None:
+    """The class's largest top-face dimension (m), where the class's shape is known."""
+    if label in DIAMETER:
+        return DIAMETER[label]
+    return max(FOOTPRINT[label]) if label in FOOTPRINT else None
 
 
 def depth_tolerance(distance: float, fx: float, baseline: float = 0.075) -> float:

@@ -1,4 +1,4 @@
-"""A close look with the hand camera: re-locate a small round object (a coin) from the hover.
+"""The close look's disc locator: re-locate a small round object (a coin) from the hover.
 
 Why: from the head camera, 0.5 to 1 m away, a 23 mm coin is 20 pixels wide and the depth of a
 shiny coin is missing, so its first estimate can be a centimetre off, and the cup (18 mm) must
@@ -19,7 +19,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from top_app.perception.pointcloud import camera_to_map, project
+from top_app.perception.hand_look.plane import ray_on_plane
+from top_app.perception.pointcloud import project
 from top_app.robot.types import CameraFrame
 
 SEARCH_M = 0.03  # how far from the first estimate the object may be
@@ -51,20 +52,6 @@ class DiscFix:
             "support": round(self.support, 3),
             "candidates": self.candidates,
         }
-
-
-def ray_on_plane(
-    frame: CameraFrame, u: float, v: float, point: np.ndarray, normal: np.ndarray
-) -> np.ndarray | None:
-    """Where pixel (u, v)'s ray meets the plane through ``point`` with ``normal``."""
-    info = frame.info
-    direction = np.array([[(u - info.cx) / info.fx, (v - info.cy) / info.fy, 1.0]])
-    d = camera_to_map(direction, frame)[0] - frame.pose.position
-    denom = float(d @ normal)
-    if abs(denom) < 1e-9:
-        return None
-    t = float((point - frame.pose.position) @ normal) / denom
-    return frame.pose.position + t * d if t > 0 else None
 
 
 class _Edges:
