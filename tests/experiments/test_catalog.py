@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from top_app.experiments.catalog import EXPERIMENTS, build_tries, try_seed
-from top_app.experiments.layouts import CROSSING, THESIS_POSITIONS
+from top_app.experiments.layouts import CROSSING, DESK, THESIS_POSITIONS
 from top_app.missions.checks import footprint
 from top_app.missions.loader import load_mission
 from top_app.missions.schema import ObjectSpec
@@ -22,6 +22,10 @@ THE_NAMES = [
     "exp5_tilted",
     "coin",
     "coin_smooth",
+    "edge_card",
+    "edge_card_look",
+    "edge_box",
+    "edge_box_look",
     "card_on_box",
     "crowded",
     "person_crossing",
@@ -105,7 +109,9 @@ def test_seeds_depend_on_the_try_not_on_what_runs_beside_it():
     same = [t for t in everything if t.experiment == "exp3_spam_front"]
     assert [(t.seed, t.mission) for t in alone] == [(t.seed, t.mission) for t in same]
     assert [t.id for t in everything] == list(range(len(everything)))
-    assert len({t.seed for t in everything}) == len(everything)
+    # distinct, except that a twin repeats its base experiment's seeds
+    own = [t for t in everything if not EXPERIMENTS[t.experiment].twin]
+    assert len({t.seed for t in own}) == len(own)
     assert try_seed(5, "exp3_spam_front", "fixed", 0) != try_seed(6, "exp3_spam_front", "fixed", 0)
     # the randomised layouts differ from try to try
     layouts = [t.mission["world"]["objects"][0]["at"] for t in alone if t.series == "random"]
@@ -141,3 +147,36 @@ def test_the_fixed_layouts_are_those_of_the_thesis_missions(tmp_path):
         assert ours.world.tables == theirs.world.tables, name
         assert ours.settings == theirs.settings, name
         assert ours.map == theirs.map and ours.tasks == theirs.tasks, name
+
+
+@pytest.mark.parametrize(
+    ("base", "twin"), [("edge_card", "edge_card_look"), ("edge_box", "edge_box_look")]
+)
+def test_a_twin_repeats_its_base_tries_with_the_close_look_only(base, twin):
+    """Same layouts, same seeds, try by try; the settings differ in refine_below_m alone."""
+    ours, theirs = (build_tries([n], trials=5, random=8, base_seed=3) for n in (base, twin))
+    assert len(ours) == len(theirs) == 13
+    for a, b in zip(ours, theirs, strict=True):
+        assert a.seed == b.seed and a.mission["world"] == b.mission["world"]
+        changed = {
+            k
+            for k in a.mission["settings"]
+            if a.mission["settings"][k] != b.mission["settings"].get(k)
+        }
+        assert changed | (set(b.mission["settings"]) - set(a.mission["settings"])) == {
+            "refine_below_m"
+        }
+        assert b.mission["settings"]["refine_below_m"] > 0.086  # over a card's or a box's size
+
+
+@pytest.mark.parametrize("kind", ["card", "box"])
+def test_edge_layouts_put_the_nearest_side_near_an_edge_and_the_centre_on_the_desk(kind):
+    """Each object's nearest side lies from 8 mm over an edge to 15 mm inside it."""
+    size = {"card": (0.086, 0.054, 0.0008), "box": (0.085, 0.073, 0.028)}[kind]
+    hx, hy = DESK["size"][0] / 2, DESK["size"][1] / 2
+    for t in build_tries([f"edge_{kind}"], trials=5, random=30):
+        (o,) = t.mission["world"]["objects"]
+        x, y = footprint(ObjectSpec.model_validate(o), size).T
+        gaps = (hx - x.max(), hx + x.min(), hy - y.max(), hy + y.min())  # to each edge
+        assert -0.0081 <= min(gaps) <= 0.0151, (t.key, gaps)
+        assert abs(o["at"][0]) < hx and abs(o["at"][1]) < hy

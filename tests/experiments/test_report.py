@@ -74,6 +74,27 @@ def test_report_tables_totals_and_the_thesis_beside_them(tmp_path):
     assert png.read_bytes()[:8] == PNG
 
 
+def test_twins_are_compared_try_by_try():
+    """The close-look twin loses try 2 and wins try 3 of its base, and takes 10 % longer on
+    the tries both finish whole; the table says so."""
+
+    def runner(t):
+        twin = t.experiment.endswith("_look")
+        fails = t.index == (1 if twin else 2)
+        report = fake_report(MISSED if fails else ALL, "no_seal" if fails else None)
+        report["sim_time_s"] = 13.2 if twin else 12.0
+        return result_of(t, report, categories(t.experiment), 1.0)
+
+    tries = build_tries(["edge_card", "edge_card_look"], trials=4)
+    results = run_tries(tries, 1, progress=False, runner=runner)
+    text = render(results, {"options": {"seed": 0}, "planned_tries": len(tries), "complete": True})
+    section = text.split("## Twin experiments")[1].split("\n## ")[0]
+    row = "| edge_card / edge_card_look | fixed | 4 | 3 / 3 | 1 / 1 | 12.0 / 13.2 s (+10.0 %) |"
+    assert row in section
+    assert "+1.20 s" in section
+    assert "## Twin experiments" not in render(results[:4], {"options": {}})  # no twin, no table
+
+
 def test_results_file_keeps_every_finished_try(tmp_path):
     tries = build_tries(["exp1_card"], trials=1)
     store = ResultsFile(tmp_path / "results.json", {"trials": 1}, len(tries))

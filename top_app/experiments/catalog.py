@@ -44,6 +44,14 @@ class Experiment:
     then: str = "hold"
     thesis: bool = False  # one of the thesis's experiments 1 to 5
     note: str = ""  # what the report says about the set-up
+    settings: dict[str, Any] = dataclasses.field(default_factory=dict)  # over the missions'
+    #: the experiment whose layouts and seeds this one repeats with other settings: the
+    #: pair differs in nothing else, try by try
+    twin: str = ""
+
+    @property
+    def seed_name(self) -> str:
+        return self.twin or self.name
 
 
 NOTES = {
@@ -60,6 +68,14 @@ NOTES = {
     "person_crossing": "A person (a 0.36 m wide cylinder) walks at 1.4 m/s across the front "
     "of the desk, 0.42 m from the robot, in front of its centre line 1.5 s into the run, "
     "while the arm moves to the pre-grasp.",
+    "edge_card": "The card's nearest side 8 mm over to 15 mm inside an edge, where the head "
+    "camera's depth of it breaks up; the robot's default settings (no close look for cards).",
+    "edge_card_look": "The same tries as edge_card (layouts and seeds), with the hand "
+    "camera's close look before the descent (refine_below_m 0.12).",
+    "edge_box": "The box's nearest side 8 mm over to 15 mm inside an edge; the default "
+    "settings (no close look for boxes).",
+    "edge_box_look": "The same tries as edge_box (layouts and seeds), with the close look "
+    "(refine_below_m 0.12).",
     "controller_faults": "Controller failures are drawn per executed trajectory at 0.067 (3 in "
     "the thesis's 45 tries); a try executes several trajectories, so more tries meet one "
     "than the thesis's 3 in 45.",
@@ -124,6 +140,10 @@ def _random_coin(surface: str) -> Callable[[np.random.Generator], list[dict]]:
     return lambda rng: [L.Desk(rng).draw("coin", L.CARD_X, L.CARD_Y, surface=surface)]
 
 
+def _edges(type_: str) -> Fixed:
+    return lambda n: [Layout(label, L.world([o]), type_) for label, o in L.edge_objects(type_)(n)]
+
+
 def _card_on_box(n: int) -> list[Layout]:
     return [Layout("on the box", L.world(L.card_on_box(L.alternate(k)))) for k in range(n)]
 
@@ -136,6 +156,8 @@ BOX_WORLD = {"storage_box": L.STORAGE_BOX}
 PERSON_WORLD = {"person": {"at": "handover"}}
 CROSSING_WORLD = {"events": [L.CROSSING]}
 LAY_DOWN_CARD = [L.card((-0.05, 0.05), 90, "front")]
+#: the close look for cards and boxes too (the default looks only at objects under 4 cm)
+LOOK_AT_ALL = {"refine_below_m": 0.12}
 
 EXPERIMENTS: dict[str, Experiment] = {
     e.name: e
@@ -159,6 +181,16 @@ EXPERIMENTS: dict[str, Experiment] = {
         Experiment("coin_smooth", "smooth-faced coin picked and laid into the storage box",
                    _coins("smooth", **BOX_WORLD),
                    _rand(_random_coin("smooth"), "coin", **BOX_WORLD), then="lay_down"),
+        Experiment("edge_card", "card near the desk's edges", _edges("card"),
+                   _rand(L.random_at_edge("card"))),
+        Experiment("edge_card_look", "card near the desk's edges, with the close look",
+                   _edges("card"), _rand(L.random_at_edge("card")), settings=LOOK_AT_ALL,
+                   twin="edge_card"),
+        Experiment("edge_box", "gelatin box near the desk's edges", _edges("box"),
+                   _rand(L.random_at_edge("box"), "box")),
+        Experiment("edge_box_look", "gelatin box near the desk's edges, with the close look",
+                   _edges("box"), _rand(L.random_at_edge("box"), "box"), settings=LOOK_AT_ALL,
+                   twin="edge_box"),
         Experiment("card_on_box", "card lying on the gelatin box", _card_on_box,
                    _rand(L.random_card_on_box), obstacles=True),
         Experiment("crowded", "crowded desk: card, two boxes, coin, spam, mustard",
@@ -216,7 +248,7 @@ def mission(exp: Experiment, layout: Layout, series: str, index: int, seed: int)
             "map": lab_map(),
             "world": layout.world,
             "faults": faults,
-            "settings": settings(),
+            "settings": {**settings(), **exp.settings},
             "tasks": [{"pick": layout.target, "then": exp.then}],
         }
     )
@@ -249,7 +281,7 @@ def build_tries(
                 continue
             layouts = exp.fixed(count) if series == "fixed" else [None] * count
             for index, layout in enumerate(layouts):
-                seed = try_seed(base_seed, exp.name, series, index)
+                seed = try_seed(base_seed, exp.seed_name, series, index)
                 if layout is None:  # drawn from the try's seed (kept apart from the sim's)
                     drawn = exp.random(np.random.default_rng([seed, 0x1A7]))
                     layout = Layout(describe(drawn), drawn.world, drawn.target, drawn.extra)

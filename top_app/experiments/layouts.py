@@ -15,7 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from top_app.experiments.placing import UPRIGHT_YAW, Desk, beside, obj
+from top_app.experiments.placing import DESK_HALF, UPRIGHT_YAW, Desk, beside, obj
+from top_app.sim.object_catalog import object_type
 
 DESK: dict[str, Any] = {"name": "desk", "x": 0.60, "y": 0.0, "yaw_deg": 0, "size": [0.4, 0.8, 0.72]}
 STORAGE_BOX: dict[str, Any] = {
@@ -42,6 +43,14 @@ CROSSING: dict[str, Any] = {
     "type": "person_crossing", "at_s": 0.65, "from": [0.42, -1.2], "to": [0.42, 1.2], "speed": 1.4
 }  # fmt: skip
 CROSSING_CLEAR_X = 0.06  # a card's centre behind this (desk top x) is clear of the walker
+#: the desk's edges: outward normal and the direction along the edge (yaw, degrees), and the
+#: span along it where the viewpoints see an object (the right edge is at the edge of the head
+#: camera's view from view_desk, and no other viewpoint looks at it)
+EDGES: dict[str, tuple[tuple[float, float], float, tuple[float, float]]] = {
+    "front": ((-1.0, 0.0), 90.0, (-0.25, 0.25)),
+    "back": ((1.0, 0.0), 90.0, (-0.2, 0.2)),
+    "left": ((0.0, 1.0), 0.0, (-0.08, 0.14)),
+}
 
 
 @dataclass(frozen=True)
@@ -163,6 +172,62 @@ def random_card_on_box(rng: np.random.Generator) -> list[dict[str, Any]]:
     top = {"type": "card", "on": "box", "at": [round(dx, 4), round(dy, 4)],
            "yaw_deg": round(float(rng.uniform(-10, 10)), 2), "side": desk.side()}  # fmt: skip
     return [box, top]
+
+
+def at_edge(
+    type_: str, edge: str, along: float, gap: float, turn_deg: float = 0.0, **extra: Any
+) -> dict[str, Any]:
+    """An object whose nearest side lies ``gap`` inside the desk's ``edge`` (negative: it hangs
+    over), ``along`` the edge from the desk's centre line, its long side turned ``turn_deg``
+    from the edge's direction."""
+    (nx, ny), edge_yaw, _ = EDGES[edge]
+    yaw = edge_yaw + turn_deg
+    length, width = object_type(type_).size_m[:2]
+    psi = np.radians(yaw)
+    # the rectangle's half-extent along the edge's normal
+    reach = abs(length / 2 * (np.cos(psi) * nx + np.sin(psi) * ny))
+    reach += abs(width / 2 * (-np.sin(psi) * nx + np.cos(psi) * ny))
+    half = DESK_HALF[0] if nx else DESK_HALF[1]
+    depth = half - gap - reach  # the centre's distance from the desk's centre, along the normal
+    at = (float(nx * depth + abs(ny) * along), float(ny * depth + abs(nx) * along))
+    return obj(type_, at, yaw, **extra)
+
+
+def random_at_edge(type_: str) -> Callable[[np.random.Generator], list[dict[str, Any]]]:
+    """Near one of the desk's edges, seen from a viewpoint: the nearest side from 8 mm over the
+    edge to 15 mm inside it, the long side along the edge or across it (within 15 degrees)."""
+
+    def draw(rng: np.random.Generator) -> list[dict[str, Any]]:
+        edge = str(rng.choice(list(EDGES), p=[0.4, 0.3, 0.3]))
+        along = float(rng.uniform(*EDGES[edge][2]))
+        turn = float(rng.choice([0.0, 90.0]) + rng.uniform(-15.0, 15.0))
+        extra = {"side": "front" if rng.random() < 0.5 else "back"} if type_ == "card" else {}
+        return [at_edge(type_, edge, along, float(rng.uniform(-0.008, 0.015)), turn, **extra)]
+
+    return draw
+
+
+def edge_objects(type_: str) -> Callable[[int], list[tuple[str, dict[str, Any]]]]:
+    """Five places near the edges, one per try in turn: the front edge with the long side
+    along it and across it hanging 5 mm over, near the front-left corner, the right and the
+    back edge."""
+    places = (
+        ("front, along", "front", 0.0, 0.005, 0.0),
+        ("front, across, 5 mm over", "front", 0.1, -0.005, 90.0),
+        ("front, left corner", "front", 0.24, 0.005, 0.0),
+        ("left, along", "left", 0.05, 0.005, 0.0),
+        ("back, along", "back", -0.05, 0.01, 0.0),
+    )
+
+    def layouts(n: int) -> list[tuple[str, dict[str, Any]]]:
+        out = []
+        for i in range(n):
+            label, edge, along, gap, turn = places[i % len(places)]
+            extra = {"side": alternate(i // len(places))} if type_ == "card" else {}
+            out.append((label, at_edge(type_, edge, along, gap, turn, **extra)))
+        return out
+
+    return layouts
 
 
 def random_beside(target: str) -> Callable[[np.random.Generator], list[dict[str, Any]]]:

@@ -15,6 +15,7 @@ from typing import Any
 
 from top_app.experiments.catalog import EXPERIMENTS, ROOT, SETTINGS_FILE, settings
 from top_app.experiments.layouts import THESIS_POSITIONS
+from top_app.experiments.paired import HEAD, pair_row, twins
 from top_app.experiments.series import (
     Result,
     Series,
@@ -123,6 +124,23 @@ def summary_table(groups: Sequence[Series]) -> list[str]:
     return _table(head, rows)
 
 
+def twins_section(groups: Sequence[Series]) -> list[str]:
+    """Twin experiments side by side (the same tries under other settings), if any ran."""
+    pairs = twins(groups)
+    if not pairs:
+        return []
+    return [
+        "## Twin experiments: the same tries under other settings",
+        "",
+        "Each twin repeats its base experiment's layouts and seeds with other robot settings "
+        "(the experiments' notes say which), so a difference is the settings' alone. Robot "
+        "time compares the tries that both finished without a deduction; the cup-to-centre "
+        "offset is from ground truth, for the tries whose object reached the cup.",
+        "",
+        *_table(HEAD, [pair_row(base, twin) for base, twin in pairs]),
+    ]
+
+
 def timing_lines(results: Sequence[Result]) -> list[str]:
     if not results:
         return ["No try finished.", ""]
@@ -172,6 +190,7 @@ def render(results: Sequence[Result], meta: dict[str, Any]) -> str:
         "## Summary",
         "",
         *summary_table(groups),
+        *twins_section(groups),
     ]
     for name, exp in EXPERIMENTS.items():
         mine = [g for g in groups if g.experiment == name]
