@@ -171,6 +171,23 @@ def test_the_seal_feels_a_hanging_box_s_weight(world):
     assert s.robot.cup.attachment.load == pytest.approx(0.097 * 9.81, rel=0.15)
 
 
+def test_a_box_carried_with_the_cup_face_upright_stays_on(world):
+    """In the carry pose the cup's face stands upright: the box's weight is a shear on the lip
+    (0.95 N of the 2.4 N its friction holds) and a peel through its centre of mass, 15 mm out
+    (1.5 N of the 3 N the vacuum holds). Counted as one sum, the two tore it off at the fold
+    that the thesis's robot carried it through 34 times in 35."""
+    box = {"type": "box", "on": "desk", "at": UNDER_CUP, "yaw_deg": 0}
+    s = world([box])
+    _, sealed = pick(s, cup_above=0.78)
+    assert sealed
+    carry = {"arm_flex_joint": 0.0, "arm_roll_joint": -1.57, "wrist_flex_joint": -1.57}
+    smooth_move(s.robot, {"arm_lift_joint": 0.3, **carry}, 3.0)
+    s.robot.wait(1.0)
+    assert s.truth.location("box").kind == "on_cup"
+    att = s.robot.cup.attachment
+    assert att.shear == pytest.approx(0.95, abs=0.1)  # the weight, along the lip
+
+
 def test_a_cup_tilted_by_a_degree_draws_a_flat_face_in_for_a_full_seal(world):
     """The first touch of a slightly tilted cup meets part of its rim only; the vacuum pulls
     the rest of a card's flat face in, so the seal is full, not the first touch's."""

@@ -9,10 +9,12 @@ The thesis's failures came from this physics, so it is modelled, not assumed:
 * Vacuum: the pump pulls the level towards the seal quality (a partial seal leaks); with
   the pump off a sealed cup keeps a residual vacuum that decays over about a minute.
 * Hold: a fixed constraint whose maxForce is the holding force (max force x quality x vacuum),
-  so gravity, accelerations and collisions can pull an object off. The load is also checked as
-  a peel: weight and inertia acting at the object's centre of mass, off the cup axis, lever
-  the rim open; the seal feels it low-passed over ``seal_response_s`` (rubber and air smooth
-  a 4 ms solver spike). An edge grasp holds less: a snag a full seal resists tears it off.
+  so gravity, accelerations and collisions can pull an object off. The loads are checked as a
+  suction gripper is sized: pull-off plus peel (weight and inertia acting at the object's
+  centre of mass, off the cup axis, lever the rim open) against the holding force, shear
+  against the lip's friction times it; the seal feels both low-passed over
+  ``seal_response_s`` (rubber and air smooth a 4 ms solver spike). An edge grasp holds less:
+  a snag a full seal resists tears it off.
 * Pressure sensor: true while the vacuum is above its threshold.
 """
 
@@ -48,6 +50,9 @@ class SuctionParams:
     #: the vacuum draws a face that covers the cup flush against the lip: the seal holds what
     #: lies within the bellows' travel, not just what the first touch met
     draw_in_m: float = 0.005
+    #: the lip's friction: a shear above this share of the holding force slides the cup off
+    #: (rubber on a dry, smooth card or box; gripper makers size with 0.5, for a margin)
+    friction: float = 0.8
 
 
 @dataclass
@@ -56,8 +61,10 @@ class Attachment:
     constraint: int
     quality: float
     com_in_cup: np.ndarray  # the object's centre of mass in the cup frame
-    pull: float = 0.0  # last peel load (N), for diagnostics
-    load: float = 0.0  # the peel load as the seal feels it: low-passed over the cup's response
+    pull: float = 0.0  # last pull-off and peel load (N), for diagnostics
+    load: float = 0.0  # the pull as the seal feels it: low-passed over the cup's response
+    shear: float = 0.0  # last shear load (N) along the lip
+    shear_load: float = 0.0  # low-passed likewise
 
 
 SurfaceOf = Callable[[int], str]  # body id -> "flat" | "embossed" | "curved" | "static"
@@ -217,16 +224,27 @@ class SuctionCup:
         lever = rot.apply(att.com_in_cup)
         moment = torque + np.cross(lever, force)  # about the cup centre
         moment_perp = moment - (moment @ axis) * axis
-        along = float(force @ axis)  # > 0: the cup pushes the object (compression, no load)
-        shear = np.linalg.norm(force - along * axis)
-        att.pull = float(
-            max(0.0, -along) + shear + np.linalg.norm(moment_perp) / self.params.cup_radius_m
-        )
+        along = float(force @ axis)  # > 0: the cup pushes the object (compression, no pull)
+        peel = float(np.linalg.norm(moment_perp)) / self.params.cup_radius_m
+        if along > 0 and self._on_support(att.body):
+            peel = 0.0  # pressed onto a support (the table), the object cannot turn into it
+        # the seal opens under a pull-off and a peel at the rim, against the vacuum's force;
+        # it slides under a shear, against the lip's friction (a suction gripper's two loads)
+        att.pull = max(0.0, -along) + peel
+        att.shear = float(np.linalg.norm(force - along * axis))
         # the rubber cup and the air in it smooth the load: a one-step spike of the solver's
         # constraint force (4 ms) does not open a seal, a sustained pull does
-        att.load += (att.pull - att.load) * (1.0 - math.exp(-dt / self.params.seal_response_s))
-        if drift > self.params.detach_distance_m or att.load > hold:
+        smooth = 1.0 - math.exp(-dt / self.params.seal_response_s)
+        att.load += (att.pull - att.load) * smooth
+        att.shear_load += (att.shear - att.shear_load) * smooth
+        slides = att.shear_load > self.params.friction * hold
+        if drift > self.params.detach_distance_m or att.load > hold or slides:
             self.release(broken=True)
+
+    def _on_support(self, body: int) -> bool:
+        """Whether ``body`` touches something other than the robot (a table, another object)."""
+        contacts = p.getContactPoints(bodyA=body, physicsClientId=self.client)
+        return any(c[2] != self.robot.id for c in contacts)
 
     def release(self, broken: bool = False) -> None:
         """Drop the attachment (the object came off or the seal broke)."""
