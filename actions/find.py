@@ -4,7 +4,9 @@ As in the thesis's Find_Object_Action_Server: a missing object is a known outcom
 error, so the goal succeeds with ``found=False`` and says what was seen instead; before giving
 up, the robot lowers its head for a second, slightly different look. Among several objects of
 the requested class it takes the one nearest the lower image edge (the thesis's rule), or the
-best-scored or nearest one if the goal says so.
+best-scored or nearest one if the goal says so. An object the image's border cuts is looked at
+again with the head turned to it: its mask was part of it, and so was its estimate (a box at
+the desk's front corner came out 29 mm and 30 degrees off).
 """
 
 from __future__ import annotations
@@ -38,6 +40,7 @@ class FindGoal:
     #: places (map frame) a closer look found empty: detections located there are passed over
     ruled_out: tuple[tuple[float, float, float], ...] = ()
     ruled_out_m: float = 0.03
+    recentre: bool = True  # look again, the head turned to it, at an object the border cuts
 
 
 @dataclass
@@ -50,16 +53,32 @@ class FindResult:
     looks: int = 0
     detection_time_s: float = 0.0
     frame: CameraFrame | None = None
+    recentred: bool = False  # the estimate is from a second look, the head turned to it
 
     def summary(self) -> dict[str, Any]:
         return {
             "found": self.found,
             "label": self.label,
             "looks": self.looks,
+            "recentred": self.recentred,
             "instead": self.instead,
             "detection_time_s": round(self.detection_time_s, 4),
             "estimate": None if self.estimate is None else self.estimate.to_dict(),
         }
+
+
+BORDER_PX = 2
+RECENTRE_MATCH_M = 0.1  # the object seen again is the detection this near the first estimate
+
+
+def cut_by_border(mask: np.ndarray, border: int = BORDER_PX) -> bool:
+    """Whether the image's border cuts the mask: part of the object is outside the view."""
+    return bool(
+        mask[:border].any()
+        or mask[-border:].any()
+        or mask[:, :border].any()
+        or mask[:, -border:].any()
+    )
 
 
 def table_from_frame(frame: CameraFrame) -> tuple[np.ndarray, np.ndarray] | None:
@@ -124,6 +143,31 @@ class FindWorker(Worker[FindGoal, FindResult]):
             for p in goal.ruled_out
         )
 
+    def _look_again_at(
+        self, goal: FindGoal, estimate: ObjectEstimate, result: FindResult, ctx: GoalContext
+    ) -> tuple[Detection, ObjectEstimate, CameraFrame] | None:
+        """The head turned to ``estimate``: the same object detected and localised again (the
+        detection nearest the first estimate), or None where the second look shows none."""
+        ctx.check_cancel()
+        self.robot.gaze_at(np.asarray(estimate.position, float), cancel=ctx.cancel_event)
+        frame = self.robot.head_rgbd()
+        if frame.dropped:
+            return None
+        start = time.perf_counter()
+        detections = self.detector.detect(frame.rgb, threshold=goal.threshold)
+        result.detection_time_s += time.perf_counter() - start
+        table = self.table_finder(frame) if self.table_finder is not None else None
+        best: tuple[float, Detection, ObjectEstimate] | None = None
+        for d in (d for d in detections if d.label == goal.label):
+            again = localize(d, frame, table)
+            if again is None or self._ruled_out(goal, again):
+                continue
+            off = float(np.linalg.norm(np.asarray(again.position) - estimate.position))
+            if off < RECENTRE_MATCH_M and (best is None or off < best[0]):
+                best = (off, d, again)
+        ctx.feedback({"recentred": best is not None})
+        return None if best is None else (best[1], best[2], frame)
+
     def run(self, goal: FindGoal, ctx: GoalContext) -> FindResult:
         result = FindResult(False, goal.label)
         seen: set[str] = set()
@@ -150,6 +194,11 @@ class FindWorker(Worker[FindGoal, FindResult]):
             if picked is None:
                 continue
             chosen, estimate = picked
+            if goal.recentre and cut_by_border(chosen.mask):
+                again = self._look_again_at(goal, estimate, result, ctx)
+                if again is not None:
+                    chosen, estimate, frame = again
+                    result.recentred = True
             result.found, result.estimate, result.detection, result.frame = (
                 True,
                 estimate,

@@ -125,3 +125,18 @@ def test_a_place_found_empty_is_passed_over(find):
     assert np.linalg.norm(other.estimate.position - top_of(s2, "far_card", 0.0008)) < 0.01
     _, none = find(objects, "card", ruled_out=(*ruled_out, tuple(other.estimate.position)))
     assert not none.found
+
+
+def test_an_object_cut_by_the_image_border_is_looked_at_again_with_the_head_turned(find):
+    """A box at the desk's front left corner lies across the head image's left border: its
+    mask is part of it and the estimate came out 29 mm and 30 degrees off. Turned to it, the
+    head sees it whole."""
+    box = {"type": "box", "on": "desk", "at": [-0.1527, 0.1967], "yaw_deg": 175}
+    s, r = find([box], label="box")
+    assert r.found and r.recentred
+    assert np.linalg.norm(r.estimate.position - top_of(s, "box", 0.028)) < 0.006
+    yaw_error = (math.degrees(r.estimate.yaw) - 175.0 + 90.0) % 180.0 - 90.0
+    assert abs(yaw_error) < 5.0
+    s, r = find([box], label="box", recentre=False)
+    assert r.found and not r.recentred
+    assert np.linalg.norm(r.estimate.position - top_of(s, "box", 0.028)) > 0.015  # the cut view
