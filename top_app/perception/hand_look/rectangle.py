@@ -25,7 +25,7 @@ from top_app.robot.types import CameraFrame
 
 RES_M = 0.0005  # the plane view's pixel (the hand camera sees 0.7 mm per pixel at the hover)
 SEARCH_M = 0.03  # how far from the first estimate the face's centre may be
-TURN_DEG = 8.0  # and how far its sides may be turned from the estimate's
+TURN_DEG = 20.0  # and how far its sides may be turned from the estimate's (a partial mask)
 SAMPLES_PER_SIDE = 24
 MIN_SUPPORT = 0.5  # share of the visible outline that must show an edge across it
 #: in each direction one side must show this much: only then are both offsets measured
@@ -105,13 +105,13 @@ class _PlaneView:
         # letters would set a percentile above a pale side's edge)
         self.strong = max(MIN_EDGE, 4.0 * float(np.median(np.hypot(ex, ey)[self.valid])))
         # for the grid searches: the edge across a side along either axis, widened by half a
-        # grid step each way, so that the grid cannot step over it (2 mm, then 1 mm)
+        # grid step each way, so that the grid cannot step over it (3 mm, then 1 mm)
         self.across = {
             width: (
                 cv2.dilate(ex, np.ones((width, width))),
                 cv2.dilate(ey, np.ones((width, width))),
             )
-            for width in (3, 5)
+            for width in (3, 7)
         }
 
     def to_map(self, px: np.ndarray) -> np.ndarray:
@@ -170,18 +170,18 @@ def _grid(view: _PlaneView, half: np.ndarray, around: np.ndarray, span_px: float
     offs = np.arange(-span_px, span_px + 1e-9, step)
     ox, oy, tt = (g.ravel() for g in np.meshgrid(offs, offs, np.radians(turns_deg), indexing="ij"))
     centres = np.column_stack([ox, oy]) + around
-    supported, _ = _rate(view, centres, tt, half, width=5 if step_mm > 1 else 3)
+    supported, _ = _rate(view, centres, tt, half, width=7 if step_mm > 1 else 3)
     count = supported.sum(axis=1)
     k = int(np.argmax(count - 1e-3 * np.hypot(*(centres - view.c0).T) / step))
     return centres[k], float(tt[k]), int(count[k])
 
 
 def _search(view: _PlaneView, half: np.ndarray, search_px: float) -> tuple[np.ndarray, float, int]:
-    """The best-supported pose: on a 2 mm, 2 degree grid, then on a 1 mm grid around it."""
-    turns = np.arange(-TURN_DEG, TURN_DEG + 1e-9, 2.0)
-    centre, turn, _ = _grid(view, half, np.array([view.c0, view.c0]), search_px, 2.0, turns)
-    near = math.degrees(turn) + np.array([-1.0, 0.0, 1.0])
-    return _grid(view, half, centre, 2.0 / 1000 / RES_M, 1.0, near)
+    """The best-supported pose: on a 3 mm, 2.5 degree grid, then on a 1 mm grid around it."""
+    turns = np.arange(-TURN_DEG, TURN_DEG + 1e-9, 2.5)
+    centre, turn, _ = _grid(view, half, np.array([view.c0, view.c0]), search_px, 3.0, turns)
+    near = math.degrees(turn) + np.array([-1.25, 0.0, 1.25])
+    return _grid(view, half, centre, 3.0 / 1000 / RES_M, 1.0, near)
 
 
 def _accepted(supported: np.ndarray, visible: np.ndarray) -> bool:
