@@ -87,7 +87,8 @@ class PickWorker(MovingWorker):
     def run(self, goal: PickGoal, ctx: GoalContext) -> PickResult:
         est = goal.estimate
         self.scene.detach()
-        self._perceive(goal, est)
+        seen_at = self.mover.q_now()  # where the robot stands as the frame was taken
+        self._perceive(goal, est, seen_at)
         normal = np.asarray(est.normal, float) / np.linalg.norm(est.normal)
         pregrasp = np.asarray(est.position, float) + normal * self.settings.approach_offset_m
         result = PickResult("no_plan")
@@ -115,17 +116,16 @@ class PickWorker(MovingWorker):
                 return result
             goal = replace(goal, estimate=look.estimate)
             if look.seen:  # the planning scene leaves out the object where it really is
-                self._perceive(goal, look.estimate)
+                self._perceive(goal, look.estimate, seen_at)
         return self._descend_and_lift(goal, result, ctx)
 
-    def _perceive(self, goal: PickGoal, est: ObjectEstimate) -> None:
+    def _perceive(self, goal: PickGoal, est: ObjectEstimate, seen_at: np.ndarray) -> None:
         """The planning scene from the frame the object was found in, the object left out: by
         its mask and by its footprint where ``est`` puts it (a partial mask leaves the rest of
         a box in the voxels, where the descent would stop on it, until a close look corrects
-        the estimate)."""
-        self.scene.update(
-            perceive_scene(goal.frame, target=est, target_mask=goal.mask), self.mover.q_now()
-        )
+        the estimate). ``seen_at``: the robot's configuration when the frame was taken (its
+        own body is left out there, and the fold looks again once the base has moved)."""
+        self.scene.update(perceive_scene(goal.frame, target=est, target_mask=goal.mask), seen_at)
         self.mover.watch_exclude = [target_exclusion(est, margin=0.03)]
 
     def _hover(

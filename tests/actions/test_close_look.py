@@ -76,7 +76,13 @@ def test_a_card_estimate_a_centimetre_off_is_corrected_when_cards_get_the_close_
     (name,) = [n for n, b in s.session.sim.bodies.items() if b.type == "card"]
     shift = np.array([-0.007, 0.01, 0.0])
     off = replace(found.estimate, position=found.estimate.position + shift)
+    start = s.tools.pick.mover.q_now()[:2]
     picked = s.run(s.tools.pick, PickGoal(off, found.frame, found.detection.mask))
+    # the scene rebuilt after the look is still the one seen from the start: the fold will
+    # look again, the base having moved since (a scene dated at the hover skipped that look,
+    # and the arm folded into a desk end no frame had shown)
+    assert np.linalg.norm(s.tools.scene.seen_from - start) < 1e-6
+    assert np.linalg.norm(s.tools.pick.mover.q_now()[:2] - start) > 0.05  # it did move
     look = picked.refinement
     assert look is not None and look["seen"] and look["looks"] >= 2, look
     assert np.linalg.norm(np.array(look["correction_mm"][:2]) / 1000 + shift[:2]) < 0.004
