@@ -77,10 +77,18 @@ class MoveToLastViewpoint(_Driving):
         self.ctx.tools.robot.set_suction(False)
         self.fold_arm()
         name = run.last_viewpoint or self.ctx.map.viewpoints[0]
-        outcome = self.drive(self.ctx.map.waypoints[name])
-        if outcome != "succeeded":
-            return run.fail(f"could not return to viewpoint {name} ({outcome})")
-        return "reached"
+        # the way back may be blocked where another viewpoint is not (from behind the desk,
+        # the one beside it is nearer than the one in front): the object is found from either
+        tried = []
+        for other in [name, *(v for v in self.ctx.map.viewpoints if v != name)]:
+            outcome = self.drive(self.ctx.map.waypoints[other])
+            if outcome == "succeeded":
+                run.last_viewpoint = other
+                return "reached"
+            tried.append(f"{other} ({outcome})")
+        return run.fail(
+            f"could not return to viewpoint {name}, nor reach another: {', '.join(tried)}"
+        )
 
     @staticmethod
     def _why(run: TaskRun) -> str:

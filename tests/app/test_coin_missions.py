@@ -67,6 +67,32 @@ def test_the_ending_says_whether_the_object_was_there_at_all():
     assert MoveToLastViewpoint._why(run).startswith("no_seal")
 
 
+def test_a_blocked_way_back_goes_to_another_viewpoint_to_find_again():
+    """From behind the desk the drive to the viewpoint in front found no way round; the one
+    beside the desk is reached instead, and the task finds again from there. Only when every
+    viewpoint is blocked does the task fail, naming each."""
+    from types import SimpleNamespace
+
+    from states.context import TaskRun, TopContext
+    from states.viewpoints import MoveToLastViewpoint
+
+    robot = SimpleNamespace(set_suction=lambda on: None)
+    waypoints = {"front": "front", "beside": "beside"}
+    the_map = SimpleNamespace(viewpoints=["front", "beside"], waypoints=waypoints)
+    state = MoveToLastViewpoint(TopContext(SimpleNamespace(robot=robot), the_map))
+    state.fold_arm = lambda: None
+    blocked = {"front"}
+    state.drive = lambda wp: "blocked" if wp in blocked else "succeeded"
+    run = TaskRun("coin", last_viewpoint="front")
+    assert state.step(run) == "reached" and run.last_viewpoint == "beside"
+    blocked.add("beside")
+    run = TaskRun("coin", last_viewpoint="front")
+    assert state.step(run) == "failed"
+    assert run.failure == (
+        "could not return to viewpoint front, nor reach another: front (blocked), beside (blocked)"
+    )
+
+
 def test_objects_the_close_look_verifies_are_accepted_at_a_lower_score():
     from types import SimpleNamespace
 
