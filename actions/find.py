@@ -143,6 +143,16 @@ class FindWorker(Worker[FindGoal, FindResult]):
             for p in goal.ruled_out
         )
 
+    def _detect(self, goal: FindGoal, frame: CameraFrame, result: FindResult) -> list[Detection]:
+        """The detector on ``frame``, its time added to ``result``."""
+        start = time.perf_counter()
+        detections = self.detector.detect(frame.rgb, threshold=goal.threshold)
+        result.detection_time_s += time.perf_counter() - start
+        return detections
+
+    def _table(self, frame: CameraFrame) -> tuple[np.ndarray, np.ndarray] | None:
+        return self.table_finder(frame) if self.table_finder is not None else None
+
     def _look_again_at(
         self, goal: FindGoal, estimate: ObjectEstimate, result: FindResult, ctx: GoalContext
     ) -> tuple[Detection, ObjectEstimate, CameraFrame] | None:
@@ -153,10 +163,8 @@ class FindWorker(Worker[FindGoal, FindResult]):
         frame = self.robot.head_rgbd()
         if frame.dropped:
             return None
-        start = time.perf_counter()
-        detections = self.detector.detect(frame.rgb, threshold=goal.threshold)
-        result.detection_time_s += time.perf_counter() - start
-        table = self.table_finder(frame) if self.table_finder is not None else None
+        detections = self._detect(goal, frame, result)
+        table = self._table(frame)
         best: tuple[float, Detection, ObjectEstimate] | None = None
         for d in (d for d in detections if d.label == goal.label):
             again = localize(d, frame, table)
@@ -181,16 +189,13 @@ class FindWorker(Worker[FindGoal, FindResult]):
             if frame.dropped:
                 ctx.feedback({"look": look + 1, "dropped_frame": True})
                 continue
-            start = time.perf_counter()
-            detections = self.detector.detect(frame.rgb, threshold=goal.threshold)
-            result.detection_time_s += time.perf_counter() - start
+            detections = self._detect(goal, frame, result)
             matches = [d for d in detections if d.label == goal.label]
             seen |= {d.label for d in detections if d.label != goal.label}
             ctx.feedback({"look": look + 1, "seen": sorted(d.label for d in detections)})
             if not matches:
                 continue
-            table = self.table_finder(frame) if self.table_finder is not None else None
-            picked = self._first_usable(goal, matches, frame, table, ctx, look)
+            picked = self._first_usable(goal, matches, frame, self._table(frame), ctx, look)
             if picked is None:
                 continue
             chosen, estimate = picked

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from functools import partial
 from typing import Protocol
 
 import numpy as np
@@ -31,7 +32,7 @@ SETTLE_S = 0.15  # the hand stops swinging before the picture
 #: offsets this small are not worth a move: a coin must be sealed within a few millimetres of
 #: its centre; a card or a box top seals anywhere the cup is 9 mm inside its sides, and
 #: centring it to 3 mm keeps the held load balanced
-DONE_M = {"disc": 0.0008, "rectangle": 0.003}
+DISC_DONE_M, FACE_DONE_M = 0.0008, 0.003
 CORRECTION_SPEED = 0.03  # m/s
 IMPLAUSIBLE_M = 0.04  # a fix this far from the cup is another object's, not the estimate's
 
@@ -51,14 +52,10 @@ class Locator:
     coin's detector fires on wood grain; a card's never does, so a card's miss is the
     locator's and the first estimate stands)."""
 
-    shape: str
     locate: Callable[[CameraFrame, np.ndarray], Fix | None]
     verifies: bool
     size: tuple[float, float]  # the top face's extent (long, short): the estimate's once seen
-
-    @property
-    def done_m(self) -> float:
-        return DONE_M[self.shape]
+    done_m: float  # an offset under this needs no move
 
 
 def locator_for(estimate: ObjectEstimate) -> Locator | None:
@@ -66,15 +63,11 @@ def locator_for(estimate: ObjectEstimate) -> Locator | None:
     normal = np.asarray(estimate.normal, float) / np.linalg.norm(estimate.normal)
     if estimate.label in DIAMETER:
         d = DIAMETER[estimate.label]
-        return Locator("disc", lambda f, prior: locate_disc(f, prior, normal, d), True, (d, d))
+        return Locator(partial(locate_disc, normal=normal, diameter_m=d), True, (d, d), DISC_DONE_M)
     if estimate.label in FOOTPRINT:
-        size, yaw = FOOTPRINT[estimate.label], estimate.yaw
-        return Locator(
-            "rectangle",
-            lambda frame, prior: locate_rectangle(frame, prior, normal, yaw, size),
-            False,
-            size,
-        )
+        size = FOOTPRINT[estimate.label]
+        face = partial(locate_rectangle, normal=normal, yaw=estimate.yaw, size_m=size)
+        return Locator(face, False, size, FACE_DONE_M)
     return None
 
 

@@ -209,7 +209,7 @@ def random_at_edge(type_: str) -> Callable[[np.random.Generator], list[dict[str,
 
 def edge_objects(type_: str) -> Callable[[int], list[tuple[str, dict[str, Any]]]]:
     """Five places near the edges, one per try in turn: the front edge with the long side
-    along it and across it hanging 5 mm over, near the front-left corner, the right and the
+    along it and across it hanging 5 mm over, near the front-left corner, the left and the
     back edge."""
     places = (
         ("front, along", "front", 0.0, 0.005, 0.0),

@@ -118,6 +118,14 @@ class _PlaneView:
         s, t = (np.asarray(px, float) - self.c0).T * RES_M
         return self.prior + np.outer(s, self.a) + np.outer(t, self.b)
 
+    def pixels(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The nearest pixel (column, row; clipped into the view) of points (..., 2) in view
+        coordinates, and whether each is inside the view and usable."""
+        xi, yi = np.round(pts[..., 0]).astype(int), np.round(pts[..., 1]).astype(int)
+        inside = (xi >= 0) & (xi < self.size) & (yi >= 0) & (yi < self.size)
+        xi, yi = np.clip(xi, 0, self.size - 1), np.clip(yi, 0, self.size - 1)
+        return xi, yi, inside & self.valid[yi, xi]
+
     def across_at(self, pts: np.ndarray, normal: np.ndarray) -> np.ndarray:
         """The colour change along ``normal`` (per point) at sub-pixel points (x, y)."""
         coords = [pts[:, 1], pts[:, 0]]
@@ -151,10 +159,7 @@ def _rate(view: _PlaneView, centres: np.ndarray, turns: np.ndarray, half: np.nda
     """Per candidate: supported samples (N, 4) and visible samples (N, 4) per side, with the
     edges widened to ``width`` pixels."""
     pts, _ = _outline(centres, turns, half)
-    xi, yi = np.round(pts[..., 0]).astype(int), np.round(pts[..., 1]).astype(int)
-    inside = (xi >= 0) & (xi < view.size) & (yi >= 0) & (yi < view.size)
-    xi, yi = np.clip(xi, 0, view.size - 1), np.clip(yi, 0, view.size - 1)
-    visible = inside & view.valid[yi, xi]
+    xi, yi, visible = view.pixels(pts)
     ends = (np.arange(4) % 2 == 0)[:, None]  # the sides across the long axis: edges across x
     ex, ey = view.across[width]
     edge = np.where(ends, ex[yi, xi], ey[yi, xi])
@@ -205,10 +210,7 @@ def _snap(view: _PlaneView, centre: np.ndarray, turn: float, half: np.ndarray):
     steps = np.arange(-SNAP_PX, SNAP_PX + 1, 1.0)
     probe = pts[:, None, :] + steps[None, :, None] * normals[:, None, :]
     flat = probe.reshape(-1, 2)
-    xi, yi = np.round(flat[:, 0]).astype(int), np.round(flat[:, 1]).astype(int)
-    inside = (xi >= 0) & (xi < view.size) & (yi >= 0) & (yi < view.size)
-    ok = inside & view.valid[np.clip(yi, 0, view.size - 1), np.clip(xi, 0, view.size - 1)]
-    ok = ok.reshape(probe.shape[:2]).all(axis=1)
+    ok = view.pixels(flat)[2].reshape(probe.shape[:2]).all(axis=1)
     edge = view.across_at(flat, np.repeat(normals, len(steps), axis=0)).reshape(probe.shape[:2])
     k = np.argmax(edge, axis=1)
     rows = np.arange(len(pts))
