@@ -74,7 +74,7 @@ class Motion:
     status: str  # succeeded | collision | aborted | canceled | stopped | no_plan
     reason: str = ""
     duration_s: float = 0.0
-    planning_time_s: float = 0.0
+    planning_wall_s: float = 0.0
     path: list[np.ndarray] = field(default_factory=list)
     contacts: tuple[str, ...] = ()
 
@@ -189,9 +189,9 @@ class Mover:
         last = PlanResult(False, reason="no_ik")
         for goal in goals[:max_goals]:
             last = plan(self.world, q0, goal, ignore=ignore, **self.settings.plan_kwargs())
-            if last.ok:
+            if last.ok or last.reason == "wall_cap":
                 break
-        return dataclasses.replace(last, planning_time_s=time.perf_counter() - t0)
+        return dataclasses.replace(last, planning_wall_s=time.perf_counter() - t0)
 
     def speed_scale(self) -> float:
         """Full speed, or ``CARRY_SPEED_SCALE`` of it with an object on the cup: the suction
@@ -253,10 +253,10 @@ class Mover:
     ) -> Motion:
         """Time a planned path with ruckig and follow it, watched."""
         if not planned.ok:
-            return Motion("no_plan", planned.reason, planning_time_s=planned.planning_time_s)
+            return Motion("no_plan", planned.reason, planning_wall_s=planned.planning_wall_s)
         trajectory = time_path(planned.path, self.world.limits, speed_scale=self.speed_scale())
         motion = self.follow(trajectory, watch=watch, cancel=cancel)
-        motion.planning_time_s, motion.path = planned.planning_time_s, planned.path
+        motion.planning_wall_s, motion.path = planned.planning_wall_s, planned.path
         return motion
 
     def move_to(

@@ -13,6 +13,7 @@ import pytest
 from planning_scenes import DOWN, NEUTRAL_Q, TARGET
 
 from top_app.bench import planning as bench
+from top_app.planning import budget as budget_module
 from top_app.planning import informed
 from top_app.planning import planner as planning
 from top_app.planning.budget import Budget
@@ -174,6 +175,31 @@ def test_a_cost_threshold_of_zero_spends_the_whole_budget(world, queries):
     assert result.checks >= 0.1 * planning.CHECKS_PER_S
 
 
+def test_the_wall_clock_is_only_a_safety_net_with_its_own_reason(world, queries, monkeypatch):
+    """Budgets are checks; the wall clock ends only a broken solve, far above any healthy one,
+    and says so (``wall_cap``, never ``timeout``)."""
+    assert budget_module.wall_cap_s(1.0) >= 20 * 1.0
+    assert budget_module.wall_cap_s(0.1) >= 20 * 0.1
+    a, b = queries[0]
+    monkeypatch.setattr(budget_module, "wall_cap_s", lambda seconds: 0.0)
+    for name in (planning.DEFAULT, "RRTConnect"):
+        result = plan(world, a, b, planner=name, seed=0, try_straight=False)
+        assert not result.ok and result.reason == "wall_cap", name
+
+
+def test_the_thesis_preset_is_a_check_budget_too(world, queries, monkeypatch):
+    """RRT* for 10 s, 5 attempts, the whole budget: 10 * CHECKS_PER_S checks an attempt (cut
+    to 0.4 s here), the same path for a seed."""
+    monkeypatch.setitem(planning.THESIS, "time_s", 0.4)
+    monkeypatch.setitem(planning.THESIS, "attempts", 2)
+    a, b = queries[2]
+    first = plan(world, a, b, planner="thesis", seed=2, try_straight=False)
+    second = plan(world, a, b, planner="thesis", seed=2, try_straight=False)
+    assert first.ok and first.checks == second.checks
+    assert first.checks >= 2 * 0.4 * planning.CHECKS_PER_S
+    assert all(np.array_equal(x, y) for x, y in zip(first.path, second.path, strict=True))
+
+
 def test_the_mission_settings_still_plan(world, queries):
     a, b = queries[2]
     for name in ("RRTstar", "thesis"):
@@ -212,6 +238,7 @@ def test_the_bench_section_reports_every_variant_on_the_same_queries(tiny_bench)
             assert key in row, (name, key)
         assert row["queries"] == (len(section["thesis_subset"]) if name == "thesis" else 3)
     assert section["variants"][planning.DEFAULT]["success_rate"] == 1.0
+    assert section["checks_per_s_measured"] > 0 and section["checks_per_s_budget"] > 0
     assert 0 < section["ruckig_ms_per_segment"] < math.inf
     assert set(section["meets_targets"]) == {
         "success_rate",

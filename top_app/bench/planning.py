@@ -222,7 +222,7 @@ def run_queries(
                 "seed": query.seed,
                 "ok": result.ok,
                 "reason": result.reason,
-                "planning_s": result.planning_time_s,
+                "planning_s": result.planning_wall_s,
                 "checks": result.checks,
                 "cost": result.cost if result.ok else None,
                 "waypoints": len(result.path),
@@ -237,7 +237,7 @@ def summarise(
     rows: list[dict[str, Any]], budget_s: float | None, reference: dict[int, float]
 ) -> dict[str, Any]:
     """Success, times, costs and the cost relative to the thesis preset on shared queries;
-    ``budget_s`` None for a planner that runs on the clock (the thesis preset)."""
+    ``budget_s`` None for the thesis preset (a reference for costs, not held to a time)."""
     ok = [r for r in rows if r["ok"]]
     times = [r["planning_s"] for r in rows]
     ratios = [r["cost"] / reference[r["seed"]] for r in ok if r["seed"] in reference]
@@ -306,6 +306,8 @@ def measure(quick: bool = False, progress: Callable[[str], None] | None = None) 
             }
             for name in names
         }
+        every = [r for name in rows for r in rows[name]]
+        rate = sum(r["checks"] for r in every) / max(sum(r["planning_s"] for r in every), 1e-9)
         paths = [r["path"] for r in rows[planning.DEFAULT] if r["ok"]]
         ruckig_ms = ruckig_per_segment_ms(world, paths, RUCKIG_SEGMENTS[quick])
     finally:
@@ -324,6 +326,9 @@ def measure(quick: bool = False, progress: Callable[[str], None] | None = None) 
         "straight_move_free": len(queries) - len(blocked),
         "thesis_subset": [q.seed for q in subset],
         "checks_per_s_budget": planning.CHECKS_PER_S,
+        # what this machine managed: the thesis preset's 10 s mean this rate's checks only
+        # on a machine that checks CHECKS_PER_S times a second (budgets never use the rate)
+        "checks_per_s_measured": round(rate),
         "variants": variants,
         "ruckig_ms_per_segment": round(ruckig_ms, 4),
         "targets": {**TARGETS, "ruckig_ms_per_segment": 1.0},
@@ -347,7 +352,9 @@ def markdown(section: dict[str, Any]) -> list[str]:
         "",
         f"{section['queries']} queries ({scenes}); the straight move, not tried, would have "
         f"been free in {section['straight_move_free']}. Budget {BUDGET_S:g} s = "
-        f"{section['checks_per_s_budget']:,} collision checks (the wall clock only caps it); "
+        f"{section['checks_per_s_budget']:,} collision checks (budgets count checks; the "
+        f"wall clock is only a safety net); this machine checked "
+        f"{section['checks_per_s_measured']:,} times a second while planning; "
         f"the thesis preset on the first {len(section['thesis_subset'])} blocked queries "
         f"({', '.join(map(str, section['thesis_subset']))}).",
         "",

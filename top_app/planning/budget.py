@@ -1,38 +1,66 @@
-"""The planners' budget: collision checks, with the wall clock only as a safety cap.
+"""The planners' budget: collision checks, with the wall clock only as a safety net.
 
-Counting checks instead of seconds makes a seed give the same path on a busy machine as on an
-idle one (``planner.CHECKS_PER_S`` checks per second of budget).
+A budget is work, not time: ``planner.CHECKS_PER_S`` collision checks per second of a
+setting's nominal ``time_s``. So the same seed spends the same checks and finds the same path
+on a slow or busy machine as on a fast idle one, and no outcome depends on the machine.
+
+The wall clock stays only to end a broken solve (one that never asks its termination
+condition, or a machine stalled far beyond any load): the net is ``WALL_CAP_FACTOR`` times the
+nominal seconds, and a solve it ends is reported as ``wall_cap``, never as ``timeout``. A
+healthy solve on the slowest machine measured (a 2-core 2.0 GHz Xeon checking about 3,600
+times a second, 1.4 times the nominal rate) stays more than 20 times below it.
 """
 
 from __future__ import annotations
 
+import math
 import time
 
-OVERRUN_CHECKS, OVERRUN_S = 2000, 1.0  # past the budget by this much, a solve is broken off
+#: the wall-clock safety net, in multiples of the nominal seconds (and at least MIN_WALL_CAP_S)
+WALL_CAP_FACTOR, MIN_WALL_CAP_S = 30.0, 10.0
+#: past its check budget by this much (1.5 times it, plus this many) a solve is broken off
+OVERRUN_FACTOR, OVERRUN_CHECKS = 1.5, 2000
 
 
 class Overrun(Exception):
     """A planner went far past its budget without asking its termination condition."""
 
 
+def wall_cap_s(seconds: float) -> float:
+    """The wall-clock safety net for a budget of nominal ``seconds``."""
+    return max(WALL_CAP_FACTOR * seconds, MIN_WALL_CAP_S)
+
+
 class Budget:
-    """Collision checks left, and the wall-clock cap: the planners' termination condition.
-    ``count`` raises :class:`Overrun` when a solve runs far past both (OMPL 2.0.1's AORRTC
-    can loop without asking), which ends ``solve()`` from inside the validity checker."""
+    """Collision checks left: the planners' termination condition.
+
+    ``count`` raises :class:`Overrun` when a solve runs far past its checks (OMPL 2.0.1's
+    AORRTC can loop without asking), which ends ``solve()`` from inside the validity
+    checker. ``capped`` records that the wall-clock net, not the checks, ended a solve."""
 
     def __init__(self, checks: float, seconds: float) -> None:
         self.max_checks = checks
         self.used = 0
-        self.deadline = time.perf_counter() + seconds
+        finite = math.isfinite(seconds)
+        self.deadline = time.perf_counter() + wall_cap_s(seconds) if finite else math.inf
         self.solving = False
+        self.capped = False
+
+    def _past_cap(self) -> bool:
+        if not self.capped and time.perf_counter() >= self.deadline:
+            self.capped = True
+        return self.capped
 
     def spent(self) -> bool:
-        return self.used >= self.max_checks or time.perf_counter() >= self.deadline
+        """Whether the checks are spent or the wall-clock net was hit (what OMPL polls)."""
+        return self.used >= self.max_checks or self._past_cap()
 
     def count(self) -> None:
+        """One collision check (in a solve, or in shortcutting a path, which OMPL does not
+        stop: a cap hit there is recorded, and the plan reports it)."""
         self.used += 1
+        capped = self._past_cap()
         if self.solving and (
-            self.used > 1.5 * self.max_checks + OVERRUN_CHECKS
-            or time.perf_counter() > self.deadline + OVERRUN_S
+            capped or self.used > OVERRUN_FACTOR * self.max_checks + OVERRUN_CHECKS
         ):
             raise Overrun

@@ -28,7 +28,6 @@ smaller informed boxes do the rest of the optimising. The thesis preset (RRT* re
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -101,7 +100,7 @@ def restarts(
     best = math.inf
     box: float | None = BOX
     k = idle = misses = 0
-    while budget.used < total and time.perf_counter() < budget.deadline:
+    while budget.used < total and not budget.capped:
         algo, params, reverse = scheme.algo, scheme.params, scheme.reverse
         if not found and misses >= scheme.first_tries and scheme.fallback is not None:
             algo, params, reverse = scheme.fallback, {}, False  # a first solution by other means

@@ -8,9 +8,12 @@ checks: a 1 cm step does not tunnel through a 1 cm padding. The base yaw is unwr
 the start, so the short way round is a straight line in the space.
 
 Budgets are counted in collision checks (``CHECKS_PER_S`` per second of ``time_s``), with the
-wall clock only as a safety cap, so a seed gives the same path on a busy machine as on an idle
-one. Collision checks run in Python (about 6-12k per second here), and that decides the
-default; ``top bench`` measures the planners side by side on the thesis's pick queries:
+wall clock only as a safety net far above any healthy solve (:mod:`top_app.planning.budget`;
+hitting it is the reason ``wall_cap``), so a seed gives the same path on a busy or slow machine
+as on an idle one. Collision checks run in Python (``top bench`` states the rate it measures;
+about 7,800 a second on an idle 2-core AMD EPYC, 3,600 on a 2-core 2.0 GHz Xeon), and that
+decides the default; ``top bench`` measures the planners side by side on the thesis's pick
+queries:
 
 * ``DEFAULT`` ("informed-RRTstar", see :mod:`top_app.planning.informed`): OMPL's RRT* grown
   from the goal inside the bounding box of the informed ellipsoid (``informed.BOX`` times the
@@ -30,8 +33,10 @@ default; ``top bench`` measures the planners side by side on the thesis's pick q
   AORRTC's paths are checked before use: OMPL 2.0.1's AORRTC returns a zero-length path when
   the straight line is free (and can loop if solved again), so a free straight line is
   returned in its place.
-* ``planner="thesis"`` is the thesis's MoveIt setting (RRT*, 10 s on the clock, the whole
-  budget, best of 5 attempts), kept as the reference the default's costs are compared with.
+* ``planner="thesis"`` is the thesis's MoveIt setting (RRT*, 10 s, the whole budget, best of
+  5 attempts), kept as the reference the default's costs are compared with. Its 10 s are a
+  check budget like every other (``10 * CHECKS_PER_S`` checks an attempt), so it too gives the
+  same path for a seed on any machine.
 
 A straight move that is free is returned without planning. OMPL objects live only inside
 :func:`_solve`, which returns plain lists (no "nanobind leaked" warnings, no reference cycles
@@ -79,7 +84,9 @@ PLANNERS = (
 THESIS = {"planner": "RRTstar", "time_s": 10.0, "attempts": 5, "cost_threshold": 0.0}
 #: weighted joint distance between two checked states: the padding, at most 1 cm, at least 5 mm
 MAX_RESOLUTION, MIN_RESOLUTION = 0.01, 0.005
-CHECKS_PER_S = 5000  # the check budget per second of time_s (the wall clock is only a cap)
+#: the check budget per second of ``time_s``: an idle machine's rate, between the 2-core EPYC's
+#: 7,800 and the 2-core 2.0 GHz Xeon's 3,600 (``top bench`` states the rate it measures)
+CHECKS_PER_S = 5000
 GOOD_ENOUGH_OPTIMISING = 1.5  # optimising planners stop at this multiple of the straight line
 BASE_MARGIN = 0.4  # m the base may stray outside the box around start and goal
 YAW_MARGIN = math.pi / 2  # and rad the base may turn beyond the start and goal yaws
@@ -97,8 +104,10 @@ class PlanResult:
 
     ok: bool
     path: list[np.ndarray] = field(default_factory=list)
-    reason: str = ""  # "" | no_ik | start_in_collision | goal_in_collision | timeout
-    planning_time_s: float = 0.0
+    #: "" | no_ik | start_in_collision | goal_in_collision | timeout (the checks are spent) |
+    #: wall_cap (the wall-clock safety net ended a broken solve)
+    reason: str = ""
+    planning_wall_s: float = 0.0
     cost: float = math.inf  # weighted joint-space length
     planner: str = ""
     details: tuple[str, ...] = ()  # what collides, for a start or goal in collision
@@ -271,24 +280,23 @@ def plan(
 
     ``planner``: one of ``PLANNERS`` (``DEFAULT`` unless told) or "thesis" (which overrides
     time, attempts and threshold). ``time_s`` is the budget of one attempt, counted as
-    ``CHECKS_PER_S`` collision checks per second (deterministic) and capped by the wall
-    clock. The informed planners (the default) restart within ``attempts * time_s``; the
-    others run ``attempts`` times (seeds ``seed``, ``seed + 1``, ...) and the cheapest path
-    wins. ``cost_threshold``: None stops at ``informed.GOOD_ENOUGH`` (the informed ones) or
-    ``GOOD_ENOUGH_OPTIMISING`` (the optimising planners) times the straight-line length,
-    ``math.inf`` at the first solution, 0 never (the whole budget); otherwise an absolute
-    weighted length. With ``try_straight`` a collision-free straight move is returned without
-    planning. ``resolution`` is the checking step (weighted joint distance; default from the
-    padding); ``ignore`` names obstacles left out of every check. A start or goal within 1 mm
-    (1 mrad) beyond a joint limit is moved onto the limit, so ``path[0]`` may differ from
+    ``CHECKS_PER_S`` collision checks per second (deterministic), with a wall-clock safety
+    net far above it (reason ``wall_cap``). The informed planners (the default) restart
+    within ``attempts * time_s``; the others run ``attempts`` times (seeds ``seed``,
+    ``seed + 1``, ...) and the cheapest path wins. ``cost_threshold``: None stops at
+    ``informed.GOOD_ENOUGH`` (the informed ones) or ``GOOD_ENOUGH_OPTIMISING`` (the
+    optimising planners) times the straight-line length, ``math.inf`` at the first solution,
+    0 never (the whole budget); otherwise an absolute weighted length. With ``try_straight`` a
+    collision-free straight move is returned without planning. ``resolution`` is the
+    checking step (weighted joint distance; default from the padding); ``ignore`` names
+    obstacles left out of every check. A start or goal within 1 mm (1 mrad) beyond a joint
+    limit is moved onto the limit, so ``path[0]`` may differ from
     ``q_start`` by that much.
     """
     t0 = time.perf_counter()
     if resolution is None:
         resolution = default_resolution(world)
     name, time_s, attempts, cost_threshold = _resolve(planner, time_s, attempts, cost_threshold)
-    # the thesis's MoveIt ran on the clock: so does its preset (a reference, not deterministic)
-    rate = math.inf if planner == "thesis" else CHECKS_PER_S
     q_start = np.asarray(q_start, dtype=float).copy()
     q_goal = np.asarray(q_goal, dtype=float).copy()
     for q in (q_start, q_goal):
@@ -303,6 +311,11 @@ def plan(
     q_goal[N:] = head
     q_goal[YAW] = wrap_near(float(q_goal[YAW]), float(q_start[YAW]))
     used = [0]
+    budgets: list[Budget] = []
+
+    def budget_of(seconds: float) -> Budget:
+        budgets.append(Budget(seconds * CHECKS_PER_S, seconds))
+        return budgets[-1]
 
     def result(ok: bool, path=(), reason: str = "", cost=math.inf, details=()) -> PlanResult:
         elapsed = time.perf_counter() - t0
@@ -354,13 +367,12 @@ def plan(
 
     candidates: list[list[np.ndarray]] = []
     if restarting:
-        seconds = attempts * time_s
-        budget = Budget(seconds * CHECKS_PER_S, seconds)
+        budget = budget_of(attempts * time_s)
         scheme = informed.SCHEMES[name]
         candidates = informed.restarts(scheme, solve, budget, threshold, straight, N)
     else:
         for k in range(attempts):
-            path = solve(name, k, Budget(time_s * rate, time_s), None)
+            path = solve(name, k, budget_of(time_s), None)
             if path is not None:
                 candidates.append(path)
         if (
@@ -369,6 +381,8 @@ def plan(
             and motion_free(world, q_start, q_goal, resolution, ignore)
         ):
             candidates.append([q_start.copy(), q_goal])  # what AORRTC's broken path stood for
+    if any(b.capped for b in budgets):  # a broken solve: its outcome is the clock's, say so
+        return result(False, reason="wall_cap")
     if not candidates:
         return result(False, reason="timeout")
     best = min(candidates, key=lambda p: path_cost([q[:N] for q in p]))
@@ -390,13 +404,13 @@ def plan_to_cup_pose(
     t0 = time.perf_counter()
     goals = solve_cup_pose(world, position, axis, yaw_of_long_side, q_start)
     if not goals:
-        return PlanResult(False, reason="no_ik", planning_time_s=time.perf_counter() - t0)
+        return PlanResult(False, reason="no_ik", planning_wall_s=time.perf_counter() - t0)
     last = None
     checks = 0
     for goal in goals[:max_goals]:
         last = plan(world, q_start, goal, **plan_kwargs)
         checks += last.checks
-        if last.ok:
+        if last.ok or last.reason == "wall_cap":  # a broken solve ends the search: say so
             break
     assert last is not None
     return PlanResult(
