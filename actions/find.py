@@ -51,7 +51,7 @@ class FindResult:
     detection: Detection | None = None
     instead: list[str] = field(default_factory=list)  # what else was seen (thesis: "coin")
     looks: int = 0
-    detection_time_s: float = 0.0
+    detection_wall_s: float = 0.0
     frame: CameraFrame | None = None
     recentred: bool = False  # the estimate is from a second look, the head turned to it
 
@@ -62,7 +62,7 @@ class FindResult:
             "looks": self.looks,
             "recentred": self.recentred,
             "instead": self.instead,
-            "detection_time_s": round(self.detection_time_s, 4),
+            "detection_wall_s": round(self.detection_wall_s, 4),
             "estimate": None if self.estimate is None else self.estimate.to_dict(),
         }
 
@@ -147,7 +147,7 @@ class FindWorker(Worker[FindGoal, FindResult]):
         """The detector on ``frame``, its time added to ``result``."""
         start = time.perf_counter()
         detections = self.detector.detect(frame.rgb, threshold=goal.threshold)
-        result.detection_time_s += time.perf_counter() - start
+        result.detection_wall_s += time.perf_counter() - start
         return detections
 
     def _table(self, frame: CameraFrame) -> tuple[np.ndarray, np.ndarray] | None:

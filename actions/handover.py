@@ -41,7 +41,7 @@ class HandoverResult:
     outcome: str
     reason: str = ""
     waited_s: float = 0.0
-    planning_time_s: float = 0.0
+    planning_wall_s: float = 0.0
 
     def summary(self) -> dict:
         return {"outcome": self.outcome, "reason": self.reason, "waited_s": round(self.waited_s, 2)}
@@ -61,7 +61,7 @@ class HandoverWorker(MovingWorker):
         point = np.array([base.x + c * fx - s * fy, base.y + s * fx + c * fy, z])
         facing = np.array([c, s, 0.0])
         planned = mover.plan_to_cup(point, facing, base.yaw + math.pi / 2)
-        result = HandoverResult("no_plan", planned.reason, planning_time_s=planned.planning_time_s)
+        result = HandoverResult("no_plan", planned.reason, planning_wall_s=planned.planning_wall_s)
         if not planned.ok:
             return result
         motion = mover.execute(planned, cancel=ctx.cancel_event)

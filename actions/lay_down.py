@@ -51,7 +51,7 @@ class LayDownResult:
     outcome: str
     reason: str = ""
     box_pose: Pose | None = None
-    planning_time_s: float = 0.0
+    planning_wall_s: float = 0.0
     released_after_m: float | None = None
     steps: list[str] = field(default_factory=list)
     path: list[np.ndarray] = field(default_factory=list)  # the planned path to above the box
@@ -104,7 +104,7 @@ class LayDownWorker(MovingWorker):
         rim = box.rim_height(pose)
         above = np.array([pose.position[0], pose.position[1], rim + CLEARANCE_M])
         planned = mover.plan_to_cup(above, DOWN, yaw, goal_ok=self._lowering_free)
-        result.planning_time_s = planned.planning_time_s
+        result.planning_wall_s = planned.planning_wall_s
         if not planned.ok:
             result.reason = planned.reason
             return result

@@ -62,11 +62,11 @@ class MoveResult:
     outcome: str  # succeeded | collision | aborted | blocked | no_plan
     reason: str = ""
     duration_s: float = 0.0
-    planning_time_s: float = 0.0
+    planning_wall_s: float = 0.0
 
     @staticmethod
     def of(motion: Motion) -> MoveResult:
-        return MoveResult(motion.status, motion.reason, motion.duration_s, motion.planning_time_s)
+        return MoveResult(motion.status, motion.reason, motion.duration_s, motion.planning_wall_s)
 
     def summary(self) -> dict:
         return {"outcome": self.outcome, "reason": self.reason}

@@ -52,7 +52,7 @@ class PickResult:
     outcome: str
     reason: str = ""
     sucked: bool = False
-    planning_time_s: float = 0.0
+    planning_wall_s: float = 0.0
     attempts: list[dict] = field(default_factory=list)
     path: list[np.ndarray] = field(default_factory=list)
     descent_stop: str = ""
@@ -64,7 +64,7 @@ class PickResult:
             "outcome": self.outcome,
             "reason": self.reason,
             "sucked": self.sucked,
-            "planning_time_s": round(self.planning_time_s, 4),
+            "planning_wall_s": round(self.planning_wall_s, 4),
             "descent_stop": self.descent_stop,
             "attempts": self.attempts,
             "refinement": self.refinement,
@@ -141,13 +141,13 @@ class PickWorker(MovingWorker):
         for yaw in yaws:
             ctx.check_cancel()
             planned = self.mover.plan_to_cup(pregrasp, -normal, yaw, goal_ok=self._descent_free)
-            result.planning_time_s += planned.planning_time_s
+            result.planning_wall_s += planned.planning_wall_s
             result.attempts.append(
                 {
                     "yaw_deg": round(math.degrees(yaw), 1),
                     "ok": planned.ok,
                     "reason": planned.reason,
-                    "planning_time_s": round(planned.planning_time_s, 4),
+                    "planning_wall_s": round(planned.planning_wall_s, 4),
                 }
             )
             ctx.feedback({"phase": "plan", "yaw_deg": math.degrees(yaw), "ok": planned.ok})

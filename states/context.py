@@ -98,8 +98,8 @@ class TaskRun:
     #: places the hand camera's close look found empty, and why each pick missed
     ruled_out: list[tuple[float, float, float]] = field(default_factory=list)
     misses: list[str] = field(default_factory=list)  # no_seal | not_there, per find again
-    planning_time_s: float = 0.0
-    detection_time_s: float = 0.0
+    planning_wall_s: float = 0.0
+    detection_wall_s: float = 0.0
     outcomes: dict[str, str] = field(default_factory=dict)  # the last outcome of each state
 
     def find_goal(self, threshold: float) -> FindGoal:

@@ -16,7 +16,7 @@ class FindObject(TopState):
     def step(self, run: TaskRun) -> str:
         goal = run.find_goal(self.ctx.threshold_for(run.target))
         result: FindResult = self.call(self.ctx.tools.find, goal)
-        run.detection_time_s += result.detection_time_s
+        run.detection_wall_s += result.detection_wall_s
         run.find = result
         self.ctx.note(self.label, result.summary(), result)
         if not result.found:

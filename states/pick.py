@@ -28,7 +28,7 @@ class PickObject(TopState):
         )
         result: PickResult = self.call(self.ctx.tools.pick, goal)
         run.pick = result
-        run.planning_time_s += result.planning_time_s
+        run.planning_wall_s += result.planning_wall_s
         self.ctx.note(self.label, result.summary(), result)
         if result.outcome == "picked":
             return "picked"
@@ -54,7 +54,7 @@ class PickObject(TopState):
             self.ctx.tools.gaze, GazeGoal(tuple(float(v) for v in run.find.estimate.position))
         )
         again = self.call(self.ctx.tools.find, run.find_goal(self.ctx.threshold_for(run.target)))
-        run.detection_time_s += again.detection_time_s
+        run.detection_wall_s += again.detection_wall_s
         if again.found:
             run.find = again
 

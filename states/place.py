@@ -18,7 +18,7 @@ class LayDown(TopState):
         if self.ctx.box is None:
             return run.fail("lay_down: the robot has no storage box model")
         result = self.call(self.ctx.tools.lay_down, LayDownGoal(self.ctx.box))
-        run.planning_time_s += result.planning_time_s
+        run.planning_wall_s += result.planning_wall_s
         self.ctx.note(self.label, result.summary(), result)
         if result.outcome != "placed":
             return run.fail(f"lay_down: {result.outcome} ({result.reason})")
@@ -34,7 +34,7 @@ class Handover(TopState):
     def step(self, run: TaskRun) -> str:
         goal = HandoverGoal(timeout_s=self.ctx.bounds.handover_timeout_s)
         result = self.call(self.ctx.tools.handover, goal)
-        run.planning_time_s += result.planning_time_s
+        run.planning_wall_s += result.planning_wall_s
         self.ctx.note(self.label, result.summary(), result)
         if result.outcome != "handed_over":
             return run.fail(f"handover: {result.outcome} ({result.reason})")

@@ -116,6 +116,14 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", metavar="DIR", help="folder for the default report and recording")
     run.add_argument("--quiet", action="store_true", help="print only the result")
     run.add_argument("--gui", action="store_true", help="open pybullet's window (needs a display)")
+    run.add_argument(
+        "--repeat",
+        type=int,
+        default=1,
+        metavar="N",
+        help="run N times and say whether every report (less its wall-clock fields) is "
+        "identical, naming the first difference; run k writes report-k.json",
+    )
     run.set_defaults(func=commands.run)
 
     exp = sub.add_parser(

@@ -11,11 +11,9 @@ import sys
 import time
 from pathlib import Path
 
-import pytest
 import rerun as rr
 
 from top_app import telemetry
-from top_app.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 DEMO = ROOT / "missions" / "demo.yaml"
@@ -27,21 +25,14 @@ TASK_KEYS = {
     "failure",
     "estimate",
     "sim_time_s",
-    "planning_time_s",
-    "detection_time_s",
+    "planning_wall_s",
+    "detection_wall_s",
 }
 
 
 def entity_paths(path: Path) -> set[str]:
     schema = rr.chunk.RrdReader(path).store().schema()
     return {c.entity_path.lstrip("/") for c in schema.component_columns()}
-
-
-@pytest.fixture(scope="module")
-def demo_run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("demo")
-    code = main(["demo", "--out", str(out), "--quiet"])
-    return code, out
 
 
 def test_the_demo_mission_lays_the_card_into_the_box(demo_run):

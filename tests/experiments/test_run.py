@@ -11,6 +11,9 @@ import pytest
 from top_app.cli import main
 from top_app.experiments.catalog import build_tries
 from top_app.experiments.runner import run_tries
+from top_app.experiments.store import DIGITS
+from top_app.mission_run.compare import first_difference
+from top_app.output_files import plain
 
 
 @pytest.fixture(scope="module")
@@ -53,3 +56,5 @@ def test_two_workers_give_the_results_of_one(run_dir):
     two = run_tries(tries, workers=2, progress=False)
     assert [r["seed"] for r in two] == [r["seed"] for r in one]
     assert [(r["score"], r["failure"]) for r in two] == [(r["score"], r["failure"]) for r in one]
+    for a, b in zip(one, two, strict=True):  # everything but the wall clock, as written
+        assert first_difference(a, plain(b, DIGITS)) is None

@@ -43,7 +43,6 @@ def _looks_like_map(text: str) -> bool:
 
 
 def run(args: argparse.Namespace) -> int:
-    from top_app.mission_run.runner import MissionRun, RunOptions
     from top_app.missions.loader import load_mission
 
     path = Path(args.mission)
@@ -51,6 +50,9 @@ def run(args: argparse.Namespace) -> int:
         raise BadInput(f"{args.mission}: no such mission file")
     if args.seed is not None and args.seed < 0:
         raise BadInput(f"--seed must be a non-negative integer, got {args.seed}")
+    repeat = getattr(args, "repeat", 1)
+    if repeat < 1:
+        raise BadInput(f"--repeat must be at least 1, got {repeat}")
     if getattr(args, "gui", False) and sys.platform.startswith("linux"):
         if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
             raise BadInput("--gui opens a window and needs a display: DISPLAY is not set")
@@ -60,6 +62,27 @@ def run(args: argparse.Namespace) -> int:
         out = make_run_dir(mission.spec.name, args.out)
     report = Path(args.report) if args.report else out / "report.json"
     record = Path(args.record) if args.record else out / "recording.rrd"
+    results = []
+    for k in range(1, repeat + 1):
+        if repeat > 1 and not args.quiet:
+            print(f"run {k} of {repeat}")
+        result = _run_once(mission, args, _numbered(report, k), _numbered(record, k))
+        results.append(result)
+        if result.get("error") == "interrupted":
+            return 1
+    ok = all(r["outcome"] == "succeeded" for r in results)
+    reproducible = repeat == 1 or _say_whether_identical(results, report, args.quiet)
+    return 0 if ok and reproducible else 1
+
+
+def _numbered(path: Path, k: int) -> Path:
+    """Run ``k`` of a repeat writes ``report-k.json`` beside the first run's ``report.json``."""
+    return path if k == 1 else path.with_name(f"{path.stem}-{k}{path.suffix}")
+
+
+def _run_once(mission, args: argparse.Namespace, report: Path, record: Path) -> dict:
+    from top_app.mission_run.runner import MissionRun, RunOptions
+
     recorder = None
     if not args.no_record:
         from top_app.mission_run.telemetry import RunRecorder
@@ -73,7 +96,6 @@ def run(args: argparse.Namespace) -> int:
         gui=getattr(args, "gui", False),
     )
     result = MissionRun(mission, options, recorder).run()
-    ok = result["outcome"] == "succeeded"
     if not args.quiet:
         for i, task in enumerate(result["tasks"]):
             score = " ".join(f"{k}={v}" for k, v in task["score"].items() if v is not None)
@@ -86,6 +108,22 @@ def run(args: argparse.Namespace) -> int:
         print(f"report: {report}")
         if recorder is not None:
             print(f"recording: {record}")
-    if result.get("error") == "interrupted":
-        return 1
-    return 0 if ok else 1
+    return result
+
+
+def _say_whether_identical(results: list[dict], report: Path, quiet: bool) -> bool:
+    """Whether every run's report (less its wall-clock fields) equals the first's; if not,
+    says where they first differ."""
+    from top_app.mission_run.compare import first_difference
+
+    for k, result in enumerate(results[1:], start=2):
+        diff = first_difference(results[0], result)
+        if diff is not None:
+            print(
+                f"not reproducible: run {k} ({_numbered(report, k)}) differs from run 1 "
+                f"({report}) at {diff}"
+            )
+            return False
+    if not quiet:
+        print(f"reproducible: all {len(results)} reports are identical (less wall-clock fields)")
+    return True

@@ -75,8 +75,8 @@ def result_of(
         "refinement": (task.get("pick") or {}).get("refinement"),
         "sim_time_s": float((report or {}).get("sim_time_s", 0.0)),
         "wall_time_s": wall_s,
-        "planning_time_s": float(task.get("planning_time_s", 0.0)),
-        "detection_time_s": float(task.get("detection_time_s", 0.0)),
+        "planning_wall_s": float(task.get("planning_wall_s", 0.0)),
+        "detection_wall_s": float(task.get("detection_wall_s", 0.0)),
         "error": error,
         "mission": t.mission,
     }

@@ -7,23 +7,14 @@ killed outright, leaves a whole file with every try that finished, never half of
 from __future__ import annotations
 
 import json
-import math
 import time
 from pathlib import Path
 from typing import Any
 
+from top_app.output_files import write_json
+
 FORMAT = 1
-
-
-def _clean(value: Any) -> Any:
-    """JSON without NaN or infinities (not JSON), floats rounded to keep the file readable."""
-    if isinstance(value, float):
-        return round(value, 5) if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {str(k): _clean(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_clean(v) for v in value]
-    return value
+DIGITS = 5  # floats in results.json are rounded to this many decimals
 
 
 class ResultsFile:
@@ -41,10 +32,7 @@ class ResultsFile:
             "complete": complete,
             "tries": tries,
         }
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = self.path.with_suffix(".json.tmp")
-        tmp.write_text(json.dumps(_clean(data), indent=1) + "\n", encoding="utf-8")
-        tmp.replace(self.path)
+        write_json(self.path, data, digits=DIGITS, indent=1)
 
 
 def read_results(path: Path) -> dict[str, Any]:

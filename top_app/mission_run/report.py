@@ -6,22 +6,11 @@ what happened up to then.
 
 from __future__ import annotations
 
-import json
-import math
 from pathlib import Path
 from typing import Any
 
 from top_app.engine.events import MachineEvent
-
-
-def _round(value: Any) -> Any:
-    if isinstance(value, float):
-        return round(value, 4) if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {k: _round(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_round(v) for v in value]
-    return value
+from top_app.output_files import write_json
 
 
 def transition_row(event: MachineEvent, t0: float) -> dict[str, Any]:
@@ -50,8 +39,8 @@ def task_entry(plan, outcome: str, run, score) -> dict[str, Any]:
         "failure": failure or (None if outcome == "succeeded" else outcome),
         "estimate": est,
         "sim_time_s": 0.0,
-        "planning_time_s": run.planning_time_s if run else 0.0,
-        "detection_time_s": run.detection_time_s if run else 0.0,
+        "planning_wall_s": run.planning_wall_s if run else 0.0,
+        "detection_wall_s": run.detection_wall_s if run else 0.0,
         "pick": run.pick.summary() if run is not None and run.pick is not None else None,
     }
     if score is not None:
@@ -67,7 +56,4 @@ def task_entry(plan, outcome: str, run, score) -> dict[str, Any]:
 
 
 def write_report(path: Path, report: dict[str, Any]) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(_round(report), indent=2) + "\n", encoding="utf-8")
-    tmp.replace(path)
+    write_json(path, report, digits=4)
