@@ -20,8 +20,8 @@ def fake_report(score: dict, failure: str | None = None, touched=None) -> dict:
         "score": {**full, **score},
         "failure": failure,
         "truth": {"touched": touched or {}, "moved": {}, "estimate_error_m": 0.002},
-        "planning_time_s": 0.5,
-        "detection_time_s": 0.1,
+        "planning_wall_s": 0.5,
+        "detection_wall_s": 0.1,
     }
     return {"sim_time_s": 12.0, "tasks": [task]}
 
@@ -32,11 +32,13 @@ MISSED = {"found": 1, "planned": 1, "picked": 0}
 
 def fake_runner(t):
     """A stand-in for a simulated try: the second try of each series misses the pick, the
-    third touches the spam can."""
+    third touches the spam can, the fourth scores every category and then cannot fold."""
     if t.index == 1:
         report = fake_report(MISSED, "no_seal: the grasp did not hold after 3 picks")
     elif t.index == 2:
         report = fake_report({**ALL, "collision": 0}, touched={"spam": 3.0})
+    elif t.index == 3:
+        report = fake_report(ALL, "go to neutral: no_plan (timeout)")
     else:
         report = fake_report(ALL)
     return result_of(t, report, categories(t.experiment), 1.5)
@@ -59,10 +61,18 @@ def test_report_tables_totals_and_the_thesis_beside_them(tmp_path):
     assert [r["id"] for r in results] == list(range(len(tries)))
     text = render(results, {"options": {"seed": 0}, "planned_tries": len(tries), "complete": True})
     assert "## exp2_obstacles: 2. card with spam and mustard aside (Table 5.2)" in text
-    head = "| Try | Layout | Seed | Found | Planned | Picked | Stable | Collision | Failure |"
+    head = (
+        "| Try | Layout | Seed | Found | Planned | Picked | Stable | Collision | Failure | Task |"
+    )
     assert head in text
     assert "| 2 | layout 2 | " in text and "| 1 | 1 | 0 | - | - | no_seal" in text
-    assert "| **total** |  |  | **5/5** | **5/5** | **4/5** | **4/4** | **3/4** |  |" in text
+    total = "| **5/5** | **5/5** | **4/5** | **4/4** | **3/4** |  | **3/5 succeeded** |"
+    assert total in text
+    # a try that scored every category but failed its task afterwards shows as failed
+    assert "| 1 | 1 | 1 | 1 | 1 | go to neutral: no_plan (timeout) | failed: go to neutral" in text
+    summary = text.split("## Summary")[1].split("\n## ")[0]
+    assert "| exp2_obstacles | fixed | 5 |" in summary
+    assert "| 3/5 (60 %) | 3/5 (60 %) | 2 (1) |" in summary  # no deduction, succeeded, failed
     assert "| thesis, Table 5.2 | 5/5 (100 %) | 5/5 (100 %) | 3/5 (60 %) | 3/3 (100 %)" in text
     assert "| **thesis, Figure 5.5** | exp. 1-4, 5 repeated | 45 | 41/45 (91 %)" in text
     assert "touched spam" in text
@@ -113,7 +123,7 @@ def test_results_file_keeps_every_finished_try(tmp_path):
     assert entry["key"] == "exp1_card/fixed/2" and entry["seed"] == tries[1].seed
     assert entry["mission"] == tries[1].mission
     assert entry["failure"].startswith("no_seal")
-    for key in ("sim_time_s", "wall_time_s", "planning_time_s", "detection_time_s", "score"):
+    for key in ("sim_time_s", "wall_time_s", "planning_wall_s", "detection_wall_s", "score"):
         assert key in entry
 
 

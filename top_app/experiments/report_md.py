@@ -20,6 +20,7 @@ from top_app.experiments.series import (
     Result,
     Series,
     group,
+    task_outcome,
     thesis_figure_totals,
     thesis_table,
     thesis_totals,
@@ -27,6 +28,8 @@ from top_app.experiments.series import (
 )
 from top_app.experiments.tally import CATEGORIES, Total, categories_for, no_deduction, tally
 from top_app.experiments.thesis_results import EXP1_POSITIONS, EXP5_REPEAT, THESIS
+from top_app.output_files import write_text_atomic
+from top_app.planning.planner import CHECKS_PER_S
 
 CHART = "categories.png"
 
@@ -54,16 +57,19 @@ def _table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
 
 
 def try_table(s: Series) -> list[str]:
-    """The thesis's per-attempt format: Attempt, categories, Failure; then the totals row."""
+    """The thesis's per-attempt format: Attempt, categories, Failure; then the task's own
+    outcome (a try can score every category and still fail its task afterwards, e.g. when the
+    arm cannot fold back); then the totals row."""
     cats = s.categories
-    head = ["Try", "Layout", "Seed", *(c.capitalize() for c in cats), "Failure"]
+    head = ["Try", "Layout", "Seed", *(c.capitalize() for c in cats), "Failure", "Task"]
     rows = [
         [str(r["index"] + 1), r["label"], str(r["seed"]),
-         *(_cell(r["score"].get(c)) for c in cats), r["failure"] or ""]
+         *(_cell(r["score"].get(c)) for c in cats), r["failure"] or "", task_outcome(r)]
         for r in s.results
     ]  # fmt: skip
     totals = s.totals
-    rows.append(["**total**", "", "", *(f"**{totals[c].fraction()}**" for c in cats), ""])
+    rows.append(["**total**", "", "", *(f"**{totals[c].fraction()}**" for c in cats), "",
+                 f"**{s.succeeded.fraction()} succeeded**"])  # fmt: skip
     return _table(head, rows)
 
 
@@ -87,7 +93,7 @@ def comparison_table(s: Series) -> list[str]:
     """Totals with 95 % Wilson intervals; the thesis's totals below for experiments 1 to 5."""
     cats = s.categories
     rows = [["TOP" if s.series == "fixed" else "TOP, randomised",
-             *(_rate(s.totals[c]) for c in cats), _rate(s.full)]]  # fmt: skip
+             *(_rate(s.totals[c]) for c in cats), _rate(s.full), _rate(s.succeeded)]]  # fmt: skip
     tables = [thesis_table(s.experiment)]
     if s.experiment == "exp5_tilted":
         tables.append(EXP5_REPEAT)
@@ -95,16 +101,20 @@ def comparison_table(s: Series) -> list[str]:
         th = thesis_totals(t)
         full = no_deduction(t.per_try(), categories_for(t.collision_rated, False))
         rows.append([f"thesis, {t.table}", *(_rate(th.get(c), ci=False) for c in cats),
-                     _rate(full, ci=False)])  # fmt: skip
-    return _table(["", *(c.capitalize() for c in cats), "No deduction"], rows)
+                     _rate(full, ci=False), "-"])  # fmt: skip
+    head = ["", *(c.capitalize() for c in cats), "No deduction", "Task succeeded"]
+    return _table(head, rows)
 
 
 def summary_table(groups: Sequence[Series]) -> list[str]:
+    """Per experiment and series: the thesis's categories, then the task's own outcome
+    (succeeded, and the tries that scored without a deduction yet failed their task)."""
     head = ["Experiment", "Series", "Tries", *(c.capitalize() for c in CATEGORIES),
-            "No deduction"]  # fmt: skip
+            "No deduction", "Task succeeded", "Failed tasks (of them clean)"]  # fmt: skip
     rows = []
     for g in groups:
         t = g.totals
+        failed = len(g.results) - g.succeeded.score
         rows.append(
             [
                 g.experiment,
@@ -112,15 +122,20 @@ def summary_table(groups: Sequence[Series]) -> list[str]:
                 str(len(g.results)),
                 *(_rate(t.get(c), ci=False) for c in CATEGORIES),
                 _rate(g.full, ci=False),
+                _rate(g.succeeded, ci=False),
+                f"{failed} ({g.clean_but_failed})",
             ]
         )
     top, thesis = top_thesis_totals(groups), thesis_figure_totals()
     if any(t.maximum for t in top.values()):
-        n = sum(len(g.results) for g in groups if g.series == "fixed" and g.experiment in THESIS)
+        fixed = [g for g in groups if g.series == "fixed" and g.experiment in THESIS]
+        n = sum(len(g.results) for g in fixed)
+        ok = sum(g.succeeded.score for g in fixed)
+        clean = sum(g.clean_but_failed for g in fixed)
         rows.append(["**exp. 1-5**", "fixed", str(n), *(_rate(top.get(c)) for c in CATEGORIES),
-                     ""])  # fmt: skip
+                     "", _rate(Total(ok, n)), f"{n - ok} ({clean})"])  # fmt: skip
     rows.append(["**thesis, Figure 5.5**", "exp. 1-4, 5 repeated", "45",
-                 *(_rate(thesis.get(c), ci=False) for c in CATEGORIES), ""])  # fmt: skip
+                 *(_rate(thesis.get(c), ci=False) for c in CATEGORIES), "", "-", "-"])  # fmt: skip
     return _table(head, rows)
 
 
@@ -152,8 +167,8 @@ def timing_lines(results: Sequence[Result]) -> list[str]:
     return [
         f"- wall time per try (in its worker, without start-up): {stat('wall_time_s')}",
         f"- robot (simulated) time per try: {stat('sim_time_s')}",
-        f"- planning time per try (wall): {stat('planning_time_s')}",
-        f"- detection time per try (wall): {stat('detection_time_s')}",
+        f"- planning time per try (wall): {stat('planning_wall_s')}",
+        f"- detection time per try (wall): {stat('detection_wall_s')}",
         "",
     ]
 
@@ -174,16 +189,19 @@ def render(results: Sequence[Result], meta: dict[str, Any]) -> str:
         *timing_lines(results),
         f"Robot settings in every try (from {SETTINGS_FILE.relative_to(ROOT)}): "
         + ", ".join(f"{k} {v}" for k, v in settings().items())
-        + ". The thesis planned with RRT* in 10 s and 5 attempts. The default planner's "
-        "budget is counted in collision checks (1 s = 5,000), so a loaded machine plans the "
-        "same paths, only more slowly.",
+        + ". The thesis planned with RRT* in 10 s and 5 attempts. Every planning budget is "
+        f"counted in collision checks (1 s = {CHECKS_PER_S:,}), so a slow or loaded machine "
+        "plans the same paths, only more slowly: the same tries give the same results.",
         "",
         "Scoring as in the thesis (section 5.1): Found, Planned, Picked, Stable, Collision, 1 "
         "or 0 each; after a failure the later categories are not scored (-) and their maximum "
         "shrinks. Collision is rated only where other objects (or a person) are in the scene, "
         "as in the thesis; Placed only for lay-down and handover. Rates carry 95 % Wilson "
         "intervals in brackets. TOP's tries are scored from simulator ground truth "
-        "(top_app/scoring.py).",
+        "(top_app/scoring.py). The categories end at Stable (or Placed): the Task columns "
+        "say whether the task itself succeeded, and count the tries that scored without a "
+        "deduction yet failed afterwards (the arm could not fold back, the drive was "
+        "blocked).",
         "",
         f"![Category success rates, TOP against the thesis]({CHART})",
         "",
@@ -209,6 +227,4 @@ def render(results: Sequence[Result], meta: dict[str, Any]) -> str:
 
 
 def write_report(path: Path, results: Sequence[Result], meta: dict[str, Any]) -> None:
-    tmp = path.with_suffix(".md.tmp")
-    tmp.write_text(render(results, meta), encoding="utf-8")
-    tmp.replace(path)
+    write_text_atomic(path, render(results, meta))

@@ -32,6 +32,32 @@ class Series:
     def full(self) -> Total:
         return no_deduction((r["score"] for r in self.results), self.categories)
 
+    @property
+    def succeeded(self) -> Total:
+        """Tries whose task itself succeeded (the categories end at Stable or Placed; a robot
+        that then could not fold its arm or drive away failed its task all the same)."""
+        return Total(sum(task_succeeded(r) for r in self.results), len(self.results))
+
+    @property
+    def clean_but_failed(self) -> int:
+        """Tries with no deduction in any rated category whose task failed afterwards."""
+        cats = self.categories
+        return sum(
+            all(r["score"].get(c) == 1 for c in cats) and not task_succeeded(r)
+            for r in self.results
+        )
+
+
+def task_succeeded(result: Result) -> bool:
+    return result.get("outcome") == "succeeded"
+
+
+def task_outcome(result: Result) -> str:
+    """The task's own outcome: ``succeeded``, or the reason it failed."""
+    if task_succeeded(result):
+        return "succeeded"
+    return f"failed: {result.get('robot_failure') or result.get('error') or '?'}"
+
 
 def rated(experiment: str) -> tuple[str, ...]:
     exp = EXPERIMENTS[experiment]
