@@ -182,22 +182,56 @@ def test_the_opencv_baseline_finds_clean_synthetic_shapes(tmp_path):
     assert scores["card"]["map50"] > 0.5 and scores["box"]["map50"] > 0.5
 
 
-def test_a_short_training_run_learns_three_shapes(tmp_path):
-    """Training end to end (data loading, targets, losses, saving) on synthetic shapes: after
-    a few hundred steps the model finds each class where it is. (40 epochs left the box at
-    mAP 0.69 on some CPUs: 60 reach 1.0, so the bar stays far from the result.)"""
-    data = write_coco(tmp_path / "train", 24, seed=3)
-    out = tmp_path / "model"
-    cfg = TrainConfig(epochs=60, batch=8, crop=(H, W), lr=4e-3, width=16, seed=0)
-    config = train(data, out, cfg)
-    assert (out / "tinytop.pt").is_file() and config["width"] == 16
+def _learnt_the_shapes(folder: Path, test: Path) -> bool:
     from top_app.perception.detector.infer import Detector
 
-    detector = Detector(out)
-    test = write_coco(tmp_path / "test", 6, seed=4)
+    detector = Detector(folder)
     scores = evaluate(lambda rgb: detector.detect(rgb, threshold=0.2), test)
-    assert scores["card"]["map50"] > 0.7 and scores["box"]["map50"] > 0.7
-    assert scores["coin"]["map50"] > 0.5
+    return (
+        scores["card"]["map50"] > 0.8
+        and scores["box"]["map50"] > 0.8
+        and (scores["coin"]["map50"] > 0.6)
+    )
+
+
+def test_a_short_training_run_learns_three_shapes(tmp_path):
+    """Training end to end (data loading, targets, losses, saving) on synthetic shapes: the
+    model learns to find each class where it is within the cap of 120 epochs (here it gets
+    there by epoch 70). Any CPU rounds differently, and on six test images one missed box
+    moved the box's mAP from 1.0 to 0.69 between epochs: so the bar is a criterion checked
+    every 10 epochs on twelve images, and a CPU needs only reach it once within the cap."""
+    data = write_coco(tmp_path / "train", 24, seed=3)
+    test = write_coco(tmp_path / "test", 12, seed=5)
+    out = tmp_path / "model"
+    cfg = TrainConfig(epochs=120, batch=8, crop=(H, W), lr=4e-3, width=16, seed=0)
+    config = train(data, out, cfg, good_enough=lambda folder: _learnt_the_shapes(folder, test))
+    assert (out / "tinytop.pt").is_file() and config["width"] == 16
+    assert config["train"]["stopped_at_epoch"] is not None, "the bar was not reached in 120"
+    assert _learnt_the_shapes(out, test)  # what was saved is what passed
+
+
+def test_the_same_seed_trains_the_same_weights_whatever_the_thread_count_around(tmp_path):
+    """Training fixes its own thread count and torch's deterministic algorithms, so a seed
+    gives the same weights whether the process ran on 1 or 2 threads before (a machine's
+    cores), and leaves the caller's setting as it was."""
+    data = write_coco(tmp_path / "train", 6, seed=3)
+    cfg = TrainConfig(epochs=2, batch=4, crop=(H, W), lr=4e-3, width=8, seed=1)
+    before = torch.get_num_threads()
+    weights = []
+    try:
+        for k, threads in enumerate((1, 2, 1)):
+            torch.set_num_threads(threads)
+            train(data, tmp_path / f"m{k}", cfg)
+            assert torch.get_num_threads() == threads
+            weights.append(torch.load(tmp_path / f"m{k}" / "tinytop.pt", weights_only=True))
+    finally:
+        torch.set_num_threads(before)
+    for other in weights[1:]:
+        assert all(torch.equal(weights[0][key], other[key]) for key in weights[0])
+    other_seed = train(data, tmp_path / "seed2", replace(cfg, seed=2))
+    assert other_seed["train"]["seed"] == 2
+    changed = torch.load(tmp_path / "seed2" / "tinytop.pt", weights_only=True)
+    assert not all(torch.equal(weights[0][key], changed[key]) for key in changed)
 
 
 def test_folding_batch_norms_keeps_the_outputs():

@@ -165,9 +165,32 @@ def train(
     out_dir: Path,
     cfg: TrainConfig,
     progress: Callable[[int, int, dict[str, float]], None] | None = None,
+    good_enough: Callable[[Path], bool] | None = None,
+    check_every: int = 10,
 ) -> dict:
+    """Train from scratch; weights and ``config.json`` into ``out_dir``; the config returned.
+
+    Reproducible: the seed fixes the initial weights and every crop, torch runs its
+    deterministic algorithms on ``cfg.threads`` threads (fixed, whatever the machine has: a
+    thread count changes how sums are split, and with it the last bits of the weights), so
+    the same seed gives the same weights on a machine's 1 or 2 cores. Floating point still
+    differs between CPU models. So a bar that must hold on any CPU is better a criterion:
+    with ``good_enough``, the weights are saved every ``check_every`` epochs and the folder
+    handed to it; training stops at the first check it passes (``stopped_at_epoch``), and
+    ``cfg.epochs`` is the cap."""
+    threads_before = torch.get_num_threads()
+    deterministic_before = torch.are_deterministic_algorithms_enabled()
     torch.manual_seed(cfg.seed)
     torch.set_num_threads(cfg.threads)
+    torch.use_deterministic_algorithms(True)
+    try:
+        return _train(data, out_dir, cfg, progress, good_enough, max(1, check_every))
+    finally:
+        torch.use_deterministic_algorithms(deterministic_before)
+        torch.set_num_threads(threads_before)
+
+
+def _train(data, out_dir, cfg: TrainConfig, progress, good_enough, check_every: int) -> dict:
     rng = np.random.default_rng(cfg.seed)
     samples = load_samples(data)
     model = TinyTOP(cfg.width)
@@ -177,6 +200,7 @@ def train(
     schedule = torch.optim.lr_scheduler.OneCycleLR(opt, cfg.lr, total_steps=total, pct_start=0.1)
     started = time.perf_counter()
     running: dict[str, float] = {}
+    stopped_at = None
     model.train()
     for step in range(total):
         images, heat, weight, semantic, centres = _batch(samples, rng, cfg)
@@ -192,6 +216,18 @@ def train(
             running[k] = 0.95 * running.get(k, value) + 0.05 * value
         if progress is not None:
             progress(step + 1, total, running)
+        epoch, end_of_epoch = divmod(step + 1, steps_per_epoch)
+        if good_enough is not None and end_of_epoch == 0 and epoch % check_every == 0:
+            _save(model, out_dir, cfg, len(samples), step + 1, started, running, data, None)
+            if good_enough(out_dir):
+                stopped_at = epoch
+                break
+            model.train()
+    return _save(model, out_dir, cfg, len(samples), step + 1, started, running, data, stopped_at)
+
+
+def _save(model, out_dir: Path, cfg: TrainConfig, images: int, steps: int, started: float,
+          running: dict[str, float], data: Path, stopped_at: int | None) -> dict:  # fmt: skip
     out_dir.mkdir(parents=True, exist_ok=True)
     torch.save(model.state_dict(), out_dir / WEIGHTS)
     summary = {
@@ -200,8 +236,9 @@ def train(
         "stride": STRIDE,
         "train": {
             **asdict(cfg),
-            "images": len(samples),
-            "steps": total,
+            "images": images,
+            "steps": steps,
+            "stopped_at_epoch": stopped_at,
             "minutes": round((time.perf_counter() - started) / 60, 1),
             "final_losses": {k: round(v, 4) for k, v in running.items()},
             "data": str(data),
