@@ -42,7 +42,7 @@ def load(tmp_path: Path, mission: dict):
 
 
 def test_the_experiment_names():
-    assert list(EXPERIMENTS) == THE_NAMES
+    assert list(EXPERIMENTS) == [*THE_NAMES, "wild"]  # wild: tests/experiments/test_wild.py
     assert [n for n, e in EXPERIMENTS.items() if e.thesis] == THE_NAMES[:5]
 
 

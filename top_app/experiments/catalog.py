@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from top_app.experiments import layouts as L
+from top_app.experiments import wild
 from top_app.experiments.layouts import Layout
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -48,6 +49,9 @@ class Experiment:
     #: the experiment whose layouts and seeds this one repeats with other settings: the
     #: pair differs in nothing else, try by try
     twin: str = ""
+    #: its randomised layouts are drawn where the try runs (a feasibility check per draw
+    #: takes seconds: the pool's workers share that work)
+    lazy: bool = False
 
     @property
     def seed_name(self) -> str:
@@ -76,6 +80,10 @@ NOTES = {
     "settings (no close look for boxes).",
     "edge_box_look": "The same tries as edge_box (layouts and seeds), with the close look "
     "(refine_below_m 0.12).",
+    "wild": "Random rooms from top_app/experiments/wild.py (tables of every size, height, "
+    "yaw and tilt, one to three viewpoints, clutter, several objects of a class, the box at "
+    "any yaw, people, faults, one to three tasks), each checked for feasibility first "
+    "(top_app/experiments/feasibility.py); randomised tries only (--random N).",
     "controller_faults": "Controller failures are drawn per executed trajectory at 0.067 (3 in "
     "the thesis's 45 tries); a try executes several trajectories, so more tries meet one "
     "than the thesis's 3 in 45.",
@@ -90,7 +98,9 @@ class Try:
     index: int  # within the experiment's series, from 0
     label: str
     seed: int
-    mission: dict[str, Any]
+    mission: dict[str, Any] | None  # None: drawn by :func:`realise` where the try runs
+    #: how the layout was drawn, beside the mission (the wild layouts' feasibility check)
+    notes: dict[str, Any] = dataclasses.field(default_factory=dict)
 
     @property
     def key(self) -> str:
@@ -207,6 +217,8 @@ EXPERIMENTS: dict[str, Experiment] = {
         Experiment("handover", "card picked and handed to a person",
                    _same("to the person", lambda: list(LAY_DOWN_CARD), **PERSON_WORLD),
                    _rand(L.random_card, **PERSON_WORLD), then="handover"),
+        Experiment("wild", "layouts nobody tuned for: any table, room and task list",
+                   lambda n: [], wild.random_wild, obstacles=True, then="mixed", lazy=True),
     )
 }  # fmt: skip
 
@@ -241,15 +253,16 @@ def mission(exp: Experiment, layout: Layout, series: str, index: int, seed: int)
     """The try as a mission file's content; a deep copy, so no two tries share a part (YAML
     would write shared parts as anchors, and a change to one would change the other)."""
     faults = {"controller_failure_rate": 0.0, **layout.extra.get("faults", {})}
+    tasks = layout.extra.get("tasks") or [{"pick": layout.target, "then": exp.then}]
     return copy.deepcopy(
         {
             "name": f"{exp.name}-{series}-{index + 1:03d}",
             "seed": seed,
-            "map": lab_map(),
+            "map": layout.extra.get("map") or lab_map(),
             "world": layout.world,
             "faults": faults,
             "settings": {**settings(), **exp.settings},
-            "tasks": [{"pick": layout.target, "then": exp.then}],
+            "tasks": tasks,
         }
     )
 
@@ -282,12 +295,28 @@ def build_tries(
             layouts = exp.fixed(count) if series == "fixed" else [None] * count
             for index, layout in enumerate(layouts):
                 seed = try_seed(base_seed, exp.seed_name, series, index)
-                if layout is None:  # drawn from the try's seed (kept apart from the sim's)
-                    drawn = exp.random(np.random.default_rng([seed, 0x1A7]))
-                    layout = Layout(describe(drawn), drawn.world, drawn.target, drawn.extra)
-                spec = mission(exp, layout, series, index, seed)
-                tries.append(Try(len(tries), exp.name, series, index, layout.label, seed, spec))
+                t = Try(len(tries), exp.name, series, index, "random", seed, None)
+                if layout is not None:
+                    t = _with_layout(t, exp, layout)
+                tries.append(t if exp.lazy and layout is None else realise(t))
     return tries
+
+
+def realise(t: Try) -> Try:
+    """The try with its mission: a randomised layout drawn from the try's seed (kept apart
+    from the simulation's), the same wherever and whenever it is drawn."""
+    if t.mission is not None:
+        return t
+    exp = EXPERIMENTS[t.experiment]
+    drawn = exp.random(np.random.default_rng([t.seed, 0x1A7]))
+    label = drawn.label if drawn.label != "random" else describe(drawn)
+    return _with_layout(t, exp, Layout(label, drawn.world, drawn.target, drawn.extra))
+
+
+def _with_layout(t: Try, exp: Experiment, layout: Layout) -> Try:
+    spec = mission(exp, layout, t.series, t.index, t.seed)
+    notes = {k: v for k, v in layout.extra.items() if k == "feasibility"}
+    return dataclasses.replace(t, label=layout.label, mission=spec, notes=notes)
 
 
 def known() -> str:

@@ -11,6 +11,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from top_app.experiments.catalog import Try
+from top_app.experiments.tally import categories_for
 
 
 def _names(d: dict[str, Any] | None) -> str:
@@ -49,10 +50,31 @@ def failure_reason(task: dict[str, Any], categories: Sequence[str]) -> str | Non
     return None
 
 
+def task_results(report: dict[str, Any] | None, collision_rated: bool) -> list[dict[str, Any]]:
+    """Every task of a try's mission, each scored on its own categories (Placed only where
+    it lays down or hands over) with its failure named."""
+    out = []
+    for task in (report or {}).get("tasks") or []:
+        then = (task.get("task") or {}).get("then", "hold")
+        cats = categories_for(collision_rated, then != "hold")
+        out.append(
+            {
+                "then": then,
+                "outcome": task.get("outcome", "failed"),
+                "score": task.get("score"),
+                "failure": failure_reason(task, cats),
+                "robot_failure": task.get("failure"),
+                "truth": task.get("truth"),
+            }
+        )
+    return out
+
+
 def result_of(
     t: Try, report: dict[str, Any] | None, categories: Sequence[str], wall_s: float, error=None
 ) -> dict[str, Any]:
-    """The results.json entry of one try."""
+    """The results.json entry of one try: the first task's scores (the thesis's tries have
+    one task), and every task in ``tasks``."""
     task = (report or {}).get("tasks", [{}])[0] if report and report.get("tasks") else {}
     error = error or (report or {}).get("error")
     score = task.get("score") or dict.fromkeys(("found", "planned", "picked", "stable",
@@ -78,5 +100,7 @@ def result_of(
         "planning_wall_s": float(task.get("planning_wall_s", 0.0)),
         "detection_wall_s": float(task.get("detection_wall_s", 0.0)),
         "error": error,
+        "tasks": task_results(report, "collision" in categories),
+        "notes": t.notes,
         "mission": t.mission,
     }

@@ -25,7 +25,7 @@ from typing import Any
 
 import yaml
 
-from top_app.experiments.catalog import EXPERIMENTS, Try
+from top_app.experiments.catalog import EXPERIMENTS, Try, realise
 from top_app.experiments.outcome import result_of
 from top_app.experiments.tally import categories_for
 
@@ -45,6 +45,11 @@ def run_try(t: Try) -> Result:
     from top_app.missions.loader import load_mission
 
     wall0 = time.perf_counter()
+    try:
+        t = realise(t)
+    except Exception as exc:  # a layout that cannot be drawn is a result too, with its error
+        return result_of(t, None, categories(t.experiment), time.perf_counter() - wall0, exc)
+    assert t.mission is not None
     with tempfile.TemporaryDirectory(prefix="top-experiment-") as tmp:
         path = Path(tmp) / f"{t.mission['name']}.yaml"
         path.write_text(yaml.safe_dump(t.mission, sort_keys=False), encoding="utf-8")

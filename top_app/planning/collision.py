@@ -305,6 +305,10 @@ class CollisionWorld:
     def obstacles(self) -> list[str]:
         return list(self._obstacles)
 
+    def obstacle_of(self, body: int) -> str | None:
+        """The name of the obstacle a pybullet body belongs to (None: the robot, or none)."""
+        return next((o.name for o in self._obstacles.values() if body in o.bodies), None)
+
     def _rebuild(self) -> None:
         """Flatten the obstacles' parts for the numpy broad phase."""
         self._parts = [(o.name, b, k) for o in self._obstacles.values() for b, k in o.parts]

@@ -81,7 +81,11 @@ def _static_compound(
     )
 
 
-def build_table(sim: Simulation, t: TableSpec, texture_dir: Path | None) -> Body:
+Parts = list[tuple[np.ndarray, np.ndarray]]  # (centre, half extents) boxes in a frame
+
+
+def table_parts(t: TableSpec) -> Parts:
+    """The table's boxes in its top frame (:func:`table_top_frame`): the top, then four legs."""
     length, width, height = t.size
     top = (
         np.array([0, 0, -TABLE_TOP_THICKNESS / 2]),
@@ -102,8 +106,12 @@ def build_table(sim: Simulation, t: TableSpec, texture_dir: Path | None) -> Body
         for sx in (-1, 1)
         for sy in (-1, 1)
     ]
+    return [top, *legs]
+
+
+def build_table(sim: Simulation, t: TableSpec, texture_dir: Path | None) -> Body:
     frame = table_top_frame(t)
-    body = _static_compound(sim, [top, *legs], frame, [0.72, 0.56, 0.38, 1])
+    body = _static_compound(sim, table_parts(t), frame, [0.72, 0.56, 0.38, 1])
     tex = p.loadTexture(
         str(textures.table_texture_path(texture_dir, t.texture_seed)), physicsClientId=sim.client
     )
@@ -114,8 +122,8 @@ def build_table(sim: Simulation, t: TableSpec, texture_dir: Path | None) -> Body
     return sim.add_body(Body(t.name, body, "table", "table", t, {"top_frame": frame}))
 
 
-def build_storage_box(sim: Simulation, b: StorageBoxSpec, texture_dir: Path | None) -> Body:
-    """An open box; the marker plate faces out of its front wall (the box's -x side)."""
+def storage_box_parts(b: StorageBoxSpec) -> tuple[Frame, Parts]:
+    """The open box's frame (on the floor, x towards its back) and its bottom and walls."""
     lx, ly, h = b.size
     frame = Frame(np.array([b.x, b.y, 0.0]), Rotation.from_euler("z", b.yaw_deg, degrees=True))
     half = np.array([lx / 2, ly / 2, h / 2])
@@ -126,10 +134,17 @@ def build_storage_box(sim: Simulation, b: StorageBoxSpec, texture_dir: Path | No
         (np.array([0, half[1] - WALL / 2, h / 2]), np.array([half[0], WALL / 2, half[2]])),
         (np.array([0, -half[1] + WALL / 2, h / 2]), np.array([half[0], WALL / 2, half[2]])),
     ]
+    return frame, parts
+
+
+def build_storage_box(sim: Simulation, b: StorageBoxSpec, texture_dir: Path | None) -> Body:
+    """An open box; the marker plate faces out of its front wall (the box's -x side)."""
+    frame, parts = storage_box_parts(b)
+    half = np.array(b.size) / 2
     body = _static_compound(sim, parts, frame, [0.35, 0.45, 0.62, 1])
     side = b.marker_side() / textures.marker_square_fraction()  # the plate, white border too
     plate_rot = frame.rotation * Rotation.from_euler("y", -90, degrees=True)
-    plate_pos = frame.apply(np.array([-half[0] - 0.001, 0.0, h / 2]))
+    plate_pos = frame.apply(np.array([-half[0] - 0.001, 0.0, half[2]]))
     vis = p.createVisualShape(
         p.GEOM_MESH,
         fileName=str(MARKER_QUAD),
