@@ -16,6 +16,7 @@ import numpy as np
 
 from actions.motion import MovingWorker, touch_monitor
 from actions.worker import GoalContext
+from top_app.perception.box_shape import find_box_by_shape
 from top_app.perception.markers import box_pose_from_marker, detect_markers
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
@@ -27,7 +28,8 @@ from top_app.robot.types import CameraFrame, Pose
 DOWN = np.array([0.0, 0.0, -1.0])
 CLEARANCE_M = 0.06  # cup above the rim before lowering
 BELOW_RIM_M = 0.04  # how deep the cup goes below the rim
-SEARCH_PAN_RAD = (0.0, 0.45, -0.45)
+SEARCH_PAN_RAD = (0.0, 0.45, -0.45, 0.9, -0.9)  # the head's sweep for the marker
+SHAPE_WITHIN_M = 0.8  # a box-shaped cluster this near the expected place is the box
 PRESS_N = 2.0  # wrist force that means the held object rests on the wall's top
 #: how far inside the wall's inner face the held object's centre is when it feels the wall's
 #: top: a seal the press breaks leaves it tipping into the box, not lying on the wall
@@ -41,6 +43,9 @@ SLOW_M_S = 0.01  # feeling for the rim
 class LayDownGoal:
     box: StorageBoxModel
     search_pan_rad: tuple[float, ...] = SEARCH_PAN_RAD
+    #: where the box is expected (map x, y; the drop point's gaze): the shape search looks
+    #: for it within ``SHAPE_WITHIN_M`` of there, and the head first looks there
+    expected: tuple[float, float] | None = None
 
 
 @dataclass
@@ -51,6 +56,7 @@ class LayDownResult:
     outcome: str
     reason: str = ""
     box_pose: Pose | None = None
+    located_by: str = ""  # marker | shape
     planning_wall_s: float = 0.0
     released_after_m: float | None = None
     steps: list[str] = field(default_factory=list)
@@ -62,6 +68,7 @@ class LayDownResult:
             "outcome": self.outcome,
             "reason": self.reason,
             "box": None if pose is None else [round(float(v), 4) for v in pose.position],
+            "located_by": self.located_by,
             "steps": self.steps,
         }
 
@@ -69,10 +76,17 @@ class LayDownResult:
 class LayDownWorker(MovingWorker):
     action = "lay_down"
 
-    def find_box(self, goal: LayDownGoal, ctx: GoalContext) -> tuple[Pose, CameraFrame] | None:
-        """Look for the box's marker, panning the head if it is not in view."""
+    def find_box(self, goal: LayDownGoal, ctx: GoalContext) -> tuple[Pose, CameraFrame, str] | None:
+        """The box's pose, the frame it was seen in and how: by its marker, the head swept
+        round the expected place; else by its shape in depth in one of those frames (a
+        marker turned away is not a lost box); None if neither."""
+        if goal.expected is not None:
+            x, y = goal.expected
+            self.robot.gaze_at(np.array([x, y, goal.box.size[2]]), cancel=ctx.cancel_event)
         tilt = self.robot.joint_state()["head_tilt_joint"]
         pan0 = self.robot.joint_state()["head_pan_joint"]
+        shaped: tuple[Pose, CameraFrame, str] | None = None
+        near = None if goal.expected is None else np.array(goal.expected, float)
         for pan in goal.search_pan_rad:
             ctx.check_cancel()
             if pan:
@@ -83,8 +97,11 @@ class LayDownWorker(MovingWorker):
             frame = self.robot.head_rgbd()
             found = detect_markers(frame, goal.box.marker_side_m, ids={goal.box.marker_id})
             if found:
-                return box_pose_from_marker(found[0], goal.box.size), frame
-        return None
+                return box_pose_from_marker(found[0], goal.box.size), frame, "marker"
+            if shaped is None:
+                pose = find_box_by_shape(frame, goal.box.size, near, SHAPE_WITHIN_M)
+                shaped = None if pose is None else (pose, frame, "shape")
+        return shaped
 
     def run(self, goal: LayDownGoal, ctx: GoalContext) -> LayDownResult:
         robot, mover, box = self.robot, self.mover, goal.box
@@ -92,10 +109,11 @@ class LayDownWorker(MovingWorker):
             return LayDownResult("nothing_held", "the pressure sensor reads false")
         located = self.find_box(goal, ctx)
         if located is None:
-            return LayDownResult("box_not_found", f"marker {box.marker_id} not seen")
-        pose, frame = located
-        result = LayDownResult("no_plan", box_pose=pose)
-        ctx.feedback({"phase": "box", "at": [float(v) for v in pose.position]})
+            why = f"marker {box.marker_id} not seen, nor the box's shape"
+            return LayDownResult("box_not_found", why)
+        pose, frame, how = located
+        result = LayDownResult("no_plan", box_pose=pose, located_by=how)
+        ctx.feedback({"phase": "box", "at": [float(v) for v in pose.position], "by": how})
         region = ExcludeBox(pose.position, np.array(box.size) / 2, pose.heading, margin=0.03)
         self.scene.update(perceive_scene(frame, exclude=[region], find_table=False), mover.q_now())
         self.scene.set_storage_box(box, pose)

@@ -214,7 +214,7 @@ class Mover:
         if not self.settings.watch_path:
             return None
         world = self.world
-        tables = [self.scene.table] if self.scene.table is not None else []
+        tables = list(self.scene.tables)
         watch = PathWatch(
             world,
             trajectory,

@@ -1,9 +1,8 @@
-"""The simple movers: go to neutral, gaze at a point, drive the base to a waypoint.
+"""The simple movers: go to neutral and gaze at a point (driving is :mod:`actions.drive`).
 
 Go_To_Neutral is the thesis's recovery after a collision stop: the arm folds back to its
 carrying pose from wherever it stopped, planned in the scene (with the held object, if any), so
-it does not sweep through what it just touched. A base move is checked against what the head
-sees before it starts; a blocked viewpoint is an outcome (the state machine tries the next one).
+it does not sweep through what it just touched.
 """
 
 from __future__ import annotations
@@ -16,11 +15,10 @@ import numpy as np
 from actions.motion import Motion, MovingWorker
 from actions.worker import Aborted, GoalContext, Worker
 from top_app.planning.cartesian import back_off
-from top_app.planning.planner import PlanResult, motion_free, plan
-from top_app.planning.robot_model import CONTROLLED, wrap_near
+from top_app.planning.planner import PlanResult
+from top_app.planning.robot_model import CONTROLLED
 from top_app.planning.timing import time_path
 from top_app.robot.interface import Robot
-from top_app.robot.types import Pose2D
 
 #: the carrying pose of the arm (the HSR's "neutral": arm down, hand pointing down, folded)
 NEUTRAL_ARM = {
@@ -34,7 +32,6 @@ UNSTICK_M = 0.03  # after a collision stop, back the cup off this far before pla
 CLEAR_TRIES, CLEAR_WAIT_S = 5, 1.0  # folding waits this often, this long, for a clear path
 FOLD_LOOK_AHEAD_M, FOLD_LOOK_Z_M = 0.5, 0.5  # where the head looks before folding the arm
 BACK_AWAY_M = (0.1, 0.2, 0.3)  # the base backs off this far when the folded arm would collide
-DRIVE_PLAN_S = 3.0  # planning budget of a drive around a table (a long way, a big space)
 MOVED_M = 0.15  # a base this far from where the scene was seen looks at the fold first
 FOLDED_TOLERANCE = 0.02  # rad or m: an arm this close to neutral counts as folded
 UNSTICK_BASE_M = 0.05  # a base found inside a table's padding backs off this far, unchecked
@@ -48,13 +45,6 @@ class NeutralGoal:
 @dataclass(frozen=True)
 class GazeGoal:
     point: tuple[float, float, float]  # map frame
-
-
-@dataclass(frozen=True)
-class BaseGoal:
-    pose: Pose2D
-    name: str = ""
-    check: bool = True  # check the straight drive against what the head sees first
 
 
 @dataclass
@@ -185,53 +175,3 @@ class GazeWorker(Worker[GazeGoal, MoveResult]):
         if result.status.value == "canceled":
             ctx.check_cancel()
         return MoveResult("succeeded" if result.succeeded else "aborted", result.reason)
-
-
-class BaseMoveWorker(MovingWorker):
-    action = "base"
-
-    def run(self, goal: BaseGoal, ctx: GoalContext) -> MoveResult:
-        mover = self.mover
-        start = mover.q_now()
-        target = start.copy()
-        target[0], target[1] = goal.pose.x, goal.pose.y
-        target[2] = wrap_near(goal.pose.yaw, float(start[2]))
-        limits = mover.world.limits
-        start[3:], target[3:] = limits.clip(start)[3:], limits.clip(target)[3:]  # sensor noise
-        if goal.check:
-            self.look()
-            bad = mover.world.collisions(target)
-            if bad:
-                return MoveResult(
-                    "blocked", f"waypoint {goal.name or goal.pose} occupied: {bad[0]}"
-                )
-            path = self._free_drive(start, target)
-            if path is None:  # around the table: the whole-body planner, the arm folded
-                kwargs = mover.settings.plan_kwargs()
-                kwargs["time_s"] = max(kwargs["time_s"], DRIVE_PLAN_S)  # long ways round
-                planned = plan(mover.world, start, target, **kwargs)
-                if not planned.ok:
-                    why = f"the drive to {goal.name} is obstructed ({planned.reason})"
-                    return MoveResult("blocked", why)
-                ctx.feedback({"phase": "drive", "to": goal.name, "planned": len(planned.path)})
-                return _end(ctx, mover.execute(planned, cancel=ctx.cancel_event))
-        else:
-            path = [start, target]
-        trajectory = time_path(path, mover.world.limits, speed_scale=mover.speed_scale())
-        ctx.feedback({"phase": "drive", "to": goal.name, "duration_s": trajectory.duration})
-        motion = mover.follow(trajectory, watch=goal.check, cancel=ctx.cancel_event)
-        return _end(ctx, motion)
-
-    def _free_drive(self, start: np.ndarray, target: np.ndarray) -> list[np.ndarray] | None:
-        """The straight drive, or, when a table is in the way (the base left beside it after
-        a reach), backing away first and then straight: checked in the planning scene."""
-        world = self.mover.world
-        if motion_free(world, start, target, resolution=0.02):
-            return [start, target]
-        for back in BACK_AWAY_M:
-            via = backed(start, back)
-            if motion_free(world, start, via, resolution=0.02) and motion_free(
-                world, via, target, resolution=0.02
-            ):
-                return [start, via, target]
-        return None

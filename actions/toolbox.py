@@ -9,11 +9,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from actions.drive import BaseMoveWorker
 from actions.find import DetectorLike, FindWorker, table_from_frame
 from actions.handover import HandoverWorker
 from actions.lay_down import LayDownWorker
 from actions.motion import Listener, MotionSettings
-from actions.moves import BaseMoveWorker, GazeWorker, NeutralWorker
+from actions.moves import GazeWorker, NeutralWorker
 from actions.pick import PickWorker
 from top_app.planning.scene import PlanningScene
 from top_app.robot.interface import Robot

@@ -51,6 +51,7 @@ class Bounds:
     pick_retries: int = 2  # after a collision stop or controller fault: neutral, pick again
     find_again: int = 2  # after a pick that did not hold: back to the viewpoint, find again
     blocked_viewpoints: int = 4  # viewpoint moves that may fail in one task
+    box_search_moves: int = 3  # standpoints round the box's expected place, marker unseen
     handover_timeout_s: float = 20.0
 
 

@@ -2,14 +2,25 @@
 
 from __future__ import annotations
 
+import math
+
+from actions.drive import BaseGoal
 from actions.handover import HandoverGoal
 from actions.lay_down import LayDownGoal
 from states.base import TopState
 from states.context import TaskRun, TopContext
+from top_app.robot.types import Pose2D
+
+#: round the expected place of the box: a quarter turn either way, then the far side
+SEARCH_TURNS = (math.pi / 2, -math.pi / 2, math.pi)
 
 
 class LayDown(TopState):
-    """placed | failed."""
+    """placed | failed.
+
+    The box is looked for where the drop point looks (its gaze); when neither its marker nor
+    its shape is seen from there, the robot walks round that place, ``SEARCH_TURNS`` of the
+    circle at the drop point's distance, and looks again (``bounds.box_search_moves``)."""
 
     def __init__(self, ctx: TopContext) -> None:
         super().__init__(ctx, ("placed", "failed"))
@@ -17,12 +28,42 @@ class LayDown(TopState):
     def step(self, run: TaskRun) -> str:
         if self.ctx.box is None:
             return run.fail("lay_down: the robot has no storage box model")
-        result = self.call(self.ctx.tools.lay_down, LayDownGoal(self.ctx.box))
+        expected = self._expected()
+        goal = LayDownGoal(self.ctx.box, expected=expected)
+        result = self.call(self.ctx.tools.lay_down, goal)
+        moves = self._search_poses(expected) if expected is not None else []
+        for k, pose in enumerate(moves[: self.ctx.bounds.box_search_moves]):
+            if result.outcome != "box_not_found":
+                break
+            self.ctx.note(self.label, {"box_search": k + 1, "to": [pose.x, pose.y]})
+            moved = self.call(self.ctx.tools.base, BaseGoal(pose, f"box search {k + 1}"))
+            if moved.outcome == "succeeded":
+                result = self.call(self.ctx.tools.lay_down, goal)
         run.planning_wall_s += result.planning_wall_s
         self.ctx.note(self.label, result.summary(), result)
         if result.outcome != "placed":
             return run.fail(f"lay_down: {result.outcome} ({result.reason})")
         return "placed"
+
+    def _expected(self) -> tuple[float, float] | None:
+        """Where the drop point looks: the robot's idea of where its box stands."""
+        m = self.ctx.map
+        wp = m.waypoints.get(m.drop_point or "")
+        gaze = wp.gaze_in_map() if wp is not None else None
+        return None if gaze is None else (gaze[0], gaze[1])
+
+    def _search_poses(self, expected: tuple[float, float]) -> list[Pose2D]:
+        """Standpoints round the expected place at the robot's distance from it, facing it."""
+        here = self.ctx.tools.robot.base_pose()
+        cx, cy = expected
+        r = max(math.hypot(here.x - cx, here.y - cy), 0.55)
+        bearing = math.atan2(here.y - cy, here.x - cx)
+        out = []
+        for turn in SEARCH_TURNS:
+            a = bearing + turn
+            x, y = cx + r * math.cos(a), cy + r * math.sin(a)
+            out.append(Pose2D(x, y, math.atan2(cy - y, cx - x)))
+        return out
 
 
 class Handover(TopState):

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import math
 
-from actions.moves import BaseGoal, GazeGoal, NeutralGoal
+from actions.drive import BaseGoal
+from actions.moves import GazeGoal, NeutralGoal
 from states.base import TopState
 from states.context import TaskRun, TopContext, Waypoint
 

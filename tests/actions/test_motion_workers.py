@@ -13,9 +13,10 @@ import numpy as np
 import pybullet as p
 from robot_scenes import CARD, WAYPOINTS
 
+from actions.drive import BaseGoal
 from actions.handover import HandoverGoal
 from actions.lay_down import LayDownGoal
-from actions.moves import BaseGoal, GazeGoal, NeutralGoal
+from actions.moves import GazeGoal, NeutralGoal
 from actions.pick import PickGoal
 from top_app.perception.localize import ObjectEstimate
 from top_app.planning.kinematics import cup_axis

@@ -114,51 +114,79 @@ def inside_boxes(points: np.ndarray, boxes: np.ndarray) -> np.ndarray:
 
 
 class PlanningScene:
-    """A :class:`CollisionWorld` with a floor, refilled from perception before each goal."""
+    """A :class:`CollisionWorld` with a floor, refilled from perception before each goal.
+
+    Tables are remembered for the whole run: every table top seen joins ``tables`` (a new view
+    of one already known widens its outline), so a drive plans round the table a pick was
+    made at even when the head now looks elsewhere. ``table`` is the one seen last (the one
+    the target lies on while a pick plans): its top is the obstacle named ``TABLE``, which a
+    descent onto it leaves out; the others are ``table_2``, ``table_3``, ... Voxels are those
+    of the last look, or of several looks gathered with ``accumulate``."""
 
     def __init__(self, padding: float = 0.01) -> None:
         self.world = CollisionWorld(padding=padding)
         self.world.add_floor()
         self.box_pose: Pose | None = None
         self._box_model: StorageBoxModel | None = None
-        self.table: TablePlane | None = None
+        self.tables: list[TablePlane] = []  # the last one seen first
         self.voxels: VoxelMap | None = None
         self.frame: CameraFrame | None = None  # the frame the scene was last built from
         self.held: HeldObject | None = None  # what hangs on the cup, as the planner sees it
         self.seen_from: np.ndarray | None = None  # base x, y when the scene was last seen
 
+    @property
+    def table(self) -> TablePlane | None:
+        return self.tables[0] if self.tables else None
+
     def clear(self) -> None:
         """Forget every perceived obstacle (the floor stays)."""
-        for base in PERCEIVED:
-            for name in self.names(base):
+        self._remove_perceived()
+        self.box_pose, self.voxels, self.frame = None, None, None
+        self.tables = []
+
+    def _remove_perceived(self) -> None:
+        for name in self.world.obstacles():
+            if name == VOXELS or name.startswith((TABLE, BOX)):
                 self.world.remove(name)
-        self.box_pose, self.table, self.voxels, self.frame = None, None, None, None
+
+    def remember(self, table: TablePlane) -> None:
+        """``table`` becomes the last one seen, merged with its earlier views if any."""
+        rest = []
+        for known in self.tables:
+            if same_table(known, table):
+                table = merge_tables(known, table)
+            else:
+                rest.append(known)
+        self.tables = [table, *rest]
 
     def update(
         self,
         perceived: PerceivedScene,
         q: np.ndarray | None = None,
         keep_box: bool = False,
+        accumulate: bool = False,
     ) -> None:
-        """Replace the voxels with ``perceived``'s, less those on the robot itself at ``q``
-        (its configuration when the frame was taken). The table is remembered: a new view of
-        the same top widens its outline; a view without a table keeps the last one. The
-        storage box stays if asked."""
+        """The voxels of ``perceived`` (added to the ones kept if ``accumulate``), less those
+        on the robot itself at ``q`` (its configuration when the frame was taken); its table
+        joins the remembered ones. The storage box stays if asked."""
         box = self.box_pose if keep_box else None
         model = self._box_model
-        table = perceived.table
-        if self.table is not None and (table is None or same_table(self.table, table)):
-            table = self.table if table is None else merge_tables(self.table, table)
+        if perceived.table is not None:
+            self.remember(perceived.table)
         voxels = perceived.voxels
         if q is not None and len(voxels):
             on_robot = inside_boxes(voxels.centres(), self.world.link_boxes(q, SELF_GROW_M))
             voxels = VoxelMap(voxels.keys[~on_robot], voxels.voxel)
-        self.clear()
-        self.table, self.voxels, self.frame = table, voxels, perceived.frame
+        if accumulate and self.voxels is not None and len(self.voxels):
+            voxels = self.voxels.merge(voxels) if len(voxels) else self.voxels
+        self._remove_perceived()
+        self.box_pose = None
+        self.voxels, self.frame = voxels, perceived.frame
         self.seen_from = None if q is None else np.asarray(q[:2], float).copy()
-        if table is not None:
+        for i, table in enumerate(self.tables):
+            name = TABLE if i == 0 else f"{TABLE}_{i + 1}"
             for k, (centre, half, quat) in enumerate(table_boxes(table)):
-                self.world.add_box(TABLE if k == 0 else f"{TABLE}#{k}", centre, half, quat)
+                self.world.add_box(name if k == 0 else f"{name}#{k}", centre, half, quat)
         if len(voxels):
             self.world.add_voxel_map(VOXELS, voxels)
         if box is not None and model is not None:

@@ -280,6 +280,12 @@ class SimRobot(Robot):
         rho, phi = math.hypot(h, v), math.atan2(v, h)
         tilt = phi - math.asin(min(1.0, up / max(rho, 1e-6)))  # axis -y: positive looks up
         lim_p, lim_t = self.body.limits["head_pan_joint"], self.body.limits["head_tilt_joint"]
+        # the pan joint turns further one way (-3.84 to 1.75 rad): behind on the left is
+        # reached the long way round, by the right
+        now = self.joint_state()["head_pan_joint"]
+        turns = [pan + k * 2 * math.pi for k in (-1, 0, 1)]
+        inside = [a for a in turns if lim_p.clamp(a) == a]
+        pan = min(inside, key=lambda a: abs(a - now)) if inside else pan
         return {"head_pan_joint": lim_p.clamp(pan), "head_tilt_joint": lim_t.clamp(tilt)}
 
     def gaze_at(

@@ -1,0 +1,213 @@
+"""Driving the base to a waypoint: look along the way, plan round what was seen, watch, replan.
+
+The robot is given its map's waypoints, not the furniture between them, and it knows only what
+its head camera has shown it. So before a drive it looks along the way: the head turns to
+points on the straight line to the goal and to the goal itself (the base turns on the spot
+first where the head cannot turn far enough), and what each look shows joins the planning
+scene (tables are remembered for the whole run, see :class:`PlanningScene`). A goal pose that
+is occupied is the thesis's "viewpoint blocked". The straight drive is taken when it is free,
+or backing away first and then straight (the base left beside a table after a reach); else
+the whole-body planner plans round, the arm folded. The head keeps looking the way the base
+goes, so the path watch sees what comes into the way; a drive stopped by it (a person walking
+in, a part of a table no look had shown) looks again and replans, ``REPLANS`` times at most.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from actions.motion import Motion, MovingWorker
+from actions.moves import BACK_AWAY_M, MoveResult, backed
+from actions.worker import GoalContext
+from top_app.perception.scene import perceive_scene
+from top_app.planning.planner import motion_free, plan
+from top_app.planning.robot_model import MOVING, wrap_near
+from top_app.planning.timing import time_path
+from top_app.robot.types import Pose2D
+
+DRIVE_PLAN_S = 3.0  # planning budget of a drive around a table (a long way, a big space)
+SURVEY_STEP_M = 0.8  # looks along the way this far apart
+SURVEY_NEAR_M = 0.6  # the first look this far ahead
+SURVEY_LOOKS = 4  # at most, the goal's own look included
+LOOK_Z_M = 0.4  # the height looked at: table tops and what stands on the floor are in view
+HEAD_PAN_REACH_RAD = math.radians(95.0)  # the base turns first for a look farther round
+REPLANS = 2
+FACE_BEYOND_M = 0.5  # a drive longer than this starts with the base turned towards its goal
+RESOLUTION_M = 0.02
+N = len(MOVING)
+
+
+@dataclass(frozen=True)
+class BaseGoal:
+    pose: Pose2D
+    name: str = ""
+    check: bool = True  # look along the way and check the drive first
+
+
+def _end(ctx: GoalContext, motion: Motion) -> MoveResult:
+    if motion.status == "canceled":
+        ctx.check_cancel()
+    return MoveResult.of(motion)
+
+
+class BaseMoveWorker(MovingWorker):
+    action = "base"
+
+    def run(self, goal: BaseGoal, ctx: GoalContext) -> MoveResult:
+        if not goal.check:
+            return self._straight(goal, ctx, watch=False)
+        last = MoveResult("blocked", "not tried")
+        for attempt in range(REPLANS + 1):
+            self._survey(goal, ctx)
+            target = self._target(goal)
+            bad = self.mover.world.collisions(target)
+            if bad:
+                where = goal.name or goal.pose
+                return MoveResult("blocked", f"waypoint {where} occupied: {bad[0]}")
+            last = self._drive(goal, target, ctx)
+            if last.outcome != "collision" or attempt == REPLANS:
+                break
+            ctx.feedback({"phase": "replan", "after": last.reason, "try": attempt + 1})
+        return last
+
+    # -- looking along the way ---------------------------------------------------------------
+    def _target(self, goal: BaseGoal) -> np.ndarray:
+        start = self.mover.q_now()
+        target = start.copy()
+        target[0], target[1] = goal.pose.x, goal.pose.y
+        target[2] = wrap_near(goal.pose.yaw, float(start[2]))
+        limits = self.mover.world.limits
+        target[3:] = limits.clip(target)[3:]  # sensor noise on the arm
+        target[N:] = 0.0  # the head looking ahead (the drive sets where it really looks)
+        return target
+
+    def _survey(self, goal: BaseGoal, ctx: GoalContext) -> None:
+        """Look at points along the straight way to the goal, and at the goal, gathering what
+        each look shows into the planning scene."""
+        here = self.robot.base_pose()
+        start, end = np.array([here.x, here.y]), np.array([goal.pose.x, goal.pose.y])
+        length = float(np.linalg.norm(end - start))
+        points = []
+        if length > 1e-3:
+            along = np.arange(SURVEY_NEAR_M, length, SURVEY_STEP_M)[: SURVEY_LOOKS - 1]
+            points = [start + (end - start) * (d / length) for d in along]
+        points.append(end + 0.5 * np.array([math.cos(goal.pose.yaw), math.sin(goal.pose.yaw)]))
+        first = True
+        for point in points:
+            ctx.check_cancel()
+            if np.linalg.norm(point - start) < 0.3:
+                continue
+            self._face(point, ctx)
+            self.robot.gaze_at(np.array([point[0], point[1], LOOK_Z_M]), cancel=ctx.cancel_event)
+            self._look(accumulate=not first)
+            first = False
+        if first:  # nothing far enough to look at: what the head sees now
+            self._look(accumulate=False)
+
+    def _look(self, accumulate: bool) -> None:
+        frame = self.robot.head_rgbd()
+        if not frame.dropped:
+            self.scene.update(
+                perceive_scene(frame), self.mover.q_now(), keep_box=True, accumulate=accumulate
+            )
+
+    def _face(self, point: np.ndarray, ctx: GoalContext) -> None:
+        """Turn the base on the spot until ``point`` is within the head's comfortable pan (a
+        turn on the spot sweeps nothing new: the folded robot is about round)."""
+        q = self.mover.q_now()
+        bearing = math.atan2(point[1] - q[1], point[0] - q[0])
+        off = math.remainder(bearing - q[2], 2 * math.pi)
+        if abs(off) <= HEAD_PAN_REACH_RAD:
+            return
+        turn = q.copy()
+        turn[2] = q[2] + off - math.copysign(HEAD_PAN_REACH_RAD * 0.5, off)
+        if not motion_free(self.mover.world, q, turn, resolution=RESOLUTION_M):
+            return  # the turn would touch something: look as far as the head turns
+        trajectory = time_path([q, turn], self.mover.world.limits, self.mover.speed_scale())
+        self.mover.follow(trajectory, watch=False, cancel=ctx.cancel_event)
+
+    # -- driving -----------------------------------------------------------------------------
+    def _drive(self, goal: BaseGoal, target: np.ndarray, ctx: GoalContext) -> MoveResult:
+        """The drive's path (straight, backing away first, or planned round), checked again
+        after the head has turned to where it leads first; then followed, watched."""
+        path: list[np.ndarray] | None = None
+        here = self.mover.q_now()
+        if np.linalg.norm(target[:2] - here[:2]) > FACE_BEYOND_M:
+            self._face(target[:2], ctx)  # face the way: the head then looks along it
+        self._look_ahead(target)
+        for _ in range(2):
+            path, why = self._path(target)
+            if path is None:
+                return MoveResult("blocked", f"the drive to {goal.name} is obstructed ({why})")
+            self._look_ahead(path[1])
+            head = self.mover.q_now()[N:]  # where the look left the head: it stays there
+            path = [np.concatenate([q[:N], head]) for q in path]
+            if self._free(path):
+                break
+        assert path is not None
+        mover = self.mover
+        path[0] = mover.q_now()
+        trajectory = time_path(path, mover.world.limits, speed_scale=mover.speed_scale())
+        ctx.feedback({"phase": "drive", "to": goal.name, "waypoints": len(path),
+                      "duration_s": trajectory.duration})  # fmt: skip
+        return _end(ctx, mover.follow(trajectory, watch=True, cancel=ctx.cancel_event))
+
+    def _path(self, target: np.ndarray) -> tuple[list[np.ndarray] | None, str]:
+        mover = self.mover
+        start = mover.q_now()
+        start[3:] = mover.world.limits.clip(start)[3:]
+        target = np.concatenate([target[:N], start[N:]])
+        path = self._free_drive(start, target)
+        if path is not None:
+            return path, ""
+        kwargs = mover.settings.plan_kwargs()  # round the table: whole-body, the arm folded
+        kwargs["time_s"] = max(kwargs["time_s"], DRIVE_PLAN_S)  # long ways round
+        planned = plan(mover.world, start, target, **kwargs)
+        return (planned.path, "") if planned.ok else (None, planned.reason)
+
+    def _free(self, path: list[np.ndarray]) -> bool:
+        world = self.mover.world
+        return all(
+            motion_free(world, a, b, resolution=RESOLUTION_M) for a, b in itertools.pairwise(path)
+        )
+
+    def _look_ahead(self, towards: np.ndarray) -> None:
+        """The head towards where the base goes first (straight ahead for a short move or
+        one behind), so the path watch sees it coming (the last look is the watch's
+        reference for what was free)."""
+        q = self.mover.q_now()
+        d = np.asarray(towards[:2], float) - q[:2]
+        heading = np.array([math.cos(q[2]), math.sin(q[2])])
+        bearing = math.atan2(d[1], d[0])
+        if np.linalg.norm(d) < 0.2 or abs(math.remainder(bearing - q[2], 2 * math.pi)) > (
+            HEAD_PAN_REACH_RAD
+        ):
+            d = heading
+        point = q[:2] + d / np.linalg.norm(d) * 1.2
+        self.robot.gaze_at(np.array([point[0], point[1], LOOK_Z_M]))
+        self._look(accumulate=True)
+
+    def _straight(self, goal: BaseGoal, ctx: GoalContext, watch: bool) -> MoveResult:
+        mover = self.mover
+        start, target = mover.q_now(), self._target(goal)
+        trajectory = time_path([start, target], mover.world.limits, mover.speed_scale())
+        ctx.feedback({"phase": "drive", "to": goal.name, "duration_s": trajectory.duration})
+        return _end(ctx, mover.follow(trajectory, watch=watch, cancel=ctx.cancel_event))
+
+    def _free_drive(self, start: np.ndarray, target: np.ndarray) -> list[np.ndarray] | None:
+        """The straight drive, or, when a table is in the way (the base left beside it after
+        a reach), backing away first and then straight: checked in the planning scene."""
+        world = self.mover.world
+        if motion_free(world, start, target, resolution=RESOLUTION_M):
+            return [start, target]
+        for back in BACK_AWAY_M:
+            via = backed(start, back)
+            if motion_free(world, start, via, resolution=RESOLUTION_M) and motion_free(
+                world, via, target, resolution=RESOLUTION_M
+            ):
+                return [start, via, target]
+        return None
