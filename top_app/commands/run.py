@@ -16,6 +16,7 @@ from top_app.run_dir import make_run_dir
 
 
 def validate(args: argparse.Namespace) -> int:
+    from top_app.missions.checks import warnings as mission_warnings
     from top_app.missions.loader import load_map, load_mission
 
     for name in args.files:
@@ -29,6 +30,8 @@ def validate(args: argparse.Namespace) -> int:
         else:
             mission = load_mission(path)
             print(f"{name}: a valid mission ({len(mission.spec.tasks)} tasks)")
+            for warning in mission_warnings(mission.spec):
+                print(f"{name}: warning: {warning}")
     return 0
 
 

@@ -179,3 +179,30 @@ def _check_people_and_tasks(spec: MissionSpec, names: list[str], path: Path) -> 
             raise MissionError(path, "then: lay_down needs map.drop_point", f"tasks[{i}].then")
         if task.then == "handover" and spec.map.handover_point is None:
             raise MissionError(path, "then: handover needs map.handover_point", f"tasks[{i}].then")
+
+
+#: a marker turned further than this from the drop point is not read from there
+MARKER_VIEW_DEG = 60.0
+
+
+def warnings(spec: MissionSpec) -> list[str]:
+    """What a mission allows but a user should know: a storage box whose marker faces away
+    from the drop point (the robot then finds the box by its shape or walks round it)."""
+    out = []
+    box, m = spec.world.storage_box, spec.map
+    if box is not None and m.drop_point is not None:
+        wp = m.waypoints[m.drop_point]
+        yaw = math.radians(box.yaw_deg)
+        facing = np.array([-math.cos(yaw), -math.sin(yaw)])  # the front (-x) wall's normal
+        to_drop = np.array([wp.x - box.x, wp.y - box.y])
+        if np.linalg.norm(to_drop) > 1e-6:
+            cos = float(facing @ to_drop / np.linalg.norm(to_drop))
+            angle = math.degrees(math.acos(max(-1.0, min(1.0, cos))))
+            if angle > MARKER_VIEW_DEG:
+                out.append(
+                    f"world.storage_box: its marker {box.marker_id} faces {angle:.0f} degrees "
+                    f"away from the drop point {m.drop_point!r} (more than "
+                    f"{MARKER_VIEW_DEG:.0f}): the robot will not read it from there, and "
+                    "will find the box by its shape or walk round it"
+                )
+    return out
