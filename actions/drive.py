@@ -7,9 +7,12 @@ first where the head cannot turn far enough), and what each look shows joins the
 scene (tables are remembered for the whole run, see :class:`PlanningScene`). A goal pose that
 is occupied is the thesis's "viewpoint blocked". The straight drive is taken when it is free,
 or backing away first and then straight (the base left beside a table after a reach); else
-the whole-body planner plans round, the arm folded. The head keeps looking the way the base
-goes, so the path watch sees what comes into the way; a drive stopped by it (a person walking
-in, a part of a table no look had shown) looks again and replans, ``REPLANS`` times at most.
+the planner plans the base round, the arm held folded, and the robot looks along that way
+too before it goes (what the looks show may change the plan). The head keeps looking the way
+the base goes, so the path watch sees what comes into the way; a drive stopped by it (a
+person walking in, a part of a table no look had shown) looks again and replans, ``REPLANS``
+times at most. What a look shows is taken to reach ``DRIVE_SHADOW_M`` behind its seen face: a
+person or a box is that deep, and a base driving round its front must not cut its back.
 """
 
 from __future__ import annotations
@@ -36,6 +39,11 @@ SURVEY_LOOKS = 4  # at most, the goal's own look included
 LOOK_Z_M = 0.4  # the height looked at: table tops and what stands on the floor are in view
 HEAD_PAN_REACH_RAD = math.radians(95.0)  # the base turns first for a look farther round
 REPLANS = 2
+PATH_LOOKS = 3  # rounds of looking along a planned path and planning again
+LOOKED_M = 0.6  # a point of the path this near an earlier look counts as seen
+DRIVE_SHADOW_M = 0.3  # the depth taken behind what a drive's look shows
+BACK_OFF_M = 0.06  # after a stop, this far back the way the base came
+DRIVE_PADDING_M = 0.05  # round the robot for a drive, where the start and the goal allow it
 FACE_BEYOND_M = 0.5  # a drive longer than this starts with the base turned towards its goal
 RESOLUTION_M = 0.02
 N = len(MOVING)
@@ -57,22 +65,40 @@ def _end(ctx: GoalContext, motion: Motion) -> MoveResult:
 class BaseMoveWorker(MovingWorker):
     action = "base"
 
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.mover.watch_unseen = True  # a drive goes where no look may have been
+
     def run(self, goal: BaseGoal, ctx: GoalContext) -> MoveResult:
         if not goal.check:
             return self._straight(goal, ctx, watch=False)
         last = MoveResult("blocked", "not tried")
         for attempt in range(REPLANS + 1):
-            self._survey(goal, ctx)
+            self._survey(goal, ctx, fresh=attempt == 0)  # a replan keeps what the others saw
             target = self._target(goal)
             bad = self.mover.world.collisions(target)
             if bad:
                 where = goal.name or goal.pose
                 return MoveResult("blocked", f"waypoint {where} occupied: {bad[0]}")
+            before = self.mover.q_now()
             last = self._drive(goal, target, ctx)
             if last.outcome != "collision" or attempt == REPLANS:
                 break
             ctx.feedback({"phase": "replan", "after": last.reason, "try": attempt + 1})
+            self._back_off(before, ctx)
         return last
+
+    def _back_off(self, towards: np.ndarray, ctx: GoalContext) -> None:
+        """After a stop, a few centimetres back the way the base came (unchecked: it came
+        from there), so the next plan does not start against what stopped it."""
+        q = self.mover.q_now()
+        d = towards[:2] - q[:2]
+        if np.linalg.norm(d) < 1e-3:
+            return
+        back = q.copy()
+        back[:2] += d / np.linalg.norm(d) * min(BACK_OFF_M, float(np.linalg.norm(d)))
+        trajectory = time_path([q, back], self.mover.world.limits, self.mover.speed_scale())
+        self.mover.follow(trajectory, watch=False, contact=False, cancel=ctx.cancel_event)
 
     # -- looking along the way ---------------------------------------------------------------
     def _target(self, goal: BaseGoal) -> np.ndarray:
@@ -85,9 +111,10 @@ class BaseMoveWorker(MovingWorker):
         target[N:] = 0.0  # the head looking ahead (the drive sets where it really looks)
         return target
 
-    def _survey(self, goal: BaseGoal, ctx: GoalContext) -> None:
+    def _survey(self, goal: BaseGoal, ctx: GoalContext, fresh: bool = True) -> None:
         """Look at points along the straight way to the goal, and at the goal, gathering what
-        each look shows into the planning scene."""
+        each look shows into the planning scene (after the voxels of earlier looks, unless
+        ``fresh``)."""
         here = self.robot.base_pose()
         start, end = np.array([here.x, here.y]), np.array([goal.pose.x, goal.pose.y])
         length = float(np.linalg.norm(end - start))
@@ -96,7 +123,8 @@ class BaseMoveWorker(MovingWorker):
             along = np.arange(SURVEY_NEAR_M, length, SURVEY_STEP_M)[: SURVEY_LOOKS - 1]
             points = [start + (end - start) * (d / length) for d in along]
         points.append(end + 0.5 * np.array([math.cos(goal.pose.yaw), math.sin(goal.pose.yaw)]))
-        first = True
+        first = fresh
+        self._looked = []
         for point in points:
             ctx.check_cancel()
             if np.linalg.norm(point - start) < 0.3:
@@ -104,16 +132,16 @@ class BaseMoveWorker(MovingWorker):
             self._face(point, ctx)
             self.robot.gaze_at(np.array([point[0], point[1], LOOK_Z_M]), cancel=ctx.cancel_event)
             self._look(accumulate=not first)
+            self._looked.append(point)
             first = False
-        if first:  # nothing far enough to look at: what the head sees now
-            self._look(accumulate=False)
+        if not self._looked:  # nothing far enough to look at: what the head sees now
+            self._look(accumulate=not fresh)
 
     def _look(self, accumulate: bool) -> None:
         frame = self.robot.head_rgbd()
         if not frame.dropped:
-            self.scene.update(
-                perceive_scene(frame), self.mover.q_now(), keep_box=True, accumulate=accumulate
-            )
+            perceived = perceive_scene(frame, shadow_m=DRIVE_SHADOW_M)
+            self.scene.update(perceived, self.mover.q_now(), accumulate=accumulate)
 
     def _face(self, point: np.ndarray, ctx: GoalContext) -> None:
         """Turn the base on the spot until ``point`` is within the head's comfortable pan (a
@@ -139,10 +167,12 @@ class BaseMoveWorker(MovingWorker):
         if np.linalg.norm(target[:2] - here[:2]) > FACE_BEYOND_M:
             self._face(target[:2], ctx)  # face the way: the head then looks along it
         self._look_ahead(target)
-        for _ in range(2):
+        for _ in range(PATH_LOOKS):
             path, why = self._path(target)
             if path is None:
                 return MoveResult("blocked", f"the drive to {goal.name} is obstructed ({why})")
+            if self._look_along(path, ctx):
+                continue  # new looks: check the path again in what they showed
             self._look_ahead(path[1])
             head = self.mover.q_now()[N:]  # where the look left the head: it stays there
             path = [np.concatenate([q[:N], head]) for q in path]
@@ -156,18 +186,55 @@ class BaseMoveWorker(MovingWorker):
                       "duration_s": trajectory.duration})  # fmt: skip
         return _end(ctx, mover.follow(trajectory, watch=True, cancel=ctx.cancel_event))
 
+    def _look_along(self, path: list[np.ndarray], ctx: GoalContext) -> bool:
+        """Look at the points of a planned path the survey did not look at (a way round a
+        table leaves the straight line); whether any look was taken."""
+        points = []
+        for a, b in itertools.pairwise(path):
+            length = float(np.linalg.norm(b[:2] - a[:2]))
+            for d in np.arange(0.0, length, SURVEY_STEP_M):
+                points.append(a[:2] + (b[:2] - a[:2]) * (d / max(length, 1e-9)))
+        points.append(path[-1][:2])
+        here = self.mover.q_now()[:2]
+        new = [
+            p for p in points
+            if np.linalg.norm(p - here) > 0.5
+            and all(np.linalg.norm(p - seen) > LOOKED_M for seen in self._looked)
+        ][:SURVEY_LOOKS]  # fmt: skip
+        for point in new:
+            ctx.check_cancel()
+            self._face(point, ctx)
+            self.robot.gaze_at(np.array([point[0], point[1], LOOK_Z_M]), cancel=ctx.cancel_event)
+            self._look(accumulate=True)
+            self._looked.append(point)
+        return bool(new)
+
     def _path(self, target: np.ndarray) -> tuple[list[np.ndarray] | None, str]:
+        """With ``DRIVE_PADDING_M`` round the robot where start and goal allow it (a base
+        tracks its path to a few centimetres), else with the usual padding."""
         mover = self.mover
         start = mover.q_now()
         start[3:] = mover.world.limits.clip(start)[3:]
         target = np.concatenate([target[:N], start[N:]])
-        path = self._free_drive(start, target)
-        if path is not None:
-            return path, ""
-        kwargs = mover.settings.plan_kwargs()  # round the table: whole-body, the arm folded
-        kwargs["time_s"] = max(kwargs["time_s"], DRIVE_PLAN_S)  # long ways round
-        planned = plan(mover.world, start, target, **kwargs)
-        return (planned.path, "") if planned.ok else (None, planned.reason)
+        world = mover.world
+        why = ""
+        for padding in (max(DRIVE_PADDING_M, world.padding), world.padding):
+            with world.padding_as(padding):
+                if world.collisions(start) or world.collisions(target):
+                    continue
+                path = self._free_drive(start, target)
+                if path is not None:
+                    return path, ""
+                kwargs = mover.settings.plan_kwargs()  # round the table: the base only
+                kwargs["time_s"] = max(kwargs["time_s"], DRIVE_PLAN_S)  # long ways round
+                planned = plan(world, start, target, base_only=True, **kwargs)
+                if planned.ok:
+                    return planned.path, ""
+                why = planned.reason
+        if not why:
+            bad = world.collisions(start) or world.collisions(target)
+            why = f"start or goal in collision: {bad[0]}" if bad else "no way"
+        return None, why
 
     def _free(self, path: list[np.ndarray]) -> bool:
         world = self.mover.world

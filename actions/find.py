@@ -2,7 +2,8 @@
 
 As in the thesis's Find_Object_Action_Server: a missing object is a known outcome, not an
 error, so the goal succeeds with ``found=False`` and says what was seen instead; before giving
-up, the robot lowers its head for a second, slightly different look. Among several objects of
+up, the robot lowers its head for a second, slightly different look, then turns it either way
+so that a table wider than the view is looked at whole. Among several objects of
 the requested class it takes the one nearest the lower image edge (the thesis's rule), or the
 best-scored or nearest one if the goal says so. An object the image's border cuts is looked at
 again with the head turned to it: its mask was part of it, and so was its estimate (a box at
@@ -20,6 +21,7 @@ import numpy as np
 from actions.worker import GoalContext, Worker
 from top_app.perception.detector.infer import Detection
 from top_app.perception.localize import ObjectEstimate, localize
+from top_app.perception.obstacles import ExcludeBox
 from top_app.robot.interface import Robot
 from top_app.robot.types import CameraFrame
 
@@ -37,9 +39,13 @@ class FindGoal:
     choose: Choice = "lowest"
     looks: int = 2  # the second look is with the head lowered
     look_down_rad: float = 0.2
+    #: then the head turns by these (rad, from where it looked first) to cover a wide table
+    sweep_rad: tuple[float, ...] = (0.5, -0.5, 1.0, -1.0)
     #: places (map frame) a closer look found empty: detections located there are passed over
     ruled_out: tuple[tuple[float, float, float], ...] = ()
     ruled_out_m: float = 0.03
+    #: regions whose objects are not for the taking: the storage box (what is in it is done)
+    avoid: tuple[ExcludeBox, ...] = ()
     recentre: bool = True  # look again, the head turned to it, at an object the border cuts
 
 
@@ -138,10 +144,10 @@ class FindWorker(Worker[FindGoal, FindResult]):
         return None
 
     def _ruled_out(self, goal: FindGoal, estimate: ObjectEstimate) -> bool:
-        return any(
-            np.linalg.norm(np.asarray(estimate.position) - np.asarray(p)) < goal.ruled_out_m
-            for p in goal.ruled_out
-        )
+        at = np.asarray(estimate.position, float)
+        if any(region.contains(at[None])[0] for region in goal.avoid):
+            return True
+        return any(np.linalg.norm(at - np.asarray(p)) < goal.ruled_out_m for p in goal.ruled_out)
 
     def _detect(self, goal: FindGoal, frame: CameraFrame, result: FindResult) -> list[Detection]:
         """The detector on ``frame``, its time added to ``result``."""
@@ -176,14 +182,22 @@ class FindWorker(Worker[FindGoal, FindResult]):
         ctx.feedback({"recentred": best is not None})
         return None if best is None else (best[1], best[2], frame)
 
+    def _schedule(self, goal: FindGoal) -> list[tuple[float, float]]:
+        """Head (pan, tilt) of every look: as it is, lowered (the thesis's second look),
+        then turned either way to cover a table wider than the view."""
+        js = self.robot.joint_state()
+        pan, tilt = js["head_pan_joint"], js["head_tilt_joint"]
+        looks = [(pan, tilt - goal.look_down_rad * k) for k in range(goal.looks)]
+        return looks + [(pan + d, tilt) for d in goal.sweep_rad]
+
     def run(self, goal: FindGoal, ctx: GoalContext) -> FindResult:
         result = FindResult(False, goal.label)
         seen: set[str] = set()
-        for look in range(goal.looks):
+        for look, (pan, tilt) in enumerate(self._schedule(goal)):
             ctx.check_cancel()
             if look > 0:
-                tilt = self.robot.joint_state()["head_tilt_joint"] - goal.look_down_rad
-                self.robot.move_joints({"head_tilt_joint": tilt}, cancel=ctx.cancel_event)
+                head = {"head_pan_joint": pan, "head_tilt_joint": tilt}
+                self.robot.move_joints(head, cancel=ctx.cancel_event)
             frame = self.robot.head_rgbd()
             result.looks = look + 1
             if frame.dropped:

@@ -54,7 +54,7 @@ class HandoverWorker(MovingWorker):
         robot, mover = self.robot, self.mover
         frame = robot.head_rgbd()
         if not frame.dropped:
-            self.scene.update(perceive_scene(frame, find_table=False), mover.q_now(), keep_box=True)
+            self.scene.update(perceive_scene(frame, find_table=False), mover.q_now())
         base = robot.base_pose()
         c, s = math.cos(base.yaw), math.sin(base.yaw)
         fx, fy, z = goal.offer_at

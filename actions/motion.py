@@ -142,6 +142,7 @@ class Mover:
         self.robot, self.scene, self.settings = robot, scene, settings
         self.listeners: list[Listener] = []  # called at every control tick (telemetry)
         self.watch_exclude: list[ExcludeBox] = []
+        self.watch_unseen = False  # the path watch stops for what no look had shown, too
         self.last_watch: PathWatch | None = None
 
     @property
@@ -224,6 +225,7 @@ class Mover:
             exclude=[*self.watch_exclude, *self.scene.known_regions()],
             reference=self.scene.frame,
             period_s=self.settings.watch_period_s,
+            unseen_is_new=self.watch_unseen,
         )
         self.last_watch = watch
         return watch.start(self.robot.now())
@@ -324,4 +326,4 @@ class MovingWorker(Worker):
         """Refresh the planning scene's table and voxels from the head camera."""
         frame = self.robot.head_rgbd()
         if not frame.dropped:
-            self.scene.update(perceive_scene(frame), self.mover.q_now(), keep_box=True)
+            self.scene.update(perceive_scene(frame), self.mover.q_now())

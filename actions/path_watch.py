@@ -55,6 +55,19 @@ def seen_free(
     return out
 
 
+def outside_view(points: np.ndarray, reference: CameraFrame) -> np.ndarray:
+    """Which points the reference frame did not see at all: out of its image, behind its
+    camera, or where it measured no depth."""
+    u, v, z = project(points, reference)
+    inside = in_image(u, v, reference.info) & (z > 0)
+    out = ~inside
+    if inside.any() and reference.depth is not None:
+        rows = np.round(v[inside]).astype(int)
+        cols = np.round(u[inside]).astype(int)
+        out[inside] = ~np.isfinite(reference.depth[rows, cols])
+    return out
+
+
 def shadowed(points: np.ndarray, eye: np.ndarray, boxes: np.ndarray) -> np.ndarray:
     """Which new points, or the space up to ``SHADOW_M`` behind them along the camera's ray,
     lie in ``boxes``: depth shows a body's near surface only, the rest of it is unseen."""
@@ -98,6 +111,9 @@ class PathWatch:
     #: how far something seen may come towards the path before the next look and the stop
     #: (a person walking at 0.8 m/s for one period and a bit)
     approach_m: float = 0.1
+    #: points where the reference frame did not look count as new too: a drive goes where
+    #: no look has been, and what stands there is in the way all the same
+    unseen_is_new: bool = False
     _times: np.ndarray = field(init=False)
     _boxes: list[np.ndarray] = field(init=False)
     _known: VoxelMap | None = field(init=False, default=None)
@@ -152,7 +168,10 @@ class PathWatch:
         if len(pts):
             pts = pts[~inside_boxes(pts, self.world.link_boxes(q_now, SELF_GROW_M))]
         if len(pts) and self.reference is not None:
-            pts = pts[seen_free(pts, self.reference)]
+            new = seen_free(pts, self.reference)
+            if self.unseen_is_new:
+                new |= outside_view(pts, self.reference)
+            pts = pts[new]
         return pts
 
     def __call__(self, robot: Robot) -> str | None:

@@ -2,9 +2,12 @@
 
 The thesis's Pick_Object_Action_Server planned for the gripper centre only, so the hand pushed
 the card away. Here the planning scene holds the hand, fingers and cup, built from the frame the
-object was found in; the pre-grasp is the cup ``approach_offset_m`` above the object along its
-surface normal (a tilted table's too), cup axis against the normal, the hand's long side along
-the object's; if that has no plan, the same pose turned by 90 degrees. The descent is a straight
+object was found in; the pre-grasp is the cup ``approach_offset_m`` back along the approach
+from where it touches the top. The grasps are tried cheapest first until one plans
+(:mod:`actions.grasps`): the thesis's two (the top's centre, along its normal, the hand's long
+side along the object's, then turned by 90 degrees), the hand turned all round, the cup off
+the centre, the approach tilted; each with the whole-body IK's base poses round the table
+(the nearest first). The descent is a straight
 line along the cup axis that stops the moment the pressure sensor reports a seal or the wrist
 feels the surface: it never pushes through. Whether the grasp holds is Check_Pick's question.
 """
@@ -16,15 +19,18 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from actions import grasps
+from actions.grasps import Grasp
 from actions.motion import Motion, MovingWorker, touch_monitor
 from actions.refine import refine_over
 from actions.worker import GoalContext
 from top_app.perception.localize import THICKNESS, ObjectEstimate, nominal_size
 from top_app.perception.scene import perceive_scene, target_exclusion
 from top_app.planning.cartesian import back_off, descend
+from top_app.planning.kinematics import solve_cup_pose, target_rotation
 from top_app.planning.scene import TABLE, HeldObject
 from top_app.robot.interface import Robot
-from top_app.robot.types import CameraFrame
+from top_app.robot.types import CameraFrame, Pose2D
 
 DESCENT_OVERSHOOT_M = 0.015  # how far past the expected surface the descent may go
 DESCENT_SPEED = 0.05  # m/s along the cup axis, down to SLOW_ZONE_M above the surface
@@ -33,6 +39,10 @@ SLOW_SPEED = 0.01  # the last part: contact comes gently
 TOUCH_N = 5.0  # wrist force change that means the cup touches the surface
 SETTLE_S = 0.25  # the hand rests before the descent, for a clean force baseline
 SEAL_WAIT_S = 0.6  # after touching without a seal, how long the vacuum may take to build
+#: a pick with no plan suggests a standpoint from the IK of its cheapest grasps: the base up
+#: to this far away, at least this far from where it stands, backed off this much
+STANDPOINT_GRASPS, STANDPOINT_TRAVEL_M, STANDPOINT_MIN_M, STANDPOINT_BACK_M = 4, 2.5, 0.3, 0.1
+LOW_HOVER = 0.5  # of the approach offset: the pre-grasp where the usual one is out of reach
 VACUUM_BUILD_S = 0.4  # after the seal, let the pump reach full vacuum (3 time constants)
 
 
@@ -57,6 +67,8 @@ class PickResult:
     path: list[np.ndarray] = field(default_factory=list)
     descent_stop: str = ""
     cup_error_m: float | None = None  # planned pre-grasp vs the cup where it got
+    grasp: str = ""  # which grasp (of :func:`actions.grasps.candidates`) was made
+    standpoint: Pose2D | None = None  # no plan from here: where the base could stand instead
     refinement: dict | None = None  # the hand camera's close look, when it was made
 
     def summary(self) -> dict:
@@ -66,45 +78,60 @@ class PickResult:
             "sucked": self.sucked,
             "planning_wall_s": round(self.planning_wall_s, 4),
             "descent_stop": self.descent_stop,
+            "grasp": self.grasp,
+            "standpoint": None
+            if self.standpoint is None
+            else [round(v, 3) for v in (self.standpoint.x, self.standpoint.y, self.standpoint.yaw)],
             "attempts": self.attempts,
             "refinement": self.refinement,
         }
 
 
-def grasp_yaws(estimate: ObjectEstimate) -> list[float]:
-    """The hand's long side along the object's, then turned by 90 degrees."""
-    return [estimate.yaw, estimate.yaw + math.pi / 2]
-
-
-def held_object(estimate: ObjectEstimate) -> HeldObject:
+def held_object(estimate: ObjectEstimate, grasp: Grasp | None = None) -> HeldObject:
+    """The object as it hangs on the cup: centred, or off the axis and turned as ``grasp``
+    holds it."""
     length, width = estimate.extent
-    return HeldObject(float(length), float(width), THICKNESS.get(estimate.label, 0.01))
+    thickness = THICKNESS.get(estimate.label, 0.01)
+    if grasp is None:
+        return HeldObject(float(length), float(width), thickness)
+    cup = target_rotation(grasp.axis, grasp.yaw)  # columns: the cup frame's axes, map frame
+    centre = np.asarray(estimate.position, float) - grasp.point
+    ox, oy = float(cup[:, 0] @ centre), float(cup[:, 1] @ centre)
+    long_side = np.array([math.cos(estimate.yaw), math.sin(estimate.yaw), 0.0])
+    vx, vy = float(cup[:, 0] @ long_side), float(cup[:, 1] @ long_side)
+    return HeldObject(float(length), float(width), thickness, (ox, oy), math.atan2(-vx, vy))
 
 
 class PickWorker(MovingWorker):
     action = "pick"
+    #: how far above the touch point the current pre-grasp is (the approach offset, or less
+    #: where that is out of reach)
+    hover_m = 0.10
 
     def run(self, goal: PickGoal, ctx: GoalContext) -> PickResult:
         est = goal.estimate
         self.scene.detach()
         seen_at = self.mover.q_now()  # where the robot stands as the frame was taken
         self._perceive(goal, est, seen_at)
-        normal = np.asarray(est.normal, float) / np.linalg.norm(est.normal)
-        pregrasp = np.asarray(est.position, float) + normal * self.settings.approach_offset_m
         result = PickResult("no_plan")
-        motion, yaw = self._hover(pregrasp, normal, grasp_yaws(est), result, ctx)
-        if motion is None:
+        candidates = grasps.candidates(est, seen_at[:2])
+        motion, grasp = self._approach(candidates, result, ctx)
+        if motion is None or grasp is None:
+            result.standpoint = self._standpoint(candidates)
             return result
         if not motion.ok:
             return self._failed(result, motion, ctx)
+        result.grasp = grasp.label
         cup = self.robot.link_pose("suction_cup_link").position
-        result.cup_error_m = float(np.linalg.norm(cup - pregrasp))
+        result.cup_error_m = float(np.linalg.norm(cup - grasp.hover(self.hover_m)))
         size = nominal_size(est.label) or max(est.extent)
         if 0 < size < self.settings.refine_below_m:
+            chosen = grasp
 
             def replan(centre: np.ndarray) -> Motion:
-                hover = centre + normal * self.settings.approach_offset_m
-                again, _ = self._hover(hover, normal, [yaw, yaw + math.pi / 2], result, ctx)
+                moved = replace(chosen, point=chosen.point + (centre - est.position))
+                turned = replace(moved, yaw=moved.yaw + math.pi / 2)
+                again, _ = self._approach([moved, turned], result, ctx)
                 return again or Motion("no_plan", result.reason)
 
             look = refine_over(self.robot, self.mover, est, replan, ctx)
@@ -114,10 +141,11 @@ class PickWorker(MovingWorker):
             if look.absent:  # nothing there to descend on: the head camera saw something else
                 result.outcome, result.reason = "not_there", look.reason
                 return result
+            grasp = replace(grasp, point=grasp.point + (look.estimate.position - est.position))
             goal = replace(goal, estimate=look.estimate)
             if look.seen:  # the planning scene leaves out the object where it really is
                 self._perceive(goal, look.estimate, seen_at)
-        return self._descend_and_lift(goal, result, ctx)
+        return self._descend_and_lift(goal, grasp, result, ctx)
 
     def _perceive(self, goal: PickGoal, est: ObjectEstimate, seen_at: np.ndarray) -> None:
         """The planning scene from the frame the object was found in, the object left out: by
@@ -128,39 +156,67 @@ class PickWorker(MovingWorker):
         self.scene.update(perceive_scene(goal.frame, target=est, target_mask=goal.mask), seen_at)
         self.mover.watch_exclude = [target_exclusion(est, margin=0.03)]
 
-    def _hover(
-        self,
-        pregrasp: np.ndarray,
-        normal: np.ndarray,
-        yaws: list[float],
-        result: PickResult,
-        ctx: GoalContext,
-    ) -> tuple[Motion | None, float]:
-        """Plan to the cup at ``pregrasp`` for each yaw in turn and go with the first plan;
-        (None, yaw) when none has a plan, ``result`` keeps every attempt."""
-        for yaw in yaws:
+    def _approach(
+        self, candidates: list[Grasp], result: PickResult, ctx: GoalContext
+    ) -> tuple[Motion | None, Grasp | None]:
+        """Plan to each grasp's pre-grasp in turn (cheapest first) and go with the first
+        plan; (None, None) when none has a plan, ``result`` keeps every attempt. Where no
+        grasp's pre-grasp is within reach at all (a high counter: the hand cannot point down
+        10 cm above it), they are tried again with the pre-grasp half as high."""
+        offset = self.settings.approach_offset_m
+        tries = [(g, offset) for g in candidates]
+        for k, (grasp, hover) in enumerate(tries):
             ctx.check_cancel()
-            planned = self.mover.plan_to_cup(pregrasp, -normal, yaw, goal_ok=self._descent_free)
+            self.hover_m = hover  # the descent from the pre-grasp is this long
+            planned = self.mover.plan_to_cup(
+                grasp.hover(hover), grasp.axis, grasp.yaw, goal_ok=self._descent_free
+            )
             result.planning_wall_s += planned.planning_wall_s
             result.attempts.append(
                 {
-                    "yaw_deg": round(math.degrees(yaw), 1),
+                    "grasp": grasp.label + ("" if hover == offset else ", low hover"),
+                    "yaw_deg": round(math.degrees(grasp.yaw), 1),
                     "ok": planned.ok,
                     "reason": planned.reason,
                     "planning_wall_s": round(planned.planning_wall_s, 4),
                 }
             )
-            ctx.feedback({"phase": "plan", "yaw_deg": math.degrees(yaw), "ok": planned.ok})
+            ctx.feedback({"phase": "plan", "grasp": grasp.label, "ok": planned.ok})
             if planned.ok:
                 ctx.feedback({"phase": "approach", "waypoints": len(planned.path)})
                 result.path = planned.path
-                return self.mover.execute(planned, cancel=ctx.cancel_event), yaw
+                return self.mover.execute(planned, cancel=ctx.cancel_event), grasp
             result.reason = planned.reason
-        return None, yaws[-1]
+            if planned.reason == "wall_cap":
+                break  # a broken solve: no more tries on the clock's word
+            first_pass_done = k == len(candidates) - 1
+            if first_pass_done and all(a["reason"] == "no_ik" for a in result.attempts):
+                tries += [(g, offset * LOW_HOVER) for g in candidates]
+        return None, None
+
+    def _standpoint(self, candidates: list[Grasp]) -> Pose2D | None:
+        """Where the base could stand for the cheapest grasps that have IK but no plan from
+        here (the object is across a table: the way round is the drive's to plan), backed
+        off a little so the head sees the object from there; None if none has IK."""
+        q = self.mover.q_now()
+        for grasp in candidates[:STANDPOINT_GRASPS]:
+            goals = solve_cup_pose(
+                self.mover.world, grasp.hover(self.settings.approach_offset_m), grasp.axis,
+                grasp.yaw, q, max_base_travel=STANDPOINT_TRAVEL_M, max_solutions=3,
+            )  # fmt: skip
+            far = [g for g in goals if np.linalg.norm(g[:2] - q[:2]) > STANDPOINT_MIN_M]
+            if far:
+                x, y, yaw = far[0][:3]
+                return Pose2D(
+                    float(x - STANDPOINT_BACK_M * math.cos(yaw)),
+                    float(y - STANDPOINT_BACK_M * math.sin(yaw)),
+                    float(yaw),
+                )
+        return None
 
     def _descent_free(self, q: np.ndarray) -> bool:
         """Whether the cup can go straight down from ``q`` to the object (table ignored)."""
-        down = descend(self.mover.world, q, self.settings.approach_offset_m, ignore=(TABLE,))
+        down = descend(self.mover.world, q, self.hover_m, ignore=(TABLE,))
         return down.ok
 
     def _failed(self, result: PickResult, motion: Motion, ctx: GoalContext) -> PickResult:
@@ -169,11 +225,13 @@ class PickWorker(MovingWorker):
         result.reason = motion.reason
         return result
 
-    def _descend_and_lift(self, goal: PickGoal, result: PickResult, ctx: GoalContext) -> PickResult:
+    def _descend_and_lift(
+        self, goal: PickGoal, grasp: Grasp, result: PickResult, ctx: GoalContext
+    ) -> PickResult:
         robot, mover = self.robot, self.mover
         robot.set_suction(True)
         ctx.feedback({"phase": "descend"})
-        offset = self.settings.approach_offset_m
+        offset = self.hover_m
         # quickly to just above the surface, then slowly the last part, where contact may come
         fast = max(0.0, offset - SLOW_ZONE_M)
         start = mover.q_now()
@@ -207,7 +265,7 @@ class PickWorker(MovingWorker):
         result.sucked = robot.suction().sucked
         if result.sucked:
             robot.wait(VACUUM_BUILD_S)
-            self.scene.attach(held_object(goal.estimate))
+            self.scene.attach(held_object(goal.estimate, grasp))
         ctx.feedback({"phase": "lift", "sucked": result.sucked})
         up = back_off(
             mover.world, mover.q_now(), self.settings.approach_offset_m, ignore=(TABLE,), speed=0.08

@@ -52,6 +52,7 @@ class Bounds:
     find_again: int = 2  # after a pick that did not hold: back to the viewpoint, find again
     blocked_viewpoints: int = 4  # viewpoint moves that may fail in one task
     box_search_moves: int = 3  # standpoints round the box's expected place, marker unseen
+    standpoints: int = 2  # base poses a pick suggested (no plan from the viewpoint) per task
     handover_timeout_s: float = 20.0
 
 
@@ -99,13 +100,20 @@ class TaskRun:
     #: places the hand camera's close look found empty, and why each pick missed
     ruled_out: list[tuple[float, float, float]] = field(default_factory=list)
     misses: list[str] = field(default_factory=list)  # no_seal | not_there, per find again
+    #: base poses a pick without a plan suggested (the object across the table), to try
+    #: before the map's next viewpoint; and how many were tried
+    standpoints: list[Pose2D] = field(default_factory=list)
+    standpoints_tried: int = 0
     planning_wall_s: float = 0.0
     detection_wall_s: float = 0.0
     outcomes: dict[str, str] = field(default_factory=dict)  # the last outcome of each state
 
-    def find_goal(self, threshold: float) -> FindGoal:
-        """What to look for, passing over the places already found empty."""
-        return FindGoal(self.target, threshold=threshold, ruled_out=tuple(self.ruled_out))
+    def find_goal(self, threshold: float, avoid: tuple = ()) -> FindGoal:
+        """What to look for, passing over the places already found empty and ``avoid``
+        (the storage box: what lies in it was put there)."""
+        return FindGoal(
+            self.target, threshold=threshold, ruled_out=tuple(self.ruled_out), avoid=avoid
+        )
 
     def fail(self, reason: str) -> str:
         self.failure = reason

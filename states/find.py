@@ -14,7 +14,8 @@ class FindObject(TopState):
         super().__init__(ctx, ("found", "found_only", "not_found"))
 
     def step(self, run: TaskRun) -> str:
-        goal = run.find_goal(self.ctx.threshold_for(run.target))
+        avoid = tuple(self.ctx.tools.scene.known_regions())  # the storage box, once seen
+        goal = run.find_goal(self.ctx.threshold_for(run.target), avoid)
         result: FindResult = self.call(self.ctx.tools.find, goal)
         run.detection_wall_s += result.detection_wall_s
         run.find = result

@@ -34,6 +34,8 @@ class PickObject(TopState):
             return "picked"
         if result.outcome == "no_plan":
             run.failure = f"no_plan: {result.reason}"
+            if result.standpoint is not None:
+                run.standpoints.append(result.standpoint)
             return "no_plan"
         if result.outcome == "not_there":
             run.ruled_out.append(tuple(float(v) for v in found.estimate.position))
@@ -53,7 +55,10 @@ class PickObject(TopState):
         self.call(
             self.ctx.tools.gaze, GazeGoal(tuple(float(v) for v in run.find.estimate.position))
         )
-        again = self.call(self.ctx.tools.find, run.find_goal(self.ctx.threshold_for(run.target)))
+        avoid = tuple(self.ctx.tools.scene.known_regions())
+        again = self.call(
+            self.ctx.tools.find, run.find_goal(self.ctx.threshold_for(run.target), avoid)
+        )
         run.detection_wall_s += again.detection_wall_s
         if again.found:
             run.find = again

@@ -7,6 +7,7 @@ import math
 from actions.drive import BaseGoal
 from actions.handover import HandoverGoal
 from actions.lay_down import LayDownGoal
+from actions.moves import NeutralGoal
 from states.base import TopState
 from states.context import TaskRun, TopContext
 from top_app.robot.types import Pose2D
@@ -39,11 +40,21 @@ class LayDown(TopState):
             moved = self.call(self.ctx.tools.base, BaseGoal(pose, f"box search {k + 1}"))
             if moved.outcome == "succeeded":
                 result = self.call(self.ctx.tools.lay_down, goal)
+        for _ in range(self.ctx.bounds.pick_retries):
+            if result.outcome not in ("aborted", "collision"):
+                break
+            # the thesis's answer to a controller fault or a stop: neutral, and again
+            self.ctx.note(self.label, {"retry": result.outcome, "reason": result.reason})
+            self.fold_arm()
+            result = self.call(self.ctx.tools.lay_down, goal)
         run.planning_wall_s += result.planning_wall_s
         self.ctx.note(self.label, result.summary(), result)
         if result.outcome != "placed":
             return run.fail(f"lay_down: {result.outcome} ({result.reason})")
         return "placed"
+
+    def fold_arm(self) -> None:
+        self.call(self.ctx.tools.neutral, NeutralGoal())
 
     def _expected(self) -> tuple[float, float] | None:
         """Where the drop point looks: the robot's idea of where its box stands."""

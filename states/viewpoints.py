@@ -17,16 +17,20 @@ ARRIVED_M, ARRIVED_RAD = 0.01, math.radians(1.0)
 
 
 class _Driving(TopState):
+    why = ""  # why the last drive failed
     def drive(self, wp: Waypoint) -> str:
         """Drive to ``wp`` (unless already there) and look at its gaze point: the outcome of the
-        base move (succeeded, blocked, collision, aborted)."""
+        base move (succeeded, blocked, collision, aborted); ``self.why`` says why it failed."""
         robot = self.ctx.tools.robot
         here = robot.base_pose()
         turn = abs(math.remainder(here.yaw - wp.pose.yaw, 2 * math.pi))
+        self.why = ""
         if here.distance_to(wp.pose) > ARRIVED_M or turn > ARRIVED_RAD:
+            self.fold_arm()  # a task may end with the arm out (over the box): fold it first
             moved = self.call(self.ctx.tools.base, BaseGoal(wp.pose, wp.name))
             self.ctx.note(self.label, {"drive": wp.name, **moved.summary()})
             if moved.outcome != "succeeded":
+                self.why = f"{moved.outcome}: {moved.reason}" if moved.reason else moved.outcome
                 return moved.outcome
         gaze = wp.gaze_in_map()
         if gaze is not None:
@@ -44,6 +48,8 @@ class MoveToNextViewpoint(_Driving):
         super().__init__(ctx, ("reached", "blocked", "none_left"))
 
     def step(self, run: TaskRun) -> str:
+        if run.standpoints and run.standpoints_tried < self.ctx.bounds.standpoints:
+            return self._standpoint(run)
         views = self.ctx.map.viewpoints
         if run.next_viewpoint >= len(views) or run.blocked >= self.ctx.bounds.blocked_viewpoints:
             if run.failure is None:
@@ -57,10 +63,28 @@ class MoveToNextViewpoint(_Driving):
         outcome = self.drive(self.ctx.map.waypoints[name])
         if outcome != "succeeded":
             run.blocked += 1
-            run.failure = f"viewpoint {name} blocked ({outcome})"
+            run.failure = f"viewpoint {name} blocked ({self.why})"
             return "blocked"
         run.failure = None
         run.last_viewpoint = name
+        return "reached"
+
+    def _standpoint(self, run: TaskRun) -> str:
+        """The base pose a pick without a plan suggested, looking at where the object was."""
+        pose = run.standpoints.pop(0)
+        run.standpoints_tried += 1
+        assert run.find is not None and run.find.estimate is not None
+        x, y, z = (float(v) for v in run.find.estimate.position)
+        c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+        dx, dy = x - pose.x, y - pose.y
+        gaze = (c * dx + s * dy, -s * dx + c * dy, z)  # in the standpoint's base frame
+        name = f"standpoint {run.standpoints_tried}"
+        outcome = self.drive(Waypoint(name, pose, gaze))
+        if outcome != "succeeded":
+            run.blocked += 1
+            run.failure = f"{name} blocked ({self.why})"
+            return "blocked"
+        run.failure = None
         return "reached"
 
 
@@ -86,7 +110,7 @@ class MoveToLastViewpoint(_Driving):
             if outcome == "succeeded":
                 run.last_viewpoint = other
                 return "reached"
-            tried.append(f"{other} ({outcome})")
+            tried.append(f"{other} ({self.why})")
         return run.fail(
             f"could not return to viewpoint {name}, nor reach another: {', '.join(tried)}"
         )
@@ -120,6 +144,6 @@ class MoveToDropPoint(_Driving):
             return "blocked"
         outcome = self.drive(m.waypoints[name])
         if outcome != "succeeded":
-            run.failure = f"could not reach {name} ({outcome})"
+            run.failure = f"could not reach {name} ({self.why})"
             return "blocked"
         return run.then

@@ -20,6 +20,8 @@ from top_app.sim.ground_truth import GroundTruth
 from top_app.sim.object_catalog import object_type
 
 FOUND_WITHIN_M = 0.03  # an estimate this close to the object's true top centre is "found"
+#: another object moved farther than this during the task is a disturbance (Collision 0)
+MOVED_M = 0.01
 CATEGORIES = ("found", "planned", "picked", "stable", "collision", "placed")
 
 
@@ -58,6 +60,7 @@ class TaskScorer:
         self.target: str | None = candidates[0] if len(candidates) == 1 else None
         truth.contacts.clear()
         truth.set_target(self.target)
+        self.start = truth.poses()  # what this task moves is measured from here
         self.on_cup_after_pick = False
         self.on_cup_at_drop: bool | None = None
         self.cup_offset: float | None = None
@@ -68,16 +71,26 @@ class TaskScorer:
         """The task ended: where the target is now, what was touched and moved."""
         if self.target is not None:
             where = self.truth.location(self.target).kind
-            moved = self.truth.moved_objects(exclude=self.target)
+            moved = self.truth.moved_objects(MOVED_M, exclude=self.target, since=self.start)
             self._final = (where, dict(self.truth.contacts), moved)
 
     def resolve(self, estimate: np.ndarray | None) -> None:
-        """Of several objects of the requested type, the one the robot went for."""
-        if self.target is None and estimate is not None and self.candidates:
-            self.target = min(
+        """Of several objects of the requested type, the one the robot went for: the one it
+        picked if any is on the cup, else the one nearest its estimate."""
+        if self.target is not None or not self.candidates:
+            return
+        on_cup = [n for n in self.candidates if self.truth.location(n).kind == "on_cup"]
+        if on_cup:
+            self._target(on_cup[0])
+        elif estimate is not None:
+            near = min(
                 self.candidates, key=lambda n: float(np.linalg.norm(self._seen(n) - estimate))
             )
-            self.truth.set_target(self.target)
+            self._target(near)
+
+    def _target(self, name: str) -> None:
+        self.target = name
+        self.truth.set_target(name)
 
     def _seen(self, name: str) -> np.ndarray:
         return self.at_find.get(name, _top_surface(self.truth, name))
@@ -87,6 +100,8 @@ class TaskScorer:
             return
         if event.state == "FIND_OBJECT":
             self.at_find = {n: _top_surface(self.truth, n) for n in self.candidates}
+        if event.state == "PICK_OBJECT" and event.outcome == "picked":
+            self.resolve(None)  # of several alike, the one on the cup is the task's
         if self.target is None:
             return
         where = self.truth.location(self.target).kind

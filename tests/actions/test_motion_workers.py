@@ -103,7 +103,11 @@ def test_a_goal_out_of_reach_is_no_plan_with_its_reason(scene):
     )
     picked = s.run(s.tools.pick, PickGoal(far, found.frame))
     assert picked.outcome == "no_plan" and picked.reason == "no_ik"
-    assert [a["ok"] for a in picked.attempts] == [False, False]  # both grasp yaws were tried
+    grasps = [a["grasp"] for a in picked.attempts]
+    assert grasps[:2] == ["centre, yaw +0", "centre, yaw +90"]  # the thesis's two first
+    assert not any(a["ok"] for a in picked.attempts)
+    assert sum("low hover" in g for g in grasps) == len(grasps) // 2  # then all, lower
+    assert picked.standpoint is None  # and nowhere to stand for it either
 
 
 def test_on_the_tilted_table_the_approach_follows_its_normal(scene):

@@ -58,6 +58,12 @@ CASES = [
     ),
     ("NaN", lambda m: m["world"]["tables"][0].update(y=float("nan")), "world.tables[0].y", "nan"),
     ("task names no object", lambda m: m["tasks"].append({"pick": "coin"}), "tasks[1]", "coin"),
+    (
+        "a pick after a task that holds",
+        lambda m: m.update(tasks=[{"pick": "card", "then": "hold"}, {"pick": "card"}]),
+        "tasks[1].pick",
+        "ends holding its card",
+    ),
 ]
 
 
@@ -91,6 +97,19 @@ def test_every_shipped_mission_and_map_validates(capsys):
     assert main(["validate", *files, str(root / "maps" / "lab.yaml")]) == 0
     out = capsys.readouterr().out
     assert out.count("a valid mission") == len(files) and "a valid map" in out
+
+
+def test_validate_warns_when_the_box_marker_faces_away_from_the_drop_point(tmp_path, capsys):
+    """Valid (exit 0: the robot finds the box by its shape or walks round it), but said."""
+    data = demo_data()
+    path = tmp_path / "turned.yaml"
+    for yaw, warned in ((90, False), (-90, True), (30, True)):
+        data["world"]["storage_box"]["yaw_deg"] = yaw
+        path.write_text(yaml.safe_dump(data, sort_keys=False))
+        assert main(["validate", str(path)]) == 0
+        out = capsys.readouterr().out
+        assert ("warning: world.storage_box: its marker 7 faces" in out) == warned, (yaw, out)
+        assert "a valid mission" in out
 
 
 def test_the_mission_schema_knows_exactly_the_planners_there_are(tmp_path, capsys):

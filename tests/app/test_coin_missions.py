@@ -82,7 +82,12 @@ def test_a_blocked_way_back_goes_to_another_viewpoint_to_find_again():
     state = MoveToLastViewpoint(TopContext(SimpleNamespace(robot=robot), the_map))
     state.fold_arm = lambda: None
     blocked = {"front"}
-    state.drive = lambda wp: "blocked" if wp in blocked else "succeeded"
+
+    def drive(wp):
+        state.why = "blocked" if wp in blocked else ""
+        return "blocked" if wp in blocked else "succeeded"
+
+    state.drive = drive
     run = TaskRun("coin", last_viewpoint="front")
     assert state.step(run) == "reached" and run.last_viewpoint == "beside"
     blocked.add("beside")

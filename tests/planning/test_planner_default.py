@@ -259,3 +259,23 @@ def test_queries_depend_only_on_their_seed():
         assert np.array_equal(a.goal, b.goal)
     finally:
         world.close()
+
+
+def test_a_drive_is_planned_round_a_long_table_with_the_arm_held(world, bare):
+    """From in front of the desk to behind it: the straight drive runs through the desk and
+    the whole-body bounds (0.4 m round start and goal) leave no way round its 0.8 m length;
+    a drive plans the base alone, the arm held folded, within 1.5 m, and goes round."""
+    start = NEUTRAL_Q.copy()
+    goal = NEUTRAL_Q.copy()
+    goal[0], goal[2] = 1.45, math.pi  # behind the desk, facing it
+    assert not motion_free(world, start, goal)
+    whole_body = plan(world, start, goal, seed=0, time_s=1.0)
+    drive = plan(world, start, goal, seed=0, time_s=3.0, base_only=True)
+    assert not whole_body.ok or whole_body.cost > drive.cost
+    assert drive.ok, drive.reason
+    for q in drive.path:
+        assert np.allclose(q[3:], start[3:])  # the arm and the head as they were
+    ys = [abs(q[1]) for q in drive.path]
+    assert max(ys) > 0.4  # round the end of the desk (0.4 m from its middle)
+    for p, q in itertools.pairwise(drive.path):
+        assert motion_free(bare, p, q, resolution=0.01)

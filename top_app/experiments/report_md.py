@@ -28,6 +28,7 @@ from top_app.experiments.series import (
 )
 from top_app.experiments.tally import CATEGORIES, Total, categories_for, no_deduction, tally
 from top_app.experiments.thesis_results import EXP1_POSITIONS, EXP5_REPEAT, THESIS
+from top_app.experiments.wild_report import wild_section
 from top_app.output_files import write_text_atomic
 from top_app.planning.planner import CHECKS_PER_S
 
@@ -209,6 +210,7 @@ def render(results: Sequence[Result], meta: dict[str, Any]) -> str:
         "",
         *summary_table(groups),
         *twins_section(groups),
+        *wild_section(results),
     ]
     for name, exp in EXPERIMENTS.items():
         mine = [g for g in groups if g.experiment == name]

@@ -248,6 +248,11 @@ def draw_room(rng: np.random.Generator) -> Layout:
         {"pick": target, "then": str(rng.choice(thens, p=weights / weights.sum()))}
         for _ in range(int(rng.integers(1, n_targets + 1)))
     ]
+    if thens == ["hold"]:
+        tasks = tasks[:1]  # nowhere to put an object down: one pick, held
+    for task in tasks[:-1]:  # only the last pick may end holding: the cup is taken after it
+        if task["then"] == "hold":
+            task["then"] = thens[0]
     extra: dict[str, Any] = {"map": map_, "tasks": tasks}
     faults = {}
     if rng.random() < FAULT_P:

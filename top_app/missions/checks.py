@@ -179,6 +179,14 @@ def _check_people_and_tasks(spec: MissionSpec, names: list[str], path: Path) -> 
             raise MissionError(path, "then: lay_down needs map.drop_point", f"tasks[{i}].then")
         if task.then == "handover" and spec.map.handover_point is None:
             raise MissionError(path, "then: handover needs map.handover_point", f"tasks[{i}].then")
+        holding = [k for k, t in enumerate(spec.tasks[:i]) if t.pick and t.then == "hold"]
+        if task.pick and holding:
+            raise MissionError(
+                path,
+                f"tasks[{holding[0]}] ends holding its {spec.tasks[holding[0]].pick} on the "
+                f"cup, so the cup is taken for this pick (only the last pick may hold)",
+                f"tasks[{i}].pick",
+            )
 
 
 #: a marker turned further than this from the drop point is not read from there

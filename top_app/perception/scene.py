@@ -57,10 +57,12 @@ def perceive_scene(
     exclude: list[ExcludeBox] | None = None,
     voxel: float = VOXEL_M,
     find_table: bool = True,
+    shadow_m: float = SHADOW_M,
 ) -> PerceivedScene:
     """The planning scene's inputs from one frame. ``table`` defaults to the plane fitted to
     this frame's depth (unless ``find_table`` is False); the target (its estimate and the
-    detector's mask) is left out of the voxels, and so is any region in ``exclude``."""
+    detector's mask) is left out of the voxels, and so is any region in ``exclude``; the
+    unseen space ``shadow_m`` behind what depth shows is taken as occupied."""
     if table is None and find_table and not frame.dropped:
         table = fit_table(frame)
     boxes = list(exclude or [])
@@ -74,7 +76,7 @@ def perceive_scene(
         voxels = VoxelMap(np.zeros(0, dtype=np.int64), voxel)
     else:
         voxels = VoxelMap.from_frame(frame, table, [*boxes, *masks], voxel)
-        voxels = shadow_fill(voxels, frame.pose.position, table, boxes)
+        voxels = shadow_fill(voxels, frame.pose.position, table, boxes, shadow_m)
         voxels = voxels.merge(cut_off_fill(frame, table, boxes, voxel))
     return PerceivedScene(table, voxels, frame.stamp, None if frame.dropped else frame)
 

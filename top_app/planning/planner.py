@@ -89,6 +89,8 @@ MAX_RESOLUTION, MIN_RESOLUTION = 0.01, 0.005
 CHECKS_PER_S = 5000
 GOOD_ENOUGH_OPTIMISING = 1.5  # optimising planners stop at this multiple of the straight line
 BASE_MARGIN = 0.4  # m the base may stray outside the box around start and goal
+DRIVE_MARGIN = 1.5  # and for a drive, which may have to go round a whole table
+HELD_SLACK = 1e-6  # rad or m: the interval a held joint is sampled in
 YAW_MARGIN = math.pi / 2  # and rad the base may turn beyond the start and goal yaws
 LIMIT_TOLERANCE = 1e-3  # start or goal this close beyond a joint limit is moved onto it
 SIMPLIFY_ROUNDS = 3  # rounds of vertex reduction, partial shortcuts and collapsing
@@ -144,14 +146,23 @@ def motion_free(
 
 
 def _bounds(
-    world: CollisionWorld, start: np.ndarray, goal: np.ndarray, box: float | None
+    world: CollisionWorld,
+    start: np.ndarray,
+    goal: np.ndarray,
+    box: float | None,
+    base_margin: float = BASE_MARGIN,
+    base_only: bool = False,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Weighted-space bounds: around start and goal (base margins, the arm's limits), cut to
-    the box around the ellipsoid of paths up to ``box`` times the straight line (if given)."""
+    """Weighted-space bounds: around start and goal (base margins, the arm's limits, or the
+    arm held where it is for a drive), cut to the box around the ellipsoid of paths up to
+    ``box`` times the straight line (if given)."""
     lo, hi = np.minimum(start, goal), np.maximum(start, goal)
-    lo[:2], hi[:2] = lo[:2] - BASE_MARGIN, hi[:2] + BASE_MARGIN
+    lo[:2], hi[:2] = lo[:2] - base_margin, hi[:2] + base_margin
     lo[YAW], hi[YAW] = lo[YAW] - YAW_MARGIN, hi[YAW] + YAW_MARGIN
-    lo[3:], hi[3:] = world.limits.lower[3:N], world.limits.upper[3:N]
+    if base_only:  # OMPL wants a non-empty interval: a hair round the held value
+        lo[3:], hi[3:] = start[3:] - HELD_SLACK, start[3:] + HELD_SLACK
+    else:
+        lo[3:], hi[3:] = world.limits.lower[3:N], world.limits.upper[3:N]
     lo, hi = lo * WEIGHTS, hi * WEIGHTS
     a, b = start * WEIGHTS, goal * WEIGHTS
     if box is not None and float(np.linalg.norm(b - a)) > 1e-9:
@@ -176,6 +187,8 @@ def _solve(
     enough: float = 0.0,
     params: dict[str, float | bool] | None = None,
     reverse: bool = False,
+    base_margin: float = BASE_MARGIN,
+    base_only: bool = False,
 ) -> list[list[float]] | None:
     """One OMPL run in the scaled space; the path as plain lists of moving joints, or None.
     Shortcutting stops early once the path is no longer than ``enough``. ``params`` replace
@@ -185,7 +198,7 @@ def _solve(
     ou.RNG.setSeed(seed + 1)  # OMPL takes 0 as "no seed"
     # AORRTC logs an error for its zero-length path, which is checked for below
     ou.setLogLevel(ou.LOG_NONE if planner == "AORRTC" else LOG_LEVEL)
-    lo, hi = _bounds(world, start, goal, box)
+    lo, hi = _bounds(world, start, goal, box, base_margin, base_only)
     space = ob.RealVectorStateSpace(N)
     bounds = ob.RealVectorBounds(N)
     for i in range(N):
@@ -274,6 +287,7 @@ def plan(
     resolution: float | None = None,
     ignore: Collection[str] = (),
     try_straight: bool = True,
+    base_only: bool = False,
 ) -> PlanResult:
     """A collision-free path from ``q_start`` to ``q_goal`` (full configurations, CONTROLLED
     order; the head is held at its start value, the goal yaw taken the short way round).
@@ -290,7 +304,9 @@ def plan(
     collision-free straight move is returned without planning. ``resolution`` is the
     checking step (weighted joint distance; default from the padding); ``ignore`` names
     obstacles left out of every check. A start or goal within 1 mm (1 mrad) beyond a joint
-    limit is moved onto the limit, so ``path[0]`` may differ from
+    limit is moved onto the limit. ``base_only`` plans a drive: the arm held as it starts (the
+    goal's arm is taken to be the start's), the base free within ``DRIVE_MARGIN`` of the box
+    round start and goal, so that it can go round a whole table. ``path[0]`` may differ from
     ``q_start`` by that much.
     """
     t0 = time.perf_counter()
@@ -309,6 +325,8 @@ def plan(
         q[near] = lim.clip(q)[near]
     head = q_start[N:].copy()
     q_goal[N:] = head
+    if base_only:
+        q_goal[3:N] = q_start[3:N]
     q_goal[YAW] = wrap_near(float(q_goal[YAW]), float(q_start[YAW]))
     used = [0]
     budgets: list[Budget] = []
@@ -334,7 +352,8 @@ def plan(
     start, goal = q_start[:N].copy(), q_goal[:N].copy()
 
     common = {"world": world, "start": start, "goal": goal, "head": head, "simplify": simplify}
-    common |= {"resolution": resolution, "ignore": ignore}
+    common |= {"resolution": resolution, "ignore": ignore, "base_only": base_only}
+    common["base_margin"] = DRIVE_MARGIN if base_only else BASE_MARGIN
     restarting = name in informed.SCHEMES  # its runs stop at their first solution
     common["enough"] = threshold if restarting else 0.0  # the others shortcut to the end
 
@@ -362,6 +381,9 @@ def plan(
         if raw is None:
             return None
         path = [np.concatenate([np.array(x), head]) for x in raw]
+        if base_only:  # sampled within a hair of the held arm: held exactly
+            for q in path:
+                q[3:N] = q_start[3:N]
         path[0], path[-1] = q_start.copy(), q_goal.copy()  # exact ends, not float-rounded
         return path
 

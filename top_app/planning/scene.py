@@ -1,9 +1,9 @@
 """The planning scene: collision geometry made only of what the robot perceived.
 
 A worker keeps one :class:`PlanningScene` (one pybullet collision client with the robot model)
-for its whole life and replaces the perceived obstacles before each goal: the floor, the table
-box under the objects, the obstacle voxels, the storage box located by its marker, and the
-object held on the cup while it is carried. Nothing here reads the simulator.
+for its whole life and refreshes the perceived obstacles before each goal: the floor, every
+table seen (remembered), the obstacle voxels of the last look, the storage box once located
+(remembered), and the object held on the cup while it is carried. Nothing here reads the simulator.
 """
 
 from __future__ import annotations
@@ -62,18 +62,24 @@ class StorageBoxModel:
 @dataclass(frozen=True)
 class HeldObject:
     """What the cup carries, as the planner sees it: a box of the object's size hanging below
-    the cup (its top face on the rim), its long side along the hand's long side."""
+    the cup (its top face on the rim), its long side along the hand's long side turned by
+    ``turn`` (rad, about the cup axis), its centre ``offset`` (cup frame x, y) off the axis
+    where the cup held it off the centre."""
 
     length: float
     width: float
     thickness: float
+    offset: tuple[float, float] = (0.0, 0.0)
+    turn: float = 0.0
 
     def half_extents(self) -> tuple[float, float, float]:
         # cup frame: z out of the cup, y along the hand's long side
         return (self.width / 2, self.length / 2, self.thickness / 2)
 
     def pose_in_cup(self) -> tuple[tuple[float, float, float], tuple[float, ...]]:
-        return ((0.0, 0.0, self.thickness / 2 + 0.001), (0.0, 0.0, 0.0, 1.0))
+        half = self.turn / 2
+        quat = (0.0, 0.0, math.sin(half), math.cos(half))
+        return ((self.offset[0], self.offset[1], self.thickness / 2 + 0.001), quat)
 
 
 def table_boxes(table: TablePlane) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
@@ -163,14 +169,12 @@ class PlanningScene:
         self,
         perceived: PerceivedScene,
         q: np.ndarray | None = None,
-        keep_box: bool = False,
         accumulate: bool = False,
     ) -> None:
         """The voxels of ``perceived`` (added to the ones kept if ``accumulate``), less those
         on the robot itself at ``q`` (its configuration when the frame was taken); its table
-        joins the remembered ones. The storage box stays if asked."""
-        box = self.box_pose if keep_box else None
-        model = self._box_model
+        joins the remembered ones, and the storage box, once located, stays too."""
+        box, model = self.box_pose, self._box_model
         if perceived.table is not None:
             self.remember(perceived.table)
         voxels = perceived.voxels

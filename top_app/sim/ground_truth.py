@@ -50,10 +50,13 @@ class GroundTruth:
         return float(np.linalg.norm(d - (d @ axis) * axis))
 
     def set_target(self, name: str | None) -> None:
-        """Contacts with the target (and the floor) do not count as collisions."""
+        """Contacts with the target (and the floor) do not count as collisions; a target
+        named late (of several alike, the one the robot went for) drops the contacts with
+        it recorded so far."""
         self._ignore = {self.sim.bodies["floor"].id}
         if name is not None:
             self._ignore.add(self.sim.bodies[name].id)
+            self.contacts.pop(name, None)
 
     def _record_contacts(self, dt: float) -> None:
         robot = self.sim.robot.id
@@ -65,12 +68,22 @@ class GroundTruth:
             name = body.name if body else f"body{other}"
             self.contacts[name] = max(self.contacts.get(name, 0.0), float(c[9]))
 
-    def displacement(self, name: str) -> float:
-        return float(np.linalg.norm(self.pose(name)[0] - self.initial[name][0]))
+    def poses(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Every object's pose now (a task's start, to tell what it moved)."""
+        return {b.name: self.pose(b.name) for b in self.sim.objects()}
 
-    def moved_objects(self, threshold_m: float = 0.005, exclude: str | None = None) -> dict:
+    def displacement(self, name: str, since: dict | None = None) -> float:
+        start = (since or self.initial)[name]
+        return float(np.linalg.norm(self.pose(name)[0] - start[0]))
+
+    def moved_objects(
+        self, threshold_m: float = 0.005, exclude: str | None = None, since: dict | None = None
+    ) -> dict:
+        """Objects farther than ``threshold_m`` from where they were (at the start, or at
+        ``since``, a :meth:`poses` snapshot), but ``exclude``."""
+        start = since or self.initial
         return {
-            n: d for n in self.initial if n != exclude and (d := self.displacement(n)) > threshold_m
+            n: d for n in start if n != exclude and (d := self.displacement(n, start)) > threshold_m
         }
 
     def location(self, name: str) -> Location:

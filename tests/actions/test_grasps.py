@@ -1,0 +1,69 @@
+"""Grasp candidates: the thesis's two first, then the hand turned all round, the cup off the
+centre (the nearest side first, the rim still on the face) and the approach tilted towards
+the robot; and how an off-centre, turned grasp holds the object for the planner."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from actions.grasps import CUP_RIM_RADIUS_M, TILT_DEG, candidates
+from actions.pick import held_object
+from top_app.perception.localize import FOOTPRINT, ObjectEstimate
+
+
+def estimate(label: str = "card", yaw: float = 0.3) -> ObjectEstimate:
+    length, width = FOOTPRINT.get(label, (0.023, 0.023))
+    return ObjectEstimate(label, np.array([1.0, 0.2, 0.72]), np.array([0.0, 0.0, 1.0]), yaw,
+                          (length, width), 300, "depth", 0.9)  # fmt: skip
+
+
+def test_the_thesis_grasps_come_first_then_yaws_offsets_and_tilts():
+    est = estimate()
+    found = candidates(est, robot_xy=np.array([0.0, 0.2]))
+    first, second = found[:2]
+    assert np.allclose(first.point, est.position) and np.allclose(first.axis, [0, 0, -1])
+    assert first.yaw == pytest.approx(est.yaw)
+    assert second.yaw == pytest.approx(est.yaw + math.pi / 2)
+    yaws = {round(math.degrees(g.yaw - est.yaw)) % 180 for g in found if g.offset == (0, 0)}
+    assert yaws >= {0, 30, 60, 90, 120, 150}  # all round, with the IK's half turn
+    costs = [g.cost for g in found]
+    assert costs == sorted(costs)
+    kinds = [("tilted" in g.label, g.offset != (0.0, 0.0)) for g in found]
+    assert kinds.index((False, True)) < kinds.index((True, False))  # offsets before tilts
+
+
+def test_off_centre_points_keep_the_rim_on_the_face_nearest_the_robot_first():
+    est = estimate(yaw=0.0)
+    off = [g for g in candidates(est, robot_xy=np.array([0.0, 0.2])) if g.offset != (0.0, 0.0)]
+    length, width = FOOTPRINT["card"]
+    for g in off:
+        ox, oy = g.offset
+        assert abs(ox) + CUP_RIM_RADIUS_M < length / 2 and abs(oy) + CUP_RIM_RADIUS_M < width / 2
+        assert np.allclose(g.point, est.position + np.array([ox, oy, 0.0]))
+    along = [g.offset[0] for g in off if g.offset[0] != 0.0]
+    assert along[0] < 0 < along[-1]  # the robot stands at -x: of a pair, its side first
+    assert not [g for g in candidates(estimate("coin")) if g.offset != (0.0, 0.0)]
+
+
+def test_the_tilted_approach_comes_from_the_robot_side_within_the_seal_limit():
+    est = estimate()
+    tilted = [g for g in candidates(est, robot_xy=np.array([0.0, 0.2])) if "tilted" in g.label]
+    assert tilted
+    for g in tilted:
+        angle = math.degrees(math.acos(float(-g.axis @ est.normal)))
+        assert angle == pytest.approx(TILT_DEG) and angle < 20.0  # the cup seals to 20
+        assert g.axis[0] > 0  # leaning in from the robot's side (it stands at -x)
+    assert not [g for g in candidates(est) if "tilted" in g.label]  # no robot, no side
+
+
+def test_an_off_centre_turned_grasp_holds_the_object_off_the_axis_and_turned():
+    est = estimate(yaw=0.0)
+    grasp = next(g for g in candidates(est, np.array([0.0, 0.2])) if g.offset[0] < 0)
+    held = held_object(est, grasp)
+    assert math.hypot(*held.offset) == pytest.approx(abs(grasp.offset[0]), abs=1e-9)
+    assert held_object(est).offset == (0.0, 0.0) and held_object(est).turn == 0.0
+    turned = next(g for g in candidates(est) if g.label == "centre, yaw +90")
+    assert abs(held_object(est, turned).turn) == pytest.approx(math.pi / 2)

@@ -1,0 +1,106 @@
+"""report.md's section on the wild layouts: tasks done, collisions, every failure by its cause.
+
+A wild try has one to three tasks, each its own success or failure; a task is done when its
+object ended where the task wanted it, from ground truth: in the box (lay_down), in the
+person's hand (handover), still on the cup (hold). A failure is put in the class of the first
+thing that went wrong, in the order a pick goes (find, plan, pick, hold, place, the rest),
+with the robot's or the truth's words for it; collisions are counted on their own, since a
+task can succeed and still touch something on the way.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Sequence
+from typing import Any
+
+Result = dict[str, Any]
+CAUSES = {
+    "found": "finding (not found, or located off)",
+    "planned": "reach and planning (no plan)",
+    "picked": "picking (no seal, stopped, displaced)",
+    "stable": "holding (dropped on the way)",
+    "placed": "placing (box not found, not released, not taken)",
+    "after": "after the pick (fold, drive)",
+    "error": "software error",
+}
+TARGET_RATE = 0.95
+
+
+def task_done(task: dict[str, Any]) -> bool:
+    """The object ended where the task wanted it (ground truth)."""
+    score = task.get("score") or {}
+    key = "stable" if task.get("then") == "hold" else "placed"
+    return score.get(key) == 1
+
+
+def cause_of(task: dict[str, Any], error: str | None = None) -> str:
+    """The class (a key of ``CAUSES``) of a failed task's first failure."""
+    if error:
+        return "error"
+    score = task.get("score") or {}
+    for category in ("found", "planned", "picked", "stable", "placed"):
+        if score.get(category) == 0:
+            return category
+    return "after"
+
+
+def _rejection(reason: str) -> str:
+    if reason.startswith("no room"):
+        return "no room for a part"
+    if reason.startswith("invalid"):
+        return "an invalid mission (a generator bug)"
+    if "storage box unreachable" in reason:
+        return "the box out of reach from the drop point"
+    if "unseen" in reason:
+        return "an object no viewpoint sees"
+    return "an object out of reach"
+
+
+def _rejections(tries: Sequence[Result]) -> Counter:
+    out: Counter = Counter()
+    for r in tries:
+        for reason in (r.get("notes") or {}).get("feasibility", {}).get("rejected", []):
+            out[_rejection(reason)] += 1
+    return out
+
+
+def wild_section(results: Sequence[Result]) -> list[str]:
+    tries = [r for r in results if r["experiment"] == "wild"]
+    if not tries:
+        return []
+    tasks = [(r, k, task) for r in tries for k, task in enumerate(r.get("tasks") or [])]
+    done = sum(task_done(t) for _, _, t in tasks)
+    touched = [(r, k) for r, k, t in tasks if (t.get("score") or {}).get("collision") == 0]
+    failed: dict[str, list[str]] = {}
+    for r, k, t in tasks:
+        if not task_done(t):
+            cause = cause_of(t, r.get("error"))
+            failed.setdefault(cause, []).append(f"{r['key']} task {k + 1}: {t['failure']}")
+    rate = done / len(tasks) if tasks else 0.0
+    verdict = "meets" if rate >= TARGET_RATE else "MISSES"
+    lines = [
+        "## wild: the tasks, and every failure by its cause",
+        "",
+        f"{len(tries)} tries, {len(tasks)} tasks (every one feasible by the check); "
+        f"{done}/{len(tasks)} done ({100 * rate:.0f} %; target {100 * TARGET_RATE:.0f} %: "
+        f"{verdict}); {len(touched)} with a collision (something other than the target "
+        "touched or moved).",
+        "",
+        "| cause | tasks | which, and why |",
+        "|---|---:|---|",
+    ]
+    for cause, label in CAUSES.items():
+        if cause in failed:
+            which = "; ".join(failed[cause]).replace("|", "/")
+            lines.append(f"| {label} | {len(failed[cause])} | {which} |")
+    rejected = _rejections(tries)
+    lines += [
+        "",
+        "Draws the feasibility check threw away before these tries (an object out of every "
+        "configuration's reach, or seen from no viewpoint, is not the robot's failure): "
+        + (", ".join(f"{n} x {why}" for why, n in rejected.most_common()) or "none")
+        + ".",
+        "",
+    ]
+    return lines
