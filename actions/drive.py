@@ -29,6 +29,7 @@ from actions.worker import GoalContext
 from top_app.perception.scene import perceive_scene
 from top_app.planning.planner import motion_free, plan
 from top_app.planning.robot_model import MOVING, wrap_near
+from top_app.planning.scene import HIDDEN
 from top_app.planning.timing import time_path
 from top_app.robot.types import Pose2D
 
@@ -68,6 +69,8 @@ class BaseMoveWorker(MovingWorker):
     def __init__(self, *args, **kwargs) -> None:
         super().__init__(*args, **kwargs)
         self.mover.watch_unseen = True  # a drive goes where no look may have been
+        self._ignored: tuple[str, ...] = ()  # what the last path was planned without
+        self._looked: list[np.ndarray] = []  # where this drive's looks went
 
     def run(self, goal: BaseGoal, ctx: GoalContext) -> MoveResult:
         if not goal.check:
@@ -76,7 +79,7 @@ class BaseMoveWorker(MovingWorker):
         for attempt in range(REPLANS + 1):
             self._survey(goal, ctx, fresh=attempt == 0)  # a replan keeps what the others saw
             target = self._target(goal)
-            bad = self.mover.world.collisions(target)
+            bad = self.mover.world.collisions(target, ignore=(HIDDEN,))  # only what was seen
             if bad:
                 where = goal.name or goal.pose
                 return MoveResult("blocked", f"waypoint {where} occupied: {bad[0]}")
@@ -218,17 +221,21 @@ class BaseMoveWorker(MovingWorker):
         target = np.concatenate([target[:N], start[N:]])
         world = mover.world
         why = ""
-        for padding in (max(DRIVE_PADDING_M, world.padding), world.padding):
+        # the hidden space behind what was seen counts, unless start or goal stand in it
+        wide = max(DRIVE_PADDING_M, world.padding)
+        for padding, ignore in ((wide, ()), (world.padding, ()), (world.padding, (HIDDEN,))):
             with world.padding_as(padding):
-                if world.collisions(start) or world.collisions(target):
+                if world.collisions(start, ignore) or world.collisions(target, ignore):
                     continue
-                path = self._free_drive(start, target)
+                path = self._free_drive(start, target, ignore)
                 if path is not None:
+                    self._ignored = ignore
                     return path, ""
                 kwargs = mover.settings.plan_kwargs()  # round the table: the base only
                 kwargs["time_s"] = max(kwargs["time_s"], DRIVE_PLAN_S)  # long ways round
-                planned = plan(world, start, target, base_only=True, **kwargs)
+                planned = plan(world, start, target, base_only=True, ignore=ignore, **kwargs)
                 if planned.ok:
+                    self._ignored = ignore
                     return planned.path, ""
                 why = planned.reason
         if not why:
@@ -237,9 +244,10 @@ class BaseMoveWorker(MovingWorker):
         return None, why
 
     def _free(self, path: list[np.ndarray]) -> bool:
-        world = self.mover.world
+        """The path checked again as it was planned (hidden space left out if it was)."""
+        world, ignore = self.mover.world, self._ignored
         return all(
-            motion_free(world, a, b, resolution=RESOLUTION_M) for a, b in itertools.pairwise(path)
+            motion_free(world, a, b, RESOLUTION_M, ignore) for a, b in itertools.pairwise(path)
         )
 
     def _look_ahead(self, towards: np.ndarray) -> None:
@@ -265,16 +273,18 @@ class BaseMoveWorker(MovingWorker):
         ctx.feedback({"phase": "drive", "to": goal.name, "duration_s": trajectory.duration})
         return _end(ctx, mover.follow(trajectory, watch=watch, cancel=ctx.cancel_event))
 
-    def _free_drive(self, start: np.ndarray, target: np.ndarray) -> list[np.ndarray] | None:
+    def _free_drive(
+        self, start: np.ndarray, target: np.ndarray, ignore: tuple[str, ...] = ()
+    ) -> list[np.ndarray] | None:
         """The straight drive, or, when a table is in the way (the base left beside it after
         a reach), backing away first and then straight: checked in the planning scene."""
         world = self.mover.world
-        if motion_free(world, start, target, resolution=RESOLUTION_M):
+        if motion_free(world, start, target, RESOLUTION_M, ignore):
             return [start, target]
         for back in BACK_AWAY_M:
             via = backed(start, back)
-            if motion_free(world, start, via, resolution=RESOLUTION_M) and motion_free(
-                world, via, target, resolution=RESOLUTION_M
+            if motion_free(world, start, via, RESOLUTION_M, ignore) and motion_free(
+                world, via, target, RESOLUTION_M, ignore
             ):
                 return [start, via, target]
         return None

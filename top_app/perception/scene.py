@@ -33,9 +33,10 @@ class PerceivedScene:
     """The table the target lies on (if one was seen), obstacle voxels, and the frame's time."""
 
     table: TablePlane | None
-    voxels: VoxelMap
+    voxels: VoxelMap  # what was seen, and the hidden space taken as occupied behind it
     stamp: float
     frame: CameraFrame | None = None  # the frame it came from (what was seen free, too)
+    seen: VoxelMap | None = None  # of ``voxels``, those on surfaces depth showed (None: all)
 
 
 def target_exclusion(estimate: ObjectEstimate, margin: float = TARGET_MARGIN_M) -> ExcludeBox:
@@ -75,9 +76,10 @@ def perceive_scene(
     if frame.dropped or frame.depth is None:
         voxels = VoxelMap(np.zeros(0, dtype=np.int64), voxel)
     else:
-        voxels = VoxelMap.from_frame(frame, table, [*boxes, *masks], voxel)
-        voxels = shadow_fill(voxels, frame.pose.position, table, boxes, shadow_m)
+        seen = VoxelMap.from_frame(frame, table, [*boxes, *masks], voxel)
+        voxels = shadow_fill(seen, frame.pose.position, table, boxes, shadow_m)
         voxels = voxels.merge(cut_off_fill(frame, table, boxes, voxel))
+        return PerceivedScene(table, voxels, frame.stamp, frame, seen)
     return PerceivedScene(table, voxels, frame.stamp, None if frame.dropped else frame)
 
 

@@ -20,6 +20,9 @@ from top_app.planning.collision import CollisionWorld
 from top_app.robot.types import CameraFrame, Pose
 
 TABLE, VOXELS, BOX = "table", "voxels", "storage_box"
+#: the hidden space behind what depth showed, taken as occupied: a separate obstacle, so that a
+#: goal inside it (a drop point beyond the box's unseen back) can be judged without it
+HIDDEN = "voxels_hidden"
 SELF_GROW_M = 0.04  # depth this close to the robot's own links is the robot
 LEVEL_DEG = 1.0  # a table tilted less than this is treated as level
 TABLE_SLAB_M = 0.03  # thickness of a tilted table's top, as the planner models it
@@ -136,6 +139,7 @@ class PlanningScene:
         self._box_model: StorageBoxModel | None = None
         self.tables: list[TablePlane] = []  # the last one seen first
         self.voxels: VoxelMap | None = None
+        self.seen_voxels: VoxelMap | None = None  # of ``voxels``, those depth showed
         self.frame: CameraFrame | None = None  # the frame the scene was last built from
         self.held: HeldObject | None = None  # what hangs on the cup, as the planner sees it
         self.seen_from: np.ndarray | None = None  # base x, y when the scene was last seen
@@ -147,12 +151,12 @@ class PlanningScene:
     def clear(self) -> None:
         """Forget every perceived obstacle (the floor stays)."""
         self._remove_perceived()
-        self.box_pose, self.voxels, self.frame = None, None, None
+        self.box_pose, self.voxels, self.seen_voxels, self.frame = None, None, None, None
         self.tables = []
 
     def _remove_perceived(self) -> None:
         for name in self.world.obstacles():
-            if name == VOXELS or name.startswith((TABLE, BOX)):
+            if name in (VOXELS, HIDDEN) or name.startswith((TABLE, BOX)):
                 self.world.remove(name)
 
     def remember(self, table: TablePlane) -> None:
@@ -177,24 +181,34 @@ class PlanningScene:
         box, model = self.box_pose, self._box_model
         if perceived.table is not None:
             self.remember(perceived.table)
-        voxels = perceived.voxels
-        if q is not None and len(voxels):
-            on_robot = inside_boxes(voxels.centres(), self.world.link_boxes(q, SELF_GROW_M))
-            voxels = VoxelMap(voxels.keys[~on_robot], voxels.voxel)
+        voxels = self._off_robot(perceived.voxels, q)
+        seen = voxels if perceived.seen is None else self._off_robot(perceived.seen, q)
         if accumulate and self.voxels is not None and len(self.voxels):
             voxels = self.voxels.merge(voxels) if len(voxels) else self.voxels
+            if self.seen_voxels is not None:
+                seen = self.seen_voxels.merge(seen) if len(seen) else self.seen_voxels
         self._remove_perceived()
         self.box_pose = None
-        self.voxels, self.frame = voxels, perceived.frame
+        self.voxels, self.seen_voxels, self.frame = voxels, seen, perceived.frame
         self.seen_from = None if q is None else np.asarray(q[:2], float).copy()
         for i, table in enumerate(self.tables):
             name = TABLE if i == 0 else f"{TABLE}_{i + 1}"
             for k, (centre, half, quat) in enumerate(table_boxes(table)):
                 self.world.add_box(name if k == 0 else f"{name}#{k}", centre, half, quat)
-        if len(voxels):
-            self.world.add_voxel_map(VOXELS, voxels)
+        if len(seen):
+            self.world.add_voxel_map(VOXELS, seen)
+        hidden = VoxelMap(np.setdiff1d(voxels.keys, seen.keys), voxels.voxel)
+        if len(hidden):
+            self.world.add_voxel_map(HIDDEN, hidden)
         if box is not None and model is not None:
             self.set_storage_box(model, box)
+
+    def _off_robot(self, voxels: VoxelMap, q: np.ndarray | None) -> VoxelMap:
+        """``voxels`` less those on the robot itself at ``q``."""
+        if q is None or not len(voxels):
+            return voxels
+        on_robot = inside_boxes(voxels.centres(), self.world.link_boxes(q, SELF_GROW_M))
+        return VoxelMap(voxels.keys[~on_robot], voxels.voxel)
 
     def set_storage_box(self, model: StorageBoxModel, pose: Pose) -> None:
         """The storage box at ``pose`` (from its marker): bottom and walls, ``storage_box#k``."""
