@@ -3,7 +3,8 @@
 As in the thesis's Find_Object_Action_Server: a missing object is a known outcome, not an
 error, so the goal succeeds with ``found=False`` and says what was seen instead; before giving
 up, the robot lowers its head for a second, slightly different look, then turns it either way
-so that a table wider than the view is looked at whole. Among several objects of
+so that a table wider than the view is looked at whole. Over a high table top (a kitchen
+counter) it first raises its torso, so that the top is not seen edge on. Among several objects of
 the requested class it takes the one nearest the lower image edge (the thesis's rule), or the
 best-scored or nearest one if the goal says so. An object the image's border cuts is looked at
 again with the head turned to it: its mask was part of it, and so was its estimate (a box at
@@ -74,6 +75,10 @@ class FindResult:
 
 
 BORDER_PX = 2
+MIN_VIEW_HEIGHT_M = 0.25  # the camera at least this high above the top (the thesis desk: 0.33)
+#: of the arm lift: the torso rises half as much (higher, the folded arm meets the head as it
+#: tilts down)
+LIFT_MAX_M = 0.2
 RECENTRE_MATCH_M = 0.1  # the object seen again is the detection this near the first estimate
 
 
@@ -190,26 +195,56 @@ class FindWorker(Worker[FindGoal, FindResult]):
         looks = [(pan, tilt - goal.look_down_rad * k) for k in range(goal.looks)]
         return looks + [(pan + d, tilt) for d in goal.sweep_rad]
 
+    def _raise_over_a_high_top(self, frame: CameraFrame, ctx: GoalContext) -> bool:
+        """Raise the torso (the arm lift, which it follows by half) where the table top in
+        ``frame`` is less than ``MIN_VIEW_HEIGHT_M`` below the camera: from a kitchen
+        counter's height its objects are seen edge on. The head is aimed again at where it
+        looked. Whether it rose."""
+        table = None if frame.dropped else self._table(frame)
+        if table is None:
+            return False
+        point, normal = table
+        eye = np.asarray(frame.pose.position, float)
+        height = float((eye - point) @ normal)
+        lift = self.robot.joint_state()["arm_lift_joint"]
+        want = min(LIFT_MAX_M, lift + 2.0 * (MIN_VIEW_HEIGHT_M - height))
+        if height >= MIN_VIEW_HEIGHT_M or want - lift < 0.02:
+            return False
+        axis = frame.pose.rotation.apply([0.0, 0.0, 1.0])  # the optical axis
+        along = float(axis @ normal)
+        aim = eye + axis * float((point - eye) @ normal) / along if along < -1e-3 else point
+        ctx.feedback({"phase": "raise torso", "above_top_m": round(height, 3), "lift": want})
+        self.robot.move_joints({"arm_lift_joint": want}, cancel=ctx.cancel_event)
+        self.robot.gaze_at(aim, cancel=ctx.cancel_event)
+        return True
+
     def run(self, goal: FindGoal, ctx: GoalContext) -> FindResult:
         result = FindResult(False, goal.label)
         seen: set[str] = set()
-        for look, (pan, tilt) in enumerate(self._schedule(goal)):
+        schedule = self._schedule(goal)
+        look = 0
+        while look < len(schedule):
+            pan, tilt = schedule[look]
             ctx.check_cancel()
             if look > 0:
                 head = {"head_pan_joint": pan, "head_tilt_joint": tilt}
                 self.robot.move_joints(head, cancel=ctx.cancel_event)
             frame = self.robot.head_rgbd()
-            result.looks = look + 1
+            look += 1
+            if look == 1 and self._raise_over_a_high_top(frame, ctx):
+                schedule, look = self._schedule(goal), 0  # every look again, from higher up
+                continue
+            result.looks += 1
             if frame.dropped:
-                ctx.feedback({"look": look + 1, "dropped_frame": True})
+                ctx.feedback({"look": look, "dropped_frame": True})
                 continue
             detections = self._detect(goal, frame, result)
             matches = [d for d in detections if d.label == goal.label]
             seen |= {d.label for d in detections if d.label != goal.label}
-            ctx.feedback({"look": look + 1, "seen": sorted(d.label for d in detections)})
+            ctx.feedback({"look": look, "seen": sorted(d.label for d in detections)})
             if not matches:
                 continue
-            picked = self._first_usable(goal, matches, frame, self._table(frame), ctx, look)
+            picked = self._first_usable(goal, matches, frame, self._table(frame), ctx, look - 1)
             if picked is None:
                 continue
             chosen, estimate = picked

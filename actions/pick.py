@@ -42,6 +42,7 @@ SEAL_WAIT_S = 0.6  # after touching without a seal, how long the vacuum may take
 #: a pick with no plan suggests a standpoint from the IK of its cheapest grasps: the base up
 #: to this far away, at least this far from where it stands, backed off this much
 STANDPOINT_GRASPS, STANDPOINT_TRAVEL_M, STANDPOINT_MIN_M, STANDPOINT_BACK_M = 4, 2.5, 0.3, 0.1
+EDGE_ON_DEG = 20.0  # a top seen at a lower elevation than this gets the close look
 LOW_HOVER = 0.5  # of the approach offset: the pre-grasp where the usual one is out of reach
 VACUUM_BUILD_S = 0.4  # after the seal, let the pump reach full vacuum (3 time constants)
 
@@ -102,6 +103,15 @@ def held_object(estimate: ObjectEstimate, grasp: Grasp | None = None) -> HeldObj
     return HeldObject(float(length), float(width), thickness, (ox, oy), math.atan2(-vx, vy))
 
 
+def seen_edge_on(estimate: ObjectEstimate, frame: CameraFrame) -> bool:
+    """Whether the head camera saw the top face at less than ``EDGE_ON_DEG`` (a high counter,
+    a far one): its estimate can be centimetres off, so the pick takes the close look."""
+    ray = np.asarray(estimate.position, float) - np.asarray(frame.pose.position, float)
+    normal = np.asarray(estimate.normal, float)
+    sine = abs(float(ray @ normal)) / max(float(np.linalg.norm(ray)), 1e-9)
+    return math.degrees(math.asin(min(1.0, sine))) < EDGE_ON_DEG
+
+
 class PickWorker(MovingWorker):
     action = "pick"
     #: how far above the touch point the current pre-grasp is (the approach offset, or less
@@ -125,7 +135,7 @@ class PickWorker(MovingWorker):
         cup = self.robot.link_pose("suction_cup_link").position
         result.cup_error_m = float(np.linalg.norm(cup - grasp.hover(self.hover_m)))
         size = nominal_size(est.label) or max(est.extent)
-        if 0 < size < self.settings.refine_below_m:
+        if 0 < size < self.settings.refine_below_m or seen_edge_on(est, goal.frame):
             chosen = grasp
 
             def replan(centre: np.ndarray) -> Motion:
