@@ -22,6 +22,12 @@ from top_app.sim.object_catalog import object_type
 FOUND_WITHIN_M = 0.03  # an estimate this close to the object's true top centre is "found"
 #: another object moved farther than this during the task is a disturbance (Collision 0)
 MOVED_M = 0.01
+#: a contact of the robot with anything but its target harder than this is a collision: a
+#: quarter of the controllers' own safety stop (40 N), above the few newtons a cup resting on a
+#: surface or a grazing link leave in the solver, and about what shoves a 370 g spam can
+#: (friction 0.6: 2.2 N) several times over; anything softer that moves something is caught
+#: by ``MOVED_M``
+CONTACT_N = 10.0
 CATEGORIES = ("found", "planned", "picked", "stable", "collision", "placed")
 
 
@@ -36,7 +42,8 @@ class TaskScore:
     placed: int | None = None
     estimate_error_m: float | None = None
     cup_offset_m: float | None = None  # object centre to cup axis, once it was on the cup
-    touched: dict[str, float] = field(default_factory=dict)
+    touched: dict[str, float] = field(default_factory=dict)  # contacts above CONTACT_N
+    contacts: dict[str, float] = field(default_factory=dict)  # every contact's peak force
     moved: dict[str, float] = field(default_factory=dict)
     final_location: str = ""
 
@@ -125,7 +132,8 @@ class TaskScorer:
         if self._final is None:
             self.close()
         assert self._final is not None
-        score.final_location, score.touched, score.moved = self._final
+        score.final_location, score.contacts, score.moved = self._final
+        score.touched = {k: v for k, v in score.contacts.items() if v > CONTACT_N}
         score.cup_offset_m = self.cup_offset
         if est is not None:
             score.estimate_error_m = float(np.linalg.norm(self._seen(self.target) - est))

@@ -42,6 +42,7 @@ def task_entry(plan, outcome: str, run, score) -> dict[str, Any]:
         "planning_wall_s": run.planning_wall_s if run else 0.0,
         "detection_wall_s": run.detection_wall_s if run else 0.0,
         "pick": run.pick.summary() if run is not None and run.pick is not None else None,
+        "place": run.place if run is not None else None,
     }
     if score is not None:
         entry["truth"] = {
@@ -49,6 +50,7 @@ def task_entry(plan, outcome: str, run, score) -> dict[str, Any]:
             "estimate_error_m": score.estimate_error_m,
             "cup_offset_m": score.cup_offset_m,
             "touched": score.touched,
+            "contacts": score.contacts,
             "moved": score.moved,
             "final_location": score.final_location,
         }

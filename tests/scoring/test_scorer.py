@@ -1,0 +1,103 @@
+"""The scorer with several objects alike: it follows the one the robot picked, and rates what
+else the task moved (from the task's start: what an earlier task put away is not this one's)."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+
+from top_app.engine.events import MachineEvent
+from top_app.scoring import MOVED_M, TaskScorer
+
+
+class FakeTruth:
+    """Ground truth of a few objects: where they are, which is on the cup."""
+
+    def __init__(self, at: dict[str, tuple[float, float, float]]) -> None:
+        self.at = {n: np.array(p, float) for n, p in at.items()}
+        self.on_cup: str | None = None
+        self.contacts: dict[str, float] = {}
+        self.sim = SimpleNamespace(bodies={n: SimpleNamespace(type="card") for n in at})
+        self.target: str | None = None
+
+    def pose(self, name):
+        return self.at[name].copy(), np.array([0.0, 0.0, 0.0, 1.0])
+
+    def poses(self):
+        return {n: self.pose(n) for n in self.at}
+
+    def set_target(self, name):
+        self.target = name
+        if name is not None:
+            self.contacts.pop(name, None)
+
+    def location(self, name):
+        return SimpleNamespace(kind="on_cup" if name == self.on_cup else "on_table")
+
+    def cup_offset(self, name):
+        return 0.001
+
+    def moved_objects(self, threshold_m, exclude=None, since=None):
+        start = since or {}
+        return {
+            n: d
+            for n, (p, _) in start.items()
+            if n != exclude and (d := float(np.linalg.norm(self.at[n] - p))) > threshold_m
+        }
+
+
+def event(state: str, outcome: str) -> MachineEvent:
+    return MachineEvent("transition", "MISSION/TASK/TOP", 0.0, state, outcome, "next")
+
+
+def run_record(estimate):
+    find = SimpleNamespace(estimate=SimpleNamespace(position=np.array(estimate)))
+    return SimpleNamespace(find=find, pick=SimpleNamespace(outcome="picked"))
+
+
+def test_of_two_cards_the_score_follows_the_one_on_the_cup():
+    truth = FakeTruth({"card": (1.0, 0.0, 0.72), "card_2": (1.0, 0.3, 0.72)})
+    scorer = TaskScorer(truth, ["card", "card_2"], "hold")
+    assert scorer.target is None  # which one is the robot's choice
+    truth.contacts["card_2"] = 3.0  # touching the one it will pick is no collision
+    scorer.hook(event("FIND_OBJECT", "found"))
+    truth.on_cup = "card_2"
+    scorer.hook(event("PICK_OBJECT", "picked"))
+    assert scorer.target == "card_2" and truth.target == "card_2"
+    assert "card_2" not in truth.contacts
+    scorer.close()
+    score = scorer.finish(run_record((1.0, 0.3, 0.72)))
+    assert (score.found, score.picked, score.stable, score.collision) == (1, 1, 1, 1)
+
+
+def test_what_the_task_moved_is_a_disturbance_what_lay_elsewhere_before_is_not():
+    truth = FakeTruth({"card": (1.0, 0.0, 0.72), "spam": (1.0, 0.2, 0.75), "old": (0, 1.5, 0.1)})
+    truth.at["old"] = np.array([0.0, 1.6, 0.1])  # an earlier task put it in the box
+    scorer = TaskScorer(truth, ["card"], "hold")
+    truth.on_cup = "card"
+    scorer.hook(event("FIND_OBJECT", "found"))
+    scorer.hook(event("PICK_OBJECT", "picked"))
+    truth.at["spam"] += [MOVED_M * 1.5, 0.0, 0.0]  # pushed by this task
+    scorer.close()
+    score = scorer.finish(run_record((1.0, 0.0, 0.72)))
+    assert set(score.moved) == {"spam"}  # not "old", which lay elsewhere when it began
+    assert score.collision == 0
+
+
+def test_a_soft_touch_is_no_collision_a_hard_one_is():
+    from top_app.scoring import CONTACT_N
+
+    truth = FakeTruth({"card": (1.0, 0.0, 0.72)})
+    scorer = TaskScorer(truth, ["card"], "hold")
+    truth.on_cup = "card"
+    scorer.hook(event("PICK_OBJECT", "picked"))
+    truth.contacts.update({"table": 0.0, "spam": CONTACT_N * 0.5})
+    scorer.close()
+    soft = scorer.finish(run_record((1.0, 0.0, 0.72)))
+    assert soft.collision == 1 and soft.touched == {} and set(soft.contacts) == {"table", "spam"}
+    truth.contacts["spam"] = CONTACT_N * 2
+    scorer._final = None
+    scorer.close()
+    hard = scorer.finish(run_record((1.0, 0.0, 0.72)))
+    assert hard.collision == 0 and hard.touched == {"spam": CONTACT_N * 2}
