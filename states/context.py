@@ -93,6 +93,7 @@ class TaskRun:
     last_viewpoint: str | None = None
     find: FindResult | None = None
     pick: PickResult | None = None
+    place: dict[str, Any] | None = None  # how the lay-down or the handover went
     pick_retries: int = 0
     find_again: int = 0
     blocked: int = 0

@@ -48,6 +48,7 @@ class LayDown(TopState):
             self.fold_arm()
             result = self.call(self.ctx.tools.lay_down, goal)
         run.planning_wall_s += result.planning_wall_s
+        run.place = result.summary()
         self.ctx.note(self.label, result.summary(), result)
         if result.outcome != "placed":
             return run.fail(f"lay_down: {result.outcome} ({result.reason})")
@@ -87,6 +88,7 @@ class Handover(TopState):
         goal = HandoverGoal(timeout_s=self.ctx.bounds.handover_timeout_s)
         result = self.call(self.ctx.tools.handover, goal)
         run.planning_wall_s += result.planning_wall_s
+        run.place = result.summary()
         self.ctx.note(self.label, result.summary(), result)
         if result.outcome != "handed_over":
             return run.fail(f"handover: {result.outcome} ({result.reason})")

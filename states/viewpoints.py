@@ -18,6 +18,7 @@ ARRIVED_M, ARRIVED_RAD = 0.01, math.radians(1.0)
 
 class _Driving(TopState):
     why = ""  # why the last drive failed
+
     def drive(self, wp: Waypoint) -> str:
         """Drive to ``wp`` (unless already there) and look at its gaze point: the outcome of the
         base move (succeeded, blocked, collision, aborted); ``self.why`` says why it failed."""
