@@ -75,7 +75,9 @@ class FindResult:
 
 
 BORDER_PX = 2
-MIN_VIEW_HEIGHT_M = 0.25  # the camera at least this high above the top (the thesis desk: 0.33)
+#: the camera at least this high above the top (the thesis desk: 0.19; the head is 0.91 m up)
+MIN_VIEW_HEIGHT_M = 0.12
+MIN_TABLE_M = 0.25  # a plane smaller than this either way is an object's top, not a table
 #: of the arm lift: the torso rises half as much (higher, the folded arm meets the head as it
 #: tilts down)
 LIFT_MAX_M = 0.2
@@ -200,10 +202,12 @@ class FindWorker(Worker[FindGoal, FindResult]):
         ``frame`` is less than ``MIN_VIEW_HEIGHT_M`` below the camera: from a kitchen
         counter's height its objects are seen edge on. The head is aimed again at where it
         looked. Whether it rose."""
-        table = None if frame.dropped else self._table(frame)
-        if table is None:
+        from top_app.perception.table_plane import find_table
+
+        table = None if frame.dropped else find_table(frame)
+        if table is None or min(table.size) < MIN_TABLE_M:
             return False
-        point, normal = table
+        point, normal = table.centre, table.normal
         eye = np.asarray(frame.pose.position, float)
         height = float((eye - point) @ normal)
         lift = self.robot.joint_state()["arm_lift_joint"]

@@ -6,8 +6,9 @@ table neither may be reachable while another one is: the hand turned another way
 long and the cup sits at one end, so turning it moves the palm away from a neighbour), the cup
 off the centre towards a free side (a card's 86 x 54 mm face seals anywhere the 18 mm rim fits
 with a margin), the approach tilted towards the robot (the cup seals up to 20 degrees off a
-face; 12 are taken). Candidates come cheapest first: the thesis's two, then the other hand
-yaws, then off-centre points, then tilts; the pick tries them in turn until one plans.
+face; 12 are taken). Candidates come cheapest first: the thesis's two, the tilted approach,
+the other hand yaws, then off-centre points; the pick tries them in turn until one plans, its
+search bounded in collision checks like every plan.
 """
 
 from __future__ import annotations
@@ -24,9 +25,10 @@ RIM_MARGIN_M = 0.008  # the rim this far inside the face's edge, at least
 YAW_STEP_DEG = 30.0  # hand yaws all round (with the half turn the IK also tries)
 OFF_CENTRE_FRACTION = (0.6,)  # of the way from the centre to the farthest sealing place
 TILT_DEG = 12.0
-#: cost weights: a turned hand costs little, an off-centre cup more (a lever on the seal), a
-#: tilted approach most (a smaller seal margin)
-YAW_COST, OFFSET_COST, TILT_COST = 0.1, 1.0, 2.0
+#: cost weights: a tilted approach (a smaller seal margin, but it reaches far and high tops
+#: easily: on the thesis desk's far end only it planned), a turned hand, then an off-centre cup
+#: (a lever on the seal)
+TILT_COST, YAW_COST, OFFSET_COST = 0.05, 0.1, 1.0
 
 
 @dataclass(frozen=True)

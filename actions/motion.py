@@ -188,11 +188,13 @@ class Mover:
         q0 = self.q_now()
         goals = [g for g in solve_cup_pose(self.world, position, axis, yaw, q0) if goal_ok(g)]
         last = PlanResult(False, reason="no_ik")
+        checks = 0
         for goal in goals[:max_goals]:
             last = plan(self.world, q0, goal, ignore=ignore, **self.settings.plan_kwargs())
+            checks += last.checks
             if last.ok or last.reason == "wall_cap":
                 break
-        return dataclasses.replace(last, planning_wall_s=time.perf_counter() - t0)
+        return dataclasses.replace(last, planning_wall_s=time.perf_counter() - t0, checks=checks)
 
     def speed_scale(self) -> float:
         """Full speed, or ``CARRY_SPEED_SCALE`` of it with an object on the cup: the suction

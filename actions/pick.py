@@ -28,6 +28,7 @@ from top_app.perception.localize import THICKNESS, ObjectEstimate, nominal_size
 from top_app.perception.scene import perceive_scene, target_exclusion
 from top_app.planning.cartesian import back_off, descend
 from top_app.planning.kinematics import solve_cup_pose, target_rotation
+from top_app.planning.planner import CHECKS_PER_S
 from top_app.planning.scene import TABLE, HeldObject
 from top_app.robot.interface import Robot
 from top_app.robot.types import CameraFrame, Pose2D
@@ -42,7 +43,12 @@ SEAL_WAIT_S = 0.6  # after touching without a seal, how long the vacuum may take
 #: a pick with no plan suggests a standpoint from the IK of its cheapest grasps: the base up
 #: to this far away, at least this far from where it stands, backed off this much
 STANDPOINT_GRASPS, STANDPOINT_TRAVEL_M, STANDPOINT_MIN_M, STANDPOINT_BACK_M = 4, 2.5, 0.3, 0.1
-EDGE_ON_DEG = 20.0  # a top seen at a lower elevation than this gets the close look
+#: a top seen at a lower elevation than this gets the close look (the thesis desk's far end:
+#: 11 degrees; a card on a 0.83 m counter 0.8 m away: 6)
+EDGE_ON_DEG = 8.0
+#: the grasp search may spend the checks of this many plans in all (then the next viewpoint
+#: or a standpoint is tried, as the thesis would)
+SEARCH_PLANS = 6
 LOW_HOVER = 0.5  # of the approach offset: the pre-grasp where the usual one is out of reach
 VACUUM_BUILD_S = 0.4  # after the seal, let the pump reach full vacuum (3 time constants)
 
@@ -175,12 +181,22 @@ class PickWorker(MovingWorker):
         10 cm above it), they are tried again with the pre-grasp half as high."""
         offset = self.settings.approach_offset_m
         tries = [(g, offset) for g in candidates]
+        spent = 0  # collision checks of the search so far: it is bounded, like every plan
+        budget = SEARCH_PLANS * self.settings.planning_time_s * CHECKS_PER_S
         for k, (grasp, hover) in enumerate(tries):
             ctx.check_cancel()
+            if spent >= budget:
+                result.reason = f"{result.reason} (the grasp search spent {spent} checks)"
+                break
             self.hover_m = hover  # the descent from the pre-grasp is this long
             planned = self.mover.plan_to_cup(
-                grasp.hover(hover), grasp.axis, grasp.yaw, goal_ok=self._descent_free
+                grasp.hover(hover),
+                grasp.axis,
+                grasp.yaw,
+                goal_ok=self._descent_free,
+                max_goals=3 if k == 0 else 1,  # the first grasp gets more base poses
             )
+            spent += planned.checks
             result.planning_wall_s += planned.planning_wall_s
             result.attempts.append(
                 {

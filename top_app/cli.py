@@ -4,7 +4,9 @@ them to argparse. Bad input exits with code 2 and a message naming what was wron
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 from collections.abc import Sequence
 
 from top_app import commands
@@ -165,6 +167,10 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    if threading.current_thread() is threading.main_thread():
+        # Ctrl-C (and kill -INT) interrupts, also where the shell started ``top`` with SIGINT
+        # ignored (a background job of a script): Python then installs no handler itself
+        signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         return int(args.func(args) or 0)
     except (commands.BadInput, MissionError) as exc:

@@ -20,7 +20,7 @@ def estimate(label: str = "card", yaw: float = 0.3) -> ObjectEstimate:
                           (length, width), 300, "depth", 0.9)  # fmt: skip
 
 
-def test_the_thesis_grasps_come_first_then_yaws_offsets_and_tilts():
+def test_the_thesis_grasps_come_first_then_tilts_yaws_and_offsets():
     est = estimate()
     found = candidates(est, robot_xy=np.array([0.0, 0.2]))
     first, second = found[:2]
@@ -32,7 +32,8 @@ def test_the_thesis_grasps_come_first_then_yaws_offsets_and_tilts():
     costs = [g.cost for g in found]
     assert costs == sorted(costs)
     kinds = [("tilted" in g.label, g.offset != (0.0, 0.0)) for g in found]
-    assert kinds.index((False, True)) < kinds.index((True, False))  # offsets before tilts
+    assert kinds.index((True, False)) == 2  # the tilted approach next: it reaches far tops
+    assert kinds.index((True, False)) < kinds.index((False, True))  # offsets last
 
 
 def test_off_centre_points_keep_the_rim_on_the_face_nearest_the_robot_first():

@@ -41,6 +41,7 @@ BOX_SIZE = (0.3, 0.25, 0.2)
 DROP_STANDOFF = (0.6, 0.75)  # base centre to the storage box's centre at the drop point
 CROSSING_P, FAULT_P, DROPOUT_P = 1 / 8, 1 / 5, 1 / 10
 FAULT_RATE, DROPOUT_RATE = 0.067, 0.03
+PERSON_AHEAD_M = 0.6  # the handover person stands this far in front of the handover point
 ROBOT_CLEAR_M = 0.35  # free radius around every waypoint the base stands on
 MAX_DRAWS = 60
 
@@ -178,10 +179,11 @@ class _Room:
         for _ in range(200):
             bearing, dist = rng.uniform(-math.pi, math.pi), rng.uniform(0.8, 2.0)
             x, y = dist * math.cos(bearing), dist * math.sin(bearing)
-            if self.free(x, y, 0.6):
-                yaw = rng.uniform(-math.pi, math.pi)
+            yaw = rng.uniform(-math.pi, math.pi)
+            px, py = x + PERSON_AHEAD_M * math.cos(yaw), y + PERSON_AHEAD_M * math.sin(yaw)
+            if self.free(x, y, 0.6) and self.free(px, py, 0.5):  # the person stands free too
                 self.waypoints["handover"] = _waypoint(x, y, yaw, (1.0, 0.0, 1.0))
-                self.stands.append((x, y))
+                self.stands += [(x, y), (px, py)]
                 return "handover"
         return None
 
