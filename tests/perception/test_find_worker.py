@@ -100,11 +100,18 @@ def test_the_box_among_look_alikes(find):
     assert "card" in box.instead
 
 
-def test_no_target_means_not_found_after_the_second_look(find):
-    """Nothing to find: two looks (the second with the head lowered), then not found, with
-    what was seen instead."""
+def test_no_target_means_not_found_after_the_second_look_and_the_sweep(find):
+    """Nothing to find: two looks (the second with the head lowered), then the head turned
+    either way across the table, then not found, with what was seen instead."""
     s, r = find([{"type": "box", "on": "desk", "at": [0.0, 0.0]}], "card")
-    assert not r.found and r.looks == 2 and "box" in r.instead
+    assert not r.found and "box" in r.instead
+    assert r.looks == 2 + len(FindGoal(label="card").sweep_rad)
+
+
+def test_without_a_sweep_not_found_comes_after_two_looks(find):
+    """A goal that asks for no sweep ends after the two looks of the thesis."""
+    s, r = find([{"type": "box", "on": "desk", "at": [0.0, 0.0]}], "card", sweep_rad=())
+    assert not r.found and r.looks == 2
     assert s.robot.joint_state()["head_tilt_joint"] < -0.7  # it looked lower the second time
 
 
