@@ -34,6 +34,10 @@ from top_app.planning.timing import time_path
 from top_app.robot.types import Pose2D
 
 DRIVE_PLAN_S = 3.0  # planning budget of a drive around a table (a long way, a big space)
+#: a drive round a table is planned with RRT-Connect, its path simplified: the way round is
+#: far longer than the straight line, so an optimising planner's stop at a cost near it
+#: never comes and it would spend its whole budget (seconds of it, every drive)
+DRIVE_PLANNER, DRIVE_ATTEMPTS = "RRTConnect", 1
 SURVEY_STEP_M = 0.8  # looks along the way this far apart
 SURVEY_NEAR_M = 0.6  # the first look this far ahead
 SURVEY_LOOKS = 4  # at most, the goal's own look included
@@ -233,6 +237,7 @@ class BaseMoveWorker(MovingWorker):
                     return path, ""
                 kwargs = mover.settings.plan_kwargs()  # round the table: the base only
                 kwargs["time_s"] = max(kwargs["time_s"], DRIVE_PLAN_S)  # long ways round
+                kwargs |= {"planner": DRIVE_PLANNER, "attempts": DRIVE_ATTEMPTS}
                 planned = plan(world, start, target, base_only=True, ignore=ignore, **kwargs)
                 if planned.ok:
                     self._ignored = ignore

@@ -2,9 +2,11 @@
 
 As in the thesis's Find_Object_Action_Server: a missing object is a known outcome, not an
 error, so the goal succeeds with ``found=False`` and says what was seen instead; before giving
-up, the robot lowers its head for a second, slightly different look, then turns it either way
-so that a table wider than the view is looked at whole. Over a high table top (a kitchen
-counter) it first raises its torso, so that the top is not seen edge on. Among several objects of
+up, the robot lowers its head for a second, slightly different look, then aims the head where
+the table top has not been seen closely enough to find a coin (``TopCoverage``), until all of
+it has been or no turn of the head shows more; what is left (too far, hidden behind
+something) comes back as a suggested base pose. Over a high table top (a kitchen counter) it
+first raises its torso, so that the top is not seen edge on. Among several objects of
 the requested class it takes the one nearest the lower image edge (the thesis's rule), or the
 best-scored or nearest one if the goal says so. An object the image's border cuts is looked at
 again with the head turned to it: its mask was part of it, and so was its estimate (a box at
@@ -14,17 +16,19 @@ the desk's front corner came out 29 mm and 30 degrees off).
 from __future__ import annotations
 
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any, Literal, Protocol
 
 import numpy as np
 
 from actions.worker import GoalContext, Worker
+from top_app.perception.coverage import TopCoverage
 from top_app.perception.detector.infer import Detection
 from top_app.perception.localize import ObjectEstimate, localize
 from top_app.perception.obstacles import ExcludeBox
 from top_app.robot.interface import Robot
-from top_app.robot.types import CameraFrame
+from top_app.robot.types import CameraFrame, Pose2D
 
 Choice = Literal["lowest", "best", "nearest"]
 
@@ -40,7 +44,10 @@ class FindGoal:
     choose: Choice = "lowest"
     looks: int = 2  # the second look is with the head lowered
     look_down_rad: float = 0.2
-    #: then the head turns by these (rad, from where it looked first) to cover a wide table
+    #: then the head is aimed at the parts of the table top not yet seen closely enough
+    cover: bool = True
+    max_looks: int = 8
+    #: where no table top is in view, the head turns by these instead (rad, from the first)
     sweep_rad: tuple[float, ...] = (0.5, -0.5, 1.0, -1.0)
     #: places (map frame) a closer look found empty: detections located there are passed over
     ruled_out: tuple[tuple[float, float, float], ...] = ()
@@ -61,6 +68,10 @@ class FindResult:
     detection_wall_s: float = 0.0
     frame: CameraFrame | None = None
     recentred: bool = False  # the estimate is from a second look, the head turned to it
+    seen_fraction: float | None = None  # of the table top in view (None: no top in view)
+    unseen_m2: float = 0.0
+    standpoint: Pose2D | None = None  # where to stand to see the rest of the top
+    unseen_at: np.ndarray | None = None  # the middle of that rest, to look at from there
 
     def summary(self) -> dict[str, Any]:
         return {
@@ -68,6 +79,11 @@ class FindResult:
             "label": self.label,
             "looks": self.looks,
             "recentred": self.recentred,
+            "seen_fraction": None if self.seen_fraction is None else round(self.seen_fraction, 3),
+            "unseen_m2": round(self.unseen_m2, 4),
+            "standpoint": None
+            if self.standpoint is None
+            else [round(v, 3) for v in (self.standpoint.x, self.standpoint.y, self.standpoint.yaw)],
             "instead": self.instead,
             "detection_wall_s": round(self.detection_wall_s, 4),
             "estimate": None if self.estimate is None else self.estimate.to_dict(),
@@ -100,6 +116,23 @@ def table_from_frame(frame: CameraFrame) -> tuple[np.ndarray, np.ndarray] | None
 
     table = find_table(frame)
     return None if table is None else (table.centre, table.normal)
+
+
+def _level_with_the_eye(frame: CameraFrame, share: float = 0.1) -> np.ndarray | None:
+    """Where a surface level with the camera stands in front of it: at least ``share`` of the
+    depth points within 1.5 m (across the floor) lie higher than ``MIN_VIEW_HEIGHT_M`` below
+    the eye (a lectern's edge or apron). Their median point, or None."""
+    from top_app.perception.pointcloud import depth_to_points
+
+    if frame.depth is None:
+        return None
+    points = depth_to_points(frame, stride=4)
+    eye = np.asarray(frame.pose.position, float)
+    near = points[np.linalg.norm(points[:, :2] - eye[:2], axis=1) < 1.5]
+    if len(near) < 50:
+        return None
+    high = near[(near[:, 2] > eye[2] - MIN_VIEW_HEIGHT_M) & (near[:, 2] < eye[2] + 0.3)]
+    return np.median(high, axis=0) if len(high) >= share * len(near) else None
 
 
 class FindWorker(Worker[FindGoal, FindResult]):
@@ -189,14 +222,6 @@ class FindWorker(Worker[FindGoal, FindResult]):
         ctx.feedback({"recentred": best is not None})
         return None if best is None else (best[1], best[2], frame)
 
-    def _schedule(self, goal: FindGoal) -> list[tuple[float, float]]:
-        """Head (pan, tilt) of every look: as it is, lowered (the thesis's second look),
-        then turned either way to cover a table wider than the view."""
-        js = self.robot.joint_state()
-        pan, tilt = js["head_pan_joint"], js["head_tilt_joint"]
-        looks = [(pan, tilt - goal.look_down_rad * k) for k in range(goal.looks)]
-        return looks + [(pan + d, tilt) for d in goal.sweep_rad]
-
     def _raise_over_a_high_top(self, frame: CameraFrame, ctx: GoalContext) -> bool:
         """Raise the torso (the arm lift, which it follows by half) where the table top in
         ``frame`` is less than ``MIN_VIEW_HEIGHT_M`` below the camera: from a kitchen
@@ -204,41 +229,77 @@ class FindWorker(Worker[FindGoal, FindResult]):
         looked. Whether it rose."""
         from top_app.perception.table_plane import find_table
 
-        table = None if frame.dropped else find_table(frame)
-        if table is None or min(table.size) < MIN_TABLE_M:
+        if frame.dropped:
             return False
-        point, normal = table.centre, table.normal
+        table = find_table(frame)
         eye = np.asarray(frame.pose.position, float)
+        if table is None or min(table.size) < MIN_TABLE_M:
+            top = _level_with_the_eye(frame)  # a top at eye height shows no plane at all
+            if top is None:
+                return False
+            point, normal, aim = top, np.array([0.0, 0.0, 1.0]), top
+        else:
+            point, normal = table.centre, table.normal
+            axis = frame.pose.rotation.apply([0.0, 0.0, 1.0])  # the optical axis
+            along = float(axis @ normal)
+            aim = eye + axis * float((point - eye) @ normal) / along if along < -1e-3 else point
         height = float((eye - point) @ normal)
         lift = self.robot.joint_state()["arm_lift_joint"]
         want = min(LIFT_MAX_M, lift + 2.0 * (MIN_VIEW_HEIGHT_M - height))
         if height >= MIN_VIEW_HEIGHT_M or want - lift < 0.02:
             return False
-        axis = frame.pose.rotation.apply([0.0, 0.0, 1.0])  # the optical axis
-        along = float(axis @ normal)
-        aim = eye + axis * float((point - eye) @ normal) / along if along < -1e-3 else point
         ctx.feedback({"phase": "raise torso", "above_top_m": round(height, 3), "lift": want})
         self.robot.move_joints({"arm_lift_joint": want}, cancel=ctx.cancel_event)
         self.robot.gaze_at(aim, cancel=ctx.cancel_event)
         return True
 
+    def _looks(
+        self, goal: FindGoal, ctx: GoalContext
+    ) -> Iterator[tuple[CameraFrame, TopCoverage | None]]:
+        """Every look's frame and the coverage of the top so far: as the head is (the torso
+        raised first over a high top), lowered (the thesis's second look), then aimed where
+        the top is still unseen, or, with no top in view, turned by ``goal.sweep_rad``."""
+        frame = self.robot.head_rgbd()
+        if self._raise_over_a_high_top(frame, ctx):
+            frame = self.robot.head_rgbd()
+        js = self.robot.joint_state()
+        pan, tilt = js["head_pan_joint"], js["head_tilt_joint"]
+        cover = TopCoverage.start(frame) if goal.cover else None
+        yield frame, cover
+        for k in range(1, goal.looks):
+            ctx.check_cancel()
+            head = {"head_pan_joint": pan, "head_tilt_joint": tilt - goal.look_down_rad * k}
+            self.robot.move_joints(head, cancel=ctx.cancel_event)
+            frame = self.robot.head_rgbd()
+            if cover is not None:
+                cover.mark(frame)
+            yield frame, cover
+        if cover is None:
+            for d in goal.sweep_rad:
+                ctx.check_cancel()
+                head = {"head_pan_joint": pan + d, "head_tilt_joint": tilt}
+                self.robot.move_joints(head, cancel=ctx.cancel_event)
+                yield self.robot.head_rgbd(), None
+            return
+        for _ in range(goal.looks, goal.max_looks):
+            ctx.check_cancel()
+            aim = cover.next_aim(np.asarray(frame.pose.position, float))
+            if aim is None:
+                return
+            ctx.feedback({"phase": "cover", "seen_fraction": round(cover.fraction_seen(), 3)})
+            self.robot.gaze_at(aim, cancel=ctx.cancel_event)
+            frame = self.robot.head_rgbd()
+            cover.mark(frame)
+            yield frame, cover
+
     def run(self, goal: FindGoal, ctx: GoalContext) -> FindResult:
         result = FindResult(False, goal.label)
         seen: set[str] = set()
-        schedule = self._schedule(goal)
-        look = 0
-        while look < len(schedule):
-            pan, tilt = schedule[look]
-            ctx.check_cancel()
-            if look > 0:
-                head = {"head_pan_joint": pan, "head_tilt_joint": tilt}
-                self.robot.move_joints(head, cancel=ctx.cancel_event)
-            frame = self.robot.head_rgbd()
-            look += 1
-            if look == 1 and self._raise_over_a_high_top(frame, ctx):
-                schedule, look = self._schedule(goal), 0  # every look again, from higher up
-                continue
+        coverage: TopCoverage | None = None
+        for frame, cover in self._looks(goal, ctx):
+            coverage = cover
             result.looks += 1
+            look = result.looks
             if frame.dropped:
                 ctx.feedback({"look": look, "dropped_frame": True})
                 continue
@@ -265,4 +326,10 @@ class FindWorker(Worker[FindGoal, FindResult]):
             )
             break
         result.instead = sorted(seen)
+        if coverage is not None:
+            result.seen_fraction = coverage.fraction_seen()
+            result.unseen_m2 = coverage.unseen_m2()
+            rest = None if result.found else coverage.standpoint(self.robot.base_pose())
+            if rest is not None:
+                result.standpoint, result.unseen_at = rest
         return result

@@ -52,7 +52,7 @@ class Bounds:
     find_again: int = 2  # after a pick that did not hold: back to the viewpoint, find again
     blocked_viewpoints: int = 4  # viewpoint moves that may fail in one task
     box_search_moves: int = 3  # standpoints round the box's expected place, marker unseen
-    standpoints: int = 2  # base poses a pick suggested (no plan from the viewpoint) per task
+    standpoints: int = 2  # base poses a pick (no plan) or a find (top unseen) suggested, per task
     handover_timeout_s: float = 20.0
 
 
@@ -103,7 +103,8 @@ class TaskRun:
     misses: list[str] = field(default_factory=list)  # no_seal | not_there, per find again
     #: base poses a pick without a plan suggested (the object across the table), to try
     #: before the map's next viewpoint; and how many were tried
-    standpoints: list[Pose2D] = field(default_factory=list)
+    #: base poses a pick or find suggested, each with the map point to look at from there
+    standpoints: list[tuple[Pose2D, tuple[float, float, float]]] = field(default_factory=list)
     standpoints_tried: int = 0
     planning_wall_s: float = 0.0
     detection_wall_s: float = 0.0

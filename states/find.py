@@ -22,6 +22,9 @@ class FindObject(TopState):
         self.ctx.note(self.label, result.summary(), result)
         if not result.found:
             run.failure = "not_found"
+            if result.standpoint is not None and result.unseen_at is not None:
+                at = tuple(float(v) for v in result.unseen_at)
+                run.standpoints.append((result.standpoint, at))  # to see the rest of the top
             return "not_found"
         run.failure = None
         return "found_only" if run.then == "find" else "found"

@@ -35,7 +35,8 @@ class PickObject(TopState):
         if result.outcome == "no_plan":
             run.failure = f"no_plan: {result.reason}"
             if result.standpoint is not None:
-                run.standpoints.append(result.standpoint)
+                at = tuple(float(v) for v in found.estimate.position)
+                run.standpoints.append((result.standpoint, at))
             return "no_plan"
         if result.outcome == "not_there":
             run.ruled_out.append(tuple(float(v) for v in found.estimate.position))

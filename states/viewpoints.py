@@ -71,11 +71,10 @@ class MoveToNextViewpoint(_Driving):
         return "reached"
 
     def _standpoint(self, run: TaskRun) -> str:
-        """The base pose a pick without a plan suggested, looking at where the object was."""
-        pose = run.standpoints.pop(0)
+        """A base pose a pick without a plan or a find that did not see the whole top
+        suggested, looking at where the object was or at the part of the top not seen."""
+        pose, (x, y, z) = run.standpoints.pop(0)
         run.standpoints_tried += 1
-        assert run.find is not None and run.find.estimate is not None
-        x, y, z = (float(v) for v in run.find.estimate.position)
         c, s = math.cos(pose.yaw), math.sin(pose.yaw)
         dx, dy = x - pose.x, y - pose.y
         gaze = (c * dx + s * dy, -s * dx + c * dy, z)  # in the standpoint's base frame

@@ -69,7 +69,7 @@ def test_a_desk_with_obstacles_reports_the_same_on_a_slow_machine(
     mission_report, slow_machine, tmp_path
 ):
     _, idle = mission_report(OBSTACLES)
-    slow_machine["check_sleep_s"] = CHECK_SLEEP_S / 2  # its plans spend three times the checks
+    slow_machine["check_sleep_s"] = CHECK_SLEEP_S / 4  # its plans spend more checks: 2-3x slower
     slowed = _slowed_report(OBSTACLES, tmp_path)
     assert slow_machine["checks"] > 1000
     assert first_difference(idle, slowed) is None

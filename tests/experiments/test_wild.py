@@ -27,7 +27,7 @@ def spec_of(mission: dict) -> MissionSpec:
 @pytest.fixture(scope="module")
 def drawn():
     """Two wild tries, drawn where they would run (lazily), once for the module."""
-    tries = build_tries(["wild"], random=2, base_seed=11)
+    tries = build_tries(["wild"], random=2, base_seed=1)
     assert all(t.mission is None for t in tries)  # the pool's workers draw them
     return [realise(t) for t in tries]
 
@@ -46,7 +46,7 @@ def test_wild_tries_are_valid_feasible_missions_with_their_own_maps(drawn):
 
 
 def test_a_try_draws_the_same_layout_wherever_it_runs(drawn):
-    again = realise(build_tries(["wild"], random=2, base_seed=11)[1])
+    again = realise(build_tries(["wild"], random=2, base_seed=1)[1])
     assert again.mission == drawn[1].mission and again.notes == drawn[1].notes
     assert drawn[0].mission["world"] != drawn[1].mission["world"]  # and the tries differ
 

@@ -22,12 +22,15 @@ THESIS_POSITIONS = [
 ]
 
 
-def desk_session(path: Path, objects: list[dict[str, Any]], desk=DESK) -> SimSession:
-    """Write a mission with ``objects`` on ``desk`` to ``path`` and start it."""
+def desk_session(
+    path: Path, objects: list[dict[str, Any]], desk=DESK, gaze=(1.0, 0.0, 0.3)
+) -> SimSession:
+    """Write a mission with ``objects`` on ``desk`` to ``path`` and start it, the head aimed
+    at ``gaze`` (the thesis's point by default; base frame)."""
     data = {
         "name": "desk-scene",
         "map": {
-            "waypoints": {"start": {"x": 0, "y": 0, "yaw_deg": 0, "gaze": [1.0, 0.0, 0.3]}},
+            "waypoints": {"start": {"x": 0, "y": 0, "yaw_deg": 0, "gaze": list(gaze)}},
             "start": "start",
             "viewpoints": ["start"],
         },

@@ -203,7 +203,7 @@ def test_a_short_training_run_learns_three_shapes(tmp_path):
     data = write_coco(tmp_path / "train", 24, seed=3)
     test = write_coco(tmp_path / "test", 12, seed=5)
     out = tmp_path / "model"
-    cfg = TrainConfig(epochs=120, batch=8, crop=(H, W), lr=4e-3, width=16, seed=0)
+    cfg = TrainConfig(epochs=120, batch=8, crop=(H, W), lr=4e-3, width=16, seed=0, threads=1)
     config = train(data, out, cfg, good_enough=lambda folder: _learnt_the_shapes(folder, test))
     assert (out / "tinytop.pt").is_file() and config["width"] == 16
     assert config["train"]["stopped_at_epoch"] is not None, "the bar was not reached in 120"

@@ -25,8 +25,8 @@ def detector():
 def find(tmp_path, detector):
     sessions = []
 
-    def run(objects, label="card", desk=DESK, **goal):
-        s = desk_session(tmp_path / f"m{len(sessions)}.yaml", objects, desk)
+    def run(objects, label="card", desk=DESK, gaze=(1.0, 0.0, 0.3), **goal):
+        s = desk_session(tmp_path / f"m{len(sessions)}.yaml", objects, desk, gaze)
         sessions.append(s)
         result = run_worker(FindWorker(s.robot, detector), FindGoal(label, **goal)).value
         return s, result
@@ -86,6 +86,29 @@ def test_the_card_on_the_tilted_table(find):
     assert math.degrees(math.acos(r.estimate.normal[2])) == pytest.approx(10, abs=2)
 
 
+TILTED = [  # layouts not the thesis's: a lectern, a desk tilted sideways and turned, a low top
+    ({"name": "desk", "x": 0.75, "y": 0.0, "size": [0.5, 0.7, 0.85], "tilt_deg": 8}, [0.05, -0.1]),
+    (
+        {"name": "desk", "x": 0.7, "y": 0.1, "size": [0.6, 0.9, 0.8], "yaw_deg": 20}
+        | {"tilt_deg": 6, "tilt_axis": "x"},
+        [0.1, 0.15],
+    ),
+    ({"name": "desk", "x": 0.8, "y": 0.0, "size": [0.7, 1.2, 0.5], "tilt_deg": -5}, [0.0, 0.3]),
+]
+
+
+@pytest.mark.parametrize(("desk", "at"), TILTED, ids=["lectern", "sideways", "low"])
+def test_a_card_on_a_tilted_top_is_located_within_5_mm(find, desk, at):
+    """Tilted tops of other heights, axes and turns: the card within 5 mm, its normal the
+    top's."""
+    gaze = (desk["x"], desk["y"], desk["size"][2])  # as a map's viewpoint would have it
+    s, r = find([{"type": "card", "on": "desk", "at": at, "yaw_deg": 30}], desk=desk, gaze=gaze)
+    assert r.found
+    assert np.linalg.norm(r.estimate.position - top_of(s, "card", 0.0008)) < 0.005
+    tilt = math.degrees(math.acos(r.estimate.normal[2]))
+    assert tilt == pytest.approx(abs(desk["tilt_deg"]), abs=2)
+
+
 def test_the_box_among_look_alikes(find):
     """Experiment 4's confusion (a card reported instead of the box): box and card side by
     side, each found as itself."""
@@ -100,19 +123,34 @@ def test_the_box_among_look_alikes(find):
     assert "card" in box.instead
 
 
-def test_no_target_means_not_found_after_the_second_look_and_the_sweep(find):
-    """Nothing to find: two looks (the second with the head lowered), then the head turned
-    either way across the table, then not found, with what was seen instead."""
+def test_no_target_means_not_found_once_the_whole_top_was_seen(find):
+    """Nothing to find: two looks (the second with the head lowered), then one to either
+    side, where the desk runs out of the first view; then not found, with what was seen
+    instead, and a base pose behind the desk to see what the box hides."""
     s, r = find([{"type": "box", "on": "desk", "at": [0.0, 0.0]}], "card")
     assert not r.found and "box" in r.instead
-    assert r.looks == 2 + len(FindGoal(label="card").sweep_rad)
+    assert r.looks == 4
+    assert r.seen_fraction > 0.9 and 0.002 < r.unseen_m2 < 0.03  # the box's shadow
+    assert r.standpoint is not None and r.standpoint.x > 0.8  # beyond the desk's far edge
+    assert abs(abs(r.standpoint.yaw) - math.pi) < 0.3  # facing back at it
+    assert np.linalg.norm(r.unseen_at[:2] - top_of(s, "box", 0.0)[:2]) < 0.1
 
 
-def test_without_a_sweep_not_found_comes_after_two_looks(find):
-    """A goal that asks for no sweep ends after the two looks of the thesis."""
-    s, r = find([{"type": "box", "on": "desk", "at": [0.0, 0.0]}], "card", sweep_rad=())
-    assert not r.found and r.looks == 2
-    assert s.robot.joint_state()["head_tilt_joint"] < -0.7  # it looked lower the second time
+def test_without_coverage_not_found_comes_after_the_two_looks_and_the_sweep(find):
+    """A goal that asks for no coverage turns the head by its sweep instead."""
+    _, r = find([{"type": "box", "on": "desk", "at": [0.0, 0.0]}], "card", cover=False)
+    assert not r.found and r.looks == 2 + len(FindGoal("card").sweep_rad)
+    assert r.seen_fraction is None and r.standpoint is None
+
+
+def test_a_card_out_of_the_first_view_on_a_wide_coffee_table_is_found(find):
+    """A coffee table 1.6 m wide and 0.9 m deep: the card near its end is in neither of the
+    thesis's looks; the head is aimed where the top runs out of view and finds it."""
+    table = {"name": "desk", "x": 0.85, "y": 0.0, "size": [0.9, 1.6, 0.45]}
+    card = {"type": "card", "on": "desk", "at": [0.1, 0.66], "yaw_deg": 20}
+    s, r = find([card], "card", desk=table)
+    assert r.found and r.looks > 2
+    assert np.linalg.norm(r.estimate.position - top_of(s, "card", 0.0008)) < 0.01
 
 
 def test_a_place_found_empty_is_passed_over(find):
