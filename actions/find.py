@@ -31,6 +31,7 @@ from top_app.robot.interface import Robot
 from top_app.robot.types import CameraFrame, Pose2D
 
 Choice = Literal["lowest", "best", "nearest"]
+Faint = tuple[float, Detection, ObjectEstimate, CameraFrame]  # score, detection, estimate, frame
 
 
 class DetectorLike(Protocol):
@@ -41,6 +42,10 @@ class DetectorLike(Protocol):
 class FindGoal:
     label: str  # detector class: card, box or coin
     threshold: float = 0.5
+    #: detections under this (but over ``threshold``) are taken only when no look shows one
+    #: at or over it, the best-scored of them then: a low, verified threshold (coins, which
+    #: the close look checks) lets a faint look-alike in the first view in, before the real one
+    sure: float | None = None
     choose: Choice = "lowest"
     looks: int = 2  # the second look is with the head lowered
     look_down_rad: float = 0.2
@@ -253,6 +258,25 @@ class FindWorker(Worker[FindGoal, FindResult]):
         self.robot.gaze_at(aim, cancel=ctx.cancel_event)
         return True
 
+    def _faintest_guess(
+        self,
+        goal: FindGoal,
+        matches: list[Detection],
+        frame: CameraFrame,
+        ctx: GoalContext,
+        look: int,
+        best: Faint | None,
+    ) -> Faint | None:
+        """``best`` or the best-scored of ``matches`` (all under ``goal.sure``) that
+        localises, whichever scores higher: taken if no look shows a sure one."""
+        for d in sorted(matches, key=lambda d: -d.score):
+            if best is not None and d.score <= best[0]:
+                break
+            picked = self._first_usable(goal, [d], frame, self._table(frame), ctx, look - 1)
+            if picked is not None:
+                return (d.score, picked[0], picked[1], frame)
+        return best
+
     def _looks(
         self, goal: FindGoal, ctx: GoalContext
     ) -> Iterator[tuple[CameraFrame, TopCoverage | None]]:
@@ -296,6 +320,7 @@ class FindWorker(Worker[FindGoal, FindResult]):
         result = FindResult(False, goal.label)
         seen: set[str] = set()
         coverage: TopCoverage | None = None
+        faint: Faint | None = None
         for frame, cover in self._looks(goal, ctx):
             coverage = cover
             result.looks += 1
@@ -307,9 +332,11 @@ class FindWorker(Worker[FindGoal, FindResult]):
             matches = [d for d in detections if d.label == goal.label]
             seen |= {d.label for d in detections if d.label != goal.label}
             ctx.feedback({"look": look, "seen": sorted(d.label for d in detections)})
-            if not matches:
+            sure = [d for d in matches if goal.sure is None or d.score >= goal.sure]
+            if not sure:
+                faint = self._faintest_guess(goal, matches, frame, ctx, look, faint)
                 continue
-            picked = self._first_usable(goal, matches, frame, self._table(frame), ctx, look - 1)
+            picked = self._first_usable(goal, sure, frame, self._table(frame), ctx, look - 1)
             if picked is None:
                 continue
             chosen, estimate = picked
@@ -325,6 +352,10 @@ class FindWorker(Worker[FindGoal, FindResult]):
                 frame,
             )
             break
+        if not result.found and faint is not None:
+            _, result.detection, result.estimate, result.frame = faint
+            result.found = True
+            ctx.feedback({"faint": round(result.detection.score, 3)})
         result.instead = sorted(seen)
         if coverage is not None:
             result.seen_fraction = coverage.fraction_seen()

@@ -15,7 +15,9 @@ class FindObject(TopState):
 
     def step(self, run: TaskRun) -> str:
         avoid = tuple(self.ctx.tools.scene.known_regions())  # the storage box, once seen
-        goal = run.find_goal(self.ctx.threshold_for(run.target), avoid)
+        threshold = self.ctx.threshold_for(run.target)
+        sure = self.ctx.detection_threshold if threshold < self.ctx.detection_threshold else None
+        goal = run.find_goal(threshold, avoid, sure)
         result: FindResult = self.call(self.ctx.tools.find, goal)
         run.detection_wall_s += result.detection_wall_s
         run.find = result

@@ -12,8 +12,8 @@ from desks import DESK, THESIS_POSITIONS, desk_session
 from scipy.spatial.transform import Rotation
 
 from actions import run_worker
-from actions.find import FindGoal, FindWorker
-from top_app.perception.detector.infer import Detector
+from actions.find import FindGoal, FindWorker, table_from_frame
+from top_app.perception.detector.infer import Detection, Detector
 
 
 @pytest.fixture(scope="module")
@@ -185,3 +185,41 @@ def test_an_object_cut_by_the_image_border_is_looked_at_again_with_the_head_turn
     s, r = find([box], label="box", recentre=False)
     assert r.found and not r.recentred
     assert np.linalg.norm(r.estimate.position - top_of(s, "box", 0.028)) > 0.015  # the cut view
+
+
+class WithAFaintLookAlike:
+    """The shipped detector (or none), and in the first image a faint coin (0.35) low on the
+    desk where there is none: a look-alike in the wood, as the detector sees some."""
+
+    def __init__(self, detector: Detector | None) -> None:
+        self.detector, self.calls = detector, 0
+
+    def detect(self, rgb: np.ndarray, threshold: float = 0.5) -> list[Detection]:
+        self.calls += 1
+        found = [] if self.detector is None else self.detector.detect(rgb, threshold)
+        if self.calls == 1:
+            mask = np.zeros(rgb.shape[:2], bool)
+            mask[452:462, 150:162] = True
+            found = [Detection("coin", 0.35, (150.0, 452.0, 162.0, 462.0), mask), *found]
+        return found
+
+
+@pytest.mark.parametrize("coin", [True, False], ids=["coin_there", "only_the_look_alike"])
+def test_a_faint_detection_is_taken_only_when_no_look_shows_a_sure_one(tmp_path, detector, coin):
+    """Coins count from a low threshold (the close look verifies them): a faint look-alike
+    nearer the image's lower edge than the real coin is passed over for it; alone, it is
+    taken once every look is done."""
+    objects = [{"type": "coin", "on": "desk", "at": [0.0, 0.05], "surface": "smooth"}]
+    s = desk_session(tmp_path / "m.yaml", objects if coin else [])
+    try:
+        faint = WithAFaintLookAlike(detector if coin else None)
+        worker = FindWorker(s.robot, faint, table_finder=table_from_frame)
+        r = run_worker(worker, FindGoal("coin", threshold=0.3, sure=0.5)).value
+        assert r.found
+        if coin:
+            assert r.detection.score >= 0.5 and r.looks == 1
+            assert np.linalg.norm(r.estimate.position - top_of(s, "coin", 0.0023)) < 0.015
+        else:
+            assert r.detection.score == pytest.approx(0.35) and r.looks == faint.calls > 2
+    finally:
+        s.close()
