@@ -28,8 +28,11 @@ class _Driving(TopState):
         self.why = ""
         if here.distance_to(wp.pose) > ARRIVED_M or turn > ARRIVED_RAD:
             self.fold_arm()  # a task may end with the arm out (over the box): fold it first
-            moved = self.call(self.ctx.tools.base, BaseGoal(wp.pose, wp.name))
-            self.ctx.note(self.label, {"drive": wp.name, **moved.summary()})
+            for _ in range(1 + self.ctx.bounds.drive_faults):
+                moved = self.call(self.ctx.tools.base, BaseGoal(wp.pose, wp.name))
+                self.ctx.note(self.label, {"drive": wp.name, **moved.summary()})
+                if moved.outcome != "aborted":
+                    break  # a controller fault is transient: the drive is planned again
             if moved.outcome != "succeeded":
                 self.why = f"{moved.outcome}: {moved.reason}" if moved.reason else moved.outcome
                 return moved.outcome

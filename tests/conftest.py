@@ -1,27 +1,13 @@
 """The suite imports the application first, so its process-wide settings (OpenMP's spin
 count, see ``top_app/__init__.py``) are in place before any test module imports torch.
 
-The suite runs in two xdist workers (``--dist loadgroup``): each module's tests stay in one
-worker, so a module-scoped fixture is built once, and so do all tests that share the
-session's missions (``tests/app/conftest.py``). Each worker runs torch on one thread: two
+The suite runs in two xdist workers (``--dist loadfile``): each module's tests stay in one
+worker, so a module-scoped fixture is built once. Each worker runs torch on one thread: two
 workers on two cores, each with two threads, spend their time waiting for each other."""
 
 import os
-
-import pytest
 
 if os.environ.get("PYTEST_XDIST_WORKER"):  # two workers on two cores: one thread each
     os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import top_app  # noqa: F401
-
-SHARED_MISSIONS = {"demo_run", "mission_report"}
-
-
-def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    for item in items:
-        if SHARED_MISSIONS & set(getattr(item, "fixturenames", ())):
-            group = "missions"
-        else:
-            group = item.nodeid.split("::", 1)[0]
-        item.add_marker(pytest.mark.xdist_group(group))

@@ -116,8 +116,8 @@ class TaskScorer:
             self.on_cup_after_pick = self.on_cup_after_pick or where == "on_cup"
             if where == "on_cup":
                 self.cup_offset = self.truth.cup_offset(self.target)
-        if event.state == "MOVE_TO_DROP_POINT":
-            self.on_cup_at_drop = where == "on_cup"
+        if event.state == "MOVE_TO_DROP_POINT":  # a person who took it already: held to them
+            self.on_cup_at_drop = where == "on_cup" or where == "handed_over"
 
     def finish(self, run: Any) -> TaskScore:
         """``run`` is the robot's :class:`states.context.TaskRun` for the task."""

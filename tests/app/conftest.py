@@ -1,6 +1,6 @@
 """Missions run once per test session and shared: the demo (as ``make demo`` runs it) and
-the thesis missions; the determinism tests compare slowed-down runs against these. The tests
-that share them run in one xdist worker (``tests/conftest.py``), so each mission runs once."""
+the thesis missions; the determinism tests compare slowed-down runs against these (once per
+xdist worker that needs them)."""
 
 from __future__ import annotations
 

@@ -17,6 +17,7 @@ class FakeTruth:
     def __init__(self, at: dict[str, tuple[float, float, float]]) -> None:
         self.at = {n: np.array(p, float) for n, p in at.items()}
         self.on_cup: str | None = None
+        self.taken: str | None = None  # the person holds it
         self.contacts: dict[str, float] = {}
         self.sim = SimpleNamespace(bodies={n: SimpleNamespace(type="card") for n in at})
         self.target: str | None = None
@@ -33,7 +34,9 @@ class FakeTruth:
             self.contacts.pop(name, None)
 
     def location(self, name):
-        return SimpleNamespace(kind="on_cup" if name == self.on_cup else "on_table")
+        if name == self.on_cup:
+            return SimpleNamespace(kind="on_cup")
+        return SimpleNamespace(kind="handed_over" if name == self.taken else "on_table")
 
     def cup_offset(self, name):
         return 0.001
@@ -101,3 +104,18 @@ def test_a_soft_touch_is_no_collision_a_hard_one_is():
     scorer.close()
     hard = scorer.finish(run_record((1.0, 0.0, 0.72)))
     assert hard.collision == 0 and hard.touched == {"spam": CONTACT_N * 2}
+
+
+def test_a_card_the_person_took_as_the_robot_arrived_was_held_to_the_handover():
+    """The person reaches for the card as the robot arrives: when the drive to the drop point
+    ends they hold it already. It was stable, and it is placed."""
+    truth = FakeTruth({"card": (1.0, 0.0, 0.72)})
+    scorer = TaskScorer(truth, ["card"], "handover")
+    scorer.hook(event("FIND_OBJECT", "found"))
+    truth.on_cup = "card"
+    scorer.hook(event("PICK_OBJECT", "picked"))
+    truth.on_cup, truth.taken = None, "card"
+    scorer.hook(event("MOVE_TO_DROP_POINT", "handover"))
+    scorer.hook(event("HANDOVER", "handed_over"))
+    score = scorer.finish(run_record((1.0, 0.0, 0.72)))
+    assert (score.stable, score.placed, score.final_location) == (1, 1, "handed_over")
