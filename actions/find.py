@@ -25,8 +25,9 @@ import numpy as np
 from actions.worker import GoalContext, Worker
 from top_app.perception.coverage import TopCoverage
 from top_app.perception.detector.infer import Detection
-from top_app.perception.localize import ObjectEstimate, localize
+from top_app.perception.localize import FOOTPRINT, ObjectEstimate, localize
 from top_app.perception.obstacles import ExcludeBox
+from top_app.perception.table_plane import TablePlane
 from top_app.robot.interface import Robot
 from top_app.robot.types import CameraFrame, Pose2D
 
@@ -43,8 +44,8 @@ class FindGoal:
     label: str  # detector class: card, box or coin
     threshold: float = 0.5
     #: detections under this (but over ``threshold``) are taken only when no look shows one
-    #: at or over it, the best-scored of them then: a low, verified threshold (coins, which
-    #: the close look checks) lets a faint look-alike in the first view in, before the real one
+    #: at or over it, the best-scored of them then (off by default: with the shipped
+    #: detector's look-alike coins at 0.6 it lost more than it won in the coin experiment)
     sure: float | None = None
     choose: Choice = "lowest"
     looks: int = 2  # the second look is with the head lowered
@@ -60,6 +61,9 @@ class FindGoal:
     #: regions whose objects are not for the taking: the storage box (what is in it is done)
     avoid: tuple[ExcludeBox, ...] = ()
     recentre: bool = True  # look again, the head turned to it, at an object the border cuts
+    #: take an object something hides in part (its top seen less than ``PARTLY_SEEN``): its
+    #: estimate is off by centimetres; the machine asks for it only at the last viewpoint
+    partial: bool = True
 
 
 @dataclass
@@ -77,6 +81,8 @@ class FindResult:
     unseen_m2: float = 0.0
     standpoint: Pose2D | None = None  # where to stand to see the rest of the top
     unseen_at: np.ndarray | None = None  # the middle of that rest, to look at from there
+    #: the table top as all the looks together showed it (the last frame may show a part)
+    table: TablePlane | None = None
 
     def summary(self) -> dict[str, Any]:
         return {
@@ -103,6 +109,22 @@ MIN_TABLE_M = 0.25  # a plane smaller than this either way is an object's top, n
 #: tilts down)
 LIFT_MAX_M = 0.2
 RECENTRE_MATCH_M = 0.1  # the object seen again is the detection this near the first estimate
+PARTLY_SEEN = 0.6  # of a top's known area: an estimate of less is of a part, the rest hidden
+
+
+def partly_seen(estimate: ObjectEstimate) -> bool:
+    """Whether the estimate is of a part of the object: the top it spans is much smaller
+    than its class's (something hides the rest, or the image's border cuts it)."""
+    size = FOOTPRINT.get(estimate.label)
+    extent = estimate.extent
+    if size is None or extent is None:
+        return False
+    return float(extent[0]) * float(extent[1]) < PARTLY_SEEN * size[0] * size[1]
+
+
+def partly_hidden(estimate: ObjectEstimate, mask: np.ndarray) -> bool:
+    """Partly seen with the image's border clear of it: something stands in front."""
+    return partly_seen(estimate) and not cut_by_border(mask)
 
 
 def cut_by_border(mask: np.ndarray, border: int = BORDER_PX) -> bool:
@@ -176,16 +198,19 @@ class FindWorker(Worker[FindGoal, FindResult]):
     ) -> tuple[Detection, ObjectEstimate] | None:
         """The preferred match that localises and is not at a ruled-out place, with its
         estimate; None if there is none (each is localised only when its turn comes)."""
-        passed = 0
+        passed = hidden = 0
         for detection in self._ranked(goal, matches, frame):
             estimate = localize(detection, frame, table)
             if estimate is None:
                 continue
-            if not self._ruled_out(goal, estimate):
+            if not goal.partial and partly_hidden(estimate, detection.mask):
+                hidden += 1
+            elif not self._ruled_out(goal, estimate):
                 return detection, estimate
-            passed += 1
-        if passed:
-            ctx.feedback({"look": look + 1, "passed_over": passed})
+            else:
+                passed += 1
+        if passed or hidden:
+            ctx.feedback({"look": look + 1, "passed_over": passed, "partly_hidden": hidden})
         return None
 
     def _ruled_out(self, goal: FindGoal, estimate: ObjectEstimate) -> bool:
@@ -340,11 +365,15 @@ class FindWorker(Worker[FindGoal, FindResult]):
             if picked is None:
                 continue
             chosen, estimate = picked
-            if goal.recentre and cut_by_border(chosen.mask):
+            aside = look > goal.looks  # a coverage look: the head aimed at another part
+            if goal.recentre and (aside or cut_by_border(chosen.mask)):
                 again = self._look_again_at(goal, estimate, result, ctx)
                 if again is not None:
                     chosen, estimate, frame = again
                     result.recentred = True
+            if not goal.partial and partly_seen(estimate):  # the border cut it, and still
+                ctx.feedback({"look": look, "partly_seen": True})
+                continue
             result.found, result.estimate, result.detection, result.frame = (
                 True,
                 estimate,
@@ -358,6 +387,7 @@ class FindWorker(Worker[FindGoal, FindResult]):
             ctx.feedback({"faint": round(result.detection.score, 3)})
         result.instead = sorted(seen)
         if coverage is not None:
+            result.table = coverage.table
             result.seen_fraction = coverage.fraction_seen()
             result.unseen_m2 = coverage.unseen_m2()
             rest = None if result.found else coverage.standpoint(self.robot.base_pose())

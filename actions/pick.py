@@ -26,6 +26,7 @@ from actions.refine import refine_over
 from actions.worker import GoalContext
 from top_app.perception.localize import THICKNESS, ObjectEstimate, nominal_size
 from top_app.perception.scene import perceive_scene, target_exclusion
+from top_app.perception.table_plane import TablePlane
 from top_app.planning.cartesian import back_off, descend
 from top_app.planning.kinematics import solve_cup_pose, target_rotation
 from top_app.planning.planner import CHECKS_PER_S
@@ -58,6 +59,7 @@ class PickGoal:
     estimate: ObjectEstimate
     frame: CameraFrame  # the frame the object was found in: the planning scene comes from it
     mask: np.ndarray | None = None  # the detector's mask of the target in that frame
+    table: TablePlane | None = None  # the top as the find's looks showed it, all together
 
 
 @dataclass
@@ -169,6 +171,8 @@ class PickWorker(MovingWorker):
         a box in the voxels, where the descent would stop on it, until a close look corrects
         the estimate). ``seen_at``: the robot's configuration when the frame was taken (its
         own body is left out there, and the fold looks again once the base has moved)."""
+        if goal.table is not None:  # the frame may show only part of it: a look aside
+            self.scene.remember(goal.table)
         self.scene.update(perceive_scene(goal.frame, target=est, target_mask=goal.mask), seen_at)
         self.mover.watch_exclude = [target_exclusion(est, margin=0.03)]
 

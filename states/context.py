@@ -111,16 +111,21 @@ class TaskRun:
     detection_wall_s: float = 0.0
     outcomes: dict[str, str] = field(default_factory=dict)  # the last outcome of each state
 
-    def find_goal(self, threshold: float, avoid: tuple = (), sure: float | None = None) -> FindGoal:
+    def find_goal(
+        self,
+        threshold: float,
+        avoid: tuple = (),
+        partial: bool = True,
+    ) -> FindGoal:
         """What to look for, passing over the places already found empty and ``avoid``
-        (the storage box: what lies in it was put there); detections under ``sure`` only
-        where no look shows a surer one."""
+        (the storage box: what lies in it was put there); an object something hides in
+        part if ``partial``."""
         return FindGoal(
             self.target,
             threshold=threshold,
-            sure=sure,
             ruled_out=tuple(self.ruled_out),
             avoid=avoid,
+            partial=partial,
         )
 
     def fail(self, reason: str) -> str:

@@ -16,8 +16,8 @@ class FindObject(TopState):
     def step(self, run: TaskRun) -> str:
         avoid = tuple(self.ctx.tools.scene.known_regions())  # the storage box, once seen
         threshold = self.ctx.threshold_for(run.target)
-        sure = self.ctx.detection_threshold if threshold < self.ctx.detection_threshold else None
-        goal = run.find_goal(threshold, avoid, sure)
+        last_view = run.next_viewpoint >= len(self.ctx.map.viewpoints)  # none left to try
+        goal = run.find_goal(threshold, avoid, partial=last_view)
         result: FindResult = self.call(self.ctx.tools.find, goal)
         run.detection_wall_s += result.detection_wall_s
         run.find = result

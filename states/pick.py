@@ -24,7 +24,10 @@ class PickObject(TopState):
             self._look_again(run)
         found = run.find
         goal = PickGoal(
-            found.estimate, found.frame, None if found.detection is None else found.detection.mask
+            found.estimate,
+            found.frame,
+            None if found.detection is None else found.detection.mask,
+            found.table,
         )
         result: PickResult = self.call(self.ctx.tools.pick, goal)
         run.pick = result

@@ -11,3 +11,15 @@ if os.environ.get("PYTEST_XDIST_WORKER"):  # two workers on two cores: one threa
     os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import top_app  # noqa: F401
+
+#: the longest modules start first, so neither worker is left with one at the end
+LONGEST_FIRST = (
+    "tests/perception/test_detector.py",
+    "tests/app/test_room_missions.py",
+    "tests/experiments/test_run.py",
+    "tests/app/test_determinism.py",
+)
+
+
+def pytest_collection_modifyitems(items: list) -> None:
+    items.sort(key=lambda item: not item.nodeid.startswith(LONGEST_FIRST))

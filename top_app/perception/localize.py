@@ -219,6 +219,8 @@ def localize(
     long_axis = math.radians(angle) if w >= h else math.radians(angle + 90.0)
     direction = math.cos(long_axis) * a + math.sin(long_axis) * b
     yaw = math.atan2(direction[1], direction[0])
+    if detection.label in DIAMETER:  # a disc has no long side: across the view, every look
+        yaw = frame.pose.heading
     yaw = (yaw + math.pi / 2) % math.pi - math.pi / 2  # a side has no sign
     return ObjectEstimate(
         detection.label,
