@@ -12,8 +12,9 @@ from desks import DESK, THESIS_POSITIONS, desk_session
 from scipy.spatial.transform import Rotation
 
 from actions import run_worker
-from actions.find import FindGoal, FindWorker, table_from_frame
+from actions.find import FindGoal, FindWorker, partly_hidden, partly_seen, table_from_frame
 from top_app.perception.detector.infer import Detection, Detector
+from top_app.perception.localize import ObjectEstimate
 
 
 @pytest.fixture(scope="module")
@@ -223,3 +224,21 @@ def test_a_faint_detection_is_taken_only_when_no_look_shows_a_sure_one(tmp_path,
             assert r.detection.score == pytest.approx(0.35) and r.looks == faint.calls > 2
     finally:
         s.close()
+
+
+def _card_estimate(extent: tuple[float, float], label: str = "card") -> ObjectEstimate:
+    up = np.array([0.0, 0.0, 1.0])
+    return ObjectEstimate(label, np.array([0.6, 0.0, 0.72]), up, 0.0, extent, 400, "depth", 0.9)
+
+
+def test_a_card_top_seen_in_part_is_partly_hidden_unless_the_border_cuts_it():
+    """Experiment 3's card behind the spam can: 64 x 22 mm of its 86 x 54 mm top in view.
+    That is a part (the machine looks from the next viewpoint); 84 x 52 mm is the card."""
+    inside, at_border = np.zeros((480, 640), bool), np.zeros((480, 640), bool)
+    inside[200:220, 300:340] = True
+    at_border[200:220, 0:30] = True
+    assert partly_seen(_card_estimate((0.064, 0.022)))
+    assert partly_hidden(_card_estimate((0.064, 0.022)), inside)
+    assert not partly_hidden(_card_estimate((0.064, 0.022)), at_border)  # the border cut it
+    assert not partly_seen(_card_estimate((0.084, 0.052)))
+    assert not partly_seen(_card_estimate((0.02, 0.02), "coin"))  # a disc: no footprint
