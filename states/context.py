@@ -53,7 +53,7 @@ class Bounds:
     blocked_viewpoints: int = 4  # viewpoint moves that may fail in one task
     box_search_moves: int = 3  # standpoints round the box's expected place, marker unseen
     standpoints: int = 2  # base poses a pick (no plan) or a find (top unseen) suggested, per task
-    drive_faults: int = 1  # drives planned again after a controller fault, per drive
+    drive_faults: int = 1  # drives and folds planned again after a controller fault, each
     handover_timeout_s: float = 20.0
 
 

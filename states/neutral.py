@@ -14,8 +14,11 @@ class GoToNeutral(TopState):
         super().__init__(ctx, ("done", "failed"))
 
     def step(self, run: TaskRun) -> str:
-        result = self.call(self.ctx.tools.neutral, NeutralGoal())
-        self.ctx.note(self.label, result.summary())
+        for _ in range(1 + self.ctx.bounds.drive_faults):
+            result = self.call(self.ctx.tools.neutral, NeutralGoal())
+            self.ctx.note(self.label, result.summary())
+            if result.outcome != "aborted":
+                break  # a controller fault is transient: the fold is planned again
         if result.outcome != "succeeded":
             return run.fail(f"go to neutral: {result.outcome} ({result.reason})")
         return "done"
