@@ -27,7 +27,7 @@ from top_app.perception.coverage import TopCoverage
 from top_app.perception.detector.infer import Detection
 from top_app.perception.localize import FOOTPRINT, ObjectEstimate, localize
 from top_app.perception.obstacles import ExcludeBox
-from top_app.perception.table_plane import TablePlane
+from top_app.perception.table_plane import TablePlane, find_table
 from top_app.robot.interface import Robot
 from top_app.robot.types import CameraFrame, Pose2D
 
@@ -139,8 +139,6 @@ def cut_by_border(mask: np.ndarray, border: int = BORDER_PX) -> bool:
 
 def table_from_frame(frame: CameraFrame) -> tuple[np.ndarray, np.ndarray] | None:
     """(point, normal) of the table under the objects, from the same frame's depth."""
-    from top_app.perception.table_plane import find_table
-
     table = find_table(frame)
     return None if table is None else (table.centre, table.normal)
 
@@ -252,16 +250,15 @@ class FindWorker(Worker[FindGoal, FindResult]):
         ctx.feedback({"recentred": best is not None})
         return None if best is None else (best[1], best[2], frame)
 
-    def _raise_over_a_high_top(self, frame: CameraFrame, ctx: GoalContext) -> bool:
+    def _raise_over_a_high_top(
+        self, frame: CameraFrame, table: TablePlane | None, ctx: GoalContext
+    ) -> bool:
         """Raise the torso (the arm lift, which it follows by half) where the table top in
         ``frame`` is less than ``MIN_VIEW_HEIGHT_M`` below the camera: from a kitchen
         counter's height its objects are seen edge on. The head is aimed again at where it
-        looked. Whether it rose."""
-        from top_app.perception.table_plane import find_table
-
+        looked. ``table`` is the top found in ``frame``. Whether it rose."""
         if frame.dropped:
             return False
-        table = find_table(frame)
         eye = np.asarray(frame.pose.position, float)
         if table is None or min(table.size) < MIN_TABLE_M:
             top = _level_with_the_eye(frame)  # a top at eye height shows no plane at all
@@ -309,11 +306,13 @@ class FindWorker(Worker[FindGoal, FindResult]):
         raised first over a high top), lowered (the thesis's second look), then aimed where
         the top is still unseen, or, with no top in view, turned by ``goal.sweep_rad``."""
         frame = self.robot.head_rgbd()
-        if self._raise_over_a_high_top(frame, ctx):
+        table = None if frame.dropped else find_table(frame)
+        if self._raise_over_a_high_top(frame, table, ctx):
             frame = self.robot.head_rgbd()
+            table = None if frame.dropped else find_table(frame)
         js = self.robot.joint_state()
         pan, tilt = js["head_pan_joint"], js["head_tilt_joint"]
-        cover = TopCoverage.start(frame) if goal.cover else None
+        cover = TopCoverage.start(frame, table) if goal.cover else None
         yield frame, cover
         for k in range(1, goal.looks):
             ctx.check_cancel()

@@ -51,13 +51,13 @@ class TopCoverage:
     cut: set[tuple[int, int]] = field(default_factory=set)  # top cells at an image's border
     clear: set[tuple[int, int]] = field(default_factory=set)  # ... and well inside one
     aimed: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)  # (eye, aim)
-    looks: int = 0
 
     @classmethod
-    def start(cls, frame: CameraFrame, min_size_m: float = 0.25) -> TopCoverage | None:
-        """Coverage of the table top in ``frame`` (None where there is none), that frame
-        marked."""
-        table = None if frame.dropped else find_table(frame)
+    def start(
+        cls, frame: CameraFrame, table: TablePlane | None, min_size_m: float = 0.25
+    ) -> TopCoverage | None:
+        """Coverage of ``table``, the top found in ``frame`` (None where there is none),
+        that frame marked."""
         if table is None or min(table.size) < min_size_m:
             return None
         coverage = cls(table, table)
@@ -113,7 +113,6 @@ class TopCoverage:
         self._mark(frame)
 
     def _mark(self, frame: CameraFrame) -> None:
-        self.looks += 1
         keys, centres = self._grid(FRONTIER_M)
         if not len(keys):
             return
