@@ -15,13 +15,16 @@ feels the surface: it never pushes through. Whether the grasp holds is Check_Pic
 from __future__ import annotations
 
 import math
+from contextlib import AbstractContextManager
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from actions import grasps
 from actions.grasps import Grasp
+from actions.knee_look import look_under, step_back, worth_a_look
 from actions.motion import Motion, MovingWorker, touch_monitor
+from actions.moves import backed
 from actions.refine import refine_over
 from actions.worker import GoalContext
 from top_app.perception.localize import THICKNESS, ObjectEstimate, nominal_size
@@ -29,8 +32,11 @@ from top_app.perception.scene import perceive_scene, target_exclusion
 from top_app.perception.table_plane import TablePlane
 from top_app.planning.cartesian import back_off, descend
 from top_app.planning.kinematics import solve_cup_pose, target_rotation
-from top_app.planning.planner import CHECKS_PER_S
+from top_app.planning.planner import CHECKS_PER_S, motion_free
+from top_app.planning.robot_model import HAND_LINKS, HEAD_CAMERA_LINK
 from top_app.planning.scene import TABLE, HeldObject
+from top_app.planning.table_model import footprint_distance
+from top_app.planning.timing import time_path
 from top_app.robot.interface import Robot
 from top_app.robot.types import CameraFrame, Pose2D
 
@@ -44,6 +50,8 @@ SEAL_WAIT_S = 0.6  # after touching without a seal, how long the vacuum may take
 #: a pick with no plan suggests a standpoint from the IK of its cheapest grasps: the base up
 #: to this far away, at least this far from where it stands, backed off this much
 STANDPOINT_GRASPS, STANDPOINT_TRAVEL_M, STANDPOINT_MIN_M, STANDPOINT_BACK_M = 4, 2.5, 0.3, 0.1
+STANDPOINT_BACK_MAX_M = 0.6  # backed off further while the base would be under a top
+BASE_CLEAR_M = 0.24  # the base's radius (0.21 m) and a margin
 #: a top seen at a lower elevation than this gets the close look (the thesis desk's far end:
 #: 11 degrees; a card on a 0.83 m counter 0.8 m away: 6)
 EDGE_ON_DEG = 8.0
@@ -79,6 +87,7 @@ class PickResult:
     grasp: str = ""  # which grasp (of :func:`actions.grasps.candidates`) was made
     standpoint: Pose2D | None = None  # no plan from here: where the base could stand instead
     refinement: dict | None = None  # the hand camera's close look, when it was made
+    knee_look: dict | None = None  # the look under the table's edge, when it was made
 
     def summary(self) -> dict:
         return {
@@ -93,6 +102,7 @@ class PickResult:
             else [round(v, 3) for v in (self.standpoint.x, self.standpoint.y, self.standpoint.yaw)],
             "attempts": self.attempts,
             "refinement": self.refinement,
+            "knee_look": self.knee_look,
         }
 
 
@@ -134,6 +144,8 @@ class PickWorker(MovingWorker):
         result = PickResult("no_plan")
         candidates = grasps.candidates(est, seen_at[:2])
         motion, grasp = self._approach(candidates, result, ctx)
+        if motion is None and self._looked_under_edge(goal, est, seen_at, result, ctx):
+            motion, grasp = self._approach(candidates, result, ctx)
         if motion is None or grasp is None:
             result.standpoint = self._standpoint(candidates)
             return result
@@ -214,7 +226,7 @@ class PickWorker(MovingWorker):
             ctx.feedback({"phase": "plan", "grasp": grasp.label, "ok": planned.ok})
             if planned.ok:
                 ctx.feedback({"phase": "approach", "waypoints": len(planned.path)})
-                result.path = planned.path
+                result.path, result.reason = planned.path, ""
                 return self.mover.execute(planned, cancel=ctx.cancel_event), grasp
             result.reason = planned.reason
             if planned.reason == "wall_cap":
@@ -224,10 +236,55 @@ class PickWorker(MovingWorker):
                 tries += [(g, offset * LOW_HOVER) for g in candidates]
         return None, None
 
+    def _looked_under_edge(
+        self,
+        goal: PickGoal,
+        est: ObjectEstimate,
+        seen_at: np.ndarray,
+        result: PickResult,
+        ctx: GoalContext,
+    ) -> bool:
+        """When no grasp had a configuration at all, look under the table's near edge for
+        knee space (:mod:`actions.knee_look`); True if it showed more, so the search is worth
+        repeating."""
+        table = self.scene.table
+        if not result.attempts or any(a["reason"] != "no_ik" for a in result.attempts):
+            return False
+        if not worth_a_look(table):
+            return False
+        assert table is not None
+        eye = self.robot.link_pose(HEAD_CAMERA_LINK).position
+        back = self._step_back(step_back(table, eye), ctx)
+        ctx.feedback({"phase": "look under the edge", "stepped_back_m": back})
+        look = look_under(
+            self.robot, table, seen_at[:2], np.asarray(est.position, float), ctx.cancel_event
+        )
+        result.knee_look = {**look.summary(), "stepped_back_m": round(back, 3)}
+        if look.free_m2 <= look.free_before_m2:
+            return False
+        self.scene.remember(look.table)  # the views of one table merge, knee space and all
+        self._perceive(goal, est, seen_at)
+        result.knee_look["grasps_before"] = len(result.attempts)
+        result.attempts.clear()  # the search starts again in the scene with the knee space
+        return True
+
+    def _step_back(self, distance: float, ctx: GoalContext) -> float:
+        """Move the base ``distance`` back along its heading if the planning scene has room
+        (the controllers' safety stop still guards it); how far it went."""
+        q = self.mover.q_now()
+        target = backed(q, distance)
+        if distance <= 0 or not motion_free(self.mover.world, q, target):
+            return 0.0
+        trajectory = time_path([q, target], self.mover.world.limits, self.mover.speed_scale())
+        motion = self.mover.follow(trajectory, watch=False, cancel=ctx.cancel_event)
+        return float(np.linalg.norm(self.mover.q_now()[:2] - q[:2])) if motion.ok else 0.0
+
     def _standpoint(self, candidates: list[Grasp]) -> Pose2D | None:
         """Where the base could stand for the cheapest grasps that have IK but no plan from
         here (the object is across a table: the way round is the drive's to plan), backed
-        off a little so the head sees the object from there; None if none has IK."""
+        off a little so the head sees the object from there, and clear of every table's
+        top (a base parked in the knee space would have the head hit the edge as it looks
+        down); None if none has IK."""
         q = self.mover.q_now()
         for grasp in candidates[:STANDPOINT_GRASPS]:
             goals = solve_cup_pose(
@@ -236,18 +293,29 @@ class PickWorker(MovingWorker):
             )  # fmt: skip
             far = [g for g in goals if np.linalg.norm(g[:2] - q[:2]) > STANDPOINT_MIN_M]
             if far:
-                x, y, yaw = far[0][:3]
-                return Pose2D(
-                    float(x - STANDPOINT_BACK_M * math.cos(yaw)),
-                    float(y - STANDPOINT_BACK_M * math.sin(yaw)),
-                    float(yaw),
-                )
+                x, y, yaw = (float(v) for v in far[0][:3])
+                back = STANDPOINT_BACK_M
+                while back < STANDPOINT_BACK_MAX_M and self._under_a_top(
+                    x - back * math.cos(yaw), y - back * math.sin(yaw)
+                ):
+                    back += 0.05
+                return Pose2D(x - back * math.cos(yaw), y - back * math.sin(yaw), yaw)
         return None
+
+    def _under_a_top(self, x: float, y: float) -> bool:
+        """Whether a base at (x, y) would reach under a known table's top."""
+        xy = np.array([x, y])
+        return any(footprint_distance(t, xy) < BASE_CLEAR_M for t in self.scene.tables)
 
     def _descent_free(self, q: np.ndarray) -> bool:
         """Whether the cup can go straight down from ``q`` to the object (table ignored)."""
-        down = descend(self.mover.world, q, self.hover_m, ignore=(TABLE,))
-        return down.ok
+        with self._onto_table():
+            return descend(self.mover.world, q, self.hover_m).ok
+
+    def _onto_table(self) -> AbstractContextManager[None]:
+        """The cup and the hand may touch the table top the object lies on; the arm may not
+        (a tilted approach from a base under the edge swings the arm's elbow over it)."""
+        return self.mover.world.touching(TABLE, HAND_LINKS)
 
     def _failed(self, result: PickResult, motion: Motion, ctx: GoalContext) -> PickResult:
         ctx.check_cancel()  # a cancelled motion ends the goal as preempted
@@ -266,7 +334,8 @@ class PickWorker(MovingWorker):
         fast = max(0.0, offset - SLOW_ZONE_M)
         start = mover.q_now()
         if fast > 0.005:
-            path = descend(mover.world, start, fast, speed=DESCENT_SPEED, ignore=(TABLE,))
+            with self._onto_table():
+                path = descend(mover.world, start, fast, speed=DESCENT_SPEED)
             motion = mover.straight(path, cancel=ctx.cancel_event)
             if motion.status in ("collision", "aborted", "canceled"):
                 robot.set_suction(False)
@@ -274,7 +343,8 @@ class PickWorker(MovingWorker):
             if path.configurations:  # go on along the checked line, not from where tracking
                 start = path.configurations[-1]  # left the arm (a hair off it)
         remaining = offset - fast + DESCENT_OVERSHOOT_M
-        path = descend(mover.world, start, remaining, speed=SLOW_SPEED, ignore=(TABLE,))
+        with self._onto_table():
+            path = descend(mover.world, start, remaining, speed=SLOW_SPEED)
         touching = touch_monitor(robot, TOUCH_N, SETTLE_S)
 
         def sealed_or_touching(r: Robot) -> str | None:
@@ -297,7 +367,7 @@ class PickWorker(MovingWorker):
             robot.wait(VACUUM_BUILD_S)
             self.scene.attach(held_object(goal.estimate, grasp))
         ctx.feedback({"phase": "lift", "sucked": result.sucked})
-        up = back_off(
+        up = back_off(  # away from the top, the object on the cup still touching it
             mover.world, mover.q_now(), self.settings.approach_offset_m, ignore=(TABLE,), speed=0.08
         )
         motion = mover.straight(up, contact=False, cancel=ctx.cancel_event)

@@ -121,3 +121,13 @@ def test_remove_and_names():
             w.add_box("floor", (0, 0, 0), (1, 1, 1))
         with pytest.raises(KeyError):
             w.remove("table")
+
+
+def test_touching_lets_only_the_named_links_touch_and_only_for_a_while(world):
+    inside = pick_pose((0.75, 0.0), 0.70)  # the cup 2 cm under the desk top
+    hand_only = [r for r in world.collisions(inside) if r.split()[0] in robot_model.HAND_LINKS]
+    assert hand_only, world.collisions(inside)
+    with world.touching("table", robot_model.HAND_LINKS):
+        left = world.collisions(inside)
+        assert not any(r.split()[0] in robot_model.HAND_LINKS for r in left), left
+    assert any(r.split()[0] in robot_model.HAND_LINKS for r in world.collisions(inside))

@@ -3,18 +3,20 @@
 The thesis's table_plane_extractor: the planner needs the table as an obstacle, but the camera
 sees only the top (and not all of it), never the legs under it. So the top is found as the
 dominant, roughly horizontal plane between ``min_height`` and ``max_height``, and the table is
-modelled as a box from that top down to the floor. Tilted tops (the thesis tilted one by 10
+modelled as a box from that top down to the floor, less the knee space under its edges that
+depth showed free (:mod:`knee_space`). Tilted tops (the thesis tilted one by 10
 degrees) are accepted up to ``max_tilt_deg``; walls and the floor are not tables.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import cv2
 import numpy as np
 
+from top_app.perception import knee_space
 from top_app.perception.pointcloud import (
     camera_to_map,
     pixels_of_points,
@@ -49,6 +51,8 @@ class TablePlane:
     ``frame`` has its origin at the centre of ``size`` (the minimum-area rectangle around the
     inliers, lying in the plane), x and y along the rectangle's sides, z the normal. ``hull`` is
     the convex hull of the inliers in that frame's (x, y). Only what the camera saw is in it.
+    ``knee``: the floor-plan columns under its edges that depth showed free
+    (:mod:`knee_space`), sorted keys.
     """
 
     normal: np.ndarray
@@ -58,6 +62,7 @@ class TablePlane:
     hull: np.ndarray  # (K, 2) convex hull in frame coordinates, counter-clockwise
     inliers: int
     rms: float  # residual of the least-squares fit, metres
+    knee: np.ndarray = field(default_factory=lambda: knee_space.EMPTY, compare=False)
 
     @property
     def centre(self) -> np.ndarray:
@@ -264,7 +269,7 @@ def find_tables(
         pts, rows, cols, normals = (np.delete(a, idx, axis=0) for a in (pts, rows, cols, normals))
         if table.area < min_area:
             break
-        tables.append(table)
+        tables.append(replace(table, knee=knee_space.carve(frame, table)))
     return tables
 
 
@@ -285,7 +290,8 @@ def same_table(a: TablePlane, b: TablePlane, angle_deg: float = 3.0, gap_m: floa
 
 def merge_tables(a: TablePlane, b: TablePlane) -> TablePlane:
     """One table from two views of it (see :func:`same_table`): the later plane, and the
-    outline around both, so a part hidden behind the arm in one view is still known."""
+    outline around both, so a part hidden behind the arm in one view is still known, and the
+    knee space either showed."""
     points = np.vstack([a.polygon(), b.polygon()])
     merged = _table_from_inliers(points, b.normal, b.offset, b.rms)
     return TablePlane(
@@ -296,4 +302,5 @@ def merge_tables(a: TablePlane, b: TablePlane) -> TablePlane:
         merged.hull,
         a.inliers + b.inliers,
         b.rms,
+        knee_space.union(a.knee, b.knee),
     )

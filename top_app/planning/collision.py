@@ -295,6 +295,22 @@ class CollisionWorld:
         self._obstacles[obstacle].allowed.add(link)
         self._rebuild()
 
+    @contextmanager
+    def touching(self, obstacle: str, links: Iterable[str]) -> Iterator[None]:
+        """For a while, let ``links`` touch ``obstacle`` (a descent onto a table: the cup and
+        the hand may, the arm may not); nothing changes if there is no such obstacle."""
+        known = self._obstacles.get(obstacle)
+        added = [] if known is None else [k for k in links if k not in known.allowed]
+        if known is not None and added:
+            known.allowed.update(added)
+            self._rebuild()
+        try:
+            yield
+        finally:
+            if added and self._obstacles.get(obstacle) is known:
+                known.allowed.difference_update(added)
+                self._rebuild()
+
     def remove(self, name: str) -> None:
         """Remove a named obstacle; unknown names raise KeyError."""
         obstacle = self._obstacles.pop(name)

@@ -28,6 +28,18 @@ HEAD_IDX = np.arange(len(MOVING), len(CONTROLLED))
 YAW = CONTROLLED.index("base_yaw_joint")
 TORSO, MIMIC_OF, MIMIC_RATIO = "torso_lift_joint", "arm_lift_joint", 0.5
 CUP_LINK = "suction_cup_link"
+HEAD_CAMERA_LINK = "head_rgbd_sensor_link"
+#: the links at the cup's end that may touch the surface it descends onto (the arm may not)
+HAND_LINKS: tuple[str, ...] = (
+    "wrist_roll_link",
+    "wrist_ft_sensor_frame",
+    "hand_palm_link",
+    "hand_camera_frame",
+    "hand_l_finger_link",
+    "hand_r_finger_link",
+    "hand_suction_link",
+    CUP_LINK,
+)
 
 #: joint-space metric weights, roughly the lever arm (m per unit) of each joint at the hand:
 #: a weighted distance of 1 cm moves no point of the robot much more than about 1 cm

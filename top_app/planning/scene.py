@@ -17,6 +17,7 @@ from top_app.perception.obstacles import ExcludeBox, VoxelMap
 from top_app.perception.scene import PerceivedScene
 from top_app.perception.table_plane import TablePlane, merge_tables, same_table
 from top_app.planning.collision import CollisionWorld
+from top_app.planning.table_model import table_boxes
 from top_app.robot.types import CameraFrame, Pose
 
 TABLE, VOXELS, BOX = "table", "voxels", "storage_box"
@@ -24,8 +25,6 @@ TABLE, VOXELS, BOX = "table", "voxels", "storage_box"
 #: goal inside it (a drop point beyond the box's unseen back) can be judged without it
 HIDDEN = "voxels_hidden"
 SELF_GROW_M = 0.04  # depth this close to the robot's own links is the robot
-LEVEL_DEG = 1.0  # a table tilted less than this is treated as level
-TABLE_SLAB_M = 0.03  # thickness of a tilted table's top, as the planner models it
 PERCEIVED = (TABLE, VOXELS, BOX)
 
 
@@ -83,30 +82,6 @@ class HeldObject:
         half = self.turn / 2
         quat = (0.0, 0.0, math.sin(half), math.cos(half))
         return ((self.offset[0], self.offset[1], self.thickness / 2 + 0.001), quat)
-
-
-def table_boxes(table: TablePlane) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
-    """Collision boxes of a perceived table: for a level one a box from the top to the floor;
-    for a tilted one a slab under the top and, under its lowest point, an upright box over the
-    top's footprint (legs stand vertically: a box leaning along the normal would reach out
-    over the floor towards the robot, 12 cm at 10 degrees on a 0.72 m table)."""
-    if table.tilt_deg < LEVEL_DEG:
-        return [table.collision_box()]
-    hx, hy = table.size / 2
-    frame = table.frame
-    slab_centre = frame.transform_points(np.array([[0.0, 0.0, -TABLE_SLAB_M / 2]]))[0]
-    slab = (slab_centre, np.array([hx, hy, TABLE_SLAB_M / 2]), frame.quaternion.copy())
-    under = table.corners() - table.normal * TABLE_SLAB_M
-    low = float(under[:, 2].min())
-    yaw = frame.heading
-    c, s = math.cos(yaw), math.sin(yaw)
-    centre_xy = table.corners()[:, :2].mean(axis=0)
-    rel = table.corners()[:, :2] - centre_xy
-    local = np.column_stack([c * rel[:, 0] + s * rel[:, 1], -s * rel[:, 0] + c * rel[:, 1]])
-    half_xy = np.abs(local).max(axis=0)
-    legs_centre = np.array([centre_xy[0], centre_xy[1], low / 2])
-    quat = np.array([0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)])
-    return [slab, (legs_centre, np.array([half_xy[0], half_xy[1], low / 2]), quat)]
 
 
 def inside_boxes(points: np.ndarray, boxes: np.ndarray) -> np.ndarray:

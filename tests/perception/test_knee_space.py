@@ -1,0 +1,86 @@
+"""Knee space under a coffee table, carved from depth, and the table boxes the planner builds
+from it: free under the near edge where the rays went, occupied at the legs and deep under
+the top, and nothing freed from a look at the top alone."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from desks import desk_session
+from scipy.spatial.transform import Rotation
+
+from top_app.perception import knee_space
+from top_app.perception.table_plane import find_table, merge_tables
+from top_app.planning.table_model import footprint_distance, table_boxes
+
+# the front edge 0.6 m ahead of the robot: far enough for the look to see 15 cm under it
+TABLE = {"name": "desk", "x": 1.025, "y": 0.0, "size": [0.85, 1.2, 0.47]}
+EDGE_X, LEG_Y = 0.6, 0.6 - 0.04  # legs 4 cm in from the corners
+
+
+@pytest.fixture(scope="module")
+def looks(tmp_path_factory):
+    """(the table from a look at its top, the same table after a look under its edge)."""
+    s = desk_session(
+        tmp_path_factory.mktemp("knee") / "m.yaml", [], desk=TABLE, gaze=(1.0, 0, 0.47)
+    )
+    try:
+        table = find_table(s.robot.head_rgbd())
+        assert table is not None
+        s.robot.gaze_at(np.array([EDGE_X + 0.1, 0.0, 0.12]))
+        under = s.robot.head_rgbd()
+        yield table, replace(table, knee=knee_space.carve(under, table))
+    finally:
+        s.close()
+
+
+def _free(table, x, y) -> bool:
+    return bool(knee_space.free_at(table.knee, np.array([[x, y]]))[0])
+
+
+def test_a_look_at_the_top_alone_frees_nothing_deep_under_it(looks):
+    top_only, _ = looks
+    assert not any(_free(top_only, EDGE_X + d, 0.0) for d in (0.08, 0.12))
+
+
+def test_the_look_under_the_edge_frees_the_knee_space_but_not_the_legs_or_the_interior(looks):
+    _, carved = looks
+    for d in (0.03, 0.08, 0.12):
+        assert _free(carved, EDGE_X + d, 0.0), d
+        assert _free(carved, EDGE_X + d, 0.3), d
+    assert not _free(carved, EDGE_X + 0.04, LEG_Y)  # the near right leg
+    assert not _free(carved, EDGE_X + 0.04, -LEG_Y)
+    assert not _free(carved, EDGE_X + 0.45, 0.0)  # the middle, far beyond the band
+
+
+def _inside(boxes, point) -> bool:
+    for centre, half, quat in boxes:
+        local = Rotation.from_quat(quat).inv().apply(np.asarray(point) - centre)
+        if np.all(np.abs(local) <= half + 1e-9):
+            return True
+    return False
+
+
+def test_the_planner_leaves_the_base_room_under_the_edge_and_keeps_the_top(looks):
+    top_only, carved = looks
+    assert len(table_boxes(top_only)) == 1  # no knee space known: a box to the floor
+    boxes = table_boxes(carved)
+    assert not _inside(boxes, [EDGE_X + 0.08, 0.0, 0.15])  # where the base's front goes
+    assert _inside(boxes, [EDGE_X + 0.08, 0.0, knee_space.KNEE_TOP_M + 0.05])  # above it
+    assert _inside(boxes, [EDGE_X + 0.04, LEG_Y, 0.15])  # a leg
+    assert _inside(boxes, [EDGE_X + 0.45, 0.0, 0.15])  # deep under the top
+
+
+def test_views_of_one_table_merge_their_knee_space(looks):
+    top_only, carved = looks
+    merged = merge_tables(carved, top_only)
+    assert _free(merged, EDGE_X + 0.08, 0.0)
+    assert len(merged.knee) >= len(carved.knee)
+
+
+def test_footprint_distance_is_negative_inside_and_metres_outside(looks):
+    table, _ = looks
+    assert footprint_distance(table, np.array([EDGE_X - 0.3, 0.0])) == pytest.approx(0.3, abs=0.02)
+    assert footprint_distance(table, np.array([EDGE_X + 0.2, 0.0])) < 0
