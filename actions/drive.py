@@ -1,18 +1,20 @@
 """Driving the base to a waypoint: look along the way, plan round what was seen, watch, replan.
 
 The robot is given its map's waypoints, not the furniture between them, and it knows only what
-its head camera has shown it. So before a drive it looks along the way: the head turns to
-points on the straight line to the goal and to the goal itself (the base turns on the spot
-first where the head cannot turn far enough), and what each look shows joins the planning
-scene (tables are remembered for the whole run, see :class:`PlanningScene`). A goal pose that
-is occupied is the thesis's "viewpoint blocked". The straight drive is taken when it is free,
-or backing away first and then straight (the base left beside a table after a reach); else
-the planner plans the base round, the arm held folded, and the robot looks along that way
-too before it goes (what the looks show may change the plan). The head keeps looking the way
-the base goes, so the path watch sees what comes into the way; a drive stopped by it (a
-person walking in, a part of a table no look had shown) looks again and replans, ``REPLANS``
-times at most. What a look shows is taken to reach ``DRIVE_SHADOW_M`` behind its seen face: a
-person or a box is that deep, and a base driving round its front must not cut its back.
+its head camera has shown it. So before a drive it looks along the way: the head turns to points
+on the straight line to the goal and to the goal itself (the base turns on the spot first where
+the head cannot turn far enough), and what each look shows joins the planning scene (tables are
+remembered for the whole run, see :class:`PlanningScene`). A goal pose that is occupied is the
+thesis's "viewpoint blocked". The straight drive is taken when it is free, or backing away first
+and then straight (the base left beside a table after a reach); else the planner plans the base
+round, the arm held folded, and the robot looks along that way too before it goes (what the
+looks show may change the plan). The head keeps looking the way the base goes, so the path watch
+sees what comes into the way; a drive stopped by it (a person walking in, a part of a table no
+look had shown) looks from where it stopped, so that what stopped it joins the scene, and
+replans, ``REPLANS`` times at most. A drive to meet a person (the handover point) does not stop
+for what is ahead of its goal, where they stand. What a look shows is taken to reach
+``DRIVE_SHADOW_M`` behind its seen face: a person or a box is that deep, and a base driving
+round its front must not cut its back.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ import numpy as np
 from actions.motion import Motion, MovingWorker
 from actions.moves import BACK_AWAY_M, MoveResult, backed
 from actions.worker import GoalContext
+from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
 from top_app.planning.planner import motion_free, plan
 from top_app.planning.robot_model import MOVING, wrap_near
@@ -44,6 +47,8 @@ SURVEY_LOOKS = 4  # at most, the goal's own look included
 LOOK_Z_M = 0.4  # the height looked at: table tops and what stands on the floor are in view
 HEAD_PAN_REACH_RAD = math.radians(95.0)  # the base turns first for a look farther round
 REPLANS = 2
+#: where a person met at the goal may be: ahead of the base's front (0.23 m) and a margin
+PERSON_FROM_M, PERSON_TO_M, PERSON_HALF_M = 0.32, 1.5, 0.45
 PATH_LOOKS = 3  # rounds of looking along a planned path and planning again
 LOOKED_M = 0.6  # a point of the path this near an earlier look counts as seen
 DRIVE_SHADOW_M = 0.3  # the depth taken behind what a drive's look shows
@@ -59,6 +64,19 @@ class BaseGoal:
     pose: Pose2D
     name: str = ""
     check: bool = True  # look along the way and check the drive first
+    #: a person waits ahead of the goal (the handover point): the path watch leaves out the
+    #: space ahead of the goal pose, where they stand and reach; contact still stops the drive
+    meets_person: bool = False
+
+
+def space_ahead(pose: Pose2D) -> ExcludeBox:
+    """The space ahead of ``pose`` from ``PERSON_FROM_M`` to ``PERSON_TO_M``, ``PERSON_HALF_M``
+    to each side, floor to above a person's head."""
+    middle = (PERSON_FROM_M + PERSON_TO_M) / 2
+    c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+    centre = np.array([pose.x + c * middle, pose.y + s * middle, 1.0])
+    half = np.array([(PERSON_TO_M - PERSON_FROM_M) / 2, PERSON_HALF_M, 1.0])
+    return ExcludeBox(centre, half, pose.yaw, 0.0)
 
 
 def _end(ctx: GoalContext, motion: Motion) -> MoveResult:
@@ -79,6 +97,14 @@ class BaseMoveWorker(MovingWorker):
     def run(self, goal: BaseGoal, ctx: GoalContext) -> MoveResult:
         if not goal.check:
             return self._straight(goal, ctx, watch=False)
+        self.mover.watch_exclude = [space_ahead(goal.pose)] if goal.meets_person else []
+        try:
+            return self._replanning(goal, ctx)
+        finally:
+            self.mover.watch_exclude = []
+
+    def _replanning(self, goal: BaseGoal, ctx: GoalContext) -> MoveResult:
+        """Survey, plan and drive; after a stop, look, back off and do it again."""
         last = MoveResult("blocked", "not tried")
         for attempt in range(REPLANS + 1):
             self._survey(goal, ctx, fresh=attempt == 0)  # a replan keeps what the others saw
@@ -92,6 +118,7 @@ class BaseMoveWorker(MovingWorker):
             if last.outcome != "collision" or attempt == REPLANS:
                 break
             ctx.feedback({"phase": "replan", "after": last.reason, "try": attempt + 1})
+            self._look(accumulate=True)  # what stopped it, from where it stopped: known now
             self._back_off(before, ctx)
         return last
 

@@ -6,9 +6,10 @@ table neither may be reachable while another one is: the hand turned another way
 long and the cup sits at one end, so turning it moves the palm away from a neighbour), the cup
 off the centre towards a free side (a card's 86 x 54 mm face seals anywhere the 18 mm rim fits
 with a margin), the approach tilted towards the robot (the cup seals up to 20 degrees off a
-face; 12 are taken). Candidates come cheapest first: the thesis's two, the tilted approach,
-the other hand yaws, then off-centre points; the pick tries them in turn until one plans, its
-search bounded in collision checks like every plan.
+face; 12 are taken, fewer where the tilted face would rise into the fingers). Candidates come
+cheapest first: the thesis's two, the tilted approach, the other hand yaws, then off-centre
+points; the pick tries them in turn until one plans, its search bounded in collision checks like
+every plan.
 """
 
 from __future__ import annotations
@@ -18,13 +19,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from top_app.perception.localize import FOOTPRINT, ObjectEstimate
+from top_app.perception.localize import DIAMETER, FOOTPRINT, ObjectEstimate
 
 CUP_RIM_RADIUS_M = 0.009
 RIM_MARGIN_M = 0.008  # the rim this far inside the face's edge, at least
 YAW_STEP_DEG = 30.0  # hand yaws all round (with the half turn the IK also tries)
 OFF_CENTRE_FRACTION = (0.6,)  # of the way from the centre to the farthest sealing place
 TILT_DEG = 12.0
+#: a tilted cup lifts the face's far side towards the hand: the fingers' tips end 1 cm behind
+#: the cup's face, up to 5 cm off its axis, so the face may rise this much there at most (a
+#: gelatin box turned 12 degrees pressed its edge into a finger and tore off in the fold)
+HAND_CLEAR_M, FINGER_REACH_M = 0.007, 0.05
 #: cost weights: a tilted approach (a smaller seal margin, but it reaches far and high tops
 #: easily: on the thesis desk's far end only it planned), a turned hand, then an off-centre cup
 #: (a lever on the seal)
@@ -59,6 +64,19 @@ def _tilted(normal: np.ndarray, towards: np.ndarray, degrees: float) -> np.ndarr
     side /= np.linalg.norm(side)
     a = math.radians(degrees)
     return -(math.cos(a) * n + math.sin(a) * side)
+
+
+def tilt_deg(est: ObjectEstimate) -> float:
+    """The approach's tilt for ``est``: ``TILT_DEG``, less where the face would reach the
+    fingers (the face's farthest point from the cup, up to ``FINGER_REACH_M``)."""
+    if est.label in DIAMETER:
+        reach = DIAMETER[est.label] / 2
+    elif est.label in FOOTPRINT:
+        reach = math.hypot(*FOOTPRINT[est.label]) / 2
+    else:
+        reach = math.hypot(*est.extent) / 2
+    reach = min(reach, FINGER_REACH_M)
+    return min(TILT_DEG, math.degrees(math.asin(min(1.0, HAND_CLEAR_M / max(reach, 1e-6)))))
 
 
 def offsets(est: ObjectEstimate) -> list[tuple[float, float]]:
@@ -103,9 +121,10 @@ def candidates(est: ObjectEstimate, robot_xy: np.ndarray | None = None) -> list[
             out.append(Grasp(point, down, yaw, cost + (a > 0) * YAW_COST, f"{where}, yaw {a:+.0f}",
                              (ox, oy)))  # fmt: skip
     if toward_robot is not None and np.linalg.norm(toward_robot) > 1e-6:
-        axis = _tilted(n, toward_robot, TILT_DEG)
+        tilt = tilt_deg(est)
+        axis = _tilted(n, toward_robot, tilt)
         for a in (0.0, 90.0):
-            label = f"centre, tilted {TILT_DEG:.0f} deg, yaw {a:+.0f}"
+            label = f"centre, tilted {tilt:.0f} deg, yaw {a:+.0f}"
             yaw = est.yaw + math.radians(a)
             out.append(Grasp(centre, axis, yaw, TILT_COST + (a > 0) * YAW_COST, label))
     out.sort(key=lambda g: g.cost)

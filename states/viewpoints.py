@@ -19,7 +19,7 @@ ARRIVED_M, ARRIVED_RAD = 0.01, math.radians(1.0)
 class _Driving(TopState):
     why = ""  # why the last drive failed
 
-    def drive(self, wp: Waypoint) -> str:
+    def drive(self, wp: Waypoint, meets_person: bool = False) -> str:
         """Drive to ``wp`` (unless already there) and look at its gaze point: the outcome of the
         base move (succeeded, blocked, collision, aborted); ``self.why`` says why it failed."""
         robot = self.ctx.tools.robot
@@ -29,7 +29,8 @@ class _Driving(TopState):
         if here.distance_to(wp.pose) > ARRIVED_M or turn > ARRIVED_RAD:
             self.fold_arm()  # a task may end with the arm out (over the box): fold it first
             for _ in range(1 + self.ctx.bounds.drive_faults):
-                moved = self.call(self.ctx.tools.base, BaseGoal(wp.pose, wp.name))
+                goal = BaseGoal(wp.pose, wp.name, meets_person=meets_person)
+                moved = self.call(self.ctx.tools.base, goal)
                 self.ctx.note(self.label, {"drive": wp.name, **moved.summary()})
                 if moved.outcome != "aborted":
                     break  # a controller fault is transient: the drive is planned again
@@ -145,7 +146,7 @@ class MoveToDropPoint(_Driving):
         if name is None:
             run.failure = f"the map has no {'drop' if run.then == 'lay_down' else 'handover'} point"
             return "blocked"
-        outcome = self.drive(m.waypoints[name])
+        outcome = self.drive(m.waypoints[name], meets_person=run.then == "handover")
         if outcome != "succeeded":
             run.failure = f"could not reach {name} ({self.why})"
             return "blocked"

@@ -9,7 +9,14 @@ import math
 import numpy as np
 import pytest
 
-from actions.grasps import CUP_RIM_RADIUS_M, TILT_DEG, candidates
+from actions.grasps import (
+    CUP_RIM_RADIUS_M,
+    FINGER_REACH_M,
+    HAND_CLEAR_M,
+    TILT_DEG,
+    candidates,
+    tilt_deg,
+)
 from actions.pick import held_object
 from top_app.perception.localize import FOOTPRINT, ObjectEstimate
 
@@ -55,9 +62,19 @@ def test_the_tilted_approach_comes_from_the_robot_side_within_the_seal_limit():
     assert tilted
     for g in tilted:
         angle = math.degrees(math.acos(float(-g.axis @ est.normal)))
-        assert angle == pytest.approx(TILT_DEG) and angle < 20.0  # the cup seals to 20
+        assert angle == pytest.approx(tilt_deg(est)) and angle < 20.0  # the cup seals to 20
         assert g.axis[0] > 0  # leaning in from the robot's side (it stands at -x)
     assert not [g for g in candidates(est) if "tilted" in g.label]  # no robot, no side
+
+
+def test_the_tilt_keeps_a_wide_face_out_of_the_fingers():
+    """A coin may lean the whole 12 degrees; a card or a box face would rise into the
+    fingers' tips 1 cm behind the cup, up to 5 cm off its axis, so they lean less."""
+    assert tilt_deg(estimate("coin")) == pytest.approx(TILT_DEG)
+    for label in ("card", "box"):
+        tilt = tilt_deg(estimate(label))
+        assert 5.0 < tilt < TILT_DEG
+        assert FINGER_REACH_M * math.sin(math.radians(tilt)) <= HAND_CLEAR_M + 1e-9
 
 
 def test_an_off_centre_turned_grasp_holds_the_object_off_the_axis_and_turned():
