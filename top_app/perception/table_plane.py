@@ -279,21 +279,39 @@ def find_table(frame: CameraFrame, **kwargs) -> TablePlane | None:
     return tables[0] if tables else None
 
 
-def same_table(a: TablePlane, b: TablePlane, angle_deg: float = 3.0, gap_m: float = 0.01) -> bool:
+def same_table(
+    a: TablePlane,
+    b: TablePlane,
+    angle_deg: float = 3.0,
+    gap_m: float = 0.01,
+    fit_angle_deg: float = 12.0,
+    fit_gap_m: float = 0.03,
+) -> bool:
     """Whether two fitted planes are one table top seen twice: parallel, at the same height,
-    and with outlines that touch."""
+    and with outlines that touch; or, where one outline's centre lies over the other, planes
+    within ``fit_angle_deg`` and ``fit_gap_m`` there (a tilted top seen in part, or with a box
+    on it, can fit 8 degrees off: kept apart, the two would stand in each other's way, and two
+    real tables do not overlap at one height)."""
     angle = math.degrees(math.acos(float(np.clip(a.normal @ b.normal, -1.0, 1.0))))
-    if angle > angle_deg or abs(float(a.signed_distance(b.centre)[0])) > gap_m:
+    touching = bool(a.inside(b.polygon(), margin=0.05).any() or b.inside(a.polygon(), 0.05).any())
+    if angle <= angle_deg and abs(float(a.signed_distance(b.centre)[0])) <= gap_m and touching:
+        return True
+    if angle > fit_angle_deg:
         return False
-    return bool(a.inside(b.polygon(), margin=0.05).any() or b.inside(a.polygon(), 0.05).any())
+    for one, other in ((a, b), (b, a)):
+        centre = other.polygon().mean(axis=0)
+        if one.inside(centre[None])[0] and abs(float(one.signed_distance(centre)[0])) <= fit_gap_m:
+            return True
+    return False
 
 
 def merge_tables(a: TablePlane, b: TablePlane) -> TablePlane:
-    """One table from two views of it (see :func:`same_table`): the later plane, and the
-    outline around both, so a part hidden behind the arm in one view is still known, and the
-    knee space either showed."""
+    """One table from two views of it (see :func:`same_table`): the plane of the view with
+    more of the top in it (the later one if they are alike), the outline around both, so a
+    part hidden behind the arm in one view is still known, and the knee space either showed."""
+    plane = a if a.inliers > 2 * b.inliers else b
     points = np.vstack([a.polygon(), b.polygon()])
-    merged = _table_from_inliers(points, b.normal, b.offset, b.rms)
+    merged = _table_from_inliers(points, plane.normal, plane.offset, plane.rms)
     return TablePlane(
         merged.normal,
         merged.offset,
@@ -301,6 +319,6 @@ def merge_tables(a: TablePlane, b: TablePlane) -> TablePlane:
         merged.size,
         merged.hull,
         a.inliers + b.inliers,
-        b.rms,
+        plane.rms,
         knee_space.union(a.knee, b.knee),
     )
