@@ -47,6 +47,10 @@ SURVEY_LOOKS = 4  # at most, the goal's own look included
 LOOK_Z_M = 0.4  # the height looked at: table tops and what stands on the floor are in view
 HEAD_PAN_REACH_RAD = math.radians(95.0)  # the base turns first for a look farther round
 REPLANS = 2
+#: the drive's path watch takes a point this near a known voxel for that obstacle seen again
+KNOWN_MARGIN_M = 0.045
+#: a drive goes this far at most before it looks along the way again (depth reaches 3 m)
+LEG_M, MAX_LEGS = 2.0, 6
 #: where a person met at the goal may be: ahead of the base's front (0.23 m) and a margin
 PERSON_FROM_M, PERSON_TO_M, PERSON_HALF_M = 0.32, 1.5, 0.45
 PATH_LOOKS = 3  # rounds of looking along a planned path and planning again
@@ -67,6 +71,22 @@ class BaseGoal:
     #: a person waits ahead of the goal (the handover point): the path watch leaves out the
     #: space ahead of the goal pose, where they stand and reach; contact still stops the drive
     meets_person: bool = False
+
+
+def first_leg(path: list[np.ndarray], length: float) -> tuple[list[np.ndarray], bool]:
+    """``path`` up to ``length`` metres of base travel (the rest is driven after another
+    survey), and whether that is all of it."""
+    out = [path[0]]
+    left = length
+    for a, b in itertools.pairwise(path):
+        step = float(np.linalg.norm(b[:2] - a[:2]))
+        if step <= left:
+            out.append(b)
+            left -= step
+            continue
+        out.append(a + (b - a) * (left / step))
+        return out, False
+    return out, True
 
 
 def space_ahead(pose: Pose2D) -> ExcludeBox:
@@ -91,6 +111,7 @@ class BaseMoveWorker(MovingWorker):
     def __init__(self, *args, **kwargs) -> None:
         super().__init__(*args, **kwargs)
         self.mover.watch_unseen = True  # a drive goes where no look may have been
+        self.mover.watch_known_margin_m = KNOWN_MARGIN_M
         self._ignored: tuple[str, ...] = ()  # what the last path was planned without
         self._looked: list[np.ndarray] = []  # where this drive's looks went
 
@@ -104,20 +125,28 @@ class BaseMoveWorker(MovingWorker):
             self.mover.watch_exclude = []
 
     def _replanning(self, goal: BaseGoal, ctx: GoalContext) -> MoveResult:
-        """Survey, plan and drive; after a stop, look, back off and do it again."""
+        """Survey, plan and drive, a leg of at most ``LEG_M`` at a time (depth reaches 3 m:
+        what stands further along the way is unknown when the drive is planned); after a
+        stop, look, back off and do it again."""
         last = MoveResult("blocked", "not tried")
-        for attempt in range(REPLANS + 1):
-            self._survey(goal, ctx, fresh=attempt == 0)  # a replan keeps what the others saw
+        attempt, legs = 0, 0
+        while True:
+            self._survey(goal, ctx, fresh=attempt == 0 and legs == 0)  # later: keep the looks
             target = self._target(goal)
             bad = self.mover.world.collisions(target, ignore=(HIDDEN,))  # only what was seen
             if bad:
                 where = goal.name or goal.pose
                 return MoveResult("blocked", f"waypoint {where} occupied: {bad[0]}")
             before = self.mover.q_now()
-            last = self._drive(goal, target, ctx)
+            last, arrived = self._drive(goal, target, ctx, legs < MAX_LEGS)
+            if last.outcome == "succeeded" and not arrived:
+                legs += 1
+                ctx.feedback({"phase": "leg", "done": legs})
+                continue
             if last.outcome != "collision" or attempt == REPLANS:
                 break
-            ctx.feedback({"phase": "replan", "after": last.reason, "try": attempt + 1})
+            attempt += 1
+            ctx.feedback({"phase": "replan", "after": last.reason, "try": attempt})
             self._look(accumulate=True)  # what stopped it, from where it stopped: known now
             self._back_off(before, ctx)
         return last
@@ -193,9 +222,12 @@ class BaseMoveWorker(MovingWorker):
         self.mover.follow(trajectory, watch=False, cancel=ctx.cancel_event)
 
     # -- driving -----------------------------------------------------------------------------
-    def _drive(self, goal: BaseGoal, target: np.ndarray, ctx: GoalContext) -> MoveResult:
+    def _drive(
+        self, goal: BaseGoal, target: np.ndarray, ctx: GoalContext, in_legs: bool = True
+    ) -> tuple[MoveResult, bool]:
         """The drive's path (straight, backing away first, or planned round), checked again
-        after the head has turned to where it leads first; then followed, watched."""
+        after the head has turned to where it leads first; then followed, watched, its first
+        ``LEG_M`` only if ``in_legs``. The outcome, and whether the goal was reached."""
         path: list[np.ndarray] | None = None
         here = self.mover.q_now()
         if np.linalg.norm(target[:2] - here[:2]) > FACE_BEYOND_M:
@@ -204,7 +236,8 @@ class BaseMoveWorker(MovingWorker):
         for _ in range(PATH_LOOKS):
             path, why = self._path(target)
             if path is None:
-                return MoveResult("blocked", f"the drive to {goal.name} is obstructed ({why})")
+                why = f"the drive to {goal.name} is obstructed ({why})"
+                return MoveResult("blocked", why), False
             if self._look_along(path, ctx):
                 continue  # new looks: check the path again in what they showed
             self._look_ahead(path[1])
@@ -215,10 +248,13 @@ class BaseMoveWorker(MovingWorker):
         assert path is not None
         mover = self.mover
         path[0] = mover.q_now()
+        whole = True
+        if in_legs:
+            path, whole = first_leg(path, LEG_M)
         trajectory = time_path(path, mover.world.limits, speed_scale=mover.speed_scale())
         ctx.feedback({"phase": "drive", "to": goal.name, "waypoints": len(path),
-                      "duration_s": trajectory.duration})  # fmt: skip
-        return _end(ctx, mover.follow(trajectory, watch=True, cancel=ctx.cancel_event))
+                      "duration_s": trajectory.duration, "whole": whole})  # fmt: skip
+        return _end(ctx, mover.follow(trajectory, watch=True, cancel=ctx.cancel_event)), whole
 
     def _look_along(self, path: list[np.ndarray], ctx: GoalContext) -> bool:
         """Look at the points of a planned path the survey did not look at (a way round a

@@ -143,6 +143,7 @@ class Mover:
         self.listeners: list[Listener] = []  # called at every control tick (telemetry)
         self.watch_exclude: list[ExcludeBox] = []
         self.watch_unseen = False  # the path watch stops for what no look had shown, too
+        self.watch_known_margin_m = 0.015  # a new point this near a known voxel is not new
         self.last_watch: PathWatch | None = None
 
     @property
@@ -228,6 +229,7 @@ class Mover:
             reference=self.scene.frame,
             period_s=self.settings.watch_period_s,
             unseen_is_new=self.watch_unseen,
+            known_margin_m=self.watch_known_margin_m,
         )
         self.last_watch = watch
         return watch.start(self.robot.now())

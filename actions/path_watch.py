@@ -111,6 +111,9 @@ class PathWatch:
     #: how far something seen may come towards the path before the next look and the stop
     #: (a person walking at 0.8 m/s for one period and a bit)
     approach_m: float = 0.1
+    #: a new point this close to a known voxel is that obstacle seen again (a drive sees a
+    #: can's top at a grazing angle: each look shows a few centimetres more of it)
+    known_margin_m: float = 0.015
     #: points where the reference frame did not look count as new too: a drive goes where
     #: no look has been, and what stands there is in the way all the same
     unseen_is_new: bool = False
@@ -129,7 +132,10 @@ class PathWatch:
         self._boxes = [
             self.world.link_boxes(self.full_at(float(t)), SWEEP_GROW_M) for t in self._times
         ]
-        self._known = dilate(self.known) if self.known is not None else None
+        known = self.known
+        if known is not None and self.known_margin_m > known.voxel:
+            known = VoxelMap.from_points(known.centres(), self.known_margin_m)  # coarser cells
+        self._known = dilate(known) if known is not None else None
 
     def full_at(self, t: float) -> np.ndarray:
         return np.concatenate([self.trajectory.sample(t), self.head])
