@@ -11,10 +11,11 @@ round, the arm held folded, and the robot looks along that way too before it goe
 looks show may change the plan). The head keeps looking the way the base goes, so the path watch
 sees what comes into the way; a drive stopped by it (a person walking in, a part of a table no
 look had shown) looks from where it stopped, so that what stopped it joins the scene, and
-replans, ``REPLANS`` times at most. A drive to meet a person (the handover point) does not stop
-for what is ahead of its goal, where they stand. What a look shows is taken to reach
-``DRIVE_SHADOW_M`` behind its seen face: a person or a box is that deep, and a base driving
-round its front must not cut its back.
+replans, ``REPLANS`` times at most. A drive goes ``LEG_M`` at most before it looks along the way
+again: depth reaches 3 m, and what stands further along is unknown when it is planned. A drive
+to meet a person (the handover point) does not stop for what is ahead of its goal, where they
+stand. What a look shows is taken to reach ``DRIVE_SHADOW_M`` behind its seen face: a person or
+a box is that deep, and a base driving round its front must not cut its back.
 """
 
 from __future__ import annotations

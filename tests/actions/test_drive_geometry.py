@@ -1,13 +1,15 @@
-"""The space a drive to meet a person leaves out of its path watch: ahead of the goal pose,
-where the person stands and reaches, never the robot's own footprint there or behind it."""
+"""Drive geometry: the space a drive to meet a person leaves out of its path watch (ahead of
+the goal pose, where the person stands and reaches, never the robot's own footprint there or
+behind it), and the legs a long drive is cut into."""
 
 from __future__ import annotations
 
 import math
 
 import numpy as np
+import pytest
 
-from actions.drive import space_ahead
+from actions.drive import first_leg, space_ahead
 from top_app.robot.types import Pose2D
 
 
@@ -26,3 +28,13 @@ def test_the_space_ahead_holds_the_person_and_not_the_robot():
     assert not box.contains(at(0.2, 0.0, 0.2))[0]  # the base's front (0.23 m)
     assert not box.contains(at(-0.5, 0.0, 1.0))[0]  # behind the goal: the way there
     assert not box.contains(at(0.6, 0.8, 1.0))[0]  # well off to a side
+
+
+def test_a_long_drive_is_cut_into_legs_of_base_travel():
+    path = [np.array(q, float) for q in ([0, 0, 0, 0], [1.5, 0, 0, 0], [1.5, 1.5, 0.5, 0])]
+    leg, whole = first_leg(path, 2.0)
+    assert not whole and len(leg) == 3
+    assert np.allclose(leg[-1][:2], [1.5, 0.5])  # 2 m along, a third into the second segment
+    assert leg[-1][2] == pytest.approx(0.5 / 1.5 * 0.5)  # the yaw interpolated with it
+    short, whole = first_leg(path, 5.0)
+    assert whole and len(short) == 3 and np.allclose(short[-1], path[-1])
