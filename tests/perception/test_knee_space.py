@@ -27,11 +27,13 @@ def looks(tmp_path_factory):
         tmp_path_factory.mktemp("knee") / "m.yaml", [], desk=TABLE, gaze=(1.0, 0, 0.47)
     )
     try:
-        table = find_table(s.robot.head_rgbd())
-        assert table is not None
+        at_top = s.robot.head_rgbd()
+        table = find_table(at_top)
+        assert table is not None and len(table.knee) == 0  # a table fit carves nothing
         s.robot.gaze_at(np.array([EDGE_X + 0.1, 0.0, 0.12]))
         under = s.robot.head_rgbd()
-        yield table, replace(table, knee=knee_space.carve(under, table))
+        top_only = replace(table, knee=knee_space.carve(at_top, table))
+        yield top_only, replace(table, knee=knee_space.carve(under, table))
     finally:
         s.close()
 
@@ -65,7 +67,7 @@ def _inside(boxes, point) -> bool:
 
 def test_the_planner_leaves_the_base_room_under_the_edge_and_keeps_the_top(looks):
     top_only, carved = looks
-    assert len(table_boxes(top_only)) == 1  # no knee space known: a box to the floor
+    assert len(table_boxes(replace(top_only, knee=knee_space.EMPTY))) == 1  # a box to the floor
     boxes = table_boxes(carved)
     assert not _inside(boxes, [EDGE_X + 0.08, 0.0, 0.15])  # where the base's front goes
     assert _inside(boxes, [EDGE_X + 0.08, 0.0, knee_space.KNEE_TOP_M + 0.05])  # above it

@@ -93,10 +93,10 @@ def carve(frame: CameraFrame, table: TablePlane) -> np.ndarray:
         return EMPTY
     level = np.floor((samples[:, 2] - KNEE_FLOOR_M) / LEVEL_M).astype(np.int64)
     ok = (level >= 0) & (level < LEVELS)
-    columns, levels = cell_keys(samples[ok, :2]), level[ok]
-    pairs = np.unique(np.column_stack([columns, levels]), axis=0)
-    column_of, count = np.unique(pairs[:, 0], return_counts=True)
-    return column_of[count == LEVELS]
+    columns, which = np.unique(cell_keys(samples[ok, :2]), return_inverse=True)
+    levels_seen = np.unique(which.ravel() * LEVELS + level[ok])  # (column, level) pairs
+    count = np.bincount(levels_seen // LEVELS, minlength=len(columns))
+    return columns[count == LEVELS]
 
 
 def union(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -11,7 +11,7 @@ degrees) are accepted up to ``max_tilt_deg``; walls and the floor are not tables
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
@@ -269,7 +269,7 @@ def find_tables(
         pts, rows, cols, normals = (np.delete(a, idx, axis=0) for a in (pts, rows, cols, normals))
         if table.area < min_area:
             break
-        tables.append(replace(table, knee=knee_space.carve(frame, table)))
+        tables.append(table)
     return tables
 
 
