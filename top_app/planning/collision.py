@@ -298,18 +298,21 @@ class CollisionWorld:
     @contextmanager
     def touching(self, obstacle: str, links: Iterable[str]) -> Iterator[None]:
         """For a while, let ``links`` touch ``obstacle`` (a descent onto a table: the cup and
-        the hand may, the arm may not); nothing changes if there is no such obstacle."""
-        known = self._obstacles.get(obstacle)
-        added = [] if known is None else [k for k in links if k not in known.allowed]
-        if known is not None and added:
-            known.allowed.update(added)
-            self._rebuild()
+        the hand may, the arm may not); nothing changes if there is no such obstacle. Cheap:
+        it flips entries of the allowed-collision matrix and puts them back."""
+        if obstacle not in self._obstacles:
+            yield
+            return
+        rows = [self._links.index(self.link_index[k]) for k in links
+                if self.link_index[k] in self._links]  # fmt: skip
+        cols = np.flatnonzero(self._part_names == obstacle)
+        saved = self._part_allowed[np.ix_(rows, cols)].copy()
+        self._part_allowed[np.ix_(rows, cols)] = True
         try:
             yield
         finally:
-            if added and self._obstacles.get(obstacle) is known:
-                known.allowed.difference_update(added)
-                self._rebuild()
+            if self._part_allowed.shape[1] == len(self._part_names):  # not rebuilt meanwhile
+                self._part_allowed[np.ix_(rows, cols)] = saved
 
     def remove(self, name: str) -> None:
         """Remove a named obstacle; unknown names raise KeyError."""
