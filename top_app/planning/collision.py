@@ -306,13 +306,13 @@ class CollisionWorld:
         rows = [self._links.index(self.link_index[k]) for k in links
                 if self.link_index[k] in self._links]  # fmt: skip
         cols = np.flatnonzero(self._part_names == obstacle)
-        saved = self._part_allowed[np.ix_(rows, cols)].copy()
-        self._part_allowed[np.ix_(rows, cols)] = True
+        allowed = self._part_allowed
+        saved = allowed[np.ix_(rows, cols)].copy()
+        allowed[np.ix_(rows, cols)] = True
         try:
             yield
         finally:
-            if self._part_allowed.shape[1] == len(self._part_names):  # not rebuilt meanwhile
-                self._part_allowed[np.ix_(rows, cols)] = saved
+            allowed[np.ix_(rows, cols)] = saved  # a rebuild meanwhile made a fresh matrix
 
     def remove(self, name: str) -> None:
         """Remove a named obstacle; unknown names raise KeyError."""
