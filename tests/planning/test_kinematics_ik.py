@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from planning_scenes import DESK_TOP, DOWN, NEUTRAL_Q, above_target, desk_world
 
+from top_app.planning.collision import CollisionWorld
 from top_app.planning.kinematics import cup_pose, pose_error, solve_cup_pose
 from top_app.planning.robot_model import MOVING, weighted_distance
 
@@ -67,3 +68,21 @@ def test_a_pose_inside_the_desk_is_refused_unless_the_desk_is_ignored(world):
     assert solve_cup_pose(world, touching, DOWN, 0.0, NEUTRAL_Q, max_solutions=1) == []
     sols = solve_cup_pose(world, touching, DOWN, 0.0, NEUTRAL_Q, max_solutions=1, ignore=("table",))
     assert sols and cup_pose(world, sols[0]).position[2] == pytest.approx(DESK_TOP, abs=0.002)
+
+
+def test_a_pregrasp_above_the_lifts_reach_is_found_with_the_arm_raised():
+    """10 cm over a box on a 0.82 m counter the lift alone does not reach: the seeds raise the
+    arm and bend the wrist back (from the lift at its limit the step stalls)."""
+    world = CollisionWorld(padding=0.01)
+    world.add_floor()
+    try:
+        above = np.array([1.2, 0.3, 0.95])
+        sols = solve_cup_pose(world, above, DOWN, 0.4, NEUTRAL_Q, max_solutions=3)
+        assert len(sols) == 3
+        lift = MOVING.index("arm_lift_joint")
+        for q in sols:
+            err_m, err_deg = pose_error(world, q, above, DOWN)
+            assert err_m < 0.002 and err_deg < 1.0
+            assert q[lift] == pytest.approx(world.limits.upper[lift], abs=0.02)
+    finally:
+        world.close()

@@ -35,6 +35,7 @@ _ARM = slice(3, N_MOVING)
 #: the pick pose (arm and wrist flex -pi/2): the cup is this far left of the base's axis, and
 #: this high at arm lift 0
 _CUP_LEFT, _CUP_Z0 = 0.049, 0.1448
+_ARM_LENGTH = 0.345  # arm flex to wrist flex: raising the arm by theta lifts the hand by L sin
 #: how readily each joint moves in the IK step (the base moves less than the arm)
 _MOBILITY = np.array([0.3, 0.3, 0.3, 1.0, 1.0, 1.0, 1.0, 1.0])
 
@@ -149,10 +150,15 @@ def _seeds(
     angles_deg: Sequence[float],
     n_random: int,
     rng: np.random.Generator,
+    lift_max: float,
 ) -> list[np.ndarray]:
     """Start configurations: the current one, then the base on circles around the target,
     facing it, the arm in the pick pose (cup down) at the target's height, the wrist roll
-    turning the hand's long side towards the wanted one."""
+    turning the hand's long side towards the wanted one. Above what the lift reaches (a
+    pre-grasp over a kitchen counter) the arm is raised and the wrist bent back so the cup
+    still points down: from the lift at its limit, the step would stall on it."""
+    lift = position[2] - _CUP_Z0
+    raised = math.asin(min(1.0, max(0.0, lift - lift_max) / _ARM_LENGTH))
     here = position[:2] - x_seed[:2]
     toward = math.atan2(here[1], here[0]) if np.linalg.norm(here) > 1e-6 else float(x_seed[YAW])
     seeds = [x_seed.copy()]
@@ -167,8 +173,8 @@ def _seeds(
         base = position[:2] - r * fwd - _CUP_LEFT * left
         x = np.zeros(N_MOVING)
         x[:3] = base[0], base[1], wrap_near(yaw, float(x_seed[YAW]))
-        x[3] = position[2] - _CUP_Z0
-        x[4], x[6] = -math.pi / 2, -math.pi / 2
+        x[3] = min(lift, lift_max)
+        x[4], x[6] = -math.pi / 2 + raised, -math.pi / 2 - raised
         _, rot, _ = kin(x)
         # the wrist roll turns the hand about the cup axis: the signed angle from its long
         # side now to the wanted one, about that axis
@@ -226,7 +232,8 @@ def solve_cup_pose(
     targets = [target_rotation(axis, y) for y in yaws]
     found: list[np.ndarray] = []
     seed_lists = [
-        _seeds(kin, position, r, x_seed, radii, angles_deg, n_random, rng) for r in targets
+        _seeds(kin, position, r, x_seed, radii, angles_deg, n_random, rng, float(upper[3]))
+        for r in targets
     ]
     for k in range(max(len(s) for s in seed_lists)):  # alternate the two hand yaws
         for rotation, seeds in zip(targets, seed_lists, strict=True):
