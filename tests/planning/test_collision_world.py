@@ -59,6 +59,17 @@ def test_self_collision_and_joint_limits():
         assert w.collisions(beyond) == ["arm_lift_joint beyond its limits"]
 
 
+def test_the_head_tilted_all_the_way_down_is_no_self_collision():
+    """The model's head box meets the torso's top plate below -1.1 rad, the real head does
+    not (a lay-down looked at the box by the base with -1.24 and then had no IK at all)."""
+    with CollisionWorld(padding=0.01) as w:
+        down = NEUTRAL_Q.copy()
+        down[robot_model.CONTROLLED.index("head_tilt_joint")] = -1.57
+        for pan in (-1.0, 0.0, 1.0):
+            down[robot_model.CONTROLLED.index("head_pan_joint")] = pan
+            assert w.collisions(down) == [], pan
+
+
 def test_padding_turns_a_near_miss_into_a_collision():
     near = pick_pose((0.75, 0.0), 0.725)  # the cup rim 5 mm over the desk
     with desk_world(padding=0.0, spam=False) as bare:

@@ -28,6 +28,7 @@ from top_app.planning.robot_model import (
     LOAD_FLAGS,
     MIMIC_OF,
     MIMIC_RATIO,
+    NEVER_TOUCHING,
     ROBOT_URDF,
     TORSO,
     Limits,
@@ -124,9 +125,11 @@ class CollisionWorld:
         return i
 
     def _find_self_pairs(self, parent: dict[int, int]) -> list[tuple[int, int]]:
-        """Link pairs worth checking: not in one rigid group, not parent and child groups, and
-        not touching at the zero configuration (the torso stem slides inside the column)."""
+        """Link pairs worth checking: not in one rigid group, not parent and child groups, not
+        touching at the zero configuration (the torso stem slides inside the column), and not
+        a pair the robot's description says cannot meet (``NEVER_TOUCHING``)."""
         g = self._group
+        names = {v: k for k, v in self.link_index.items()}
         adjacent = {(g[i], g[parent[i]]) for i in parent if g[i] != g[parent[i]]}
         adjacent |= {(b, a) for a, b in adjacent}
         self._reset(np.zeros(len(CONTROLLED)))
@@ -134,6 +137,8 @@ class CollisionWorld:
         for k, a in enumerate(self._links):
             for b in self._links[k + 1 :]:
                 if g[a] == g[b] or (g[a], g[b]) in adjacent:
+                    continue
+                if frozenset((names.get(a), names.get(b))) in NEVER_TOUCHING:
                     continue
                 if self._closest(self.robot, a, self.robot, b, 0.0):
                     continue
@@ -296,16 +301,19 @@ class CollisionWorld:
         self._rebuild()
 
     @contextmanager
-    def touching(self, obstacle: str, links: Iterable[str]) -> Iterator[None]:
-        """For a while, let ``links`` touch ``obstacle`` (a descent onto a table: the cup and
-        the hand may, the arm may not); nothing changes if there is no such obstacle. Cheap:
-        it flips entries of the allowed-collision matrix and puts them back."""
-        if obstacle not in self._obstacles:
+    def touching(self, obstacles: str | Collection[str], links: Iterable[str]) -> Iterator[None]:
+        """For a while, let ``links`` touch ``obstacles`` (one name or several: a descent onto a
+        table: the cup and the hand may, the arm may not); names that are not obstacles are
+        passed over. Cheap: it flips entries of the allowed-collision matrix and puts them
+        back."""
+        names = [obstacles] if isinstance(obstacles, str) else list(obstacles)
+        names = [n for n in names if n in self._obstacles]
+        if not names:
             yield
             return
         rows = [self._links.index(self.link_index[k]) for k in links
                 if self.link_index[k] in self._links]  # fmt: skip
-        cols = np.flatnonzero(self._part_names == obstacle)
+        cols = np.flatnonzero(np.isin(self._part_names, names))
         allowed = self._part_allowed
         saved = allowed[np.ix_(rows, cols)].copy()
         allowed[np.ix_(rows, cols)] = True

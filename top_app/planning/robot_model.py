@@ -29,6 +29,15 @@ YAW = CONTROLLED.index("base_yaw_joint")
 TORSO, MIMIC_OF, MIMIC_RATIO = "torso_lift_joint", "arm_lift_joint", 0.5
 CUP_LINK = "suction_cup_link"
 HEAD_CAMERA_LINK = "head_rgbd_sensor_link"
+#: link pairs that cannot meet on the robot although their boxes in the model do: the head
+#: tilted all the way down (-1.2 rad looks at a storage box by the base) swings the model's
+#: head box into the torso's top plate, which the real head's shape clears (MoveIt's SRDF
+#: lists such pairs as "disable_collisions")
+NEVER_TOUCHING: frozenset[frozenset[str]] = frozenset(
+    {frozenset(("torso_lift_link", "head_tilt_link"))}
+)
+#: the mobile base's links below the torso (a base may reach under a table's top; the torso not)
+BASE_LINKS: tuple[str, ...] = ("base_link", "base_range_sensor_link")
 #: the links at the cup's end that may touch the surface it descends onto (the arm may not)
 HAND_LINKS: tuple[str, ...] = (
     "wrist_roll_link",
