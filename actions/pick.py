@@ -26,16 +26,16 @@ from actions.knee_look import look_under, step_back, worth_a_look
 from actions.motion import Motion, MovingWorker, touch_monitor
 from actions.moves import backed
 from actions.refine import refine_over
+from actions.standpoint import standpoint
 from actions.worker import GoalContext
 from top_app.perception.localize import THICKNESS, ObjectEstimate, nominal_size
 from top_app.perception.scene import perceive_scene, target_exclusion
 from top_app.perception.table_plane import TablePlane
 from top_app.planning.cartesian import back_off, descend
-from top_app.planning.kinematics import solve_cup_pose, target_rotation
+from top_app.planning.kinematics import target_rotation
 from top_app.planning.planner import CHECKS_PER_S, motion_free
 from top_app.planning.robot_model import HAND_LINKS, HEAD_CAMERA_LINK
 from top_app.planning.scene import TABLE, HeldObject
-from top_app.planning.table_model import footprint_distance
 from top_app.planning.timing import time_path
 from top_app.robot.interface import Robot
 from top_app.robot.types import CameraFrame, Pose2D
@@ -47,11 +47,6 @@ SLOW_SPEED = 0.01  # the last part: contact comes gently
 TOUCH_N = 5.0  # wrist force change that means the cup touches the surface
 SETTLE_S = 0.25  # the hand rests before the descent, for a clean force baseline
 SEAL_WAIT_S = 0.6  # after touching without a seal, how long the vacuum may take to build
-#: a pick with no plan suggests a standpoint from the IK of its cheapest grasps: the base up
-#: to this far away, at least this far from where it stands, backed off this much
-STANDPOINT_GRASPS, STANDPOINT_TRAVEL_M, STANDPOINT_MIN_M, STANDPOINT_BACK_M = 4, 2.5, 0.3, 0.1
-STANDPOINT_BACK_MAX_M = 0.6  # backed off further while the base would be under a top
-BASE_CLEAR_M = 0.24  # the base's radius (0.21 m) and a margin
 #: a top seen at a lower elevation than this gets the close look (the thesis desk's far end:
 #: 11 degrees; a card on a 0.83 m counter 0.8 m away: 6)
 EDGE_ON_DEG = 8.0
@@ -147,7 +142,8 @@ class PickWorker(MovingWorker):
         if motion is None and self._looked_under_edge(goal, est, seen_at, result, ctx):
             motion, grasp = self._approach(candidates, result, ctx)
         if motion is None or grasp is None:
-            result.standpoint = self._standpoint(candidates)
+            q, offset = self.mover.q_now(), self.settings.approach_offset_m
+            result.standpoint = standpoint(self.scene, candidates, q, offset)
             return result
         if not motion.ok:
             return self._failed(result, motion, ctx)
@@ -254,7 +250,7 @@ class PickWorker(MovingWorker):
             return False
         assert table is not None
         eye = self.robot.link_pose(HEAD_CAMERA_LINK).position
-        back = self._step_back(step_back(table, eye), ctx)
+        back = self._step_back(step_back(table, eye, seen_at[:2]), ctx)
         ctx.feedback({"phase": "look under the edge", "stepped_back_m": back})
         look = look_under(
             self.robot, table, seen_at[:2], np.asarray(est.position, float), ctx.cancel_event
@@ -278,34 +274,6 @@ class PickWorker(MovingWorker):
         trajectory = time_path([q, target], self.mover.world.limits, self.mover.speed_scale())
         motion = self.mover.follow(trajectory, watch=False, cancel=ctx.cancel_event)
         return float(np.linalg.norm(self.mover.q_now()[:2] - q[:2])) if motion.ok else 0.0
-
-    def _standpoint(self, candidates: list[Grasp]) -> Pose2D | None:
-        """Where the base could stand for the cheapest grasps that have IK but no plan from
-        here (the object is across a table: the way round is the drive's to plan), backed
-        off a little so the head sees the object from there, and clear of every table's
-        top (a base parked in the knee space would have the head hit the edge as it looks
-        down); None if none has IK."""
-        q = self.mover.q_now()
-        for grasp in candidates[:STANDPOINT_GRASPS]:
-            goals = solve_cup_pose(
-                self.mover.world, grasp.hover(self.settings.approach_offset_m), grasp.axis,
-                grasp.yaw, q, max_base_travel=STANDPOINT_TRAVEL_M, max_solutions=3,
-            )  # fmt: skip
-            far = [g for g in goals if np.linalg.norm(g[:2] - q[:2]) > STANDPOINT_MIN_M]
-            if far:
-                x, y, yaw = (float(v) for v in far[0][:3])
-                back = STANDPOINT_BACK_M
-                while back < STANDPOINT_BACK_MAX_M and self._under_a_top(
-                    x - back * math.cos(yaw), y - back * math.sin(yaw)
-                ):
-                    back += 0.05
-                return Pose2D(x - back * math.cos(yaw), y - back * math.sin(yaw), yaw)
-        return None
-
-    def _under_a_top(self, x: float, y: float) -> bool:
-        """Whether a base at (x, y) would reach under a known table's top."""
-        xy = np.array([x, y])
-        return any(footprint_distance(t, xy) < BASE_CLEAR_M for t in self.scene.tables)
 
     def _descent_free(self, q: np.ndarray) -> bool:
         """Whether the cup can go straight down from ``q`` to the object (table ignored)."""
