@@ -28,6 +28,13 @@ MIN_CLEARANCE_M = 0.05
 #: the look should show the knee space this far in under the edge, the base stepping back
 #: up to ``MAX_STEP_BACK_M`` for it (from close by, the top hides all but a sliver under it)
 SEE_IN_M, MAX_STEP_BACK_M = 0.15, 0.3
+#: the sight line under the edge passes below the top's underside, this far under its face
+#: (a guess: the robot sees the face, never the edge's thickness; the simulator's are 3 cm)
+TOP_THICKNESS_M = 0.05
+#: nearer than this to the edge, the robot's own hand and base hide the floor just under it
+#: from the head camera, which then looks nearly straight down (a pick 0.28 m off a 0.7 m
+#: counter saw the knee space only from 5 cm under the edge on)
+NEAR_BASE_M = 0.30
 
 
 @dataclass(frozen=True)
@@ -51,17 +58,19 @@ def worth_a_look(table: TablePlane | None) -> bool:
     return lowest > knee_space.KNEE_TOP_M + MIN_CLEARANCE_M
 
 
-def step_back(table: TablePlane, eye: np.ndarray) -> float:
-    """How far the base should step back so that a look from ``eye`` (the head camera, map)
-    under the nearest edge shows the knee space ``SEE_IN_M`` in: the sight line over the
-    edge comes down to the knee space's top that far under it."""
-    top = float(table.corners()[:, 2].min())
-    above = float(eye[2]) - top
-    room = top - knee_space.KNEE_TOP_M
+def step_back(table: TablePlane, eye: np.ndarray, base_xy: np.ndarray) -> float:
+    """How far the base at ``base_xy`` should step back so that a look from ``eye`` (the
+    head camera, map) under the nearest edge shows the knee space from the edge to
+    ``SEE_IN_M`` in: the sight line over the edge comes down to the knee space's top that
+    far under it, and the base's own front no longer hides the floor at the edge."""
+    underside = float(table.corners()[:, 2].min()) - TOP_THICKNESS_M
+    above = float(eye[2]) - underside
+    room = underside - knee_space.KNEE_TOP_M
     if room <= 0 or above <= 0:
         return 0.0
-    wanted = SEE_IN_M * above / room
-    return float(np.clip(wanted - footprint_distance(table, eye[:2]), 0.0, MAX_STEP_BACK_M))
+    far = SEE_IN_M * above / room - footprint_distance(table, eye[:2])
+    near = NEAR_BASE_M - footprint_distance(table, base_xy)
+    return float(np.clip(max(far, near), 0.0, MAX_STEP_BACK_M))
 
 
 def aim_under_edge(table: TablePlane, base_xy: np.ndarray) -> np.ndarray:

@@ -11,8 +11,10 @@ import pytest
 from desks import desk_session
 from scipy.spatial.transform import Rotation
 
+from actions.knee_look import aim_under_edge, step_back
 from top_app.perception import knee_space
-from top_app.perception.table_plane import find_table, merge_tables
+from top_app.perception.table_plane import UP, TablePlane, find_table, merge_tables, plane_frame
+from top_app.planning.robot_model import HEAD_CAMERA_LINK
 from top_app.planning.table_model import footprint_distance, table_boxes
 
 # the front edge 0.6 m ahead of the robot: far enough for the look to see 15 cm under it
@@ -86,3 +88,32 @@ def test_footprint_distance_is_negative_inside_and_metres_outside(looks):
     table, _ = looks
     assert footprint_distance(table, np.array([EDGE_X - 0.3, 0.0])) == pytest.approx(0.3, abs=0.02)
     assert footprint_distance(table, np.array([EDGE_X + 0.2, 0.0])) < 0
+
+
+def _look_under_from(path, edge_x: float):
+    """(the top, the eye, its knee space) looking under the near edge ``edge_x`` ahead of the
+    base. The top is given as it is (from this close its near edge is inside the camera's
+    minimum range; a pick knows it from the find's views)."""
+    size = np.array([0.85, 1.2])
+    centre = np.array([edge_x + size[0] / 2, 0.0, 0.7])
+    hull = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * size / 2
+    table = TablePlane(UP, 0.7, plane_frame(UP, centre), size, hull, 1000, 0.0)
+    desk = {**TABLE, "x": float(centre[0]), "size": [0.85, 1.2, 0.7]}
+    s = desk_session(path, [], desk=desk, gaze=(edge_x + 0.3, 0, 0.7))
+    try:
+        s.robot.gaze_at(aim_under_edge(table, np.zeros(2)))
+        eye = s.robot.link_pose(HEAD_CAMERA_LINK).position
+        return table, eye, replace(table, knee=knee_space.carve(s.robot.head_rgbd(), table))
+    finally:
+        s.close()
+
+
+def test_from_close_by_the_look_sees_only_a_sliver_under_the_edge_until_it_steps_back(tmp_path):
+    """From 0.25 m off a 0.7 m counter the top hides all but a few centimetres under its edge;
+    ``step_back`` says how far back the look shows the knee space 15 cm in."""
+    table, eye, close = _look_under_from(tmp_path / "close.yaml", 0.25)
+    assert not _free(close, 0.25 + 0.12, 0.0)
+    back = step_back(table, eye, np.zeros(2))
+    assert 0.03 < back < 0.15
+    _, _, stepped = _look_under_from(tmp_path / "back.yaml", 0.25 + back)
+    assert all(_free(stepped, 0.25 + back + d, 0.0) for d in (0.01, 0.05, 0.1, 0.14))
