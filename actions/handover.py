@@ -18,6 +18,7 @@ from actions.moves import neutral_configuration
 from actions.worker import GoalContext
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
+from top_app.planning.robot_model import CUP_LINK
 from top_app.robot.interface import Robot
 
 #: where the cup is held out, in the base frame: ahead, at a person's hand height, facing them
@@ -25,6 +26,8 @@ OFFER_AT = (0.30, 0.0, 0.95)
 PULL_N = 1.0  # wrist force change that is a person pulling
 PULL_TICKS = 3
 RELEASE_WAIT_S = 3.0
+TAKEN_WAIT_S = 0.3  # after a stop on the way out, how long the seal may take to read lost
+TAKEN_NEAR_M = 0.35  # ... and how near the offer point the cup must be (in the person's reach)
 RELEASED_M = 0.15  # half size of the space around the cup the handed-over object is in
 
 
@@ -67,6 +70,8 @@ class HandoverWorker(MovingWorker):
         motion = mover.execute(planned, cancel=ctx.cancel_event)
         if not motion.ok:
             ctx.check_cancel()
+            if self._taken_on_the_way(motion.status, point):
+                return self._released(result, ctx)
             result.outcome, result.reason = motion.status, motion.reason
             return result
         ctx.feedback({"phase": "offering", "timeout_s": goal.timeout_s})
@@ -95,11 +100,29 @@ class HandoverWorker(MovingWorker):
         if robot.suction().sucked:
             result.outcome, result.reason = "timeout", "the person pulled but it stayed on the cup"
             return result
+        return self._released(result, ctx)
+
+    def _taken_on_the_way(self, status: str, offer: np.ndarray) -> bool:
+        """Whether a person took the object while the arm was still moving it out: the
+        controllers stopped the arm near the offer point (the hand met what the person now
+        holds) and the seal is gone a moment later. Anything else that stopped the arm, or a
+        seal lost far from the person, is a failure."""
+        cup = self.robot.link_pose(CUP_LINK).position
+        if status != "collision" or np.linalg.norm(cup - offer) > TAKEN_NEAR_M:
+            return False
+        self.robot.wait(TAKEN_WAIT_S, monitor=lambda r: None if r.suction().sucked else "gone")
+        return not self.robot.suction().sucked
+
+    def _released(self, result: HandoverResult, ctx: GoalContext) -> HandoverResult:
+        """The object is the person's: suction off, and the arm back to neutral, leaving out
+        the space at the cup where the object now is."""
+        robot, mover = self.robot, self.mover
+        robot.set_suction(False)
         self.scene.detach()
         ctx.feedback({"phase": "released"})
         # what was just handed over is in the person's hand, right at the cup: not an obstacle
         # that appeared, so the retreat's path watch leaves that space out
-        cup = robot.link_pose("suction_cup_link").position
+        cup = robot.link_pose(CUP_LINK).position
         mover.watch_exclude = [ExcludeBox(cup, np.full(3, RELEASED_M), 0.0, 0.0)]
         try:
             back = mover.move_to(neutral_configuration(mover.q_now()), cancel=ctx.cancel_event)

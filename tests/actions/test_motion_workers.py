@@ -161,6 +161,21 @@ def test_handover_completes(scene):
     assert not s.robot.suction().sucked
 
 
+def test_a_person_who_grabs_the_box_before_the_arm_is_out_gets_it(scene):
+    """A person who takes at once and hard pulls a gelatin box off while the arm still moves it;
+    the controllers stop the arm on the box now in their hand, the seal reads lost: that is
+    a handover, not a collision (a wild layout failed so)."""
+    gelatin = {"type": "box", "on": "desk", "at": [-0.05, 0.05], "yaw_deg": 90}
+    person = {"at": "handover", "take_delay_s": 0.0, "pull_force_n": 30.0}
+    s = scene([gelatin], person=person)
+    assert s.run(s.tools.pick, pick_goal(s.find("box"))).sucked
+    assert s.run(s.tools.neutral, NeutralGoal()).outcome == "succeeded"
+    drive(s, "handover")
+    handed = s.run(s.tools.handover, HandoverGoal(timeout_s=15.0))
+    assert handed.outcome == "handed_over", handed.summary()
+    assert s.truth.location("box").kind == "handed_over"
+
+
 def test_a_person_walking_into_the_planned_path_stops_the_arm_within_0_2_s(scene):
     crossing = {"at_s": 0.2, "type": "person_crossing", "from": [0.45, -1.6], "to": [0.45, 1.6]}
     s = scene([CARD], events=[crossing], settings={"watch_period_s": 0.1})
