@@ -21,7 +21,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "sim"))
 from desks import DESK, THESIS_POSITIONS, desk_session
 
 from top_app.perception.detector.infer import Detection
-from top_app.perception.localize import _lying_flat, fit_plane, localize
+from top_app.perception.localize import _lying_flat, _own_patches, fit_plane, localize
 from top_app.sim.cameras import render
 
 
@@ -122,3 +122,39 @@ def test_a_box_top_seen_edge_on_far_away_is_taken_parallel_to_the_table():
     centre, normal = _lying_flat(points, centre, normal, table, 0.0095)
     assert normal == pytest.approx([0.0, 0.0, 1.0])
     assert centre[2] == pytest.approx(0.028, abs=0.002)
+
+
+def _grid(x0, x1, y0, y1, z, step=0.003):
+    xs, ys = np.meshgrid(np.arange(x0, x1, step), np.arange(y0, y1, step))
+    return np.column_stack([xs.ravel(), ys.ravel(), np.full(xs.size, z)])
+
+
+def test_a_fit_far_off_the_tables_normal_gives_way_to_the_flat_top_under_it():
+    """A box's top with a neighbour's side in one mask came out 27 degrees off the table: a
+    plane near the table's normal holding most of the points is the top."""
+    top = _grid(-0.042, 0.042, -0.036, 0.036, 0.028)
+    side = np.column_stack(
+        [np.full(300, 0.08), np.linspace(-0.03, 0.03, 300), np.linspace(0.0, 0.05, 300)]
+    )
+    points = np.vstack([top, side])
+    steep = np.array([0.0, math.sin(math.radians(27)), math.cos(math.radians(27))])
+    table = (np.zeros(3), np.array([0.0, 0.0, 1.0]))
+    centre, normal = _lying_flat(points, points.mean(axis=0), steep, table, 0.012)
+    assert normal == pytest.approx([0.0, 0.0, 1.0])
+    assert centre[2] == pytest.approx(0.028, abs=0.003)
+
+
+def test_a_top_face_keeps_its_own_patches_and_drops_a_neighbours():
+    """Points 4 cm off a box's top (a spam can's side at the top's height) are dropped; the two
+    strips of a box a card lies across are both kept."""
+    box = _grid(-0.042, 0.042, -0.036, 0.036, 0.0)[:, :2]
+    spill = _grid(0.085, 0.095, -0.03, 0.03, 0.0)[:, :2]
+    kept = _own_patches(np.vstack([box, spill]).astype(np.float32), "box")
+    assert len(kept) == len(box)
+    strips = np.vstack(
+        [_grid(-0.042, 0.042, -0.036, -0.028, 0.0), _grid(-0.042, 0.042, 0.028, 0.036, 0.0)]
+    )[:, :2].astype(np.float32)
+    assert len(_own_patches(strips, "box")) == len(strips)
+    assert len(_own_patches(np.vstack([box, spill]).astype(np.float32), "spam")) == len(box) + len(
+        spill
+    )  # no known size: nothing to judge by

@@ -29,6 +29,9 @@ FOOTPRINT = {"card": (0.086, 0.054), "box": (0.085, 0.073)}
 MIN_DEPTH_POINTS = 25
 FLAT_PRIOR_DEG = 6.0
 SLICED_DEG = 20.0
+PATCH_CELL_M = 0.005  # the top face's points are joined into patches on a grid this fine
+PATCH_SIZE_SLACK = 1.15  # patches together may be this much larger than the object's size
+FLAT_SHARE = 0.3  # a plane near the table's with this share of a steeper fit's support wins
 
 
 @dataclass(frozen=True)
@@ -76,13 +79,16 @@ def fit_plane(
     min_up: float = 0.7,
     hypotheses: int = 80,
     seed: int = 0,
+    up: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, int]:
     """The top surface among the mask's points: (centre, unit normal pointing up, support).
 
     A mask also covers the sides of a box and edge pixels that see the table behind, so the
-    plane is chosen by RANSAC among roughly upward-facing planes (``normal.z >= min_up``, which
-    admits tables tilted by up to 45 degrees), then refit by least squares on its inliers.
+    plane is chosen by RANSAC among roughly upward-facing planes (``normal @ up >= min_up``,
+    ``up`` the map's z unless given: 0.7 admits tables tilted by up to 45 degrees), then refit
+    by least squares on its inliers.
     """
+    up = np.array([0.0, 0.0, 1.0]) if up is None else np.asarray(up, float)
     rng = np.random.default_rng(seed)
     best, best_count = None, -1
     for _ in range(hypotheses):
@@ -91,8 +97,8 @@ def fit_plane(
         norm = np.linalg.norm(n)
         if norm < 1e-9:
             continue
-        n = n / norm if n[2] >= 0 else -n / norm
-        if n[2] < min_up:
+        n = n / norm if n @ up >= 0 else -n / norm
+        if n @ up < min_up:
             continue
         count = int((np.abs((points - a) @ n) < inlier_m).sum())
         if count > best_count:
@@ -161,6 +167,7 @@ def _lying_flat(
     normal: np.ndarray,
     table: tuple[np.ndarray, np.ndarray],
     inlier_m: float,
+    support: int | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """A top face within ``FLAT_PRIOR_DEG`` of the table's normal is taken as parallel to it:
     tiny flat objects lie flat, and the table's plane, fitted to thousands of points, gives a
@@ -172,7 +179,17 @@ def _lying_flat(
     t_normal = np.asarray(table[1], float) / np.linalg.norm(table[1])
     angle = math.degrees(math.acos(float(np.clip(normal @ t_normal, -1.0, 1.0))))
     if angle > SLICED_DEG:
-        return centre, normal
+        # a box's top and the side of its neighbour in one mask came out 27 degrees off: a
+        # plane near the table's normal with a fair share of the points is the top instead
+        c2, n2, support2 = fit_plane(
+            points, inlier_m, math.cos(math.radians(SLICED_DEG)), up=t_normal
+        )
+        angle2 = math.degrees(math.acos(float(np.clip(n2 @ t_normal, -1.0, 1.0))))
+        if support is None:
+            support = int((np.abs((points - centre) @ normal) < inlier_m).sum())
+        if support2 < FLAT_SHARE * support or angle2 > SLICED_DEG:
+            return centre, normal
+        centre, normal, angle = c2, n2, angle2
     near = np.abs((points - centre) @ normal) < inlier_m
     if not near.any():
         return centre, t_normal
@@ -182,6 +199,41 @@ def _lying_flat(
     else:
         level = _densest_level(heights, max(0.002, inlier_m / 4))
     return centre + (level - float(centre @ t_normal)) * t_normal, t_normal
+
+
+def _own_patches(local: np.ndarray, label: str) -> np.ndarray:
+    """The points of the top face that belong to the object (plane coordinates, m): its
+    largest connected patch, and the others that keep the whole within the object's known
+    size. A mask that spills onto a neighbour brings points of its sides at the top's height,
+    which stretched a box's rectangle 5.6 cm towards a spam can 4 cm away; a card lying
+    across a box splits the box's top into two strips, both its own."""
+    if label in FOOTPRINT:
+        size = FOOTPRINT[label]
+    elif label in DIAMETER:
+        size = (DIAMETER[label], DIAMETER[label])
+    else:
+        return local
+    cells = np.floor(local / PATCH_CELL_M).astype(np.int64)
+    cells -= cells.min(axis=0)
+    extent = cells.max(axis=0) + 1
+    if extent.max() > 400:  # far larger than any object: nothing to separate at this scale
+        return local
+    grid = np.zeros((int(extent[0]), int(extent[1])), np.uint8)
+    grid[cells[:, 0], cells[:, 1]] = 1
+    joined = cv2.dilate(grid, np.ones((3, 3), np.uint8))  # a one-cell gap is no gap
+    count, labels = cv2.connectedComponents(joined, connectivity=8)
+    if count <= 2:
+        return local
+    of_point = labels[cells[:, 0], cells[:, 1]]
+    order = np.argsort(-np.bincount(of_point, minlength=count)[1:]) + 1
+    limit = np.array(sorted(size, reverse=True)) * PATCH_SIZE_SLACK + PATCH_CELL_M
+    keep = of_point == order[0]
+    for patch in order[1:]:
+        both = keep | (of_point == patch)
+        (_, _), (w, h), _ = cv2.minAreaRect(local[both])
+        if max(w, h) <= limit[0] and min(w, h) <= limit[1]:
+            keep = both
+    return local[keep]
 
 
 def localize(
@@ -199,7 +251,7 @@ def localize(
         )
         centre, normal, support = fit_plane(points, inlier)
         if table is not None:
-            centre, normal = _lying_flat(points, centre, normal, table, inlier)
+            centre, normal = _lying_flat(points, centre, normal, table, inlier, support)
     elif table is not None:
         normal = np.asarray(table[1], float) / np.linalg.norm(table[1])
         centre = np.asarray(table[0], float) + normal * THICKNESS.get(detection.label, 0.0)
@@ -214,6 +266,8 @@ def localize(
         return None
     a, b = _plane_axes(normal)
     local = np.column_stack([(on_plane - centre) @ a, (on_plane - centre) @ b]).astype(np.float32)
+    if method == "depth":
+        local = _own_patches(local, detection.label)
     (cx, cy), (w, h), angle = cv2.minAreaRect(local)
     position = centre + cx * a + cy * b
     long_axis = math.radians(angle) if w >= h else math.radians(angle + 90.0)
