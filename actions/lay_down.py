@@ -152,12 +152,16 @@ class LayDownWorker(MovingWorker):
         rise = rim + CLEARANCE_M - robot.link_pose("suction_cup_link").position[2]
         up = back_off(mover.world, mover.q_now(), rise, speed=0.08)
         motion = mover.straight(up, cancel=ctx.cancel_event)
-        result.steps.append("raised")
         if result.outcome == "still_attached":
+            result.steps.append("raised")
             return result
-        if not motion.ok and motion.status != "no_plan":
-            return self._failed(result, motion.status, motion.reason, ctx)
+        # the object left the cup below the rim: it is in the box whether or not the rise
+        # after it went through (a controller fault there made a retry find nothing held);
+        # go-to-neutral plans out from wherever the arm stopped
+        result.steps.append("raised" if motion.ok else f"rise {motion.status}")
+        ctx.check_cancel()
         result.outcome = "placed"
+        result.reason = "" if motion.ok else f"the rise after the release: {motion.reason}"
         return result
 
     def _drag(
