@@ -16,6 +16,7 @@ from robot_scenes import CARD, WAYPOINTS
 from actions.drive import BaseGoal
 from actions.handover import HandoverGoal
 from actions.lay_down import LayDownGoal
+from actions.motion import Motion
 from actions.moves import GazeGoal, NeutralGoal
 from actions.pick import PickGoal
 from top_app.perception.localize import ObjectEstimate
@@ -147,6 +148,30 @@ def test_lay_down_drags_the_card_off_into_the_box(scene):
     assert placed.released_after_m is not None  # the residual vacuum held until the drag
     assert "drag" in placed.steps
     assert not s.robot.suction().sucked
+    assert s.truth.location("card").kind == "in_box"
+
+
+def test_a_fault_in_the_rise_after_the_release_still_counts_as_placed(scene):
+    """The controllers fail as the arm rises out of the box, the card already off the cup
+    inside it: the card is placed (a retry would find nothing held and fail the task)."""
+    s = scene([CARD])
+    assert s.run(s.tools.pick, pick_goal(s.find())).sucked
+    assert s.run(s.tools.neutral, NeutralGoal()).outcome == "succeeded"
+    drive(s, "drop")
+    box = s.session.sim.bodies["storage_box"].spec
+    model = StorageBoxModel(tuple(box.size), box.marker_id, box.marker_side())
+    mover = s.tools.lay_down.mover
+    straight = mover.straight
+
+    def failing_rise(result, **kwargs):
+        if not s.robot.suction().commanded and not s.robot.suction().sucked:
+            return Motion("aborted", "motor controller failed 0.20 s into the trajectory")
+        return straight(result, **kwargs)
+
+    mover.straight = failing_rise
+    placed = s.run(s.tools.lay_down, LayDownGoal(model))
+    assert placed.outcome == "placed", placed.summary()
+    assert placed.steps[-1] == "rise aborted" and "motor controller" in placed.reason
     assert s.truth.location("card").kind == "in_box"
 
 
