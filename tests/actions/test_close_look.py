@@ -114,3 +114,36 @@ def test_a_disc_with_a_faint_outline_is_found_by_its_body():
     fix = locate_disc(frame, prior, np.array([0.0, 0.0, 1.0]), 0.0232)
     assert fix is not None
     assert np.linalg.norm(fix.position - truth) < 0.0015
+
+
+def _at_the_edge(rng, coin_colour=None) -> np.ndarray:
+    """A grainy table top with the bright floor beyond its edge, softly focused, and maybe a
+    smooth coin of a colour close to the wood's at (140, 165) px."""
+    g = grain(rng)
+    table = np.stack([150 + g, 105 + g, 70 + g], -1)
+    table[:, 190:] = (195, 195, 185)
+    table = np.clip(table, 0, 255).astype(np.uint8)
+    if coin_colour is not None:
+        r16 = round(INFO.fx * 0.0116 / 0.15 * 16)
+        cv2.circle(table, (140 * 16, 165 * 16), r16, coin_colour, -1, cv2.LINE_AA, shift=4)
+    return cv2.GaussianBlur(table, (0, 0), 1.5)
+
+
+def test_a_smooth_coin_of_the_woods_colour_at_the_tables_edge_is_found():
+    """Its outline is faint (the first edge threshold finds no circle at all, as for a smooth
+    coin on a high counter's edge in a wild layout): the softer second pass finds it."""
+    z = 0.15
+    frame = CameraFrame(_at_the_edge(np.random.default_rng(6), (165, 120, 78)), None, INFO,
+                        looking_down(z), 0.0)  # fmt: skip
+    truth = np.array([(140 - INFO.cx) * z / INFO.fx, -(165 - INFO.cy) * z / INFO.fy, 0.0])
+    fix = locate_disc(frame, truth + np.array([0.006, 0.004, 0.0]), np.array([0, 0, 1.0]), 0.0232)
+    assert fix is not None
+    assert np.linalg.norm(fix.position - truth) < 0.001
+
+
+def test_the_softer_pass_finds_nothing_on_the_bare_edge_of_a_table():
+    for seed in range(4):
+        frame = CameraFrame(_at_the_edge(np.random.default_rng(seed)), None, INFO,
+                            looking_down(0.15), 0.0)  # fmt: skip
+        prior = np.array([(140 - INFO.cx) * 0.15 / INFO.fx, -(165 - INFO.cy) * 0.15 / INFO.fy, 0])
+        assert locate_disc(frame, prior, np.array([0.0, 0.0, 1.0]), 0.0232) is None, seed

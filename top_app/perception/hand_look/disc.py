@@ -29,6 +29,9 @@ MIN_SUPPORT = 0.45  # share of the outline that must show a radial edge
 #: around it by this many of the ring's standard deviations per channel (wood grain: under 2)
 MIN_CONTRAST = 3.0
 RADIUS_RANGE = (0.75, 1.3)  # of the expected radius in pixels
+#: the circle finder's edge threshold (Canny's upper one), then a softer one where that finds
+#: no circle near the estimate: the outline must still pass the support or contrast check
+CANNY_HIGH = (40, 28)
 OUTLINE_SAMPLES = 48
 MIN_EDGE = 2.0  # lightness change per pixel that counts as an edge (wood grain: about 1)
 
@@ -196,19 +199,22 @@ def locate_disc(
     window = fx * search_m / z0
     light = cv2.cvtColor(frame.rgb, cv2.COLOR_RGB2LAB)[..., 0]
     smooth = cv2.GaussianBlur(light, (5, 5), 1.5)
-    circles = cv2.HoughCircles(
-        smooth,
-        cv2.HOUGH_GRADIENT,
-        dp=1,
-        minDist=max(expected / 2, 3.0),
-        param1=40,
-        param2=8,
-        minRadius=max(int(RADIUS_RANGE[0] * expected), 2),
-        maxRadius=math.ceil(RADIUS_RANGE[1] * expected),
-    )
-    if circles is None:
-        return None
-    near = [c for c in circles[0] if math.hypot(c[0] - u0, c[1] - v0) <= window]
+    near: list[np.ndarray] = []
+    for canny in CANNY_HIGH:  # a smooth coin on wood has a faint outline: look again, softer
+        circles = cv2.HoughCircles(
+            smooth,
+            cv2.HOUGH_GRADIENT,
+            dp=1,
+            minDist=max(expected / 2, 3.0),
+            param1=canny,
+            param2=8,
+            minRadius=max(int(RADIUS_RANGE[0] * expected), 2),
+            maxRadius=math.ceil(RADIUS_RANGE[1] * expected),
+        )
+        if circles is not None:
+            near = [c for c in circles[0] if math.hypot(c[0] - u0, c[1] - v0) <= window]
+        if near:
+            break
     if not near:
         return None
     edges = _Edges(smooth)
