@@ -12,6 +12,7 @@ from worlds import UNDER_CUP, descend, lift_for, mission, over, smooth_move
 
 from top_app.cli import main
 from top_app.robot.types import MotionStatus
+from top_app.sim.person import STOW_AFTER_S
 
 TOP = 0.72
 
@@ -39,6 +40,10 @@ def test_the_person_takes_the_object_and_the_wrist_feels_the_pull(world):
     assert pulled.status is MotionStatus.STOPPED, "the wrist never felt the person's pull"
     r.set_suction(False)
     r.wait(3.0)
+    assert s.truth.location("card").kind == "handed_over"
+    # a moment later the card is put away, the hand free for a second handover; still theirs
+    r.wait(STOW_AFTER_S + 0.5)
+    assert s.person is not None and s.person.state.holding is None
     assert s.truth.location("card").kind == "handed_over"
 
 

@@ -3,13 +3,14 @@
 The handover person reaches for an object held on the suction cup within arm's reach, waits
 ``take_delay_s``, then pulls it towards themselves with a force that grows over one second to
 ``pull_force_n`` (the wrist sensor feels the pull grow, as with a real hand). Once it comes off
-the cup they hold it. A crossing person is a body that walks
-a straight line at a set time, for testing the robot's collision monitoring.
+the cup they hold it, and after ``STOW_AFTER_S`` put it away (off the stage), so that a second
+handover finds their hand free; what they were given stays theirs. A crossing person is a
+body that walks a straight line at a set time, for testing the robot's collision monitoring.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pybullet as p
@@ -22,6 +23,8 @@ REACH_M = 0.55
 HAND_HEIGHT_M = 1.0
 BODY_RADIUS_M = 0.18
 BODY_HEIGHT_M = 1.7
+STOW_AFTER_S = 3.0  # how long the person holds what they took before putting it away
+STOWED_AT = np.array([70.0, 70.0])  # where put-away objects lie (off the stage, one apart)
 
 
 def _person_body(sim: Simulation, xy: np.ndarray, rgba: list[float]) -> int:
@@ -46,6 +49,8 @@ class HandoverState:
     reaching_since: float | None = None
     holding: int | None = None  # body id of the object taken
     constraint: int | None = None
+    held_since: float | None = None
+    received: list[int] = field(default_factory=list)  # every object taken, put away or not
 
 
 class HandoverPerson:
@@ -99,9 +104,26 @@ class HandoverPerson:
         )
         self._last_pulled = body
 
+    def has(self, body: int) -> bool:
+        """Whether the person was given ``body`` (held now, or put away)."""
+        return body in self.state.received
+
+    def _stow(self) -> None:
+        """Put the held object away: the hand is free for the next one."""
+        st, c = self.state, self.sim.client
+        assert st.holding is not None and st.constraint is not None
+        p.removeConstraint(st.constraint, physicsClientId=c)
+        spot = STOWED_AT + np.array([len(st.received), 0.0])
+        p.resetBasePositionAndOrientation(
+            st.holding, [*spot, 0.05], [0, 0, 0, 1], physicsClientId=c
+        )
+        st.holding, st.constraint, st.held_since = None, None, None
+
     def _update(self, dt: float) -> None:
         """Once the pulled object is off the cup, take it: hold it and draw it to the hand."""
         st = self.state
+        if st.holding is not None and self.sim.clock.now() - (st.held_since or 0.0) > STOW_AFTER_S:
+            self._stow()
         pulled = getattr(self, "_last_pulled", None)
         self._last_pulled = None
         if st.holding is not None or pulled is None or self.cup.attached_body == pulled:
@@ -113,7 +135,8 @@ class HandoverPerson:
         towards[2] = 0.0
         grip = pos + 0.15 * towards / max(np.linalg.norm(towards), 1e-6)  # away from the cup
         base = np.array([*self.xy, BODY_HEIGHT_M / 2])
-        st.holding = pulled
+        st.holding, st.held_since = pulled, self.sim.clock.now()
+        st.received.append(pulled)
         st.constraint = p.createConstraint(
             self.body.id,
             -1,

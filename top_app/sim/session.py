@@ -71,6 +71,6 @@ def start_session(
             xy = np.array(at, dtype=float)
         person = HandoverPerson(sim, spec.world.person, xy, robot.cup)
     walkers = [CrossingPerson(sim, e, i) for i, e in enumerate(spec.world.events)]
-    holding = (lambda: person.state.holding) if person is not None else None
+    holding = person.has if person is not None else None
     truth = GroundTruth(sim, robot.cup, holding)
     return SimSession(sim, robot, truth, person, walkers)
