@@ -32,7 +32,6 @@ UNSTICK_M = 0.03  # after a collision stop, back the cup off this far before pla
 CLEAR_TRIES, CLEAR_WAIT_S = 5, 1.0  # folding waits this often, this long, for a clear path
 FOLD_LOOK_AHEAD_M, FOLD_LOOK_Z_M = 0.5, 0.5  # where the head looks before folding the arm
 BACK_AWAY_M = (0.1, 0.2, 0.3)  # the base backs off this far when the folded arm would collide
-MOVED_M = 0.15  # a base this far from where the scene was seen looks at the fold first
 FOLDED_TOLERANCE = 0.02  # rad or m: an arm this close to neutral counts as folded
 UNSTICK_BASE_M = 0.05  # a base found inside a table's padding backs off this far, unchecked
 
@@ -96,9 +95,7 @@ class NeutralWorker(MovingWorker):
             return MoveResult("succeeded", "already folded")
         for attempt in range(CLEAR_TRIES):
             if goal.refresh_scene or attempt > 0:
-                seen = self.scene.seen_from
-                moved = seen is None or np.linalg.norm(self.mover.q_now()[:2] - seen) > MOVED_M
-                self._look_at_the_fold(ctx) if moved else self.look()
+                self._look_at_the_fold(ctx)
             motion = self._fold(ctx)
             blocked = motion.status == "collision"  # seen in the way, or touched: wait, retry
             if not blocked or attempt == CLEAR_TRIES - 1:
@@ -111,7 +108,8 @@ class NeutralWorker(MovingWorker):
     def _look_at_the_fold(self, ctx: GoalContext) -> None:
         """Look where the folding arm will sweep, just in front of the base: after a reach
         across a table the base may stand beside a part of it (a corner) no earlier frame
-        showed, and the planning scene knows only what was seen."""
+        showed, and the find's frame, aimed at the target, may have left out a bottle beside
+        the base the fold would sweep through; the planning scene knows only what was seen."""
         q = self.mover.q_now()
         c, s = math.cos(q[2]), math.sin(q[2])
         ahead = FOLD_LOOK_AHEAD_M
