@@ -31,10 +31,12 @@ SEE_IN_M, MAX_STEP_BACK_M = 0.15, 0.3
 #: the sight line under the edge passes below the top's underside, this far under its face
 #: (a guess: the robot sees the face, never the edge's thickness; the simulator's are 3 cm)
 TOP_THICKNESS_M = 0.05
-#: nearer than this to the edge, the robot's own hand and base hide the floor just under it
-#: from the head camera, which then looks nearly straight down (a pick 0.28 m off a 0.7 m
-#: counter saw the knee space only from 5 cm under the edge on)
-NEAR_BASE_M = 0.30
+#: the base's own front (its bumper 0.23 m out, the base 0.29 m high) hides the floor just
+#: under the edge from a head that looks down past it: the sight line from the head over the
+#: bumper must reach the floor before the edge, with ``FLOOR_MARGIN_M`` to spare (a pick
+#: 0.30 m off a 0.78 m counter, the head 8 cm ahead of the base's centre, saw the knee space
+#: only from 5 cm under the edge on)
+BASE_FRONT_M, BASE_TOP_M, FLOOR_MARGIN_M = 0.23, 0.30, 0.06
 
 
 @dataclass(frozen=True)
@@ -69,7 +71,11 @@ def step_back(table: TablePlane, eye: np.ndarray, base_xy: np.ndarray) -> float:
     if room <= 0 or above <= 0:
         return 0.0
     far = SEE_IN_M * above / room - footprint_distance(table, eye[:2])
-    near = NEAR_BASE_M - footprint_distance(table, base_xy)
+    base_gap = footprint_distance(table, base_xy)
+    ahead = base_gap - footprint_distance(table, eye[:2])  # the head ahead of the base's centre
+    h = float(eye[2])
+    floor_seen_from = (BASE_FRONT_M * h - BASE_TOP_M * ahead) / (h - BASE_TOP_M)
+    near = floor_seen_from + FLOOR_MARGIN_M - base_gap
     return float(np.clip(max(far, near), 0.0, MAX_STEP_BACK_M))
 
 

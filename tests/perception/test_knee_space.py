@@ -117,3 +117,31 @@ def test_from_close_by_the_look_sees_only_a_sliver_under_the_edge_until_it_steps
     assert 0.03 < back < 0.15
     _, _, stepped = _look_under_from(tmp_path / "back.yaml", 0.25 + back)
     assert all(_free(stepped, 0.25 + back + d, 0.0) for d in (0.01, 0.05, 0.1, 0.14))
+
+
+def test_a_head_looking_down_past_the_bases_front_asks_for_a_step_back():
+    """The base's front hides the floor just under an edge 0.30 m off from a head 8 cm ahead
+    of the base's centre, 0.95 m up (a 0.78 m counter in a wild layout), not from one 23 cm
+    ahead: only the first asks to step back, a few centimetres."""
+    size, height = np.array([0.85, 1.6]), 0.78
+    centre = np.array([0.30 + size[0] / 2, 0.0, height])
+    hull = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * size / 2
+    counter = TablePlane(UP, height, plane_frame(UP, centre), size, hull, 1000, 0.0)
+    behind = step_back(counter, np.array([0.08, 0.0, 0.95]), np.zeros(2))
+    ahead = step_back(counter, np.array([0.23, 0.0, 0.95]), np.zeros(2))
+    assert 0.03 < behind < 0.12
+    assert ahead < 0.02  # only the sight line over the edge asks a little of it
+
+
+def test_the_rim_cells_are_free_where_the_cells_inside_them_are(looks):
+    """The rays that cross the lowest levels at the very rim end on the floor right under it,
+    which the base's own front often hides: a rim cell counts free where the one inside is
+    (the legs, further in, keep theirs occupied)."""
+    _, carved = looks
+    inside = knee_space.cell_keys(np.array([[EDGE_X + d, y] for d in np.arange(0.015, 0.1, 0.005)
+                                            for y in np.arange(-0.3, 0.3, 0.005)]))  # fmt: skip
+    rim_hidden = replace(carved, knee=np.intersect1d(carved.knee, np.unique(inside)))
+    assert not _free(rim_hidden, EDGE_X + 0.01, 0.0)  # the carving never saw the rim
+    boxes = table_boxes(rim_hidden)
+    assert not _inside(boxes, [EDGE_X + 0.01, 0.0, 0.15])  # yet the base may reach over it
+    assert _inside(boxes, [EDGE_X + 0.01, LEG_Y, 0.15])  # but not where a leg stands inside

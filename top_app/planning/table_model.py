@@ -90,6 +90,14 @@ def _under(table: TablePlane, top: float) -> list[Box]:
         pu, pv = uu + du * step[0], vv + dv * step[1]
         xy = np.column_stack([(c * pu - s * pv).ravel(), (s * pu + c * pv).ravel()]) + centre
         free &= free_at(table.knee, xy).reshape(uu.shape)
+    # the cells along the rim itself: the rays that cross their lowest levels end on the floor
+    # right at the edge, which the base's own front often hides; a rim cell is free where the
+    # one inside it is (a leg stands further in, and keeps both occupied)
+    if min(n) > 2:
+        free[0, :] |= free[1, :]
+        free[-1, :] |= free[-2, :]
+        free[:, 0] |= free[:, 1]
+        free[:, -1] |= free[:, -2]
     rects: list[tuple[int, int, int, int]] = []  # row from, row to, column from, column to
     open_runs: dict[tuple[int, int], int] = {}
     for i in range(n[0] + 1):
