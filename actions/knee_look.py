@@ -28,9 +28,11 @@ MIN_CLEARANCE_M = 0.05
 #: the look should show the knee space this far in under the edge, the base stepping back
 #: up to ``MAX_STEP_BACK_M`` for it (from close by, the top hides all but a sliver under it)
 SEE_IN_M, MAX_STEP_BACK_M = 0.15, 0.3
-#: the sight line under the edge passes below the top's underside, this far under its face
-#: (a guess: the robot sees the face, never the edge's thickness; the simulator's are 3 cm)
-TOP_THICKNESS_M = 0.05
+#: the sight line under the edge passes below the top's underside, this far under its face:
+#: the robot sees the face, never the edge's thickness (the simulator's are 3 cm); counting
+#: 5 cm of it made a low coffee table's look step back 0.3 m, and the pick from that deeper
+#: knee space touched the table, so the face's height is used as it is
+TOP_THICKNESS_M = 0.0
 #: the base's own front (its bumper 0.23 m out, the base 0.29 m high) hides the floor just
 #: under the edge from a head that looks down past it: the sight line from the head over the
 #: bumper must reach the floor before the edge, with ``FLOOR_MARGIN_M`` to spare (a pick
