@@ -136,13 +136,18 @@ def test_on_the_tilted_table_the_approach_follows_its_normal(scene):
 CARD_DESK = {"name": "desk", "x": 0.60, "y": 0.0, "size": [0.4, 0.8, 0.72]}
 
 
-def test_lay_down_drags_the_card_off_into_the_box(scene):
+def _card_at_the_drop(scene):
+    """The card picked, the arm folded, the base at the drop point; and the box's model."""
     s = scene([CARD])
     assert s.run(s.tools.pick, pick_goal(s.find())).sucked
     assert s.run(s.tools.neutral, NeutralGoal()).outcome == "succeeded"
     drive(s, "drop")
     box = s.session.sim.bodies["storage_box"].spec
-    model = StorageBoxModel(tuple(box.size), box.marker_id, box.marker_side())
+    return s, StorageBoxModel(tuple(box.size), box.marker_id, box.marker_side())
+
+
+def test_lay_down_drags_the_card_off_into_the_box(scene):
+    s, model = _card_at_the_drop(scene)
     placed = s.run(s.tools.lay_down, LayDownGoal(model))
     assert placed.outcome == "placed", placed.summary()
     assert placed.released_after_m is not None  # the residual vacuum held until the drag
@@ -154,12 +159,7 @@ def test_lay_down_drags_the_card_off_into_the_box(scene):
 def test_a_fault_in_the_rise_after_the_release_still_counts_as_placed(scene):
     """The controllers fail as the arm rises out of the box, the card already off the cup
     inside it: the card is placed (a retry would find nothing held and fail the task)."""
-    s = scene([CARD])
-    assert s.run(s.tools.pick, pick_goal(s.find())).sucked
-    assert s.run(s.tools.neutral, NeutralGoal()).outcome == "succeeded"
-    drive(s, "drop")
-    box = s.session.sim.bodies["storage_box"].spec
-    model = StorageBoxModel(tuple(box.size), box.marker_id, box.marker_side())
+    s, model = _card_at_the_drop(scene)
     mover = s.tools.lay_down.mover
     straight = mover.straight
 
