@@ -28,11 +28,9 @@ MIN_CLEARANCE_M = 0.05
 #: the look should show the knee space this far in under the edge, the base stepping back
 #: up to ``MAX_STEP_BACK_M`` for it (from close by, the top hides all but a sliver under it)
 SEE_IN_M, MAX_STEP_BACK_M = 0.15, 0.3
-#: the sight line under the edge passes below the top's underside, this far under its face:
-#: the robot sees the face, never the edge's thickness (the simulator's are 3 cm); counting
-#: 5 cm of it made a low coffee table's look step back 0.3 m, and the pick from that deeper
-#: knee space touched the table, so the face's height is used as it is
-TOP_THICKNESS_M = 0.0
+#: the sight line under the edge is taken to pass at the top's face: the robot never sees the
+#: edge's thickness, and counting 5 cm of it made a low coffee table's look step back 0.3 m
+#: (the pick from that deeper knee space touched the table)
 #: the base's own front (its bumper 0.23 m out, the base 0.29 m high) hides the floor just
 #: under the edge from a head that looks down past it: the sight line from the head over the
 #: bumper must reach the floor before the edge, with ``FLOOR_MARGIN_M`` to spare (a pick
@@ -67,9 +65,9 @@ def step_back(table: TablePlane, eye: np.ndarray, base_xy: np.ndarray) -> float:
     head camera, map) under the nearest edge shows the knee space from the edge to
     ``SEE_IN_M`` in: the sight line over the edge comes down to the knee space's top that
     far under it, and the base's own front no longer hides the floor at the edge."""
-    underside = float(table.corners()[:, 2].min()) - TOP_THICKNESS_M
-    above = float(eye[2]) - underside
-    room = underside - knee_space.KNEE_TOP_M
+    top = float(table.corners()[:, 2].min())
+    above = float(eye[2]) - top
+    room = top - knee_space.KNEE_TOP_M
     if room <= 0 or above <= 0:
         return 0.0
     far = SEE_IN_M * above / room - footprint_distance(table, eye[:2])

@@ -21,7 +21,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from actions.grasps import Grasp
-from actions.knee_look import worth_a_look
+from actions.knee_look import BASE_FRONT_M, worth_a_look
 from top_app.perception.table_plane import TablePlane
 from top_app.planning.collision import CollisionWorld
 from top_app.planning.kinematics import solve_cup_pose
@@ -34,9 +34,10 @@ GRASPS = 4  # the cheapest grasps tried
 TRAVEL_M = 2.5  # how far from where it stands the base may be
 MIN_M = 0.3  # nearer than this is no other standpoint
 BACK_M, BACK_MAX_M = 0.1, 0.6  # backed off this much, and further while under a top
-BASE_CLEAR_M = 0.26  # the base's reach (its bumper 0.23 m out), the padding and a margin
+BASE_CLEAR_M = BASE_FRONT_M + 0.03  # the base's reach (its bumper), the padding and a margin
 #: how far under the target table's edge the base may reach in the IK (a guess the knee look
-#: will check: a chair's knee space is deeper than this)
+#: will check: a chair's knee space is deeper than this); small enough that the base's torso
+#: column, part of its link, stays outside the edge
 KNEE_GUESS_M = 0.12
 ALL_ROUND_DEG = tuple(float(a) for a in range(-180, 180, 30))
 

@@ -28,9 +28,9 @@ class Location:
 
 
 class GroundTruth:
-    def __init__(self, sim: Simulation, cup: SuctionCup, person_holding=None) -> None:
+    def __init__(self, sim: Simulation, cup: SuctionCup, person_has=None) -> None:
         self.sim, self.cup = sim, cup
-        self._person_holding = person_holding  # callable(body id) -> whether the person has it
+        self._person_has = person_has  # callable(body id) -> whether the person has it
         self.initial = {b.name: self.pose(b.name) for b in sim.objects()}
         self.contacts: dict[str, float] = {}  # robot contact with non-target bodies: max force
         self._ignore: set[int] = set()
@@ -90,7 +90,7 @@ class GroundTruth:
         body = self.sim.bodies[name]
         if self.cup.attached_body == body.id:
             return Location("on_cup")
-        if self._person_holding is not None and self._person_holding(body.id):
+        if self._person_has is not None and self._person_has(body.id):
             return Location("handed_over")
         pos = self.pose(name)[0]
         box = self.sim.bodies.get("storage_box")

@@ -71,6 +71,5 @@ def start_session(
             xy = np.array(at, dtype=float)
         person = HandoverPerson(sim, spec.world.person, xy, robot.cup)
     walkers = [CrossingPerson(sim, e, i) for i, e in enumerate(spec.world.events)]
-    holding = person.has if person is not None else None
-    truth = GroundTruth(sim, robot.cup, holding)
+    truth = GroundTruth(sim, robot.cup, person.has if person is not None else None)
     return SimSession(sim, robot, truth, person, walkers)
