@@ -9,7 +9,8 @@ from states.context import TaskRun, TopContext
 
 
 class PickObject(TopState):
-    """picked | no_plan (both grasp yaws failed: next viewpoint) | not_there (the hand camera
+    """picked (also when a stop in the lift left the object sealed on the cup) | no_plan
+    (both grasp yaws failed: next viewpoint) | not_there (the hand camera
     saw no such object under the hover: back to the viewpoint, find again passing over that
     place) | collision (a collision stop or a controller fault: go to neutral and pick again)
     | failed (too many retries)."""
@@ -46,6 +47,12 @@ class PickObject(TopState):
             run.misses.append("not_there")
             run.failure = f"not_there: {result.reason}"
             return "not_there"
+        if result.sucked and self.ctx.tools.robot.suction().sucked:
+            # the stop came after the seal (in the lift): the object is on the cup, and a
+            # pick again would press a second object onto it; the pressure check and the
+            # fold take it from here
+            self.ctx.note(self.label, {"held_after": result.outcome, "reason": result.reason})
+            return "picked"
         if run.pick_retries >= self.ctx.bounds.pick_retries:
             return run.fail(f"{result.outcome}: {result.reason} (after {run.pick_retries} retries)")
         run.pick_retries += 1

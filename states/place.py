@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Any
 
 from actions.drive import BaseGoal
 from actions.handover import HandoverGoal
@@ -16,7 +18,26 @@ from top_app.robot.types import Pose2D
 SEARCH_TURNS = (math.pi / 2, -math.pi / 2, math.pi)
 
 
-class LayDown(TopState):
+class _Placing(TopState):
+    """What lay-down and handover share: the thesis's answer to a controller fault or a
+    collision stop on the way (neutral, and the same goal again), bounded by
+    ``bounds.pick_retries`` and only while the object is still on the cup."""
+
+    def after_faults(self, run: TaskRun, result: Any, again: Callable[[], Any]) -> Any:
+        run.planning_wall_s += result.planning_wall_s
+        for _ in range(self.ctx.bounds.pick_retries):
+            if result.outcome not in ("aborted", "collision"):
+                break
+            if not self.ctx.tools.robot.suction().sucked:
+                break  # nothing left to place: the failure stands
+            self.ctx.note(self.label, {"retry": result.outcome, "reason": result.reason})
+            self.call(self.ctx.tools.neutral, NeutralGoal())
+            result = again()
+            run.planning_wall_s += result.planning_wall_s
+        return result
+
+
+class LayDown(_Placing):
     """placed | failed.
 
     The box is looked for where the drop point looks (its gaze); when neither its marker nor
@@ -40,22 +61,12 @@ class LayDown(TopState):
             moved = self.call(self.ctx.tools.base, BaseGoal(pose, f"box search {k + 1}"))
             if moved.outcome == "succeeded":
                 result = self.call(self.ctx.tools.lay_down, goal)
-        for _ in range(self.ctx.bounds.pick_retries):
-            if result.outcome not in ("aborted", "collision"):
-                break
-            # the thesis's answer to a controller fault or a stop: neutral, and again
-            self.ctx.note(self.label, {"retry": result.outcome, "reason": result.reason})
-            self.fold_arm()
-            result = self.call(self.ctx.tools.lay_down, goal)
-        run.planning_wall_s += result.planning_wall_s
+        result = self.after_faults(run, result, lambda: self.call(self.ctx.tools.lay_down, goal))
         run.place = result.summary()
         self.ctx.note(self.label, result.summary(), result)
         if result.outcome != "placed":
             return run.fail(f"lay_down: {result.outcome} ({result.reason})")
         return "placed"
-
-    def fold_arm(self) -> None:
-        self.call(self.ctx.tools.neutral, NeutralGoal())
 
     def _expected(self) -> tuple[float, float] | None:
         """Where the drop point looks: the robot's idea of where its box stands."""
@@ -78,8 +89,9 @@ class LayDown(TopState):
         return out
 
 
-class Handover(TopState):
-    """handed_over | failed (nobody took it within the timeout, or the arm could not get there)."""
+class Handover(_Placing):
+    """handed_over | failed (nobody took it within the timeout, or the arm could not get
+    there, also after folding and trying again on a fault)."""
 
     def __init__(self, ctx: TopContext) -> None:
         super().__init__(ctx, ("handed_over", "failed"))
@@ -87,7 +99,7 @@ class Handover(TopState):
     def step(self, run: TaskRun) -> str:
         goal = HandoverGoal(timeout_s=self.ctx.bounds.handover_timeout_s)
         result = self.call(self.ctx.tools.handover, goal)
-        run.planning_wall_s += result.planning_wall_s
+        result = self.after_faults(run, result, lambda: self.call(self.ctx.tools.handover, goal))
         run.place = result.summary()
         self.ctx.note(self.label, result.summary(), result)
         if result.outcome != "handed_over":

@@ -1,0 +1,50 @@
+"""Pick_Object's answer to each pick outcome, with scripted workers."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+from scripted import Scripted, StubRobot, context, execute, outcome
+
+from states.context import TaskRun
+from states.pick import PickObject
+
+
+def found_run() -> TaskRun:
+    run = TaskRun("card", then="lay_down")
+    estimate = SimpleNamespace(position=np.array([1.0, 0.2, 0.72]))
+    run.find = SimpleNamespace(estimate=estimate, frame=object(), detection=None, table=None)
+    return run
+
+
+def test_stop_in_the_lift_with_the_object_sealed_goes_on_to_the_pressure_check() -> None:
+    pick = Scripted("pick", outcome("aborted", reason="controller fault", sucked=True))
+    ctx = context(StubRobot(sucked=True), pick=pick)
+    run = found_run()
+    assert execute(PickObject(ctx), run) == "picked"
+    assert run.pick_retries == 0 and len(pick.goals) == 1
+
+
+def test_stop_before_the_seal_is_a_retry_after_neutral() -> None:
+    pick = Scripted("pick", outcome("collision", reason="stopped", sucked=False))
+    ctx = context(StubRobot(sucked=False), pick=pick)
+    run = found_run()
+    assert execute(PickObject(ctx), run) == "collision"
+    assert run.pick_retries == 1 and run.failure == "collision: stopped"
+
+
+def test_seal_lost_in_the_stop_is_a_retry_too() -> None:
+    """The worker sealed, but the stop shook the object off: nothing on the cup now."""
+    pick = Scripted("pick", outcome("aborted", reason="fault", sucked=True))
+    ctx = context(StubRobot(sucked=False), pick=pick)
+    assert execute(PickObject(ctx), found_run()) == "collision"
+
+
+def test_no_plan_hands_the_suggested_standpoint_to_the_machine() -> None:
+    stand = SimpleNamespace(x=0.3, y=0.4, yaw=1.0)
+    pick = Scripted("pick", outcome("no_plan", reason="no_ik", standpoint=stand))
+    ctx = context(StubRobot(), pick=pick)
+    run = found_run()
+    assert execute(PickObject(ctx), run) == "no_plan"
+    assert run.standpoints == [(stand, (1.0, 0.2, 0.72))]
