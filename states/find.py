@@ -23,7 +23,8 @@ class FindObject(TopState):
         run.find = result
         self.ctx.note(self.label, result.summary(), result)
         if not result.found:
-            run.failure = "not_found"
+            seen = f" (saw {', '.join(result.instead)})" if result.instead else ""
+            run.failure = f"not_found{seen}"  # what was seen instead tells a confusion
             if result.standpoint is not None and result.unseen_at is not None:
                 at = tuple(float(v) for v in result.unseen_at)
                 run.standpoints.append((result.standpoint, at))  # to see the rest of the top

@@ -57,11 +57,8 @@ class MoveToNextViewpoint(_Driving):
             return self._standpoint(run)
         views = self.ctx.map.viewpoints
         if run.next_viewpoint >= len(views) or run.blocked >= self.ctx.bounds.blocked_viewpoints:
-            if run.failure is None:
-                seen = run.find is not None and run.find.instead
-                run.failure = "not_found" + (
-                    f" (saw {', '.join(run.find.instead)})" if seen else ""
-                )
+            if run.failure is None:  # no viewpoint was ever reached
+                run.failure = "not_found: no viewpoint reached"
             return "none_left"
         name = views[run.next_viewpoint]
         run.next_viewpoint += 1
