@@ -18,7 +18,8 @@ $(STAMP): pyproject.toml
 	@$(PY) -c "import top_app, states, actions, torch; assert torch.__version__.startswith('2.13.0')"
 	@touch $(STAMP)
 
-test: setup
+# lint first: it takes a second, and CI (which runs `make test`) checks it too
+test: lint
 	$(PY) -m pytest
 
 demo: setup
