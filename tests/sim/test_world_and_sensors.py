@@ -129,6 +129,35 @@ def test_the_tilted_table_tilts_what_lies_on_it(world):
     assert s.truth.location("card").kind == "on_table"
 
 
+@pytest.mark.parametrize("axis", ["x", "y"])
+def test_a_tilted_table_stands_on_upright_legs_inside_its_footprint(axis):
+    """A lectern's frame is vertical: its legs reach the floor straight down from under the
+    top's corners, so nothing of the table reaches out beyond the top seen from above (the
+    robot's planner assumes as much; legs leaning with the top stuck out 9 cm)."""
+    from itertools import product
+
+    from top_app.missions.schema import TableSpec
+    from top_app.sim.world_builder import table_parts, table_top_frame
+
+    size = (0.5, 1.5, 0.7)
+    spec = TableSpec(name="desk", x=0.0, y=0.0, size=size, tilt_deg=9, tilt_axis=axis)
+    frame = table_top_frame(spec)
+    top, *legs = table_parts(spec)  # the boxes the simulated table is built of
+    signs = np.array(list(product((-1, 1), repeat=3)))
+
+    def corners(part):
+        centre, half, turn = part
+        return frame.apply(centre + turn.apply(signs * half))
+
+    reach = np.abs(corners(top)[:, :2]).max(axis=0) + 1e-9
+    for leg in legs:
+        points = corners(leg)
+        assert np.all(np.abs(points[:, :2]) <= reach)  # inside the top's footprint
+        assert points[:, 2].min() == pytest.approx(0.0, abs=1e-9)  # on the floor, not below
+        axis_world = (frame.rotation * leg[2]).apply([0.0, 0.0, 1.0])
+        assert axis_world == pytest.approx([0.0, 0.0, 1.0])
+
+
 @pytest.mark.parametrize(
     ("change", "key", "words"),
     [

@@ -35,9 +35,8 @@ from top_app.missions.checks import object_names
 from top_app.missions.schema import MissionSpec
 from top_app.planning.collision import CollisionWorld
 from top_app.planning.kinematics import solve_cup_pose
-from top_app.planning.robot_model import CONTROLLED
+from top_app.robot.description import ARM_LIFT, CONTROLLED, HEAD_CAMERA_LINK, NEUTRAL
 from top_app.sim.object_catalog import object_type
-from top_app.sim.sim_robot import NEUTRAL
 from top_app.sim.world_builder import storage_box_parts, table_parts, table_top_frame
 
 REACH_FROM_VIEW_M = 2.0
@@ -48,7 +47,6 @@ HAND_YAWS_DEG = (0.0, 60.0, 120.0)  # and each turned by half a turn
 #: about 0.55 m from the base's centre, whose footprint (0.21 m) stays off the table
 BEYOND_REACH_M = 0.40
 OFF_CENTRE = 1 / 3  # grasp points up to this fraction of the way to a side
-CAMERA_LINK = "head_rgbd_sensor_link"
 
 
 @dataclass
@@ -91,16 +89,16 @@ class _TrueWorld:
         self.names = object_names(spec)
         for t in spec.world.tables:
             frame = table_top_frame(t)
-            for k, (centre, half) in enumerate(table_parts(t)):
+            for k, (centre, half, turn) in enumerate(table_parts(t)):
                 self.world.add_box(
-                    f"{t.name}#{k}", frame.apply(centre), half, frame.rotation.as_quat()
+                    f"{t.name}#{k}", frame.apply(centre), half, (frame.rotation * turn).as_quat()
                 )
         box = spec.world.storage_box
         if box is not None:
             frame, parts = storage_box_parts(box)
-            for k, (centre, half) in enumerate(parts):
+            for k, (centre, half, turn) in enumerate(parts):
                 self.world.add_box(
-                    f"storage_box#{k}", frame.apply(centre), half, frame.rotation.as_quat()
+                    f"storage_box#{k}", frame.apply(centre), half, (frame.rotation * turn).as_quat()
                 )
         for i, o in enumerate(spec.world.objects):
             if o.at is None or o.on not in {t.name for t in spec.world.tables}:
@@ -152,13 +150,13 @@ class _TrueWorld:
         """A clear line from the head camera at some viewpoint, the torso down or raised
         all the way (a high counter is seen from above), to ``point``."""
         w = self.world
-        lift = CONTROLLED.index("arm_lift_joint")
+        lift = CONTROLLED.index(ARM_LIFT)
         for view in views:
             for raised in (0.0, float(w.limits.upper[lift])):
                 q = self.at_waypoint(view)
                 q[lift] = raised
                 w.set_configuration(q)
-                eye, _ = w.link_pose(CAMERA_LINK)
+                eye, _ = w.link_pose(HEAD_CAMERA_LINK)
                 if np.linalg.norm(point - eye) > SIGHT_M:
                     continue
                 hit = p.rayTest(eye.tolist(), point.tolist(), physicsClientId=w.client)[0]

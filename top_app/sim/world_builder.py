@@ -56,23 +56,28 @@ def table_top_frame(t: TableSpec) -> Frame:
     return Frame(np.array([t.x, t.y, t.size[2]]), rotation)
 
 
-def _static_compound(
-    sim: Simulation, boxes: list[tuple[np.ndarray, np.ndarray]], frame: Frame, rgba: list[float]
-) -> int:
-    """A static body made of boxes given as (centre, half extents) in ``frame``."""
+#: (centre, half extents, orientation) boxes in a frame
+Parts = list[tuple[np.ndarray, np.ndarray, Rotation]]
+
+
+def _static_compound(sim: Simulation, boxes: Parts, frame: Frame, rgba: list[float]) -> int:
+    """A static body made of boxes given as (centre, half extents, orientation) in ``frame``."""
     c = sim.client
     centres = [b[0].tolist() for b in boxes]
     halves = [b[1].tolist() for b in boxes]
+    turns = [b[2].as_quat().tolist() for b in boxes]
     col = p.createCollisionShapeArray(
         [p.GEOM_BOX] * len(boxes),
         halfExtents=halves,
         collisionFramePositions=centres,
+        collisionFrameOrientations=turns,
         physicsClientId=c,
     )
     vis = p.createVisualShapeArray(
         [p.GEOM_BOX] * len(boxes),
         halfExtents=halves,
         visualFramePositions=centres,
+        visualFrameOrientations=turns,
         rgbaColors=[rgba] * len(boxes),
         physicsClientId=c,
     )
@@ -81,31 +86,39 @@ def _static_compound(
     )
 
 
-Parts = list[tuple[np.ndarray, np.ndarray]]  # (centre, half extents) boxes in a frame
+LEG_INSET_M, LEG_HALF_M = 0.04, 0.02  # legs stand this far in from the top's corners; their size
 
 
 def table_parts(t: TableSpec) -> Parts:
-    """The table's boxes in its top frame (:func:`table_top_frame`): the top, then four legs."""
-    length, width, height = t.size
+    """The table's boxes in its top frame (:func:`table_top_frame`): the top, then four legs.
+
+    Legs stand upright on the floor, whatever the top's tilt (a lectern's or a drafting
+    table's frame is vertical; legs leaning with the top would put their feet up to 10 cm
+    outside its footprint, under the floor on one side and above it on the other)."""
+    length, width, _ = t.size
+    level = Rotation.identity()
     top = (
         np.array([0, 0, -TABLE_TOP_THICKNESS / 2]),
         np.array([length / 2, width / 2, TABLE_TOP_THICKNESS / 2]),
+        level,
     )
-    leg_h = height - TABLE_TOP_THICKNESS
-    legs = [
-        (
-            np.array(
-                [
-                    sx * (length / 2 - 0.04),
-                    sy * (width / 2 - 0.04),
-                    -TABLE_TOP_THICKNESS - leg_h / 2,
-                ]
-            ),
-            np.array([0.02, 0.02, leg_h / 2]),
-        )
-        for sx in (-1, 1)
-        for sy in (-1, 1)
-    ]
+    frame = table_top_frame(t)
+    upright = Rotation.from_euler(t.tilt_axis, t.tilt_deg, degrees=True).inv()
+    legs = []
+    for sx in (-1, 1):
+        for sy in (-1, 1):
+            corner = [sx * (length / 2 - LEG_INSET_M), sy * (width / 2 - LEG_INSET_M)]
+            # the leg's top is the top's underside at its corner; it drops straight down
+            under = frame.apply(np.array([*corner, -TABLE_TOP_THICKNESS]))
+            z = float(under[2])
+            centre = under - np.array([0.0, 0.0, z / 2])
+            legs.append(
+                (
+                    frame.rotation.inv().apply(centre - frame.position),
+                    np.array([LEG_HALF_M, LEG_HALF_M, z / 2]),
+                    upright,
+                )
+            )
     return [top, *legs]
 
 
@@ -127,12 +140,13 @@ def storage_box_parts(b: StorageBoxSpec) -> tuple[Frame, Parts]:
     lx, ly, h = b.size
     frame = Frame(np.array([b.x, b.y, 0.0]), Rotation.from_euler("z", b.yaw_deg, degrees=True))
     half = np.array([lx / 2, ly / 2, h / 2])
+    level = Rotation.identity()
     parts = [
-        (np.array([0, 0, WALL / 2]), np.array([half[0], half[1], WALL / 2])),
-        (np.array([half[0] - WALL / 2, 0, h / 2]), np.array([WALL / 2, half[1], half[2]])),
-        (np.array([-half[0] + WALL / 2, 0, h / 2]), np.array([WALL / 2, half[1], half[2]])),
-        (np.array([0, half[1] - WALL / 2, h / 2]), np.array([half[0], WALL / 2, half[2]])),
-        (np.array([0, -half[1] + WALL / 2, h / 2]), np.array([half[0], WALL / 2, half[2]])),
+        (np.array([0, 0, WALL / 2]), np.array([half[0], half[1], WALL / 2]), level),
+        (np.array([half[0] - WALL / 2, 0, h / 2]), np.array([WALL / 2, half[1], half[2]]), level),
+        (np.array([-half[0] + WALL / 2, 0, h / 2]), np.array([WALL / 2, half[1], half[2]]), level),
+        (np.array([0, half[1] - WALL / 2, h / 2]), np.array([half[0], WALL / 2, half[2]]), level),
+        (np.array([0, -half[1] + WALL / 2, h / 2]), np.array([half[0], WALL / 2, half[2]]), level),
     ]
     return frame, parts
 
