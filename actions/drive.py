@@ -32,9 +32,10 @@ from actions.worker import GoalContext
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
 from top_app.planning.planner import motion_free, plan
-from top_app.planning.robot_model import MOVING, wrap_near
+from top_app.planning.robot_model import wrap_near
 from top_app.planning.scene import HIDDEN
 from top_app.planning.timing import time_path
+from top_app.robot.description import MOVING
 from top_app.robot.types import Pose2D
 
 DRIVE_PLAN_S = 3.0  # planning budget of a drive around a table (a long way, a big space)

@@ -28,6 +28,7 @@ from top_app.perception.detector.infer import Detection
 from top_app.perception.localize import FOOTPRINT, ObjectEstimate, localize
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.table_plane import TablePlane, find_table
+from top_app.robot.description import ARM_LIFT, HEAD_PAN, HEAD_TILT
 from top_app.robot.interface import Robot
 from top_app.robot.types import CameraFrame, Pose2D
 
@@ -271,12 +272,12 @@ class FindWorker(Worker[FindGoal, FindResult]):
             along = float(axis @ normal)
             aim = eye + axis * float((point - eye) @ normal) / along if along < -1e-3 else point
         height = float((eye - point) @ normal)
-        lift = self.robot.joint_state()["arm_lift_joint"]
+        lift = self.robot.joint_state()[ARM_LIFT]
         want = min(LIFT_MAX_M, lift + 2.0 * (MIN_VIEW_HEIGHT_M - height))
         if height >= MIN_VIEW_HEIGHT_M or want - lift < 0.02:
             return False
         ctx.feedback({"phase": "raise torso", "above_top_m": round(height, 3), "lift": want})
-        self.robot.move_joints({"arm_lift_joint": want}, cancel=ctx.cancel_event)
+        self.robot.move_joints({ARM_LIFT: want}, cancel=ctx.cancel_event)
         self.robot.gaze_at(aim, cancel=ctx.cancel_event)
         return True
 
@@ -311,12 +312,12 @@ class FindWorker(Worker[FindGoal, FindResult]):
             frame = self.robot.head_rgbd()
             table = None if frame.dropped else find_table(frame)
         js = self.robot.joint_state()
-        pan, tilt = js["head_pan_joint"], js["head_tilt_joint"]
+        pan, tilt = js[HEAD_PAN], js[HEAD_TILT]
         cover = TopCoverage.start(frame, table) if goal.cover else None
         yield frame, cover
         for k in range(1, goal.looks):
             ctx.check_cancel()
-            head = {"head_pan_joint": pan, "head_tilt_joint": tilt - goal.look_down_rad * k}
+            head = {HEAD_PAN: pan, HEAD_TILT: tilt - goal.look_down_rad * k}
             self.robot.move_joints(head, cancel=ctx.cancel_event)
             frame = self.robot.head_rgbd()
             if cover is not None:
@@ -325,7 +326,7 @@ class FindWorker(Worker[FindGoal, FindResult]):
         if cover is None:
             for d in goal.sweep_rad:
                 ctx.check_cancel()
-                head = {"head_pan_joint": pan + d, "head_tilt_joint": tilt}
+                head = {HEAD_PAN: pan + d, HEAD_TILT: tilt}
                 self.robot.move_joints(head, cancel=ctx.cancel_event)
                 yield self.robot.head_rgbd(), None
             return

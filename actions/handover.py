@@ -18,7 +18,7 @@ from actions.moves import neutral_configuration
 from actions.worker import GoalContext
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
-from top_app.planning.robot_model import CUP_LINK
+from top_app.robot.description import CUP_LINK
 from top_app.robot.interface import Robot
 
 #: where the cup is held out, in the base frame: ahead, at a person's hand height, facing them

@@ -22,6 +22,7 @@ from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
 from top_app.planning.cartesian import back_off, descend, move_cup
 from top_app.planning.scene import BOX, HeldObject, StorageBoxModel
+from top_app.robot.description import CUP_LINK, HEAD_PAN, HEAD_TILT
 from top_app.robot.interface import Robot
 from top_app.robot.types import CameraFrame, Pose
 
@@ -83,15 +84,15 @@ class LayDownWorker(MovingWorker):
         if goal.expected is not None:
             x, y = goal.expected
             self.robot.gaze_at(np.array([x, y, goal.box.size[2]]), cancel=ctx.cancel_event)
-        tilt = self.robot.joint_state()["head_tilt_joint"]
-        pan0 = self.robot.joint_state()["head_pan_joint"]
+        tilt = self.robot.joint_state()[HEAD_TILT]
+        pan0 = self.robot.joint_state()[HEAD_PAN]
         shaped: tuple[Pose, CameraFrame, str] | None = None
         near = None if goal.expected is None else np.array(goal.expected, float)
         for pan in goal.search_pan_rad:
             ctx.check_cancel()
             if pan:
                 self.robot.move_joints(
-                    {"head_pan_joint": pan0 + pan, "head_tilt_joint": tilt},
+                    {HEAD_PAN: pan0 + pan, HEAD_TILT: tilt},
                     cancel=ctx.cancel_event,
                 )
             frame = self.robot.head_rgbd()
@@ -149,7 +150,7 @@ class LayDownWorker(MovingWorker):
             self._scrape_on_rim(goal, pose, -along, f"{BOX}#2", held, result, ctx)
         if robot.suction().sucked:
             result.outcome, result.reason = "still_attached", "the pressure sensor still reads true"
-        rise = rim + CLEARANCE_M - robot.link_pose("suction_cup_link").position[2]
+        rise = rim + CLEARANCE_M - robot.link_pose(CUP_LINK).position[2]
         up = back_off(mover.world, mover.q_now(), rise, speed=0.08)
         motion = mover.straight(up, cancel=ctx.cancel_event)
         if result.outcome == "still_attached":
@@ -174,13 +175,13 @@ class LayDownWorker(MovingWorker):
         for direction, distance in ((along, reach), (-along, 2 * reach)):
             ctx.check_cancel()
             path = move_cup(self.mover.world, self.mover.q_now(), direction, distance, speed=0.05)
-            cup0 = self.robot.link_pose("suction_cup_link").position
+            cup0 = self.robot.link_pose(CUP_LINK).position
             travelled: list[float] = []
 
             def released(r: Robot, cup0=cup0, travelled=travelled) -> str | None:
                 if r.suction().sucked:
                     return None
-                cup = r.link_pose("suction_cup_link").position
+                cup = r.link_pose(CUP_LINK).position
                 travelled.append(float(np.linalg.norm(cup - cup0)))
                 return "released"
 
@@ -217,7 +218,7 @@ class LayDownWorker(MovingWorker):
         thickness = held.thickness if held is not None else 0.002
         radius = held.width / 2 if held is not None else 0.012
         rim = box.rim_height(pose)
-        cup = robot.link_pose("suction_cup_link").position
+        cup = robot.link_pose(CUP_LINK).position
         rise = rim + RIM_CLEARANCE_M - cup[2]
         steps = [
             ("rise", lambda q: back_off(mover.world, q, rise, speed=0.05)),
@@ -240,7 +241,7 @@ class LayDownWorker(MovingWorker):
         def on_rim(r: Robot) -> str | None:
             hit = touching(r)
             if hit:  # the height at the touch, not where the arm came to rest after it
-                felt.append(float(r.link_pose("suction_cup_link").position[2]))
+                felt.append(float(r.link_pose(CUP_LINK).position[2]))
             return hit
 
         motion = mover.straight(down, monitor=on_rim, cancel=ctx.cancel_event)
@@ -259,7 +260,7 @@ class LayDownWorker(MovingWorker):
                 lambda q, low=low: descend(
                     mover.world,
                     q,
-                    robot.link_pose("suction_cup_link").position[2] - low,
+                    robot.link_pose(CUP_LINK).position[2] - low,
                     speed=SLOW_M_S,
                     ignore=(wall,),
                 ),
@@ -279,7 +280,7 @@ class LayDownWorker(MovingWorker):
 
     def _cup_to(self, q: np.ndarray, target: np.ndarray):
         """A straight horizontal cup move to above ``target`` (its x and y)."""
-        cup = self.robot.link_pose("suction_cup_link").position
+        cup = self.robot.link_pose(CUP_LINK).position
         delta = np.array([target[0] - cup[0], target[1] - cup[1], 0.0])
         return move_cup(self.mover.world, q, delta, float(np.linalg.norm(delta)), speed=0.05)
 

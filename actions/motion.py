@@ -26,9 +26,9 @@ from top_app.planning.cartesian import CartesianResult
 from top_app.planning.kinematics import solve_cup_pose
 from top_app.planning.planner import DEFAULT as DEFAULT_PLANNER
 from top_app.planning.planner import PlanResult, plan, plan_to_cup_pose
-from top_app.planning.robot_model import CONTROLLED, MOVING
 from top_app.planning.scene import PlanningScene
 from top_app.planning.timing import time_path
+from top_app.robot.description import CONTROLLED, MOVING
 from top_app.robot.interface import Monitor, Robot
 from top_app.robot.types import JointTrajectory, MotionResult, MotionStatus
 

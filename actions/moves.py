@@ -16,18 +16,10 @@ from actions.motion import Motion, MovingWorker
 from actions.worker import Aborted, GoalContext, Worker
 from top_app.planning.cartesian import back_off
 from top_app.planning.planner import PlanResult
-from top_app.planning.robot_model import CONTROLLED
 from top_app.planning.timing import time_path
+from top_app.robot.description import CONTROLLED, NEUTRAL_ARM
 from top_app.robot.interface import Robot
 
-#: the carrying pose of the arm (the HSR's "neutral": arm down, hand pointing down, folded)
-NEUTRAL_ARM = {
-    "arm_lift_joint": 0.0,
-    "arm_flex_joint": 0.0,
-    "arm_roll_joint": -1.57,
-    "wrist_flex_joint": -1.57,
-    "wrist_roll_joint": 0.0,
-}
 UNSTICK_M = 0.03  # after a collision stop, back the cup off this far before planning
 CLEAR_TRIES, CLEAR_WAIT_S = 5, 1.0  # folding waits this often, this long, for a clear path
 FOLD_LOOK_AHEAD_M, FOLD_LOOK_Z_M = 0.5, 0.5  # where the head looks before folding the arm

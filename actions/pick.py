@@ -34,9 +34,9 @@ from top_app.perception.table_plane import TablePlane
 from top_app.planning.cartesian import back_off, descend
 from top_app.planning.kinematics import target_rotation
 from top_app.planning.planner import CHECKS_PER_S, motion_free
-from top_app.planning.robot_model import HAND_LINKS, HEAD_CAMERA_LINK
 from top_app.planning.scene import TABLE, HeldObject
 from top_app.planning.timing import time_path
+from top_app.robot.description import CUP_LINK, HAND_LINKS, HEAD_CAMERA_LINK
 from top_app.robot.interface import Robot
 from top_app.robot.types import CameraFrame, Pose2D
 
@@ -148,7 +148,7 @@ class PickWorker(MovingWorker):
         if not motion.ok:
             return self._failed(result, motion, ctx)
         result.grasp = grasp.label
-        cup = self.robot.link_pose("suction_cup_link").position
+        cup = self.robot.link_pose(CUP_LINK).position
         result.cup_error_m = float(np.linalg.norm(cup - grasp.hover(self.hover_m)))
         size = nominal_size(est.label) or max(est.extent)
         if 0 < size < self.settings.refine_below_m or seen_edge_on(est, goal.frame):

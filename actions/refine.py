@@ -24,6 +24,7 @@ from actions.worker import GoalContext
 from top_app.perception.hand_look import locate_disc, locate_rectangle
 from top_app.perception.localize import DIAMETER, FOOTPRINT, ObjectEstimate
 from top_app.planning.cartesian import move_cup
+from top_app.robot.description import CUP_LINK
 from top_app.robot.interface import Robot
 from top_app.robot.types import CameraFrame
 
@@ -111,7 +112,7 @@ class CloseLook:
 
 def _cup_on_plane(robot: Robot, point: np.ndarray, normal: np.ndarray) -> np.ndarray:
     """Where the cup's axis meets the object's surface plane."""
-    cup = robot.link_pose("suction_cup_link")
+    cup = robot.link_pose(CUP_LINK)
     axis = cup.rotation.as_matrix()[:, 2]
     denom = float(axis @ normal)
     if abs(denom) < 1e-6:

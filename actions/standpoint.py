@@ -25,9 +25,9 @@ from actions.knee_look import BASE_FRONT_M, worth_a_look
 from top_app.perception.table_plane import TablePlane
 from top_app.planning.collision import CollisionWorld
 from top_app.planning.kinematics import solve_cup_pose
-from top_app.planning.robot_model import BASE_LINKS
 from top_app.planning.scene import TABLE, PlanningScene
 from top_app.planning.table_model import footprint_distance
+from top_app.robot.description import BASE_LINKS
 from top_app.robot.types import Pose2D
 
 GRASPS = 4  # the cheapest grasps tried

@@ -13,10 +13,9 @@ from actions.standpoint import BASE_CLEAR_M, standpoint
 from top_app.perception.obstacles import VoxelMap
 from top_app.perception.scene import PerceivedScene
 from top_app.perception.table_plane import UP, TablePlane, plane_frame
-from top_app.planning.robot_model import CONTROLLED
 from top_app.planning.scene import PlanningScene
 from top_app.planning.table_model import footprint_distance
-from top_app.sim.sim_robot import NEUTRAL
+from top_app.robot.description import CONTROLLED, NEUTRAL
 
 DOWN = np.array([0.0, 0.0, -1.0])
 HERE = np.array([NEUTRAL.get(j, 0.0) for j in CONTROLLED])  # at the origin, facing +x

@@ -14,8 +14,8 @@ from scipy.spatial.transform import Rotation
 from actions.knee_look import aim_under_edge, step_back
 from top_app.perception import knee_space
 from top_app.perception.table_plane import UP, TablePlane, find_table, merge_tables, plane_frame
-from top_app.planning.robot_model import HEAD_CAMERA_LINK
 from top_app.planning.table_model import footprint_distance, table_boxes
+from top_app.robot.description import HEAD_CAMERA_LINK
 
 # the front edge 0.6 m ahead of the robot: far enough for the look to see 15 cm under it
 TABLE = {"name": "desk", "x": 1.025, "y": 0.0, "size": [0.85, 1.2, 0.47]}

@@ -12,8 +12,7 @@ import numpy as np
 from top_app.perception.obstacles import VoxelMap
 from top_app.perception.table_plane import UP, TablePlane, plane_frame
 from top_app.planning.collision import CollisionWorld
-from top_app.planning.robot_model import CONTROLLED
-from top_app.sim.sim_robot import NEUTRAL
+from top_app.robot.description import CONTROLLED, NEUTRAL
 
 DESK_X, DESK_SIZE = 0.81, np.array([0.4, 0.8, 0.72])
 DESK_TOP = float(DESK_SIZE[2])

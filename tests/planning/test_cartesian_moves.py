@@ -10,7 +10,7 @@ from planning_scenes import DESK_TOP
 
 from top_app.planning.cartesian import back_off, descend, lift
 from top_app.planning.kinematics import cup_pose
-from top_app.planning.robot_model import MOVING
+from top_app.robot.description import MOVING
 
 
 def test_descent_goes_ten_centimetres_straight_down_with_the_axis_fixed(world, pregrasp):

@@ -9,6 +9,7 @@ from planning_scenes import NEUTRAL_Q, desk_world, pick_pose
 from top_app.planning import robot_model
 from top_app.planning.collision import HELD, CollisionWorld
 from top_app.planning.kinematics import cup_pose
+from top_app.robot import description
 from top_app.sim import robot_body
 
 
@@ -19,16 +20,10 @@ def world():
     w.close()
 
 
-def test_the_planner_knows_the_robot_as_the_simulator_loads_it():
-    """Planning may not import the simulator, so it restates these: they must agree."""
-    assert robot_model.CONTROLLED == robot_body.CONTROLLED
-    assert robot_model.ROBOT_URDF == robot_body.ROBOT_URDF
+def test_the_planner_loads_the_robot_as_the_simulator_does():
+    """Planning may not import the simulator, so it restates pybullet's load flags (the names
+    are the robot description's, shared by both)."""
     assert robot_model.LOAD_FLAGS == robot_body.LOAD_FLAGS
-    assert (robot_model.TORSO, robot_model.MIMIC_OF, robot_model.MIMIC_RATIO) == (
-        robot_body.TORSO,
-        robot_body.MIMIC_OF,
-        robot_body.MIMIC_RATIO,
-    )
 
 
 def test_neutral_is_free_and_the_cup_frame_is_where_the_model_says(world):
@@ -64,9 +59,9 @@ def test_the_head_tilted_all_the_way_down_is_no_self_collision():
     not (a lay-down looked at the box by the base with -1.24 and then had no IK at all)."""
     with CollisionWorld(padding=0.01) as w:
         down = NEUTRAL_Q.copy()
-        down[robot_model.CONTROLLED.index("head_tilt_joint")] = -1.57
+        down[description.CONTROLLED.index("head_tilt_joint")] = -1.57
         for pan in (-1.0, 0.0, 1.0):
-            down[robot_model.CONTROLLED.index("head_pan_joint")] = pan
+            down[description.CONTROLLED.index("head_pan_joint")] = pan
             assert w.collisions(down) == [], pan
 
 
@@ -136,9 +131,9 @@ def test_remove_and_names():
 
 def test_touching_lets_only_the_named_links_touch_and_only_for_a_while(world):
     inside = pick_pose((0.75, 0.0), 0.70)  # the cup 2 cm under the desk top
-    hand_only = [r for r in world.collisions(inside) if r.split()[0] in robot_model.HAND_LINKS]
+    hand_only = [r for r in world.collisions(inside) if r.split()[0] in description.HAND_LINKS]
     assert hand_only, world.collisions(inside)
-    with world.touching("table", robot_model.HAND_LINKS):
+    with world.touching("table", description.HAND_LINKS):
         left = world.collisions(inside)
-        assert not any(r.split()[0] in robot_model.HAND_LINKS for r in left), left
-    assert any(r.split()[0] in robot_model.HAND_LINKS for r in world.collisions(inside))
+        assert not any(r.split()[0] in description.HAND_LINKS for r in left), left
+    assert any(r.split()[0] in description.HAND_LINKS for r in world.collisions(inside))

@@ -10,7 +10,8 @@ from planning_scenes import DESK_TOP, DOWN, NEUTRAL_Q, above_target, desk_world
 
 from top_app.planning.collision import CollisionWorld
 from top_app.planning.kinematics import cup_pose, pose_error, solve_cup_pose
-from top_app.planning.robot_model import MOVING, weighted_distance
+from top_app.planning.robot_model import weighted_distance
+from top_app.robot.description import MOVING
 
 
 @pytest.fixture(scope="module")

@@ -7,8 +7,8 @@ import pytest
 from planning_scenes import NEUTRAL_Q
 
 from top_app.planning.collision import CollisionWorld
-from top_app.planning.robot_model import MOVING
 from top_app.planning.timing import TimingError, time_path, time_segments
+from top_app.robot.description import MOVING
 
 
 @pytest.fixture(scope="module")

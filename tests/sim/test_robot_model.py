@@ -327,3 +327,22 @@ def test_holds_a_pose_under_gravity(robot: Robot) -> None:
             physicsClientId=c,
         )
         p.setGravity(0, 0, 0, physicsClientId=c)
+
+
+def test_the_robot_description_names_what_the_urdf_has():
+    """The simulator, the planner and the workers all go by the description's names: every
+    one of them is a joint or link of the URDF, and neutral lies within the joint limits."""
+    import xml.etree.ElementTree as ET
+
+    from top_app.robot import description as d
+
+    urdf = ET.parse(d.URDF).getroot()
+    links = {e.get("name") for e in urdf.iter("link")}
+    joints = {e.get("name"): e for e in urdf.iter("joint")}
+    named_links = {d.CUP_LINK, d.HEAD_CAMERA_LINK, d.HEAD_OPTICAL_FRAME, d.HAND_CAMERA_FRAME}
+    named_links |= {*d.BASE_LINKS, *d.HAND_LINKS, *(n for pair in d.NEVER_TOUCHING for n in pair)}
+    assert named_links <= links
+    assert {*d.CONTROLLED, d.TORSO} <= joints.keys()
+    for name, value in d.NEUTRAL.items():
+        limit = joints[name].find("limit")
+        assert float(limit.get("lower")) <= value <= float(limit.get("upper")), name

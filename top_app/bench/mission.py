@@ -19,7 +19,7 @@ import numpy as np
 from actions.lay_down import BELOW_RIM_M, CLEARANCE_M, LayDownResult
 from actions.moves import neutral_configuration
 from actions.pick import PickResult
-from top_app.planning.robot_model import CONTROLLED
+from top_app.robot.description import ARM_LIFT, CONTROLLED
 
 DEMO = Path(__file__).resolve().parents[2] / "missions" / "demo.yaml"
 TARGET_WALL_S, TARGET_ROBOT_S = 15.0, 45.0
@@ -65,7 +65,7 @@ def lower_bound(obs: _Observer, approach_offset_m: float) -> float | None:
         return None
     v = obs.velocity
     assert v is not None
-    lift_v = float(v[CONTROLLED.index("arm_lift_joint")])
+    lift_v = float(v[CONTROLLED.index(ARM_LIFT)])
     pre = np.asarray(obs.pick.path[-1], dtype=float)
     carry = neutral_configuration(pre)
     above = np.asarray(obs.lay_down.path[-1], dtype=float)

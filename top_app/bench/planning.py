@@ -31,10 +31,9 @@ from top_app.perception.table_plane import UP, TablePlane, plane_frame
 from top_app.planning import planner as planning
 from top_app.planning.collision import CollisionWorld
 from top_app.planning.kinematics import solve_cup_pose
-from top_app.planning.robot_model import CONTROLLED
 from top_app.planning.timing import time_segments
+from top_app.robot.description import CONTROLLED, NEUTRAL
 from top_app.sim.object_catalog import object_type
-from top_app.sim.sim_robot import NEUTRAL
 
 DESK_X, DESK_SIZE = 0.81, np.array([0.4, 0.8, 0.72])  # the desk 40 cm in front of the robot
 DESK_TOP = float(DESK_SIZE[2])

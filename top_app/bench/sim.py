@@ -74,6 +74,7 @@ def _timed_ms(fn, n: int) -> tuple[float, float]:
 
 def measure(quick: bool = False) -> dict[str, Any]:
     from top_app.missions.loader import load_mission
+    from top_app.robot.description import HEAD_OPTICAL_FRAME
     from top_app.sim.cameras import render
     from top_app.sim.session import start_session
 
@@ -94,7 +95,7 @@ def measure(quick: bool = False) -> dict[str, Any]:
             out["steps_per_s_without_control"] = round(bare)
             out["real_time_factor"] = round(held * sim.dt, 1)
             out["bodies"] = len(sim.bodies) + 1
-            pose = robot.link_pose("head_rgbd_sensor_optical_frame")
+            pose = robot.link_pose(HEAD_OPTICAL_FRAME)
             # as head_rgbd renders: with the mask when coins need it for their depth dropout
             seg = robot.realism.enabled and any(b.type == "coin" for b in sim.objects())
             for info in (robot.head_info, robot.head_info.scaled(320, 240)):

@@ -19,7 +19,15 @@ import numpy as np
 from actions.find import FindResult
 from actions.pick import PickResult
 from top_app.planning.kinematics import cup_pose
-from top_app.planning.robot_model import MIMIC_RATIO, TORSO
+from top_app.robot.description import (
+    ARM_LIFT,
+    BASE_X,
+    BASE_Y,
+    BASE_YAW,
+    CUP_LINK,
+    MIMIC_RATIO,
+    TORSO,
+)
 from top_app.robot.interface import Robot
 from top_app.telemetry import open_recorder
 
@@ -64,9 +72,9 @@ class RunRecorder:
     def _log_robot(self, robot: Robot, now: float) -> None:
         js = robot.joint_state()
         joints = {n: float(v) for n, v in zip(js.names, js.positions, strict=True)}
-        joints[TORSO] = MIMIC_RATIO * joints.get("arm_lift_joint", 0.0)
-        base = (joints["base_x_joint"], joints["base_y_joint"], joints["base_yaw_joint"])
-        cup = robot.link_pose("suction_cup_link").position
+        joints[TORSO] = MIMIC_RATIO * joints.get(ARM_LIFT, 0.0)
+        base = (joints[BASE_X], joints[BASE_Y], joints[BASE_YAW])
+        cup = robot.link_pose(CUP_LINK).position
         s = robot.suction()
         with self._lock:
             if self._closed:

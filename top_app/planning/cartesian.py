@@ -18,7 +18,8 @@ import numpy as np
 
 from top_app.planning.collision import CollisionWorld
 from top_app.planning.kinematics import CupJacobian, cup_pose, solve_dls
-from top_app.planning.robot_model import MOVING, YAW, Limits, weighted_distance
+from top_app.planning.robot_model import YAW, Limits, weighted_distance
+from top_app.robot.description import MOVING
 from top_app.robot.types import JointTrajectory
 
 N = len(MOVING)

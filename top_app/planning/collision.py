@@ -22,17 +22,15 @@ from dataclasses import dataclass, field
 import numpy as np
 import pybullet as p
 
-from top_app.planning.robot_model import (
+from top_app.planning.robot_model import LOAD_FLAGS, Limits, read_limits
+from top_app.robot.description import (
     CONTROLLED,
     CUP_LINK,
-    LOAD_FLAGS,
     MIMIC_OF,
     MIMIC_RATIO,
     NEVER_TOUCHING,
-    ROBOT_URDF,
     TORSO,
-    Limits,
-    read_limits,
+    URDF,
 )
 
 HELD = "held"  # the name of the attached object in collision reports
@@ -69,7 +67,7 @@ class CollisionWorld:
         urdf: str | None = None,
     ) -> None:
         self.client = p.connect(p.DIRECT)
-        path = str(urdf or ROBOT_URDF)
+        path = str(urdf or URDF)
         self.robot = p.loadURDF(
             path, useFixedBase=True, flags=LOAD_FLAGS, physicsClientId=self.client
         )

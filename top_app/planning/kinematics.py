@@ -21,13 +21,8 @@ import numpy as np
 import pybullet as p
 
 from top_app.planning.collision import CollisionWorld
-from top_app.planning.robot_model import (
-    CONTROLLED,
-    MOVING,
-    YAW,
-    weighted_distance,
-    wrap_near,
-)
+from top_app.planning.robot_model import YAW, weighted_distance, wrap_near
+from top_app.robot.description import CONTROLLED, CUP_LINK, MOVING
 from top_app.robot.types import Pose
 
 N_MOVING = len(MOVING)
@@ -43,7 +38,7 @@ _MOBILITY = np.array([0.3, 0.3, 0.3, 1.0, 1.0, 1.0, 1.0, 1.0])
 def cup_pose(world: CollisionWorld, q: Sequence[float] | np.ndarray) -> Pose:
     """The suction cup frame in the map frame at configuration ``q`` (CONTROLLED order)."""
     world.set_configuration(q)
-    pos, quat = world.link_pose("suction_cup_link")
+    pos, quat = world.link_pose(CUP_LINK)
     return Pose(pos, quat)
 
 

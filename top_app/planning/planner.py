@@ -59,15 +59,8 @@ from top_app.planning import informed
 from top_app.planning.budget import Budget, Overrun
 from top_app.planning.collision import CollisionWorld
 from top_app.planning.kinematics import solve_cup_pose
-from top_app.planning.robot_model import (
-    CONTROLLED,
-    MOVING,
-    WEIGHTS,
-    YAW,
-    path_cost,
-    weighted_distance,
-    wrap_near,
-)
+from top_app.planning.robot_model import WEIGHTS, YAW, path_cost, weighted_distance, wrap_near
+from top_app.robot.description import CONTROLLED, MOVING
 
 N = len(MOVING)
 DEFAULT = "informed-RRTstar"

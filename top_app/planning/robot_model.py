@@ -1,54 +1,25 @@
-"""What the planner knows of the robot: its URDF, joint order and joint limits.
+"""What the planner knows of the robot: the description's joints and links, joint limits
+from the URDF, and the metric and accelerations of its joint space.
 
-Planning sits above the robot interface and must not import the simulator, so the URDF path,
-the load flags and the torso mimic are restated here (a test checks they agree with
-``top_app.sim.robot_body``). The joint order is the robot interface's: base, arm, head.
+The names (joints, links, the cup, the neutral pose) are :mod:`top_app.robot.description`'s;
+the pybullet load flags are the simulator's (a test checks they agree with
+``top_app.sim.robot_body``).
 """
 
 from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import pybullet as p
 
-from top_app.robot.interface import Robot
+from top_app.robot.description import BASE_YAW, CONTROLLED, MOVING
 
-ROBOT_URDF = Path(__file__).resolve().parents[2] / "models" / "robot" / "hsr_like.urdf"
 LOAD_FLAGS = p.URDF_USE_SELF_COLLISION | p.URDF_USE_INERTIA_FROM_FILE | p.URDF_USE_IMPLICIT_CYLINDER
-
-#: every controlled joint, in the order of ``top_app.sim.robot_body.CONTROLLED``
-CONTROLLED: tuple[str, ...] = (*Robot.BASE_JOINTS, *Robot.ARM_JOINTS, *Robot.HEAD_JOINTS)
-#: the joints the planner moves (base and arm); the head is held where it is
-MOVING: tuple[str, ...] = (*Robot.BASE_JOINTS, *Robot.ARM_JOINTS)
 MOVING_IDX = np.arange(len(MOVING))  # the moving joints lead CONTROLLED
 HEAD_IDX = np.arange(len(MOVING), len(CONTROLLED))
-YAW = CONTROLLED.index("base_yaw_joint")
-TORSO, MIMIC_OF, MIMIC_RATIO = "torso_lift_joint", "arm_lift_joint", 0.5
-CUP_LINK = "suction_cup_link"
-HEAD_CAMERA_LINK = "head_rgbd_sensor_link"
-#: link pairs that cannot meet on the robot although their boxes in the model do: the head
-#: tilted all the way down (-1.2 rad looks at a storage box by the base) swings the model's
-#: head box into the torso's top plate, which the real head's shape clears (MoveIt's SRDF
-#: lists such pairs as "disable_collisions")
-NEVER_TOUCHING: frozenset[frozenset[str]] = frozenset(
-    {frozenset(("torso_lift_link", "head_tilt_link"))}
-)
-#: the mobile base's links below the torso (a base may reach under a table's top; the torso not)
-BASE_LINKS: tuple[str, ...] = ("base_link", "base_range_sensor_link")
-#: the links at the cup's end that may touch the surface it descends onto (the arm may not)
-HAND_LINKS: tuple[str, ...] = (
-    "wrist_roll_link",
-    "wrist_ft_sensor_frame",
-    "hand_palm_link",
-    "hand_camera_frame",
-    "hand_l_finger_link",
-    "hand_r_finger_link",
-    "hand_suction_link",
-    CUP_LINK,
-)
+YAW = CONTROLLED.index(BASE_YAW)
 
 #: joint-space metric weights, roughly the lever arm (m per unit) of each joint at the hand:
 #: a weighted distance of 1 cm moves no point of the robot much more than about 1 cm

@@ -19,7 +19,8 @@ from collections.abc import Sequence
 import numpy as np
 from ruckig import InputParameter, Result, Ruckig, Synchronization, Trajectory
 
-from top_app.planning.robot_model import ACCELERATION, MOVING, Limits
+from top_app.planning.robot_model import ACCELERATION, Limits
+from top_app.robot.description import MOVING
 from top_app.robot.types import JointTrajectory
 
 N = len(MOVING)

@@ -19,6 +19,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from top_app.engine.clock import Clock
+from top_app.robot.description import ARM_JOINTS, BASE_JOINTS, BASE_X, BASE_Y, BASE_YAW, HEAD_JOINTS
 from top_app.robot.types import (
     CameraFrame,
     JointState,
@@ -37,15 +38,9 @@ class Robot(ABC):
     """An HSR-like mobile manipulator with a suction cup."""
 
     #: arm and head joints the robot controls, besides the three virtual base joints
-    ARM_JOINTS = (
-        "arm_lift_joint",
-        "arm_flex_joint",
-        "arm_roll_joint",
-        "wrist_flex_joint",
-        "wrist_roll_joint",
-    )
-    HEAD_JOINTS = ("head_pan_joint", "head_tilt_joint")
-    BASE_JOINTS = ("base_x_joint", "base_y_joint", "base_yaw_joint")
+    ARM_JOINTS = ARM_JOINTS
+    HEAD_JOINTS = HEAD_JOINTS
+    BASE_JOINTS = BASE_JOINTS
 
     @property
     @abstractmethod
@@ -116,7 +111,7 @@ class Robot(ABC):
     ) -> MotionResult:
         """Drive the holonomic base straight to ``pose`` (map frame), turning on the way."""
         return self.move_joints(
-            {"base_x_joint": pose.x, "base_y_joint": pose.y, "base_yaw_joint": pose.yaw},
+            {BASE_X: pose.x, BASE_Y: pose.y, BASE_YAW: pose.yaw},
             monitor=monitor,
             cancel=cancel,
         )

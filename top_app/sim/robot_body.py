@@ -13,20 +13,8 @@ from pathlib import Path
 import numpy as np
 import pybullet as p
 
-ROBOT_URDF = Path(__file__).resolve().parents[2] / "models" / "robot" / "hsr_like.urdf"
-CONTROLLED = (
-    "base_x_joint",
-    "base_y_joint",
-    "base_yaw_joint",
-    "arm_lift_joint",
-    "arm_flex_joint",
-    "arm_roll_joint",
-    "wrist_flex_joint",
-    "wrist_roll_joint",
-    "head_pan_joint",
-    "head_tilt_joint",
-)
-TORSO, MIMIC_OF, MIMIC_RATIO = "torso_lift_joint", "arm_lift_joint", 0.5
+from top_app.robot.description import CONTROLLED, MIMIC_OF, MIMIC_RATIO, TORSO, URDF
+
 ROBOT_COLLISION_GROUP = 1 << 5  # rays that must ignore the robot use RAY_MASK_WORLD
 RAY_MASK_WORLD = 0xFFFF & ~ROBOT_COLLISION_GROUP
 LOAD_FLAGS = p.URDF_USE_SELF_COLLISION | p.URDF_USE_INERTIA_FROM_FILE | p.URDF_USE_IMPLICIT_CYLINDER
@@ -47,7 +35,7 @@ class JointLimits:
 class RobotBody:
     """One loaded robot in one pybullet client."""
 
-    def __init__(self, client: int, urdf: Path = ROBOT_URDF) -> None:
+    def __init__(self, client: int, urdf: Path = URDF) -> None:
         self.client = client
         self.id = p.loadURDF(str(urdf), useFixedBase=True, flags=LOAD_FLAGS, physicsClientId=client)
         self.joint_index: dict[str, int] = {}

@@ -9,9 +9,10 @@ from pathlib import Path
 import numpy as np
 
 from top_app.missions.loader import Mission
+from top_app.robot.description import BASE_X, BASE_Y, BASE_YAW, NEUTRAL
 from top_app.sim.ground_truth import GroundTruth
 from top_app.sim.person import CrossingPerson, HandoverPerson
-from top_app.sim.sim_robot import NEUTRAL, SimRobot
+from top_app.sim.sim_robot import SimRobot
 from top_app.sim.simulation import Simulation
 from top_app.sim.world_builder import build_world
 
@@ -40,9 +41,9 @@ def start_session(
     build_world(sim, spec, mission.path, texture_dir)
     start = spec.map.waypoints[spec.map.start]
     pose = {
-        "base_x_joint": start.x,
-        "base_y_joint": start.y,
-        "base_yaw_joint": math.radians(start.yaw_deg),
+        BASE_X: start.x,
+        BASE_Y: start.y,
+        BASE_YAW: math.radians(start.yaw_deg),
         **NEUTRAL,
     }
     sim.robot.reset(pose)

@@ -18,6 +18,14 @@ from scipy.spatial.transform import Rotation
 
 from top_app.engine.clock import Clock
 from top_app.missions.schema import FaultSpec, SimSpec
+from top_app.robot.description import (
+    CONTROLLED,
+    HAND_CAMERA_FRAME,
+    HEAD_CAMERA_LINK,
+    HEAD_OPTICAL_FRAME,
+    HEAD_PAN,
+    HEAD_TILT,
+)
 from top_app.robot.interface import Monitor, Robot
 from top_app.robot.types import (
     CameraFrame,
@@ -32,7 +40,6 @@ from top_app.robot.types import (
 )
 from top_app.sim.cameras import HAND_CAMERA, HEAD_CAMERA, DepthRealism, realistic_depth, render
 from top_app.sim.faults import FaultInjector
-from top_app.sim.robot_body import CONTROLLED
 from top_app.sim.simulation import Simulation
 from top_app.sim.suction import SuctionCup, SuctionParams
 
@@ -40,15 +47,6 @@ CONTROL_HZ = 60
 SAFETY_STOP_N = 40.0  # contact force at which the HSR's motor controllers stop the motion
 SETTLE_TOLERANCE = 0.002  # rad or m: about 1 mm at the cup
 SETTLE_LIMIT_S = 1.0
-NEUTRAL = {
-    "arm_lift_joint": 0.0,
-    "arm_flex_joint": 0.0,
-    "arm_roll_joint": -1.57,
-    "wrist_flex_joint": -1.57,
-    "wrist_roll_joint": 0.0,
-    "head_pan_joint": 0.0,
-    "head_tilt_joint": 0.0,
-}
 
 
 class SimRobot(Robot):
@@ -105,7 +103,7 @@ class SimRobot(Robot):
         return [b.id for b in self.sim.objects() if b.type == "coin"]
 
     def head_rgbd(self, resolution: tuple[int, int] | None = None) -> CameraFrame:
-        pose = self.link_pose("head_rgbd_sensor_optical_frame")
+        pose = self.link_pose(HEAD_OPTICAL_FRAME)
         info = self.head_info if resolution is None else self.head_info.scaled(*resolution)
         rng = self._rng()
         if self.faults.drop_frame():
@@ -127,7 +125,7 @@ class SimRobot(Robot):
         return CameraFrame(r.rgb, depth, info, pose, self.now())
 
     def hand_camera(self) -> CameraFrame:
-        pose = self.link_pose("hand_camera_frame")
+        pose = self.link_pose(HAND_CAMERA_FRAME)
         info = self.hand_info
         if self.faults.drop_frame():
             return CameraFrame(
@@ -268,7 +266,7 @@ class SimRobot(Robot):
         target = np.asarray(point, dtype=float)
         pan_pos, _ = self.body.link_pose("head_pan_link")
         tilt_pos, tilt_quat = self.body.link_pose("head_tilt_link")
-        cam_pos, _ = self.body.link_pose("head_rgbd_sensor_link")
+        cam_pos, _ = self.body.link_pose(HEAD_CAMERA_LINK)
         rel = target - pan_pos
         pan = math.remainder(math.atan2(rel[1], rel[0]) - self.base_pose().yaw, 2 * math.pi)
         tilt_rot = Rotation.from_quat(tilt_quat)
@@ -279,14 +277,14 @@ class SimRobot(Robot):
         v = rel_tilt[2] - (tilt_pos[2] - pan_pos[2])
         rho, phi = math.hypot(h, v), math.atan2(v, h)
         tilt = phi - math.asin(min(1.0, up / max(rho, 1e-6)))  # axis -y: positive looks up
-        lim_p, lim_t = self.body.limits["head_pan_joint"], self.body.limits["head_tilt_joint"]
+        lim_p, lim_t = self.body.limits[HEAD_PAN], self.body.limits[HEAD_TILT]
         # the pan joint turns further one way (-3.84 to 1.75 rad): behind on the left is
         # reached the long way round, by the right
-        now = self.joint_state()["head_pan_joint"]
+        now = self.joint_state()[HEAD_PAN]
         turns = [pan + k * 2 * math.pi for k in (-1, 0, 1)]
         inside = [a for a in turns if lim_p.clamp(a) == a]
         pan = min(inside, key=lambda a: abs(a - now)) if inside else pan
-        return {"head_pan_joint": lim_p.clamp(pan), "head_tilt_joint": lim_t.clamp(tilt)}
+        return {HEAD_PAN: lim_p.clamp(pan), HEAD_TILT: lim_t.clamp(tilt)}
 
     def gaze_at(
         self, point: Sequence[float] | np.ndarray, *, cancel: threading.Event | None = None

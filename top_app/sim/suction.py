@@ -28,6 +28,7 @@ import numpy as np
 import pybullet as p
 from scipy.spatial.transform import Rotation
 
+from top_app.robot.description import CUP_LINK
 from top_app.sim.robot_body import RAY_MASK_WORLD, RobotBody
 
 
@@ -86,7 +87,7 @@ class SuctionCup:
         self.sealed_body: int | None = None
         self.attachment: Attachment | None = None
         self._broken: tuple[int, float] | None = None  # (body, seconds left) after a pull-off
-        self._cup_link = robot.link_index["suction_cup_link"]
+        self._cup_link = robot.link_index[CUP_LINK]
         n = self.params.rim_samples
         angles = np.linspace(0, 2 * math.pi, n, endpoint=False)
         r = self.params.cup_radius_m
@@ -104,7 +105,7 @@ class SuctionCup:
         return self.params.max_force_n * quality * self.vacuum
 
     def cup_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        return self.robot.link_pose("suction_cup_link")
+        return self.robot.link_pose(CUP_LINK)
 
     # -- seal ------------------------------------------------------------------------------------
     def measure_seal(self, gap_m: float | None = None) -> tuple[int | None, float]:

@@ -18,13 +18,11 @@ import numpy as np
 import rerun as rr
 from scipy.spatial.transform import Rotation
 
+from top_app.robot.description import BASE_JOINTS, URDF  # the base: three virtual joints
 from top_app.telemetry.paths import ROBOT, ROBOT_JOINTS, ROBOT_ROOT, TIMELINE
 
-#: the project's robot (the same file as ``top_app.planning.robot_model.ROBOT_URDF``, which is
-#: not imported here because it loads pybullet)
-DEFAULT_URDF = Path(__file__).resolve().parents[2] / "models" / "robot" / "hsr_like.urdf"
-#: the holonomic base moves as three virtual joints in the map frame
-BASE_JOINTS = ("base_x_joint", "base_y_joint", "base_yaw_joint")
+#: the project's robot
+DEFAULT_URDF = URDF
 #: a joint whose value changed by less than this since it was last logged is not logged again
 EPSILON = 1e-6
 
