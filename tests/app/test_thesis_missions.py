@@ -1,4 +1,4 @@
-"""Every shipped thesis experiment mission runs to its end and reports honestly."""
+"""Every shipped thesis experiment mission succeeds, scored so in every thesis category."""
 
 from __future__ import annotations
 
@@ -13,12 +13,24 @@ def test_there_is_one_mission_per_thesis_experiment():
     assert len(MISSIONS) == 5
 
 
+#: what each thesis experiment's shipped layout must give: the thesis's categories, every one
+#: scored 1 (the thesis's Table 5.1 has 5/5 in each for these layouts; TOP reproduces it); a
+#: hold task places nothing, so ``placed`` is not scored
+EXPECTED_SCORE = {
+    "found": 1,
+    "planned": 1,
+    "picked": 1,
+    "stable": 1,
+    "collision": 1,
+    "placed": None,
+}
+
+
 @pytest.mark.parametrize("mission", MISSIONS, ids=[m.stem for m in MISSIONS])
-def test_the_thesis_mission_runs(mission_report, mission):
+def test_the_thesis_mission_succeeds_in_every_category(mission_report, mission):
     code, report = mission_report(mission)
     assert "error" not in report
-    assert code == (0 if report["outcome"] == "succeeded" else 1)
     (task,) = report["tasks"]
-    if task["outcome"] != "succeeded":
-        assert task["failure"], task  # a failure always says why
-    assert task["score"]["found"] in (0, 1)
+    assert (code, report["outcome"], task["outcome"]) == (0, "succeeded", "succeeded"), task
+    assert task["failure"] is None
+    assert task["score"] == EXPECTED_SCORE
