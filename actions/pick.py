@@ -25,10 +25,10 @@ from actions.grasps import Grasp
 from actions.knee_look import look_under, step_back, worth_a_look
 from actions.motion import Motion, MovingWorker, touch_monitor
 from actions.moves import backed
-from actions.refine import refine_over
+from actions.refine import gets_close_look, refine_over
 from actions.standpoint import standpoint
 from actions.worker import GoalContext
-from top_app.perception.localize import THICKNESS, ObjectEstimate, nominal_size
+from top_app.perception.localize import THICKNESS, ObjectEstimate
 from top_app.perception.scene import perceive_scene, target_exclusion
 from top_app.perception.table_plane import TablePlane
 from top_app.planning.cartesian import back_off, descend
@@ -150,8 +150,8 @@ class PickWorker(MovingWorker):
         result.grasp = grasp.label
         cup = self.robot.link_pose(CUP_LINK).position
         result.cup_error_m = float(np.linalg.norm(cup - grasp.hover(self.hover_m)))
-        size = nominal_size(est.label) or max(est.extent)
-        if 0 < size < self.settings.refine_below_m or seen_edge_on(est, goal.frame):
+        small = gets_close_look(est.label, self.settings.refine_below_m, max(est.extent))
+        if small or seen_edge_on(est, goal.frame):
             chosen = grasp
 
             def replan(centre: np.ndarray) -> Motion:

@@ -22,7 +22,7 @@ import numpy as np
 from actions.motion import Motion, Mover
 from actions.worker import GoalContext
 from top_app.perception.hand_look import locate_disc, locate_rectangle
-from top_app.perception.localize import DIAMETER, FOOTPRINT, ObjectEstimate
+from top_app.perception.localize import DIAMETER, FOOTPRINT, ObjectEstimate, nominal_size
 from top_app.planning.cartesian import move_cup
 from top_app.robot.description import CUP_LINK
 from top_app.robot.interface import Robot
@@ -36,6 +36,14 @@ SETTLE_S = 0.15  # the hand stops swinging before the picture
 DISC_DONE_M, FACE_DONE_M = 0.0008, 0.003
 CORRECTION_SPEED = 0.03  # m/s
 IMPLAUSIBLE_M = 0.04  # a fix this far from the cup is another object's, not the estimate's
+
+
+def gets_close_look(label: str, refine_below_m: float, seen_size: float = 0.0) -> bool:
+    """The one rule for who gets the close look: an object whose top is smaller than
+    ``refine_below_m`` (the class's known size, else the size seen). The find's threshold
+    and the pick both ask this, so an object the pick verifies may be detected less surely."""
+    size = nominal_size(label) or seen_size
+    return 0 < size < refine_below_m
 
 
 class Fix(Protocol):

@@ -14,8 +14,8 @@ from typing import Any
 
 from actions.find import FindGoal, FindResult
 from actions.pick import PickResult
+from actions.refine import gets_close_look
 from actions.toolbox import Toolbox
-from top_app.perception.localize import DIAMETER
 from top_app.planning.scene import StorageBoxModel
 from top_app.robot.types import Pose2D
 
@@ -74,7 +74,7 @@ class TopContext:
 
     def threshold_for(self, label: str) -> float:
         """The detection threshold for ``label``: lower where the close look verifies it."""
-        if label in DIAMETER and DIAMETER[label] < self.tools.settings.refine_below_m:
+        if gets_close_look(label, self.tools.settings.refine_below_m):
             return min(self.detection_threshold, self.verified_threshold)
         return self.detection_threshold
 
