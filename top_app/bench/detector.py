@@ -30,7 +30,7 @@ def _subset(data: Path, images: int, out: Path) -> Path:
 
 
 def measure(quick: bool = False) -> dict[str, Any]:
-    from top_app.commands.detector import default_heldout, evaluate_both
+    from top_app.perception.detector.heldout import default_heldout, evaluate_both
 
     data = default_heldout()
     with tempfile.TemporaryDirectory() as tmp:

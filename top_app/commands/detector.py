@@ -4,13 +4,15 @@ from __future__ import annotations
 
 import argparse
 import json
-import tempfile
 from pathlib import Path
 
 from top_app.commands.common import BadInput
-
-HELDOUT_IMAGES = 60
-HELDOUT_SEED = 1000
+from top_app.perception.detector.heldout import (
+    HELDOUT_IMAGES,
+    HELDOUT_SEED,
+    default_heldout,
+    evaluate_both,
+)
 
 
 def dataset(args: argparse.Namespace) -> int:
@@ -23,16 +25,6 @@ def dataset(args: argparse.Namespace) -> int:
     return 0
 
 
-def default_heldout(cache: Path | None = None) -> Path:
-    """The shipped evaluation set, regenerated deterministically when not cached."""
-    from top_app.perception.dataset import generate
-
-    root = cache or Path(tempfile.gettempdir()) / f"top-heldout-{HELDOUT_SEED}-{HELDOUT_IMAGES}"
-    if not (root / "annotations.json").is_file():
-        generate(root, HELDOUT_IMAGES, HELDOUT_SEED, split="heldout", workers=2)
-    return root
-
-
 def _check_data(path: str | None) -> Path | None:
     if path is None:
         return None
@@ -40,25 +32,6 @@ def _check_data(path: str | None) -> Path | None:
     if not (data / "annotations.json").is_file():
         raise BadInput(f"--data {path}: no annotations.json there (make one with top dataset)")
     return data
-
-
-def evaluate_both(data: Path, model_dir: Path | None = None):
-    from top_app.perception.detector import baseline
-    from top_app.perception.detector.evaluate import (
-        COCO_MAX_DETECTIONS,
-        COCO_SCORE_THRESHOLD,
-        OPERATING_THRESHOLD,
-        evaluate,
-    )
-    from top_app.perception.detector.infer import MODEL_DIR, Detector
-
-    detector = Detector(model_dir or MODEL_DIR)
-    ours = evaluate(
-        lambda rgb: detector.detect(rgb, COCO_SCORE_THRESHOLD, top_k=COCO_MAX_DETECTIONS),
-        data,
-        timed=lambda rgb: detector.detect(rgb, OPERATING_THRESHOLD),
-    )
-    return ours, evaluate(baseline.detect, data)
 
 
 def eval_detector(args: argparse.Namespace) -> int:

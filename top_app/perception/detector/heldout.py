@@ -1,0 +1,39 @@
+"""The held-out evaluation: the shipped evaluation set, and TOP's detector beside the
+baseline on it (``top eval-detector``, the model card and ``top bench`` all measure so)."""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+
+HELDOUT_IMAGES = 60
+HELDOUT_SEED = 1000
+
+
+def default_heldout(cache: Path | None = None) -> Path:
+    """The shipped evaluation set, regenerated deterministically when not cached."""
+    from top_app.perception.dataset import generate
+
+    root = cache or Path(tempfile.gettempdir()) / f"top-heldout-{HELDOUT_SEED}-{HELDOUT_IMAGES}"
+    if not (root / "annotations.json").is_file():
+        generate(root, HELDOUT_IMAGES, HELDOUT_SEED, split="heldout", workers=2)
+    return root
+
+
+def evaluate_both(data: Path, model_dir: Path | None = None):
+    from top_app.perception.detector import baseline
+    from top_app.perception.detector.evaluate import (
+        COCO_MAX_DETECTIONS,
+        COCO_SCORE_THRESHOLD,
+        OPERATING_THRESHOLD,
+        evaluate,
+    )
+    from top_app.perception.detector.infer import MODEL_DIR, Detector
+
+    detector = Detector(model_dir or MODEL_DIR)
+    ours = evaluate(
+        lambda rgb: detector.detect(rgb, COCO_SCORE_THRESHOLD, top_k=COCO_MAX_DETECTIONS),
+        data,
+        timed=lambda rgb: detector.detect(rgb, OPERATING_THRESHOLD),
+    )
+    return ours, evaluate(baseline.detect, data)
