@@ -7,6 +7,7 @@ the ground-truth module alone. These checks make that separation a test, not a p
 from __future__ import annotations
 
 import ast
+import re
 import sys
 from pathlib import Path
 
@@ -42,6 +43,87 @@ def offenders(files: list[Path], banned) -> list[str]:
         for name in imports_of(p)
         if banned(name)
     ]
+
+
+DOC = ROOT / "docs" / "architecture.md"
+TOP_PACKAGES = ("top_app", "states", "actions")
+
+
+def layer_table() -> dict[str, tuple[str, ...] | None]:
+    """docs/architecture.md's import table: package -> what it may import from TOP (None:
+    everything)."""
+    text = DOC.read_text(encoding="utf-8")
+    rows = text[text.index("| layer | package |") :].split("\n\n", 1)[0].splitlines()[2:]
+    table: dict[str, tuple[str, ...] | None] = {}
+    for row in rows:
+        cells = [c.strip() for c in row.strip("|").split("|")]
+        allowed = tuple(re.findall(r"`([\w.]+)`", cells[2]))
+        for package in re.findall(r"`([\w.]+)`", cells[1]):
+            table[package] = None if cells[2] == "everything" else allowed
+    return table
+
+
+def module_of(path: Path) -> str:
+    rel = path.relative_to(ROOT).with_suffix("")
+    parts = rel.parts[:-1] if rel.name == "__init__" else rel.parts
+    return ".".join(parts)
+
+
+def row_of(module: str, table: dict) -> str | None:
+    """The most specific row whose package holds ``module``."""
+    rows = [p for p in table if module == p or module.startswith(p + ".")]
+    return max(rows, key=len) if rows else None
+
+
+def is_module(name: str) -> bool:
+    path = ROOT.joinpath(*name.split("."))
+    return path.with_suffix(".py").is_file() or (path / "__init__.py").is_file()
+
+
+def top_imports(path: Path) -> set[str]:
+    """The TOP modules ``path`` imports (``from top_app.sim import textures`` names
+    ``top_app.sim.textures`` too), relative imports resolved."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    here = module_of(path).split(".")
+    package = here if path.name == "__init__.py" else here[:-1]
+    names: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                base = ".".join([*package[: len(package) - node.level + 1], *filter(None, [base])])
+            modules = {f"{base}.{a.name}" for a in node.names if is_module(f"{base}.{a.name}")}
+            names |= modules or {base}
+    return {n for n in names if n.split(".")[0] in TOP_PACKAGES}
+
+
+def test_every_package_has_a_row_in_the_layer_table():
+    table = layer_table()
+    missing = sorted(
+        {module_of(p) for p in sources(*TOP_PACKAGES) if row_of(module_of(p), table) is None}
+        - {"top_app", "states", "actions"}  # the package markers themselves
+    )
+    assert missing == []
+
+
+def test_every_import_is_one_the_layer_table_allows():
+    table = layer_table()
+    bad = []
+    for path in sources(*TOP_PACKAGES):
+        row = row_of(module_of(path), table)
+        allowed = table.get(row) if row else ()
+        if allowed is None:
+            continue  # a front end: everything
+        for name in sorted(top_imports(path)):
+            target = row_of(name, table)
+            if target == row or any(name == a or name.startswith(a + ".") for a in allowed):
+                continue
+            if name in TOP_PACKAGES:
+                continue  # the bare package (its __init__ holds no layer of its own)
+            bad.append(f"{path.relative_to(ROOT)} ({row}) imports {name} ({target})")
+    assert bad == []
 
 
 def test_the_engine_uses_the_standard_library_only():
