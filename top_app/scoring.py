@@ -68,6 +68,9 @@ class TaskScorer:
         truth.contacts.clear()
         truth.set_target(self.target)
         self.start = truth.poses()  # what this task moves is measured from here
+        #: what earlier tasks put in the storage box: it may settle there (a coin caught
+        #: leaning on a wall drops to the bottom) without anything of this task touching it
+        self.in_box_at_start = {n for n in self.start if truth.location(n).kind == "in_box"}
         self.on_cup_after_pick = False
         self.on_cup_at_drop: bool | None = None
         self.cup_offset: float | None = None
@@ -78,7 +81,13 @@ class TaskScorer:
         """The task ended: where the target is now, what was touched and moved."""
         if self.target is not None:
             where = self.truth.location(self.target).kind
-            moved = self.truth.moved_objects(MOVED_M, exclude=self.target, since=self.start)
+            moved = {
+                name: d
+                for name, d in self.truth.moved_objects(
+                    MOVED_M, exclude=self.target, since=self.start
+                ).items()
+                if not (name in self.in_box_at_start and self.truth.location(name).kind == "in_box")
+            }
             self._final = (where, dict(self.truth.contacts), moved)
 
     def resolve(self, estimate: np.ndarray | None) -> None:

@@ -21,6 +21,7 @@ class FakeTruth:
         self.contacts: dict[str, float] = {}
         self.sim = SimpleNamespace(bodies={n: SimpleNamespace(type="card") for n in at})
         self.target: str | None = None
+        self.in_box: set[str] = set()
 
     def pose(self, name):
         return self.at[name].copy(), np.array([0.0, 0.0, 0.0, 1.0])
@@ -36,6 +37,8 @@ class FakeTruth:
     def location(self, name):
         if name == self.on_cup:
             return SimpleNamespace(kind="on_cup")
+        if name in self.in_box:
+            return SimpleNamespace(kind="in_box")
         return SimpleNamespace(kind="handed_over" if name == self.taken else "on_table")
 
     def cup_offset(self, name):
@@ -86,6 +89,25 @@ def test_what_the_task_moved_is_a_disturbance_what_lay_elsewhere_before_is_not()
     score = scorer.finish(run_record((1.0, 0.0, 0.72)))
     assert set(score.moved) == {"spam"}  # not "old", which lay elsewhere when it began
     assert score.collision == 0
+
+
+def test_what_settles_in_the_box_an_earlier_task_filled_is_no_disturbance():
+    """A coin laid down leaning on the box's wall drops to its bottom during the next task:
+    nothing of that task touched it. Knocked out of the box, it would count."""
+    truth = FakeTruth({"card": (1.0, 0.0, 0.72), "coin": (0.0, 1.5, 0.19)})
+    truth.in_box = {"coin"}
+    scorer = TaskScorer(truth, ["card"], "hold")
+    truth.on_cup = "card"
+    scorer.hook(event("FIND_OBJECT", "found"))
+    scorer.hook(event("PICK_OBJECT", "picked"))
+    truth.at["coin"] = np.array([0.04, 1.54, 0.01])
+    scorer.close()
+    assert scorer.finish(run_record((1.0, 0.0, 0.72))).collision == 1
+    scorer = TaskScorer(truth, ["card"], "hold")  # in the box as the next task begins
+    truth.at["coin"] = np.array([0.5, 1.8, 0.0])
+    truth.in_box = set()  # knocked out of it
+    scorer.close()
+    assert "coin" in scorer.finish(run_record((1.0, 0.0, 0.72))).moved
 
 
 def test_a_soft_touch_is_no_collision_a_hard_one_is():
