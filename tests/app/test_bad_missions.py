@@ -112,11 +112,7 @@ def test_validate_warns_when_the_box_marker_faces_away_from_the_drop_point(tmp_p
         assert "a valid mission" in out
 
 
-def test_the_mission_schema_knows_exactly_the_planners_there_are(tmp_path, capsys):
-    from top_app.missions.schema import PLANNER_NAMES
-    from top_app.planning.planner import DEFAULT, PLANNERS
-
-    assert (*PLANNERS, "thesis") == PLANNER_NAMES and PLANNER_NAMES[0] == DEFAULT
+def test_a_planner_the_mission_names_must_be_one_there_is(tmp_path, capsys):
     data = demo_data()
     data["settings"]["planner"] = "dijkstra"
     path = tmp_path / "bad.yaml"

@@ -22,9 +22,7 @@ AFTER_PICK = ("lay_down", "handover", "hold")
 
 
 def planners() -> tuple[str, ...]:
-    from top_app.planning.planner import PLANNERS
-
-    return (*PLANNERS, "thesis")
+    return PLANNER_NAMES
 
 
 @dataclass

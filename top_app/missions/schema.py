@@ -11,6 +11,8 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from top_app.planning import planners
+
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
@@ -171,23 +173,13 @@ class SimSpec(Spec):
     suction_max_force_n: Positive = 3.0
 
 
-#: the planners ``top_app.planning.planner`` offers (a test keeps the two lists equal); the
-#: default is RRT* grown from the goal in the informed box, with restarts (``planning.informed``)
-PLANNER_NAMES = (
-    "informed-RRTstar",
-    "informed-RRTConnect",
-    "RRTstar",
-    "RRTConnect",
-    "InformedRRTstar",
-    "BITstar",
-    "AORRTC",
-    "thesis",
-)
+#: the planners there are (``top_app.planning.planners``), the default first
+PLANNER_NAMES = planners.CHOICES
 PlannerName = Literal[PLANNER_NAMES]  # type: ignore[valid-type]
 
 
 class SettingsSpec(Spec):
-    planner: PlannerName = "informed-RRTstar"
+    planner: PlannerName = planners.DEFAULT
     planning_time_s: Positive = 1.0
     planning_attempts: Annotated[int, Field(ge=1, le=50)] = 1
     detection_threshold: Probability = 0.5

@@ -59,20 +59,12 @@ from top_app.planning import informed
 from top_app.planning.budget import Budget, Overrun
 from top_app.planning.collision import CollisionWorld
 from top_app.planning.kinematics import solve_cup_pose
+from top_app.planning.planners import CHOICES, DEFAULT, PLANNERS
+from top_app.planning.planners import THESIS as THESIS_NAME
 from top_app.planning.robot_model import WEIGHTS, YAW, path_cost, weighted_distance, wrap_near
 from top_app.robot.description import CONTROLLED, MOVING
 
 N = len(MOVING)
-DEFAULT = "informed-RRTstar"
-PLANNERS = (
-    DEFAULT,
-    "informed-RRTConnect",
-    "RRTstar",
-    "RRTConnect",
-    "InformedRRTstar",
-    "BITstar",
-    "AORRTC",
-)
 #: the thesis's MoveIt configuration: RRT*, 10 s each, 5 attempts, no early stop
 THESIS = {"planner": "RRTstar", "time_s": 10.0, "attempts": 5, "cost_threshold": 0.0}
 #: weighted joint distance between two checked states: the padding, at most 1 cm, at least 5 mm
@@ -112,10 +104,10 @@ class PlanResult:
 def _resolve(
     planner: str, time_s: float, attempts: int, cost_threshold: float | None
 ) -> tuple[str, float, int, float | None]:
-    if planner == "thesis":
+    if planner == THESIS_NAME:
         return (THESIS["planner"], THESIS["time_s"], THESIS["attempts"], THESIS["cost_threshold"])
     if planner not in PLANNERS:
-        raise ValueError(f"unknown planner {planner!r}; choose from {(*PLANNERS, 'thesis')}")
+        raise ValueError(f"unknown planner {planner!r}; choose from {CHOICES}")
     return planner, time_s, attempts, cost_threshold
 
 
