@@ -68,11 +68,14 @@ class Rig:
         }
         self.ctx = context(self.robot, views, **self.w)
 
-    def seals(self, sealed: bool = True) -> Any:
-        """A pick that leaves the cup sealed or not, as the pressure sensor will read."""
+    def seals(self, sealed: bool = True, moves_to: Pose2D | None = None) -> Any:
+        """A pick that leaves the cup sealed or not, as the pressure sensor will read (and
+        the base where the whole-body motion took it)."""
 
         def pick(goal: Any) -> SimpleNamespace:
             self.robot.sucked = sealed
+            if moves_to is not None:
+                self.robot.pose = moves_to
             return outcome("picked", sucked=sealed)
 
         return pick
@@ -281,3 +284,57 @@ def test_a_worker_that_crashed_is_the_machines_aborted_exit() -> None:
     ends, run, path = rig.run()
     assert ends == "aborted" and path[-1] == "FIND_OBJECT:aborted"
     assert run.failure == "worker crashed: find: RuntimeError: detector lost"
+
+
+def test_blocked_viewpoints_are_bounded() -> None:
+    """However many viewpoints a map has, a task gives up after ``blocked_viewpoints``."""
+    rig = Rig(views=("side",) * 9, base=[outcome("blocked", reason="chair")] * 9)
+    ends, run, path = rig.run()
+    bound = rig.ctx.bounds.blocked_viewpoints
+    assert ends == "failed" and run.blocked == bound
+    assert path == ["MOVE_TO_NEXT_VIEWPOINT:blocked"] * bound + ["MOVE_TO_NEXT_VIEWPOINT:none_left"]
+    assert run.failure == "viewpoint side blocked (blocked: chair)"
+
+
+def test_a_fold_fault_is_planned_again_once() -> None:
+    fault = outcome("aborted", reason="controller fault")
+    rig = Rig(find=[found()], neutral=[fault, outcome("succeeded")])
+    rig.w["pick"].results = [rig.seals()]
+    ends, _, path = rig.run("hold")
+    assert ends == "succeeded" and "GO_TO_NEUTRAL:done" in path
+    rig = Rig(find=[found()], neutral=[fault] * 5)
+    rig.w["pick"].results = [rig.seals()]
+    ends, run, path = rig.run("hold")
+    assert ends == "failed" and path[-1] == "GO_TO_NEUTRAL:failed"
+    assert len(rig.w["neutral"].goals) == 1 + rig.ctx.bounds.drive_faults
+    assert run.failure == "go to neutral: aborted (controller fault)"
+
+
+def test_the_way_back_blocked_is_replaced_by_another_viewpoint() -> None:
+    """After a lost grasp at side (the whole-body pick moved the base), the way back there
+    is blocked: home will do."""
+    rig = Rig(views=("side", "home"), find=[found(), found()], lay_down=[outcome("placed")])
+    rig.w["pick"].results = [rig.seals(False, moves_to=Pose2D(0.8, -0.5, 1.0)), rig.seals(True)]
+    rig.w["base"].results = [
+        drives(rig.robot),  # to side
+        outcome("blocked", reason="a person"),  # back to side, after the fold
+        drives(rig.robot),  # home instead
+        drives(rig.robot),  # the drop point
+    ]
+    rig.robot.pose = Pose2D(0.3, 0.3, 0.0)  # starts elsewhere, so every drive is driven
+    ends, run, path = rig.run()
+    assert ends == "succeeded" and run.last_viewpoint == "home"
+    assert [g.name for g in rig.w["base"].goals] == ["side", "side", "home", "drop"]
+    assert "MOVE_TO_LAST_VIEWPOINT:reached" in path
+
+
+def test_no_way_back_to_any_viewpoint_ends_the_task() -> None:
+    rig = Rig(views=("side",), find=[found()])
+    rig.w["pick"].results = [rig.seals(False, moves_to=Pose2D(0.8, -0.5, 1.0))]
+    rig.w["base"].results = [drives(rig.robot), outcome("blocked", reason="scripted")]
+    rig.robot.pose = Pose2D(0.3, 0.3, 0.0)
+    ends, run, path = rig.run()
+    assert ends == "failed" and path[-1] == "MOVE_TO_LAST_VIEWPOINT:failed"
+    assert run.failure == (
+        "could not return to viewpoint side, nor reach another: side (blocked: scripted)"
+    )
