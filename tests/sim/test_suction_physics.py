@@ -12,6 +12,8 @@ import pybullet as p
 import pytest
 from worlds import UNDER_CUP, descend, lift_for, over, smooth_move
 
+from top_app.robot.types import Stop, StopCause
+
 TOP = 0.72  # desk height
 
 
@@ -41,7 +43,7 @@ def test_a_sealed_card_lifts_and_stays_on_through_arm_motion(world):
     """Cup centred on the card: seal, lift, swing the arm and turn the base; it stays on."""
     s = world([card_at()])
     result, sealed = pick(s)
-    assert result.reason == "sealed" and sealed
+    assert result.stop == Stop(StopCause.SEALED) and result.reason == "sealed" and sealed
     assert s.truth.location("card").kind == "on_cup"
     assert s.robot.move_joints({"arm_flex_joint": -1.1, "wrist_flex_joint": -2.0}).succeeded
     assert s.robot.move_joints({"base_yaw_joint": 1.2, "arm_roll_joint": 0.8}).succeeded
@@ -95,7 +97,7 @@ def test_an_embossed_coin_never_seals_and_a_smooth_one_does(world):
     coin = {"type": "coin", "on": "desk", "at": UNDER_CUP}
     s = world([coin])
     result, sealed = pick(s)
-    assert result.reason == "contact" and not sealed
+    assert result.stop == Stop(StopCause.TOUCHED) and result.reason == "touched" and not sealed
     assert s.truth.location("coin").kind == "on_table"
     smooth = world([{**coin, "surface": "smooth"}])
     result, sealed = pick(smooth)

@@ -11,7 +11,7 @@ import yaml
 from worlds import UNDER_CUP, descend, lift_for, mission, over, smooth_move
 
 from top_app.cli import main
-from top_app.robot.types import MotionStatus
+from top_app.robot.types import MotionStatus, Stop, StopCause
 from top_app.sim.person import STOW_AFTER_S
 
 TOP = 0.72
@@ -35,7 +35,9 @@ def test_the_person_takes_the_object_and_the_wrist_feels_the_pull(world):
     rest = r.wrist_wrench().force
     pulled = r.wait(
         5.0,
-        monitor=lambda rb: "pull" if np.linalg.norm(rb.wrist_wrench().force - rest) > 1.0 else None,
+        monitor=lambda rb: (
+            Stop(StopCause.PULLED) if np.linalg.norm(rb.wrist_wrench().force - rest) > 1.0 else None
+        ),
     )
     assert pulled.status is MotionStatus.STOPPED, "the wrist never felt the person's pull"
     r.set_suction(False)

@@ -67,7 +67,7 @@ def descend(robot, cup_height: float, speed: float = 0.02, stop_on_seal: bool = 
     """Lower the cup slowly (as a pick does), stopping when the pressure sensor reports a seal."""
     import numpy as np
 
-    from top_app.robot.types import JointTrajectory
+    from top_app.robot.types import JointTrajectory, Stop, StopCause
 
     start = robot.joint_state()["arm_lift_joint"]
     goal = lift_for(cup_height)
@@ -80,9 +80,9 @@ def descend(robot, cup_height: float, speed: float = 0.02, stop_on_seal: bool = 
 
     def monitor(r):
         if stop_on_seal and r.suction().sucked:
-            return "sealed"
+            return Stop(StopCause.SEALED)
         if np.linalg.norm(r.wrist_wrench().force - f0) > 3.0:
-            return "contact"
+            return Stop(StopCause.TOUCHED)
         return None
 
     return robot.follow_trajectory(traj, monitor=monitor)

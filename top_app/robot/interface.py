@@ -1,10 +1,10 @@
 """The abstract robot: everything states and workers may ask of the HSR.
 
 Calls that move the robot block until the motion ends and return a :class:`MotionResult`; a
-``monitor`` is called at every control tick and may stop the motion (the pick's descent stops
-when the pressure sensor reports a seal), and a ``cancel`` event stops it promptly (a worker's
-cancel). Time passes on :attr:`clock`; in the simulator that is simulated time, advanced only
-while the robot moves or waits, so runs are deterministic.
+``monitor`` is called at every control tick and may stop the motion with a :class:`Stop` (the
+pick's descent stops when the pressure sensor reports a seal), and a ``cancel`` event stops it
+promptly (a worker's cancel). Time passes on :attr:`clock`; in the simulator that is simulated
+time, advanced only while the robot moves or waits, so runs are deterministic.
 
 The simulator implements this in :mod:`top_app.sim.sim_robot`; a real HSR driver could
 implement it over ROS. Neither states nor workers may import the implementation.
@@ -27,11 +27,13 @@ from top_app.robot.types import (
     MotionResult,
     Pose,
     Pose2D,
+    Stop,
     SuctionReading,
     Wrench,
 )
 
-Monitor = Callable[["Robot"], "str | None"]  # a reason to stop, or None to go on
+#: a monitor returns why to stop (its cause decides, its text is the result's reason), or None
+Monitor = Callable[["Robot"], Stop | None]
 
 
 class Robot(ABC):

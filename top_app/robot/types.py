@@ -182,12 +182,45 @@ class MotionStatus(StrEnum):
     CANCELED = "canceled"
 
 
+class StopCause(StrEnum):
+    """Why a monitor stopped a motion: what the caller waited for, or something in the way.
+    The values are the words reports have always shown."""
+
+    SEALED = "sealed"  # the pressure sensor reads a seal (the pick's descent)
+    TOUCHED = "touched"  # the wrist felt the surface it was lowered onto
+    RELEASED = "released"  # the seal went after the suction was switched off
+    GONE = "gone"  # the seal went after a stop near a person (they took it)
+    TAKEN = "taken"  # the seal went while offering, before the robot let go
+    PULLED = "pulled"  # a person pulls at the offered object
+    CONTACT = "unexpected contact"  # the wrist force changed: the arm met something
+    OBSTACLE = "obstacle on the path"  # the path watch saw something new in the way
+
+    @property
+    def in_the_way(self) -> bool:
+        """Whether the motion met something (a collision to the states), rather than reached
+        what its caller waited for."""
+        return self in (StopCause.CONTACT, StopCause.OBSTACLE)
+
+
+@dataclass(frozen=True)
+class Stop:
+    """A monitor's request to stop: the cause decides, the detail is for people. ``str()``
+    is the reason text a motion result carries ("obstacle on the path: 25 new ...")."""
+
+    cause: StopCause
+    detail: str = ""
+
+    def __str__(self) -> str:
+        return f"{self.cause}: {self.detail}" if self.detail else str(self.cause)
+
+
 @dataclass(frozen=True)
 class MotionResult:
     status: MotionStatus
     duration: float
     reason: str = ""
     contacts: tuple[str, ...] = field(default=())
+    stop: Stop | None = None  # the monitor's stop, for a STOPPED motion
 
     @property
     def succeeded(self) -> bool:

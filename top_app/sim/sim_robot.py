@@ -35,6 +35,7 @@ from top_app.robot.types import (
     MotionStatus,
     Pose,
     Pose2D,
+    Stop,
     SuctionReading,
     Wrench,
 )
@@ -213,9 +214,9 @@ class SimRobot(Robot):
                     f"motor controller failed {t:.2f} s into the trajectory",
                 )
             if monitor is not None:  # the caller's stop (seal, contact) comes before the
-                reason = monitor(self)  # controllers' own, harder safety stop
-                if reason:
-                    return self._stop(MotionStatus.STOPPED, elapsed, reason)
+                stop = monitor(self)  # controllers' own, harder safety stop
+                if stop is not None:
+                    return self._stop(MotionStatus.STOPPED, elapsed, str(stop), stop=stop)
             touching = self._contact_stop(contact_at_start)
             if touching:
                 return self._stop(
@@ -230,10 +231,15 @@ class SimRobot(Robot):
                     return MotionResult(MotionStatus.SUCCEEDED, elapsed)
 
     def _stop(
-        self, status: MotionStatus, elapsed: float, reason: str, contacts: tuple[str, ...] = ()
+        self,
+        status: MotionStatus,
+        elapsed: float,
+        reason: str,
+        contacts: tuple[str, ...] = (),
+        stop: Stop | None = None,
     ) -> MotionResult:
         self.body.hold()
-        return MotionResult(status, elapsed, reason, contacts)
+        return MotionResult(status, elapsed, reason, contacts, stop)
 
     def move_joints(
         self,
@@ -304,7 +310,8 @@ class SimRobot(Robot):
             if cancel is not None and cancel.is_set():
                 return MotionResult(MotionStatus.CANCELED, self.now() - start, "cancelled")
             if monitor is not None:
-                reason = monitor(self)
-                if reason:
-                    return MotionResult(MotionStatus.STOPPED, self.now() - start, reason)
+                stop = monitor(self)
+                if stop is not None:
+                    elapsed = self.now() - start
+                    return MotionResult(MotionStatus.STOPPED, elapsed, str(stop), stop=stop)
         return MotionResult(MotionStatus.SUCCEEDED, self.now() - start)
