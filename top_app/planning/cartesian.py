@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass, field
+from enum import StrEnum
 
 import numpy as np
 
@@ -27,6 +28,15 @@ STEP = 0.005  # m of cup travel between IK solutions
 MAX_JUMP = 0.05  # weighted joint distance allowed per step (a 5 mm step needs about 5 mm)
 
 
+class CartesianFailure(StrEnum):
+    """Why a straight cup move stopped short; ``NONE`` ("") when it went the whole way."""
+
+    NONE = ""
+    IK_FAILED = "ik_failed"
+    JUMP = "jump"  # the next IK solution jumps too far in joint space from the last
+    COLLISION = "collision"
+
+
 @dataclass(frozen=True)
 class CartesianResult:
     """A straight cup move: ``configurations`` (full, CONTROLLED order) and their timing.
@@ -39,7 +49,7 @@ class CartesianResult:
     trajectory: JointTrajectory | None
     configurations: list[np.ndarray] = field(default_factory=list)
     fraction: float = 0.0
-    reason: str = ""
+    reason: CartesianFailure = CartesianFailure.NONE
     details: tuple[str, ...] = ()
 
 
@@ -109,24 +119,24 @@ def move_cup(
         lower[:2], upper[:2] = x0[:2] - 0.5, x0[:2] + 0.5
     n = max(1, math.ceil(abs(distance) / step))
     qs = [q_start.copy()]
-    reason, details = "", ()
+    reason, details = CartesianFailure.NONE, ()
     if check_collisions:
         bad = world.collisions(q_start, ignore)
         if bad:
-            return CartesianResult(False, None, qs, 0.0, "collision", tuple(bad))
+            return CartesianResult(False, None, qs, 0.0, CartesianFailure.COLLISION, tuple(bad))
     x = x0.copy()
     for k in range(1, n + 1):
         target = start.position + d * (distance * k / n)
         nxt = solve_dls(kin, x, target, rotation, lower, upper, 30, 2e-4, 1e-3)
         if nxt is None:
-            reason = "ik_failed"
+            reason = CartesianFailure.IK_FAILED
             break
         if weighted_distance(nxt, x) > MAX_JUMP:
-            reason = "jump"
+            reason = CartesianFailure.JUMP
             break
         q = kin.full(nxt)
         if check_collisions and world.in_collision(q, ignore):
-            reason, details = "collision", tuple(world.collisions(q, ignore))
+            reason, details = CartesianFailure.COLLISION, tuple(world.collisions(q, ignore))
             break
         x = nxt
         qs.append(q)
@@ -136,7 +146,8 @@ def move_cup(
         s = np.abs(distance) * np.arange(len(qs)) / n
         times = _times(s, qs, lim, speed, acceleration)
         trajectory = JointTrajectory(MOVING, times, np.array([q[:N] for q in qs]))
-    return CartesianResult(not reason, trajectory, qs, fraction, reason, details)
+    ok = reason is CartesianFailure.NONE
+    return CartesianResult(ok, trajectory, qs, fraction, reason, details)
 
 
 def move_along_axis(

@@ -40,6 +40,21 @@ _IDENTITY = (0.0, 0.0, 0.0, 1.0)
 _FEW_PARTS = 64  # obstacle parts up to which the broad phase compares every pair at once
 
 
+@dataclass(frozen=True, slots=True)
+class Contact:
+    """One reason a configuration is invalid: ``part`` (a robot link, :data:`HELD`, or a joint
+    beyond its limits, then ``other`` is None) touches ``other`` (a link or an obstacle).
+    Code asks ``part``; ``str()`` is the sentence reports show."""
+
+    part: str
+    other: str | None = None
+
+    def __str__(self) -> str:
+        if self.other is None:
+            return f"{self.part} beyond its limits"
+        return f"{self.part} touches {self.other}"
+
+
 @dataclass
 class _Obstacle:
     """One named obstacle: pybullet bodies, and one AABB per (body, link) part."""
@@ -458,13 +473,13 @@ class CollisionWorld:
 
     def _check(
         self, q: np.ndarray, ignore: Collection[str], first: bool, check_limits: bool = True
-    ) -> list[str]:
-        """Every (or, with ``first``, the first found) collision at ``q`` as a sentence."""
+    ) -> list[Contact]:
+        """Every (or, with ``first``, the first found) collision at ``q``."""
         q = np.asarray(q, dtype=float)
-        found: list[str] = []
+        found: list[Contact] = []
         bad = self.limits.violations(q) if check_limits else []
         if bad:
-            found += [f"{j} beyond its limits" for j in bad]
+            found += [Contact(j) for j in bad]
             if first:
                 return found
         self.set_configuration(q)
@@ -478,7 +493,7 @@ class CollisionWorld:
         for k in np.flatnonzero(near).tolist():
             a, b = self._self_pairs[k]
             if self._closest(self.robot, a, self.robot, b, sp):
-                found.append(f"{names[a]} touches {names[b]}")
+                found.append(Contact(names[a], names[b]))
                 if first:
                     return found
         # robot links against obstacles
@@ -487,7 +502,7 @@ class CollisionWorld:
         for row, m in self._candidates(lo - pad, hi + pad, skip).tolist():
             name, body, link = self._parts[m]
             if self._closest(self.robot, self._links[row], body, link, self._link_pad[row]):
-                found.append(f"{names[self._links[row]]} touches {name}")
+                found.append(Contact(names[self._links[row]], name))
                 if first:
                     return found
         # the held object against obstacles and the robot outside the hand
@@ -498,7 +513,7 @@ class CollisionWorld:
             for _, m in self._candidates(held_aabb[None, 0] - pad, held_aabb[None, 1] + pad, skip):
                 name, body, link = self._parts[m]
                 if self._closest(self._held, -1, body, link, pad):
-                    found.append(f"{HELD} touches {name}")
+                    found.append(Contact(HELD, name))
                     if first:
                         return found
             rows = self._held_rows
@@ -508,7 +523,7 @@ class CollisionWorld:
             for k in np.flatnonzero(near):
                 link = self._links[rows[k]]
                 if self._closest(self._held, -1, self.robot, link, sp):
-                    found.append(f"{HELD} touches {names[link]}")
+                    found.append(Contact(HELD, names[link]))
                     if first:
                         return found
         return found
@@ -529,6 +544,12 @@ class CollisionWorld:
         self, q: Sequence[float] | np.ndarray, ignore: Collection[str] = ()
     ) -> list[str]:
         """Every collision at ``q``, e.g. ``"hand_l_finger_link touches table"``: reasons."""
+        return [str(c) for c in self.contacts(q, ignore)]
+
+    def contacts(
+        self, q: Sequence[float] | np.ndarray, ignore: Collection[str] = ()
+    ) -> list[Contact]:
+        """Every collision at ``q`` as data, for code that asks what touches."""
         return list(dict.fromkeys(self._check(np.asarray(q, dtype=float), ignore, first=False)))
 
     def clearance(

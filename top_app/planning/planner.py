@@ -49,6 +49,7 @@ import math
 import time
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass, field
+from enum import StrEnum
 
 import numpy as np
 from ompl import base as ob
@@ -57,7 +58,7 @@ from ompl import util as ou
 
 from top_app.planning import informed
 from top_app.planning.budget import Budget, Overrun
-from top_app.planning.collision import CollisionWorld
+from top_app.planning.collision import CollisionWorld, Contact
 from top_app.planning.kinematics import solve_cup_pose
 from top_app.planning.robot_model import WEIGHTS, YAW, path_cost, weighted_distance, wrap_near
 from top_app.robot.description import CONTROLLED, MOVING
@@ -93,20 +94,30 @@ LOG_LEVEL = ou.LOG_WARN
 PLANNER_PARAMS: dict[str, dict[str, float]] = {}
 
 
+class PlanFailure(StrEnum):
+    """Why there is no plan, the code the workers decide on; ``NONE`` ("") when there is one."""
+
+    NONE = ""
+    NO_IK = "no_ik"  # no collision-free configuration reaches the cup pose
+    START_IN_COLLISION = "start_in_collision"
+    GOAL_IN_COLLISION = "goal_in_collision"
+    TIMEOUT = "timeout"  # the checks are spent
+    WALL_CAP = "wall_cap"  # the wall-clock safety net ended a broken solve
+
+
 @dataclass(frozen=True)
 class PlanResult:
     """A planned path of full configurations (CONTROLLED order), or why there is none."""
 
     ok: bool
     path: list[np.ndarray] = field(default_factory=list)
-    #: "" | no_ik | start_in_collision | goal_in_collision | timeout (the checks are spent) |
-    #: wall_cap (the wall-clock safety net ended a broken solve)
-    reason: str = ""
+    reason: PlanFailure = PlanFailure.NONE
     planning_wall_s: float = 0.0
     cost: float = math.inf  # weighted joint-space length
     planner: str = ""
     details: tuple[str, ...] = ()  # what collides, for a start or goal in collision
     checks: int = 0  # collision checks spent (the budget's unit)
+    contacts: tuple[Contact, ...] = ()  # ``details`` as data, for code that asks what touches
 
 
 def _resolve(
@@ -328,16 +339,25 @@ def plan(
         budgets.append(Budget(seconds * CHECKS_PER_S, seconds))
         return budgets[-1]
 
-    def result(ok: bool, path=(), reason: str = "", cost=math.inf, details=()) -> PlanResult:
+    def result(
+        ok: bool,
+        path=(),
+        reason: PlanFailure = PlanFailure.NONE,
+        cost=math.inf,
+        contacts: Sequence[Contact] = (),
+    ) -> PlanResult:
         elapsed = time.perf_counter() - t0
-        return PlanResult(ok, list(path), reason, elapsed, cost, name, tuple(details), used[0])
+        details = tuple(str(c) for c in contacts)
+        return PlanResult(
+            ok, list(path), reason, elapsed, cost, name, details, used[0], tuple(contacts)
+        )
 
-    bad = world.collisions(q_start, ignore)
+    bad = world.contacts(q_start, ignore)
     if bad:
-        return result(False, reason="start_in_collision", details=bad)
-    bad = world.collisions(q_goal, ignore)
+        return result(False, reason=PlanFailure.START_IN_COLLISION, contacts=bad)
+    bad = world.contacts(q_goal, ignore)
     if bad:
-        return result(False, reason="goal_in_collision", details=bad)
+        return result(False, reason=PlanFailure.GOAL_IN_COLLISION, contacts=bad)
     straight = weighted_distance(q_start[:N], q_goal[:N])
     if try_straight and motion_free(world, q_start, q_goal, resolution, ignore):
         return result(True, [q_start.copy(), q_goal], cost=straight)
@@ -397,9 +417,9 @@ def plan(
         ):
             candidates.append([q_start.copy(), q_goal])  # what AORRTC's broken path stood for
     if any(b.capped for b in budgets):  # a broken solve: its outcome is the clock's, say so
-        return result(False, reason="wall_cap")
+        return result(False, reason=PlanFailure.WALL_CAP)
     if not candidates:
-        return result(False, reason="timeout")
+        return result(False, reason=PlanFailure.TIMEOUT)
     best = min(candidates, key=lambda p: path_cost([q[:N] for q in p]))
     return result(True, best, cost=path_cost([q[:N] for q in best]))
 
@@ -419,13 +439,14 @@ def plan_to_cup_pose(
     t0 = time.perf_counter()
     goals = solve_cup_pose(world, position, axis, yaw_of_long_side, q_start)
     if not goals:
-        return PlanResult(False, reason="no_ik", planning_wall_s=time.perf_counter() - t0)
+        wall_s = time.perf_counter() - t0
+        return PlanResult(False, reason=PlanFailure.NO_IK, planning_wall_s=wall_s)
     last = None
     checks = 0
     for goal in goals[:max_goals]:
         last = plan(world, q_start, goal, **plan_kwargs)
         checks += last.checks
-        if last.ok or last.reason == "wall_cap":  # a broken solve ends the search: say so
+        if last.ok or last.reason is PlanFailure.WALL_CAP:  # a broken solve ends it: say so
             break
     assert last is not None
     return PlanResult(
@@ -437,4 +458,5 @@ def plan_to_cup_pose(
         last.planner,
         last.details,
         checks,
+        last.contacts,
     )

@@ -34,8 +34,9 @@ CUP_LINK = "suction_cup_link"
 HEAD_CAMERA_LINK = "head_rgbd_sensor_link"
 HEAD_OPTICAL_FRAME = "head_rgbd_sensor_optical_frame"
 HAND_CAMERA_FRAME = "hand_camera_frame"
+BASE_LINK = "base_link"  # the base's body
 #: the mobile base's links below the torso (a base may reach under a table's top; the torso not)
-BASE_LINKS: tuple[str, ...] = ("base_link", "base_range_sensor_link")
+BASE_LINKS: tuple[str, ...] = (BASE_LINK, "base_range_sensor_link")
 #: the links at the cup's end that may touch the surface it descends onto (the arm may not)
 HAND_LINKS: tuple[str, ...] = (
     "wrist_roll_link",
