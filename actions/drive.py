@@ -28,6 +28,7 @@ import numpy as np
 
 from actions.motion import Motion, MovingWorker
 from actions.moves import BACK_AWAY_M, MoveResult, backed
+from actions.outcomes import MotionOutcome, MoveOutcome
 from actions.worker import GoalContext
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
@@ -102,7 +103,7 @@ def space_ahead(pose: Pose2D) -> ExcludeBox:
 
 
 def _end(ctx: GoalContext, motion: Motion) -> MoveResult:
-    if motion.status == "canceled":
+    if motion.status is MotionOutcome.CANCELED:
         ctx.check_cancel()
     return MoveResult.of(motion)
 
@@ -130,7 +131,7 @@ class BaseMoveWorker(MovingWorker):
         """Survey, plan and drive, a leg of at most ``LEG_M`` at a time (depth reaches 3 m:
         what stands further along the way is unknown when the drive is planned); after a
         stop, look, back off and do it again."""
-        last = MoveResult("blocked", "not tried")
+        last = MoveResult(MoveOutcome.BLOCKED, "not tried")
         attempt, legs = 0, 0
         while True:
             self._survey(goal, ctx, fresh=attempt == 0 and legs == 0)  # later: keep the looks
@@ -138,14 +139,14 @@ class BaseMoveWorker(MovingWorker):
             bad = self.mover.world.collisions(target, ignore=(HIDDEN,))  # only what was seen
             if bad:
                 where = goal.name or goal.pose
-                return MoveResult("blocked", f"waypoint {where} occupied: {bad[0]}")
+                return MoveResult(MoveOutcome.BLOCKED, f"waypoint {where} occupied: {bad[0]}")
             before = self.mover.q_now()
             last, arrived = self._drive(goal, target, ctx, legs < MAX_LEGS)
-            if last.outcome == "succeeded" and not arrived:
+            if last.outcome is MoveOutcome.SUCCEEDED and not arrived:
                 legs += 1
                 ctx.feedback({"phase": "leg", "done": legs})
                 continue
-            if last.outcome != "collision" or attempt == REPLANS:
+            if last.outcome is not MoveOutcome.COLLISION or attempt == REPLANS:
                 break
             attempt += 1
             ctx.feedback({"phase": "replan", "after": last.reason, "try": attempt})
@@ -239,7 +240,7 @@ class BaseMoveWorker(MovingWorker):
             path, why = self._path(target)
             if path is None:
                 why = f"the drive to {goal.name} is obstructed ({why})"
-                return MoveResult("blocked", why), False
+                return MoveResult(MoveOutcome.BLOCKED, why), False
             if self._look_along(path, ctx):
                 continue  # new looks: check the path again in what they showed
             self._look_ahead(path[1])

@@ -15,11 +15,13 @@ import numpy as np
 
 from actions.motion import MovingWorker
 from actions.moves import neutral_configuration
+from actions.outcomes import HandoverOutcome, MotionOutcome, passed_on
 from actions.worker import GoalContext
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
 from top_app.robot.description import CUP_LINK
 from top_app.robot.interface import Robot
+from top_app.robot.types import MotionStatus, Stop, StopCause
 
 #: where the cup is held out, in the base frame: ahead, at a person's hand height, facing them
 OFFER_AT = (0.30, 0.0, 0.95)
@@ -29,6 +31,8 @@ RELEASE_WAIT_S = 3.0
 TAKEN_WAIT_S = 0.3  # after a stop on the way out, how long the seal may take to read lost
 TAKEN_NEAR_M = 0.35  # ... and how near the offer point the cup must be (in the person's reach)
 RELEASED_M = 0.15  # half size of the space around the cup the handed-over object is in
+RELEASED = Stop(StopCause.RELEASED)  # the seal is gone after the suction went off
+GONE = Stop(StopCause.GONE)  # ... or after a stop near the person
 
 
 @dataclass(frozen=True)
@@ -41,7 +45,7 @@ class HandoverGoal:
 class HandoverResult:
     """``outcome``: handed_over, timeout (still holding), no_plan, collision, aborted."""
 
-    outcome: str
+    outcome: HandoverOutcome
     reason: str = ""
     waited_s: float = 0.0
     planning_wall_s: float = 0.0
@@ -64,7 +68,8 @@ class HandoverWorker(MovingWorker):
         point = np.array([base.x + c * fx - s * fy, base.y + s * fx + c * fy, z])
         facing = np.array([c, s, 0.0])
         planned = mover.plan_to_cup(point, facing, base.yaw + math.pi / 2)
-        result = HandoverResult("no_plan", planned.reason, planning_wall_s=planned.planning_wall_s)
+        wall_s = planned.planning_wall_s
+        result = HandoverResult(HandoverOutcome.NO_PLAN, planned.reason, planning_wall_s=wall_s)
         if not planned.ok:
             return result
         motion = mover.execute(planned, cancel=ctx.cancel_event)
@@ -72,7 +77,8 @@ class HandoverWorker(MovingWorker):
             ctx.check_cancel()
             if self._taken_on_the_way(motion.status, point):
                 return self._released(result, ctx)
-            result.outcome, result.reason = motion.status, motion.reason
+            result.outcome = passed_on(HandoverOutcome, motion.status)
+            result.reason = motion.reason
             return result
         ctx.feedback({"phase": "offering", "timeout_s": goal.timeout_s})
         samples: list[np.ndarray] = []
@@ -80,37 +86,39 @@ class HandoverWorker(MovingWorker):
         baseline = np.mean(samples, axis=0)
         count = [0]
 
-        def pulled(r: Robot) -> str | None:
+        def pulled(r: Robot) -> Stop | None:
             if not r.suction().sucked:
-                return "taken"  # pulled off before the robot let go
+                return Stop(StopCause.TAKEN)  # pulled off before the robot let go
             change = np.linalg.norm(r.wrist_wrench().force - baseline)
             count[0] = count[0] + 1 if change > PULL_N else 0
-            return "pulled" if count[0] >= PULL_TICKS else None
+            return Stop(StopCause.PULLED) if count[0] >= PULL_TICKS else None
 
         t0 = robot.now()
         waited = robot.wait(goal.timeout_s, monitor=pulled, cancel=ctx.cancel_event)
         result.waited_s = robot.now() - t0
-        if waited.status.value == "canceled":
+        if waited.status is MotionStatus.CANCELED:
             ctx.check_cancel()
         if waited.succeeded:  # the whole timeout passed without a pull
-            result.outcome, result.reason = "timeout", f"nobody took it in {goal.timeout_s:.0f} s"
+            result.outcome = HandoverOutcome.TIMEOUT
+            result.reason = f"nobody took it in {goal.timeout_s:.0f} s"
             return result
         robot.set_suction(False)
-        robot.wait(RELEASE_WAIT_S, monitor=lambda r: None if r.suction().sucked else "released")
+        robot.wait(RELEASE_WAIT_S, monitor=lambda r: None if r.suction().sucked else RELEASED)
         if robot.suction().sucked:
-            result.outcome, result.reason = "timeout", "the person pulled but it stayed on the cup"
+            result.outcome = HandoverOutcome.TIMEOUT
+            result.reason = "the person pulled but it stayed on the cup"
             return result
         return self._released(result, ctx)
 
-    def _taken_on_the_way(self, status: str, offer: np.ndarray) -> bool:
+    def _taken_on_the_way(self, status: MotionOutcome, offer: np.ndarray) -> bool:
         """Whether a person took the object while the arm was still moving it out: the
         controllers stopped the arm near the offer point (the hand met what the person now
         holds) and the seal is gone a moment later. Anything else that stopped the arm, or a
         seal lost far from the person, is a failure."""
         cup = self.robot.link_pose(CUP_LINK).position
-        if status != "collision" or np.linalg.norm(cup - offer) > TAKEN_NEAR_M:
+        if status is not MotionOutcome.COLLISION or np.linalg.norm(cup - offer) > TAKEN_NEAR_M:
             return False
-        self.robot.wait(TAKEN_WAIT_S, monitor=lambda r: None if r.suction().sucked else "gone")
+        self.robot.wait(TAKEN_WAIT_S, monitor=lambda r: None if r.suction().sucked else GONE)
         return not self.robot.suction().sucked
 
     def _released(self, result: HandoverResult, ctx: GoalContext) -> HandoverResult:
@@ -128,6 +136,7 @@ class HandoverWorker(MovingWorker):
             back = mover.move_to(neutral_configuration(mover.q_now()), cancel=ctx.cancel_event)
         finally:
             mover.watch_exclude = []
-        result.outcome = "handed_over" if back.ok else back.status
+        done = HandoverOutcome.HANDED_OVER
+        result.outcome = done if back.ok else passed_on(HandoverOutcome, back.status)
         result.reason = back.reason
         return result

@@ -14,7 +14,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from actions.motion import MovingWorker, touch_monitor
+from actions.motion import Motion, MovingWorker, touch_monitor
+from actions.outcomes import LayDownOutcome, MotionOutcome
 from actions.worker import GoalContext
 from top_app.perception.box_shape import find_box_by_shape
 from top_app.perception.markers import box_pose_from_marker, detect_markers
@@ -24,7 +25,7 @@ from top_app.planning.cartesian import back_off, descend, move_cup
 from top_app.planning.scene import BOX, HeldObject, StorageBoxModel
 from top_app.robot.description import CUP_LINK, HEAD_PAN, HEAD_TILT
 from top_app.robot.interface import Robot
-from top_app.robot.types import CameraFrame, Pose
+from top_app.robot.types import CameraFrame, Pose, Stop, StopCause
 
 DOWN = np.array([0.0, 0.0, -1.0])
 CLEARANCE_M = 0.06  # cup above the rim before lowering
@@ -38,6 +39,11 @@ RIM_OVERHANG_M = 0.007
 SCRAPE_DEPTHS = (0.6, 0.9)  # a second, lower slide if the first left it on the cup
 RIM_CLEARANCE_M = 0.02  # the held object above the rim while it moves over a wall
 SLOW_M_S = 0.01  # feeling for the rim
+#: a failed motion that the lay-down passes on as its own outcome (any other is no_plan)
+PASSED_ON = {
+    MotionOutcome.COLLISION: LayDownOutcome.COLLISION,
+    MotionOutcome.ABORTED: LayDownOutcome.ABORTED,
+}
 
 
 @dataclass(frozen=True)
@@ -54,7 +60,7 @@ class LayDownResult:
     """``outcome``: placed, nothing_held, box_not_found, no_plan, still_attached, collision,
     aborted."""
 
-    outcome: str
+    outcome: LayDownOutcome
     reason: str = ""
     box_pose: Pose | None = None
     located_by: str = ""  # marker | shape
@@ -107,13 +113,13 @@ class LayDownWorker(MovingWorker):
     def run(self, goal: LayDownGoal, ctx: GoalContext) -> LayDownResult:
         robot, mover, box = self.robot, self.mover, goal.box
         if not robot.suction().sucked:  # lost on the way: placing nothing is no success
-            return LayDownResult("nothing_held", "the pressure sensor reads false")
+            return LayDownResult(LayDownOutcome.NOTHING_HELD, "the pressure sensor reads false")
         located = self.find_box(goal, ctx)
         if located is None:
             why = f"marker {box.marker_id} not seen, nor the box's shape"
-            return LayDownResult("box_not_found", why)
+            return LayDownResult(LayDownOutcome.BOX_NOT_FOUND, why)
         pose, frame, how = located
-        result = LayDownResult("no_plan", box_pose=pose, located_by=how)
+        result = LayDownResult(LayDownOutcome.NO_PLAN, box_pose=pose, located_by=how)
         ctx.feedback({"phase": "box", "at": [float(v) for v in pose.position], "by": how})
         region = ExcludeBox(pose.position, np.array(box.size) / 2, pose.heading, margin=0.03)
         self.scene.update(perceive_scene(frame, exclude=[region], find_table=False), mover.q_now())
@@ -130,13 +136,13 @@ class LayDownWorker(MovingWorker):
         motion = mover.execute(planned, cancel=ctx.cancel_event)
         result.path = planned.path
         if not motion.ok:
-            return self._failed(result, motion.status, motion.reason, ctx)
+            return self._failed(result, motion, motion.reason, ctx)
         result.steps.append("above_box")
         lower = descend(mover.world, mover.q_now(), CLEARANCE_M + BELOW_RIM_M, speed=0.05)
         motion = mover.straight(lower, cancel=ctx.cancel_event)
         if not motion.ok:
             why = motion.reason or f"{lower.reason}: {', '.join(lower.details)}"
-            return self._failed(result, motion.status, why, ctx)
+            return self._failed(result, motion, why, ctx)
         result.steps.append("lowered")
         robot.set_suction(False)
         robot.wait(0.2)
@@ -149,11 +155,12 @@ class LayDownWorker(MovingWorker):
             # driving the base into the box
             self._scrape_on_rim(goal, pose, -along, f"{BOX}#2", held, result, ctx)
         if robot.suction().sucked:
-            result.outcome, result.reason = "still_attached", "the pressure sensor still reads true"
+            result.outcome = LayDownOutcome.STILL_ATTACHED
+            result.reason = "the pressure sensor still reads true"
         rise = rim + CLEARANCE_M - robot.link_pose(CUP_LINK).position[2]
         up = back_off(mover.world, mover.q_now(), rise, speed=0.08)
         motion = mover.straight(up, cancel=ctx.cancel_event)
-        if result.outcome == "still_attached":
+        if result.outcome is LayDownOutcome.STILL_ATTACHED:
             result.steps.append("raised")
             return result
         # the object left the cup below the rim: it is in the box whether or not the rise
@@ -161,7 +168,7 @@ class LayDownWorker(MovingWorker):
         # go-to-neutral plans out from wherever the arm stopped
         result.steps.append("raised" if motion.ok else f"rise {motion.status}")
         ctx.check_cancel()
-        result.outcome = "placed"
+        result.outcome = LayDownOutcome.PLACED
         result.reason = "" if motion.ok else f"the rise after the release: {motion.reason}"
         return result
 
@@ -178,12 +185,12 @@ class LayDownWorker(MovingWorker):
             cup0 = self.robot.link_pose(CUP_LINK).position
             travelled: list[float] = []
 
-            def released(r: Robot, cup0=cup0, travelled=travelled) -> str | None:
+            def released(r: Robot, cup0=cup0, travelled=travelled) -> Stop | None:
                 if r.suction().sucked:
                     return None
                 cup = r.link_pose(CUP_LINK).position
                 travelled.append(float(np.linalg.norm(cup - cup0)))
-                return "released"
+                return Stop(StopCause.RELEASED)
 
             self.mover.straight(path, monitor=released, cancel=ctx.cancel_event)
             result.steps.append("drag")
@@ -238,14 +245,14 @@ class LayDownWorker(MovingWorker):
         touching = touch_monitor(robot, PRESS_N)
         felt: list[float] = []
 
-        def on_rim(r: Robot) -> str | None:
+        def on_rim(r: Robot) -> Stop | None:
             hit = touching(r)
-            if hit:  # the height at the touch, not where the arm came to rest after it
+            if hit is not None:  # the height at the touch, not where the arm came to rest after it
                 felt.append(float(r.link_pose(CUP_LINK).position[2]))
             return hit
 
         motion = mover.straight(down, monitor=on_rim, cancel=ctx.cancel_event)
-        if motion.reason != "touched" or not felt:
+        if not motion.stopped_for(StopCause.TOUCHED) or not felt:
             result.steps.append("rim_not_felt")
             return
         result.steps.append("rim_felt")
@@ -273,7 +280,7 @@ class LayDownWorker(MovingWorker):
             )
             mover.straight(
                 slide,
-                monitor=lambda r: None if r.suction().sucked else "released",
+                monitor=lambda r: None if r.suction().sucked else Stop(StopCause.RELEASED),
                 cancel=ctx.cancel_event,
             )
             result.steps.append("scrape")
@@ -284,9 +291,11 @@ class LayDownWorker(MovingWorker):
         delta = np.array([target[0] - cup[0], target[1] - cup[1], 0.0])
         return move_cup(self.mover.world, q, delta, float(np.linalg.norm(delta)), speed=0.05)
 
-    def _failed(self, result: LayDownResult, status: str, reason: str, ctx: GoalContext):
-        if status == "canceled":
+    def _failed(
+        self, result: LayDownResult, motion: Motion, reason: str, ctx: GoalContext
+    ) -> LayDownResult:
+        if motion.status is MotionOutcome.CANCELED:
             ctx.check_cancel()
-        result.outcome = status if status in ("collision", "aborted") else "no_plan"
+        result.outcome = PASSED_ON.get(motion.status, LayDownOutcome.NO_PLAN)
         result.reason = reason
         return result

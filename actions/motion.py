@@ -3,9 +3,10 @@
 :class:`Mover` plans in the worker's :class:`PlanningScene` (OMPL), times the path with ruckig,
 and follows it on the robot while :class:`PathWatch` looks for something new in depth on the
 path still ahead; the controllers' own safety stop (their contact-force limit) covers contact
-anywhere on the robot, and a wrist-force monitor can be switched on. The outcome is one of the
-thesis's: ``succeeded``, ``collision`` (the states go to neutral and replan), ``aborted`` (a
-controller fault), ``canceled`` (preempted), or ``no_plan`` with the planner's reason.
+anywhere on the robot, and a wrist-force monitor can be switched on. The outcome (a
+:class:`~actions.outcomes.MotionOutcome`) is one of the thesis's: ``succeeded``, ``collision``
+(the states go to neutral and replan), ``aborted`` (a controller fault), ``canceled``
+(preempted), or ``no_plan`` with the planner's reason; or ``stopped`` by the caller's monitor.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from actions.outcomes import MotionOutcome
 from actions.path_watch import PathWatch
 from actions.worker import Worker
 from top_app.perception.obstacles import ExcludeBox
@@ -25,12 +27,12 @@ from top_app.perception.scene import perceive_scene
 from top_app.planning.cartesian import CartesianResult
 from top_app.planning.kinematics import solve_cup_pose
 from top_app.planning.planner import DEFAULT as DEFAULT_PLANNER
-from top_app.planning.planner import PlanResult, plan, plan_to_cup_pose
+from top_app.planning.planner import PlanFailure, PlanResult, plan, plan_to_cup_pose
 from top_app.planning.scene import PlanningScene
 from top_app.planning.timing import time_path
 from top_app.robot.description import CONTROLLED, MOVING
 from top_app.robot.interface import Monitor, Robot
-from top_app.robot.types import JointTrajectory, MotionResult, MotionStatus
+from top_app.robot.types import JointTrajectory, MotionResult, Stop, StopCause
 
 N = len(MOVING)
 LIMIT_SLACK = 3e-3  # rad or m
@@ -71,65 +73,59 @@ class MotionSettings:
 class Motion:
     """How one planned or straight motion went."""
 
-    status: str  # succeeded | collision | aborted | canceled | stopped | no_plan
+    status: MotionOutcome
     reason: str = ""
     duration_s: float = 0.0
     planning_wall_s: float = 0.0
     path: list[np.ndarray] = field(default_factory=list)
     contacts: tuple[str, ...] = ()
+    stop: Stop | None = None  # the monitor's stop, when one stopped it
 
     @property
     def ok(self) -> bool:
-        return self.status == "succeeded"
+        return self.status is MotionOutcome.SUCCEEDED
 
-
-_STATUS = {
-    MotionStatus.SUCCEEDED: "succeeded",
-    MotionStatus.COLLISION: "collision",
-    MotionStatus.CONTROLLER_FAILURE: "aborted",
-    MotionStatus.CANCELED: "canceled",
-    MotionStatus.STOPPED: "stopped",
-}
+    def stopped_for(self, cause: StopCause) -> bool:
+        """Whether a monitor stopped it for ``cause`` (the descent's touch, say)."""
+        return self.stop is not None and self.stop.cause is cause
 
 
 def force_monitor(robot: Robot, limit_n: float) -> Monitor:
     """Stop when the wrist force departs from its value at the start by ``limit_n``."""
     baseline = robot.wrist_wrench().force.copy()
 
-    def check(r: Robot) -> str | None:
+    def check(r: Robot) -> Stop | None:
         change = float(np.linalg.norm(r.wrist_wrench().force - baseline))
-        return (
-            f"unexpected contact: wrist force changed by {change:.1f} N"
-            if change > limit_n
-            else None
-        )
+        if change <= limit_n:
+            return None
+        return Stop(StopCause.CONTACT, f"wrist force changed by {change:.1f} N")
 
     return check
 
 
 def touch_monitor(robot: Robot, limit_n: float, settle_s: float = 0.25) -> Monitor:
-    """Stop with "touched" once the wrist force departs by ``limit_n`` from its mean over
+    """Stop as ``TOUCHED`` once the wrist force departs by ``limit_n`` from its mean over
     ``settle_s`` of rest first (the hand's own swing would otherwise read as a touch)."""
     samples: list[np.ndarray] = []
     robot.wait(settle_s, monitor=lambda r: samples.append(r.wrist_wrench().force))
     baseline = np.mean(samples, axis=0) if samples else robot.wrist_wrench().force
 
-    def check(r: Robot) -> str | None:
+    def check(r: Robot) -> Stop | None:
         touching = np.linalg.norm(r.wrist_wrench().force - baseline) > limit_n
-        return "touched" if touching else None
+        return Stop(StopCause.TOUCHED) if touching else None
 
     return check
 
 
 def combine(*monitors: Monitor | None) -> Monitor:
-    """One monitor from several: the first reason wins."""
+    """One monitor from several: the first stop wins."""
     active = [m for m in monitors if m is not None]
 
-    def check(r: Robot) -> str | None:
+    def check(r: Robot) -> Stop | None:
         for m in active:
-            reason = m(r)
-            if reason:
-                return reason
+            stop = m(r)
+            if stop is not None:
+                return stop
         return None
 
     return check
@@ -188,12 +184,12 @@ class Mover:
         t0 = time.perf_counter()
         q0 = self.q_now()
         goals = [g for g in solve_cup_pose(self.world, position, axis, yaw, q0) if goal_ok(g)]
-        last = PlanResult(False, reason="no_ik")
+        last = PlanResult(False, reason=PlanFailure.NO_IK)
         checks = 0
         for goal in goals[:max_goals]:
             last = plan(self.world, q0, goal, ignore=ignore, **self.settings.plan_kwargs())
             checks += last.checks
-            if last.ok or last.reason == "wall_cap":
+            if last.ok or last.reason is PlanFailure.WALL_CAP:
                 break
         return dataclasses.replace(last, planning_wall_s=time.perf_counter() - t0, checks=checks)
 
@@ -207,7 +203,7 @@ class Mover:
     def _ticking(self, monitor: Monitor | None) -> Monitor:
         listeners = self.listeners
 
-        def check(r: Robot) -> str | None:
+        def check(r: Robot) -> Stop | None:
             for listen in listeners:
                 listen(r)
             return monitor(r) if monitor is not None else None
@@ -259,7 +255,8 @@ class Mover:
     ) -> Motion:
         """Time a planned path with ruckig and follow it, watched."""
         if not planned.ok:
-            return Motion("no_plan", planned.reason, planning_wall_s=planned.planning_wall_s)
+            wall_s = planned.planning_wall_s
+            return Motion(MotionOutcome.NO_PLAN, planned.reason, planning_wall_s=wall_s)
         trajectory = time_path(planned.path, self.world.limits, speed_scale=self.speed_scale())
         motion = self.follow(trajectory, watch=watch, cancel=cancel)
         motion.planning_wall_s, motion.path = planned.planning_wall_s, planned.path
@@ -289,7 +286,7 @@ class Mover:
             why = result.reason or "cartesian move impossible"
             if result.details:
                 why += ": " + ", ".join(result.details)
-            return Motion("no_plan", why)
+            return Motion(MotionOutcome.NO_PLAN, why)
         motion = self.follow(
             result.trajectory, monitor=monitor, watch=watch, contact=contact, cancel=cancel
         )
@@ -301,12 +298,13 @@ def motion_from(result: MotionResult, monitor_stops_are_collisions: bool = True)
     """A robot motion result as a worker outcome. A stop by the path watch or the force
     monitor is a collision (the thesis's outcome for "the motion was stopped"); a stop the
     caller asked for (a seal during the descent) is ``stopped``."""
-    status = _STATUS[result.status]
-    if status == "stopped" and (
-        monitor_stops_are_collisions or result.reason.startswith(("obstacle", "unexpected"))
-    ):
-        status = "collision"
-    return Motion(status, result.reason, result.duration, contacts=result.contacts)
+    status = MotionOutcome.of(result.status)
+    in_the_way = result.stop is not None and result.stop.cause.in_the_way
+    if status is MotionOutcome.STOPPED and (monitor_stops_are_collisions or in_the_way):
+        status = MotionOutcome.COLLISION
+    return Motion(
+        status, result.reason, result.duration, contacts=result.contacts, stop=result.stop
+    )
 
 
 class MovingWorker(Worker):

@@ -13,12 +13,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from actions.motion import Motion, MovingWorker
+from actions.outcomes import MotionOutcome, MoveOutcome, passed_on
 from actions.worker import Aborted, GoalContext, Worker
 from top_app.planning.cartesian import back_off
-from top_app.planning.planner import PlanResult
+from top_app.planning.planner import PlanFailure, PlanResult
 from top_app.planning.timing import time_path
-from top_app.robot.description import CONTROLLED, NEUTRAL_ARM
+from top_app.robot.description import BASE_LINK, CONTROLLED, NEUTRAL_ARM
 from top_app.robot.interface import Robot
+from top_app.robot.types import MotionStatus
 
 UNSTICK_M = 0.03  # after a collision stop, back the cup off this far before planning
 CLEAR_TRIES, CLEAR_WAIT_S = 5, 1.0  # folding waits this often, this long, for a clear path
@@ -40,14 +42,15 @@ class GazeGoal:
 
 @dataclass
 class MoveResult:
-    outcome: str  # succeeded | collision | aborted | blocked | no_plan
+    outcome: MoveOutcome
     reason: str = ""
     duration_s: float = 0.0
     planning_wall_s: float = 0.0
 
     @staticmethod
     def of(motion: Motion) -> MoveResult:
-        return MoveResult(motion.status, motion.reason, motion.duration_s, motion.planning_wall_s)
+        outcome = passed_on(MoveOutcome, motion.status)
+        return MoveResult(outcome, motion.reason, motion.duration_s, motion.planning_wall_s)
 
     def summary(self) -> dict:
         return {"outcome": self.outcome, "reason": self.reason}
@@ -70,7 +73,7 @@ def backed(q: np.ndarray, distance: float) -> np.ndarray:
 
 
 def _end(ctx: GoalContext, motion: Motion) -> MoveResult:
-    if motion.status == "canceled":
+    if motion.status is MotionOutcome.CANCELED:
         ctx.check_cancel()
     return MoveResult.of(motion)
 
@@ -84,12 +87,13 @@ class NeutralWorker(MovingWorker):
         ``CLEAR_TRIES`` times at most. An arm already folded has nothing to do."""
         q = self.mover.q_now()
         if np.abs(neutral_configuration(q) - q).max() < FOLDED_TOLERANCE:
-            return MoveResult("succeeded", "already folded")
+            return MoveResult(MoveOutcome.SUCCEEDED, "already folded")
         for attempt in range(CLEAR_TRIES):
             if goal.refresh_scene or attempt > 0:
                 self._look_at_the_fold(ctx)
             motion = self._fold(ctx)
-            blocked = motion.status == "collision"  # seen in the way, or touched: wait, retry
+            # seen in the way, or touched: wait, retry
+            blocked = motion.status is MotionOutcome.COLLISION
             if not blocked or attempt == CLEAR_TRIES - 1:
                 break
             ctx.feedback({"phase": "waiting", "for": "the path to clear", "try": attempt + 1})
@@ -122,28 +126,28 @@ class NeutralWorker(MovingWorker):
         mover = self.mover
         q = mover.q_now()
         planned = mover.plan_to(neutral_configuration(q))
-        if not planned.ok and planned.reason == "start_in_collision":
+        if not planned.ok and planned.reason is PlanFailure.START_IN_COLLISION:
             # stopped against something: back the cup straight off first, unchecked but short
             ctx.feedback({"phase": "unstick", "touching": list(planned.details)})
             unstick = back_off(mover.world, q, UNSTICK_M, check_collisions=False)
             mover.straight(unstick, cancel=ctx.cancel_event)
             q = mover.q_now()
             planned = mover.plan_to(neutral_configuration(q))
-            if not planned.ok and any(d.startswith("base_link") for d in planned.details):
+            if not planned.ok and any(c.part == BASE_LINK for c in planned.contacts):
                 # the base stands against a part of the table seen only now: back it away
                 ctx.feedback({"phase": "unstick_base", "touching": list(planned.details)})
                 mover.follow(self._drive([q, backed(q, UNSTICK_BASE_M)]), cancel=ctx.cancel_event)
                 q = mover.q_now()
                 planned = mover.plan_to(neutral_configuration(q))
-            if not planned.ok and planned.reason == "start_in_collision":
+            if not planned.ok and planned.reason is PlanFailure.START_IN_COLLISION:
                 with mover.world.padding_as(0.0):
                     planned = mover.plan_to(neutral_configuration(q))
-            if not planned.ok and planned.reason == "start_in_collision":
+            if not planned.ok and planned.reason is PlanFailure.START_IN_COLLISION:
                 planned = mover.plan_to(
                     neutral_configuration(q), ignore=self.scene.world.obstacles()
                 )
         for back in BACK_AWAY_M:
-            if planned.ok or planned.reason != "goal_in_collision":
+            if planned.ok or planned.reason is not PlanFailure.GOAL_IN_COLLISION:
                 break
             planned = mover.plan_to(neutral_configuration(backed(q, back)))
         return planned
@@ -162,6 +166,7 @@ class GazeWorker(Worker[GazeGoal, MoveResult]):
         if point.shape != (3,) or not np.isfinite(point).all():
             raise Aborted(f"gaze point must be three finite numbers, got {goal.point}")
         result = self.robot.gaze_at(point, cancel=ctx.cancel_event)
-        if result.status.value == "canceled":
+        if result.status is MotionStatus.CANCELED:
             ctx.check_cancel()
-        return MoveResult("succeeded" if result.succeeded else "aborted", result.reason)
+        outcome = MoveOutcome.SUCCEEDED if result.succeeded else MoveOutcome.ABORTED
+        return MoveResult(outcome, result.reason)

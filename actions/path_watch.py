@@ -21,7 +21,7 @@ from top_app.perception.table_plane import TablePlane
 from top_app.planning.collision import CollisionWorld
 from top_app.planning.scene import inside_boxes
 from top_app.robot.interface import Robot
-from top_app.robot.types import CameraFrame, JointTrajectory
+from top_app.robot.types import CameraFrame, JointTrajectory, Stop, StopCause
 
 SAMPLE_S = 0.1  # trajectory sampling for the swept volume
 SWEEP_GROW_M = 0.03  # margin around the links' boxes ahead
@@ -180,7 +180,7 @@ class PathWatch:
             pts = pts[new]
         return pts
 
-    def __call__(self, robot: Robot) -> str | None:
+    def __call__(self, robot: Robot) -> Stop | None:
         now = robot.now()
         if now < self._next:
             return None
@@ -201,5 +201,5 @@ class PathWatch:
         hits = int(shadowed(pts, frame.pose.position, ahead).sum())
         self.seen = max(self.seen, hits)
         if hits >= self.min_points:
-            return f"obstacle on the path: {hits} new depth points in the volume still to sweep"
+            return Stop(StopCause.OBSTACLE, f"{hits} new depth points in the volume still to sweep")
         return None

@@ -25,6 +25,7 @@ from actions.grasps import Grasp
 from actions.knee_look import look_under, step_back, worth_a_look
 from actions.motion import Motion, MovingWorker, touch_monitor
 from actions.moves import backed
+from actions.outcomes import MotionOutcome, PickOutcome
 from actions.refine import refine_over
 from actions.standpoint import standpoint
 from actions.worker import GoalContext
@@ -33,12 +34,12 @@ from top_app.perception.scene import perceive_scene, target_exclusion
 from top_app.perception.table_plane import TablePlane
 from top_app.planning.cartesian import back_off, descend
 from top_app.planning.kinematics import target_rotation
-from top_app.planning.planner import CHECKS_PER_S, motion_free
+from top_app.planning.planner import CHECKS_PER_S, PlanFailure, motion_free
 from top_app.planning.scene import TABLE, HeldObject
 from top_app.planning.timing import time_path
 from top_app.robot.description import CUP_LINK, HAND_LINKS, HEAD_CAMERA_LINK
 from top_app.robot.interface import Robot
-from top_app.robot.types import CameraFrame, Pose2D
+from top_app.robot.types import CameraFrame, Pose2D, Stop, StopCause
 
 DESCENT_OVERSHOOT_M = 0.015  # how far past the expected surface the descent may go
 DESCENT_SPEED = 0.05  # m/s along the cup axis, down to SLOW_ZONE_M above the surface
@@ -53,6 +54,8 @@ EDGE_ON_DEG = 8.0
 #: the grasp search may spend the checks of this many plans in all (then the next viewpoint
 #: or a standpoint is tried, as the thesis would)
 SEARCH_PLANS = 6
+#: a motion that ended so is the pick's failure (a stop for the seal or the touch is not)
+FAILED = (MotionOutcome.COLLISION, MotionOutcome.ABORTED, MotionOutcome.CANCELED)
 LOW_HOVER = 0.5  # of the approach offset: the pre-grasp where the usual one is out of reach
 VACUUM_BUILD_S = 0.4  # after the seal, let the pump reach full vacuum (3 time constants)
 
@@ -71,7 +74,7 @@ class PickResult:
     no_plan (both grasp yaws failed; ``reason`` says why), not_there (the hand camera's close
     look found no such object under the hover), collision, aborted."""
 
-    outcome: str
+    outcome: PickOutcome
     reason: str = ""
     sucked: bool = False
     planning_wall_s: float = 0.0
@@ -83,6 +86,11 @@ class PickResult:
     standpoint: Pose2D | None = None  # no plan from here: where the base could stand instead
     refinement: dict | None = None  # the hand camera's close look, when it was made
     knee_look: dict | None = None  # the look under the table's edge, when it was made
+
+    @property
+    def planned(self) -> bool:
+        """Whether a grasp had a plan (whatever came of it): the thesis's "planned"."""
+        return self.outcome != PickOutcome.NO_PLAN
 
     def summary(self) -> dict:
         return {
@@ -136,7 +144,7 @@ class PickWorker(MovingWorker):
         self.scene.detach()
         seen_at = self.mover.q_now()  # where the robot stands as the frame was taken
         self._perceive(goal, est, seen_at)
-        result = PickResult("no_plan")
+        result = PickResult(PickOutcome.NO_PLAN)
         candidates = grasps.candidates(est, seen_at[:2])
         motion, grasp = self._approach(candidates, result, ctx)
         if motion is None and self._looked_under_edge(goal, est, seen_at, result, ctx):
@@ -158,14 +166,14 @@ class PickWorker(MovingWorker):
                 moved = replace(chosen, point=chosen.point + (centre - est.position))
                 turned = replace(moved, yaw=moved.yaw + math.pi / 2)
                 again, _ = self._approach([moved, turned], result, ctx)
-                return again or Motion("no_plan", result.reason)
+                return again or Motion(MotionOutcome.NO_PLAN, result.reason)
 
             look = refine_over(self.robot, self.mover, est, replan, ctx)
             result.refinement = look.summary()
             if not look.ok:
                 return self._failed(result, look.motion, ctx)
             if look.absent:  # nothing there to descend on: the head camera saw something else
-                result.outcome, result.reason = "not_there", look.reason
+                result.outcome, result.reason = PickOutcome.NOT_THERE, look.reason
                 return result
             grasp = replace(grasp, point=grasp.point + (look.estimate.position - est.position))
             goal = replace(goal, estimate=look.estimate)
@@ -225,10 +233,10 @@ class PickWorker(MovingWorker):
                 result.path, result.reason = planned.path, ""
                 return self.mover.execute(planned, cancel=ctx.cancel_event), grasp
             result.reason = planned.reason
-            if planned.reason == "wall_cap":
+            if planned.reason is PlanFailure.WALL_CAP:
                 break  # a broken solve: no more tries on the clock's word
             first_pass_done = k == len(candidates) - 1
-            if first_pass_done and all(a["reason"] == "no_ik" for a in result.attempts):
+            if first_pass_done and all(a["reason"] == PlanFailure.NO_IK for a in result.attempts):
                 tries += [(g, offset * LOW_HOVER) for g in candidates]
         return None, None
 
@@ -244,7 +252,7 @@ class PickWorker(MovingWorker):
         knee space (:mod:`actions.knee_look`); True if it showed more, so the search is worth
         repeating."""
         table = self.scene.table
-        if not result.attempts or any(a["reason"] != "no_ik" for a in result.attempts):
+        if not result.attempts or any(a["reason"] != PlanFailure.NO_IK for a in result.attempts):
             return False
         if not worth_a_look(table):
             return False
@@ -287,7 +295,8 @@ class PickWorker(MovingWorker):
 
     def _failed(self, result: PickResult, motion: Motion, ctx: GoalContext) -> PickResult:
         ctx.check_cancel()  # a cancelled motion ends the goal as preempted
-        result.outcome = "collision" if motion.status == "collision" else "aborted"
+        collided = motion.status is MotionOutcome.COLLISION
+        result.outcome = PickOutcome.COLLISION if collided else PickOutcome.ABORTED
         result.reason = motion.reason
         return result
 
@@ -305,7 +314,7 @@ class PickWorker(MovingWorker):
             with self._onto_table():
                 path = descend(mover.world, start, fast, speed=DESCENT_SPEED)
             motion = mover.straight(path, cancel=ctx.cancel_event)
-            if motion.status in ("collision", "aborted", "canceled"):
+            if motion.status in FAILED:
                 robot.set_suction(False)
                 return self._failed(result, motion, ctx)
             if path.configurations:  # go on along the checked line, not from where tracking
@@ -315,11 +324,11 @@ class PickWorker(MovingWorker):
             path = descend(mover.world, start, remaining, speed=SLOW_SPEED)
         touching = touch_monitor(robot, TOUCH_N, SETTLE_S)
 
-        def sealed_or_touching(r: Robot) -> str | None:
-            return "sealed" if r.suction().sucked else touching(r)
+        def sealed_or_touching(r: Robot) -> Stop | None:
+            return Stop(StopCause.SEALED) if r.suction().sucked else touching(r)
 
         motion = mover.straight(path, monitor=sealed_or_touching, cancel=ctx.cancel_event)
-        if motion.status in ("collision", "aborted", "canceled"):
+        if motion.status in FAILED:
             robot.set_suction(False)
             return self._failed(result, motion, ctx)
         if motion.reason:
@@ -329,7 +338,10 @@ class PickWorker(MovingWorker):
         else:  # the straight line ended early in the planning scene: say where and why
             result.descent_stop = f"{path.reason} at {path.fraction:.0%}: {', '.join(path.details)}"
         if not robot.suction().sucked:  # the vacuum may need a moment after touching down
-            robot.wait(SEAL_WAIT_S, monitor=lambda r: "sealed" if r.suction().sucked else None)
+            robot.wait(
+                SEAL_WAIT_S,
+                monitor=lambda r: Stop(StopCause.SEALED) if r.suction().sucked else None,
+            )
         result.sucked = robot.suction().sucked
         if result.sucked:
             robot.wait(VACUUM_BUILD_S)
@@ -339,7 +351,7 @@ class PickWorker(MovingWorker):
             mover.world, mover.q_now(), self.settings.approach_offset_m, ignore=(TABLE,), speed=0.08
         )
         motion = mover.straight(up, contact=False, cancel=ctx.cancel_event)
-        if not motion.ok and motion.status != "no_plan":
+        if not motion.ok and motion.status is not MotionOutcome.NO_PLAN:
             return self._failed(result, motion, ctx)
-        result.outcome = "picked"
+        result.outcome = PickOutcome.PICKED
         return result

@@ -20,6 +20,7 @@ from typing import Protocol
 import numpy as np
 
 from actions.motion import Motion, Mover
+from actions.outcomes import MotionOutcome
 from actions.worker import GoalContext
 from top_app.perception.hand_look import locate_disc, locate_rectangle
 from top_app.perception.localize import DIAMETER, FOOTPRINT, ObjectEstimate
@@ -179,7 +180,8 @@ def refine_over(
                 break
         else:
             motion = replan(fix.position)
-        if motion.status == "no_plan":  # nothing moved: descend from here, check-pick judges
+        # nothing moved: descend from here, check-pick judges
+        if motion.status is MotionOutcome.NO_PLAN:
             out.reason = f"no correction move ({motion.reason}): descending from here"
             return out
         if not motion.ok:

@@ -140,7 +140,7 @@ class TaskScorer:
         score.found = int(est is not None and score.estimate_error_m <= FOUND_WITHIN_M)
         if self.then == "find" or not score.found:
             return score
-        planned = run.pick is not None and run.pick.outcome != "no_plan"
+        planned = run.pick is not None and run.pick.planned
         score.planned = int(planned)
         if not planned:
             return score

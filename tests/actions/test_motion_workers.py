@@ -18,6 +18,7 @@ from actions.handover import HandoverGoal
 from actions.lay_down import LayDownGoal
 from actions.motion import Motion
 from actions.moves import GazeGoal, NeutralGoal
+from actions.outcomes import MotionOutcome
 from actions.pick import PickGoal
 from top_app.perception.localize import ObjectEstimate
 from top_app.planning.kinematics import cup_axis
@@ -165,7 +166,9 @@ def test_a_fault_in_the_rise_after_the_release_still_counts_as_placed(scene):
 
     def failing_rise(result, **kwargs):
         if not s.robot.suction().commanded and not s.robot.suction().sucked:
-            return Motion("aborted", "motor controller failed 0.20 s into the trajectory")
+            return Motion(
+                MotionOutcome.ABORTED, "motor controller failed 0.20 s into the trajectory"
+            )
         return straight(result, **kwargs)
 
     mover.straight = failing_rise

@@ -56,7 +56,7 @@ def event(state: str, outcome: str) -> MachineEvent:
 
 def run_record(estimate):
     find = SimpleNamespace(estimate=SimpleNamespace(position=np.array(estimate)))
-    return SimpleNamespace(find=find, pick=SimpleNamespace(outcome="picked"))
+    return SimpleNamespace(find=find, pick=SimpleNamespace(outcome="picked", planned=True))
 
 
 def test_of_two_cards_the_score_follows_the_one_on_the_cup():
