@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from enum import StrEnum
 from typing import Any
 
 from actions.find import FindGoal, FindResult
@@ -84,6 +85,14 @@ class TopContext:
             self.on_note(source, data, payload)
 
 
+class Miss(StrEnum):
+    """Why a pick that was made did not hold an object: what the ending after the last find
+    again says (a grasp that lost its seal, or a close look that found nothing there)."""
+
+    NO_SEAL = "no_seal"
+    NOT_THERE = "not_there"
+
+
 @dataclass
 class TaskRun:
     """One task's progress through the TOP machine (the thesis's userdata, as one record)."""
@@ -101,7 +110,7 @@ class TaskRun:
     failure: str | None = None
     #: places the hand camera's close look found empty, and why each pick missed
     ruled_out: list[tuple[float, float, float]] = field(default_factory=list)
-    misses: list[str] = field(default_factory=list)  # no_seal | not_there, per find again
+    misses: list[Miss] = field(default_factory=list)  # per find again
     #: base poses a pick without a plan suggested (the object across the table), to try
     #: before the map's next viewpoint; and how many were tried
     #: base poses a pick or find suggested, each with the map point to look at from there

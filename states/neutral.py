@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from actions.moves import NeutralGoal
+from actions.outcomes import MoveOutcome
 from states.base import TopState
 from states.context import TaskRun, TopContext
 
@@ -17,8 +18,8 @@ class GoToNeutral(TopState):
         for _ in range(1 + self.ctx.bounds.drive_faults):
             result = self.call(self.ctx.tools.neutral, NeutralGoal())
             self.ctx.note(self.label, result.summary())
-            if result.outcome != "aborted":
+            if result.outcome != MoveOutcome.ABORTED:
                 break  # a controller fault is transient: the fold is planned again
-        if result.outcome != "succeeded":
+        if result.outcome != MoveOutcome.SUCCEEDED:
             return run.fail(f"go to neutral: {result.outcome} ({result.reason})")
         return "done"

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 from actions.moves import GazeGoal
+from actions.outcomes import PickOutcome
 from actions.pick import PickGoal, PickResult
 from states.base import TopState
-from states.context import TaskRun, TopContext
+from states.context import Miss, TaskRun, TopContext
 
 
 class PickObject(TopState):
@@ -34,17 +35,17 @@ class PickObject(TopState):
         run.pick = result
         run.planning_wall_s += result.planning_wall_s
         self.ctx.note(self.label, result.summary(), result)
-        if result.outcome == "picked":
+        if result.outcome == PickOutcome.PICKED:
             return "picked"
-        if result.outcome == "no_plan":
+        if result.outcome == PickOutcome.NO_PLAN:
             run.failure = f"no_plan: {result.reason}"
             if result.standpoint is not None:
                 at = tuple(float(v) for v in found.estimate.position)
                 run.standpoints.append((result.standpoint, at))
             return "no_plan"
-        if result.outcome == "not_there":
+        if result.outcome == PickOutcome.NOT_THERE:
             run.ruled_out.append(tuple(float(v) for v in found.estimate.position))
-            run.misses.append("not_there")
+            run.misses.append(Miss.NOT_THERE)
             run.failure = f"not_there: {result.reason}"
             return "not_there"
         if result.sucked and self.ctx.tools.robot.suction().sucked:
@@ -87,5 +88,5 @@ class CheckPick(TopState):
         if reading.sucked:
             return "holding"
         run.failure = "the pressure sensor reads false after the pick"
-        run.misses.append("no_seal")
+        run.misses.append(Miss.NO_SEAL)
         return "lost"

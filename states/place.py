@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from enum import StrEnum
 from typing import Any
 
 from actions.drive import BaseGoal
 from actions.handover import HandoverGoal
 from actions.lay_down import LayDownGoal
 from actions.moves import NeutralGoal
+from actions.outcomes import HandoverOutcome, LayDownOutcome, MoveOutcome
 from states.base import TopState
 from states.context import TaskRun, TopContext
 from top_app.robot.types import Pose2D
@@ -23,10 +25,13 @@ class _Placing(TopState):
     collision stop on the way (neutral, and the same goal again), bounded by
     ``bounds.pick_retries`` and only while the object is still on the cup."""
 
+    #: the worker's outcomes that folding and trying again may mend
+    faults: tuple[StrEnum, ...] = ()
+
     def after_faults(self, run: TaskRun, result: Any, again: Callable[[], Any]) -> Any:
         run.planning_wall_s += result.planning_wall_s
         for _ in range(self.ctx.bounds.pick_retries):
-            if result.outcome not in ("aborted", "collision"):
+            if result.outcome not in self.faults:
                 break
             if not self.ctx.tools.robot.suction().sucked:
                 break  # nothing left to place: the failure stands
@@ -44,6 +49,8 @@ class LayDown(_Placing):
     its shape is seen from there, the robot walks round that place, ``SEARCH_TURNS`` of the
     circle at the drop point's distance, and looks again (``bounds.box_search_moves``)."""
 
+    faults = (LayDownOutcome.ABORTED, LayDownOutcome.COLLISION)
+
     def __init__(self, ctx: TopContext) -> None:
         super().__init__(ctx, ("placed", "failed"))
 
@@ -55,16 +62,16 @@ class LayDown(_Placing):
         result = self.call(self.ctx.tools.lay_down, goal)
         moves = self._search_poses(expected) if expected is not None else []
         for k, pose in enumerate(moves[: self.ctx.bounds.box_search_moves]):
-            if result.outcome != "box_not_found":
+            if result.outcome != LayDownOutcome.BOX_NOT_FOUND:
                 break
             self.ctx.note(self.label, {"box_search": k + 1, "to": [pose.x, pose.y]})
             moved = self.call(self.ctx.tools.base, BaseGoal(pose, f"box search {k + 1}"))
-            if moved.outcome == "succeeded":
+            if moved.outcome == MoveOutcome.SUCCEEDED:
                 result = self.call(self.ctx.tools.lay_down, goal)
         result = self.after_faults(run, result, lambda: self.call(self.ctx.tools.lay_down, goal))
         run.place = result.summary()
         self.ctx.note(self.label, result.summary(), result)
-        if result.outcome != "placed":
+        if result.outcome != LayDownOutcome.PLACED:
             return run.fail(f"lay_down: {result.outcome} ({result.reason})")
         return "placed"
 
@@ -93,6 +100,8 @@ class Handover(_Placing):
     """handed_over | failed (nobody took it within the timeout, or the arm could not get
     there, also after folding and trying again on a fault)."""
 
+    faults = (HandoverOutcome.ABORTED, HandoverOutcome.COLLISION)
+
     def __init__(self, ctx: TopContext) -> None:
         super().__init__(ctx, ("handed_over", "failed"))
 
@@ -102,6 +111,6 @@ class Handover(_Placing):
         result = self.after_faults(run, result, lambda: self.call(self.ctx.tools.handover, goal))
         run.place = result.summary()
         self.ctx.note(self.label, result.summary(), result)
-        if result.outcome != "handed_over":
+        if result.outcome != HandoverOutcome.HANDED_OVER:
             return run.fail(f"handover: {result.outcome} ({result.reason})")
         return "handed_over"

@@ -10,8 +10,9 @@ import math
 
 from actions.drive import BaseGoal
 from actions.moves import GazeGoal, NeutralGoal
+from actions.outcomes import MoveOutcome
 from states.base import TopState
-from states.context import TaskRun, TopContext, Waypoint
+from states.context import Miss, TaskRun, TopContext, Waypoint
 
 ARRIVED_M, ARRIVED_RAD = 0.01, math.radians(1.0)
 
@@ -19,7 +20,7 @@ ARRIVED_M, ARRIVED_RAD = 0.01, math.radians(1.0)
 class _Driving(TopState):
     why = ""  # why the last drive failed
 
-    def drive(self, wp: Waypoint, meets_person: bool = False) -> str:
+    def drive(self, wp: Waypoint, meets_person: bool = False) -> MoveOutcome:
         """Drive to ``wp`` (unless already there) and look at its gaze point: the outcome of the
         base move (succeeded, blocked, collision, aborted); ``self.why`` says why it failed."""
         robot = self.ctx.tools.robot
@@ -32,15 +33,15 @@ class _Driving(TopState):
                 goal = BaseGoal(wp.pose, wp.name, meets_person=meets_person)
                 moved = self.call(self.ctx.tools.base, goal)
                 self.ctx.note(self.label, {"drive": wp.name, **moved.summary()})
-                if moved.outcome != "aborted":
+                if moved.outcome != MoveOutcome.ABORTED:
                     break  # a controller fault is transient: the drive is planned again
-            if moved.outcome != "succeeded":
+            if moved.outcome != MoveOutcome.SUCCEEDED:
                 self.why = f"{moved.outcome}: {moved.reason}" if moved.reason else moved.outcome
                 return moved.outcome
         gaze = wp.gaze_in_map()
         if gaze is not None:
             self.call(self.ctx.tools.gaze, GazeGoal(gaze))
-        return "succeeded"
+        return MoveOutcome.SUCCEEDED
 
     def fold_arm(self) -> None:
         self.call(self.ctx.tools.neutral, NeutralGoal())
@@ -63,7 +64,7 @@ class MoveToNextViewpoint(_Driving):
         name = views[run.next_viewpoint]
         run.next_viewpoint += 1
         outcome = self.drive(self.ctx.map.waypoints[name])
-        if outcome != "succeeded":
+        if outcome != MoveOutcome.SUCCEEDED:
             run.blocked += 1
             run.failure = f"viewpoint {name} blocked ({self.why})"
             return "blocked"
@@ -81,7 +82,7 @@ class MoveToNextViewpoint(_Driving):
         gaze = (c * dx + s * dy, -s * dx + c * dy, z)  # in the standpoint's base frame
         name = f"standpoint {run.standpoints_tried}"
         outcome = self.drive(Waypoint(name, pose, gaze))
-        if outcome != "succeeded":
+        if outcome != MoveOutcome.SUCCEEDED:
             run.blocked += 1
             run.failure = f"{name} blocked ({self.why})"
             return "blocked"
@@ -108,7 +109,7 @@ class MoveToLastViewpoint(_Driving):
         tried = []
         for other in [name, *(v for v in self.ctx.map.viewpoints if v != name)]:
             outcome = self.drive(self.ctx.map.waypoints[other])
-            if outcome == "succeeded":
+            if outcome == MoveOutcome.SUCCEEDED:
                 run.last_viewpoint = other
                 return "reached"
             tried.append(f"{other} ({self.why})")
@@ -120,7 +121,7 @@ class MoveToLastViewpoint(_Driving):
     def _why(run: TaskRun) -> str:
         """The ending once the bound is reached: no_seal if any grasp was tried and lost."""
         tries = run.find_again + 1
-        if "no_seal" in run.misses or not run.misses:
+        if Miss.NO_SEAL in run.misses or not run.misses:
             return f"no_seal: the grasp did not hold after {tries} picks"
         return (
             f"not_found: the hand camera saw no {run.target} where the head camera found one, "
@@ -144,7 +145,7 @@ class MoveToDropPoint(_Driving):
             run.failure = f"the map has no {'drop' if run.then == 'lay_down' else 'handover'} point"
             return "blocked"
         outcome = self.drive(m.waypoints[name], meets_person=run.then == "handover")
-        if outcome != "succeeded":
+        if outcome != MoveOutcome.SUCCEEDED:
             run.failure = f"could not reach {name} ({self.why})"
             return "blocked"
         return run.then
