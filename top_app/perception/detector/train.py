@@ -118,7 +118,10 @@ def _crop(sample: Sample, rng: np.random.Generator, crop: tuple[int, int]):
 
 def _batch(samples: list[Sample], rng: np.random.Generator, cfg: TrainConfig):
     picks = [_crop(samples[i], rng, cfg.crop) for i in rng.integers(0, len(samples), cfg.batch)]
-    images = torch.from_numpy(np.stack([p[0] for p in picks])).permute(0, 3, 1, 2).float() / 255
+    # contiguous: a channels-last batch (the permuted view) made the convolutions' backward
+    # segfault in torch 2.13.0's CPU build on an AVX-512 EPYC (2026-12-21)
+    images = torch.from_numpy(np.stack([p[0] for p in picks])).permute(0, 3, 1, 2)
+    images = images.contiguous().float() / 255
     # photometric jitter on top of the renderer's own randomisation
     gain = torch.from_numpy(rng.uniform(0.8, 1.2, (cfg.batch, 1, 1, 1))).float()
     bias = torch.from_numpy(rng.uniform(-0.06, 0.06, (cfg.batch, 3, 1, 1))).float()
