@@ -26,47 +26,18 @@ from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
 from top_app.planning.cartesian import CartesianResult
 from top_app.planning.kinematics import solve_cup_pose
-from top_app.planning.planner import DEFAULT as DEFAULT_PLANNER
 from top_app.planning.planner import PlanFailure, PlanResult, plan, plan_to_cup_pose
 from top_app.planning.scene import PlanningScene
 from top_app.planning.timing import time_path
 from top_app.robot.description import CONTROLLED, MOVING
 from top_app.robot.interface import Monitor, Robot
 from top_app.robot.types import JointTrajectory, MotionResult, Stop, StopCause
+from top_app.settings import Settings
 
 N = len(MOVING)
 LIMIT_SLACK = 3e-3  # rad or m
 CARRY_SPEED_SCALE = 0.5
 Listener = Callable[[Robot], None]
-
-
-@dataclass(frozen=True)
-class MotionSettings:
-    """The knobs a user turns (the menu's SETTINGS, a mission's ``settings:``)."""
-
-    planner: str = DEFAULT_PLANNER
-    planning_time_s: float = 1.0
-    planning_attempts: int = 1
-    seed: int = 0
-    padding_m: float = 0.01
-    approach_offset_m: float = 0.10
-    speed_scale: float = 1.0
-    watch_path: bool = True
-    watch_period_s: float = 0.1
-    #: change of wrist force that stops a planned motion; 0 leaves contacts to the controllers'
-    #: safety stop (a moving wrist's own inertia and gravity swing the reading by 20 N and more)
-    contact_force_n: float = 0.0
-    #: objects whose longest visible side is below this get a second, close look with the
-    #: hand camera from the hover before the descent (0 turns it off; 0.04 catches coins)
-    refine_below_m: float = 0.04
-
-    def plan_kwargs(self) -> dict:
-        return {
-            "planner": self.planner,
-            "time_s": self.planning_time_s,
-            "attempts": self.planning_attempts,
-            "seed": self.seed,
-        }
 
 
 @dataclass
@@ -134,7 +105,7 @@ def combine(*monitors: Monitor | None) -> Monitor:
 class Mover:
     """Plans and executes in one planning scene for one robot."""
 
-    def __init__(self, robot: Robot, scene: PlanningScene, settings: MotionSettings) -> None:
+    def __init__(self, robot: Robot, scene: PlanningScene, settings: Settings) -> None:
         self.robot, self.scene, self.settings = robot, scene, settings
         self.listeners: list[Listener] = []  # called at every control tick (telemetry)
         self.watch_exclude: list[ExcludeBox] = []
@@ -314,14 +285,14 @@ class MovingWorker(Worker):
     action = "move"
 
     def __init__(
-        self, robot: Robot, scene: PlanningScene, settings: MotionSettings | None = None
+        self, robot: Robot, scene: PlanningScene, settings: Settings | None = None
     ) -> None:
         super().__init__(name=self.action, clock=robot.clock)
         self.robot, self.scene = robot, scene
-        self.mover = Mover(robot, scene, settings or MotionSettings())
+        self.mover = Mover(robot, scene, settings or Settings())
 
     @property
-    def settings(self) -> MotionSettings:
+    def settings(self) -> Settings:
         return self.mover.settings
 
     def look(self) -> None:

@@ -13,18 +13,19 @@ from actions.drive import BaseMoveWorker
 from actions.find import DetectorLike, FindWorker, table_from_frame
 from actions.handover import HandoverWorker
 from actions.lay_down import LayDownWorker
-from actions.motion import Listener, MotionSettings
+from actions.motion import Listener
 from actions.moves import GazeWorker, NeutralWorker
 from actions.pick import PickWorker
 from top_app.planning.scene import PlanningScene
 from top_app.robot.interface import Robot
+from top_app.settings import Settings
 
 
 @dataclass
 class Toolbox:
     robot: Robot
     detector: DetectorLike
-    settings: MotionSettings = field(default_factory=MotionSettings)
+    settings: Settings = field(default_factory=Settings)
     scene: PlanningScene = field(init=False)
     find: FindWorker = field(init=False)
     pick: PickWorker = field(init=False)
@@ -48,7 +49,7 @@ class Toolbox:
     def movers(self):
         return [w.mover for w in (self.pick, self.neutral, self.base, self.lay_down, self.handover)]
 
-    def configure(self, settings: MotionSettings) -> None:
+    def configure(self, settings: Settings) -> None:
         """New settings for every moving worker (the menu's SETTINGS)."""
         self.settings = settings
         for mover in self.movers():

@@ -66,18 +66,16 @@ class TopContext:
     map: RobotMap
     box: StorageBoxModel | None = None
     bounds: Bounds = field(default_factory=Bounds)
-    detection_threshold: float = 0.5
-    #: the threshold for objects the pick's close look verifies before it descends (a coin):
-    #: a false detection costs one approach there, a missed coin the whole task
-    verified_threshold: float = 0.3
     #: every worker's feedback and every state's note, for the report and the recording
     on_note: Callable[[str, dict[str, Any], Any], None] | None = None
 
     def threshold_for(self, label: str) -> float:
-        """The detection threshold for ``label``: lower where the close look verifies it."""
-        if gets_close_look(label, self.tools.settings.refine_below_m):
-            return min(self.detection_threshold, self.verified_threshold)
-        return self.detection_threshold
+        """The detection threshold for ``label`` (the settings'): lower where the close look
+        verifies it."""
+        s = self.tools.settings
+        if gets_close_look(label, s.refine_below_m):
+            return min(s.detection_threshold, s.verified_detection_threshold)
+        return s.detection_threshold
 
     def note(self, source: str, data: dict[str, Any], payload: Any = None) -> None:
         """``payload``: the worker result behind ``data`` (frames, detections, paths)."""

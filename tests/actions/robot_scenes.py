@@ -12,9 +12,9 @@ import yaml
 
 from actions.client import run_worker
 from actions.find import FindGoal, FindResult
-from actions.motion import MotionSettings
 from actions.toolbox import Toolbox
 from top_app.missions.loader import load_mission
+from top_app.settings import Settings
 from top_app.sim.session import SimSession, start_session
 
 DESK = {"name": "desk", "x": 0.60, "y": 0.0, "size": [0.4, 0.8, 0.72]}
@@ -86,4 +86,4 @@ def make_scene(tmp_path: Path, data: dict[str, Any], **settings: Any) -> Scene:
     path = tmp_path / "mission.yaml"
     path.write_text(yaml.safe_dump(data, sort_keys=False))
     session = start_session(load_mission(path))
-    return Scene(session, Toolbox(session.robot, detector(), MotionSettings(**settings)))
+    return Scene(session, Toolbox(session.robot, detector(), Settings(**settings)))

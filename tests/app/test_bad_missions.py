@@ -128,3 +128,19 @@ def test_gui_without_a_display_is_bad_input(tmp_path, capsys, monkeypatch):
     assert main(["run", str(DEMO), "--gui", "--out", str(tmp_path / "out")]) == 2
     assert "display" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+def test_a_mission_without_settings_gives_the_robot_its_default_settings():
+    """The defaults are defined once (top_app.settings): the schema and the menu take them."""
+    from top_app.menu.settings import MenuSettings
+    from top_app.missions.schema import SettingsSpec
+    from top_app.settings import DEFAULTS, Settings
+
+    assert SettingsSpec().settings(seed=0) == Settings() == DEFAULTS
+    menu = MenuSettings()
+    assert (menu.planner, menu.detection_threshold) == (
+        DEFAULTS.planner,
+        DEFAULTS.detection_threshold,
+    )
+    chosen = SettingsSpec(refine_below_m=0.12, detection_threshold=0.4).settings(seed=5)
+    assert (chosen.refine_below_m, chosen.detection_threshold, chosen.seed) == (0.12, 0.4, 5)

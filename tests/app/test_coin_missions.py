@@ -101,10 +101,10 @@ def test_a_blocked_way_back_goes_to_another_viewpoint_to_find_again():
 def test_objects_the_close_look_verifies_are_accepted_at_a_lower_score():
     from types import SimpleNamespace
 
-    from actions.motion import MotionSettings
     from states.context import TopContext
+    from top_app.settings import Settings
 
-    ctx = TopContext(SimpleNamespace(settings=MotionSettings()), None, detection_threshold=0.5)
+    ctx = TopContext(SimpleNamespace(settings=Settings(detection_threshold=0.5)), None)
     assert ctx.threshold_for("coin") == 0.3 and ctx.threshold_for("card") == 0.5
-    ctx.tools.settings = MotionSettings(refine_below_m=0.0)  # no close look: no lower bar
+    ctx.tools.settings = Settings(refine_below_m=0.0)  # no close look: no lower bar
     assert ctx.threshold_for("coin") == 0.5

@@ -6,7 +6,6 @@ from types import SimpleNamespace
 
 import pytest
 
-from actions.motion import MotionSettings
 from states.context import Bounds
 from top_app.menu.io import ScriptedIO
 from top_app.menu.parsing import BadValue
@@ -18,6 +17,7 @@ from top_app.menu.settings import (
     set_value,
     settings_menu,
 )
+from top_app.settings import Settings
 
 BAD = [
     ("1", "mug", "target object: 'mug' is not one of card, box, coin"),
@@ -67,11 +67,11 @@ def test_an_empty_answer_keeps_the_value_and_end_of_input_leaves():
 
 def test_settings_reach_the_workers_and_the_states():
     seen = {}
-    ctx = SimpleNamespace(bounds=Bounds(), detection_threshold=0.5)
+    ctx = SimpleNamespace(bounds=Bounds())
     app = SimpleNamespace(
-        tools=SimpleNamespace(settings=MotionSettings(seed=7, padding_m=0.02)),
+        tools=SimpleNamespace(settings=Settings(seed=7, padding_m=0.02)),
         ctx=ctx,
-        configure=lambda motion, threshold: seen.update(motion=motion, threshold=threshold),
+        configure=lambda motion: seen.update(motion=motion),
     )
     chosen = MenuSettings(
         planner="BITstar",
@@ -86,7 +86,7 @@ def test_settings_reach_the_workers_and_the_states():
     assert (motion.planner, motion.planning_time_s, motion.planning_attempts) == ("BITstar", 3.0, 2)
     assert motion.approach_offset_m == 0.2
     assert (motion.seed, motion.padding_m) == (7, 0.02)  # what the menu does not set is kept
-    assert seen["threshold"] == 0.4
+    assert motion.detection_threshold == 0.4
     assert ctx.bounds.handover_timeout_s == 5
 
 

@@ -11,10 +11,10 @@ from dataclasses import dataclass, field
 from types import SimpleNamespace
 from typing import Any
 
-from actions.motion import MotionSettings
 from actions.worker import GoalContext, Worker
 from states.context import Bounds, RobotMap, TaskRun, TopContext, Waypoint
 from top_app.robot.types import Pose2D, SuctionReading
+from top_app.settings import Settings
 
 
 class Scripted(Worker[Any, Any]):
@@ -67,9 +67,7 @@ def context(
     drop = Waypoint("drop", Pose2D(1.0, 0.0, 0.0), gaze=(0.6, 0.0, 0.4))
     person = Waypoint("person", Pose2D(-1.0, 0.0, math.pi))
     scene = SimpleNamespace(known_regions=lambda: [])  # no storage box seen yet
-    tools = SimpleNamespace(
-        robot=robot or StubRobot(), settings=MotionSettings(), scene=scene, **workers
-    )
+    tools = SimpleNamespace(robot=robot or StubRobot(), settings=Settings(), scene=scene, **workers)
     points = {w.name: w for w in (home, side, drop, person)}
     rmap = RobotMap(points, views, drop_point="drop", handover_point="person")
     notes: list[tuple[str, dict]] = []

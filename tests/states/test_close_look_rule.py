@@ -22,7 +22,8 @@ def test_what_the_pick_looks_at_closely_is_found_at_the_verified_threshold(
     for label in ("coin", "card"):
         close = gets_close_look(label, refine_below_m)
         assert close == (label in looked_at)
-        expected = ctx.verified_threshold if close else ctx.detection_threshold
+        s = ctx.tools.settings
+        expected = s.verified_detection_threshold if close else s.detection_threshold
         assert ctx.threshold_for(label) == expected
 
 

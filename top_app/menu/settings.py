@@ -13,9 +13,11 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from states.context import Bounds
 from top_app.menu.io import MenuIO
 from top_app.menu.parsing import BadValue, parse_choice, parse_float, parse_int
 from top_app.missions.schema import PLANNER_NAMES
+from top_app.settings import DEFAULTS
 
 TARGETS = ("card", "box", "coin")
 AFTER_PICK = ("lay_down", "handover", "hold")
@@ -29,12 +31,12 @@ def planners() -> tuple[str, ...]:
 class MenuSettings:
     target: str = "card"
     then: str = "hold"
-    planner: str = PLANNER_NAMES[0]  # the default planner
-    planning_time_s: float = 1.0
-    planning_attempts: int = 1
-    detection_threshold: float = 0.5
-    approach_offset_m: float = 0.10
-    handover_timeout_s: float = 20.0
+    planner: str = DEFAULTS.planner
+    planning_time_s: float = DEFAULTS.planning_time_s
+    planning_attempts: int = DEFAULTS.planning_attempts
+    detection_threshold: float = DEFAULTS.detection_threshold
+    approach_offset_m: float = DEFAULTS.approach_offset_m
+    handover_timeout_s: float = Bounds.handover_timeout_s
 
 
 @dataclass(frozen=True)
@@ -149,7 +151,7 @@ def settings_from_app(app: Any) -> MenuSettings:
         tools.planner,
         tools.planning_time_s,
         tools.planning_attempts,
-        ctx.detection_threshold,
+        tools.detection_threshold,
         tools.approach_offset_m,
         ctx.bounds.handover_timeout_s,
     )
@@ -163,8 +165,9 @@ def apply_settings(app: Any, settings: MenuSettings) -> None:
         planning_time_s=settings.planning_time_s,
         planning_attempts=settings.planning_attempts,
         approach_offset_m=settings.approach_offset_m,
+        detection_threshold=settings.detection_threshold,
     )
-    app.configure(motion, settings.detection_threshold)
+    app.configure(motion)
     app.ctx.bounds = dataclasses.replace(
         app.ctx.bounds, handover_timeout_s=settings.handover_timeout_s
     )

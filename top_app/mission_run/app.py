@@ -11,11 +11,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from actions.motion import MotionSettings
 from actions.toolbox import Toolbox
 from states.context import Bounds, TopContext
 from top_app.mission_run.setup import box_model, motion_settings, robot_map
 from top_app.missions.loader import Mission
+from top_app.settings import Settings
 from top_app.sim.session import SimSession, start_session
 
 
@@ -31,11 +31,9 @@ class RobotApp:
     def robot(self):
         return self.session.robot
 
-    def configure(self, settings: MotionSettings, detection_threshold: float | None = None) -> None:
+    def configure(self, settings: Settings) -> None:
         """New settings for every worker and state (the menu's SETTINGS)."""
         self.tools.configure(settings)
-        if detection_threshold is not None:
-            self.ctx.detection_threshold = detection_threshold
 
     def close(self) -> None:
         self.tools.close()
@@ -53,12 +51,5 @@ def build_app(
     seed = spec.seed if seed is None else seed
     session = start_session(mission, seed, gui=gui)
     tools = Toolbox(session.robot, Detector(), motion_settings(spec, seed))
-    ctx = TopContext(
-        tools,
-        robot_map(spec),
-        box_model(spec),
-        bounds or Bounds(),
-        spec.settings.detection_threshold,
-        spec.settings.verified_detection_threshold,
-    )
+    ctx = TopContext(tools, robot_map(spec), box_model(spec), bounds or Bounds())
     return RobotApp(mission, seed, session, tools, ctx)

@@ -10,13 +10,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from actions.motion import MotionSettings
 from states.context import RobotMap, Waypoint
 from top_app.missions.checks import object_names
 from top_app.missions.loader import Mission
 from top_app.missions.schema import MissionSpec
 from top_app.planning.scene import StorageBoxModel
 from top_app.robot.types import Pose2D
+from top_app.settings import Settings
 from top_app.sim.object_catalog import object_type
 
 
@@ -55,16 +55,8 @@ def box_model(spec: MissionSpec) -> StorageBoxModel | None:
     return StorageBoxModel(tuple(float(v) for v in b.size), b.marker_id, b.marker_side())
 
 
-def motion_settings(spec: MissionSpec, seed: int) -> MotionSettings:
-    s = spec.settings
-    return MotionSettings(
-        planner=s.planner,
-        planning_time_s=s.planning_time_s,
-        planning_attempts=s.planning_attempts,
-        seed=seed,
-        approach_offset_m=s.approach_offset_m,
-        refine_below_m=s.refine_below_m,
-    )
+def motion_settings(spec: MissionSpec, seed: int) -> Settings:
+    return spec.settings.settings(seed)
 
 
 def task_plans(mission: Mission) -> list[TaskPlan]:

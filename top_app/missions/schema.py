@@ -12,6 +12,7 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from top_app.planning import planners
+from top_app.settings import DEFAULTS, Settings
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
@@ -179,15 +180,25 @@ PlannerName = Literal[PLANNER_NAMES]  # type: ignore[valid-type]
 
 
 class SettingsSpec(Spec):
-    planner: PlannerName = planners.DEFAULT
-    planning_time_s: Positive = 1.0
-    planning_attempts: Annotated[int, Field(ge=1, le=50)] = 1
-    detection_threshold: Probability = 0.5
+    """What a mission may set of :class:`top_app.settings.Settings`, with its defaults."""
+
+    planner: PlannerName = DEFAULTS.planner
+    planning_time_s: Positive = DEFAULTS.planning_time_s
+    planning_attempts: Annotated[int, Field(ge=1, le=50)] = DEFAULTS.planning_attempts
+    detection_threshold: Probability = DEFAULTS.detection_threshold
     #: for objects the pick's close look verifies before the descent (coins)
-    verified_detection_threshold: Probability = 0.3
-    approach_offset_m: Annotated[float, Field(ge=0.0, le=0.5, allow_inf_nan=False)] = 0.10
+    verified_detection_threshold: Probability = DEFAULTS.verified_detection_threshold
+    approach_offset_m: Annotated[float, Field(ge=0.0, le=0.5, allow_inf_nan=False)] = (
+        DEFAULTS.approach_offset_m
+    )
     #: objects smaller than this get the hand camera's close look before the descent (0: never)
-    refine_below_m: Annotated[float, Field(ge=0.0, le=0.5, allow_inf_nan=False)] = 0.04
+    refine_below_m: Annotated[float, Field(ge=0.0, le=0.5, allow_inf_nan=False)] = (
+        DEFAULTS.refine_below_m
+    )
+
+    def settings(self, seed: int) -> Settings:
+        """The robot's settings: these, the rest at their defaults."""
+        return Settings(**self.model_dump(), seed=seed)
 
 
 class TaskSpec(Spec):
