@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from actions.motion import Motion, MovingWorker
-from actions.moves import BACK_AWAY_M, MoveResult, backed
+from actions.neutral import BACK_AWAY_M, MoveResult, backed
 from actions.outcomes import MotionOutcome, MoveOutcome
 from actions.worker import GoalContext
 from top_app.perception.obstacles import ExcludeBox

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from actions.motion import MovingWorker
-from actions.moves import neutral_configuration
+from actions.neutral import neutral_configuration
 from actions.outcomes import HandoverOutcome, MotionOutcome, passed_on
 from actions.worker import GoalContext
 from top_app.perception.obstacles import ExcludeBox

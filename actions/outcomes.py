@@ -42,7 +42,7 @@ _OF_STATUS = {
 
 
 class MoveOutcome(StrEnum):
-    """A fold, a gaze or a drive (:class:`actions.moves.MoveResult`): a motion's outcome, or
+    """A fold, a gaze or a drive (:class:`actions.neutral.MoveResult`): a motion's outcome, or
     ``blocked`` (a drive's way or goal is occupied in the planning scene)."""
 
     SUCCEEDED = "succeeded"

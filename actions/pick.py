@@ -24,7 +24,7 @@ from actions import grasps
 from actions.grasps import Grasp
 from actions.knee_look import look_under, step_back, worth_a_look
 from actions.motion import Motion, MovingWorker, touch_monitor
-from actions.moves import backed
+from actions.neutral import backed
 from actions.outcomes import MotionOutcome, PickOutcome
 from actions.refine import gets_close_look, refine_over
 from actions.standpoint import standpoint

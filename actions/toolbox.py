@@ -11,10 +11,11 @@ from dataclasses import dataclass, field
 
 from actions.drive import BaseMoveWorker
 from actions.find import DetectorLike, FindWorker, table_from_frame
+from actions.gaze import GazeWorker
 from actions.handover import HandoverWorker
 from actions.lay_down import LayDownWorker
 from actions.motion import Listener
-from actions.moves import GazeWorker, NeutralWorker
+from actions.neutral import NeutralWorker
 from actions.pick import PickWorker
 from top_app.planning.scene import PlanningScene
 from top_app.robot.interface import Robot

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from actions.moves import NeutralGoal
+from actions.neutral import NeutralGoal
 from actions.outcomes import MoveOutcome
 from states.base import TopState
 from states.context import TaskRun, TopContext

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from actions.moves import GazeGoal
+from actions.gaze import GazeGoal
 from actions.outcomes import PickOutcome
 from actions.pick import PickGoal, PickResult
 from states.base import TopState

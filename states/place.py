@@ -10,7 +10,7 @@ from typing import Any
 from actions.drive import BaseGoal
 from actions.handover import HandoverGoal
 from actions.lay_down import LayDownGoal
-from actions.moves import NeutralGoal
+from actions.neutral import NeutralGoal
 from actions.outcomes import HandoverOutcome, LayDownOutcome, MoveOutcome
 from states.base import TopState
 from states.context import TaskRun, TopContext

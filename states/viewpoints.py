@@ -9,7 +9,8 @@ from __future__ import annotations
 import math
 
 from actions.drive import BaseGoal
-from actions.moves import GazeGoal, NeutralGoal
+from actions.gaze import GazeGoal
+from actions.neutral import NeutralGoal
 from actions.outcomes import MoveOutcome
 from states.base import TopState
 from states.context import Miss, TaskRun, TopContext, Waypoint

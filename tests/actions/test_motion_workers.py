@@ -14,10 +14,11 @@ import pybullet as p
 from robot_scenes import CARD, WAYPOINTS
 
 from actions.drive import BaseGoal
+from actions.gaze import GazeGoal
 from actions.handover import HandoverGoal
 from actions.lay_down import LayDownGoal
 from actions.motion import Motion
-from actions.moves import GazeGoal, NeutralGoal
+from actions.neutral import NeutralGoal
 from actions.outcomes import MotionOutcome
 from actions.pick import PickGoal
 from top_app.perception.localize import ObjectEstimate

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from actions.lay_down import BELOW_RIM_M, CLEARANCE_M, LayDownResult
-from actions.moves import neutral_configuration
+from actions.neutral import neutral_configuration
 from actions.pick import PickResult
 from top_app.robot.description import ARM_LIFT, CONTROLLED
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from actions.moves import GazeGoal
+from actions.gaze import GazeGoal
 from states.base import TopState
 from states.context import TopContext
 from states.find import FindObject

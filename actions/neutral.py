@@ -1,4 +1,5 @@
-"""The simple movers: go to neutral and gaze at a point (driving is :mod:`actions.drive`).
+"""The neutral worker: fold the arm to its carrying pose (gazing is :mod:`actions.gaze`,
+driving :mod:`actions.drive`).
 
 Go_To_Neutral is the thesis's recovery after a collision stop: the arm folds back to its
 carrying pose from wherever it stopped, planned in the scene (with the held object, if any), so
@@ -14,13 +15,11 @@ import numpy as np
 
 from actions.motion import Motion, MovingWorker
 from actions.outcomes import MotionOutcome, MoveOutcome, passed_on
-from actions.worker import Aborted, GoalContext, Worker
+from actions.worker import GoalContext
 from top_app.planning.cartesian import back_off
 from top_app.planning.planner import PlanFailure, PlanResult
 from top_app.planning.timing import time_path
 from top_app.robot.description import BASE_LINK, CONTROLLED, NEUTRAL_ARM
-from top_app.robot.interface import Robot
-from top_app.robot.types import MotionStatus
 
 UNSTICK_M = 0.03  # after a collision stop, back the cup off this far before planning
 CLEAR_TRIES, CLEAR_WAIT_S = 5, 1.0  # folding waits this often, this long, for a clear path
@@ -33,11 +32,6 @@ UNSTICK_BASE_M = 0.05  # a base found inside a table's padding backs off this fa
 @dataclass(frozen=True)
 class NeutralGoal:
     refresh_scene: bool = True  # look again before planning (the scene may have changed)
-
-
-@dataclass(frozen=True)
-class GazeGoal:
-    point: tuple[float, float, float]  # map frame
 
 
 @dataclass
@@ -154,19 +148,3 @@ class NeutralWorker(MovingWorker):
 
     def _drive(self, path: list[np.ndarray]):
         return time_path(path, self.mover.world.limits, speed_scale=self.mover.speed_scale())
-
-
-class GazeWorker(Worker[GazeGoal, MoveResult]):
-    def __init__(self, robot: Robot) -> None:
-        super().__init__(name="gaze", clock=robot.clock)
-        self.robot = robot
-
-    def run(self, goal: GazeGoal, ctx: GoalContext) -> MoveResult:
-        point = np.asarray(goal.point, dtype=float)
-        if point.shape != (3,) or not np.isfinite(point).all():
-            raise Aborted(f"gaze point must be three finite numbers, got {goal.point}")
-        result = self.robot.gaze_at(point, cancel=ctx.cancel_event)
-        if result.status is MotionStatus.CANCELED:
-            ctx.check_cancel()
-        outcome = MoveOutcome.SUCCEEDED if result.succeeded else MoveOutcome.ABORTED
-        return MoveResult(outcome, result.reason)
