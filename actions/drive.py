@@ -26,9 +26,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from actions.motion import Motion, MovingWorker
-from actions.neutral import BACK_AWAY_M, MoveResult, backed
-from actions.outcomes import MotionOutcome, MoveOutcome
+from actions.motion import MovingWorker
+from actions.neutral import BACK_AWAY_M, MoveResult, backed, move_ended
+from actions.outcomes import MoveOutcome
 from actions.worker import GoalContext
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
@@ -100,12 +100,6 @@ def space_ahead(pose: Pose2D) -> ExcludeBox:
     centre = np.array([pose.x + c * middle, pose.y + s * middle, 1.0])
     half = np.array([(PERSON_TO_M - PERSON_FROM_M) / 2, PERSON_HALF_M, 1.0])
     return ExcludeBox(centre, half, pose.yaw, 0.0)
-
-
-def _end(ctx: GoalContext, motion: Motion) -> MoveResult:
-    if motion.status is MotionOutcome.CANCELED:
-        ctx.check_cancel()
-    return MoveResult.of(motion)
 
 
 class BaseMoveWorker(MovingWorker):
@@ -257,7 +251,7 @@ class BaseMoveWorker(MovingWorker):
         trajectory = time_path(path, mover.world.limits, speed_scale=mover.speed_scale())
         ctx.feedback({"phase": "drive", "to": goal.name, "waypoints": len(path),
                       "duration_s": trajectory.duration, "whole": whole})  # fmt: skip
-        return _end(ctx, mover.follow(trajectory, watch=True, cancel=ctx.cancel_event)), whole
+        return move_ended(ctx, mover.follow(trajectory, watch=True, cancel=ctx.cancel_event)), whole
 
     def _look_along(self, path: list[np.ndarray], ctx: GoalContext) -> bool:
         """Look at the points of a planned path the survey did not look at (a way round a
@@ -342,7 +336,7 @@ class BaseMoveWorker(MovingWorker):
         start, target = mover.q_now(), self._target(goal)
         trajectory = time_path([start, target], mover.world.limits, mover.speed_scale())
         ctx.feedback({"phase": "drive", "to": goal.name, "duration_s": trajectory.duration})
-        return _end(ctx, mover.follow(trajectory, watch=watch, cancel=ctx.cancel_event))
+        return move_ended(ctx, mover.follow(trajectory, watch=watch, cancel=ctx.cancel_event))
 
     def _free_drive(
         self, start: np.ndarray, target: np.ndarray, ignore: tuple[str, ...] = ()

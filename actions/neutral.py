@@ -66,7 +66,8 @@ def backed(q: np.ndarray, distance: float) -> np.ndarray:
     return out
 
 
-def _end(ctx: GoalContext, motion: Motion) -> MoveResult:
+def move_ended(ctx: GoalContext, motion: Motion) -> MoveResult:
+    """A fold's or a drive's result from its motion; a cancelled one ends the goal preempted."""
     if motion.status is MotionOutcome.CANCELED:
         ctx.check_cancel()
     return MoveResult.of(motion)
@@ -93,7 +94,7 @@ class NeutralWorker(MovingWorker):
             ctx.feedback({"phase": "waiting", "for": "the path to clear", "try": attempt + 1})
             self.robot.wait(CLEAR_WAIT_S, cancel=ctx.cancel_event)
             ctx.check_cancel()
-        return _end(ctx, motion)
+        return move_ended(ctx, motion)
 
     def _look_at_the_fold(self, ctx: GoalContext) -> None:
         """Look where the folding arm will sweep, just in front of the base: after a reach
