@@ -107,9 +107,13 @@ class PlanResult:
     planning_wall_s: float = 0.0
     cost: float = math.inf  # weighted joint-space length
     planner: str = ""
-    details: tuple[str, ...] = ()  # what collides, for a start or goal in collision
     checks: int = 0  # collision checks spent (the budget's unit)
-    contacts: tuple[Contact, ...] = ()  # ``details`` as data, for code that asks what touches
+    contacts: tuple[Contact, ...] = ()  # what collides, for a start or goal in collision
+
+    @property
+    def details(self) -> tuple[str, ...]:
+        """The contacts as the sentences reports show."""
+        return tuple(str(c) for c in self.contacts)
 
 
 def _resolve(
@@ -339,10 +343,7 @@ def plan(
         contacts: Sequence[Contact] = (),
     ) -> PlanResult:
         elapsed = time.perf_counter() - t0
-        details = tuple(str(c) for c in contacts)
-        return PlanResult(
-            ok, list(path), reason, elapsed, cost, name, details, used[0], tuple(contacts)
-        )
+        return PlanResult(ok, list(path), reason, elapsed, cost, name, used[0], tuple(contacts))
 
     bad = world.contacts(q_start, ignore)
     if bad:
@@ -448,7 +449,6 @@ def plan_to_cup_pose(
         time.perf_counter() - t0,
         last.cost,
         last.planner,
-        last.details,
         checks,
         last.contacts,
     )
