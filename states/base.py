@@ -14,7 +14,7 @@ from typing import Any
 from actions.client import ActionClient
 from actions.status import ActionResult, GoalStatus
 from actions.worker import GoalHandle, Worker
-from states.context import TaskRun, TopContext
+from states.context import TopContext
 from top_app.engine.state import PREEMPTED, State
 
 
@@ -27,10 +27,20 @@ class Preempted(Exception):
 
 
 class TopState(State):
-    """A state of the TOP machine. Subclasses implement :meth:`step` and return an outcome."""
+    """A state of the TOP machine. Subclasses implement :meth:`step` and return an outcome.
 
-    def __init__(self, ctx: TopContext, outcomes: tuple[str, ...]) -> None:
-        super().__init__((*outcomes, "aborted"), input_keys=["run"], output_keys=["run"])
+    ``reads`` and ``writes`` are the task keys (:mod:`states.task`) the state reads and
+    writes; every state may also write ``failure``, and does when it crashes."""
+
+    def __init__(
+        self,
+        ctx: TopContext,
+        outcomes: tuple[str, ...],
+        reads: tuple[str, ...] = (),
+        writes: tuple[str, ...] = (),
+    ) -> None:
+        outputs = (*writes, *(() if "failure" in writes else ("failure",)))
+        super().__init__((*outcomes, "aborted"), input_keys=reads, output_keys=outputs)
         self.ctx = ctx
         self._handle: GoalHandle[Any] | None = None
         self._call_lock = threading.Lock()
@@ -63,17 +73,19 @@ class TopState(State):
 
     # -- the engine's entry point ------------------------------------------------------------
     def execute(self, ud: Any) -> str:
-        run: TaskRun = ud.run
         try:
-            outcome = self.step(run)
+            return self.step(ud)
         except Preempted:
             return PREEMPTED
         except WorkerCrashed as crash:
-            run.failure = f"worker crashed: {crash}"
-            outcome = "aborted"
-        run.outcomes[self.label] = outcome
-        ud.run = run
-        return outcome
+            ud.failure = f"worker crashed: {crash}"
+            return "aborted"
 
-    def step(self, run: TaskRun) -> str:
+    def step(self, ud: Any) -> str:
+        """``ud``: the state's view of the task's userdata (its declared keys only)."""
         raise NotImplementedError
+
+    @staticmethod
+    def fail(ud: Any, reason: str) -> str:
+        ud.failure = reason
+        return "failed"

@@ -1,5 +1,5 @@
-"""What the TOP states share: the robot's workers and map (fixed for a run) and one task's
-progress (``TaskRun``, carried in userdata as ``run``).
+"""What the TOP states share: the robot's workers and map, fixed for a run (a task's own
+progress is its userdata: :mod:`states.task`).
 
 The states know only what the robot knows: its workers, the waypoint map it was given, the
 model of its storage box, the settings and the retry bounds. Simulator truth never reaches them.
@@ -10,11 +10,8 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from enum import StrEnum
 from typing import Any
 
-from actions.find import FindGoal, FindResult
-from actions.pick import PickResult
 from actions.refine import gets_close_look
 from actions.toolbox import Toolbox
 from top_app.planning.scene import StorageBoxModel
@@ -81,60 +78,3 @@ class TopContext:
         """``payload``: the worker result behind ``data`` (frames, detections, paths)."""
         if self.on_note is not None:
             self.on_note(source, data, payload)
-
-
-class Miss(StrEnum):
-    """Why a pick that was made did not hold an object: what the ending after the last find
-    again says (a grasp that lost its seal, or a close look that found nothing there)."""
-
-    NO_SEAL = "no_seal"
-    NOT_THERE = "not_there"
-
-
-@dataclass
-class TaskRun:
-    """One task's progress through the TOP machine (the thesis's userdata, as one record)."""
-
-    target: str  # the detector class to find: card, box or coin
-    then: str = "hold"  # lay_down | handover | hold | find (a find-only task)
-    next_viewpoint: int = 0
-    last_viewpoint: str | None = None
-    find: FindResult | None = None
-    pick: PickResult | None = None
-    place: dict[str, Any] | None = None  # how the lay-down or the handover went
-    pick_retries: int = 0
-    find_again: int = 0
-    blocked: int = 0
-    failure: str | None = None
-    #: places the hand camera's close look found empty, and why each pick missed
-    ruled_out: list[tuple[float, float, float]] = field(default_factory=list)
-    misses: list[Miss] = field(default_factory=list)  # per find again
-    #: base poses a pick without a plan suggested (the object across the table), to try
-    #: before the map's next viewpoint; and how many were tried
-    #: base poses a pick or find suggested, each with the map point to look at from there
-    standpoints: list[tuple[Pose2D, tuple[float, float, float]]] = field(default_factory=list)
-    standpoints_tried: int = 0
-    planning_wall_s: float = 0.0
-    detection_wall_s: float = 0.0
-    outcomes: dict[str, str] = field(default_factory=dict)  # the last outcome of each state
-
-    def find_goal(
-        self,
-        threshold: float,
-        avoid: tuple = (),
-        partial: bool = True,
-    ) -> FindGoal:
-        """What to look for, passing over the places already found empty and ``avoid``
-        (the storage box: what lies in it was put there); an object something hides in
-        part if ``partial``."""
-        return FindGoal(
-            self.target,
-            threshold=threshold,
-            ruled_out=tuple(self.ruled_out),
-            avoid=avoid,
-            partial=partial,
-        )
-
-    def fail(self, reason: str) -> str:
-        self.failure = reason
-        return "failed"

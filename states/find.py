@@ -2,32 +2,57 @@
 
 from __future__ import annotations
 
-from actions.find import FindResult
+from typing import Any
+
+from actions.find import FindGoal, FindResult
 from states.base import TopState
-from states.context import TaskRun, TopContext
+from states.context import TopContext
+
+
+def find_goal(ud: Any, threshold: float, avoid: tuple = (), partial: bool = True) -> FindGoal:
+    """What to look for (``ud``'s target), passing over the places already found empty and
+    ``avoid`` (the storage box: what lies in it was put there); an object something hides in
+    part if ``partial``."""
+    return FindGoal(
+        ud.target, threshold=threshold, ruled_out=tuple(ud.ruled_out), avoid=avoid, partial=partial
+    )
 
 
 class FindObject(TopState):
     """found (go and pick it) | found_only (a find task: done) | not_found."""
 
     def __init__(self, ctx: TopContext) -> None:
-        super().__init__(ctx, ("found", "found_only", "not_found"))
+        super().__init__(
+            ctx,
+            ("found", "found_only", "not_found"),
+            reads=(
+                "target",
+                "then",
+                "next_viewpoint",
+                "ruled_out",
+                "standpoints",
+                "detection_wall_s",
+            ),
+            writes=("find", "standpoints", "detection_wall_s"),
+        )
 
-    def step(self, run: TaskRun) -> str:
+    def step(self, ud: Any) -> str:
         avoid = tuple(self.ctx.tools.scene.known_regions())  # the storage box, once seen
-        threshold = self.ctx.threshold_for(run.target)
-        last_view = run.next_viewpoint >= len(self.ctx.map.viewpoints)  # none left to try
-        goal = run.find_goal(threshold, avoid, partial=last_view)
-        result: FindResult = self.call(self.ctx.tools.find, goal)
-        run.detection_wall_s += result.detection_wall_s
-        run.find = result
+        threshold = self.ctx.threshold_for(ud.target)
+        last_view = ud.next_viewpoint >= len(self.ctx.map.viewpoints)  # none left to try
+        result: FindResult = self.call(
+            self.ctx.tools.find, find_goal(ud, threshold, avoid, partial=last_view)
+        )
+        ud.detection_wall_s += result.detection_wall_s
+        ud.find = result
         self.ctx.note(self.label, result.summary(), result)
         if not result.found:
             seen = f" (saw {', '.join(result.instead)})" if result.instead else ""
-            run.failure = f"not_found{seen}"  # what was seen instead tells a confusion
+            ud.failure = f"not_found{seen}"  # what was seen instead tells a confusion
             if result.standpoint is not None and result.unseen_at is not None:
                 at = tuple(float(v) for v in result.unseen_at)
-                run.standpoints.append((result.standpoint, at))  # to see the rest of the top
+                # to see the rest of the top from there
+                ud.standpoints = (*ud.standpoints, (result.standpoint, at))
             return "not_found"
-        run.failure = None
-        return "found_only" if run.then == "find" else "found"
+        ud.failure = None
+        return "found_only" if ud.then == "find" else "found"

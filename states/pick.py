@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from actions.gaze import GazeGoal
 from actions.outcomes import PickOutcome
 from actions.pick import PickGoal, PickResult
 from states.base import TopState
-from states.context import Miss, TaskRun, TopContext
+from states.context import TopContext
+from states.find import find_goal
+from states.task import Miss
 
 
 class PickObject(TopState):
@@ -14,17 +18,34 @@ class PickObject(TopState):
     (both grasp yaws failed: next viewpoint) | not_there (the hand camera
     saw no such object under the hover: back to the viewpoint, find again passing over that
     place) | collision (a collision stop or a controller fault: go to neutral and pick again)
-    | failed (too many retries)."""
+    | failed (too many retries).
+
+    ``retries`` counts the picks again after a stop (the machine wires it to the task's
+    ``pick_retries``)."""
 
     def __init__(self, ctx: TopContext) -> None:
-        super().__init__(ctx, ("picked", "no_plan", "not_there", "collision", "failed"))
+        keys = (
+            "find",
+            "ruled_out",
+            "misses",
+            "standpoints",
+            "retries",
+            "planning_wall_s",
+            "detection_wall_s",
+        )
+        super().__init__(
+            ctx,
+            ("picked", "no_plan", "not_there", "collision", "failed"),
+            reads=("target", *keys),
+            writes=("pick", *keys),
+        )
 
-    def step(self, run: TaskRun) -> str:
-        if run.find is None or run.find.estimate is None or run.find.frame is None:
-            return run.fail("nothing to pick: no object was found")
-        if run.pick_retries > 0:
-            self._look_again(run)
-        found = run.find
+    def step(self, ud: Any) -> str:
+        if ud.find is None or ud.find.estimate is None or ud.find.frame is None:
+            return self.fail(ud, "nothing to pick: no object was found")
+        if ud.retries > 0:
+            self._look_again(ud)
+        found = ud.find
         goal = PickGoal(
             found.estimate,
             found.frame,
@@ -32,21 +53,21 @@ class PickObject(TopState):
             found.table,
         )
         result: PickResult = self.call(self.ctx.tools.pick, goal)
-        run.pick = result
-        run.planning_wall_s += result.planning_wall_s
+        ud.pick = result
+        ud.planning_wall_s += result.planning_wall_s
         self.ctx.note(self.label, result.summary(), result)
         if result.outcome == PickOutcome.PICKED:
             return "picked"
+        at = tuple(float(v) for v in found.estimate.position)
         if result.outcome == PickOutcome.NO_PLAN:
-            run.failure = f"no_plan: {result.reason}"
+            ud.failure = f"no_plan: {result.reason}"
             if result.standpoint is not None:
-                at = tuple(float(v) for v in found.estimate.position)
-                run.standpoints.append((result.standpoint, at))
+                ud.standpoints = (*ud.standpoints, (result.standpoint, at))
             return "no_plan"
         if result.outcome == PickOutcome.NOT_THERE:
-            run.ruled_out.append(tuple(float(v) for v in found.estimate.position))
-            run.misses.append(Miss.NOT_THERE)
-            run.failure = f"not_there: {result.reason}"
+            ud.ruled_out = (*ud.ruled_out, at)
+            ud.misses = (*ud.misses, Miss.NOT_THERE)
+            ud.failure = f"not_there: {result.reason}"
             return "not_there"
         if result.sucked and self.ctx.tools.robot.suction().sucked:
             # the stop came after the seal (in the lift): the object is on the cup, and a
@@ -54,39 +75,37 @@ class PickObject(TopState):
             # fold take it from here
             self.ctx.note(self.label, {"held_after": result.outcome, "reason": result.reason})
             return "picked"
-        if run.pick_retries >= self.ctx.bounds.pick_retries:
-            return run.fail(f"{result.outcome}: {result.reason} (after {run.pick_retries} retries)")
-        run.pick_retries += 1
-        run.failure = f"{result.outcome}: {result.reason}"
+        if ud.retries >= self.ctx.bounds.pick_retries:
+            return self.fail(ud, f"{result.outcome}: {result.reason} (after {ud.retries} retries)")
+        ud.retries += 1
+        ud.failure = f"{result.outcome}: {result.reason}"
         return "collision"
 
-    def _look_again(self, run: TaskRun) -> None:
+    def _look_again(self, ud: Any) -> None:
         """From where the robot now stands, a fresh frame for the planning scene (the object
         may have been pushed); keep the old estimate if it is not seen."""
-        assert run.find is not None and run.find.estimate is not None
-        self.call(
-            self.ctx.tools.gaze, GazeGoal(tuple(float(v) for v in run.find.estimate.position))
-        )
+        assert ud.find is not None and ud.find.estimate is not None
+        self.call(self.ctx.tools.gaze, GazeGoal(tuple(float(v) for v in ud.find.estimate.position)))
         avoid = tuple(self.ctx.tools.scene.known_regions())
         again = self.call(
-            self.ctx.tools.find, run.find_goal(self.ctx.threshold_for(run.target), avoid)
+            self.ctx.tools.find, find_goal(ud, self.ctx.threshold_for(ud.target), avoid)
         )
-        run.detection_wall_s += again.detection_wall_s
+        ud.detection_wall_s += again.detection_wall_s
         if again.found:
-            run.find = again
+            ud.find = again
 
 
 class CheckPick(TopState):
     """The pressure sensor after the lift: holding | lost (back to the last viewpoint)."""
 
     def __init__(self, ctx: TopContext) -> None:
-        super().__init__(ctx, ("holding", "lost"))
+        super().__init__(ctx, ("holding", "lost"), reads=("misses",), writes=("misses",))
 
-    def step(self, run: TaskRun) -> str:
+    def step(self, ud: Any) -> str:
         reading = self.ctx.tools.robot.suction()
         self.ctx.note(self.label, {"sucked": reading.sucked})
         if reading.sucked:
             return "holding"
-        run.failure = "the pressure sensor reads false after the pick"
-        run.misses.append(Miss.NO_SEAL)
+        ud.failure = "the pressure sensor reads false after the pick"
+        ud.misses = (*ud.misses, Miss.NO_SEAL)
         return "lost"

@@ -13,7 +13,7 @@ from actions.lay_down import LayDownGoal
 from actions.neutral import NeutralGoal
 from actions.outcomes import HandoverOutcome, LayDownOutcome, MoveOutcome
 from states.base import TopState
-from states.context import TaskRun, TopContext
+from states.context import TopContext
 from top_app.robot.types import Pose2D
 
 #: round the expected place of the box: a quarter turn either way, then the far side
@@ -28,8 +28,13 @@ class _Placing(TopState):
     #: the worker's outcomes that folding and trying again may mend
     faults: tuple[StrEnum, ...] = ()
 
-    def after_faults(self, run: TaskRun, result: Any, again: Callable[[], Any]) -> Any:
-        run.planning_wall_s += result.planning_wall_s
+    def __init__(self, ctx: TopContext, outcomes: tuple[str, ...]) -> None:
+        super().__init__(
+            ctx, outcomes, reads=("planning_wall_s",), writes=("place", "planning_wall_s")
+        )
+
+    def after_faults(self, ud: Any, result: Any, again: Callable[[], Any]) -> Any:
+        ud.planning_wall_s += result.planning_wall_s
         for _ in range(self.ctx.bounds.pick_retries):
             if result.outcome not in self.faults:
                 break
@@ -38,7 +43,7 @@ class _Placing(TopState):
             self.ctx.note(self.label, {"retry": result.outcome, "reason": result.reason})
             self.call(self.ctx.tools.neutral, NeutralGoal())
             result = again()
-            run.planning_wall_s += result.planning_wall_s
+            ud.planning_wall_s += result.planning_wall_s
         return result
 
 
@@ -54,9 +59,9 @@ class LayDown(_Placing):
     def __init__(self, ctx: TopContext) -> None:
         super().__init__(ctx, ("placed", "failed"))
 
-    def step(self, run: TaskRun) -> str:
+    def step(self, ud: Any) -> str:
         if self.ctx.box is None:
-            return run.fail("lay_down: the robot has no storage box model")
+            return self.fail(ud, "lay_down: the robot has no storage box model")
         expected = self._expected()
         goal = LayDownGoal(self.ctx.box, expected=expected)
         result = self.call(self.ctx.tools.lay_down, goal)
@@ -68,11 +73,11 @@ class LayDown(_Placing):
             moved = self.call(self.ctx.tools.base, BaseGoal(pose, f"box search {k + 1}"))
             if moved.outcome == MoveOutcome.SUCCEEDED:
                 result = self.call(self.ctx.tools.lay_down, goal)
-        result = self.after_faults(run, result, lambda: self.call(self.ctx.tools.lay_down, goal))
-        run.place = result.summary()
+        result = self.after_faults(ud, result, lambda: self.call(self.ctx.tools.lay_down, goal))
+        ud.place = result.summary()
         self.ctx.note(self.label, result.summary(), result)
         if result.outcome != LayDownOutcome.PLACED:
-            return run.fail(f"lay_down: {result.outcome} ({result.reason})")
+            return self.fail(ud, f"lay_down: {result.outcome} ({result.reason})")
         return "placed"
 
     def _expected(self) -> tuple[float, float] | None:
@@ -105,12 +110,12 @@ class Handover(_Placing):
     def __init__(self, ctx: TopContext) -> None:
         super().__init__(ctx, ("handed_over", "failed"))
 
-    def step(self, run: TaskRun) -> str:
+    def step(self, ud: Any) -> str:
         goal = HandoverGoal(timeout_s=self.ctx.bounds.handover_timeout_s)
         result = self.call(self.ctx.tools.handover, goal)
-        result = self.after_faults(run, result, lambda: self.call(self.ctx.tools.handover, goal))
-        run.place = result.summary()
+        result = self.after_faults(ud, result, lambda: self.call(self.ctx.tools.handover, goal))
+        ud.place = result.summary()
         self.ctx.note(self.label, result.summary(), result)
         if result.outcome != HandoverOutcome.HANDED_OVER:
-            return run.fail(f"handover: {result.outcome} ({result.reason})")
+            return self.fail(ud, f"handover: {result.outcome} ({result.reason})")
         return "handed_over"

@@ -4,17 +4,23 @@ MISSION iterates over the mission's tasks; each task is a small machine, TASK, t
 the task's record, runs TOP as a sub-machine and files the outcome. TOP itself is the thesis's
 graph: viewpoint -> find -> pick -> check -> neutral -> drop point -> lay-down or handover,
 with its error paths (next viewpoint, neutral and replan, back to the last viewpoint).
+
+The task's userdata is a set of named keys (:mod:`states.task`): each state declares what it
+reads and writes, and ``validate()`` checks before a run that every read is written on every
+path that reaches it. PICK_OBJECT and MOVE_TO_LAST_VIEWPOINT each count their own tries in a
+key they call ``retries``; the remapping here says which of the task's counters that is.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from states.context import TaskRun, TopContext
+from states.context import TopContext
 from states.find import FindObject
 from states.neutral import GoToNeutral
 from states.pick import CheckPick, PickObject
 from states.place import Handover, LayDown
+from states.task import START_KEYS, TASK_KEYS, TaskRecord
 from states.viewpoints import MoveToDropPoint, MoveToLastViewpoint, MoveToNextViewpoint
 from top_app.engine import CBState, Iterator, StateMachine
 
@@ -22,7 +28,7 @@ TOP_OUTCOMES = ("succeeded", "failed", "aborted")
 
 
 def build_top_machine(ctx: TopContext) -> StateMachine:
-    sm = StateMachine(TOP_OUTCOMES, input_keys=["run"], output_keys=["run"], name="TOP")
+    sm = StateMachine(TOP_OUTCOMES, input_keys=START_KEYS, output_keys=TASK_KEYS, name="TOP")
     ab = {"aborted": "aborted"}
     sm.add(
         "MOVE_TO_NEXT_VIEWPOINT",
@@ -55,6 +61,7 @@ def build_top_machine(ctx: TopContext) -> StateMachine:
             "failed": "failed",
             **ab,
         },
+        remapping={"retries": "pick_retries"},
     )
     sm.add(
         "NEUTRAL_AND_REPLAN", GoToNeutral(ctx), {"done": "PICK_OBJECT", "failed": "failed", **ab}
@@ -68,6 +75,7 @@ def build_top_machine(ctx: TopContext) -> StateMachine:
         "MOVE_TO_LAST_VIEWPOINT",
         MoveToLastViewpoint(ctx),
         {"reached": "FIND_OBJECT", "failed": "failed", **ab},
+        remapping={"retries": "find_again"},
     )
     sm.add(
         "GO_TO_NEUTRAL", GoToNeutral(ctx), {"done": "MOVE_TO_DROP_POINT", "failed": "failed", **ab}
@@ -90,14 +98,14 @@ def build_top_machine(ctx: TopContext) -> StateMachine:
 
 def _prepare(ud: Any) -> str:
     task = ud.task
-    ud.run = TaskRun(target=task["target"], then=task["then"])
+    for key, value in TaskRecord.start(task["target"], task["then"]).items():
+        ud[key] = value
     return "ready"
 
 
 def _filer(outcome: str):
     def file(ud: Any) -> str:
-        run: TaskRun = ud.run
-        ud.results = [*ud.results, {"outcome": outcome, "run": run}]
+        ud.results = [*ud.results, {"outcome": outcome, "record": TaskRecord.of(ud)}]
         return "aborted" if outcome == "aborted" else "filed"
 
     return file
@@ -107,7 +115,7 @@ def build_task_machine(ctx: TopContext) -> StateMachine:
     task = StateMachine(
         ["filed", "aborted"], input_keys=["task", "results"], output_keys=["results"], name="TASK"
     )
-    task.add("PREPARE", CBState(_prepare, ["ready"], ["task"], ["run"]), {"ready": "TOP"})
+    task.add("PREPARE", CBState(_prepare, ["ready"], ["task"], START_KEYS), {"ready": "TOP"})
     task.add(
         "TOP",
         build_top_machine(ctx),
@@ -117,7 +125,7 @@ def build_task_machine(ctx: TopContext) -> StateMachine:
         ends = "aborted" if outcome == "aborted" else "filed"
         task.add(
             f"FILE_{outcome.upper()}",
-            CBState(_filer(outcome), [ends], ["run", "results"], ["results"]),
+            CBState(_filer(outcome), [ends], [*TASK_KEYS, "results"], ["results"]),
             {ends: ends},
         )
     return task

@@ -7,13 +7,15 @@ blocked, or that stops on an obstacle, is the thesis's "viewpoint blocked": try 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from actions.drive import BaseGoal
 from actions.gaze import GazeGoal
 from actions.neutral import NeutralGoal
 from actions.outcomes import MoveOutcome
 from states.base import TopState
-from states.context import Miss, TaskRun, TopContext, Waypoint
+from states.context import TopContext, Waypoint
+from states.task import Miss
 
 ARRIVED_M, ARRIVED_RAD = 0.01, math.radians(1.0)
 
@@ -52,80 +54,94 @@ class MoveToNextViewpoint(_Driving):
     """reached | blocked (try the next one) | none_left."""
 
     def __init__(self, ctx: TopContext) -> None:
-        super().__init__(ctx, ("reached", "blocked", "none_left"))
+        keys = ("standpoints", "standpoints_tried", "next_viewpoint", "blocked")
+        super().__init__(
+            ctx,
+            ("reached", "blocked", "none_left"),
+            reads=(*keys, "failure"),
+            writes=(*keys, "last_viewpoint"),
+        )
 
-    def step(self, run: TaskRun) -> str:
-        if run.standpoints and run.standpoints_tried < self.ctx.bounds.standpoints:
-            return self._standpoint(run)
+    def step(self, ud: Any) -> str:
+        if ud.standpoints and ud.standpoints_tried < self.ctx.bounds.standpoints:
+            return self._standpoint(ud)
         views = self.ctx.map.viewpoints
-        if run.next_viewpoint >= len(views) or run.blocked >= self.ctx.bounds.blocked_viewpoints:
-            if run.failure is None:  # no viewpoint was ever reached
-                run.failure = "not_found: no viewpoint reached"
+        if ud.next_viewpoint >= len(views) or ud.blocked >= self.ctx.bounds.blocked_viewpoints:
+            if ud.failure is None:  # no viewpoint was ever reached
+                ud.failure = "not_found: no viewpoint reached"
             return "none_left"
-        name = views[run.next_viewpoint]
-        run.next_viewpoint += 1
+        name = views[ud.next_viewpoint]
+        ud.next_viewpoint += 1
         outcome = self.drive(self.ctx.map.waypoints[name])
         if outcome != MoveOutcome.SUCCEEDED:
-            run.blocked += 1
-            run.failure = f"viewpoint {name} blocked ({self.why})"
+            ud.blocked += 1
+            ud.failure = f"viewpoint {name} blocked ({self.why})"
             return "blocked"
-        run.failure = None
-        run.last_viewpoint = name
+        ud.failure = None
+        ud.last_viewpoint = name
         return "reached"
 
-    def _standpoint(self, run: TaskRun) -> str:
+    def _standpoint(self, ud: Any) -> str:
         """A base pose a pick without a plan or a find that did not see the whole top
         suggested, looking at where the object was or at the part of the top not seen."""
-        pose, (x, y, z) = run.standpoints.pop(0)
-        run.standpoints_tried += 1
+        (pose, (x, y, z)), *rest = ud.standpoints
+        ud.standpoints = tuple(rest)
+        ud.standpoints_tried += 1
         c, s = math.cos(pose.yaw), math.sin(pose.yaw)
         dx, dy = x - pose.x, y - pose.y
         gaze = (c * dx + s * dy, -s * dx + c * dy, z)  # in the standpoint's base frame
-        name = f"standpoint {run.standpoints_tried}"
+        name = f"standpoint {ud.standpoints_tried}"
         outcome = self.drive(Waypoint(name, pose, gaze))
         if outcome != MoveOutcome.SUCCEEDED:
-            run.blocked += 1
-            run.failure = f"{name} blocked ({self.why})"
+            ud.blocked += 1
+            ud.failure = f"{name} blocked ({self.why})"
             return "blocked"
-        run.failure = None
+        ud.failure = None
         return "reached"
 
 
 class MoveToLastViewpoint(_Driving):
     """After a grasp that did not hold: suction off, fold the arm, back to where the object was
-    found, to find it again (bounded). reached | failed."""
+    found, to find it again (bounded). reached | failed.
+
+    ``retries`` counts the returns (the machine wires it to the task's ``find_again``)."""
 
     def __init__(self, ctx: TopContext) -> None:
-        super().__init__(ctx, ("reached", "failed"))
+        super().__init__(
+            ctx,
+            ("reached", "failed"),
+            reads=("target", "retries", "misses", "last_viewpoint"),
+            writes=("retries", "last_viewpoint"),
+        )
 
-    def step(self, run: TaskRun) -> str:
-        if run.find_again >= self.ctx.bounds.find_again:
-            return run.fail(self._why(run))
-        run.find_again += 1
+    def step(self, ud: Any) -> str:
+        if ud.retries >= self.ctx.bounds.find_again:
+            return self.fail(ud, self._why(ud))
+        ud.retries += 1
         self.ctx.tools.robot.set_suction(False)
         self.fold_arm()
-        name = run.last_viewpoint or self.ctx.map.viewpoints[0]
+        name = ud.last_viewpoint or self.ctx.map.viewpoints[0]
         # the way back may be blocked where another viewpoint is not (from behind the desk,
         # the one beside it is nearer than the one in front): the object is found from either
         tried = []
         for other in [name, *(v for v in self.ctx.map.viewpoints if v != name)]:
             outcome = self.drive(self.ctx.map.waypoints[other])
             if outcome == MoveOutcome.SUCCEEDED:
-                run.last_viewpoint = other
+                ud.last_viewpoint = other
                 return "reached"
             tried.append(f"{other} ({self.why})")
-        return run.fail(
-            f"could not return to viewpoint {name}, nor reach another: {', '.join(tried)}"
+        return self.fail(
+            ud, f"could not return to viewpoint {name}, nor reach another: {', '.join(tried)}"
         )
 
     @staticmethod
-    def _why(run: TaskRun) -> str:
+    def _why(ud: Any) -> str:
         """The ending once the bound is reached: no_seal if any grasp was tried and lost."""
-        tries = run.find_again + 1
-        if Miss.NO_SEAL in run.misses or not run.misses:
+        tries = ud.retries + 1
+        if Miss.NO_SEAL in ud.misses or not ud.misses:
             return f"no_seal: the grasp did not hold after {tries} picks"
         return (
-            f"not_found: the hand camera saw no {run.target} where the head camera found one, "
+            f"not_found: the hand camera saw no {ud.target} where the head camera found one, "
             f"{tries} times"
         )
 
@@ -135,18 +151,19 @@ class MoveToDropPoint(_Driving):
     holding the object. lay_down | handover | hold | blocked."""
 
     def __init__(self, ctx: TopContext) -> None:
-        super().__init__(ctx, ("lay_down", "handover", "hold", "blocked"))
+        super().__init__(ctx, ("lay_down", "handover", "hold", "blocked"), reads=("then",))
 
-    def step(self, run: TaskRun) -> str:
-        if run.then not in ("lay_down", "handover"):
+    def step(self, ud: Any) -> str:
+        then = ud.then
+        if then not in ("lay_down", "handover"):
             return "hold"
         m = self.ctx.map
-        name = m.drop_point if run.then == "lay_down" else m.handover_point
+        name = m.drop_point if then == "lay_down" else m.handover_point
         if name is None:
-            run.failure = f"the map has no {'drop' if run.then == 'lay_down' else 'handover'} point"
+            ud.failure = f"the map has no {'drop' if then == 'lay_down' else 'handover'} point"
             return "blocked"
-        outcome = self.drive(m.waypoints[name], meets_person=run.then == "handover")
+        outcome = self.drive(m.waypoints[name], meets_person=then == "handover")
         if outcome != MoveOutcome.SUCCEEDED:
-            run.failure = f"could not reach {name} ({self.why})"
+            ud.failure = f"could not reach {name} ({self.why})"
             return "blocked"
-        return run.then
+        return then

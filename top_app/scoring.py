@@ -129,7 +129,7 @@ class TaskScorer:
             self.on_cup_at_drop = where == "on_cup" or where == "handed_over"
 
     def finish(self, run: Any) -> TaskScore:
-        """``run`` is the robot's :class:`states.context.TaskRun` for the task."""
+        """``run`` is the robot's :class:`states.task.TaskRecord` for the task."""
         est = None
         if run.find is not None and run.find.estimate is not None:
             est = np.asarray(run.find.estimate.position, dtype=float)

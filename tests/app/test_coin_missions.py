@@ -58,13 +58,16 @@ def test_an_embossed_coin_ends_in_no_seal_within_the_retry_bound(tmp_path):
 def test_the_ending_says_whether_the_object_was_there_at_all():
     """After the bound: no_seal if a grasp was tried and lost, not_found if the hand camera
     found every place the head camera pointed to empty."""
-    from states.context import TaskRun
+    from types import SimpleNamespace
+
+    from states.task import Miss
     from states.viewpoints import MoveToLastViewpoint
 
-    run = TaskRun("coin", find_again=2, misses=["not_there", "not_there", "not_there"])
-    assert MoveToLastViewpoint._why(run).startswith("not_found: the hand camera saw no coin")
-    run.misses[1] = "no_seal"
-    assert MoveToLastViewpoint._why(run).startswith("no_seal")
+    missed = (Miss.NOT_THERE, Miss.NOT_THERE, Miss.NOT_THERE)
+    ud = SimpleNamespace(target="coin", retries=2, misses=missed)
+    assert MoveToLastViewpoint._why(ud).startswith("not_found: the hand camera saw no coin")
+    ud.misses = (Miss.NOT_THERE, Miss.NO_SEAL, Miss.NOT_THERE)
+    assert MoveToLastViewpoint._why(ud).startswith("no_seal")
 
 
 def test_a_blocked_way_back_goes_to_another_viewpoint_to_find_again():
@@ -73,7 +76,8 @@ def test_a_blocked_way_back_goes_to_another_viewpoint_to_find_again():
     viewpoint is blocked does the task fail, naming each."""
     from types import SimpleNamespace
 
-    from states.context import TaskRun, TopContext
+    from states.context import TopContext
+    from states.task import TaskRecord
     from states.viewpoints import MoveToLastViewpoint
 
     robot = SimpleNamespace(set_suction=lambda on: None)
@@ -88,10 +92,15 @@ def test_a_blocked_way_back_goes_to_another_viewpoint_to_find_again():
         return "blocked" if wp in blocked else "succeeded"
 
     state.drive = drive
-    run = TaskRun("coin", last_viewpoint="front")
+
+    def task() -> SimpleNamespace:
+        start = TaskRecord.start("coin", "lay_down")
+        return SimpleNamespace(**start, retries=start["find_again"], last_viewpoint="front")
+
+    run = task()
     assert state.step(run) == "reached" and run.last_viewpoint == "beside"
     blocked.add("beside")
-    run = TaskRun("coin", last_viewpoint="front")
+    run = task()
     assert state.step(run) == "failed"
     assert run.failure == (
         "could not return to viewpoint front, nor reach another: front (blocked), beside (blocked)"

@@ -12,7 +12,11 @@ from types import SimpleNamespace
 from typing import Any
 
 from actions.worker import GoalContext, Worker
-from states.context import Bounds, RobotMap, TaskRun, TopContext, Waypoint
+from states.context import Bounds, RobotMap, TopContext, Waypoint
+from states.task import TaskRecord
+from states.top_machine import build_top_machine
+from top_app.engine import UserData
+from top_app.menu.runs import one_state_machine
 from top_app.robot.types import Pose2D, SuctionReading
 from top_app.settings import Settings
 
@@ -88,6 +92,14 @@ def drives(robot: StubRobot, result: str = "succeeded"):
     return move
 
 
-def execute(state: Any, run: TaskRun) -> str:
-    """One pass through ``state`` with ``run`` as its userdata, as the engine would."""
-    return state.execute(SimpleNamespace(run=run))
+def task(target: str = "card", then: str = "lay_down", **values: Any) -> UserData:
+    """A task's userdata at its start, with ``values`` over the start values."""
+    return UserData({**TaskRecord.start(target, then), **values})
+
+
+def execute(state: Any, ud: UserData) -> str:
+    """One pass through ``state`` on the task's userdata ``ud``, wired as the TOP machine
+    wires it, in a machine of its own: the engine checks each key it reads and writes."""
+    top = build_top_machine(state.ctx)
+    label = next(k for k, child in top.children.items() if type(child) is type(state))
+    return one_state_machine(label, state, None, top.remapping_of(label)).execute(ud)

@@ -5,14 +5,14 @@ from __future__ import annotations
 from types import SimpleNamespace
 
 import numpy as np
-from scripted import Scripted, StubRobot, context, execute, outcome
+from scripted import Scripted, StubRobot, context, execute, outcome, task
 
-from states.context import TaskRun
 from states.pick import PickObject
+from top_app.engine import UserData
 
 
-def found_run() -> TaskRun:
-    run = TaskRun("card", then="lay_down")
+def found_run() -> UserData:
+    run = task("card", then="lay_down")
     estimate = SimpleNamespace(position=np.array([1.0, 0.2, 0.72]))
     run.find = SimpleNamespace(estimate=estimate, frame=object(), detection=None, table=None)
     return run
@@ -47,4 +47,4 @@ def test_no_plan_hands_the_suggested_standpoint_to_the_machine() -> None:
     ctx = context(StubRobot(), pick=pick)
     run = found_run()
     assert execute(PickObject(ctx), run) == "no_plan"
-    assert run.standpoints == [(stand, (1.0, 0.2, 0.72))]
+    assert run.standpoints == ((stand, (1.0, 0.2, 0.72)),)

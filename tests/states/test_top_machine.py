@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scripted import Scripted, StubRobot, context, drives, outcome
 
-from states.context import TaskRun
+from states.task import TaskRecord
 from states.top_machine import build_top_machine
 from top_app.engine import UserData
 from top_app.engine.events import EventLog
@@ -80,14 +80,14 @@ class Rig:
 
         return pick
 
-    def run(self, then: str = "lay_down") -> tuple[str, TaskRun, list[str]]:
+    def run(self, then: str = "lay_down") -> tuple[str, UserData, list[str]]:
         machine = build_top_machine(self.ctx)
         log = EventLog()
         machine.add_transition_hook(log)
-        ud = UserData(run=TaskRun("card", then=then))
+        ud = UserData(TaskRecord.start("card", then))
         ends = machine.execute(ud)
         path = [f"{state.rsplit('/', 1)[-1]}:{out}" for state, out, _ in log.transitions()]
-        return ends, ud.run, path
+        return ends, ud, path
 
 
 def reached(first: str = "MOVE_TO_NEXT_VIEWPOINT") -> list[str]:
@@ -129,7 +129,7 @@ def test_a_grasp_that_did_not_hold_is_found_again_from_the_last_viewpoint() -> N
     rig = Rig(find=[found(), found(1.05)], lay_down=[outcome("placed")])
     rig.w["pick"].results = [rig.seals(False), rig.seals(True)]
     ends, run, path = rig.run()
-    assert ends == "succeeded" and run.find_again == 1 and run.misses == ["no_seal"]
+    assert ends == "succeeded" and run.find_again == 1 and run.misses == ("no_seal",)
     lost = ["FIND_OBJECT:found", "PICK_OBJECT:picked", "CHECK_PICK:lost"]
     assert path == reached() + lost + ["MOVE_TO_LAST_VIEWPOINT:reached"] + PLACED
     assert [g.estimate.position[0] for g in rig.w["pick"].goals] == [1.0, 1.05]

@@ -49,44 +49,46 @@ def _single(
     make: Callable[[TopContext], TopState],
     good: tuple[str, ...],
 ) -> RunReport:
-    """Run one state on the shared task run and print how it went."""
+    """Run one state on the shared task userdata, wired as in the TOP machine, and print how
+    it went."""
     clock = s.robot.clock
-    machine = one_state_machine(label, make(s.app.ctx), clock)
-    report = run_machine(s.io, f"{title}: running {label}", machine, s.run, clock)
+    wiring = build_top_machine(s.app.ctx).remapping_of(label)
+    machine = one_state_machine(label, make(s.app.ctx), clock, wiring)
+    report = run_machine(s.io, f"{title}: running {label}", machine, s.task, clock)
     s.last_outcome = say_report(s.io, title, report)
     if not report.interrupted and report.error is None and report.outcome not in good:
-        s.io.say(f"  why: {s.run.failure or 'no reason recorded'}")
+        s.io.say(f"  why: {s.task.failure or 'no reason recorded'}")
     return report
 
 
 def start_statemachine(s: MenuSession) -> None:
     """s: the whole TOP machine for the current target and after-pick action."""
-    run = s.new_run()
+    task = s.new_task()
     clock = s.robot.clock
     machine = build_top_machine(s.app.ctx)
     machine.clock = clock
     s.last_looks.clear()
-    title = f"START_STATEMACHINE: {run.target}, then {run.then}"
-    report = run_machine(s.io, title, machine, run, clock)
-    s.run = run  # INFO shows its detections; PICK_UP may use its find
+    title = f"START_STATEMACHINE: {task.target}, then {task.then}"
+    report = run_machine(s.io, title, machine, task, clock)
+    s.task = task  # INFO shows its detections; PICK_UP may use its find
     s.last_outcome = say_report(s.io, "START_STATEMACHINE", report)
-    if run.failure and report.outcome != "succeeded":
-        s.io.say(f"  why: {run.failure}")
+    if task.failure and report.outcome != "succeeded":
+        s.io.say(f"  why: {task.failure}")
 
 
 def find_object(s: MenuSession) -> None:
     """f: one look (two, head lowered, if needed) for the target; a new find, new retries."""
-    run = s.run
-    run.pick_retries = run.find_again = run.blocked = 0
+    task = s.task
+    task.pick_retries = task.find_again = task.blocked = 0
     s.last_looks.clear()
     report = _single(s, "FIND_OBJECT", "FIND_OBJECT", FindObject, ("found", "found_only"))
-    if run.find is not None and not report.interrupted:
-        s.io.say(f"  {describe_find(run.find)}")
+    if task.get("find") is not None and not report.interrupted:
+        s.io.say(f"  {describe_find(task.find)}")
 
 
 def pick_up(s: MenuSession) -> None:
     """p: pick what the last FIND_OBJECT found."""
-    find = s.run.find
+    find = s.task.get("find")
     if find is None or not find.found:
         why = "no FIND_OBJECT yet" if find is None else f"the last find did not find {find.label}"
         s.io.say(f"PICK_UP: nothing to pick ({why}); run FIND_OBJECT (f) first")

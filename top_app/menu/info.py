@@ -25,7 +25,7 @@ def info_lines(s: MenuSession) -> list[str]:
         f"  suction: commanded {'on' if reading.commanded else 'off'}, "
         f"pressure sensor {'true' if reading.sucked else 'false'}, vacuum {reading.vacuum:.2f}",
         f"  map: {s.draft.summary()}",
-        f"  task: target {s.run.target}, after pick {s.run.then}",
+        f"  task: target {s.task.target}, after pick {s.task.then}",
         *find_lines(s),
         f"  last outcome: {s.last_outcome or 'none yet'}",
     ]
@@ -39,7 +39,7 @@ def _n(value: float, digits: int = 3) -> str:
 
 def find_lines(s: MenuSession) -> list[str]:
     """The last find: what each look saw, and the chosen object's estimate."""
-    find = s.run.find
+    find = s.task.get("find")
     if find is None:
         return ["  last detections: none (no FIND_OBJECT yet)"]
     looks = "; ".join(

@@ -14,7 +14,6 @@ from typing import Any
 
 from actions.client import run_worker
 from actions.worker import Worker
-from states.context import TaskRun
 from top_app.engine import PREEMPTED, State, StateMachine, UserData
 from top_app.engine.events import MachineEvent
 from top_app.menu.io import MenuIO
@@ -33,11 +32,17 @@ class RunReport:
     value: Any = None
 
 
-def one_state_machine(label: str, state: State, clock: Any) -> StateMachine:
-    """``state`` as the only child of a machine that ends with whatever the state returns."""
+def one_state_machine(
+    label: str, state: State, clock: Any, remapping: dict[str, str] | None = None
+) -> StateMachine:
+    """``state`` as the only child of a machine that ends with whatever the state returns,
+    wired (``remapping``) as in the TOP machine."""
     outcomes = [o for o in state.outcomes if o != PREEMPTED]
-    sm = StateMachine(outcomes, input_keys=["run"], output_keys=["run"], name="MENU")
-    sm.add(label, state, {o: o for o in outcomes})
+    remap = remapping or {}
+    inputs = [remap.get(k, k) for k in state.input_keys]
+    outputs = [remap.get(k, k) for k in state.output_keys]
+    sm = StateMachine(outcomes, input_keys=inputs, output_keys=outputs, name="MENU")
+    sm.add(label, state, {o: o for o in outcomes}, remapping=remap)
     sm.clock = clock
     return sm
 
@@ -53,12 +58,11 @@ def transition_printer(io: MenuIO, t0: float):
 
 
 def run_machine(
-    io: MenuIO, title: str, machine: StateMachine, run: TaskRun, clock: Any
+    io: MenuIO, title: str, machine: StateMachine, ud: UserData, clock: Any
 ) -> RunReport:
-    """Execute ``machine`` on ``run`` in a job thread; Ctrl-C preempts it."""
+    """Execute ``machine`` on the task's userdata ``ud`` in a job thread; Ctrl-C preempts it."""
     t0, wall0 = clock.now(), time.perf_counter()
     machine.add_transition_hook(transition_printer(io, t0))
-    ud = UserData(run=run)
     job = run_job(lambda: machine.execute(ud), machine.request_preempt, _started(io, title))
     return _report(job, clock.now() - t0, time.perf_counter() - wall0)
 

@@ -1,8 +1,10 @@
-"""The state of one menu session: the robot app, the shared task run, the map, the settings.
+"""The state of one menu session: the robot app, the shared task userdata, the map, the
+settings.
 
-Single commands share one :class:`TaskRun`, as the thesis's menu shares its userdata, so PICK_UP
-picks what the last FIND_OBJECT found. START_STATEMACHINE runs a fresh one, which then becomes
-the shared run (INFO shows its detections, a later PICK_UP can use its find).
+Single commands share one task's userdata (:mod:`states.task`), as the thesis's menu shares
+its userdata, so PICK_UP picks what the last FIND_OBJECT found. START_STATEMACHINE runs on a
+fresh one, which then becomes the shared one (INFO shows its detections, a later PICK_UP can
+use its find).
 """
 
 from __future__ import annotations
@@ -10,7 +12,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from states.context import TaskRun
+from states.task import TaskRecord
+from top_app.engine import UserData
 from top_app.menu.io import MenuIO
 from top_app.menu.map_draft import MapDraft
 from top_app.menu.settings import MenuSettings, apply_settings, settings_from_app
@@ -21,14 +24,14 @@ class MenuSession:
     app: Any  # a RobotApp (app.robot, app.tools, app.ctx)
     io: MenuIO
     settings: MenuSettings = field(default_factory=MenuSettings)
-    run: TaskRun = field(init=False)
+    task: UserData = field(init=False)
     draft: MapDraft = field(init=False)
     last_outcome: str | None = None
     #: what the find worker saw at each look of the last find (its feedback)
     last_looks: list[dict[str, Any]] = field(default_factory=list)
 
     def __post_init__(self) -> None:
-        self.run = self.new_run()
+        self.task = self.new_task()
         mission = self.app.mission
         source = str(mission.map_path) if mission.map_path is not None else "mission map"
         self.draft = MapDraft.from_spec(mission.spec.map, source)
@@ -51,22 +54,20 @@ class MenuSession:
     def robot(self) -> Any:
         return self.app.robot
 
-    def new_run(self) -> TaskRun:
-        return TaskRun(target=self.settings.target, then=self.settings.then)
+    def new_task(self) -> UserData:
+        return UserData(TaskRecord.start(self.settings.target, self.settings.then))
 
     def use_settings(self, settings: MenuSettings) -> None:
-        """New settings for the robot; a new target starts a new task run (the old find was
-        of another object)."""
+        """New settings for the robot; a new target starts a new task (the old find was of
+        another object)."""
         old = self.settings
         self.settings = settings
         apply_settings(self.app, settings)
         if settings.target != old.target:
-            self.run = self.new_run()
-            self.io.say(
-                f"  target is now {settings.target}: a new task run (the last find is gone)"
-            )
+            self.task = self.new_task()
+            self.io.say(f"  target is now {settings.target}: a new task (the last find is gone)")
         else:
-            self.run.then = settings.then
+            self.task.then = settings.then
 
     def use_map(self, draft: MapDraft) -> None:
         """Rebuild the robot's map from the edited draft, for the next command."""

@@ -23,8 +23,8 @@ def transition_row(event: MachineEvent, t0: float) -> dict[str, Any]:
 
 
 def task_entry(plan, outcome: str, run, score) -> dict[str, Any]:
-    """One task's report entry: ``plan`` a TaskPlan, ``run`` the robot's TaskRun (or None if
-    the task never started), ``score`` its TaskScore (or None)."""
+    """One task's report entry: ``plan`` a TaskPlan, ``run`` the robot's TaskRecord (or None
+    if the task never started), ``score`` its TaskScore (or None)."""
     est = None
     if run is not None and run.find is not None and run.find.estimate is not None:
         x, y, z = (float(v) for v in run.find.estimate.position)

@@ -181,15 +181,15 @@ class MissionRun:
             if plan.problem is not None:
                 tasks.append(task_entry(plan, "failed", None, None))
                 continue
-            record = results[k] if k < len(results) else None
+            filed = results[k] if k < len(results) else None
             scorer = book.scorers[k] if k < len(book.scorers) else None
-            run = record["run"] if record else None
-            score = scorer.finish(run) if scorer is not None and run is not None else None
-            entry = task_entry(plan, record["outcome"] if record else "failed", run, score)
+            record = filed["record"] if filed else None
+            score = scorer.finish(record) if scorer is not None and record is not None else None
+            entry = task_entry(plan, filed["outcome"] if filed else "failed", record, score)
             if k < len(book.task_times):
                 start, end = book.task_times[k]
                 entry["sim_time_s"] = max(0.0, end - start)
-            if record is None:
+            if filed is None:
                 entry["failure"] = "interrupted" if error is not None else "not run"
             tasks.append(entry)
             k += 1
