@@ -21,12 +21,12 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from actions import grasps
+from actions.close_look import gets_close_look, take_close_look
 from actions.grasps import Grasp
 from actions.knee_look import look_under, step_back, worth_a_look
 from actions.motion import Motion, MovingWorker, touch_monitor
 from actions.neutral import backed
 from actions.outcomes import MotionOutcome, PickOutcome
-from actions.refine import gets_close_look, refine_over
 from actions.standpoint import standpoint
 from actions.worker import GoalContext
 from top_app.perception.localize import THICKNESS, ObjectEstimate
@@ -84,7 +84,7 @@ class PickResult:
     cup_error_m: float | None = None  # planned pre-grasp vs the cup where it got
     grasp: str = ""  # which grasp (of :func:`actions.grasps.candidates`) was made
     standpoint: Pose2D | None = None  # no plan from here: where the base could stand instead
-    refinement: dict | None = None  # the hand camera's close look, when it was made
+    close_look: dict | None = None  # the hand camera's close look, when it was made
     knee_look: dict | None = None  # the look under the table's edge, when it was made
 
     @property
@@ -104,7 +104,7 @@ class PickResult:
             if self.standpoint is None
             else [round(v, 3) for v in (self.standpoint.x, self.standpoint.y, self.standpoint.yaw)],
             "attempts": self.attempts,
-            "refinement": self.refinement,
+            "close_look": self.close_look,
             "knee_look": self.knee_look,
         }
 
@@ -158,7 +158,7 @@ class PickWorker(MovingWorker):
         result.grasp = grasp.label
         cup = self.robot.link_pose(CUP_LINK).position
         result.cup_error_m = float(np.linalg.norm(cup - grasp.hover(self.hover_m)))
-        small = gets_close_look(est.label, self.settings.refine_below_m, max(est.extent))
+        small = gets_close_look(est.label, self.settings.close_look_below_m, max(est.extent))
         if small or seen_edge_on(est, goal.frame):
             chosen = grasp
 
@@ -168,8 +168,8 @@ class PickWorker(MovingWorker):
                 again, _ = self._approach([moved, turned], result, ctx)
                 return again or Motion(MotionOutcome.NO_PLAN, result.reason)
 
-            look = refine_over(self.robot, self.mover, est, replan, ctx)
-            result.refinement = look.summary()
+            look = take_close_look(self.robot, self.mover, est, replan, ctx)
+            result.close_look = look.summary()
             if not look.ok:
                 return self._failed(result, look.motion, ctx)
             if look.absent:  # nothing there to descend on: the head camera saw something else

@@ -12,7 +12,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from actions.refine import gets_close_look
+from actions.close_look import gets_close_look
 from actions.toolbox import Toolbox
 from top_app.planning.scene import StorageBoxModel
 from top_app.robot.types import Pose2D
@@ -70,7 +70,7 @@ class TopContext:
         """The detection threshold for ``label`` (the settings'): lower where the close look
         verifies it."""
         s = self.tools.settings
-        if gets_close_look(label, s.refine_below_m):
+        if gets_close_look(label, s.close_look_below_m):
             return min(s.detection_threshold, s.verified_detection_threshold)
         return s.detection_threshold
 

@@ -28,7 +28,7 @@ class Settings:
     contact_force_n: float = 0.0
     #: objects whose longest visible side is below this get a second, close look with the
     #: hand camera from the hover before the descent (0 turns it off; 0.04 catches coins)
-    refine_below_m: float = 0.04
+    close_look_below_m: float = 0.04
     #: the detector's score from which an object counts as found
     detection_threshold: float = 0.5
     #: ... for objects the pick's close look verifies before it descends (a coin): a false

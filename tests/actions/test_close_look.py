@@ -17,7 +17,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "perception"))
 from drawn import INFO, grain, looking_down
 
 from actions.pick import PickGoal
-from top_app.perception.hand_look import locate_disc
+from top_app.perception.close_look import locate_disc
 from top_app.robot.types import CameraFrame
 
 COIN = {"type": "coin", "surface": "smooth", "on": "desk", "at": [-0.05, 0.05]}
@@ -59,7 +59,7 @@ def test_a_coin_estimate_off_by_one_and_a_half_cm_is_corrected_before_the_descen
     shift = np.array([0.012, -0.009, 0.0])  # 15 mm: the cup would land on the coin's rim
     off = replace(found.estimate, position=found.estimate.position + shift)
     picked = s.run(s.tools.pick, PickGoal(off, found.frame, found.detection.mask))
-    look = picked.refinement
+    look = picked.close_look
     assert look is not None and look["seen"], look
     correction = np.array(look["correction_mm"][:2]) / 1000
     assert np.linalg.norm(correction + shift[:2]) < 0.004  # it undid the shift
@@ -68,10 +68,10 @@ def test_a_coin_estimate_off_by_one_and_a_half_cm_is_corrected_before_the_descen
 
 
 def test_a_card_estimate_a_centimetre_off_is_corrected_when_cards_get_the_close_look(scene):
-    """With ``refine_below_m`` raised over a card's size, the rectangle locator moves the cup
+    """With ``close_look_below_m`` raised over a card's size, the rectangle locator moves the cup
     from a first estimate 12 mm off to within 2 mm of the card's centre."""
     card = {"type": "card", "on": "desk", "at": [-0.05, 0.05], "yaw_deg": 90}
-    s = scene([card], settings={"refine_below_m": 0.12})
+    s = scene([card], settings={"close_look_below_m": 0.12})
     found = s.find("card")
     (name,) = [n for n, b in s.session.sim.bodies.items() if b.type == "card"]
     shift = np.array([-0.007, 0.01, 0.0])
@@ -83,7 +83,7 @@ def test_a_card_estimate_a_centimetre_off_is_corrected_when_cards_get_the_close_
     # and the arm folded into a desk end no frame had shown)
     assert np.linalg.norm(s.tools.scene.seen_from - start) < 1e-6
     assert np.linalg.norm(s.tools.pick.mover.q_now()[:2] - start) > 0.05  # it did move
-    look = picked.refinement
+    look = picked.close_look
     assert look is not None and look["seen"] and look["looks"] >= 2, look
     assert np.linalg.norm(np.array(look["correction_mm"][:2]) / 1000 + shift[:2]) < 0.004
     assert picked.sucked, picked.summary()
@@ -91,11 +91,11 @@ def test_a_card_estimate_a_centimetre_off_is_corrected_when_cards_get_the_close_
 
 
 def test_cards_are_not_looked_at_twice(scene):
-    """The close look is for small objects (``refine_below_m``): a card goes straight down."""
+    """The close look is for small objects (``close_look_below_m``): a card goes straight down."""
     s = scene([{"type": "card", "on": "desk", "at": [-0.05, 0.05], "yaw_deg": 90}])
     found = s.find("card")
     picked = s.run(s.tools.pick, PickGoal(found.estimate, found.frame, found.detection.mask))
-    assert picked.refinement is None and picked.sucked
+    assert picked.close_look is None and picked.sucked
 
 
 def test_a_disc_with_a_faint_outline_is_found_by_its_body():

@@ -142,5 +142,5 @@ def test_a_mission_without_settings_gives_the_robot_its_default_settings():
         DEFAULTS.planner,
         DEFAULTS.detection_threshold,
     )
-    chosen = SettingsSpec(refine_below_m=0.12, detection_threshold=0.4).settings(seed=5)
-    assert (chosen.refine_below_m, chosen.detection_threshold, chosen.seed) == (0.12, 0.4, 5)
+    chosen = SettingsSpec(close_look_below_m=0.12, detection_threshold=0.4).settings(seed=5)
+    assert (chosen.close_look_below_m, chosen.detection_threshold, chosen.seed) == (0.12, 0.4, 5)

@@ -40,7 +40,7 @@ def test_a_smooth_coin_is_picked_precisely_and_laid_into_the_box(tmp_path):
     (task,) = report["tasks"]
     assert code == 0 and task["outcome"] == "succeeded", task
     assert task["score"]["placed"] == 1
-    look = task["pick"]["refinement"]
+    look = task["pick"]["close_look"]
     assert look is not None and look["seen"], look
     assert task["truth"]["cup_offset_m"] < 0.003  # ground truth: the cup near the centre
 
@@ -115,5 +115,5 @@ def test_objects_the_close_look_verifies_are_accepted_at_a_lower_score():
 
     ctx = TopContext(SimpleNamespace(settings=Settings(detection_threshold=0.5)), None)
     assert ctx.threshold_for("coin") == 0.3 and ctx.threshold_for("card") == 0.5
-    ctx.tools.settings = Settings(refine_below_m=0.0)  # no close look: no lower bar
+    ctx.tools.settings = Settings(close_look_below_m=0.0)  # no close look: no lower bar
     assert ctx.threshold_for("coin") == 0.5

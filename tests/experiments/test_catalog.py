@@ -153,7 +153,7 @@ def test_the_fixed_layouts_are_those_of_the_thesis_missions(tmp_path):
     ("base", "twin"), [("edge_card", "edge_card_look"), ("edge_box", "edge_box_look")]
 )
 def test_a_twin_repeats_its_base_tries_with_the_close_look_only(base, twin):
-    """Same layouts, same seeds, try by try; the settings differ in refine_below_m alone."""
+    """Same layouts, same seeds, try by try; the settings differ in close_look_below_m alone."""
     ours, theirs = (build_tries([n], trials=5, random=8, base_seed=3) for n in (base, twin))
     assert len(ours) == len(theirs) == 13
     for a, b in zip(ours, theirs, strict=True):
@@ -164,9 +164,9 @@ def test_a_twin_repeats_its_base_tries_with_the_close_look_only(base, twin):
             if a.mission["settings"][k] != b.mission["settings"].get(k)
         }
         assert changed | (set(b.mission["settings"]) - set(a.mission["settings"])) == {
-            "refine_below_m"
+            "close_look_below_m"
         }
-        assert b.mission["settings"]["refine_below_m"] > 0.086  # over a card's or a box's size
+        assert b.mission["settings"]["close_look_below_m"] > 0.086  # over a card's or a box's size
 
 
 @pytest.mark.parametrize("kind", ["card", "box"])

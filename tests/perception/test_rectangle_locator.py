@@ -15,7 +15,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from drawn import UP, corners, fill, frame, wood
 
-from top_app.perception.hand_look import locate_rectangle
+from top_app.perception.close_look import locate_rectangle
 
 CARD = (0.086, 0.054)
 BOX = (0.085, 0.073)

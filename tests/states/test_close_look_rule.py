@@ -7,20 +7,20 @@ from dataclasses import replace
 import pytest
 from scripted import context
 
-from actions.refine import gets_close_look
+from actions.close_look import gets_close_look
 
 
 @pytest.mark.parametrize(
-    ("refine_below_m", "looked_at"),
+    ("close_look_below_m", "looked_at"),
     [(0.04, {"coin"}), (0.12, {"coin", "card"}), (0.0, set())],
 )
 def test_what_the_pick_looks_at_closely_is_found_at_the_verified_threshold(
-    refine_below_m, looked_at
+    close_look_below_m, looked_at
 ):
     ctx = context()
-    ctx.tools.settings = replace(ctx.tools.settings, refine_below_m=refine_below_m)
+    ctx.tools.settings = replace(ctx.tools.settings, close_look_below_m=close_look_below_m)
     for label in ("coin", "card"):
-        close = gets_close_look(label, refine_below_m)
+        close = gets_close_look(label, close_look_below_m)
         assert close == (label in looked_at)
         s = ctx.tools.settings
         expected = s.verified_detection_threshold if close else s.detection_threshold

@@ -75,11 +75,11 @@ NOTES = {
     "edge_card": "The card's nearest side 8 mm over to 15 mm inside an edge, where the head "
     "camera's depth of it breaks up; the robot's default settings (no close look for cards).",
     "edge_card_look": "The same tries as edge_card (layouts and seeds), with the hand "
-    "camera's close look before the descent (refine_below_m 0.12).",
+    "camera's close look before the descent (close_look_below_m 0.12).",
     "edge_box": "The box's nearest side 8 mm over to 15 mm inside an edge; the default "
     "settings (no close look for boxes).",
     "edge_box_look": "The same tries as edge_box (layouts and seeds), with the close look "
-    "(refine_below_m 0.12).",
+    "(close_look_below_m 0.12).",
     "wild": "Random rooms from top_app/experiments/wild.py (tables of every size, height, "
     "yaw and tilt, one to three viewpoints, clutter, several objects of a class, the box at "
     "any yaw, people, faults, one to three tasks), each checked for feasibility first "
@@ -167,7 +167,7 @@ PERSON_WORLD = {"person": {"at": "handover"}}
 CROSSING_WORLD = {"events": [L.CROSSING]}
 LAY_DOWN_CARD = [L.card((-0.05, 0.05), 90, "front")]
 #: the close look for cards and boxes too (the default looks only at objects under 4 cm)
-LOOK_AT_ALL = {"refine_below_m": 0.12}
+LOOK_AT_ALL = {"close_look_below_m": 0.12}
 
 EXPERIMENTS: dict[str, Experiment] = {
     e.name: e

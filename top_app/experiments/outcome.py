@@ -94,7 +94,7 @@ def result_of(
         "outcome": task.get("outcome", "failed"),
         "truth": task.get("truth"),
         "estimate": task.get("estimate"),
-        "refinement": (task.get("pick") or {}).get("refinement"),
+        "close_look": (task.get("pick") or {}).get("close_look"),
         "sim_time_s": float((report or {}).get("sim_time_s", 0.0)),
         "wall_time_s": wall_s,
         "planning_wall_s": float(task.get("planning_wall_s", 0.0)),

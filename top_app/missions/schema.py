@@ -192,8 +192,8 @@ class SettingsSpec(Spec):
         DEFAULTS.approach_offset_m
     )
     #: objects smaller than this get the hand camera's close look before the descent (0: never)
-    refine_below_m: Annotated[float, Field(ge=0.0, le=0.5, allow_inf_nan=False)] = (
-        DEFAULTS.refine_below_m
+    close_look_below_m: Annotated[float, Field(ge=0.0, le=0.5, allow_inf_nan=False)] = (
+        DEFAULTS.close_look_below_m
     )
 
     def settings(self, seed: int) -> Settings:

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from top_app.perception.hand_look.plane import ray_on_plane
+from top_app.perception.close_look.plane import ray_on_plane
 from top_app.perception.pointcloud import project
 from top_app.robot.types import CameraFrame
 

@@ -6,7 +6,7 @@ a 23 mm coin can be a centimetre off, the cup is 18 mm wide and must land within
 millimetres of the centre to seal. Each look measures the offset between the cup's target
 and the object's centre; the cup moves by it in a straight, checked line, and the next look
 confirms it (or corrects again) until the offset is under the object's tolerance. Cards and
-boxes (looked at where ``refine_below_m`` admits them) get the rectangle locator: near a
+boxes (looked at where ``close_look_below_m`` admits them) get the rectangle locator: near a
 table's edge their first estimate comes out a few millimetres off.
 """
 
@@ -22,7 +22,7 @@ import numpy as np
 from actions.motion import Motion, Mover
 from actions.outcomes import MotionOutcome
 from actions.worker import GoalContext
-from top_app.perception.hand_look import locate_disc, locate_rectangle
+from top_app.perception.close_look import locate_disc, locate_rectangle
 from top_app.perception.localize import DIAMETER, FOOTPRINT, ObjectEstimate, nominal_size
 from top_app.planning.cartesian import move_cup
 from top_app.robot.description import CUP_LINK
@@ -39,12 +39,12 @@ CORRECTION_SPEED = 0.03  # m/s
 IMPLAUSIBLE_M = 0.04  # a fix this far from the cup is another object's, not the estimate's
 
 
-def gets_close_look(label: str, refine_below_m: float, seen_size: float = 0.0) -> bool:
+def gets_close_look(label: str, close_look_below_m: float, seen_size: float = 0.0) -> bool:
     """The one rule for who gets the close look: an object whose top is smaller than
-    ``refine_below_m`` (the class's known size, else the size seen). The find's threshold
+    ``close_look_below_m`` (the class's known size, else the size seen). The find's threshold
     and the pick both ask this, so an object the pick verifies may be detected less surely."""
     size = nominal_size(label) or seen_size
-    return 0 < size < refine_below_m
+    return 0 < size < close_look_below_m
 
 
 class Fix(Protocol):
@@ -129,7 +129,7 @@ def _cup_on_plane(robot: Robot, point: np.ndarray, normal: np.ndarray) -> np.nda
     return cup.position + float((point - cup.position) @ normal) / denom * axis
 
 
-def refine_over(
+def take_close_look(
     robot: Robot,
     mover: Mover,
     estimate: ObjectEstimate,
@@ -171,7 +171,7 @@ def refine_over(
         if distance < locator.done_m:
             out.residual_m = distance
             return out
-        ctx.feedback({"phase": "refine", "look": k + 1, "offset_mm": 1000 * distance})
+        ctx.feedback({"phase": "close_look", "look": k + 1, "offset_mm": 1000 * distance})
         # a straight move of the arm alone, else of arm and base; where neither line is free
         # (the base beside the table), a planned motion to the corrected hover
         for move_base in (False, True):

@@ -5,7 +5,7 @@ and its shape from what is known of the class (a coin's diameter, a card's or a 
 size): a disc locator for round objects, a rectangle locator for rectangular faces.
 """
 
-from top_app.perception.hand_look.disc import SEARCH_M, DiscFix, locate_disc
-from top_app.perception.hand_look.rectangle import RectangleFix, locate_rectangle
+from top_app.perception.close_look.disc import SEARCH_M, DiscFix, locate_disc
+from top_app.perception.close_look.rectangle import RectangleFix, locate_rectangle
 
 __all__ = ["SEARCH_M", "DiscFix", "RectangleFix", "locate_disc", "locate_rectangle"]

@@ -19,7 +19,7 @@ import numpy as np
 from scipy.ndimage import map_coordinates
 from scipy.optimize import least_squares
 
-from top_app.perception.hand_look.plane import plane_axes
+from top_app.perception.close_look.plane import plane_axes
 from top_app.perception.pointcloud import project
 from top_app.robot.types import CameraFrame
 
