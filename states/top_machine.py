@@ -25,6 +25,11 @@ from states.viewpoints import MoveToDropPoint, MoveToLastViewpoint, MoveToNextVi
 from top_app.engine import CBState, Iterator, StateMachine
 
 TOP_OUTCOMES = ("succeeded", "failed", "aborted")
+#: the paths of the task machine and of TOP inside the mission machine, and the states that
+#: file a task's outcome: what a hook on the mission machine tells a task's events by
+TASK_PATH = "MISSION/EACH_TASK/TASK"
+TOP_PATH = f"{TASK_PATH}/TOP"
+FILE_STATES = frozenset(f"FILE_{outcome.upper()}" for outcome in TOP_OUTCOMES)
 
 
 def build_top_machine(ctx: TopContext) -> StateMachine:

@@ -16,7 +16,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from top_app.engine.events import MachineEvent
-from top_app.sim.ground_truth import GroundTruth
+from top_app.sim.ground_truth import GroundTruth, Where
 from top_app.sim.object_catalog import object_type
 
 FOUND_WITHIN_M = 0.03  # an estimate this close to the object's true top centre is "found"
@@ -45,7 +45,7 @@ class TaskScore:
     touched: dict[str, float] = field(default_factory=dict)  # contacts above CONTACT_N
     contacts: dict[str, float] = field(default_factory=dict)  # every contact's peak force
     moved: dict[str, float] = field(default_factory=dict)
-    final_location: str = ""
+    final_location: Where | None = None
 
     def as_dict(self) -> dict[str, int | None]:
         return {c: getattr(self, c) for c in CATEGORIES}
@@ -70,11 +70,11 @@ class TaskScorer:
         self.start = truth.poses()  # what this task moves is measured from here
         #: what earlier tasks put in the storage box: it may settle there (a coin caught
         #: leaning on a wall drops to the bottom) without anything of this task touching it
-        self.in_box_at_start = {n for n in self.start if truth.location(n).kind == "in_box"}
+        self.in_box_at_start = {n for n in self.start if truth.location(n).kind == Where.IN_BOX}
         self.on_cup_after_pick = False
         self.on_cup_at_drop: bool | None = None
         self.cup_offset: float | None = None
-        self._final: tuple[str, dict[str, float], dict[str, float]] | None = None
+        self._final: tuple[Where, dict[str, float], dict[str, float]] | None = None
         self.at_find: dict[str, np.ndarray] = {}  # true top centres when the robot last looked
 
     def close(self) -> None:
@@ -86,7 +86,9 @@ class TaskScorer:
                 for name, d in self.truth.moved_objects(
                     MOVED_M, exclude=self.target, since=self.start
                 ).items()
-                if not (name in self.in_box_at_start and self.truth.location(name).kind == "in_box")
+                if not (
+                    name in self.in_box_at_start and self.truth.location(name).kind == Where.IN_BOX
+                )
             }
             self._final = (where, dict(self.truth.contacts), moved)
 
@@ -95,7 +97,7 @@ class TaskScorer:
         picked if any is on the cup, else the one nearest its estimate."""
         if self.target is not None or not self.candidates:
             return
-        on_cup = [n for n in self.candidates if self.truth.location(n).kind == "on_cup"]
+        on_cup = [n for n in self.candidates if self.truth.location(n).kind == Where.ON_CUP]
         if on_cup:
             self._target(on_cup[0])
         elif estimate is not None:
@@ -122,11 +124,11 @@ class TaskScorer:
             return
         where = self.truth.location(self.target).kind
         if event.state == "PICK_OBJECT" and event.outcome == "picked":
-            self.on_cup_after_pick = self.on_cup_after_pick or where == "on_cup"
-            if where == "on_cup":
+            self.on_cup_after_pick = self.on_cup_after_pick or where == Where.ON_CUP
+            if where == Where.ON_CUP:
                 self.cup_offset = self.truth.cup_offset(self.target)
         if event.state == "MOVE_TO_DROP_POINT":  # a person who took it already: held to them
-            self.on_cup_at_drop = where == "on_cup" or where == "handed_over"
+            self.on_cup_at_drop = where == Where.ON_CUP or where == Where.HANDED_OVER
 
     def finish(self, run: Any) -> TaskScore:
         """``run`` is the robot's :class:`states.task.TaskRecord` for the task."""
@@ -158,10 +160,10 @@ class TaskScorer:
             return score
         at_drop = self.on_cup_at_drop if self.on_cup_at_drop is not None else None
         if at_drop is None:  # a hold task, or it never got to the drive: is it still on?
-            at_drop = score.final_location == "on_cup"
+            at_drop = score.final_location == Where.ON_CUP
         score.stable = int(at_drop)
         score.collision = int(not score.touched and not score.moved)
         if self.then in ("lay_down", "handover") and score.stable:
-            wanted = "in_box" if self.then == "lay_down" else "handed_over"
+            wanted = Where.IN_BOX if self.then == "lay_down" else Where.HANDED_OVER
             score.placed = int(score.final_location == wanted)
         return score

@@ -29,6 +29,7 @@ def test_the_run_writes_a_consistent_report_chart_and_results(run_dir):
     tries = data["tries"]
     assert [t["id"] for t in tries] == list(range(5))
     assert [t["label"] for t in tries] == [f"pos {i}, front" for i in range(1, 6)]
+    assert [t["notes"]["position"] for t in tries] == [1, 2, 3, 4, 5]
     for t in tries:
         assert set(t["score"]) >= {"found", "planned", "picked", "stable", "collision"}
         assert t["wall_time_s"] > 0 and t["sim_time_s"] > 0
@@ -45,6 +46,9 @@ def test_the_run_writes_a_consistent_report_chart_and_results(run_dir):
     found = sum(t["score"]["found"] or 0 for t in tries)
     assert total.group(1).startswith(f"**{found}/5**")
     assert "thesis, Table 5.1" in report and "categories.png" in report
+    for i, t in enumerate(tries, start=1):  # Table 5.1: each position's row holds its try
+        row = next(line for line in report.splitlines() if line.startswith(f"| {i} ("))
+        assert f"{t['score']['found']}/1 (" in row.split("|")[2], row
     assert (run_dir / "categories.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 

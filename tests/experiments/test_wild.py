@@ -39,7 +39,8 @@ def test_wild_tries_are_valid_feasible_missions_with_their_own_maps(drawn):
         assert 1 <= len(spec.tasks) <= 3
         verdict = t.notes["feasibility"]
         assert verdict["feasible"] and all(v == "ok" for v in verdict["objects"].values())
-        assert isinstance(verdict["rejected"], list)  # the draws it threw away, and why
+        for thrown in verdict["rejected"]:  # the draws it threw away: a code, and why
+            assert feasibility.Rejection(thrown["code"]) and thrown["detail"]
         (table,) = spec.world.tables
         assert 0.4 <= table.size[0] <= 0.9 and 0.5 <= table.size[1] <= 1.6
         assert 0.45 <= table.size[2] <= 1.0

@@ -112,3 +112,13 @@ def test_reading_an_undeclared_key_raises() -> None:
     ud = task()
     with pytest.raises(UserDataError, match="'pick', which is not among its input keys"):
         one_state_machine("FIND_OBJECT", Peeks(context()), None).execute(ud)
+
+
+def test_the_paths_a_mission_hook_tells_tasks_by_are_the_machines() -> None:
+    """The report's hook knows a task's events by TASK_PATH, TOP_PATH and FILE_STATES."""
+    mission = states.top_machine.build_mission_machine(context())
+    task = mission.children["EACH_TASK"].children["TASK"]
+    assert task.path == states.top_machine.TASK_PATH
+    assert task.children["TOP"].path == states.top_machine.TOP_PATH
+    files = {label for label in task.children if label not in ("PREPARE", "TOP")}
+    assert files == states.top_machine.FILE_STATES

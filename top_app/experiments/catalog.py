@@ -99,12 +99,17 @@ class Try:
     label: str
     seed: int
     mission: dict[str, Any] | None  # None: drawn by :func:`realise` where the try runs
-    #: how the layout was drawn, beside the mission (the wild layouts' feasibility check)
+    #: how the layout was drawn, beside the mission (``TRY_NOTES``: the wild layouts'
+    #: feasibility check, the thesis's pattern position)
     notes: dict[str, Any] = dataclasses.field(default_factory=dict)
 
     @property
     def key(self) -> str:
         return f"{self.experiment}/{self.series}/{self.index + 1}"
+
+
+#: the keys of a layout's ``extra`` that go with its try into the results
+TRY_NOTES = ("feasibility", "position")
 
 
 def _same(label: str, objects: Callable[[], list[dict]], target: str = "card", **kw) -> Fixed:
@@ -117,12 +122,15 @@ def _rand(objects: Callable[[np.random.Generator], list[dict]], target="card", *
 
 
 def _exp1(n: int) -> list[Layout]:
-    return [Layout(label, L.world([c])) for label, c in L.positions(n)]
+    return [Layout(label, L.world([c]), extra={"position": k}) for label, k, c in L.positions(n)]
 
 
 def _faults(n: int) -> list[Layout]:
     faults = {"faults": {"controller_failure_rate": THESIS_FAULT_RATE}}
-    return [Layout(label, L.world([c]), extra=faults) for label, c in L.positions(n, False)]
+    return [
+        Layout(label, L.world([c]), extra={**faults, "position": k})
+        for label, k, c in L.positions(n, False)
+    ]
 
 
 def _faults_random(rng: np.random.Generator) -> Layout:
@@ -315,7 +323,7 @@ def realise(t: Try) -> Try:
 
 def _with_layout(t: Try, exp: Experiment, layout: Layout) -> Try:
     spec = mission(exp, layout, t.series, t.index, t.seed)
-    notes = {k: v for k, v in layout.extra.items() if k == "feasibility"}
+    notes = {k: v for k, v in layout.extra.items() if k in TRY_NOTES}
     return dataclasses.replace(t, label=layout.label, mission=spec, notes=notes)
 
 

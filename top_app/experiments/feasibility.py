@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from enum import StrEnum
 from typing import Any
 
 import numpy as np
@@ -49,20 +50,53 @@ BEYOND_REACH_M = 0.40
 OFF_CENTRE = 1 / 3  # grasp points up to this fraction of the way to a side
 
 
+class Reach(StrEnum):
+    """The check's word on one object, or on the drop."""
+
+    OK = "ok"
+    UNSEEN = "unseen"
+    UNREACHABLE = "unreachable"
+    NOT_NEEDED = "not needed"
+
+
+class Rejection(StrEnum):
+    """Why a drawn layout was thrown away (``rejected`` in a wild try's notes)."""
+
+    NO_ROOM = "no_room"  # the parts did not fit in the room
+    INVALID = "invalid"  # the mission failed validation: a generator bug
+    UNSEEN = "unseen"  # an object no viewpoint sees
+    UNREACHABLE = "unreachable"  # an object out of reach
+    BOX_UNREACHABLE = "box_unreachable"  # the box out of reach from the drop point
+
+
+def rejected(code: Rejection, detail: str) -> dict[str, str]:
+    """A rejection as kept with the try: a code to count by, and the words for a person."""
+    return {"code": code.value, "detail": detail}
+
+
 @dataclass
 class Verdict:
     """Feasible or not, and why, object by object."""
 
     feasible: bool = True
-    objects: dict[str, str] = field(default_factory=dict)  # name -> ok | unreachable | unseen
-    drop: str = "not needed"  # ok | unreachable | not needed
+    objects: dict[str, Reach] = field(default_factory=dict)
+    drop: Reach = Reach.NOT_NEEDED
     reason: str = ""
+
+    @property
+    def rejection(self) -> Rejection:
+        """The code of an infeasible verdict: the box first, then sight, then reach."""
+        if self.drop == Reach.UNREACHABLE:
+            return Rejection.BOX_UNREACHABLE
+        if Reach.UNSEEN in self.objects.values():
+            return Rejection.UNSEEN
+        return Rejection.UNREACHABLE
 
     def as_dict(self) -> dict[str, Any]:
         return {
             "feasible": self.feasible,
-            "objects": self.objects,
-            "drop": self.drop,
+            "objects": {n: v.value for n, v in self.objects.items()},
+            "drop": self.drop.value,
             "reason": self.reason,
         }
 
@@ -199,17 +233,17 @@ def check(spec: MissionSpec) -> Verdict:
             yaw0 = float(rot.as_euler("zyx")[0])
             yaws = [yaw0 + math.radians(a) for a in HAND_YAWS_DEG]
             if not truth.seen(top + normal * 0.003, views, name):
-                verdict.objects[name] = "unseen"
+                verdict.objects[name] = Reach.UNSEEN
             elif _edge_distance(spec, i) > BEYOND_REACH_M or not any(
                 truth.reachable(pt, -normal, yaws, views, [name])
                 for pt in _grasp_points(top, rot, half, o.type)
             ):
-                verdict.objects[name] = "unreachable"
+                verdict.objects[name] = Reach.UNREACHABLE
             else:
-                verdict.objects[name] = "ok"
-            if verdict.objects[name] != "ok":
+                verdict.objects[name] = Reach.OK
+            if verdict.objects[name] != Reach.OK:
                 break  # the layout fails: the other objects need not be checked
-        ok = all(v == "ok" for v in verdict.objects.values())
+        ok = all(v == Reach.OK for v in verdict.objects.values())
         if ok and any(t.then == "lay_down" for t in spec.tasks) and spec.world.storage_box:
             box = spec.world.storage_box
             over = np.array([box.x, box.y, box.size[2] + 0.05])
@@ -221,11 +255,11 @@ def check(spec: MissionSpec) -> Verdict:
                 drop,
                 [],
             )
-            verdict.drop = "ok" if ok else "unreachable"
+            verdict.drop = Reach.OK if ok else Reach.UNREACHABLE
     finally:
         truth.close()
-    bad = [f"{n} {v}" for n, v in verdict.objects.items() if v != "ok"]
-    if verdict.drop == "unreachable":
+    bad = [f"{n} {v}" for n, v in verdict.objects.items() if v != Reach.OK]
+    if verdict.drop == Reach.UNREACHABLE:
         bad.append("storage box unreachable from the drop point")
     verdict.feasible = not bad
     verdict.reason = "; ".join(bad)

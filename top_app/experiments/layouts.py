@@ -78,15 +78,16 @@ def alternate(k: int) -> str:
 
 
 # -- the thesis's fixed layouts ---------------------------------------------------------------
-def positions(trials: int, per_position: bool = True) -> list[tuple[str, dict[str, Any]]]:
-    """Experiment 1's pattern: ``trials`` per position, or ``trials`` in all cycling them."""
+def positions(trials: int, per_position: bool = True) -> list[tuple[str, int, dict[str, Any]]]:
+    """Experiment 1's pattern: ``trials`` per position, or ``trials`` in all cycling them;
+    each a label, the position's number (1 to 5) and the card."""
     out = []
     count = trials * len(THESIS_POSITIONS) if per_position else trials
     for n in range(count):
         i, k = (n // trials, n % trials) if per_position else (n % 5, n // 5)
         at, yaw = THESIS_POSITIONS[i]
         side = alternate(k if per_position else n)
-        out.append((f"pos {i + 1}, {side}", card(at, yaw, side)))
+        out.append((f"pos {i + 1}, {side}", i + 1, card(at, yaw, side)))
     return out
 
 

@@ -79,7 +79,7 @@ def positions_table(s: Series) -> list[str]:
     cats = ("found", "planned", "picked", "stable")
     rows = []
     for i, (at, yaw) in enumerate(THESIS_POSITIONS):
-        mine = [r for r in s.results if r["label"].startswith(f"pos {i + 1},")]
+        mine = [r for r in s.results if (r.get("notes") or {}).get("position") == i + 1]
         top = tally((r["score"] for r in mine), cats)
         thesis = tally([dict(zip(cats, row[:4], strict=True)) for row in EXP1_POSITIONS[i]], cats)
         fails = sorted({r["failure"] for r in mine if r["failure"]})

@@ -303,30 +303,33 @@ def random_wild(rng: np.random.Generator) -> Layout:
     from pathlib import Path
 
     from top_app.experiments import feasibility
+    from top_app.experiments.feasibility import Rejection
+    from top_app.experiments.feasibility import rejected as rejection
     from top_app.missions.checks import check_mission
     from top_app.missions.loader import MissionError, validate
     from top_app.missions.schema import MissionSpec
 
-    rejected: list[str] = []
+    rejected: list[dict[str, str]] = []
     for _ in range(MAX_DRAWS):
         try:
             layout = draw_room(rng)
         except NoRoom as exc:
-            rejected.append(f"no room: {exc}")
+            rejected.append(rejection(Rejection.NO_ROOM, str(exc)))
             continue
         path = Path("wild.yaml")
         try:
             spec = validate(mission_of(layout), MissionSpec, path)
             check_mission(spec, path)
         except MissionError as exc:  # a generator bug: keep it visible, draw again
-            rejected.append(f"invalid: {exc}")
+            rejected.append(rejection(Rejection.INVALID, str(exc)))
             continue
         verdict = feasibility.check(spec)
         if verdict.feasible:
             extra = {**layout.extra, "feasibility": {**verdict.as_dict(), "rejected": rejected}}
             return Layout(describe(layout), layout.world, layout.target, extra)
-        rejected.append(verdict.reason)
-    raise NoRoom(f"no feasible wild layout in {MAX_DRAWS} draws: {rejected[-3:]}")
+        rejected.append(rejection(verdict.rejection, verdict.reason))
+    last = "; ".join(r["detail"] for r in rejected[-3:])
+    raise NoRoom(f"no feasible wild layout in {MAX_DRAWS} draws: {last}")
 
 
 def describe(layout: Layout) -> str:

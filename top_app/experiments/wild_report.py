@@ -14,6 +14,8 @@ from collections import Counter
 from collections.abc import Sequence
 from typing import Any
 
+from top_app.experiments.feasibility import Rejection
+
 Result = dict[str, Any]
 CAUSES = {
     "found": "finding (not found, or located off)",
@@ -45,23 +47,21 @@ def cause_of(task: dict[str, Any], error: str | None = None) -> str:
     return "after"
 
 
-def _rejection(reason: str) -> str:
-    if reason.startswith("no room"):
-        return "no room for a part"
-    if reason.startswith("invalid"):
-        return "an invalid mission (a generator bug)"
-    if "storage box unreachable" in reason:
-        return "the box out of reach from the drop point"
-    if "unseen" in reason:
-        return "an object no viewpoint sees"
-    return "an object out of reach"
+#: the words for each rejection code (``feasibility.Rejection``)
+REJECTIONS = {
+    Rejection.NO_ROOM: "no room for a part",
+    Rejection.INVALID: "an invalid mission (a generator bug)",
+    Rejection.BOX_UNREACHABLE: "the box out of reach from the drop point",
+    Rejection.UNSEEN: "an object no viewpoint sees",
+    Rejection.UNREACHABLE: "an object out of reach",
+}
 
 
 def _rejections(tries: Sequence[Result]) -> Counter:
     out: Counter = Counter()
     for r in tries:
-        for reason in (r.get("notes") or {}).get("feasibility", {}).get("rejected", []):
-            out[_rejection(reason)] += 1
+        for rejected in (r.get("notes") or {}).get("feasibility", {}).get("rejected", []):
+            out[REJECTIONS[Rejection(rejected["code"])]] += 1
     return out
 
 

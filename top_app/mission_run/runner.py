@@ -17,7 +17,7 @@ from typing import Any
 
 from actions.toolbox import Toolbox
 from states.context import Bounds, TopContext
-from states.top_machine import build_mission_machine
+from states.top_machine import FILE_STATES, TASK_PATH, TOP_PATH, build_mission_machine
 from top_app.engine import UserData
 from top_app.engine.events import MachineEvent
 from top_app.mission_run.app import build_app
@@ -80,16 +80,17 @@ class MissionRun:
             if event.kind != "transition":
                 return
             book.transitions.append(transition_row(event, book.t0))
-            if event.machine.endswith("TASK") and event.state == "PREPARE" and truth is not None:
+            task, top = event.machine == TASK_PATH, event.machine == TOP_PATH
+            if task and event.state == "PREPARE" and truth is not None:
                 plan = runnable[len(book.scorers)]
                 book.scorers.append(TaskScorer(truth, list(plan.candidates), plan.then))
                 book.task_times.append([event.time, event.time])
-            elif book.scorers and "/TOP" in event.machine:
+            elif book.scorers and top:
                 book.scorers[-1].hook(event)
-            elif book.scorers and (event.state or "").startswith("FILE_"):
+            elif book.scorers and task and event.state in FILE_STATES:
                 book.scorers[-1].close()
                 book.task_times[-1][1] = event.time
-            if "/TOP" in event.machine:
+            if top:
                 self.print(
                     f"  t={event.time - book.t0:6.2f}s  {event.state} --{event.outcome}--> "
                     f"{event.target}"

@@ -118,6 +118,9 @@ class PlanningScene:
         self.frame: CameraFrame | None = None  # the frame the scene was last built from
         self.held: HeldObject | None = None  # what hangs on the cup, as the planner sees it
         self.seen_from: np.ndarray | None = None  # base x, y when the scene was last seen
+        #: the obstacles perception put in, by what they are (a table's top and legs, the
+        #: box's walls): the scene keeps the parts of each, never parses a name for them
+        self._parts: dict[str, list[str]] = {}
 
     @property
     def table(self) -> TablePlane | None:
@@ -130,9 +133,21 @@ class PlanningScene:
         self.tables = []
 
     def _remove_perceived(self) -> None:
-        for name in self.world.obstacles():
-            if name in (VOXELS, HIDDEN) or name.startswith((TABLE, BOX)):
-                self.world.remove(name)
+        for base in list(self._parts):
+            self._remove(base)
+
+    def _add_box(self, base: str, name: str, centre, half, quat) -> None:
+        """A part, named ``name``, of the obstacle ``base``."""
+        self.world.add_box(name, centre, half, quat)
+        self._parts.setdefault(base, []).append(name)
+
+    def _add_voxels(self, name: str, voxels: VoxelMap) -> None:
+        self.world.add_voxel_map(name, voxels)
+        self._parts[name] = [name]
+
+    def _remove(self, base: str) -> None:
+        for name in self._parts.pop(base, []):
+            self.world.remove(name)
 
     def remember(self, table: TablePlane) -> None:
         """``table`` becomes the last one seen, merged with its earlier views if any."""
@@ -169,12 +184,12 @@ class PlanningScene:
         for i, table in enumerate(self.tables):
             name = TABLE if i == 0 else f"{TABLE}_{i + 1}"
             for k, (centre, half, quat) in enumerate(table_boxes(table)):
-                self.world.add_box(name if k == 0 else f"{name}#{k}", centre, half, quat)
+                self._add_box(name, name if k == 0 else f"{name}#{k}", centre, half, quat)
         if len(seen):
-            self.world.add_voxel_map(VOXELS, seen)
+            self._add_voxels(VOXELS, seen)
         hidden = VoxelMap(np.setdiff1d(voxels.keys, seen.keys), voxels.voxel)
         if len(hidden):
-            self.world.add_voxel_map(HIDDEN, hidden)
+            self._add_voxels(HIDDEN, hidden)
         if box is not None and model is not None:
             self.set_storage_box(model, box)
 
@@ -187,10 +202,9 @@ class PlanningScene:
 
     def set_storage_box(self, model: StorageBoxModel, pose: Pose) -> None:
         """The storage box at ``pose`` (from its marker): bottom and walls, ``storage_box#k``."""
-        for name in self.names(BOX):
-            self.world.remove(name)
+        self._remove(BOX)
         for k, (centre, half, quat) in enumerate(model.walls(pose)):
-            self.world.add_box(f"{BOX}#{k}", centre, half, quat)
+            self._add_box(BOX, f"{BOX}#{k}", centre, half, quat)
         self.box_pose, self._box_model = pose, model
 
     def known_regions(self) -> list[ExcludeBox]:
@@ -202,7 +216,7 @@ class PlanningScene:
 
     def names(self, base: str) -> list[str]:
         """Every obstacle name belonging to ``base`` (the storage box has several parts)."""
-        return [n for n in self.world.obstacles() if n == base or n.startswith(base + "#")]
+        return list(self._parts.get(base, []))
 
     def attach(self, held: HeldObject) -> None:
         self.world.attach_box(held.half_extents(), held.pose_in_cup())

@@ -9,21 +9,39 @@ see the world only through the robot's sensors and the map (see docs/architectur
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import StrEnum
 
 import numpy as np
 import pybullet as p
 from scipy.spatial.transform import Rotation
 
-from top_app.sim.simulation import Simulation
+from top_app.sim.simulation import BodyKind, Simulation
 from top_app.sim.suction import SuctionCup
+
+
+class Where(StrEnum):
+    ON_CUP = "on_cup"
+    IN_BOX = "in_box"
+    HANDED_OVER = "handed_over"
+    ON_TABLE = "on_table"
+    ON_OBJECT = "on_object"
+    ON_FLOOR = "on_floor"
+    ELSEWHERE = "elsewhere"
+
+
+#: where an object resting on a body of each kind is
+RESTS_ON = {
+    BodyKind.TABLE: Where.ON_TABLE,
+    BodyKind.OBJECT: Where.ON_OBJECT,
+    BodyKind.FLOOR: Where.ON_FLOOR,
+}
 
 
 @dataclass(frozen=True)
 class Location:
-    """Where an object is: ``kind`` is on_cup, in_box, handed_over, on_table, on_object,
-    on_floor or elsewhere; ``support`` names the table or object it rests on."""
+    """Where an object is; ``support`` names the table or object it rests on."""
 
-    kind: str
+    kind: Where
     support: str | None = None
 
 
@@ -89,23 +107,23 @@ class GroundTruth:
     def location(self, name: str) -> Location:
         body = self.sim.bodies[name]
         if self.cup.attached_body == body.id:
-            return Location("on_cup")
+            return Location(Where.ON_CUP)
         if self._person_has is not None and self._person_has(body.id):
-            return Location("handed_over")
+            return Location(Where.HANDED_OVER)
         pos = self.pose(name)[0]
         box = self.sim.bodies.get("storage_box")
         if box is not None and _inside_box(pos, box):
-            return Location("in_box")
+            return Location(Where.IN_BOX)
         for c in p.getContactPoints(bodyA=body.id, physicsClientId=self.sim.client):
             other = self.sim.body_by_id(c[2])
             if other is None or c[7][2] < 0.3:  # the normal on the support must point up
                 continue
-            kind = {"table": "on_table", "object": "on_object", "floor": "on_floor"}.get(other.kind)
-            if kind:
-                return Location(kind, None if other.kind == "floor" else other.name)
+            kind = RESTS_ON.get(other.kind)
+            if kind is not None:
+                return Location(kind, None if kind == Where.ON_FLOOR else other.name)
         if pos[2] < 0.05:
-            return Location("on_floor")
-        return Location("elsewhere")
+            return Location(Where.ON_FLOOR)
+        return Location(Where.ELSEWHERE)
 
 
 def _inside_box(pos: np.ndarray, box) -> bool:

@@ -16,7 +16,7 @@ import numpy as np
 import pybullet as p
 
 from top_app.missions.schema import PersonCrossing, PersonSpec
-from top_app.sim.simulation import Body, Simulation
+from top_app.sim.simulation import Body, BodyKind, Simulation
 from top_app.sim.suction import SuctionCup
 
 REACH_M = 0.55
@@ -60,7 +60,13 @@ class HandoverPerson:
         self.sim, self.spec, self.cup = sim, spec, cup
         self.xy = np.asarray(xy, dtype=float)
         self.body = sim.add_body(
-            Body("person", _person_body(sim, self.xy, [0.3, 0.5, 0.8, 1]), "person", "person", spec)
+            Body(
+                "person",
+                _person_body(sim, self.xy, [0.3, 0.5, 0.8, 1]),
+                BodyKind.PERSON,
+                "person",
+                spec,
+            )
         )
         self.state = HandoverState()
         sim.on_pre_step(self._pull)
@@ -162,7 +168,7 @@ class CrossingPerson:
             Body(
                 f"walker_{index}",
                 _person_body(sim, np.array([50.0 + index, 50.0]), [0.8, 0.4, 0.3, 1]),
-                "person",
+                BodyKind.PERSON,
                 "walker",
                 event,
             )

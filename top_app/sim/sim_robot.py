@@ -41,7 +41,7 @@ from top_app.robot.types import (
 )
 from top_app.sim.cameras import HAND_CAMERA, HEAD_CAMERA, DepthRealism, realistic_depth, render
 from top_app.sim.faults import FaultInjector
-from top_app.sim.simulation import Simulation
+from top_app.sim.simulation import BodyKind, Simulation
 from top_app.sim.suction import SuctionCup, SuctionParams
 
 CONTROL_HZ = 60
@@ -75,7 +75,7 @@ class SimRobot(Robot):
 
     def _surface_of(self, body_id: int) -> str:
         body = self.sim.body_by_id(body_id)
-        if body is None or body.kind != "object":
+        if body is None or body.kind != BodyKind.OBJECT:
             return "static"  # tables, the box, the floor: a seal, but nothing to lift
         return body.info.get("suction_surface", "flat")
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from enum import StrEnum
 
 import numpy as np
 import pybullet as p
@@ -20,13 +21,21 @@ from top_app.sim.robot_body import RobotBody
 StepCallback = Callable[[float], None]
 
 
+class BodyKind(StrEnum):
+    TABLE = "table"
+    OBJECT = "object"
+    STORAGE_BOX = "storage_box"
+    PERSON = "person"
+    FLOOR = "floor"
+
+
 @dataclass
 class Body:
-    """A named body of the world: ``kind`` is table, object, storage_box, person or floor."""
+    """A named body of the world, of a :class:`BodyKind`."""
 
     name: str
     id: int
-    kind: str
+    kind: BodyKind
     type: str = ""
     spec: object = None
     info: dict = field(default_factory=dict)
@@ -55,7 +64,7 @@ class Simulation:
         floor_shape = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=self.client)
         floor = p.createMultiBody(0, floor_shape, physicsClientId=self.client)
         p.changeVisualShape(floor, -1, rgbaColor=[0.82, 0.8, 0.76, 1], physicsClientId=self.client)
-        self.add_body(Body("floor", floor, "floor"))
+        self.add_body(Body("floor", floor, BodyKind.FLOOR))
         self.robot = RobotBody(self.client)
         self.clock = ManualClock()
         self.step_count = 0
@@ -76,7 +85,7 @@ class Simulation:
         return self._by_id.get(body_id)
 
     def objects(self) -> list[Body]:
-        return [b for b in self.bodies.values() if b.kind == "object"]
+        return [b for b in self.bodies.values() if b.kind == BodyKind.OBJECT]
 
     # -- time -----------------------------------------------------------------------------
     def on_pre_step(self, cb: StepCallback) -> None:

@@ -20,7 +20,7 @@ from top_app.missions.loader import MissionError
 from top_app.missions.schema import MissionSpec, ObjectSpec, StorageBoxSpec, TableSpec
 from top_app.sim import textures
 from top_app.sim.object_catalog import load_object, object_type
-from top_app.sim.simulation import Body, Simulation
+from top_app.sim.simulation import Body, BodyKind, Simulation
 
 MARKER_QUAD = Path(__file__).resolve().parents[2] / "models" / "markers" / "quad.obj"
 TABLE_TOP_THICKNESS = 0.03
@@ -132,7 +132,7 @@ def build_table(sim: Simulation, t: TableSpec, texture_dir: Path | None) -> Body
         body, -1, textureUniqueId=tex, rgbaColor=[1, 1, 1, 1], physicsClientId=sim.client
     )
     p.changeDynamics(body, -1, lateralFriction=0.6, physicsClientId=sim.client)
-    return sim.add_body(Body(t.name, body, "table", "table", t, {"top_frame": frame}))
+    return sim.add_body(Body(t.name, body, BodyKind.TABLE, "table", t, {"top_frame": frame}))
 
 
 def storage_box_parts(b: StorageBoxSpec) -> tuple[Frame, Parts]:
@@ -176,7 +176,7 @@ def build_storage_box(sim: Simulation, b: StorageBoxSpec, texture_dir: Path | No
     )
     marker_side = b.marker_side()
     info = {"frame": frame, "marker_body": plate, "marker_side_m": marker_side}
-    return sim.add_body(Body("storage_box", body, "storage_box", "storage_box", b, info))
+    return sim.add_body(Body("storage_box", body, BodyKind.STORAGE_BOX, "storage_box", b, info))
 
 
 def floor_lines(fine_m: float = FLOOR_FINE_M, fine_half_m: float = FLOOR_FINE_HALF_M) -> np.ndarray:
@@ -234,7 +234,7 @@ def build_floor_visual(sim: Simulation, texture_dir: Path | None) -> int:
 
 def _support_frame(sim: Simulation, on: str) -> Frame:
     body = sim.bodies[on]
-    if body.kind == "table":
+    if body.kind == BodyKind.TABLE:
         return body.info["top_frame"]
     pos, quat = p.getBasePositionAndOrientation(body.id, physicsClientId=sim.client)
     rot = Rotation.from_quat(quat)
@@ -244,7 +244,7 @@ def _support_frame(sim: Simulation, on: str) -> Frame:
 
 def _support_extent(sim: Simulation, on: str) -> tuple[float, float]:
     body = sim.bodies[on]
-    if body.kind == "table":
+    if body.kind == BodyKind.TABLE:
         return body.spec.size[0], body.spec.size[1]
     size = object_type(body.type).size_m
     return size[0], size[1]
@@ -316,7 +316,7 @@ def place_object(
             physicsClientId=sim.client,
         )
     info = {"suction_surface": kind.suction_surface, "yaw_deg": yaw or 0.0, "at": at}
-    return sim.add_body(Body(name, body, "object", kind.name, obj, info))
+    return sim.add_body(Body(name, body, BodyKind.OBJECT, kind.name, obj, info))
 
 
 def _support_order(spec: MissionSpec, names: list[str]) -> list[int]:
