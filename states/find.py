@@ -7,6 +7,7 @@ from typing import Any
 from actions.find import FindGoal, FindResult
 from states.base import TopState
 from states.context import TopContext
+from top_app.robot.types import AfterPick
 
 
 def find_goal(ud: Any, threshold: float, avoid: tuple = (), partial: bool = True) -> FindGoal:
@@ -55,4 +56,4 @@ class FindObject(TopState):
                 ud.standpoints = (*ud.standpoints, (result.standpoint, at))
             return "not_found"
         ud.failure = None
-        return "found_only" if ud.then == "find" else "found"
+        return "found_only" if ud.then == AfterPick.FIND else "found"

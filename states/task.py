@@ -16,7 +16,7 @@ from typing import Any
 
 from actions.find import FindResult
 from actions.pick import PickResult
-from top_app.robot.types import Pose2D
+from top_app.robot.types import AfterPick, Pose2D
 
 Point = tuple[float, float, float]
 #: a base pose a pick or a find suggested, with the map point to look at from there
@@ -37,7 +37,7 @@ class TaskRecord:
     finished task files for the report and the scoring (:meth:`of`)."""
 
     target: str  # the detector class to find: card, box or coin
-    then: str  # lay_down | handover | hold | find (a find-only task)
+    then: AfterPick
     # -- written during the task
     find: FindResult | None = None  # the last find: the estimate, its frame, the detection
     pick: PickResult | None = None  # the last pick's result
@@ -60,9 +60,8 @@ class TaskRecord:
     def start(cls, target: str, then: str) -> dict[str, Any]:
         """The userdata one task starts from: the task and every counter, list and sum at its
         start value (the TASK machine's PREPARE writes it; the menu keeps one)."""
-        return {
-            f.name: getattr(cls(target, then), f.name) for f in fields(cls) if f.name not in RESULTS
-        }
+        task = cls(target, AfterPick(then))
+        return {f.name: getattr(task, f.name) for f in fields(cls) if f.name not in RESULTS}
 
     @classmethod
     def of(cls, ud: Any) -> TaskRecord:

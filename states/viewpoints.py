@@ -16,6 +16,7 @@ from actions.outcomes import MoveOutcome
 from states.base import TopState
 from states.context import TopContext, Waypoint
 from states.task import Miss
+from top_app.robot.types import AfterPick
 
 ARRIVED_M, ARRIVED_RAD = 0.01, math.radians(1.0)
 
@@ -155,15 +156,16 @@ class MoveToDropPoint(_Driving):
 
     def step(self, ud: Any) -> str:
         then = ud.then
-        if then not in ("lay_down", "handover"):
+        if then not in (AfterPick.LAY_DOWN, AfterPick.HANDOVER):
             return "hold"
         m = self.ctx.map
-        name = m.drop_point if then == "lay_down" else m.handover_point
+        lay_down = then == AfterPick.LAY_DOWN
+        name = m.drop_point if lay_down else m.handover_point
         if name is None:
-            ud.failure = f"the map has no {'drop' if then == 'lay_down' else 'handover'} point"
+            ud.failure = f"the map has no {'drop' if lay_down else 'handover'} point"
             return "blocked"
-        outcome = self.drive(m.waypoints[name], meets_person=then == "handover")
+        outcome = self.drive(m.waypoints[name], meets_person=not lay_down)
         if outcome != MoveOutcome.SUCCEEDED:
             ud.failure = f"could not reach {name} ({self.why})"
             return "blocked"
-        return then
+        return "lay_down" if lay_down else "handover"

@@ -16,6 +16,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from top_app.engine.events import MachineEvent
+from top_app.robot.types import AfterPick
 from top_app.sim.ground_truth import GroundTruth, Where
 from top_app.sim.object_catalog import object_type
 
@@ -62,7 +63,7 @@ class TaskScorer:
     """Scores one task. Call :meth:`hook` on every machine event of the task's TOP machine,
     then :meth:`finish` with the robot's record of the task."""
 
-    def __init__(self, truth: GroundTruth, candidates: list[str], then: str) -> None:
+    def __init__(self, truth: GroundTruth, candidates: list[str], then: AfterPick) -> None:
         self.truth, self.candidates, self.then = truth, candidates, then
         self.target: str | None = candidates[0] if len(candidates) == 1 else None
         truth.contacts.clear()
@@ -149,7 +150,7 @@ class TaskScorer:
         if est is not None:
             score.estimate_error_m = float(np.linalg.norm(self._seen(self.target) - est))
         score.found = int(est is not None and score.estimate_error_m <= FOUND_WITHIN_M)
-        if self.then == "find" or not score.found:
+        if self.then == AfterPick.FIND or not score.found:
             return score
         planned = run.pick is not None and run.pick.planned
         score.planned = int(planned)
@@ -163,7 +164,7 @@ class TaskScorer:
             at_drop = score.final_location == Where.ON_CUP
         score.stable = int(at_drop)
         score.collision = int(not score.touched and not score.moved)
-        if self.then in ("lay_down", "handover") and score.stable:
-            wanted = Where.IN_BOX if self.then == "lay_down" else Where.HANDED_OVER
+        if self.then in (AfterPick.LAY_DOWN, AfterPick.HANDOVER) and score.stable:
+            wanted = Where.IN_BOX if self.then == AfterPick.LAY_DOWN else Where.HANDED_OVER
             score.placed = int(score.final_location == wanted)
         return score

@@ -37,6 +37,7 @@ from top_app.missions.schema import MissionSpec
 from top_app.planning.collision import CollisionWorld
 from top_app.planning.kinematics import solve_cup_pose
 from top_app.robot.description import ARM_LIFT, CONTROLLED, HEAD_CAMERA_LINK, NEUTRAL
+from top_app.robot.types import AfterPick
 from top_app.sim.object_catalog import object_type
 from top_app.sim.world_builder import storage_box_parts, table_parts, table_top_frame
 
@@ -244,7 +245,7 @@ def check(spec: MissionSpec) -> Verdict:
             if verdict.objects[name] != Reach.OK:
                 break  # the layout fails: the other objects need not be checked
         ok = all(v == Reach.OK for v in verdict.objects.values())
-        if ok and any(t.then == "lay_down" for t in spec.tasks) and spec.world.storage_box:
+        if ok and any(t.then == AfterPick.LAY_DOWN for t in spec.tasks) and spec.world.storage_box:
             box = spec.world.storage_box
             over = np.array([box.x, box.y, box.size[2] + 0.05])
             drop = [spec.map.drop_point] if spec.map.drop_point else []

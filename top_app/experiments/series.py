@@ -13,6 +13,7 @@ from typing import Any
 from top_app.experiments.catalog import EXPERIMENTS, SERIES
 from top_app.experiments.tally import Total, categories_for, merge, no_deduction, tally
 from top_app.experiments.thesis_results import THESIS, ThesisTable, figure_5_5_tables
+from top_app.robot.types import AfterPick
 
 Result = dict[str, Any]
 
@@ -61,7 +62,7 @@ def task_outcome(result: Result) -> str:
 
 def rated(experiment: str) -> tuple[str, ...]:
     exp = EXPERIMENTS[experiment]
-    return categories_for(exp.obstacles, exp.then != "hold")
+    return categories_for(exp.obstacles, exp.then != AfterPick.HOLD)
 
 
 def group(results: Iterable[Result]) -> list[Series]:

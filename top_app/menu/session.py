@@ -17,6 +17,7 @@ from top_app.engine import UserData
 from top_app.menu.io import MenuIO
 from top_app.menu.map_draft import MapDraft
 from top_app.menu.settings import MenuSettings, apply_settings, settings_from_app
+from top_app.robot.types import AfterPick
 
 
 @dataclass
@@ -67,7 +68,7 @@ class MenuSession:
             self.task = self.new_task()
             self.io.say(f"  target is now {settings.target}: a new task (the last find is gone)")
         else:
-            self.task.then = settings.then
+            self.task.then = AfterPick(settings.then)
 
     def use_map(self, draft: MapDraft) -> None:
         """Rebuild the robot's map from the edited draft, for the next command."""

@@ -17,10 +17,11 @@ from states.context import Bounds
 from top_app.menu.io import MenuIO
 from top_app.menu.parsing import BadValue, parse_choice, parse_float, parse_int
 from top_app.missions.schema import PLANNER_NAMES
+from top_app.robot.types import AfterPick
 from top_app.settings import DEFAULTS
 
 TARGETS = ("card", "box", "coin")
-AFTER_PICK = ("lay_down", "handover", "hold")
+AFTER_PICK = tuple(a.value for a in AfterPick if a != AfterPick.FIND)
 
 
 def planners() -> tuple[str, ...]:
@@ -143,7 +144,7 @@ def settings_from_app(app: Any) -> MenuSettings:
     for plan in task_plans(app.mission):
         if plan.problem is None and plan.target in TARGETS:
             target = plan.target
-            then = plan.then if plan.then in AFTER_PICK else "hold"
+            then = plan.then.value if plan.then != AfterPick.FIND else AfterPick.HOLD.value
             break
     return MenuSettings(
         target,

@@ -15,7 +15,7 @@ from top_app.missions.checks import object_names
 from top_app.missions.loader import Mission
 from top_app.missions.schema import MissionSpec
 from top_app.planning.scene import StorageBoxModel
-from top_app.robot.types import Pose2D
+from top_app.robot.types import AfterPick, Pose2D
 from top_app.settings import Settings
 from top_app.sim.object_catalog import object_type
 
@@ -27,7 +27,7 @@ class TaskPlan:
 
     spec: dict
     target: str
-    then: str
+    then: AfterPick
     candidates: tuple[str, ...]
     problem: str | None = None  # why the robot cannot do it (no detector class for the type)
 
@@ -67,7 +67,7 @@ def task_plans(mission: Mission) -> list[TaskPlan]:
     for task in spec.tasks:
         wanted = task.pick or task.find
         assert wanted is not None
-        then = task.then if task.pick else "find"
+        then = AfterPick(task.then) if task.pick else AfterPick.FIND
         pairs = [(n, o) for n, o in zip(names, objects, strict=True) if wanted in (o.type, n)]
         chosen = [n for n, _ in pairs]
         kinds = {object_type(o.type).detector_class for _, o in pairs}

@@ -14,6 +14,15 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 
+class AfterPick(StrEnum):
+    """What a task does with its object once it is picked; FIND: a find-only task."""
+
+    LAY_DOWN = "lay_down"
+    HANDOVER = "handover"
+    HOLD = "hold"
+    FIND = "find"
+
+
 @dataclass(frozen=True)
 class Pose2D:
     """A base pose in the map frame."""
