@@ -110,3 +110,16 @@ def test_the_feasibility_check_tells_reachable_from_out_of_reach_and_hidden():
     aside = copy.deepcopy(hidden)
     aside["world"]["objects"][1]["at"] = [0.12, 0.3]
     assert feasibility.check(spec_of(aside)).objects["card"] != "unseen"
+
+
+def test_a_hold_whose_fold_failed_is_not_done_and_is_put_after_the_pick():
+    """The card is on the cup (stable 1) but the arm never folded: the task failed."""
+    from top_app.experiments.wild_report import wild_section
+
+    score = {"found": 1, "planned": 1, "picked": 1, "stable": 1, "collision": 1}
+    held = {"then": "hold", "score": score, "outcome": "succeeded", "failure": None}
+    stuck = {**held, "outcome": "failed", "failure": "go to neutral: collision (obstacle)"}
+    tries = [{"experiment": "wild", "key": "wild/random/1", "tasks": [held, stuck], "notes": {}}]
+    text = "\n".join(wild_section(tries))
+    assert "1/2 done" in text
+    assert "| after the pick (fold, drive) | 1 | wild/random/1 task 2: go to neutral" in text

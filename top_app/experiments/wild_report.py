@@ -2,10 +2,10 @@
 
 A wild try has one to three tasks, each its own success or failure; a task is done when its
 object ended where the task wanted it, from ground truth: in the box (lay_down), in the
-person's hand (handover), still on the cup (hold). A failure is put in the class of the first
-thing that went wrong, in the order a pick goes (find, plan, pick, hold, place, the rest),
-with the robot's or the truth's words for it; collisions are counted on their own, since a
-task can succeed and still touch something on the way.
+person's hand (handover), still on the cup (hold), and the robot's task succeeded. A failure
+is put in the class of the first thing that went wrong, in the order a pick goes (find, plan,
+pick, hold, place, the rest), with the robot's or the truth's words for it; collisions are
+counted on their own, since a task can succeed and still touch something on the way.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from top_app.experiments.feasibility import Rejection
+from top_app.robot.types import AfterPick
 
 Result = dict[str, Any]
 CAUSES = {
@@ -30,10 +31,12 @@ TARGET_RATE = 0.95
 
 
 def task_done(task: dict[str, Any]) -> bool:
-    """The object ended where the task wanted it (ground truth)."""
+    """The object ended where the task wanted it (ground truth), and the robot ended the task
+    as it should: a hold whose fold failed has the object on the cup, with the arm still out
+    over the table, and is not done."""
     score = task.get("score") or {}
-    key = "stable" if task.get("then") == "hold" else "placed"
-    return score.get(key) == 1
+    key = "stable" if task.get("then") == AfterPick.HOLD else "placed"
+    return score.get(key) == 1 and task.get("outcome") == "succeeded"
 
 
 def cause_of(task: dict[str, Any], error: str | None = None) -> str:
