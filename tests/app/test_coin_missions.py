@@ -94,8 +94,8 @@ def test_a_blocked_way_back_goes_to_another_viewpoint_to_find_again():
     state.drive = drive
 
     def task() -> SimpleNamespace:
-        start = TaskRecord.start("coin", "lay_down")
-        return SimpleNamespace(**start, retries=start["find_again"], last_viewpoint="front")
+        start = {**TaskRecord.start("coin", "lay_down"), "last_viewpoint": "front"}
+        return SimpleNamespace(**start, retries=start["find_again"])
 
     run = task()
     assert state.step(run) == "reached" and run.last_viewpoint == "beside"
