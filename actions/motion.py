@@ -194,6 +194,7 @@ class Mover:
             tables=tables,
             exclude=[*self.watch_exclude, *self.scene.known_regions()],
             reference=self.scene.frame,
+            reference_q=self.scene.frame_q,
             period_s=self.settings.watch_period_s,
             unseen_is_new=self.watch_unseen,
             known_margin_m=self.watch_known_margin_m,

@@ -31,6 +31,8 @@ TABLE_MARGIN_M = 0.025
 MAX_RANGE_M = 3.0
 SHADOW_M, SHADOW_SAMPLES = 0.3, 6  # an unseen body may reach this far behind what is seen
 FREE_MARGIN_M = 0.04  # in front of the reference surface by this much (plus noise) is new
+LINE_SAMPLES = 24  # samples along a line of sight, for the robot's own body in the way
+OWN_CLEARANCE_M = 0.03  # the end of a line of sight that may touch the robot's own boxes
 
 
 def seen_free(
@@ -66,6 +68,23 @@ def outside_view(points: np.ndarray, reference: CameraFrame) -> np.ndarray:
         cols = np.round(u[inside]).astype(int)
         out[inside] = ~np.isfinite(reference.depth[rows, cols])
     return out
+
+
+def behind_robot(points: np.ndarray, eye: np.ndarray, boxes: np.ndarray) -> np.ndarray:
+    """Which points the robot's own body (``boxes``, where it was) hid from the camera at
+    ``eye``: the line of sight passes through one of its links first. A hand close under the
+    head is nearer than the sensor's range and returns no depth, so its no return is no view
+    of the table behind it, not free space."""
+    if not len(points) or not len(boxes):
+        return np.zeros(len(points), dtype=bool)
+    eye = np.asarray(eye, dtype=float)
+    rays = points - eye
+    length = np.linalg.norm(rays, axis=1, keepdims=True)
+    rays /= np.maximum(length, 1e-9)
+    hit = np.zeros(len(points), dtype=bool)
+    for t in np.linspace(0.0, 1.0, LINE_SAMPLES):  # up to ``OWN_CLEARANCE_M`` short of each
+        hit |= inside_boxes(eye + rays * np.maximum(t * length - OWN_CLEARANCE_M, 0.0), boxes)
+    return hit
 
 
 def shadowed(points: np.ndarray, eye: np.ndarray, boxes: np.ndarray) -> np.ndarray:
@@ -105,6 +124,9 @@ class PathWatch:
     tables: Sequence[TablePlane] = ()
     exclude: Sequence[ExcludeBox] = ()
     reference: CameraFrame | None = None  # the frame the plan was made from
+    #: the robot's configuration when ``reference`` was taken: what its own body hid then
+    #: is unseen, not free
+    reference_q: np.ndarray | None = None
     period_s: float = 0.1
     resolution: tuple[int, int] = (160, 120)
     min_points: int = 20
@@ -120,6 +142,7 @@ class PathWatch:
     _times: np.ndarray = field(init=False)
     _boxes: list[np.ndarray] = field(init=False)
     _known: VoxelMap | None = field(init=False, default=None)
+    _reference_body: np.ndarray = field(init=False)
     _t0: float = field(init=False, default=0.0)
     _next: float = field(init=False, default=0.0)
     checks: int = field(init=False, default=0)
@@ -136,6 +159,10 @@ class PathWatch:
         if known is not None and self.known_margin_m > known.voxel:
             known = VoxelMap.from_points(known.centres(), self.known_margin_m)  # coarser cells
         self._known = dilate(known) if known is not None else None
+        q_ref = self.reference_q
+        self._reference_body = (
+            np.zeros((0, 2, 3)) if q_ref is None else self.world.link_boxes(q_ref, SELF_GROW_M)
+        )
 
     def full_at(self, t: float) -> np.ndarray:
         return np.concatenate([self.trajectory.sample(t), self.head])
@@ -178,6 +205,8 @@ class PathWatch:
             if self.unseen_is_new:
                 new |= outside_view(pts, self.reference)
             pts = pts[new]
+            if len(pts):
+                pts = pts[~behind_robot(pts, self.reference.pose.position, self._reference_body)]
         return pts
 
     def __call__(self, robot: Robot) -> Stop | None:

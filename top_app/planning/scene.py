@@ -116,6 +116,7 @@ class PlanningScene:
         self.voxels: VoxelMap | None = None
         self.seen_voxels: VoxelMap | None = None  # of ``voxels``, those depth showed
         self.frame: CameraFrame | None = None  # the frame the scene was last built from
+        self.frame_q: np.ndarray | None = None  # the robot's configuration at that frame
         self.held: HeldObject | None = None  # what hangs on the cup, as the planner sees it
         self.seen_from: np.ndarray | None = None  # base x, y when the scene was last seen
         #: the obstacles perception put in, by what they are (a table's top and legs, the
@@ -130,6 +131,7 @@ class PlanningScene:
         """Forget every perceived obstacle (the floor stays)."""
         self._remove_perceived()
         self.box_pose, self.voxels, self.seen_voxels, self.frame = None, None, None, None
+        self.frame_q = None
         self.tables = []
 
     def _remove_perceived(self) -> None:
@@ -180,6 +182,7 @@ class PlanningScene:
         self._remove_perceived()
         self.box_pose = None
         self.voxels, self.seen_voxels, self.frame = voxels, seen, perceived.frame
+        self.frame_q = None if q is None else np.asarray(q, float).copy()
         self.seen_from = None if q is None else np.asarray(q[:2], float).copy()
         for i, table in enumerate(self.tables):
             name = TABLE if i == 0 else f"{TABLE}_{i + 1}"
