@@ -75,9 +75,11 @@ def behind_robot(points: np.ndarray, eye: np.ndarray, boxes: np.ndarray) -> np.n
     ``eye``: the line of sight passes through one of its links first. A hand close under the
     head is nearer than the sensor's range and returns no depth, so its no return is no view
     of the table behind it, not free space."""
+    eye = np.asarray(eye, dtype=float)
+    holds_eye = ((eye >= boxes[:, 0]) & (eye <= boxes[:, 1])).all(axis=1)
+    boxes = boxes[~holds_eye]  # not the head the camera sits in: every line starts there
     if not len(points) or not len(boxes):
         return np.zeros(len(points), dtype=bool)
-    eye = np.asarray(eye, dtype=float)
     rays = points - eye
     length = np.linalg.norm(rays, axis=1, keepdims=True)
     rays /= np.maximum(length, 1e-9)

@@ -33,3 +33,13 @@ def test_a_point_on_the_hand_itself_is_not_taken_for_hidden() -> None:
 def test_without_a_body_nothing_is_hidden() -> None:
     points = np.random.default_rng(3).uniform(0.0, 1.0, (50, 3))
     assert not behind_robot(points, EYE, np.zeros((0, 2, 3))).any()
+
+
+def test_the_head_the_camera_sits_in_hides_nothing() -> None:
+    """Every line of sight starts inside the head's own box; that box is no body in front."""
+    head = np.array([[EYE - 0.1, EYE + 0.1]])
+    point = np.array([[1.0, 0.0, 0.75]])
+    assert not behind_robot(point, EYE, head)[0]
+    assert behind_robot(
+        EYE + 2.0 * (HAND[0].mean(axis=0) - EYE)[None], EYE, np.concatenate([head, HAND])
+    )[0]
