@@ -39,6 +39,9 @@ RIM_OVERHANG_M = 0.007
 SCRAPE_DEPTHS = (0.6, 0.9)  # a second, lower slide if the first left it on the cup
 RIM_CLEARANCE_M = 0.02  # the held object above the rim while it moves over a wall
 SLOW_M_S = 0.01  # feeling for the rim
+SCRAPE_FAULT_RETRIES = 2  # scrapes started again after a controller fault cut one short
+PUMP_CHECK_S = 0.3  # the pump on for this long tells an open cup from one still carrying
+STEP_FAULT_RETRIES = 1  # the move over the box and the lowering, again after a fault
 #: a failed motion that the lay-down passes on as its own outcome (any other is no_plan)
 PASSED_ON = {
     MotionOutcome.COLLISION: LayDownOutcome.COLLISION,
@@ -66,6 +69,9 @@ class LayDownResult:
     located_by: str = ""  # marker | shape
     planning_wall_s: float = 0.0
     released_after_m: float | None = None
+    #: a controller fault that cut the release short (the object still on the cup): the
+    #: state folds and lays down again, as after a fault on the way
+    fault: str = ""
     steps: list[str] = field(default_factory=list)
     path: list[np.ndarray] = field(default_factory=list)  # the planned path to above the box
 
@@ -128,18 +134,29 @@ class LayDownWorker(MovingWorker):
         along = np.array([math.cos(yaw), math.sin(yaw), 0.0])
         rim = box.rim_height(pose)
         above = np.array([pose.position[0], pose.position[1], rim + CLEARANCE_M])
-        planned = mover.plan_to_cup(above, DOWN, yaw, goal_ok=self._lowering_free)
-        result.planning_wall_s = planned.planning_wall_s
-        if not planned.ok:
-            result.reason = planned.reason
-            return result
-        motion = mover.execute(planned, cancel=ctx.cancel_event)
-        result.path = planned.path
+        for _ in range(1 + STEP_FAULT_RETRIES):  # a controller fault: planned again from there
+            planned = mover.plan_to_cup(above, DOWN, yaw, goal_ok=self._lowering_free)
+            result.planning_wall_s += planned.planning_wall_s
+            if not planned.ok:
+                result.reason = planned.reason
+                return result
+            motion = mover.execute(planned, cancel=ctx.cancel_event)
+            result.path = planned.path
+            if motion.status is not MotionOutcome.ABORTED:
+                break
+            result.steps.append("fault_on_the_way")
         if not motion.ok:
             return self._failed(result, motion, motion.reason, ctx)
         result.steps.append("above_box")
-        lower = descend(mover.world, mover.q_now(), CLEARANCE_M + BELOW_RIM_M, speed=0.05)
-        motion = mover.straight(lower, cancel=ctx.cancel_event)
+        drop = CLEARANCE_M + BELOW_RIM_M
+        low = robot.link_pose(CUP_LINK).position[2] - drop  # the cup's height inside the box
+        for _ in range(1 + STEP_FAULT_RETRIES):
+            lower = descend(mover.world, mover.q_now(), drop, speed=0.05)
+            motion = mover.straight(lower, cancel=ctx.cancel_event)
+            if motion.status is not MotionOutcome.ABORTED:
+                break
+            result.steps.append("fault_lowering")
+            drop = robot.link_pose(CUP_LINK).position[2] - low  # the rest of the way
         if not motion.ok:
             why = motion.reason or f"{lower.reason}: {', '.join(lower.details)}"
             return self._failed(result, motion, why, ctx)
@@ -148,19 +165,31 @@ class LayDownWorker(MovingWorker):
         robot.wait(0.2)
         held = self.scene.held
         self.scene.detach()  # from here on the object may touch the walls; the hand may not
-        if robot.suction().sucked:
+        if self._on_cup(result):
             self._drag(goal, along, result, ctx)
-        if robot.suction().sucked:
+        for _ in range(1 + SCRAPE_FAULT_RETRIES):
+            if not self._on_cup(result):
+                break
             # the front (-x) wall, nearest the robot: the far one is out of reach without
-            # driving the base into the box
+            # driving the base into the box; a controller fault on the way starts it again
+            # from where the arm stopped (each step's target is the rim's height or the touch)
+            result.fault = ""
             self._scrape_on_rim(goal, pose, -along, f"{BOX}#2", held, result, ctx)
-        if robot.suction().sucked:
-            result.outcome = LayDownOutcome.STILL_ATTACHED
-            result.reason = "the pressure sensor still reads true"
+            if not result.fault:
+                break
+        if self._on_cup(result):
+            result.outcome = (
+                LayDownOutcome.ABORTED if result.fault else LayDownOutcome.STILL_ATTACHED
+            )
+            result.reason = (
+                f"the release: {result.fault}"
+                if result.fault
+                else ("the pressure sensor still reads true")
+            )
         rise = rim + CLEARANCE_M - robot.link_pose(CUP_LINK).position[2]
         up = back_off(mover.world, mover.q_now(), rise, speed=0.08)
         motion = mover.straight(up, cancel=ctx.cancel_event)
-        if result.outcome is LayDownOutcome.STILL_ATTACHED:
+        if result.outcome in (LayDownOutcome.STILL_ATTACHED, LayDownOutcome.ABORTED):
             result.steps.append("raised")
             return result
         # the object left the cup below the rim: it is in the box whether or not the rise
@@ -192,8 +221,9 @@ class LayDownWorker(MovingWorker):
                 travelled.append(float(np.linalg.norm(cup - cup0)))
                 return Stop(StopCause.RELEASED)
 
-            self.mover.straight(path, monitor=released, cancel=ctx.cancel_event)
+            motion = self.mover.straight(path, monitor=released, cancel=ctx.cancel_event)
             result.steps.append("drag")
+            self._note_fault(result, motion)
             if travelled:
                 result.released_after_m = travelled[0]
                 return
@@ -238,6 +268,7 @@ class LayDownWorker(MovingWorker):
             motion = mover.straight(make(mover.q_now()), cancel=ctx.cancel_event)
             if not motion.ok:
                 result.steps.append(f"{name}_failed")
+                self._note_fault(result, motion)
                 return
         down = descend(
             mover.world, mover.q_now(), RIM_CLEARANCE_M + 0.01, speed=SLOW_M_S, ignore=(wall,)
@@ -261,29 +292,62 @@ class LayDownWorker(MovingWorker):
             if not robot.suction().sucked:
                 return
             low = felt[0] - depth * thickness
-            for move in (
-                lambda q: back_off(mover.world, q, 0.01, speed=0.05, ignore=(wall,)),
-                lambda q: move_cup(mover.world, q, -toward, back, speed=0.05, ignore=(wall,)),
-                lambda q, low=low: descend(
-                    mover.world,
-                    q,
-                    robot.link_pose(CUP_LINK).position[2] - low,
-                    speed=SLOW_M_S,
-                    ignore=(wall,),
+            for name, move in (
+                ("up", lambda q: back_off(mover.world, q, 0.01, speed=0.05, ignore=(wall,))),
+                (
+                    "back",
+                    lambda q: move_cup(mover.world, q, -toward, back, speed=0.05, ignore=(wall,)),
+                ),
+                (
+                    "down",
+                    lambda q, low=low: descend(
+                        mover.world,
+                        q,
+                        robot.link_pose(CUP_LINK).position[2] - low,
+                        speed=SLOW_M_S,
+                        ignore=(wall,),
+                    ),
                 ),
             ):
-                if not mover.straight(move(mover.q_now()), cancel=ctx.cancel_event).ok:
-                    result.steps.append("scrape_set_up_failed")
+                motion = mover.straight(move(mover.q_now()), cancel=ctx.cancel_event)
+                if not motion.ok:
+                    result.steps.append(f"scrape_set_up_failed ({name}: {motion.reason})")
+                    self._note_fault(result, motion)
                     return
             slide = move_cup(
                 mover.world, mover.q_now(), toward, back + radius, speed=0.03, ignore=(wall,)
             )
-            mover.straight(
+            motion = mover.straight(
                 slide,
                 monitor=lambda r: None if r.suction().sucked else Stop(StopCause.RELEASED),
                 cancel=ctx.cancel_event,
             )
             result.steps.append("scrape")
+            self._note_fault(result, motion)
+
+    def _on_cup(self, result: LayDownResult) -> bool:
+        """Whether the object is still on the cup. A pressure sensor reading true says so; a
+        false one may be the residual vacuum sunk below the sensor's threshold while it still
+        holds a light object (a coin on a partial seal), so it is checked: the pump on for a
+        moment seals a cup that carries something, and draws nothing through an open one.
+        Once the cup is found open, it stays open."""
+        robot = self.robot
+        if robot.suction().sucked:
+            return True
+        if "cup_open" in result.steps:
+            return False
+        robot.set_suction(True)
+        robot.wait(PUMP_CHECK_S)
+        still = robot.suction().sucked
+        robot.set_suction(False)
+        robot.wait(0.2)
+        result.steps.append("still_on_cup" if still else "cup_open")
+        return still
+
+    @staticmethod
+    def _note_fault(result: LayDownResult, motion: Motion) -> None:
+        if motion.status is MotionOutcome.ABORTED:
+            result.fault = motion.reason
 
     def _cup_to(self, q: np.ndarray, target: np.ndarray):
         """A straight horizontal cup move to above ``target`` (its x and y)."""
