@@ -296,8 +296,10 @@ class MovingWorker(Worker):
     def settings(self) -> Settings:
         return self.mover.settings
 
-    def look(self) -> None:
-        """Refresh the planning scene's table and voxels from the head camera."""
+    def look(self, keep_near_robot: bool = False) -> None:
+        """Refresh the planning scene's table and voxels from the head camera (see
+        :meth:`PlanningScene.update` for ``keep_near_robot``)."""
         frame = self.robot.head_rgbd()
         if not frame.dropped:
-            self.scene.update(perceive_scene(frame), self.mover.q_now())
+            q = self.mover.q_now()
+            self.scene.update(perceive_scene(frame), q, keep_near_robot=keep_near_robot)

@@ -166,15 +166,28 @@ class PlanningScene:
         perceived: PerceivedScene,
         q: np.ndarray | None = None,
         accumulate: bool = False,
+        keep_near_robot: bool = False,
     ) -> None:
         """The voxels of ``perceived`` (added to the ones kept if ``accumulate``), less those
         on the robot itself at ``q`` (its configuration when the frame was taken); its table
-        joins the remembered ones, and the storage box, once located, stays too."""
+        joins the remembered ones, and the storage box, once located, stays too.
+
+        ``keep_near_robot``: the voxels seen before that lie where this frame cannot tell
+        the robot from what touches it (within ``SELF_GROW_M`` of its links' boxes) stay. A
+        hand lifted beside a can takes the can's near side for itself; the frame from before
+        the reach saw the can whole, and a fold planned without it sweeps the palm across
+        its top."""
         box, model = self.box_pose, self._box_model
+        before = self.seen_voxels
         if perceived.table is not None:
             self.remember(perceived.table)
         voxels = self._off_robot(perceived.voxels, q)
         seen = voxels if perceived.seen is None else self._off_robot(perceived.seen, q)
+        if keep_near_robot and q is not None and before is not None and len(before):
+            near = inside_boxes(before.centres(), self.world.link_boxes(q, SELF_GROW_M))
+            if near.any():
+                kept = VoxelMap(before.keys[near], before.voxel)
+                voxels, seen = voxels.merge(kept), seen.merge(kept)
         if accumulate and self.voxels is not None and len(self.voxels):
             voxels = self.voxels.merge(voxels) if len(voxels) else self.voxels
             if self.seen_voxels is not None:
