@@ -21,6 +21,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy import ndimage
 
 from top_app.perception.pointcloud import in_image, project
 from top_app.perception.table_plane import TablePlane, find_table, merge_tables, same_table
@@ -207,13 +208,14 @@ class TopCoverage:
         return aim
 
     def standpoint(self, base: Pose2D, min_m2: float = 0.002) -> tuple[Pose2D, np.ndarray] | None:
-        """A base pose facing the top's unseen part from the nearest side of the table,
-        ``STAND_OFF_M`` out from its edge, and the middle of that part (to look at); None
-        where (almost) all of it was seen."""
-        _, centres = self.unseen()
+        """A base pose facing the top's largest unseen part from the nearest side of the
+        table, ``STAND_OFF_M`` out from its edge, and the middle of that part (to look at);
+        None where (almost) all of it was seen. Of a long table seen in its middle, the two
+        ends are apart: the mean of both is the middle already seen."""
+        keys, centres = self.unseen()
         if len(centres) * CELL_M**2 < min_m2:
             return None
-        target = centres.mean(axis=0)
+        target = _middle_of_largest(keys, centres)
         local = self.table.to_plane(target[None])[0, :2]
         half = self.table.size / 2
         sides = [  # (distance to the side, outward unit vector in the table frame)
@@ -229,3 +231,17 @@ class TopCoverage:
             return None  # standing there already
         yaw = math.atan2(target[1] - stand[1], target[0] - stand[0])
         return Pose2D(float(stand[0]), float(stand[1]), yaw), target
+
+
+def _middle_of_largest(keys: np.ndarray, centres: np.ndarray) -> np.ndarray:
+    """The cell nearest the middle of the largest 8-connected region of the cells ``keys``
+    (N, 2) with ``centres`` (N, 3): a point of that region even where it is bent or a ring."""
+    lo = keys.min(axis=0)
+    grid = np.zeros(tuple(keys.max(axis=0) - lo + 1), dtype=bool)
+    grid[tuple((keys - lo).T)] = True
+    labels, count = ndimage.label(grid, structure=np.ones((3, 3), dtype=int))
+    of_cell = labels[tuple((keys - lo).T)]
+    largest = np.argmax(np.bincount(of_cell, minlength=count + 1)[1:]) + 1
+    region = centres[of_cell == largest]
+    middle = region.mean(axis=0)
+    return region[np.argmin(np.linalg.norm(region - middle, axis=1))]
