@@ -12,7 +12,7 @@ from worlds import UNDER_CUP, descend, lift_for, mission, over, smooth_move
 
 from top_app.cli import main
 from top_app.robot.types import MotionStatus, Stop, StopCause
-from top_app.sim.person import STOW_AFTER_S
+from top_app.sim.person import OFFERED_ABOVE_M, REACH_M, STOW_AFTER_S
 
 TOP = 0.72
 
@@ -47,6 +47,29 @@ def test_the_person_takes_the_object_and_the_wrist_feels_the_pull(world):
     r.wait(STOW_AFTER_S + 0.5)
     assert s.person is not None and s.person.state.holding is None
     assert s.truth.location("card").kind == "handed_over"
+
+
+def test_the_person_takes_nothing_carried_low_past_them(world):
+    """The card on the cup turned towards the person, within their reach but low, where a
+    folded arm carries it: not held out, so not taken (a robot driving past a person who
+    stands by the way kept losing what it carried to them)."""
+    s = world(
+        [{"type": "card", "on": "desk", "at": UNDER_CUP}],
+        world={"person": {"at": "handover", "take_delay_s": 0.5, "pull_force_n": 6.0}},
+    )
+    r = s.robot
+    over(r, 0.75)
+    r.set_suction(True)
+    descend(r, TOP - 0.008)
+    r.wait(0.5)
+    smooth_move(r, {"arm_lift_joint": 0.05}, 1.0)
+    smooth_move(r, {"base_yaw_joint": math.pi / 2}, 3.0)  # face the person at (0, 0.6)
+    held_at = np.asarray(s.truth.pose("card")[0])
+    reach = np.linalg.norm(held_at - s.person.hand_point)
+    assert reach < REACH_M and held_at[2] < OFFERED_ABOVE_M  # in reach, but low
+    r.wait(3.0)
+    assert s.truth.location("card").kind == "on_cup"
+    assert s.person.state.reaching_since is None
 
 
 def test_a_controller_fault_aborts_the_trajectory(world):

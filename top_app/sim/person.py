@@ -20,6 +20,8 @@ from top_app.sim.simulation import Body, BodyKind, Simulation
 from top_app.sim.suction import SuctionCup
 
 REACH_M = 0.55
+OFFERED_STILL_M_S = 0.05  # an object moving slower than this within reach is held out
+OFFERED_ABOVE_M = 0.8  # ... and held up above this (a folded arm carries it at 0.6-0.7 m)
 HAND_HEIGHT_M = 1.0
 BODY_RADIUS_M = 0.18
 BODY_HEIGHT_M = 1.7
@@ -76,20 +78,29 @@ class HandoverPerson:
     def hand_point(self) -> np.ndarray:
         return np.array([self.xy[0], self.xy[1], HAND_HEIGHT_M])
 
-    def _offered(self) -> int | None:
+    def _offered(self, pulling: bool) -> int | None:
+        """The object on the cup if it is held out to the person: within reach of their hand,
+        held up towards it and still there until they take hold of it (a robot that carries
+        it past, folded and low, is not offering it, also when it stops by them to look; one
+        they pull on moves, and they go on pulling)."""
         body = self.cup.attached_body
         if body is None:
             return None
-        pos = np.array(p.getBasePositionAndOrientation(body, physicsClientId=self.sim.client)[0])
-        return body if np.linalg.norm(pos - self.hand_point) <= REACH_M else None
+        c = self.sim.client
+        pos = np.array(p.getBasePositionAndOrientation(body, physicsClientId=c)[0])
+        if np.linalg.norm(pos - self.hand_point) > REACH_M or pos[2] < OFFERED_ABOVE_M:
+            return None
+        speed = float(np.linalg.norm(p.getBaseVelocity(body, physicsClientId=c)[0]))
+        return body if pulling or speed <= OFFERED_STILL_M_S else None
 
     def _pull(self, dt: float) -> None:
         st = self.state
-        body = self._offered()
+        now = self.sim.clock.now()
+        since = st.reaching_since
+        body = self._offered(since is not None and now - since >= self.spec.take_delay_s)
         if body is None or st.holding is not None:
             st.reaching_since = None if body is None else st.reaching_since
             return
-        now = self.sim.clock.now()
         if st.reaching_since is None:
             st.reaching_since = now
         if now - st.reaching_since < self.spec.take_delay_s:
