@@ -28,13 +28,14 @@ from top_app.planning.cartesian import CartesianResult
 from top_app.planning.kinematics import solve_cup_pose
 from top_app.planning.planner import PlanFailure, PlanResult, plan, plan_to_cup_pose
 from top_app.planning.scene import PlanningScene
-from top_app.planning.timing import time_path
+from top_app.planning.timing import resumed, time_path
 from top_app.robot.description import CONTROLLED, MOVING
 from top_app.robot.interface import Monitor, Robot
 from top_app.robot.types import JointTrajectory, MotionResult, Stop, StopCause
 from top_app.settings import Settings
 
 N = len(MOVING)
+FAULT_RESUMES = 1  # a controller fault's trajectory followed on from where it stopped
 LIMIT_SLACK = 3e-3  # rad or m
 CARRY_SPEED_SCALE = 0.5
 Listener = Callable[[Robot], None]
@@ -211,16 +212,28 @@ class Mover:
         contact: bool = True,
         cancel: threading.Event | None = None,
     ) -> Motion:
-        """Follow a trajectory with the monitors; the outcome as a :class:`Motion`."""
-        monitors: list[Monitor | None] = [monitor]
-        if contact and self.settings.contact_force_n > 0:
-            monitors.append(force_monitor(self.robot, self.settings.contact_force_n))
-        if watch:
-            monitors.append(self._watch(trajectory))
-        result = self.robot.follow_trajectory(
-            trajectory, monitor=self._ticking(combine(*monitors)), cancel=cancel
-        )
-        return motion_from(result, monitor_stops_are_collisions=monitor is None)
+        """Follow a trajectory with the monitors; the outcome as a :class:`Motion`. A
+        controller fault is transient: the rest of the trajectory is followed from where the
+        joints stopped (``FAULT_RESUMES`` times), the same checked path at the same speeds."""
+        done = 0.0
+        for resumes in range(FAULT_RESUMES + 1):
+            monitors: list[Monitor | None] = [monitor]
+            if contact and self.settings.contact_force_n > 0:
+                monitors.append(force_monitor(self.robot, self.settings.contact_force_n))
+            if watch:
+                monitors.append(self._watch(trajectory))
+            result = self.robot.follow_trajectory(
+                trajectory, monitor=self._ticking(combine(*monitors)), cancel=cancel
+            )
+            motion = motion_from(result, monitor_stops_are_collisions=monitor is None)
+            motion.duration_s += done
+            if motion.status is not MotionOutcome.ABORTED or resumes == FAULT_RESUMES:
+                return motion
+            rest = resumed(trajectory, result.duration, self.q_now())
+            if rest is None:
+                return motion
+            done, trajectory = motion.duration_s, rest
+        return motion
 
     def execute(
         self, planned: PlanResult, *, cancel: threading.Event | None = None, watch: bool = True

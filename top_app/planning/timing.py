@@ -130,3 +130,22 @@ def time_path(
         times.append(dt)
         positions.append(start)
     return JointTrajectory(MOVING, np.array(times), np.array(positions))
+
+
+def resumed(
+    trajectory: JointTrajectory, stopped_at: float, q_now: np.ndarray, ramp_s: float = 0.5
+) -> JointTrajectory | None:
+    """The rest of ``trajectory`` after ``stopped_at`` seconds, from ``q_now`` (where a
+    controller fault left the joints, at rest): the same path at the same speeds, ramped up
+    from rest over ``ramp_s`` (a jump to full speed would jerk a held object off the cup).
+    None when nothing is left. Original time ``u`` after the stop maps to ``sqrt(2 R u)``
+    while ``u < R/2`` and to ``u + R/2`` after: speed grows linearly over ``R``."""
+    after = trajectory.times > stopped_at + 1e-6
+    if not after.any():
+        return None
+    u = trajectory.times[after] - stopped_at
+    half = ramp_s / 2
+    warped = np.where(u < half, np.sqrt(2 * ramp_s * u), u + half)
+    start = np.asarray(q_now, dtype=float)[: len(trajectory.joint_names)]
+    positions = np.vstack([start, trajectory.positions[after]])
+    return JointTrajectory(trajectory.joint_names, np.concatenate([[0.0], warped]), positions)
