@@ -206,7 +206,13 @@ def test_a_person_who_grabs_the_box_before_the_arm_is_out_gets_it(scene):
 
 
 def test_a_person_walking_into_the_planned_path_stops_the_arm_within_0_2_s(scene):
-    crossing = {"at_s": 0.2, "type": "person_crossing", "from": [0.45, -1.6], "to": [0.45, 1.6]}
+    crossing = {
+        "at_s": 0.2,
+        "type": "person_crossing",
+        "from": [0.45, -1.6],
+        "to": [0.45, 1.6],
+        "stops_for_robot": False,  # one who does not look: the robot's watch must stop it
+    }
     s = scene([CARD], events=[crossing], settings={"watch_period_s": 0.1})
     found = s.find()
     picked = s.run(s.tools.pick, pick_goal(found))

@@ -11,7 +11,7 @@ import yaml
 from worlds import UNDER_CUP, descend, lift_for, mission, over, smooth_move
 
 from top_app.cli import main
-from top_app.robot.types import MotionStatus, Stop, StopCause
+from top_app.robot.types import MotionStatus, Pose2D, Stop, StopCause
 from top_app.sim.person import OFFERED_ABOVE_M, REACH_M, STOW_AFTER_S
 
 TOP = 0.72
@@ -305,6 +305,21 @@ def test_a_person_crosses_the_room_at_the_set_time(world):
     assert np.linalg.norm(where()[:2] - [1.5, -1.0]) > 10  # not there yet
     s.robot.wait(1.5)  # t = 2.0 s: one metre along
     assert where()[:2] == pytest.approx([1.5, 0.0], abs=0.05)
+
+
+def test_a_crossing_person_waits_for_the_robot_in_their_way_and_walks_on(world):
+    """A walker whose line runs through the robot stops short of it (never touching it) and
+    waits; once the robot has driven out of the way, they walk on to the end of their line."""
+    crossing = {"at_s": 0.0, "type": "person_crossing", "from": [-1.5, 0.0], "to": [1.5, 0.0]}
+    s = world([], world={"events": [{**crossing, "speed": 1.0}]})
+    walker = s.walkers[0]
+    s.robot.wait(2.5)  # long enough to have walked 2.5 m, through the robot at the origin
+    xy = walker.position()
+    assert xy is not None and -1.2 < xy[0] < -0.3  # stopped in front of it
+    assert walker.waited_s > 0.5 and "walker_0" not in s.truth.contacts
+    s.robot.move_base(Pose2D(0.0, 1.2, 0.0))  # out of the way
+    s.robot.wait(3.0)
+    assert walker.position() is None and walker.walked > walker.length  # walked on, and left
 
 
 def test_move_base_drives_to_a_pose_and_odometry_follows(world):

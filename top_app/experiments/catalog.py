@@ -71,7 +71,8 @@ NOTES = {
     "storage box; Placed is the issue's 'picked and placed'.",
     "person_crossing": "A person (a 0.36 m wide cylinder) walks at 1.4 m/s across the front "
     "of the desk, 0.42 m from the robot, in front of its centre line 1.5 s into the run, "
-    "while the arm moves to the pre-grasp.",
+    "while the arm moves to the pre-grasp; they stop while the robot is within 0.3 m "
+    "ahead of them and walk on once it is clear.",
     "edge_card": "The card's nearest side 8 mm over to 15 mm inside an edge, where the head "
     "camera's depth of it breaks up; the robot's default settings (no close look for cards).",
     "edge_card_look": "The same tries as edge_card (layouts and seeds), with the hand "

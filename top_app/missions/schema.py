@@ -147,6 +147,9 @@ class PersonCrossing(Spec):
     from_: XY = Field(alias="from")
     to: XY
     speed: Positive = 0.8
+    #: whether they stop and wait while the robot is within their personal space ahead;
+    #: false: one who does not look (a test of the robot's own monitoring)
+    stops_for_robot: bool = True
 
 
 class WorldSpec(Spec):

@@ -10,6 +10,7 @@ body that walks a straight line at a set time, for testing the robot's collision
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -25,6 +26,9 @@ OFFERED_ABOVE_M = 0.8  # ... and held up above this (a folded arm carries it at 
 HAND_HEIGHT_M = 1.0
 BODY_RADIUS_M = 0.18
 BODY_HEIGHT_M = 1.7
+#: how near a walking person lets the robot come ahead of them before they stop and wait:
+#: the near end of personal space (proxemics' 0.45 m, less the body radius already modelled)
+PERSONAL_M = 0.3
 STOW_AFTER_S = 3.0  # how long the person holds what they took before putting it away
 STOWED_AT = np.array([70.0, 70.0])  # where put-away objects lie (off the stage, one apart)
 
@@ -169,12 +173,18 @@ class HandoverPerson:
 
 
 class CrossingPerson:
-    """Walks from ``from`` to ``to`` at ``speed``, starting ``at_s`` seconds into the run."""
+    """Walks from ``from`` to ``to`` at ``speed``, starting ``at_s`` seconds into the run, and
+    reacts to the robot as people do: stops while any part of it is within
+    ``PERSONAL_M`` ahead (or touching), and walks on once it is clear again. The robot's
+    monitoring is tested on a person who crosses its way, not on one who walks through it."""
 
     def __init__(self, sim: Simulation, event: PersonCrossing, index: int) -> None:
         self.sim, self.event = sim, event
         self.start = np.array(event.from_, dtype=float)
         self.end = np.array(event.to, dtype=float)
+        self.walked = 0.0  # metres along the way so far
+        self.waited_s = 0.0  # how long they stood for the robot
+        self.trail: list[tuple[float, np.ndarray]] = []  # (time, x y) while on stage
         self.body = sim.add_body(
             Body(
                 f"walker_{index}",
@@ -186,18 +196,49 @@ class CrossingPerson:
         )
         sim.on_pre_step(self._move)
 
-    def position_at(self, t: float) -> np.ndarray | None:
-        """Where the walker is at time ``t``, or None before they appear or after they left."""
-        elapsed = t - self.event.at_s
-        length = float(np.linalg.norm(self.end - self.start))
-        if elapsed < 0 or elapsed * self.event.speed > length:
+    @property
+    def length(self) -> float:
+        return float(np.linalg.norm(self.end - self.start))
+
+    def position(self) -> np.ndarray | None:
+        """Where the walker is now, or None before they appear or after they left."""
+        if self.sim.clock.now() < self.event.at_s or self.walked > self.length:
             return None
-        return self.start + (self.end - self.start) * (elapsed * self.event.speed / length)
+        return self.start + (self.end - self.start) * (self.walked / max(self.length, 1e-9))
+
+    def position_at(self, t: float) -> np.ndarray | None:
+        """Where the walker was at time ``t`` (from their trail), or None if off stage."""
+        times = [when for when, _ in self.trail]
+        k = bisect.bisect_right(times, t + 1e-9) - 1
+        if k < 0 or (k == len(self.trail) - 1 and self.position() is None):
+            return None
+        return self.trail[k][1]
+
+    def _robot_ahead(self) -> bool:
+        """Whether a part of the robot is within ``PERSONAL_M`` of the walker and ahead of
+        them (within 90 degrees of their way), or touches them."""
+        c = self.sim.client
+        way = (self.end - self.start) / max(self.length, 1e-9)
+        here = np.array(p.getBasePositionAndOrientation(self.body.id, physicsClientId=c)[0])
+        near = p.getClosestPoints(self.body.id, self.sim.robot.id, PERSONAL_M, physicsClientId=c)
+        for point in near:
+            towards = np.array(point[6][:2]) - here[:2]  # the robot's closest point
+            if point[8] <= 0.0 or float(towards @ way) > 0.0:
+                return True
+        return False
 
     def _move(self, dt: float) -> None:
-        xy = self.position_at(self.sim.clock.now())
+        now = self.sim.clock.now()
+        if now >= self.event.at_s and self.walked <= self.length:
+            if self.event.stops_for_robot and self._robot_ahead():
+                self.waited_s += dt
+            else:
+                self.walked += self.event.speed * dt
+        xy = self.position()
         if xy is None:
             xy = np.array([50.0, 50.0])  # off stage
+        else:
+            self.trail.append((now, xy))
         p.resetBasePositionAndOrientation(
             self.body.id,
             [float(xy[0]), float(xy[1]), BODY_HEIGHT_M / 2],
