@@ -72,6 +72,8 @@ class TaskScorer:
         #: what earlier tasks put in the storage box: it may settle there (a coin caught
         #: leaning on a wall drops to the bottom) without anything of this task touching it
         self.in_box_at_start = {n for n in self.start if truth.location(n).kind == Where.IN_BOX}
+        #: what an earlier task handed over: the person puts it away when they like
+        self.given_at_start = {n for n in self.start if truth.location(n).kind == Where.HANDED_OVER}
         self.on_cup_after_pick = False
         self.on_cup_at_drop: bool | None = None
         self.cup_offset: float | None = None
@@ -87,11 +89,17 @@ class TaskScorer:
                 for name, d in self.truth.moved_objects(
                     MOVED_M, exclude=self.target, since=self.start
                 ).items()
-                if not (
-                    name in self.in_box_at_start and self.truth.location(name).kind == Where.IN_BOX
-                )
+                if not self._settled(name)
             }
             self._final = (where, dict(self.truth.contacts), moved)
+
+    def _settled(self, name: str) -> bool:
+        """Whether ``name`` moved only where an earlier task left it: in the box, or with
+        the person it was handed to (who puts it away after a while)."""
+        where = self.truth.location(name).kind
+        if name in self.in_box_at_start and where == Where.IN_BOX:
+            return True
+        return name in self.given_at_start and where == Where.HANDED_OVER
 
     def resolve(self, estimate: np.ndarray | None) -> None:
         """Of several objects of the requested type, the one the robot went for: the one it

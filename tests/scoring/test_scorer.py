@@ -141,3 +141,18 @@ def test_a_card_the_person_took_as_the_robot_arrived_was_held_to_the_handover():
     scorer.hook(event("HANDOVER", "handed_over"))
     score = scorer.finish(run_record((1.0, 0.0, 0.72)))
     assert (score.stable, score.placed, score.final_location) == (1, 1, "handed_over")
+
+
+def test_what_the_person_puts_away_after_a_handover_is_no_disturbance():
+    """The card handed over in the last task is put away (off the stage) by the person during
+    the next: nothing of that task moved it."""
+    truth = FakeTruth({"card": (1.0, 0.0, 0.72), "box": (1.1, 0.1, 0.73)})
+    truth.taken = "card"
+    scorer = TaskScorer(truth, ["box"], "hold")
+    truth.on_cup = "box"
+    scorer.hook(event("FIND_OBJECT", "found"))
+    scorer.hook(event("PICK_OBJECT", "picked"))
+    truth.at["card"] = np.array([70.0, 70.0, 0.05])  # stowed
+    scorer.close()
+    score = scorer.finish(run_record((1.1, 0.1, 0.73)))
+    assert score.moved == {} and score.collision == 1
