@@ -18,6 +18,8 @@ import pytest
 from scipy.spatial.transform import Rotation
 from worlds import DESK, mission
 
+from top_app.perception import markers
+from top_app.perception.box_shape import find_box_by_shape
 from top_app.perception.markers import box_pose_from_marker, detect_markers
 from top_app.perception.obstacles import ExcludeBox, VoxelMap, floor_box
 from top_app.perception.pointcloud import depth_to_points, pixels_of_points, project
@@ -268,6 +270,48 @@ def test_the_storage_box_is_located_from_its_marker(scene):
     # the marker frame: z out of the wall (towards -y here), y up
     assert _angle_deg(mk.normal, [0.0, -1.0, 0.0]) < 3.0
     assert _angle_deg(mk.pose.rotation.apply([0.0, 1.0, 0.0]), [0.0, 0.0, 1.0]) < 3.0
+
+
+#: a drawn room (wild seed 101, try 15): the drop point sees the box's marker 66 degrees off
+#: its normal and from above, almost edge on
+SLANTED_BOX = {
+    "name": "slanted-marker",
+    "seed": 0,
+    "map": {
+        "start": "drop",
+        "viewpoints": ["drop"],
+        "drop_point": "drop",
+        "waypoints": {"drop": {"x": 0.535, "y": -0.692, "yaw_deg": 27.2, "gaze": [0.7, 0, 0.2]}},
+    },
+    "world": {
+        "storage_box": {"x": 1.197, "y": -0.351, "yaw_deg": -38.6, "size": [0.3, 0.25, 0.2]},
+        "tables": [{"name": "desk", "x": -0.5, "y": 1.5, "size": [0.4, 0.8, 0.72]}],
+        "objects": [{"type": "card", "on": "desk", "at": [0.0, 0.0]}],
+    },
+    "tasks": [{"pick": "card", "then": "lay_down"}],
+}
+
+
+def test_a_marker_seen_almost_edge_on_is_passed_over_and_the_box_found_by_its_shape(
+    scene, monkeypatch
+):
+    """Seen so slanted, the marker's two PnP poses fit its corners alike, and one put the box
+    30 cm off, behind its marker, where the card was then dropped onto the floor. Such a
+    marker is passed over, and the box is found by its shape in the same frame."""
+    s, m = scene(SLANTED_BOX)
+    wp = m.spec.map.waypoints["drop"]
+    assert s.robot.move_base(Pose2D(wp.x, wp.y, math.radians(wp.yaw_deg))).succeeded
+    b = m.spec.world.storage_box
+    assert s.robot.gaze_at([b.x, b.y, b.size[2]]).succeeded
+    pan = s.robot.joint_state()["head_pan_joint"] + 0.3  # the search's next look holds it
+    assert s.robot.move_joints({"head_pan_joint": pan}).succeeded
+    frame = s.robot.head_rgbd()
+    assert detect_markers(frame, b.marker_side()) == []  # too slanted to trust
+    monkeypatch.setattr(markers, "MAX_SLANT_DEG", 90.0)
+    assert len(detect_markers(frame, b.marker_side())) == 1  # it is in the image all right
+    shaped = find_box_by_shape(frame, b.size, near=np.array([b.x, b.y]))
+    assert shaped is not None
+    assert np.linalg.norm(shaped.position[:2] - [b.x, b.y]) < 0.03
 
 
 def test_other_dictionaries_and_ids_are_not_reported(scene):

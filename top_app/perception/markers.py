@@ -17,6 +17,7 @@ bottom-right, bottom-left, i.e. (-s/2, s/2), (s/2, s/2), (s/2, -s/2), (-s/2, -s/
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import cv2
@@ -55,6 +56,12 @@ class MarkerPose:
         return self.pose.rotation.apply([0.0, 0.0, 1.0])
 
 
+#: a marker seen more slanted than this (its normal to the line of sight) is passed over: its
+#: two poses fit the corners alike and the depth plane cannot say which side it faces (a box
+#: placed from one stood 30 cm off, on the far side of its marker)
+MAX_SLANT_DEG = 70.0
+
+
 def marker_object_points(side: float) -> np.ndarray:
     """The square's corners in the marker frame, in the detector's corner order."""
     h = side / 2
@@ -71,9 +78,10 @@ def _centre_px(corners: np.ndarray) -> np.ndarray:
 
 def _depth_position(
     frame: CameraFrame, corners: np.ndarray, min_points: int
-) -> tuple[np.ndarray, int] | None:
+) -> tuple[np.ndarray, int, np.ndarray] | None:
     """The marker centre in the optical frame from a plane fitted to the depth inside it (the
-    quad shrunk by a fifth, clear of the edges), on the ray through the image of the centre."""
+    quad shrunk by a fifth, clear of the edges), on the ray through the image of the centre;
+    the depth pixels used, and the plane's normal (towards the camera)."""
     if frame.depth is None:
         return None
     centre = corners.mean(axis=0)
@@ -98,7 +106,8 @@ def _depth_position(
     ray = np.array([(u - info.cx) / info.fx, (v - info.cy) / info.fy, 1.0])
     if abs(n @ ray) < 1e-3:
         return None
-    return ray * float(n @ c) / float(n @ ray), len(pts)
+    facing = n if n[2] < 0 else -n  # the optical frame's z looks away from the camera
+    return ray * float(n @ c) / float(n @ ray), len(pts), facing
 
 
 def _detector(dictionary: int) -> cv2.aruco.ArucoDetector:
@@ -134,19 +143,36 @@ def detect_markers(
         if ids is not None and int(marker_id) not in ids:
             continue
         img = c.reshape(4, 2).astype(np.float64)
-        ok, rvec, tvec = cv2.solvePnP(obj, img, k, dist, flags=cv2.SOLVEPNP_IPPE_SQUARE)
-        if not ok:
+        count, rvecs, tvecs, _ = cv2.solvePnPGeneric(
+            obj, img, k, dist, flags=cv2.SOLVEPNP_IPPE_SQUARE
+        )
+        if not count:
             continue
+        placed = _depth_position(frame, img, min_depth_points) if use_depth else None
+        t0 = tvecs[0].ravel()
+        # depth that disagrees grossly with PnP is not the marker's (an occluder, a hole)
+        if placed is not None and np.linalg.norm(placed[0] - t0) >= 0.15 * t0[2]:
+            placed = None
+        # a square seen at a slant has two poses that fit its corners alike, their normals
+        # mirrored about the line of sight; the depth plane tells them apart (a box placed
+        # from the wrong one stood 30 cm off, on the far side of its marker)
+        if placed is not None:
+            sight = placed[0] / np.linalg.norm(placed[0])
+            if abs(float(placed[2] @ sight)) < math.cos(math.radians(MAX_SLANT_DEG)):
+                continue  # all but edge on: neither pose, nor the side it faces, is sure
+        best = 0
+        if placed is not None and count > 1:
+            ups = [Rotation.from_rotvec(r.ravel()).apply([0.0, 0.0, 1.0]) for r in rvecs]
+            best = int(np.argmax([u @ placed[2] for u in ups]))
+        rvec, tvec = rvecs[best], tvecs[best]
         proj, _ = cv2.projectPoints(obj, rvec, tvec, k, dist)
         err = float(np.linalg.norm(proj.reshape(4, 2) - img, axis=1).mean())
         m = np.eye(4)
         m[:3, :3] = Rotation.from_rotvec(rvec.ravel()).as_matrix()
         m[:3, 3] = tvec.ravel()
         used = 0
-        placed = _depth_position(frame, img, min_depth_points) if use_depth else None
-        # depth that disagrees grossly with PnP is not the marker's (an occluder, a hole)
-        if placed is not None and np.linalg.norm(placed[0] - m[:3, 3]) < 0.15 * m[2, 3]:
-            m[:3, 3], used = placed
+        if placed is not None:
+            m[:3, 3], used = placed[0], placed[1]
         cam = Pose.from_matrix(m)
         world = Pose.from_matrix(cam_to_map @ m)
         out.append(MarkerPose(int(marker_id), img, world, cam, err, used))
