@@ -17,9 +17,9 @@ from top_app.sim.person import OFFERED_ABOVE_M, REACH_M, STOW_AFTER_S
 TOP = 0.72
 
 
-def test_the_person_takes_the_object_and_the_wrist_feels_the_pull(world):
-    """Held out within reach, the card is pulled: the wrist force grows, the robot switches
-    suction off, and the person ends up holding the card."""
+def card_turned_to_the_person(world, lift: float):
+    """A world with the handover person at (0, 0.6); the card picked, raised to arm lift
+    ``lift`` and turned towards them."""
     s = world(
         [{"type": "card", "on": "desk", "at": UNDER_CUP}],
         world={"person": {"at": "handover", "take_delay_s": 0.5, "pull_force_n": 6.0}},
@@ -29,8 +29,16 @@ def test_the_person_takes_the_object_and_the_wrist_feels_the_pull(world):
     r.set_suction(True)
     descend(r, TOP - 0.008)
     r.wait(0.5)
-    smooth_move(r, {"arm_lift_joint": 0.69}, 2.0)
+    smooth_move(r, {"arm_lift_joint": lift}, 2.0 if lift > 0.3 else 1.0)
     smooth_move(r, {"base_yaw_joint": math.pi / 2}, 3.0)  # face the person at (0, 0.6)
+    return s
+
+
+def test_the_person_takes_the_object_and_the_wrist_feels_the_pull(world):
+    """Held out within reach, the card is pulled: the wrist force grows, the robot switches
+    suction off, and the person ends up holding the card."""
+    s = card_turned_to_the_person(world, lift=0.69)
+    r = s.robot
     r.wait(0.2)
     rest = r.wrist_wrench().force
     pulled = r.wait(
@@ -53,17 +61,8 @@ def test_the_person_takes_nothing_carried_low_past_them(world):
     """The card on the cup turned towards the person, within their reach but low, where a
     folded arm carries it: not held out, so not taken (a robot driving past a person who
     stands by the way kept losing what it carried to them)."""
-    s = world(
-        [{"type": "card", "on": "desk", "at": UNDER_CUP}],
-        world={"person": {"at": "handover", "take_delay_s": 0.5, "pull_force_n": 6.0}},
-    )
+    s = card_turned_to_the_person(world, lift=0.05)
     r = s.robot
-    over(r, 0.75)
-    r.set_suction(True)
-    descend(r, TOP - 0.008)
-    r.wait(0.5)
-    smooth_move(r, {"arm_lift_joint": 0.05}, 1.0)
-    smooth_move(r, {"base_yaw_joint": math.pi / 2}, 3.0)  # face the person at (0, 0.6)
     held_at = np.asarray(s.truth.pose("card")[0])
     reach = np.linalg.norm(held_at - s.person.hand_point)
     assert reach < REACH_M and held_at[2] < OFFERED_ABOVE_M  # in reach, but low
