@@ -106,7 +106,7 @@ def _depth_position(
     ray = np.array([(u - info.cx) / info.fx, (v - info.cy) / info.fy, 1.0])
     if abs(n @ ray) < 1e-3:
         return None
-    facing = n if n[2] < 0 else -n  # the optical frame's z looks away from the camera
+    facing = n if n @ ray < 0 else -n  # towards the camera, along the line of sight to it
     return ray * float(n @ c) / float(n @ ray), len(pts), facing
 
 
