@@ -39,9 +39,7 @@ RIM_OVERHANG_M = 0.007
 SCRAPE_DEPTHS = (0.6, 0.9)  # a second, lower slide if the first left it on the cup
 RIM_CLEARANCE_M = 0.02  # the held object above the rim while it moves over a wall
 SLOW_M_S = 0.01  # feeling for the rim
-SCRAPE_FAULT_RETRIES = 2  # scrapes started again after a controller fault cut one short
 PUMP_CHECK_S = 0.3  # the pump on for this long tells an open cup from one still carrying
-STEP_FAULT_RETRIES = 1  # the move over the box and the lowering, again after a fault
 #: a failed motion that the lay-down passes on as its own outcome (any other is no_plan)
 PASSED_ON = {
     MotionOutcome.COLLISION: LayDownOutcome.COLLISION,
@@ -69,9 +67,10 @@ class LayDownResult:
     located_by: str = ""  # marker | shape
     planning_wall_s: float = 0.0
     released_after_m: float | None = None
-    #: a controller fault that cut the release short (the object still on the cup): the
-    #: state folds and lays down again, as after a fault on the way
+    #: a controller fault that cut the release short (the mover resumes one fault itself; a
+    #: second leaves the object on the cup): the state folds and lays down again
     fault: str = ""
+    cup_open: bool = False  # the pump check found nothing on the cup: it stays so
     steps: list[str] = field(default_factory=list)
     path: list[np.ndarray] = field(default_factory=list)  # the planned path to above the box
 
@@ -134,29 +133,18 @@ class LayDownWorker(MovingWorker):
         along = np.array([math.cos(yaw), math.sin(yaw), 0.0])
         rim = box.rim_height(pose)
         above = np.array([pose.position[0], pose.position[1], rim + CLEARANCE_M])
-        for _ in range(1 + STEP_FAULT_RETRIES):  # a controller fault: planned again from there
-            planned = mover.plan_to_cup(above, DOWN, yaw, goal_ok=self._lowering_free)
-            result.planning_wall_s += planned.planning_wall_s
-            if not planned.ok:
-                result.reason = planned.reason
-                return result
-            motion = mover.execute(planned, cancel=ctx.cancel_event)
-            result.path = planned.path
-            if motion.status is not MotionOutcome.ABORTED:
-                break
-            result.steps.append("fault_on_the_way")
+        planned = mover.plan_to_cup(above, DOWN, yaw, goal_ok=self._lowering_free)
+        result.planning_wall_s = planned.planning_wall_s
+        if not planned.ok:
+            result.reason = planned.reason
+            return result
+        motion = mover.execute(planned, cancel=ctx.cancel_event)
+        result.path = planned.path
         if not motion.ok:
             return self._failed(result, motion, motion.reason, ctx)
         result.steps.append("above_box")
-        drop = CLEARANCE_M + BELOW_RIM_M
-        low = robot.link_pose(CUP_LINK).position[2] - drop  # the cup's height inside the box
-        for _ in range(1 + STEP_FAULT_RETRIES):
-            lower = descend(mover.world, mover.q_now(), drop, speed=0.05)
-            motion = mover.straight(lower, cancel=ctx.cancel_event)
-            if motion.status is not MotionOutcome.ABORTED:
-                break
-            result.steps.append("fault_lowering")
-            drop = robot.link_pose(CUP_LINK).position[2] - low  # the rest of the way
+        lower = descend(mover.world, mover.q_now(), CLEARANCE_M + BELOW_RIM_M, speed=0.05)
+        motion = mover.straight(lower, cancel=ctx.cancel_event)
         if not motion.ok:
             why = motion.reason or f"{lower.reason}: {', '.join(lower.details)}"
             return self._failed(result, motion, why, ctx)
@@ -167,16 +155,10 @@ class LayDownWorker(MovingWorker):
         self.scene.detach()  # from here on the object may touch the walls; the hand may not
         if self._on_cup(result):
             self._drag(goal, along, result, ctx)
-        for _ in range(1 + SCRAPE_FAULT_RETRIES):
-            if not self._on_cup(result):
-                break
+        if self._on_cup(result):
             # the front (-x) wall, nearest the robot: the far one is out of reach without
-            # driving the base into the box; a controller fault on the way starts it again
-            # from where the arm stopped (each step's target is the rim's height or the touch)
-            result.fault = ""
+            # driving the base into the box
             self._scrape_on_rim(goal, pose, -along, f"{BOX}#2", held, result, ctx)
-            if not result.fault:
-                break
         if self._on_cup(result):
             result.outcome = (
                 LayDownOutcome.ABORTED if result.fault else LayDownOutcome.STILL_ATTACHED
@@ -184,7 +166,7 @@ class LayDownWorker(MovingWorker):
             result.reason = (
                 f"the release: {result.fault}"
                 if result.fault
-                else ("the pressure sensor still reads true")
+                else "the pressure sensor still reads true"
             )
         rise = rim + CLEARANCE_M - robot.link_pose(CUP_LINK).position[2]
         up = back_off(mover.world, mover.q_now(), rise, speed=0.08)
@@ -334,13 +316,14 @@ class LayDownWorker(MovingWorker):
         robot = self.robot
         if robot.suction().sucked:
             return True
-        if "cup_open" in result.steps:
+        if result.cup_open:
             return False
         robot.set_suction(True)
         robot.wait(PUMP_CHECK_S)
         still = robot.suction().sucked
         robot.set_suction(False)
         robot.wait(0.2)
+        result.cup_open = not still
         result.steps.append("still_on_cup" if still else "cup_open")
         return still
 
