@@ -154,8 +154,7 @@ def detect_markers(
         if placed is not None and np.linalg.norm(placed[0] - t0) >= 0.15 * t0[2]:
             placed = None
         # a square seen at a slant has two poses that fit its corners alike, their normals
-        # mirrored about the line of sight; the depth plane tells them apart (a box placed
-        # from the wrong one stood 30 cm off, on the far side of its marker)
+        # mirrored about the line of sight; the depth plane tells them apart
         if placed is not None:
             sight = placed[0] / np.linalg.norm(placed[0])
             if abs(float(placed[2] @ sight)) < math.cos(math.radians(MAX_SLANT_DEG)):
