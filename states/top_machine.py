@@ -30,13 +30,14 @@ TOP_OUTCOMES = ("succeeded", "failed", "aborted")
 TASK_PATH = "MISSION/EACH_TASK/TASK"
 TOP_PATH = f"{TASK_PATH}/TOP"
 FILE_STATES = frozenset(f"FILE_{outcome.upper()}" for outcome in TOP_OUTCOMES)
+TOP_FIRST_STATE = "MOVE_TO_NEXT_VIEWPOINT"
 
 
 def build_top_machine(ctx: TopContext) -> StateMachine:
     sm = StateMachine(TOP_OUTCOMES, input_keys=START_KEYS, output_keys=TASK_KEYS, name="TOP")
     ab = {"aborted": "aborted"}
     sm.add(
-        "MOVE_TO_NEXT_VIEWPOINT",
+        TOP_FIRST_STATE,
         MoveToNextViewpoint(ctx),
         {
             "reached": "FIND_OBJECT",

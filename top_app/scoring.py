@@ -17,17 +17,19 @@ from scipy.spatial.transform import Rotation
 
 from top_app.engine.events import MachineEvent
 from top_app.robot.types import AfterPick
-from top_app.sim.ground_truth import GroundTruth, Where
+from top_app.sim.ground_truth import BOX_BODY, Face, GroundTruth, Touch, Where
 from top_app.sim.object_catalog import object_type
 
 FOUND_WITHIN_M = 0.03  # an estimate this close to the object's true top centre is "found"
 #: another object moved farther than this during the task is a disturbance (Collision 0)
 MOVED_M = 0.01
-#: a contact of the robot with anything but its target harder than this is a collision: a
-#: quarter of the controllers' own safety stop (40 N), above the few newtons a cup resting on a
-#: surface or a grazing link leave in the solver, and about what shoves a 370 g spam can
-#: (friction 0.6: 2.2 N) several times over; anything softer that moves something is caught
-#: by ``MOVED_M``
+#: a contact of the robot (any link, or the object on its cup) with anything but its target and
+#: the surfaces the target is taken from and put on, harder than this, is a collision: a
+#: quarter of the controllers' own safety stop (40 N), above the few newtons a cup resting on
+#: a surface or a grazing link leave in the solver, about what shoves a 370 g spam can
+#: (friction 0.6: 2.2 N) several times over, and well below the 65 N that ISO/TS 15066 allows
+#: a robot's quasi-static contact with a person's hand; anything softer that moves something
+#: is caught by ``MOVED_M``
 CONTACT_N = 10.0
 CATEGORIES = ("found", "planned", "picked", "stable", "collision", "placed")
 
@@ -43,8 +45,8 @@ class TaskScore:
     placed: int | None = None
     estimate_error_m: float | None = None
     cup_offset_m: float | None = None  # object centre to cup axis, once it was on the cup
-    touched: dict[str, float] = field(default_factory=dict)  # contacts above CONTACT_N
-    contacts: dict[str, float] = field(default_factory=dict)  # every contact's peak force
+    touched: list[Touch] = field(default_factory=list)  # the rated contacts above CONTACT_N
+    contacts: list[Touch] = field(default_factory=list)  # every contact pair's hardest moment
     moved: dict[str, float] = field(default_factory=dict)
     final_location: Where | None = None
 
@@ -63,11 +65,16 @@ class TaskScorer:
     """Scores one task. Call :meth:`hook` on every machine event of the task's TOP machine,
     then :meth:`finish` with the robot's record of the task."""
 
-    def __init__(self, truth: GroundTruth, candidates: list[str], then: AfterPick) -> None:
+    def __init__(
+        self, truth: GroundTruth, candidates: list[str], then: AfterPick, state: str | None = None
+    ) -> None:
+        """``state``: the machine's first state (a contact is told by the state it was in)."""
         self.truth, self.candidates, self.then = truth, candidates, then
+        truth.state = state
         self.target: str | None = candidates[0] if len(candidates) == 1 else None
         truth.contacts.clear()
-        truth.set_target(self.target)
+        #: what each candidate rests on at the start: held, it may lie on that (the pick)
+        self.origins = {n: truth.location(n).support for n in candidates}
         self.start = truth.poses()  # what this task moves is measured from here
         #: what earlier tasks put in the storage box: it may settle there (a coin caught
         #: leaning on a wall drops to the bottom) without anything of this task touching it
@@ -77,7 +84,7 @@ class TaskScorer:
         self.on_cup_after_pick = False
         self.on_cup_at_drop: bool | None = None
         self.cup_offset: float | None = None
-        self._final: tuple[Where, dict[str, float], dict[str, float]] | None = None
+        self._final: tuple[Where, list[Touch], dict[str, float]] | None = None
         self.at_find: dict[str, np.ndarray] = {}  # true top centres when the robot last looked
 
     def close(self) -> None:
@@ -91,7 +98,7 @@ class TaskScorer:
                 ).items()
                 if not self._settled(name)
             }
-            self._final = (where, dict(self.truth.contacts), moved)
+            self._final = (where, list(self.truth.contacts.values()), moved)
 
     def _settled(self, name: str) -> bool:
         """Whether ``name`` moved only where an earlier task left it: in the box, or with
@@ -117,7 +124,21 @@ class TaskScorer:
 
     def _target(self, name: str) -> None:
         self.target = name
-        self.truth.set_target(name)
+
+    def rated(self, touch: Touch) -> bool:
+        """Whether a contact counts against the robot: not its touch of the target (that is
+        the grasp), nor the held target on the top it was taken from or put on (the storage
+        box's floor), nor the person taking it in a handover; everything else does."""
+        pair = touch.pair
+        if pair.other == self.target and not pair.held:
+            return False
+        if pair.held and pair.part == self.target:
+            put_on = {self.origins.get(pair.part), BOX_BODY, *self.in_box_at_start}
+            if pair.face == Face.TOP and pair.other in put_on:
+                return False
+            if self.then == AfterPick.HANDOVER and pair.other in self.truth.people():
+                return False
+        return True
 
     def _seen(self, name: str) -> np.ndarray:
         return self.at_find.get(name, _top_surface(self.truth, name))
@@ -125,6 +146,7 @@ class TaskScorer:
     def hook(self, event: MachineEvent) -> None:
         if event.kind != "transition":
             return
+        self.truth.state = event.target
         if event.state == "FIND_OBJECT":
             self.at_find = {n: _top_surface(self.truth, n) for n in self.candidates}
         if event.state == "PICK_OBJECT" and event.outcome == "picked":
@@ -153,7 +175,7 @@ class TaskScorer:
             self.close()
         assert self._final is not None
         score.final_location, score.contacts, score.moved = self._final
-        score.touched = {k: v for k, v in score.contacts.items() if v > CONTACT_N}
+        score.touched = [t for t in score.contacts if t.peak_n > CONTACT_N and self.rated(t)]
         score.cup_offset_m = self.cup_offset
         if est is not None:
             score.estimate_error_m = float(np.linalg.norm(self._seen(self.target) - est))

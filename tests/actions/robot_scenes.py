@@ -87,3 +87,13 @@ def make_scene(tmp_path: Path, data: dict[str, Any], **settings: Any) -> Scene:
     path.write_text(yaml.safe_dump(data, sort_keys=False))
     session = start_session(load_mission(path))
     return Scene(session, Toolbox(session.robot, detector(), Settings(**settings)))
+
+
+def robot_touched(truth) -> dict[str, float]:
+    """Each body the robot's own links touched, with the peak force (the held object's
+    contacts aside: a card lies on its desk as the seal forms)."""
+    out: dict[str, float] = {}
+    for t in truth.contacts.values():
+        if not t.pair.held:
+            out[t.pair.other] = max(out.get(t.pair.other, 0.0), t.peak_n)
+    return out

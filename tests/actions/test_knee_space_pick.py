@@ -29,6 +29,11 @@ def test_a_card_deep_on_a_coffee_table_is_picked_from_under_its_edge(scene):
     assert picked.knee_look["free_m2"] > picked.knee_look["free_before_m2"]
     assert picked.outcome == "picked" and picked.sucked, picked.summary()
     assert s.truth.location("card").kind == "on_cup"
-    touched = {k: v for k, v in s.truth.contacts.items() if k not in ("floor", "card")}
-    assert touched == {}, touched  # the table, its legs and the spam cans untouched
+    # the table, its legs and the spam cans untouched (the card lay on the table as it sealed)
+    touched = [
+        t
+        for t in s.truth.contacts.values()
+        if t.pair.other != "card" and not (t.pair.held and t.pair.face == "top")
+    ]
+    assert touched == [], touched
     assert s.truth.moved_objects(exclude="card") == {}

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 import pybullet as p
-from robot_scenes import CARD, WAYPOINTS
+from robot_scenes import CARD, WAYPOINTS, robot_touched
 
 from actions.drive import BaseGoal
 from actions.gaze import GazeGoal
@@ -26,6 +26,7 @@ from top_app.planning.kinematics import cup_axis
 from top_app.planning.planner import motion_free
 from top_app.planning.scene import StorageBoxModel
 from top_app.robot.types import Pose2D
+from top_app.scoring import CONTACT_N
 
 
 def pick_goal(found) -> PickGoal:
@@ -69,7 +70,7 @@ def test_pick_beside_spam_and_mustard_keeps_the_whole_hand_out_of_the_padding(sc
     picked = s.run(s.tools.pick, pick_goal(s.find()))
     assert picked.outcome == "picked" and picked.sucked, picked.summary()
     assert s.truth.location("card").kind == "on_cup"
-    assert not ({"spam", "mustard"} & set(s.truth.contacts))
+    assert not ({"spam", "mustard"} & set(s.truth.peak_by_body()))
     assert closest[0] > 0.5 * s.tools.settings.padding_m  # the padded model kept its distance
     assert s.truth.moved_objects(exclude="card") == {}
 
@@ -79,7 +80,7 @@ def test_the_descent_stops_at_the_seal(scene):
     picked = s.run(s.tools.pick, pick_goal(s.find()))
     assert picked.descent_stop == "sealed"
     assert picked.sucked and s.truth.location("card").kind == "on_cup"
-    assert "desk" not in s.truth.contacts  # it never pushed on through the card
+    assert "desk" not in robot_touched(s.truth)  # it never pushed on through the card
 
 
 def test_the_descent_stops_at_contact_when_nothing_seals(scene):
@@ -88,7 +89,7 @@ def test_the_descent_stops_at_contact_when_nothing_seals(scene):
     assert picked.descent_stop == "touched", picked.summary()
     assert not picked.sucked  # an embossed coin cannot hold a vacuum
     assert s.truth.displacement("coin") < 0.01  # touched, not shoved
-    assert max(s.truth.contacts.values(), default=0.0) < 40.0  # below the safety stop
+    assert max(s.truth.peak_by_body().values(), default=0.0) < 40.0  # below the safety stop
 
 
 def test_a_controller_fault_ends_the_pick_as_aborted(scene):
@@ -156,6 +157,10 @@ def test_lay_down_drags_the_card_off_into_the_box(scene):
     assert "drag" in placed.steps
     assert not s.robot.suction().sucked
     assert s.truth.location("card").kind == "in_box"
+    # the card caught on the wall and peeled off softly; the hand never touched the box
+    on_box = [t for t in s.truth.contacts.values() if t.pair.other == "storage_box"]
+    assert on_box and all(t.pair.held for t in on_box), on_box
+    assert max(t.peak_n for t in on_box) < CONTACT_N
 
 
 def test_a_fault_in_the_rise_after_the_release_still_counts_as_placed(scene):
@@ -238,7 +243,7 @@ def test_a_person_walking_into_the_planned_path_stops_the_arm_within_0_2_s(scene
         t += 1 / 240
     assert entered is not None, "the person never entered the planned path"
     assert 0.0 <= stopped_at - entered <= 0.2, (entered, stopped_at)
-    assert "walker_0" not in s.truth.contacts  # stopped before touching them
+    assert "walker_0" not in s.truth.peak_by_body()  # stopped before touching them
 
 
 def test_a_drive_with_the_table_in_the_way_goes_round_it(scene):
@@ -258,4 +263,4 @@ def test_a_drive_with_the_table_in_the_way_goes_round_it(scene):
     assert moved.outcome == "succeeded", moved.summary()
     x, y, _ = mover.q_now()[:3]
     assert math.hypot(x - left.x, y - left.y) < 0.03
-    assert "desk" not in s.truth.contacts
+    assert "desk" not in s.truth.peak_by_body()

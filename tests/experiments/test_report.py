@@ -19,7 +19,7 @@ def fake_report(score: dict, failure: str | None = None, touched=None) -> dict:
         "outcome": "succeeded" if ok else "failed",
         "score": {**full, **score},
         "failure": failure,
-        "truth": {"touched": touched or {}, "moved": {}, "estimate_error_m": 0.002},
+        "truth": {"touched": touched or [], "moved": {}, "estimate_error_m": 0.002},
         "planning_wall_s": 0.5,
         "detection_wall_s": 0.1,
     }
@@ -28,6 +28,16 @@ def fake_report(score: dict, failure: str | None = None, touched=None) -> dict:
 
 ALL = {"found": 1, "planned": 1, "picked": 1, "stable": 1, "collision": 1}
 MISSED = {"found": 1, "planned": 1, "picked": 0}
+#: the hand on the spam can, as the report lists a rated contact
+SPAM_TOUCH = {
+    "robot": "hand_palm_link",
+    "held": False,
+    "other": "spam",
+    "face": "side",
+    "peak_n": 23.4,
+    "time_s": 7.25,
+    "state": "PICK_OBJECT",
+}
 
 
 def fake_runner(t):
@@ -36,7 +46,7 @@ def fake_runner(t):
     if t.index == 1:
         report = fake_report(MISSED, "no_seal: the grasp did not hold after 3 picks")
     elif t.index == 2:
-        report = fake_report({**ALL, "collision": 0}, touched={"spam": 3.0})
+        report = fake_report({**ALL, "collision": 0}, touched=[SPAM_TOUCH])
     elif t.index == 3:
         report = fake_report(ALL, "go to neutral: no_plan (timeout)")
     else:
@@ -49,10 +59,14 @@ def test_failure_reasons_name_what_went_wrong():
     assert failure_reason(fake_report(ALL)["tasks"][0], cats) is None
     missed = fake_report(MISSED, "no_seal: the grasp did not hold")["tasks"][0]
     assert failure_reason(missed, cats) == "no_seal: the grasp did not hold"
-    touched = fake_report({**ALL, "collision": 0}, touched={"spam": 3.0})["tasks"][0]
-    assert failure_reason(touched, cats) == "touched spam"
-    # without obstacles the touch is not rated, so it is no failure
-    assert failure_reason(touched, categories("exp1_card")) is None
+    touched = fake_report({**ALL, "collision": 0}, touched=[SPAM_TOUCH])["tasks"][0]
+    why = "touched spam by hand_palm_link at 23 N (PICK_OBJECT, 7.2 s)"
+    assert failure_reason(touched, cats) == why
+    # TOP rates collisions without obstacles too (the thesis did not)
+    assert failure_reason(touched, categories("exp1_card")) == why
+    held = {**SPAM_TOUCH, "robot": "card", "held": True}
+    task = fake_report({**ALL, "collision": 0}, touched=[held])["tasks"][0]
+    assert "spam by card (held) at 23 N" in failure_reason(task, cats)
 
 
 def test_report_tables_totals_and_the_thesis_beside_them(tmp_path):
@@ -75,9 +89,9 @@ def test_report_tables_totals_and_the_thesis_beside_them(tmp_path):
     assert "| 3/5 (60 %) | 3/5 (60 %) | 2 (1) |" in summary  # no deduction, succeeded, failed
     assert "| thesis, Table 5.2 | 5/5 (100 %) | 5/5 (100 %) | 3/5 (60 %) | 3/3 (100 %)" in text
     assert "| **thesis, Figure 5.5** | exp. 1-4, 5 repeated | 45 | 41/45 (91 %)" in text
-    assert "touched spam" in text
+    assert "touched spam by hand_palm_link at 23 N" in text
     assert "Placed" in text.split("## lay_down")[1]  # lay-down rates Placed...
-    assert "Collision" not in text.split("## lay_down")[1]  # ...but no collisions
+    assert "Collision" in text.split("## lay_down")[1]  # ...and collisions, as every one
     assert "### randomised tries" in text
     # the chart, from the same results
     png = draw_chart(tmp_path / "c.png", results)

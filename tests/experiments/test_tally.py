@@ -60,9 +60,10 @@ def test_none_counts_towards_neither_score_nor_maximum_and_bad_values_are_refuse
 
 
 def test_categories_follow_the_experiment():
-    assert categories_for(False, False) == ("found", "planned", "picked", "stable")
-    assert categories_for(True, False) == CATS
-    assert categories_for(False, True) == ("found", "planned", "picked", "stable", "placed")
+    """TOP rates Collision everywhere; the thesis's tables without obstacles did not."""
+    assert categories_for(False) == CATS
+    assert categories_for(True) == (*CATS, "placed")
+    assert categories_for(False, collision=False) == ("found", "planned", "picked", "stable")
     # a category the experiment does not rate is not counted even when scored
     assert "collision" not in tally([score(1, 1, 1, 1, 0)], categories_for(False, False))
 

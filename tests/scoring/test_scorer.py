@@ -8,7 +8,8 @@ from types import SimpleNamespace
 import numpy as np
 
 from top_app.engine.events import MachineEvent
-from top_app.scoring import MOVED_M, TaskScorer
+from top_app.scoring import CONTACT_N, MOVED_M, TaskScorer
+from top_app.sim.ground_truth import Face, Pair, Touch
 
 
 class FakeTruth:
@@ -18,10 +19,17 @@ class FakeTruth:
         self.at = {n: np.array(p, float) for n, p in at.items()}
         self.on_cup: str | None = None
         self.taken: str | None = None  # the person holds it
-        self.contacts: dict[str, float] = {}
+        self.contacts: dict[Pair, Touch] = {}
         self.sim = SimpleNamespace(bodies={n: SimpleNamespace(type="card") for n in at})
-        self.target: str | None = None
         self.in_box: set[str] = set()
+        self.state: str | None = None
+
+    def touch(self, part, other, force, face=Face.SIDE, held=False) -> None:
+        pair = Pair(part, other, face, held)
+        self.contacts[pair] = Touch(pair, force, 1.0, self.state)
+
+    def people(self):
+        return {"person"}
 
     def pose(self, name):
         return self.at[name].copy(), np.array([0.0, 0.0, 0.0, 1.0])
@@ -29,17 +37,14 @@ class FakeTruth:
     def poses(self):
         return {n: self.pose(n) for n in self.at}
 
-    def set_target(self, name):
-        self.target = name
-        if name is not None:
-            self.contacts.pop(name, None)
-
     def location(self, name):
         if name == self.on_cup:
-            return SimpleNamespace(kind="on_cup")
+            return SimpleNamespace(kind="on_cup", support=None)
         if name in self.in_box:
-            return SimpleNamespace(kind="in_box")
-        return SimpleNamespace(kind="handed_over" if name == self.taken else "on_table")
+            return SimpleNamespace(kind="in_box", support=None)
+        if name == self.taken:
+            return SimpleNamespace(kind="handed_over", support=None)
+        return SimpleNamespace(kind="on_table", support="table")
 
     def cup_offset(self, name):
         return 0.001
@@ -53,8 +58,8 @@ class FakeTruth:
         }
 
 
-def event(state: str, outcome: str) -> MachineEvent:
-    return MachineEvent("transition", "MISSION/TASK/TOP", 0.0, state, outcome, "next")
+def event(state: str, outcome: str, target: str = "next") -> MachineEvent:
+    return MachineEvent("transition", "MISSION/TASK/TOP", 0.0, state, outcome, target)
 
 
 def run_record(estimate):
@@ -66,12 +71,11 @@ def test_of_two_cards_the_score_follows_the_one_on_the_cup():
     truth = FakeTruth({"card": (1.0, 0.0, 0.72), "card_2": (1.0, 0.3, 0.72)})
     scorer = TaskScorer(truth, ["card", "card_2"], "hold")
     assert scorer.target is None  # which one is the robot's choice
-    truth.contacts["card_2"] = 3.0  # touching the one it will pick is no collision
+    truth.touch("suction_cup_link", "card_2", CONTACT_N * 3)  # the grasp is no collision
     scorer.hook(event("FIND_OBJECT", "found"))
     truth.on_cup = "card_2"
     scorer.hook(event("PICK_OBJECT", "picked"))
-    assert scorer.target == "card_2" and truth.target == "card_2"
-    assert "card_2" not in truth.contacts
+    assert scorer.target == "card_2"
     scorer.close()
     score = scorer.finish(run_record((1.0, 0.3, 0.72)))
     assert (score.found, score.picked, score.stable, score.collision) == (1, 1, 1, 1)
@@ -110,22 +114,62 @@ def test_what_settles_in_the_box_an_earlier_task_filled_is_no_disturbance():
     assert "coin" in scorer.finish(run_record((1.0, 0.0, 0.72))).moved
 
 
-def test_a_soft_touch_is_no_collision_a_hard_one_is():
-    from top_app.scoring import CONTACT_N
+def _scored(truth: FakeTruth, then: str = "hold", target: str = "card"):
+    scorer = TaskScorer(truth, [target], then, "MOVE_TO_NEXT_VIEWPOINT")
+    truth.on_cup = target
+    scorer.hook(event("PICK_OBJECT", "picked", "CHECK_PICK"))
+    return scorer
 
+
+def test_a_soft_touch_is_no_collision_a_hard_one_is():
     truth = FakeTruth({"card": (1.0, 0.0, 0.72)})
-    scorer = TaskScorer(truth, ["card"], "hold")
-    truth.on_cup = "card"
-    scorer.hook(event("PICK_OBJECT", "picked"))
-    truth.contacts.update({"table": 0.0, "spam": CONTACT_N * 0.5})
+    scorer = _scored(truth)
+    truth.touch("base_link", "table", 0.0)
+    truth.touch("hand_palm_link", "spam", CONTACT_N * 0.5)
     scorer.close()
     soft = scorer.finish(run_record((1.0, 0.0, 0.72)))
-    assert soft.collision == 1 and soft.touched == {} and set(soft.contacts) == {"table", "spam"}
-    truth.contacts["spam"] = CONTACT_N * 2
+    assert soft.collision == 1 and soft.touched == []
+    assert {t.pair.other for t in soft.contacts} == {"table", "spam"}
+    truth.touch("hand_palm_link", "spam", CONTACT_N * 2)
     scorer._final = None
     scorer.close()
     hard = scorer.finish(run_record((1.0, 0.0, 0.72)))
-    assert hard.collision == 0 and hard.touched == {"spam": CONTACT_N * 2}
+    assert hard.collision == 0 and [t.pair.other for t in hard.touched] == ["spam"]
+    # the touch says when and in which state: the scorer told the truth the state it entered
+    assert hard.touched[0].state == "CHECK_PICK" and hard.touched[0].peak_n == CONTACT_N * 2
+
+
+def test_the_held_object_is_rated_too_but_not_on_where_it_is_taken_from_and_put():
+    """The object on the cup is part of the robot: it may lie on its table (the pick) and on
+    the storage box's floor, and be taken by the person it is handed to; pressed against the
+    box's wall or a person it is not handing to, or onto another table, it collides."""
+    hard = CONTACT_N * 3
+    free = [
+        ("table", Face.TOP, "hold"),  # pressed onto its own table as the seal forms
+        ("storage_box", Face.TOP, "lay_down"),  # laid on the box's floor
+        ("person", Face.SIDE, "handover"),  # the person's hand takes it
+    ]
+    for other, face, then in free:
+        truth = FakeTruth({"card": (1.0, 0.0, 0.72)})
+        scorer = _scored(truth, then)
+        truth.touch("card", other, hard, face, held=True)
+        assert scorer.finish(run_record((1.0, 0.0, 0.72))).collision == 1, other
+    rated = [
+        ("storage_box", Face.SIDE, "lay_down"),  # shoved into the box's wall
+        ("person", Face.SIDE, "lay_down"),  # a person it was not giving it to
+        ("desk", Face.TOP, "hold"),  # another table
+        ("table", Face.SIDE, "hold"),  # its table's edge
+    ]
+    for other, face, then in rated:
+        truth = FakeTruth({"card": (1.0, 0.0, 0.72)})
+        scorer = _scored(truth, then)
+        truth.touch("card", other, hard, face, held=True)
+        score = scorer.finish(run_record((1.0, 0.0, 0.72)))
+        assert score.collision == 0 and score.touched[0].pair.held, (other, face)
+    truth = FakeTruth({"card": (1.0, 0.0, 0.72)})
+    scorer = _scored(truth, "lay_down")
+    truth.touch("hand_palm_link", "storage_box", hard, Face.TOP)  # the hand: always rated
+    assert scorer.finish(run_record((1.0, 0.0, 0.72))).collision == 0
 
 
 def test_a_card_the_person_took_as_the_robot_arrived_was_held_to_the_handover():

@@ -156,7 +156,7 @@ def test_a_hand_driven_into_a_card_displaces_it(world):
     descend(r, TOP + 0.0005, stop_on_seal=False)  # cup rim beside the card, below its top
     r.move_joints({"base_y_joint": 0.06})  # sweep the hand into the card's edge
     assert s.truth.displacement("card") > 0.02
-    assert "card" in s.truth.contacts  # no target set: touching the card counts as contact
+    assert "card" in s.truth.peak_by_body()  # no target set: touching the card counts as contact
     assert s.truth.moved_objects() == {"card": pytest.approx(s.truth.displacement("card"))}
     assert s.truth.location("card").kind == "on_table"
 

@@ -315,7 +315,7 @@ def test_a_crossing_person_waits_for_the_robot_in_their_way_and_walks_on(world):
     s.robot.wait(2.5)  # long enough to have walked 2.5 m, through the robot at the origin
     xy = walker.position()
     assert xy is not None and -1.2 < xy[0] < -0.3  # stopped in front of it
-    assert walker.waited_s > 0.5 and "walker_0" not in s.truth.contacts
+    assert walker.waited_s > 0.5 and "walker_0" not in s.truth.peak_by_body()
     s.robot.move_base(Pose2D(0.0, 1.2, 0.0))  # out of the way
     s.robot.wait(3.0)
     assert walker.position() is None and walker.walked > walker.length  # walked on, and left

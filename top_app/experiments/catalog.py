@@ -23,6 +23,8 @@ import numpy as np
 from top_app.experiments import layouts as L
 from top_app.experiments import wild
 from top_app.experiments.layouts import Layout
+from top_app.experiments.tally import categories_for
+from top_app.robot.types import AfterPick
 
 ROOT = Path(__file__).resolve().parents[2]
 MAP_FILE = ROOT / "maps" / "lab.yaml"
@@ -41,7 +43,6 @@ class Experiment:
     title: str
     fixed: Fixed  # trials -> the fixed layouts, one per try
     random: Random  # a randomised layout from a generator
-    obstacles: bool = False  # Collision is rated (the thesis: only with obstacles)
     then: str = "hold"
     thesis: bool = False  # one of the thesis's experiments 1 to 5
     note: str = ""  # what the report says about the set-up
@@ -52,6 +53,11 @@ class Experiment:
     #: its randomised layouts are drawn where the try runs (a feasibility check per draw
     #: takes seconds: the pool's workers share that work)
     lazy: bool = False
+
+    @property
+    def categories(self) -> tuple[str, ...]:
+        """The categories its tries are rated in."""
+        return categories_for(self.then != AfterPick.HOLD)
 
     @property
     def seed_name(self) -> str:
@@ -184,14 +190,12 @@ EXPERIMENTS: dict[str, Experiment] = {
         Experiment("exp1_card", "1. card only, five pattern positions (Table 5.1)", _exp1,
                    _rand(L.random_card), thesis=True),
         Experiment("exp2_obstacles", "2. card with spam and mustard aside (Table 5.2)",
-                   _same("layout 2", L.exp2_objects), _rand(L.random_beside("card")),
-                   obstacles=True, thesis=True),
+                   _same("layout 2", L.exp2_objects), _rand(L.random_beside("card")), thesis=True),
         Experiment("exp3_spam_front", "3. spam in front of the card, mustard aside (Table 5.3)",
-                   _same("layout 3", L.exp3_objects), _rand(L.random_spam_front),
-                   obstacles=True, thesis=True),
+                   _same("layout 3", L.exp3_objects), _rand(L.random_spam_front), thesis=True),
         Experiment("exp4_box", "4. gelatin box with spam and mustard aside (Table 5.4)",
                    _same("layout 4", L.exp4_objects, "box"),
-                   _rand(L.random_beside("box"), "box"), obstacles=True, thesis=True),
+                   _rand(L.random_beside("box"), "box"), thesis=True),
         Experiment("exp5_tilted", "5. card on the desk tilted by 10 degrees (Tables 5.5, 5.6)",
                    _same("tilted", lambda: [L.card((-0.05, 0.05), 90)], tilt_deg=10.0),
                    _rand(L.random_card, tilt_deg=10.0), thesis=True),
@@ -211,13 +215,12 @@ EXPERIMENTS: dict[str, Experiment] = {
                    _edges("box"), _rand(L.random_at_edge("box"), "box"), settings=LOOK_AT_ALL,
                    twin="edge_box"),
         Experiment("card_on_box", "card lying on the gelatin box", _card_on_box,
-                   _rand(L.random_card_on_box), obstacles=True),
+                   _rand(L.random_card_on_box)),
         Experiment("crowded", "crowded desk: card, two boxes, coin, spam, mustard",
-                   _same("crowded", L.crowded_objects), _rand(L.random_crowded),
-                   obstacles=True),
+                   _same("crowded", L.crowded_objects), _rand(L.random_crowded)),
         Experiment("person_crossing", "a person crosses in front of the desk during the pick",
                    _same("crossing", lambda: [L.card((0.04, 0.05), 90)], **CROSSING_WORLD),
-                   _rand(_crossing_card, **CROSSING_WORLD), obstacles=True),
+                   _rand(_crossing_card, **CROSSING_WORLD)),
         Experiment("controller_faults", "card only, controller failures at 0.067 per motion",
                    _faults, _faults_random),
         Experiment("lay_down", "card picked and laid into the storage box",
@@ -227,7 +230,7 @@ EXPERIMENTS: dict[str, Experiment] = {
                    _same("to the person", lambda: list(LAY_DOWN_CARD), **PERSON_WORLD),
                    _rand(L.random_card, **PERSON_WORLD), then="handover"),
         Experiment("wild", "layouts nobody tuned for: any table, room and task list",
-                   lambda n: [], wild.random_wild, obstacles=True, then="mixed", lazy=True),
+                   lambda n: [], wild.random_wild, then="mixed", lazy=True),
     )
 }  # fmt: skip
 

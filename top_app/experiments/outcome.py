@@ -18,6 +18,19 @@ def _names(d: dict[str, Any] | None) -> str:
     return ", ".join(sorted(d or {}))
 
 
+def touches_text(touches: Sequence[dict[str, Any]]) -> str:
+    """Rated contacts as a reader wants them: the hardest first, each with its pair, peak
+    force, state and robot time."""
+    parts = []
+    for t in sorted(touches, key=lambda t: -t["peak_n"]):
+        part = f"{t['robot']} (held)" if t.get("held") else t["robot"]
+        parts.append(
+            f"{t['other']} by {part} at {t['peak_n']:.0f} N "
+            f"({t.get('state') or '?'}, {t['time_s']:.1f} s)"
+        )
+    return "; ".join(parts)
+
+
 def failure_reason(task: dict[str, Any], categories: Sequence[str]) -> str | None:
     """Why a try failed: for the first rated category that scored 0, the robot's reason or,
     where the robot saw nothing wrong, what the truth says; None for a try without a 0."""
@@ -36,7 +49,7 @@ def failure_reason(task: dict[str, Any], categories: Sequence[str]) -> str | Non
         if c == "collision":
             parts = []
             if truth.get("touched"):
-                parts.append(f"touched {_names(truth['touched'])}")
+                parts.append(f"touched {touches_text(truth['touched'])}")
             if truth.get("moved"):
                 parts.append(f"moved {_names(truth['moved'])}")
             return "; ".join(parts) or "collision"
@@ -56,7 +69,7 @@ def task_results(report: dict[str, Any] | None, collision_rated: bool) -> list[d
     out = []
     for task in (report or {}).get("tasks") or []:
         then = (task.get("task") or {}).get("then", "hold")
-        cats = categories_for(collision_rated, then != "hold")
+        cats = categories_for(then != "hold", collision_rated)
         out.append(
             {
                 "then": then,

@@ -31,6 +31,7 @@ from top_app.experiments.thesis_results import EXP1_POSITIONS, EXP5_REPEAT, THES
 from top_app.experiments.wild_report import wild_section
 from top_app.output_files import write_text_atomic
 from top_app.planning.planner import CHECKS_PER_S
+from top_app.scoring import CONTACT_N
 
 CHART = "categories.png"
 
@@ -100,7 +101,7 @@ def comparison_table(s: Series) -> list[str]:
         tables.append(EXP5_REPEAT)
     for t in filter(None, tables):
         th = thesis_totals(t)
-        full = no_deduction(t.per_try(), categories_for(t.collision_rated, False))
+        full = no_deduction(t.per_try(), categories_for(False, t.collision_rated))
         rows.append([f"thesis, {t.table}", *(_rate(th.get(c), ci=False) for c in cats),
                      _rate(full, ci=False), "-"])  # fmt: skip
     head = ["", *(c.capitalize() for c in cats), "No deduction", "Task succeeded"]
@@ -196,8 +197,12 @@ def render(results: Sequence[Result], meta: dict[str, Any]) -> str:
         "",
         "Scoring as in the thesis (section 5.1): Found, Planned, Picked, Stable, Collision, 1 "
         "or 0 each; after a failure the later categories are not scored (-) and their maximum "
-        "shrinks. Collision is rated only where other objects (or a person) are in the scene, "
-        "as in the thesis; Placed only for lay-down and handover. Rates carry 95 % Wilson "
+        "shrinks. TOP rates Collision in every experiment: any contact of the robot (any "
+        f"link, or the object on its cup) harder than {CONTACT_N:.0f} N with anything but its "
+        "target, the top the target is taken from or put on, and the person it is handed to, "
+        "and any other object moved more than 1 cm (the thesis rated it only where obstacles "
+        "were in the scene, so its Collision counts fewer tries); Placed only for lay-down and "
+        "handover. Rates carry 95 % Wilson "
         "intervals in brackets. TOP's tries are scored from simulator ground truth "
         "(top_app/scoring.py). The categories end at Stable (or Placed): the Task columns "
         "say whether the task itself succeeded, and count the tries that scored without a "

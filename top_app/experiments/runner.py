@@ -27,16 +27,13 @@ import yaml
 
 from top_app.experiments.catalog import EXPERIMENTS, Try, realise
 from top_app.experiments.outcome import result_of
-from top_app.experiments.tally import categories_for
-from top_app.robot.types import AfterPick
 
 Result = dict[str, Any]
 OnResult = Callable[[list[Result]], None]
 
 
 def categories(experiment: str) -> tuple[str, ...]:
-    exp = EXPERIMENTS[experiment]
-    return categories_for(exp.obstacles, exp.then != AfterPick.HOLD)
+    return EXPERIMENTS[experiment].categories
 
 
 def run_try(t: Try) -> Result:

@@ -13,7 +13,6 @@ from typing import Any
 from top_app.experiments.catalog import EXPERIMENTS, SERIES
 from top_app.experiments.tally import Total, categories_for, merge, no_deduction, tally
 from top_app.experiments.thesis_results import THESIS, ThesisTable, figure_5_5_tables
-from top_app.robot.types import AfterPick
 
 Result = dict[str, Any]
 
@@ -61,8 +60,7 @@ def task_outcome(result: Result) -> str:
 
 
 def rated(experiment: str) -> tuple[str, ...]:
-    exp = EXPERIMENTS[experiment]
-    return categories_for(exp.obstacles, exp.then != AfterPick.HOLD)
+    return EXPERIMENTS[experiment].categories
 
 
 def group(results: Iterable[Result]) -> list[Series]:
@@ -79,7 +77,7 @@ def group(results: Iterable[Result]) -> list[Series]:
 
 
 def thesis_totals(table: ThesisTable) -> dict[str, Total]:
-    cats = categories_for(table.collision_rated, False)
+    cats = categories_for(False, table.collision_rated)
     return tally(table.per_try(), cats)
 
 

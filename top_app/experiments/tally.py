@@ -44,9 +44,10 @@ class Total:
         return f"{self.score}/{self.maximum}"
 
 
-def categories_for(collision: bool, placed: bool) -> tuple[str, ...]:
-    """The rated categories: Collision only with obstacles (as the thesis), Placed only for
-    tries that lay the object down or hand it over."""
+def categories_for(placed: bool, collision: bool = True) -> tuple[str, ...]:
+    """The rated categories: Placed only for tries that lay the object down or hand it over;
+    Collision in every TOP experiment (the thesis rated it only with obstacles in the scene:
+    ``collision=False`` for its tables without)."""
     return tuple(
         c for c in CATEGORIES if (c != "collision" or collision) and (c != "placed" or placed)
     )

@@ -22,9 +22,10 @@ def transition_row(event: MachineEvent, t0: float) -> dict[str, Any]:
     }
 
 
-def task_entry(plan, outcome: str, run, score) -> dict[str, Any]:
+def task_entry(plan, outcome: str, run, score, t0: float = 0.0) -> dict[str, Any]:
     """One task's report entry: ``plan`` a TaskPlan, ``run`` the robot's TaskRecord (or None
-    if the task never started), ``score`` its TaskScore (or None)."""
+    if the task never started), ``score`` its TaskScore (or None); contact times count from
+    ``t0`` on the robot's clock, as the transitions' do."""
     est = None
     if run is not None and run.find is not None and run.find.estimate is not None:
         x, y, z = (float(v) for v in run.find.estimate.position)
@@ -49,8 +50,8 @@ def task_entry(plan, outcome: str, run, score) -> dict[str, Any]:
             "target": score.target,
             "estimate_error_m": score.estimate_error_m,
             "cup_offset_m": score.cup_offset_m,
-            "touched": score.touched,
-            "contacts": score.contacts,
+            "touched": [t.as_dict(t0) for t in score.touched],
+            "contacts": [t.as_dict(t0) for t in score.contacts],
             "moved": score.moved,
             "final_location": score.final_location,
         }

@@ -17,7 +17,13 @@ from typing import Any
 
 from actions.toolbox import Toolbox
 from states.context import Bounds, TopContext
-from states.top_machine import FILE_STATES, TASK_PATH, TOP_PATH, build_mission_machine
+from states.top_machine import (
+    FILE_STATES,
+    TASK_PATH,
+    TOP_FIRST_STATE,
+    TOP_PATH,
+    build_mission_machine,
+)
 from top_app.engine import UserData
 from top_app.engine.events import MachineEvent
 from top_app.mission_run.app import build_app
@@ -83,7 +89,9 @@ class MissionRun:
             task, top = event.machine == TASK_PATH, event.machine == TOP_PATH
             if task and event.state == "PREPARE" and truth is not None:
                 plan = runnable[len(book.scorers)]
-                book.scorers.append(TaskScorer(truth, list(plan.candidates), plan.then))
+                book.scorers.append(
+                    TaskScorer(truth, list(plan.candidates), plan.then, TOP_FIRST_STATE)
+                )
                 book.task_times.append([event.time, event.time])
             elif book.scorers and top:
                 book.scorers[-1].hook(event)
@@ -186,7 +194,8 @@ class MissionRun:
             scorer = book.scorers[k] if k < len(book.scorers) else None
             record = filed["record"] if filed else None
             score = scorer.finish(record) if scorer is not None and record is not None else None
-            entry = task_entry(plan, filed["outcome"] if filed else "failed", record, score)
+            outcome_k = filed["outcome"] if filed else "failed"
+            entry = task_entry(plan, outcome_k, record, score, book.t0)
             if k < len(book.task_times):
                 start, end = book.task_times[k]
                 entry["sim_time_s"] = max(0.0, end - start)

@@ -15,6 +15,7 @@ import numpy as np
 import pybullet as p
 from scipy.spatial.transform import Rotation
 
+from top_app.robot.description import BASE_LINKS
 from top_app.sim.simulation import BodyKind, Simulation
 from top_app.sim.suction import SuctionCup
 
@@ -37,6 +38,54 @@ RESTS_ON = {
 }
 
 
+class Face(StrEnum):
+    """Which side of the other body a contact is on, from the normal on it: a top face (the
+    normal points up) is what things rest on; anything else is a side."""
+
+    TOP = "top"
+    SIDE = "side"
+
+
+UP_COS = 0.7  # a contact normal within 45 degrees of up is on a top face
+BOX_BODY = "storage_box"  # the storage box's name in the world
+
+
+@dataclass(frozen=True)
+class Pair:
+    """Who touched what: a robot link (or the object it holds, ``held``) and a body's face."""
+
+    part: str
+    other: str
+    face: Face
+    held: bool = False
+
+    def __str__(self) -> str:
+        part = f"{self.part} (held)" if self.held else self.part
+        return f"{part} - {self.other} ({self.face})"
+
+
+@dataclass(frozen=True)
+class Touch:
+    """The hardest moment of one pair's contact: the peak normal force, when (on the robot's
+    clock) and in which state of the machine."""
+
+    pair: Pair
+    peak_n: float
+    time_s: float
+    state: str | None
+
+    def as_dict(self, t0: float = 0.0) -> dict:
+        return {
+            "robot": self.pair.part,
+            "held": self.pair.held,
+            "other": self.pair.other,
+            "face": str(self.pair.face),
+            "peak_n": round(self.peak_n, 2),
+            "time_s": round(self.time_s - t0, 3),
+            "state": self.state,
+        }
+
+
 @dataclass(frozen=True)
 class Location:
     """Where an object is; ``support`` names the table or object it rests on."""
@@ -50,8 +99,11 @@ class GroundTruth:
         self.sim, self.cup = sim, cup
         self._person_has = person_has  # callable(body id) -> whether the person has it
         self.initial = {b.name: self.pose(b.name) for b in sim.objects()}
-        self.contacts: dict[str, float] = {}  # robot contact with non-target bodies: max force
-        self._ignore: set[int] = set()
+        #: every contact of the robot, and of what it holds, with other bodies (the floor
+        #: under the base aside): each pair's hardest moment; the scoring rates them
+        self.contacts: dict[Pair, Touch] = {}
+        self.state: str | None = None  # the machine's state now, told by the scorer
+        self._links = {i: name for name, i in sim.robot.link_index.items()}
         sim.on_post_step(self._record_contacts)
 
     def pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
@@ -67,24 +119,44 @@ class GroundTruth:
         d = self.pose(name)[0] - np.asarray(cup_pos)
         return float(np.linalg.norm(d - (d @ axis) * axis))
 
-    def set_target(self, name: str | None) -> None:
-        """Contacts with the target (and the floor) do not count as collisions; a target
-        named late (of several alike, the one the robot went for) drops the contacts with
-        it recorded so far."""
-        self._ignore = {self.sim.bodies["floor"].id}
-        if name is not None:
-            self._ignore.add(self.sim.bodies[name].id)
-            self.contacts.pop(name, None)
-
     def _record_contacts(self, dt: float) -> None:
-        robot = self.sim.robot.id
-        for c in p.getContactPoints(bodyA=robot, physicsClientId=self.sim.client):
-            other = c[2]
-            if other == robot or other in self._ignore:
+        sim, robot = self.sim, self.sim.robot.id
+        floor = sim.bodies["floor"].id
+        for c in p.getContactPoints(bodyA=robot, physicsClientId=sim.client):
+            if c[2] == robot:
                 continue
-            body = self.sim.body_by_id(other)
-            name = body.name if body else f"body{other}"
-            self.contacts[name] = max(self.contacts.get(name, 0.0), float(c[9]))
+            link = self._links.get(c[3], f"link{c[3]}")
+            if c[2] != floor or link not in BASE_LINKS:  # the base stands on the floor
+                self._note(link, False, c)
+        held = self.cup.attached_body
+        if held is not None:
+            name = self._name(held)
+            for c in p.getContactPoints(bodyA=held, physicsClientId=sim.client):
+                if c[2] != robot:
+                    self._note(name, True, c)
+
+    def _name(self, body_id: int) -> str:
+        body = self.sim.body_by_id(body_id)
+        return body.name if body else f"body{body_id}"
+
+    def _note(self, part: str, held: bool, c: tuple) -> None:
+        # the normal points from the other body (B) to A: up means A rests on B's top
+        face = Face.TOP if c[7][2] > UP_COS else Face.SIDE
+        pair = Pair(part, self._name(c[2]), face, held)
+        force = float(c[9])
+        last = self.contacts.get(pair)
+        if last is None or force > last.peak_n:
+            self.contacts[pair] = Touch(pair, force, self.sim.clock.now(), self.state)
+
+    def people(self) -> set[str]:
+        return {b.name for b in self.sim.bodies.values() if b.kind == BodyKind.PERSON}
+
+    def peak_by_body(self) -> dict[str, float]:
+        """Each touched body's hardest contact with the robot or what it held (N)."""
+        out: dict[str, float] = {}
+        for touch in self.contacts.values():
+            out[touch.pair.other] = max(out.get(touch.pair.other, 0.0), touch.peak_n)
+        return out
 
     def poses(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """Every object's pose now (a task's start, to tell what it moved)."""
@@ -111,7 +183,7 @@ class GroundTruth:
         if self._person_has is not None and self._person_has(body.id):
             return Location(Where.HANDED_OVER)
         pos = self.pose(name)[0]
-        box = self.sim.bodies.get("storage_box")
+        box = self.sim.bodies.get(BOX_BODY)
         if box is not None and _inside_box(pos, box):
             return Location(Where.IN_BOX)
         for c in p.getContactPoints(bodyA=body.id, physicsClientId=self.sim.client):
