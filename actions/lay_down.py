@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from actions.motion import Motion, MovingWorker, touch_monitor
+from actions.motion import Motion, MovingWorker, combine, touch_monitor
 from actions.outcomes import LayDownOutcome, MotionOutcome
 from actions.worker import GoalContext
 from top_app.perception.box_shape import find_box_by_shape
@@ -33,6 +33,11 @@ BELOW_RIM_M = 0.04  # how deep the cup goes below the rim
 SEARCH_PAN_RAD = (0.0, 0.45, -0.45, 0.9, -0.9)  # the head's sweep for the marker
 SHAPE_WITHIN_M = 0.8  # a box-shaped cluster this near the expected place is the box
 PRESS_N = 2.0  # wrist force that means the held object rests on the wall's top
+#: the drag stops once the wrist feels this much more than at rest: a card's residual seal
+#: peels off against the wall at 1.5-2.5 N (lay_down experiment); a harder push is the hand,
+#: or a seal the wall will not break, pressing into the box, and the scoring's 10 N is a
+#: collision
+DRAG_LIMIT_N = 5.0
 #: how far inside the wall's inner face the held object's centre is when it feels the wall's
 #: top: a seal the press breaks leaves it tipping into the box, not lying on the wall
 RIM_OVERHANG_M = 0.007
@@ -188,7 +193,8 @@ class LayDownWorker(MovingWorker):
     ) -> None:
         """Sideways along the box until the pressure sensor reads false, the other way if
         need be. The move is checked for the hand and stops short of the wall (padding
-        included): by then the held object's edge is well past the wall's inner face."""
+        included): by then the held object's edge is well past the wall's inner face. It is
+        force-limited: a push on the wall above ``DRAG_LIMIT_N`` ends that way's drag."""
         reach = goal.box.size[0] / 2 - goal.box.wall_m
         for direction, distance in ((along, reach), (-along, 2 * reach)):
             ctx.check_cancel()
@@ -203,8 +209,13 @@ class LayDownWorker(MovingWorker):
                 travelled.append(float(np.linalg.norm(cup - cup0)))
                 return Stop(StopCause.RELEASED)
 
-            motion = self.mover.straight(path, monitor=released, cancel=ctx.cancel_event)
-            result.steps.append("drag")
+            pressing = touch_monitor(self.robot, DRAG_LIMIT_N)
+            motion = self.mover.straight(
+                path, monitor=combine(released, pressing), cancel=ctx.cancel_event
+            )
+            result.steps.append(
+                "drag_pressed" if motion.stopped_for(StopCause.TOUCHED) else "drag"
+            )
             self._note_fault(result, motion)
             if travelled:
                 result.released_after_m = travelled[0]
