@@ -321,6 +321,32 @@ def test_a_crossing_person_waits_for_the_robot_in_their_way_and_walks_on(world):
     assert walker.position() is None and walker.walked > walker.length  # walked on, and left
 
 
+def test_a_person_who_does_not_stop_pushes_the_robot_no_harder_than_a_person_can(world):
+    """One who does not look walks into the standing robot: the bump is a rated collision,
+    and then they stand pressed against it (not through it) with what a person pushes with,
+    not the solver's hundreds of newtons for a body that cannot be held up."""
+    import pybullet as p
+
+    from top_app.sim.person import BODY_RADIUS_M, PUSH_N
+
+    crossing = {"at_s": 0.0, "type": "person_crossing", "from": [-1.5, 0.0], "to": [1.5, 0.0]}
+    s = world([], world={"events": [{**crossing, "speed": 1.0, "stops_for_robot": False}]})
+    s.robot.wait(2.0)
+    assert s.truth.peak_by_body().get("walker_0", 0.0) > 10.0  # the bump is rated
+    walker, pushes = s.sim.bodies["walker_0"].id, []
+
+    def push(dt: float) -> None:
+        contacts = p.getContactPoints(walker, s.sim.robot.id, physicsClientId=s.sim.client)
+        pushes.append(sum(c[9] for c in contacts))
+
+    s.sim.on_post_step(push)
+    s.robot.wait(0.8)  # their line ends at 3 s
+    assert min(pushes) > 0.5 * PUSH_N  # still pressing on
+    assert float(np.mean(pushes)) < 1.2 * PUSH_N, max(pushes)
+    here = s.walkers[0].person.position()
+    assert -0.6 < here[0] < -BODY_RADIUS_M, here  # held up at the robot's base
+
+
 def test_move_base_drives_to_a_pose_and_odometry_follows(world):
     """Base motion to a pose through the interface; odometry reports where it ended."""
     from top_app.robot.types import Pose2D

@@ -37,7 +37,7 @@ CARD_X, CARD_Y = (-0.15, 0.14), (-0.2, 0.2)
 #: the arm reaches over, in front of the robot's centre line about 1.5 s into the run, while
 #: the arm moves to the pre-grasp. 0.42 m from the robot the body (0.18 m in radius) passes 3 cm
 #: in front of the robot's base and overlaps the desk's front edge up to its top frame's x = 0
-#: (the walker is a kinematic body: it passes through the fixed desk, but would sweep objects
+#: (the walker passes through the fixed desk, see ``PersonBody``, but would sweep objects
 #: away, so the card lies behind that line)
 CROSSING: dict[str, Any] = {
     "type": "person_crossing", "at_s": 0.65, "from": [0.42, -1.2], "to": [0.42, 1.2], "speed": 1.4

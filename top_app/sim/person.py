@@ -33,21 +33,65 @@ STOW_AFTER_S = 3.0  # how long the person holds what they took before putting it
 STOWED_AT = np.array([70.0, 70.0])  # where put-away objects lie (off the stage, one apart)
 
 
-def _person_body(sim: Simulation, xy: np.ndarray, rgba: list[float]) -> int:
-    c = sim.client
-    col = p.createCollisionShape(
-        p.GEOM_CYLINDER, radius=BODY_RADIUS_M, height=BODY_HEIGHT_M, physicsClientId=c
-    )
-    vis = p.createVisualShape(
-        p.GEOM_CYLINDER,
-        radius=BODY_RADIUS_M,
-        length=BODY_HEIGHT_M,
-        rgbaColor=rgba,
-        physicsClientId=c,
-    )
-    return p.createMultiBody(
-        0, col, vis, [float(xy[0]), float(xy[1]), BODY_HEIGHT_M / 2], physicsClientId=c
-    )
+#: the most a person pushes with, on the robot or anything else: a firm push (a heavy door
+#: takes 30-50 N), well above the scoring's 10 N, so a person who walks into the robot is
+#: still rated; a kinematic body would push with whatever the solver needs (400-1200 N)
+PUSH_N = 50.0
+#: the body's mass as its driver feels it: light, so it keeps its walking pace (50 N moves
+#: 5 kg at 10 m/s^2), while what it pushes with is capped by the driver
+DRIVEN_KG = 5.0
+
+
+class PersonBody:
+    """A standing person: a cylinder that physics moves, held upright and walked by a
+    driver (a constraint to the world) whose force is capped at ``PUSH_N``, so whatever they
+    run into, the robot included, feels at most what a person would push with. Tables do not
+    stop them: the mission gives their way, and a real person steps round the desk's corner
+    that the coarse cylinder would clip (the thesis's crossing passes between the robot and
+    the desk's front edge); the robot and the objects do."""
+
+    def __init__(self, sim: Simulation, xy: np.ndarray, rgba: list[float]) -> None:
+        c = self.client = sim.client
+        col = p.createCollisionShape(
+            p.GEOM_CYLINDER, radius=BODY_RADIUS_M, height=BODY_HEIGHT_M, physicsClientId=c
+        )
+        vis = p.createVisualShape(
+            p.GEOM_CYLINDER,
+            radius=BODY_RADIUS_M,
+            length=BODY_HEIGHT_M,
+            rgbaColor=rgba,
+            physicsClientId=c,
+        )
+        where = self._at(xy)
+        self.id = p.createMultiBody(DRIVEN_KG, col, vis, where, physicsClientId=c)
+        # no friction on the floor (the driver walks them) and no tipping over
+        p.changeDynamics(self.id, -1, lateralFriction=0.0, physicsClientId=c)
+        self.driver = p.createConstraint(
+            self.id, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], where, physicsClientId=c
+        )
+        p.changeConstraint(self.driver, where, maxForce=PUSH_N, physicsClientId=c)
+        for table in sim.bodies.values():
+            if table.kind == BodyKind.TABLE:
+                for link in range(-1, p.getNumJoints(table.id, physicsClientId=c)):
+                    p.setCollisionFilterPair(self.id, table.id, -1, link, 0, physicsClientId=c)
+
+    @staticmethod
+    def _at(xy: np.ndarray) -> list[float]:
+        return [float(xy[0]), float(xy[1]), BODY_HEIGHT_M / 2]
+
+    def position(self) -> np.ndarray:
+        return np.array(p.getBasePositionAndOrientation(self.id, physicsClientId=self.client)[0])
+
+    def walk_to(self, xy: np.ndarray, jump: bool = False) -> None:
+        """Where the person means to be: the driver pulls them there (held up by what is in
+        the way); a ``jump`` (onto or off the stage) puts them there at once."""
+        where = self._at(xy)
+        if jump:
+            p.resetBasePositionAndOrientation(
+                self.id, where, [0, 0, 0, 1], physicsClientId=self.client
+            )
+            p.resetBaseVelocity(self.id, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
+        p.changeConstraint(self.driver, where, maxForce=PUSH_N, physicsClientId=self.client)
 
 
 @dataclass
@@ -65,10 +109,11 @@ class HandoverPerson:
     def __init__(self, sim: Simulation, spec: PersonSpec, xy: np.ndarray, cup: SuctionCup) -> None:
         self.sim, self.spec, self.cup = sim, spec, cup
         self.xy = np.asarray(xy, dtype=float)
+        self.person = PersonBody(sim, self.xy, [0.3, 0.5, 0.8, 1])
         self.body = sim.add_body(
             Body(
                 "person",
-                _person_body(sim, self.xy, [0.3, 0.5, 0.8, 1]),
+                self.person.id,
                 BodyKind.PERSON,
                 "person",
                 spec,
@@ -185,10 +230,13 @@ class CrossingPerson:
         self.walked = 0.0  # metres along the way so far
         self.waited_s = 0.0  # how long they stood for the robot
         self.trail: list[tuple[float, np.ndarray]] = []  # (time, x y) while on stage
+        self.off_stage = np.array([50.0 + index, 50.0])
+        self._on_stage = False
+        self.person = PersonBody(sim, self.off_stage, [0.8, 0.4, 0.3, 1])
         self.body = sim.add_body(
             Body(
                 f"walker_{index}",
-                _person_body(sim, np.array([50.0 + index, 50.0]), [0.8, 0.4, 0.3, 1]),
+                self.person.id,
                 BodyKind.PERSON,
                 "walker",
                 event,
@@ -235,13 +283,10 @@ class CrossingPerson:
             else:
                 self.walked += self.event.speed * dt
         xy = self.position()
+        on_stage = xy is not None
         if xy is None:
-            xy = np.array([50.0, 50.0])  # off stage
+            xy = self.off_stage
         else:
             self.trail.append((now, xy))
-        p.resetBasePositionAndOrientation(
-            self.body.id,
-            [float(xy[0]), float(xy[1]), BODY_HEIGHT_M / 2],
-            [0, 0, 0, 1],
-            physicsClientId=self.sim.client,
-        )
+        self.person.walk_to(xy, jump=on_stage != self._on_stage)
+        self._on_stage = on_stage
