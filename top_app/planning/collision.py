@@ -23,6 +23,7 @@ import numpy as np
 import pybullet as p
 
 from top_app.planning.robot_model import LOAD_FLAGS, Limits, read_limits
+from top_app.planning.work import WorkMeter
 from top_app.robot.description import (
     CONTROLLED,
     CUP_LINK,
@@ -82,6 +83,7 @@ class CollisionWorld:
         urdf: str | None = None,
     ) -> None:
         self.client = p.connect(p.DIRECT)
+        self.work = WorkMeter()  # every check and IK iteration, charged to the robot's time
         path = str(urdf or URDF)
         self.robot = p.loadURDF(
             path, useFixedBase=True, flags=LOAD_FLAGS, physicsClientId=self.client
@@ -475,6 +477,7 @@ class CollisionWorld:
         self, q: np.ndarray, ignore: Collection[str], first: bool, check_limits: bool = True
     ) -> list[Contact]:
         """Every (or, with ``first``, the first found) collision at ``q``."""
+        self.work.checks += 1
         q = np.asarray(q, dtype=float)
         found: list[Contact] = []
         bad = self.limits.violations(q) if check_limits else []

@@ -88,6 +88,7 @@ class CupJacobian:
         return np.concatenate([x, self.head])
 
     def __call__(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        self.world.work.ik_iterations += 1  # one iteration: this Jacobian and its step
         self.world.set_configuration(self.full(x))
         state = p.getLinkState(self.robot, self.cup, physicsClientId=self.client)
         pos = np.array(state[4])

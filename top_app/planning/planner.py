@@ -63,6 +63,7 @@ from top_app.planning.kinematics import solve_cup_pose
 from top_app.planning.planners import CHOICES, DEFAULT, PLANNERS
 from top_app.planning.planners import THESIS as THESIS_NAME
 from top_app.planning.robot_model import WEIGHTS, YAW, path_cost, weighted_distance, wrap_near
+from top_app.planning.work import CHECKS_PER_S  # the check budget per second of ``time_s``
 from top_app.robot.description import CONTROLLED, MOVING
 
 N = len(MOVING)
@@ -70,9 +71,6 @@ N = len(MOVING)
 THESIS = {"planner": "RRTstar", "time_s": 10.0, "attempts": 5, "cost_threshold": 0.0}
 #: weighted joint distance between two checked states: the padding, at most 1 cm, at least 5 mm
 MAX_RESOLUTION, MIN_RESOLUTION = 0.01, 0.005
-#: the check budget per second of ``time_s``: an idle machine's rate, between the 2-core EPYC's
-#: 7,800 and the 2-core 2.0 GHz Xeon's 3,600 (``top bench`` states the rate it measures)
-CHECKS_PER_S = 5000
 GOOD_ENOUGH_OPTIMISING = 1.5  # optimising planners stop at this multiple of the straight line
 BASE_MARGIN = 0.4  # m the base may stray outside the box around start and goal
 DRIVE_MARGIN = 1.5  # and for a drive, which may have to go round a whole table

@@ -20,6 +20,7 @@ import numpy as np
 
 from top_app.engine.clock import Clock
 from top_app.robot.description import ARM_JOINTS, BASE_JOINTS, BASE_X, BASE_Y, BASE_YAW, HEAD_JOINTS
+from top_app.robot.thinking import ThinkingLog, Thought
 from top_app.robot.types import (
     CameraFrame,
     JointState,
@@ -51,6 +52,34 @@ class Robot(ABC):
 
     def now(self) -> float:
         return self.clock.now()
+
+    # -- thinking ----------------------------------------------------------------------------
+    @property
+    def thinking(self) -> ThinkingLog:
+        """What the software's thinking has cost so far (see :meth:`think`)."""
+        log = self.__dict__.get("_thinking_log")
+        if log is None:
+            log = self.__dict__["_thinking_log"] = ThinkingLog()
+        return log
+
+    def think(self, kind: Thought, seconds: float) -> float:
+        """Charge ``seconds`` of thinking (derived from the work done, never measured) to the
+        robot's time: the robot stands still, holding its pose, while its software thinks.
+        The seconds that passed, as logged in :attr:`thinking`."""
+        if not seconds >= 0.0:
+            raise ValueError(f"think: seconds must be >= 0, got {seconds}")
+        if seconds == 0.0:
+            return 0.0
+        passed = self._pass_thinking_time(seconds)
+        self.thinking.add(kind, passed)
+        return passed
+
+    def _pass_thinking_time(self, seconds: float) -> float:
+        """Let the charged time pass on :attr:`clock`; the seconds that passed. Real hardware
+        passes none (its clock ran while the computer thought), so it charges them as they
+        are; a simulator, whose clock stands still while the software runs, holds the robot
+        still for them."""
+        return seconds
 
     # -- state -----------------------------------------------------------------------------------
     @abstractmethod

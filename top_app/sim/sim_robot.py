@@ -297,6 +297,14 @@ class SimRobot(Robot):
     ) -> MotionResult:
         return self.move_joints(self.gaze_targets(point), cancel=cancel)
 
+    def _pass_thinking_time(self, seconds: float) -> float:
+        """Hold still while the software thinks: the controllers keep their targets and the
+        physics steps on (a held object hangs on the cup, a person walks on) for ``seconds``,
+        rounded up to whole physics steps, which is what passed."""
+        steps = math.ceil(seconds / self.sim.dt - 1e-9)
+        self.sim.step(steps)
+        return steps * self.sim.dt
+
     def wait(
         self,
         seconds: float,
