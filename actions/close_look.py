@@ -21,12 +21,14 @@ import numpy as np
 
 from actions.motion import Motion, Mover
 from actions.outcomes import MotionOutcome
+from actions.thinking import charge_perception
 from actions.worker import GoalContext
 from top_app.perception.close_look import locate_disc, locate_rectangle
 from top_app.perception.localize import DIAMETER, FOOTPRINT, ObjectEstimate, nominal_size
 from top_app.planning.cartesian import move_cup
 from top_app.robot.description import CUP_LINK
 from top_app.robot.interface import Robot
+from top_app.robot.thinking import Thought
 from top_app.robot.types import CameraFrame
 
 MAX_LOOKS = 3
@@ -150,6 +152,7 @@ def take_close_look(
         ctx.check_cancel()
         robot.wait(SETTLE_S)
         fix = locator.locate(robot.hand_camera(), out.estimate.position)
+        charge_perception(robot, Thought.CLOSE_LOOK)
         if fix is None:
             out.looks.append({"look": k + 1, "seen": False})
             out.reason = f"not seen by the hand camera on look {k + 1}: the last estimate stands"

@@ -29,6 +29,7 @@ import numpy as np
 from actions.motion import MovingWorker
 from actions.neutral import BACK_AWAY_M, MoveResult, backed, move_ended
 from actions.outcomes import MoveOutcome
+from actions.thinking import charge_perception
 from actions.worker import GoalContext
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
@@ -37,6 +38,7 @@ from top_app.planning.robot_model import wrap_near
 from top_app.planning.scene import HIDDEN
 from top_app.planning.timing import time_path
 from top_app.robot.description import MOVING
+from top_app.robot.thinking import Thought
 from top_app.robot.types import Pose2D
 
 DRIVE_PLAN_S = 3.0  # planning budget of a drive around a table (a long way, a big space)
@@ -201,6 +203,7 @@ class BaseMoveWorker(MovingWorker):
         frame = self.robot.head_rgbd()
         if not frame.dropped:
             perceived = perceive_scene(frame, shadow_m=DRIVE_SHADOW_M)
+            charge_perception(self.robot, Thought.SCENE)
             self.scene.update(perceived, self.mover.q_now(), accumulate=accumulate)
 
     def _face(self, point: np.ndarray, ctx: GoalContext) -> None:

@@ -22,6 +22,7 @@ from typing import Any, Literal, Protocol
 
 import numpy as np
 
+from actions.thinking import charge_perception
 from actions.worker import GoalContext, Worker
 from top_app.perception.coverage import TopCoverage
 from top_app.perception.detector.infer import Detection
@@ -30,6 +31,7 @@ from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.table_plane import TablePlane, find_table
 from top_app.robot.description import ARM_LIFT, HEAD_PAN, HEAD_TILT
 from top_app.robot.interface import Robot
+from top_app.robot.thinking import Thought
 from top_app.robot.types import CameraFrame, Pose2D
 
 Choice = Literal["lowest", "best", "nearest"]
@@ -200,6 +202,7 @@ class FindWorker(Worker[FindGoal, FindResult]):
         passed = hidden = 0
         for detection in self._ranked(goal, matches, frame):
             estimate = localize(detection, frame, table)
+            charge_perception(self.robot, Thought.LOCALISATION)
             if estimate is None:
                 continue
             if not goal.partial and partly_hidden(estimate, detection.mask):
@@ -223,10 +226,26 @@ class FindWorker(Worker[FindGoal, FindResult]):
         start = time.perf_counter()
         detections = self.detector.detect(frame.rgb, threshold=goal.threshold)
         result.detection_wall_s += time.perf_counter() - start
+        charge_perception(self.robot, Thought.DETECTION)
         return detections
 
     def _table(self, frame: CameraFrame) -> tuple[np.ndarray, np.ndarray] | None:
-        return self.table_finder(frame) if self.table_finder is not None else None
+        if self.table_finder is None:
+            return None
+        charge_perception(self.robot, Thought.TABLE)
+        return self.table_finder(frame)
+
+    def _find_table(self, frame: CameraFrame) -> TablePlane | None:
+        """The top in ``frame`` (None in a dropped one), its fit charged."""
+        if frame.dropped:
+            return None
+        charge_perception(self.robot, Thought.TABLE)
+        return find_table(frame)
+
+    def _mark(self, cover: TopCoverage, frame: CameraFrame) -> None:
+        if not frame.dropped:
+            charge_perception(self.robot, Thought.COVERAGE)
+        cover.mark(frame)
 
     def _look_again_at(
         self, goal: FindGoal, estimate: ObjectEstimate, result: FindResult, ctx: GoalContext
@@ -243,6 +262,7 @@ class FindWorker(Worker[FindGoal, FindResult]):
         best: tuple[float, Detection, ObjectEstimate] | None = None
         for d in (d for d in detections if d.label == goal.label):
             again = localize(d, frame, table)
+            charge_perception(self.robot, Thought.LOCALISATION)
             if again is None or self._ruled_out(goal, again):
                 continue
             off = float(np.linalg.norm(np.asarray(again.position) - estimate.position))
@@ -307,13 +327,15 @@ class FindWorker(Worker[FindGoal, FindResult]):
         raised first over a high top), lowered (the thesis's second look), then aimed where
         the top is still unseen, or, with no top in view, turned by ``goal.sweep_rad``."""
         frame = self.robot.head_rgbd()
-        table = None if frame.dropped else find_table(frame)
+        table = self._find_table(frame)
         if self._raise_over_a_high_top(frame, table, ctx):
             frame = self.robot.head_rgbd()
-            table = None if frame.dropped else find_table(frame)
+            table = self._find_table(frame)
         js = self.robot.joint_state()
         pan, tilt = js[HEAD_PAN], js[HEAD_TILT]
         cover = TopCoverage.start(frame, table) if goal.cover else None
+        if cover is not None:
+            charge_perception(self.robot, Thought.COVERAGE)
         yield frame, cover
         for k in range(1, goal.looks):
             ctx.check_cancel()
@@ -321,7 +343,7 @@ class FindWorker(Worker[FindGoal, FindResult]):
             self.robot.move_joints(head, cancel=ctx.cancel_event)
             frame = self.robot.head_rgbd()
             if cover is not None:
-                cover.mark(frame)
+                self._mark(cover, frame)
             yield frame, cover
         if cover is None:
             for d in goal.sweep_rad:
@@ -338,7 +360,7 @@ class FindWorker(Worker[FindGoal, FindResult]):
             ctx.feedback({"phase": "cover", "seen_fraction": round(cover.fraction_seen(), 3)})
             self.robot.gaze_at(aim, cancel=ctx.cancel_event)
             frame = self.robot.head_rgbd()
-            cover.mark(frame)
+            self._mark(cover, frame)
             yield frame, cover
 
     def run(self, goal: FindGoal, ctx: GoalContext) -> FindResult:

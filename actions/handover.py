@@ -16,11 +16,13 @@ import numpy as np
 from actions.motion import MovingWorker
 from actions.neutral import neutral_configuration
 from actions.outcomes import HandoverOutcome, MotionOutcome, passed_on
+from actions.thinking import charge_perception
 from actions.worker import GoalContext
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
 from top_app.robot.description import CUP_LINK
 from top_app.robot.interface import Robot
+from top_app.robot.thinking import Thought
 from top_app.robot.types import MotionStatus, Stop, StopCause
 
 #: where the cup is held out, in the base frame: ahead, at a person's hand height, facing them
@@ -62,6 +64,7 @@ class HandoverWorker(MovingWorker):
         frame = robot.head_rgbd()
         if not frame.dropped:
             self.scene.update(perceive_scene(frame, find_table=False), mover.q_now())
+            charge_perception(robot, Thought.SCENE)
         base = robot.base_pose()
         c, s = math.cos(base.yaw), math.sin(base.yaw)
         fx, fy, z = goal.offer_at

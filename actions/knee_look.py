@@ -16,10 +16,12 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from actions.thinking import charge_perception
 from top_app.perception import knee_space
 from top_app.perception.table_plane import TablePlane
 from top_app.planning.table_model import footprint_distance
 from top_app.robot.interface import Robot
+from top_app.robot.thinking import Thought
 
 #: the head aims this far in under the nearest edge, this high (the middle of the knee space)
 AIM_IN_M, AIM_Z_M = 0.10, 0.12
@@ -105,5 +107,6 @@ def look_under(
     robot.gaze_at(look_back_at, cancel=cancel)
     before = len(table.knee)
     carved = knee_space.union(table.knee, knee_space.carve(frame, table))
+    charge_perception(robot, Thought.KNEE_SPACE)
     area = knee_space.CELL_M**2
     return KneeLook(replace(table, knee=carved), before * area, len(carved) * area)

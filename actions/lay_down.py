@@ -16,6 +16,7 @@ import numpy as np
 
 from actions.motion import Motion, MovingWorker, touch_monitor
 from actions.outcomes import LayDownOutcome, MotionOutcome
+from actions.thinking import charge_perception
 from actions.worker import GoalContext
 from top_app.perception.box_shape import find_box_by_shape
 from top_app.perception.markers import box_pose_from_marker, detect_markers
@@ -25,6 +26,7 @@ from top_app.planning.cartesian import back_off, descend, move_cup
 from top_app.planning.scene import BOX, HeldObject, StorageBoxModel
 from top_app.robot.description import CUP_LINK, HEAD_PAN, HEAD_TILT
 from top_app.robot.interface import Robot
+from top_app.robot.thinking import Thought
 from top_app.robot.types import CameraFrame, Pose, Stop, StopCause
 
 DOWN = np.array([0.0, 0.0, -1.0])
@@ -108,10 +110,12 @@ class LayDownWorker(MovingWorker):
                 )
             frame = self.robot.head_rgbd()
             found = detect_markers(frame, goal.box.marker_side_m, ids={goal.box.marker_id})
+            charge_perception(self.robot, Thought.MARKER)
             if found:
                 return box_pose_from_marker(found[0], goal.box.size), frame, "marker"
             if shaped is None:
                 pose = find_box_by_shape(frame, goal.box.size, near, SHAPE_WITHIN_M)
+                charge_perception(self.robot, Thought.BOX_SHAPE)
                 shaped = None if pose is None else (pose, frame, "shape")
         return shaped
 
@@ -128,6 +132,7 @@ class LayDownWorker(MovingWorker):
         ctx.feedback({"phase": "box", "at": [float(v) for v in pose.position], "by": how})
         region = ExcludeBox(pose.position, np.array(box.size) / 2, pose.heading, margin=0.03)
         self.scene.update(perceive_scene(frame, exclude=[region], find_table=False), mover.q_now())
+        charge_perception(robot, Thought.SCENE)
         self.scene.set_storage_box(box, pose)
         yaw = pose.heading  # the hand's long side (and the object's) along the box's length
         along = np.array([math.cos(yaw), math.sin(yaw), 0.0])

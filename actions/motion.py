@@ -21,6 +21,7 @@ import numpy as np
 
 from actions.outcomes import MotionOutcome
 from actions.path_watch import PathWatch
+from actions.thinking import charge_perception, charge_planning
 from actions.worker import Worker
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
@@ -31,6 +32,7 @@ from top_app.planning.scene import PlanningScene
 from top_app.planning.timing import resumed, time_path
 from top_app.robot.description import CONTROLLED, MOVING
 from top_app.robot.interface import Monitor, Robot
+from top_app.robot.thinking import Thought
 from top_app.robot.types import JointTrajectory, MotionResult, Stop, StopCause
 from top_app.settings import Settings
 
@@ -129,8 +131,15 @@ class Mover:
         return q
 
     # -- planning ----------------------------------------------------------------------------
+    def charge_thinking(self) -> float:
+        """Charge the planning work done since the last charge to the robot's time."""
+        return charge_planning(self.robot, self.world)
+
     def plan_to(self, q_goal: np.ndarray, ignore: Sequence[str] = ()) -> PlanResult:
-        return plan(self.world, self.q_now(), q_goal, ignore=ignore, **self.settings.plan_kwargs())
+        q0 = self.q_now()
+        result = plan(self.world, q0, q_goal, ignore=ignore, **self.settings.plan_kwargs())
+        self.charge_thinking()
+        return result
 
     def plan_to_cup(
         self,
@@ -144,7 +153,7 @@ class Mover:
         """Plan to a cup pose. ``goal_ok`` screens the IK solutions first (the pick keeps only
         those from which the straight descent is free); ``no_ik`` says none was left."""
         if goal_ok is None:
-            return plan_to_cup_pose(
+            result = plan_to_cup_pose(
                 self.world,
                 self.q_now(),
                 position,
@@ -153,6 +162,8 @@ class Mover:
                 ignore=ignore,
                 **self.settings.plan_kwargs(),
             )
+            self.charge_thinking()
+            return result
         t0 = time.perf_counter()
         q0 = self.q_now()
         goals = [g for g in solve_cup_pose(self.world, position, axis, yaw, q0) if goal_ok(g)]
@@ -163,6 +174,7 @@ class Mover:
             checks += last.checks
             if last.ok or last.reason is PlanFailure.WALL_CAP:
                 break
+        self.charge_thinking()
         return dataclasses.replace(last, planning_wall_s=time.perf_counter() - t0, checks=checks)
 
     def speed_scale(self) -> float:
@@ -215,6 +227,7 @@ class Mover:
         """Follow a trajectory with the monitors; the outcome as a :class:`Motion`. A
         controller fault is transient: the rest of the trajectory is followed from where the
         joints stopped (``FAULT_RESUMES`` times), the same checked path at the same speeds."""
+        self.charge_thinking()  # the robot stands still for what was thought before it moves
         done = 0.0
         for resumes in range(FAULT_RESUMES + 1):
             monitors: list[Monitor | None] = [monitor]
@@ -309,6 +322,9 @@ class MovingWorker(Worker):
     def settings(self) -> Settings:
         return self.mover.settings
 
+    def settle(self) -> None:
+        self.mover.charge_thinking()
+
     def look(self, keep_near_robot: bool = False) -> None:
         """Refresh the planning scene's table and voxels from the head camera (see
         :meth:`PlanningScene.update` for ``keep_near_robot``)."""
@@ -316,3 +332,4 @@ class MovingWorker(Worker):
         if not frame.dropped:
             q = self.mover.q_now()
             self.scene.update(perceive_scene(frame), q, keep_near_robot=keep_near_robot)
+            charge_perception(self.robot, Thought.SCENE)

@@ -28,6 +28,7 @@ from actions.motion import Motion, MovingWorker, touch_monitor
 from actions.neutral import backed
 from actions.outcomes import MotionOutcome, PickOutcome
 from actions.standpoint import standpoint
+from actions.thinking import charge_perception
 from actions.worker import GoalContext
 from top_app.perception.localize import THICKNESS, ObjectEstimate
 from top_app.perception.scene import perceive_scene, target_exclusion
@@ -39,6 +40,7 @@ from top_app.planning.scene import TABLE, HeldObject
 from top_app.planning.timing import time_path
 from top_app.robot.description import CUP_LINK, HAND_LINKS, HEAD_CAMERA_LINK
 from top_app.robot.interface import Robot
+from top_app.robot.thinking import Thought
 from top_app.robot.types import CameraFrame, Pose2D, Stop, StopCause
 
 DESCENT_OVERSHOOT_M = 0.015  # how far past the expected surface the descent may go
@@ -190,6 +192,7 @@ class PickWorker(MovingWorker):
         if goal.table is not None:  # the frame may show only part of it: a look aside
             self.scene.remember(goal.table)
         self.scene.update(perceive_scene(goal.frame, target=est, target_mask=goal.mask), seen_at)
+        charge_perception(self.robot, Thought.SCENE)
         self.mover.watch_exclude = [target_exclusion(est, margin=0.03)]
 
     def _approach(

@@ -184,6 +184,10 @@ class Worker(ABC, Generic[G, R]):
     def run(self, goal: G, ctx: GoalContext) -> R:
         """Do the work for ``goal``; see the module docstring for how it ends."""
 
+    def settle(self) -> None:
+        """Called as each goal ends, however it ends, before its result: a worker that
+        charges its thinking late (planning work counted as it is done) charges the rest."""
+
     def start(self, goal: G, feedback_cb: FeedbackCallback | None = None) -> GoalHandle[R]:
         """Start ``goal`` in a new thread and return its handle at once."""
         with self._lock:
@@ -217,7 +221,10 @@ class Worker(ABC, Generic[G, R]):
         handle._status = GoalStatus.ACTIVE
         ctx = GoalContext(handle, self.clock)
         try:
-            value = self.run(handle.goal, ctx)
+            try:
+                value = self.run(handle.goal, ctx)
+            finally:
+                self.settle()
             result = ActionResult(
                 GoalStatus.SUCCEEDED, value, None, None, False, started, self.clock.now()
             )
