@@ -10,16 +10,22 @@ from pathlib import Path
 from typing import Any
 
 from top_app.engine.events import MachineEvent
+from top_app.mission_run.timing import Split
 from top_app.output_files import write_json
 
 
-def transition_row(event: MachineEvent, t0: float) -> dict[str, Any]:
-    return {
+def transition_row(event: MachineEvent, t0: float, split: Split | None = None) -> dict[str, Any]:
+    """One transition; with ``split``, the robot time the state that ended took, as motion
+    and thinking."""
+    row: dict[str, Any] = {
         "sim_time_s": event.time - t0,
         "state": event.state_path,
         "outcome": event.outcome,
         "to": event.target,
     }
+    if split is not None:
+        row |= {"motion_s": split.motion_s, "thinking_s": split.thinking_s}
+    return row
 
 
 def task_entry(plan, outcome: str, run, score) -> dict[str, Any]:

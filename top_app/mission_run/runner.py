@@ -23,6 +23,13 @@ from top_app.engine.events import MachineEvent
 from top_app.mission_run.app import build_app
 from top_app.mission_run.report import task_entry, transition_row, write_report
 from top_app.mission_run.setup import TaskPlan, task_plans
+from top_app.mission_run.timing import (
+    StateTimes,
+    Stopwatch,
+    split_between,
+    thinking_by_kind,
+    thinking_rates,
+)
 from top_app.missions.loader import Mission
 from top_app.scoring import TaskScorer
 from top_app.sim.session import SimSession
@@ -50,6 +57,11 @@ class _Book:
     transitions: list[dict[str, Any]] = field(default_factory=list)
     scorers: list[TaskScorer] = field(default_factory=list)
     task_times: list[list[float]] = field(default_factory=list)
+    watch: Stopwatch | None = None
+    #: per task: the thinking (total, by kind) at its start and end, and its TOP states
+    task_marks: list[list[tuple[float, dict[str, float]]]] = field(default_factory=list)
+    task_states: list[StateTimes] = field(default_factory=list)
+    run_states: StateTimes = field(default_factory=StateTimes)
 
 
 class MissionRun:
@@ -77,19 +89,27 @@ class MissionRun:
         truth = self.session.truth if self.session else None
 
         def hook(event: MachineEvent) -> None:
+            split = book.watch.on_event(event) if book.watch is not None else None
             if event.kind != "transition":
                 return
-            book.transitions.append(transition_row(event, book.t0))
+            book.transitions.append(transition_row(event, book.t0, split))
             task, top = event.machine == TASK_PATH, event.machine == TOP_PATH
+            mark = book.watch.mark() if book.watch is not None else (0.0, {})
             if task and event.state == "PREPARE" and truth is not None:
                 plan = runnable[len(book.scorers)]
                 book.scorers.append(TaskScorer(truth, list(plan.candidates), plan.then))
                 book.task_times.append([event.time, event.time])
+                book.task_marks.append([mark, mark])
+                book.task_states.append(StateTimes())
             elif book.scorers and top:
                 book.scorers[-1].hook(event)
+                if split is not None and event.state is not None:
+                    book.task_states[-1].add(event.state, split)
+                    book.run_states.add(event.state, split)
             elif book.scorers and task and event.state in FILE_STATES:
                 book.scorers[-1].close()
                 book.task_times[-1][1] = event.time
+                book.task_marks[-1][1] = mark
             if top:
                 self.print(
                     f"  t={event.time - book.t0:6.2f}s  {event.state} --{event.outcome}--> "
@@ -118,6 +138,7 @@ class MissionRun:
             machine = build_mission_machine(ctx)
             machine.clock = self.session.robot.clock
             book.t0 = machine.clock.now()
+            book.watch = Stopwatch(self.session.robot.thinking)
             machine.add_hook(self._hook(book, runnable))
             if self.recorder is not None:
                 self.recorder.watch_machine(machine)
@@ -190,6 +211,12 @@ class MissionRun:
             if k < len(book.task_times):
                 start, end = book.task_times[k]
                 entry["sim_time_s"] = max(0.0, end - start)
+                (thought0, kinds0), (thought1, kinds1) = book.task_marks[k]
+                entry["time"] = {
+                    **split_between(start, thought0, end, thought1).as_dict(),
+                    "thinking_by_kind": thinking_by_kind(kinds0, kinds1),
+                    "by_state": book.task_states[k].as_dict(),
+                }
             if filed is None:
                 entry["failure"] = "interrupted" if error is not None else "not run"
             tasks.append(entry)
@@ -200,6 +227,7 @@ class MissionRun:
             "outcome": "succeeded" if ok and outcome == "succeeded" else "failed",
             "wall_time_s": time.perf_counter() - wall0,
             "sim_time_s": (robot.now() - book.t0) if robot is not None else 0.0,
+            "time": self._run_time(book, robot),
             "tasks": tasks,
             "transitions": book.transitions,
         }
@@ -210,3 +238,17 @@ class MissionRun:
                 "interrupted" if isinstance(error, KeyboardInterrupt) else repr(error)
             )
         return summary
+
+    @staticmethod
+    def _run_time(book: _Book, robot) -> dict[str, Any]:
+        """The whole run's robot time, motion and thinking, by state and by kind of thinking,
+        with the rates thinking was charged at."""
+        if robot is None:
+            return {"motion_s": 0.0, "thinking_s": 0.0, "total_s": 0.0, "rates": thinking_rates()}
+        log = robot.thinking
+        return {
+            **split_between(book.t0, 0.0, robot.now(), log.total_s).as_dict(),
+            "thinking_by_kind": log.snapshot(),
+            "by_state": book.run_states.as_dict(),
+            "rates": thinking_rates(),
+        }
