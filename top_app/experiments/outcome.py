@@ -96,6 +96,7 @@ def result_of(
         "estimate": task.get("estimate"),
         "close_look": (task.get("pick") or {}).get("close_look"),
         "sim_time_s": float((report or {}).get("sim_time_s", 0.0)),
+        **robot_time(report),
         "wall_time_s": wall_s,
         "planning_wall_s": float(task.get("planning_wall_s", 0.0)),
         "detection_wall_s": float(task.get("detection_wall_s", 0.0)),
@@ -103,4 +104,21 @@ def result_of(
         "tasks": task_results(report, "collision" in categories),
         "notes": t.notes,
         "mission": t.mission,
+    }
+
+
+def robot_time(report: dict[str, Any] | None) -> dict[str, Any]:
+    """The try's robot time as thinking and motion, the picks it made (every task's), and the
+    time its pick states took: what picks per hour are counted from."""
+    time = (report or {}).get("time") or {}
+    tasks = (report or {}).get("tasks") or []
+    picks = sum(1 for t in tasks if (t.get("score") or {}).get("picked") == 1)
+    pick = [((t.get("time") or {}).get("by_state") or {}).get("PICK_OBJECT") for t in tasks]
+    pick = [p for p in pick if p]
+    return {
+        "thinking_s": float(time.get("thinking_s", 0.0)),
+        "motion_s": float(time.get("motion_s", 0.0)),
+        "picks": picks,
+        "pick_state_s": sum(float(p["total_s"]) for p in pick),
+        "pick_state_thinking_s": sum(float(p["thinking_s"]) for p in pick),
     }

@@ -28,6 +28,8 @@ from top_app.experiments.series import (
 )
 from top_app.experiments.tally import CATEGORIES, Total, categories_for, no_deduction, tally
 from top_app.experiments.thesis_results import EXP1_POSITIONS, EXP5_REPEAT, THESIS
+from top_app.experiments.throughput import HEAD as THROUGHPUT_HEAD
+from top_app.experiments.throughput import throughput_rows, throughput_text
 from top_app.experiments.wild_report import wild_section
 from top_app.output_files import write_text_atomic
 from top_app.planning.planner import CHECKS_PER_S
@@ -157,17 +159,26 @@ def twins_section(groups: Sequence[Series]) -> list[str]:
     ]
 
 
+def throughput_section(groups: Sequence[Series]) -> list[str]:
+    """Mean picks per hour per experiment, beside the thesis's and Dex-Net 4.0's."""
+    if not groups:
+        return []
+    return ["## Picks per hour", "", throughput_text(), "",
+            *_table(THROUGHPUT_HEAD, throughput_rows(groups))]  # fmt: skip
+
+
 def timing_lines(results: Sequence[Result]) -> list[str]:
     if not results:
         return ["No try finished.", ""]
 
     def stat(key: str) -> str:
-        values = [float(r[key]) for r in results]
+        values = [float(r.get(key, 0.0)) for r in results]
         return f"mean {statistics.fmean(values):.2f} s, median {statistics.median(values):.2f} s"
 
     return [
         f"- wall time per try (in its worker, without start-up): {stat('wall_time_s')}",
         f"- robot (simulated) time per try: {stat('sim_time_s')}",
+        f"- of it thinking (charged from the work done): {stat('thinking_s')}",
         f"- planning time per try (wall): {stat('planning_wall_s')}",
         f"- detection time per try (wall): {stat('detection_wall_s')}",
         "",
@@ -209,6 +220,7 @@ def render(results: Sequence[Result], meta: dict[str, Any]) -> str:
         "## Summary",
         "",
         *summary_table(groups),
+        *throughput_section(groups),
         *twins_section(groups),
         *wild_section(results),
     ]
