@@ -56,3 +56,33 @@ def test_thinking_time_is_the_same_for_the_same_seed(demo_run, mission_report):
     assert [t["thinking_s"] for t in second["transitions"]] == [
         t["thinking_s"] for t in first["transitions"]
     ]
+
+
+def test_the_bench_lower_bound_includes_the_least_thinking_a_run_needs():
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from top_app.bench.mission import LEAST_PERCEPTION, _Observer, lower_bound, markdown
+    from top_app.robot.description import CONTROLLED, NEUTRAL
+
+    start = np.array([NEUTRAL.get(j, 0.0) for j in CONTROLLED])
+    pre, above = start.copy(), start.copy()
+    pre[0] += 0.4  # the pre-grasp 40 cm ahead; the box 1 m to the side
+    above[1] += 1.0
+    obs = _Observer()
+    obs.start, obs.velocity = start, np.full(len(CONTROLLED), 0.2)
+    obs.pick, obs.lay_down = SimpleNamespace(path=[start, pre]), SimpleNamespace(path=[pre, above])
+    motion, thinking = lower_bound(obs, 0.1)
+    least = sum(LATENCY_S[k] for k in LEAST_PERCEPTION)
+    assert motion > 0 and thinking > least  # the checks of the straight lines come on top
+    far = above.copy()
+    far[1] += 1.0
+    obs.lay_down = SimpleNamespace(path=[pre, far])
+    assert lower_bound(obs, 0.1)[1] > thinking  # a longer line takes more checks to clear
+    m = {"mission": "demo", "outcome": "succeeded", "meets_targets": True, "wall_s": 10.0,
+         "robot_s": 43.5, "robot_thinking_s": 3.4, "lower_bound_s": 20.0,
+         "lower_bound_thinking_s": 0.1, "robot_over_lower_bound": 2.2,
+         "targets": {"wall_s": 15.0, "robot_s": 45.0}}  # fmt: skip
+    text = "\n".join(markdown(m))
+    assert "thinking included" in text and "| of it thinking (s) | 3.4 |" in text
