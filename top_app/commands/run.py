@@ -106,7 +106,8 @@ def _run_once(mission, args: argparse.Namespace, report: Path, record: Path) -> 
             print(f"task {i + 1} {task['task']}: {task['outcome']}  {score}{why}")
         print(
             f"mission {result['mission']}: {result['outcome']} in {result['wall_time_s']:.1f} s "
-            f"wall, {result['sim_time_s']:.1f} s robot time"
+            f"wall, {result['sim_time_s']:.1f} s robot time "
+            f"({result.get('time', {}).get('thinking_s', 0.0):.1f} s of it thinking)"
         )
         print(f"report: {report}")
         if recorder is not None:

@@ -99,8 +99,9 @@ def throughput_rows(groups: Sequence[Series]) -> list[list[str]]:
     """One row per experiment and series, then the thesis's and Dex-Net 4.0's figures."""
     thesis_rate = per_hour(1, THESIS_PICK_S)
     rows = [throughput_row(g) for g in groups]
+    share = f"~{100 * THESIS_PLANNING_S / THESIS_PICK_S:.0f} %"
     rows.append(
-        ["**thesis**", "its picks", "-", "-", "-", f"~{THESIS_PLANNING_S / THESIS_PICK_S:.0%}",
+        ["**thesis**", "its picks", "-", "-", "-", share,
          f"{THESIS_PICK_S:.0f} ({THESIS_PLANNING_S:.0f})", _fmt(thesis_rate), "-"]
     )  # fmt: skip
     rows.append(["**Dex-Net 4.0**", "bin picking", "-", "-", "-", "-", "-", "-",
