@@ -29,13 +29,14 @@ import pybullet as p
 from scipy.spatial.transform import Rotation
 
 from top_app.robot.description import CUP_LINK
+from top_app.robot.seal_loads import CUP_RIM_RADIUS_M, seal_loads
 from top_app.sim.robot_body import RAY_MASK_WORLD, RobotBody
 
 
 @dataclass(frozen=True)
 class SuctionParams:
     max_force_n: float = 3.0  # the thesis's figure for the HSR's suction pad
-    cup_radius_m: float = 0.009
+    cup_radius_m: float = CUP_RIM_RADIUS_M
     rim_samples: int = 16
     angle_tolerance_deg: float = 20.0
     seal_gap_m: float = 0.002
@@ -221,18 +222,15 @@ class SuctionCup:
         # card gives +0.049 N along the cup's axis, down; on the object they are the opposite)
         applied = p.getConstraintState(att.constraint, physicsClientId=self.client)
         force, torque = -np.array(applied[:3]), -np.array(applied[3:6])
-        axis = rot.as_matrix()[:, 2]
-        lever = rot.apply(att.com_in_cup)
-        moment = torque + np.cross(lever, force)  # about the cup centre
-        moment_perp = moment - (moment @ axis) * axis
-        along = float(force @ axis)  # > 0: the cup pushes the object (compression, no pull)
-        peel = float(np.linalg.norm(moment_perp)) / self.params.cup_radius_m
-        if along > 0 and self._on_support(att.body):
+        loads = seal_loads(force, torque, rot.apply(att.com_in_cup), rot.as_matrix()[:, 2],
+                           self.params.cup_radius_m)  # fmt: skip
+        peel = loads.peel
+        if loads.along > 0 and self._on_support(att.body):
             peel = 0.0  # pressed onto a support (the table), the object cannot turn into it
         # the seal opens under a pull-off and a peel at the rim, against the vacuum's force;
         # it slides under a shear, against the lip's friction (a suction gripper's two loads)
-        att.pull = max(0.0, -along) + peel
-        att.shear = float(np.linalg.norm(force - along * axis))
+        att.pull = max(0.0, -loads.along) + peel
+        att.shear = loads.shear
         # the rubber cup and the air in it smooth the load: a one-step spike of the solver's
         # constraint force (4 ms) does not open a seal, a sustained pull does
         smooth = 1.0 - math.exp(-dt / self.params.seal_response_s)

@@ -1,0 +1,61 @@
+"""The suction seal's two loads, as a suction gripper is sized: one formula for the simulated
+cup's physics and for the robot choosing how to carry what it holds.
+
+A cup holds against its vacuum force H. What it supplies to the held object (a force and a
+torque at the object's centre of mass) loads the seal twice: a pull along the cup's axis plus
+a peel (the moment about the cup's centre, perpendicular to the axis, levering the rim open
+through the rim radius) against H; and a shear along the lip against its friction times H.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: the cup's rim radius (the URDF's ``hand_suction_link`` cylinder)
+CUP_RIM_RADIUS_M = 0.009
+#: the lip's friction a gripper is sized with, for a margin (rubber on a dry face holds more)
+SIZING_FRICTION = 0.5
+GRAVITY = np.array([0.0, 0.0, -9.81])
+
+
+@dataclass(frozen=True)
+class SealLoads:
+    along: float  # the force along the cup's axis (N); > 0: the cup pushes (no pull-off)
+    peel: float  # the moment perpendicular to the axis through the rim radius (N)
+    shear: float  # along the lip (N), against its friction times the holding force
+
+    @property
+    def pull(self) -> float:
+        """Pull-off plus peel (N), against the vacuum's holding force."""
+        return max(0.0, -self.along) + self.peel
+
+    def ratio(self, holding_n: float, friction: float = SIZING_FRICTION) -> float:
+        """The larger share of its limit either load takes (1: the seal is at its limit)."""
+        hold = max(holding_n, 1e-9)
+        return max(self.pull / hold, self.shear / (friction * hold))
+
+
+def seal_loads(
+    force: np.ndarray,
+    torque: np.ndarray,
+    lever: np.ndarray,
+    axis: np.ndarray,
+    rim_radius_m: float = CUP_RIM_RADIUS_M,
+) -> SealLoads:
+    """The loads of the cup supplying ``force`` and ``torque`` to the object at ``lever`` (the
+    object's centre of mass from the cup's centre), ``axis`` out of the cup; all in one frame.
+    A push along the axis (compression) is no pull."""
+    force, axis = np.asarray(force, float), np.asarray(axis, float)
+    moment = np.asarray(torque, float) + np.cross(np.asarray(lever, float), force)
+    moment_perp = moment - (moment @ axis) * axis
+    along = float(force @ axis)  # > 0: the cup pushes the object
+    peel = float(np.linalg.norm(moment_perp)) / rim_radius_m
+    return SealLoads(along, peel, float(np.linalg.norm(force - along * axis)))
+
+
+def static_loads(mass_kg: float, lever: np.ndarray, axis: np.ndarray) -> SealLoads:
+    """The loads of an object of ``mass_kg`` hanging still on the cup (map frame): the cup
+    carries its weight, and no torque beyond the weight's lever."""
+    return seal_loads(-mass_kg * GRAVITY, np.zeros(3), lever, axis)
