@@ -1,13 +1,18 @@
-"""The neutral worker: fold the arm to its carrying pose (gazing is :mod:`actions.gaze`,
-driving :mod:`actions.drive`).
+"""The neutral worker: fold the arm, to neutral empty-handed and to the transport pose while
+the cup holds something (gazing is :mod:`actions.gaze`, driving :mod:`actions.drive`).
 
-Go_To_Neutral is the thesis's recovery after a collision stop: the arm folds back to its
-carrying pose from wherever it stopped, planned in the scene (with the held object, if any), so
-it does not sweep through what it just touched.
+Go_To_Neutral folds after a pick, before a drive, and is the thesis's recovery after a
+collision stop: the arm folds from wherever it stopped, planned in the scene (with the held
+object, if any), so it does not sweep through what it just touched. Carrying, it folds to the
+transport pose (:mod:`top_app.planning.carry`: the cup's face down, tilted for a load held off
+its centre), which keeps the seal's loads within its limits where neutral's upright face peels
+a box off; whether it carries is the pressure sensor's word and the planning scene's held
+object.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -16,10 +21,11 @@ import numpy as np
 from actions.motion import Motion, MovingWorker
 from actions.outcomes import MotionOutcome, MoveOutcome, passed_on
 from actions.worker import GoalContext
-from top_app.planning.cartesian import back_off
-from top_app.planning.planner import PlanFailure, PlanResult
+from top_app.planning.carry import transport_configuration
+from top_app.planning.cartesian import back_off, lift
+from top_app.planning.planner import PlanFailure, PlanResult, motion_free
 from top_app.planning.timing import time_path
-from top_app.robot.description import BASE_LINK, CONTROLLED, NEUTRAL_ARM
+from top_app.robot.description import BASE_LINK, CONTROLLED, CUP_LINK, NEUTRAL_ARM
 
 UNSTICK_M = 0.03  # after a collision stop, back the cup off this far before planning
 CLEAR_TRIES, CLEAR_WAIT_S = 5, 1.0  # folding waits this often, this long, for a clear path
@@ -27,6 +33,7 @@ FOLD_LOOK_AHEAD_M, FOLD_LOOK_Z_M = 0.5, 0.5  # where the head looks before foldi
 BACK_AWAY_M = (0.1, 0.2, 0.3)  # the base backs off this far when the folded arm would collide
 FOLDED_TOLERANCE = 0.02  # rad or m: an arm this close to neutral counts as folded
 UNSTICK_BASE_M = 0.05  # a base found inside a table's padding backs off this far, unchecked
+RISE_M, RISE_SPEED = 0.10, 0.08  # carrying, the cup first rises this far, this fast (m/s)
 
 
 @dataclass(frozen=True)
@@ -81,7 +88,7 @@ class NeutralWorker(MovingWorker):
         where the arm stopped, or walking into it), wait a moment and look again,
         ``CLEAR_TRIES`` times at most. An arm already folded has nothing to do."""
         q = self.mover.q_now()
-        if np.abs(neutral_configuration(q) - q).max() < FOLDED_TOLERANCE:
+        if np.abs(self._folded(q) - q).max() < FOLDED_TOLERANCE:
             return MoveResult(MoveOutcome.SUCCEEDED, "already folded")
         for attempt in range(CLEAR_TRIES):
             if goal.refresh_scene or attempt > 0:
@@ -95,6 +102,15 @@ class NeutralWorker(MovingWorker):
             self.robot.wait(CLEAR_WAIT_S, cancel=ctx.cancel_event)
             ctx.check_cancel()
         return move_ended(ctx, motion)
+
+    def _carrying(self) -> bool:
+        return self.scene.held is not None and self.robot.suction().sucked
+
+    def _folded(self, q: np.ndarray) -> np.ndarray:
+        """``q`` folded: the transport pose for what the cup holds, else neutral."""
+        if self._carrying():
+            return transport_configuration(self.mover.world, q, self.scene.held)
+        return neutral_configuration(q)
 
     def _look_at_the_fold(self, ctx: GoalContext) -> None:
         """Look where the folding arm will sweep, just in front of the base: after a reach
@@ -110,9 +126,46 @@ class NeutralWorker(MovingWorker):
 
     def _fold(self, ctx: GoalContext) -> Motion:
         mover = self.mover
+        self._rise(ctx)
         planned = self._plan_fold(ctx)
         ctx.feedback({"phase": "move", "planned": planned.ok, "reason": planned.reason})
         return mover.execute(planned, cancel=ctx.cancel_event)
+
+    def _rise(self, ctx: GoalContext) -> None:
+        """Carrying out of a reach (a pick's lift, a stop over the box), raise the cup
+        ``RISE_M`` straight up first, as far as the arm lift and the scene allow: the fold to
+        the transport pose lowers the hand, and the object would sweep low over what stands
+        beside it on the table (a spam can a box brushed at 2.5 N of shear tore it off)."""
+        mover = self.mover
+        q = mover.q_now()
+        if not self._carrying():
+            return
+        if self.robot.link_pose(CUP_LINK).position[2] <= self._cup_height(self._folded(q)):
+            return  # nothing to rise over: the cup is no higher than it will be carried
+        up = lift(mover.world, q, RISE_M, speed=RISE_SPEED)
+        if up.trajectory is not None:
+            ctx.feedback({"phase": "rise", "fraction": round(up.fraction, 2)})
+            mover.straight(up, contact=True, cancel=ctx.cancel_event)
+
+    def _cup_height(self, q: np.ndarray) -> float:
+        world = self.mover.world
+        world.set_configuration(q)
+        return float(world.link_pose(CUP_LINK)[0][2])
+
+    def _straight_carry(self, q: np.ndarray) -> PlanResult | None:
+        """A fold to the transport pose by straight joint-space moves, where the scene has
+        room for one: in place, with the base backing away at the same time, or backing away
+        first. Its ends both face the cup down, so the hand keeps its face down all the way
+        (a planned path wanders: one swung a held box 45 cm sideways, tilted, into a can)."""
+        world = self.mover.world
+        for back in (0.0, *BACK_AWAY_M):
+            base = backed(q, back)
+            goal = self._folded(base)
+            ways = [[q, goal]] if back == 0.0 else [[q, goal], [q, base, goal]]
+            for way in ways:
+                if all(motion_free(world, a, b) for a, b in itertools.pairwise(way)):
+                    return PlanResult(True, way, planner="straight")
+        return None
 
     def _plan_fold(self, ctx: GoalContext) -> PlanResult:
         """The arm folded where the base stands, else with the base backed away from what the
@@ -120,31 +173,33 @@ class NeutralWorker(MovingWorker):
         table seen better since) is left the way it came, without the padding."""
         mover = self.mover
         q = mover.q_now()
-        planned = mover.plan_to(neutral_configuration(q))
+        if self._carrying():
+            way = self._straight_carry(q)
+            if way is not None:
+                return way
+        planned = mover.plan_to(self._folded(q))
         if not planned.ok and planned.reason is PlanFailure.START_IN_COLLISION:
             # stopped against something: back the cup straight off first, unchecked but short
             ctx.feedback({"phase": "unstick", "touching": list(planned.details)})
             unstick = back_off(mover.world, q, UNSTICK_M, check_collisions=False)
             mover.straight(unstick, cancel=ctx.cancel_event)
             q = mover.q_now()
-            planned = mover.plan_to(neutral_configuration(q))
+            planned = mover.plan_to(self._folded(q))
             if not planned.ok and any(c.part == BASE_LINK for c in planned.contacts):
                 # the base stands against a part of the table seen only now: back it away
                 ctx.feedback({"phase": "unstick_base", "touching": list(planned.details)})
                 mover.follow(self._drive([q, backed(q, UNSTICK_BASE_M)]), cancel=ctx.cancel_event)
                 q = mover.q_now()
-                planned = mover.plan_to(neutral_configuration(q))
+                planned = mover.plan_to(self._folded(q))
             if not planned.ok and planned.reason is PlanFailure.START_IN_COLLISION:
                 with mover.world.padding_as(0.0):
-                    planned = mover.plan_to(neutral_configuration(q))
+                    planned = mover.plan_to(self._folded(q))
             if not planned.ok and planned.reason is PlanFailure.START_IN_COLLISION:
-                planned = mover.plan_to(
-                    neutral_configuration(q), ignore=self.scene.world.obstacles()
-                )
+                planned = mover.plan_to(self._folded(q), ignore=self.scene.world.obstacles())
         for back in BACK_AWAY_M:
             if planned.ok or planned.reason is not PlanFailure.GOAL_IN_COLLISION:
                 break
-            planned = mover.plan_to(neutral_configuration(backed(q, back)))
+            planned = mover.plan_to(self._folded(backed(q, back)))
         return planned
 
     def _drive(self, path: list[np.ndarray]):

@@ -8,6 +8,7 @@ geometry) are read from it where they are needed, not restated here.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from types import MappingProxyType
 
@@ -57,10 +58,19 @@ NEVER_TOUCHING: frozenset[frozenset[str]] = frozenset(
 )
 
 # -- poses ---------------------------------------------------------------------------------------
-#: the carrying pose of the arm (the HSR's "neutral": arm down, hand pointing down, folded)
+#: the empty-handed pose of the arm (the HSR's "neutral": arm up, the hand folded across the
+#: body beside it, the cup's face turned sideways)
 NEUTRAL_ARM = MappingProxyType(
     {ARM_LIFT: 0.0, ARM_FLEX: 0.0, ARM_ROLL: -1.57, WRIST_FLEX: -1.57, WRIST_ROLL: 0.0}
 )
 NEUTRAL_HEAD = MappingProxyType({HEAD_PAN: 0.0, HEAD_TILT: 0.0})
+#: the carrying (transport) pose before the wrist is turned for what the cup holds
+#: (:mod:`top_app.planning.carry`): the arm leaning forward and down as far as it goes, the hand
+#: pointing down beside the base's front, the cup's face down and 0.3 m over the floor. A cup
+#: whose face stands upright (neutral) peels the load's weight off through its thickness; one
+#: facing down only pulls, and the fold out of a pick keeps the face down all the way
+TRANSPORT_ARM = MappingProxyType(
+    {ARM_LIFT: 0.45, ARM_FLEX: -2.6, ARM_ROLL: 0.0, WRIST_FLEX: 2.6 - math.pi, WRIST_ROLL: 0.0}
+)
 #: the whole robot at neutral (arm folded, head level), as it starts
 NEUTRAL = MappingProxyType({**NEUTRAL_ARM, **NEUTRAL_HEAD})

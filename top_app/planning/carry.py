@@ -1,0 +1,108 @@
+"""The transport pose: how the arm carries what the cup holds, chosen against the seal's loads.
+
+Folded to neutral, the cup's face stands upright and a held box's weight peels the seal open
+through the box's thickness (a 97 g box: 1.4 N of the 3 N the vacuum holds), and the fold
+there turns the face by a quarter turn on the way. In the transport pose
+(:data:`~top_app.robot.description.TRANSPORT_ARM`) the hand points down beside the base's
+front, so a centred load only pulls (its weight, 0.95 N) and the fold out of a pick keeps the
+face down. A load held off its centre would lever the rim open even so (2 cm off the axis:
+2.1 N of peel), so the wrist tilts the cup until the load's centre hangs about under it and
+turns it so the tilt is that way: of a grid of wrist flex and roll angles, the one whose still
+load takes the smallest share of the seal's limits (:mod:`top_app.robot.seal_loads`, with the
+lip's sizing friction), then the most compact, then the nearest to the wrist's roll now. The
+load's centre is where the planner holds the object (:class:`HeldObject`): the robot's own
+estimate, from its grasp and the object's localisation.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from top_app.planning.collision import CollisionWorld
+from top_app.planning.scene import HeldObject
+from top_app.robot.description import (
+    CONTROLLED,
+    CUP_LINK,
+    TRANSPORT_ARM,
+    WRIST_FLEX,
+    WRIST_ROLL,
+)
+from top_app.robot.seal_loads import SIZING_FRICTION, static_loads
+
+#: how far the wrist may tilt the cup off straight down, and the grid it is searched on
+MAX_TILT_RAD = math.radians(60.0)
+TILT_STEP_RAD = math.radians(5.0)
+ROLL_STEP_RAD = math.radians(10.0)
+#: loads per unit weight this close count as equal (then the compact pose wins)
+LOAD_TIE = 0.02
+_FLEX, _ROLL = CONTROLLED.index(WRIST_FLEX), CONTROLLED.index(WRIST_ROLL)
+
+
+def transport_arm(q: np.ndarray) -> np.ndarray:
+    """``q`` with the arm at :data:`TRANSPORT_ARM` (base and head unchanged)."""
+    out = np.asarray(q, dtype=float).copy()
+    for name, value in TRANSPORT_ARM.items():
+        out[CONTROLLED.index(name)] = value
+    return out
+
+
+def load_share(world: CollisionWorld, q: np.ndarray, held: HeldObject) -> float:
+    """The larger share of its limit (pull-off and peel against the holding force, shear
+    against the lip's sizing friction times it) that ``held``'s still weight takes at ``q``,
+    per newton of holding force per newton of weight: 1.0 is a centred load under a cup facing
+    straight down."""
+    world.set_configuration(q)
+    _, quat = world.link_pose(CUP_LINK)
+    rot = Rotation.from_quat(quat)
+    centre, _ = held.pose_in_cup()
+    loads = static_loads(1.0 / 9.81, rot.apply(np.array(centre, float)), rot.as_matrix()[:, 2])
+    return loads.ratio(1.0, SIZING_FRICTION)
+
+
+def _reach(world: CollisionWorld, q: np.ndarray, held: HeldObject) -> float:
+    """How far from the base's centre (horizontally) the held object's farthest corner is."""
+    world.set_configuration(q)
+    pos, quat = world.link_pose(CUP_LINK)
+    centre, turn = held.pose_in_cup()
+    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+    local = np.array(centre) + Rotation.from_quat(turn).apply(signs * held.half_extents())
+    corners = pos + Rotation.from_quat(quat).apply(local)
+    return float(np.max(np.linalg.norm(corners[:, :2] - np.asarray(q[:2], float), axis=1)))
+
+
+def transport_configuration(
+    world: CollisionWorld, q: np.ndarray, held: HeldObject | None
+) -> np.ndarray:
+    """Where to carry ``held`` from ``q``: the base where it is, the head unchanged, the arm
+    at the transport pose with the wrist turned for the load (see the module's docstring).
+    Empty-handed, the plain transport pose. Only poses free of the robot itself and the floor
+    count; what else is in the way is the fold's to plan round."""
+    base = transport_arm(q)
+    if held is None:
+        return base
+    limits = world.limits
+    lo_r, hi_r = limits.lower[_ROLL], limits.upper[_ROLL]
+    tilts = np.arange(-MAX_TILT_RAD, MAX_TILT_RAD + 1e-9, TILT_STEP_RAD)
+    rolls = np.arange(lo_r, hi_r + 1e-9, ROLL_STEP_RAD)
+    roll_now = float(q[_ROLL])
+    ranked = []
+    for tilt in tilts:
+        flex = base[_FLEX] + tilt
+        if not limits.lower[_FLEX] <= flex <= limits.upper[_FLEX]:
+            continue
+        for roll in rolls:
+            c = base.copy()
+            c[_FLEX], c[_ROLL] = flex, roll
+            share = load_share(world, c, held)
+            key = (round(share / LOAD_TIE), round(_reach(world, c, held), 3),
+                   abs(roll - roll_now), abs(tilt))  # fmt: skip
+            ranked.append((key, c))
+    ranked.sort(key=lambda kc: kc[0])
+    others = [o for o in world.obstacles() if o != "floor"]
+    for _, c in ranked:
+        if not world.collisions(c, ignore=others):
+            return c
+    return base
