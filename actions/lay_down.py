@@ -218,9 +218,7 @@ class LayDownWorker(MovingWorker):
             motion = self.mover.straight(
                 path, monitor=combine(released, pressing), cancel=ctx.cancel_event
             )
-            result.steps.append(
-                "drag_pressed" if motion.stopped_for(StopCause.TOUCHED) else "drag"
-            )
+            result.steps.append("drag_pressed" if motion.stopped_for(StopCause.TOUCHED) else "drag")
             self._note_fault(result, motion)
             if travelled:
                 result.released_after_m = travelled[0]
