@@ -212,7 +212,7 @@ def test_a_person_who_grabs_the_box_before_the_arm_is_out_gets_it(scene):
 
 def test_a_person_walking_into_the_planned_path_stops_the_arm_within_0_2_s(scene):
     crossing = {
-        "at_s": 0.2,
+        "at_s": 1.2,  # into the arm's way as it reaches for the card (it starts at 1.0 s)
         "type": "person_crossing",
         "from": [0.45, -1.6],
         "to": [0.45, 1.6],

@@ -3,7 +3,7 @@
 Perception's thinking is charged to the robot's time at these constants, never at the wall
 clock of the call, so the same seed gives the same robot time on any machine, busy or idle
 (:mod:`top_app.robot.thinking`). How they were measured, once, on the 2-core AMD EPYC this
-project runs on (2026-12-22, under a load average of 4 to 9 from other work):
+project runs on (2026-12-21, under a load average of 4 to 9 from other work):
 
 * the detector: TinyTOP's latency per 640x480 frame with 2 CPU threads, 36.03 ms, from
   ``top eval-detector`` over 60 held-out images on an idle machine (``models/detector/
