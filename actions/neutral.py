@@ -1,13 +1,14 @@
-"""The neutral worker: fold the arm, to neutral empty-handed and to the transport pose while
-the cup holds something (gazing is :mod:`actions.gaze`, driving :mod:`actions.drive`).
+"""The neutral worker: fold the arm, to neutral empty-handed or with a light load, and to the
+transport pose while the cup holds what neutral would peel off (gazing is :mod:`actions.gaze`,
+driving :mod:`actions.drive`).
 
 Go_To_Neutral folds after a pick, before a drive, and is the thesis's recovery after a
 collision stop: the arm folds from wherever it stopped, planned in the scene (with the held
-object, if any), so it does not sweep through what it just touched. Carrying, it folds to the
-transport pose (:mod:`top_app.planning.carry`: the cup's face down, tilted for a load held off
-its centre), which keeps the seal's loads within its limits where neutral's upright face peels
-a box off; whether it carries is the pressure sensor's word and the planning scene's held
-object.
+object, if any), so it does not sweep through what it just touched. Carrying a load that
+neutral's upright face would lever too hard (the gelatin box; a card or a coin it carries at
+neutral, compact among tables and clutter), it folds to the transport pose
+(:mod:`top_app.planning.carry`: the cup's face down, tilted for a load held off its centre);
+whether it carries is the pressure sensor's word and the planning scene's held object.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ import numpy as np
 from actions.motion import Motion, MovingWorker
 from actions.outcomes import MotionOutcome, MoveOutcome, passed_on
 from actions.worker import GoalContext
-from top_app.planning.carry import transport_configuration
+from top_app.planning.carry import carried_in_neutral, transport_configuration
 from top_app.planning.cartesian import back_off, lift
 from top_app.planning.planner import PlanFailure, PlanResult, motion_free
 from top_app.planning.timing import time_path
@@ -104,10 +105,16 @@ class NeutralWorker(MovingWorker):
         return move_ended(ctx, motion)
 
     def _carrying(self) -> bool:
-        return self.scene.held is not None and self.robot.suction().sucked
+        """Whether the cup holds something neutral's upright face would load too much (a
+        card or a coin it carries at neutral; see :func:`carried_in_neutral`)."""
+        held = self.scene.held
+        if held is None or not self.robot.suction().sucked:
+            return False
+        q = neutral_configuration(self.mover.q_now())
+        return not carried_in_neutral(self.mover.world, q, held)
 
     def _folded(self, q: np.ndarray) -> np.ndarray:
-        """``q`` folded: the transport pose for what the cup holds, else neutral."""
+        """``q`` folded: the transport pose for a load neutral would peel off, else neutral."""
         if self._carrying():
             return transport_configuration(self.mover.world, q, self.scene.held)
         return neutral_configuration(q)

@@ -30,7 +30,7 @@ from actions.outcomes import MotionOutcome, PickOutcome
 from actions.standpoint import standpoint
 from actions.thinking import charge_perception
 from actions.worker import GoalContext
-from top_app.perception.localize import THICKNESS, ObjectEstimate
+from top_app.perception.localize import MASS_KG, THICKNESS, ObjectEstimate
 from top_app.perception.scene import perceive_scene, target_exclusion
 from top_app.perception.table_plane import TablePlane
 from top_app.planning.cartesian import back_off, descend
@@ -116,14 +116,16 @@ def held_object(estimate: ObjectEstimate, grasp: Grasp | None = None) -> HeldObj
     holds it."""
     length, width = estimate.extent
     thickness = THICKNESS.get(estimate.label, 0.01)
+    mass = MASS_KG.get(estimate.label, 0.0)
     if grasp is None:
-        return HeldObject(float(length), float(width), thickness)
+        return HeldObject(float(length), float(width), thickness, mass_kg=mass)
     cup = target_rotation(grasp.axis, grasp.yaw)  # columns: the cup frame's axes, map frame
     centre = np.asarray(estimate.position, float) - grasp.point
     ox, oy = float(cup[:, 0] @ centre), float(cup[:, 1] @ centre)
     long_side = np.array([math.cos(estimate.yaw), math.sin(estimate.yaw), 0.0])
     vx, vy = float(cup[:, 0] @ long_side), float(cup[:, 1] @ long_side)
-    return HeldObject(float(length), float(width), thickness, (ox, oy), math.atan2(-vx, vy))
+    turn = math.atan2(-vx, vy)
+    return HeldObject(float(length), float(width), thickness, (ox, oy), turn, mass)
 
 
 def seen_edge_on(estimate: ObjectEstimate, frame: CameraFrame) -> bool:

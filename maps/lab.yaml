@@ -6,7 +6,7 @@ waypoints:
   start: {x: 0.0, y: 0.0, yaw_deg: 0, gaze: [1.0, 0.0, 0.3]}
   view_desk: {x: 0.0, y: 0.0, yaw_deg: 0, gaze: [1.0, 0.0, 0.3]}
   view_desk_left: {x: 0.2, y: 0.7, yaw_deg: -60, gaze: [0.8, 0.0, 0.72]}
-  drop: {x: 0.0, y: 0.75, yaw_deg: 90, gaze: [0.85, 0.0, 0.2]}
+  drop: {x: 0.0, y: 0.9, yaw_deg: 90, gaze: [0.7, 0.0, 0.2]}
   handover: {x: -0.6, y: 0.0, yaw_deg: 180, gaze: [1.0, 0.0, 1.0]}
 start: start
 viewpoints: [view_desk, view_desk_left]

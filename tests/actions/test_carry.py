@@ -20,7 +20,7 @@ from robot_scenes import WAYPOINTS
 from actions.drive import BaseGoal
 from actions.neutral import NeutralGoal
 from actions.pick import PickGoal
-from top_app.perception.localize import THICKNESS
+from top_app.perception.localize import MASS_KG, THICKNESS
 from top_app.perception.pointcloud import depth_to_points
 from top_app.planning.scene import HeldObject, inside_boxes
 from top_app.robot.description import CUP_LINK
@@ -38,7 +38,8 @@ def held_where_the_cup_is(s, estimate) -> HeldObject:
     vx, vy = float(axes[:, 0] @ long_side), float(axes[:, 1] @ long_side)
     length, width = estimate.extent
     offset = (float(axes[:, 0] @ centre), float(axes[:, 1] @ centre))
-    return HeldObject(length, width, THICKNESS["box"], offset, math.atan2(-vx, vy))
+    turn = math.atan2(-vx, vy)
+    return HeldObject(length, width, THICKNESS["box"], offset, turn, MASS_KG["box"])
 
 
 def pick_box(s, off_centre_m: float):

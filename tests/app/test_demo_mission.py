@@ -55,11 +55,11 @@ def test_the_demo_mission_lays_the_card_into_the_box(demo_run):
     for state in ("FIND_OBJECT", "PICK_OBJECT", "CHECK_PICK", "MOVE_TO_DROP_POINT", "LAY_DOWN"):
         assert state in states
     assert all(t["sim_time_s"] >= 0 for t in report["transitions"])
-    # issue 6's target, 45 s at the HSR's speed limits, is on the motion; the robot time now
-    # also holds the thinking (issue 17), whose own target is the bench's lower bound's
+    # issue 6's robot-time target, now with the thinking on the clock (issue 17)
     time = report["time"]
-    assert time["motion_s"] <= 45.0, time
+    assert report["sim_time_s"] <= 45.0, time
     assert report["sim_time_s"] == pytest.approx(time["motion_s"] + time["thinking_s"], abs=1e-3)
+    assert time["thinking_s"] > 0.0
     assert (out / "machine.mmd").read_text().startswith("stateDiagram")
 
 

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from top_app.planning.carry import transport_configuration
+from top_app.planning.carry import carried_in_neutral, transport_configuration
 from top_app.planning.collision import CollisionWorld
 from top_app.planning.scene import HeldObject
 from top_app.robot.description import CONTROLLED, CUP_LINK, NEUTRAL_ARM
@@ -120,3 +120,22 @@ def test_neutral_s_upright_face_loads_the_seal_more_than_the_transport_pose(worl
     assert upright.peel > 1.3 and down.peel < 1e-6  # the box's weight through 15 mm, or none
     assert upright.ratio(3.0, 0.8) > down.ratio(3.0, 0.8)
     world.detach()
+
+
+def test_light_loads_are_carried_at_neutral_the_box_in_the_transport_pose(world):
+    """The robot's own object models decide: a card or a coin loads neutral's upright seal by
+    a few per cent of its limits and is carried compactly there; the box is not."""
+    from top_app.perception.localize import MASS_KG
+
+    q0 = np.zeros(len(CONTROLLED))
+    neutral = q0.copy()
+    for joint, value in NEUTRAL_ARM.items():
+        neutral[CONTROLLED.index(joint)] = value
+    for name, at_neutral in (("card", True), ("coin", True), ("box", False)):
+        length, width, thickness = CATALOG[name].size_m
+        obj = HeldObject(length, width, thickness, mass_kg=MASS_KG[name])
+        assert MASS_KG[name] == CATALOG[name].mass_kg  # the robot's model is the object's
+        assert carried_in_neutral(world, neutral, obj) is at_neutral, name
+    # a card held at its corner still hangs light enough
+    card = HeldObject(0.086, 0.054, 0.0008, (0.02, 0.015), mass_kg=MASS_KG["card"])
+    assert carried_in_neutral(world, neutral, card)

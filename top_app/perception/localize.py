@@ -22,6 +22,8 @@ from top_app.robot.types import CameraFrame
 
 #: nominal thickness (m) of each detector class: object knowledge, like a CAD model
 THICKNESS = {"card": 0.0008, "box": 0.028, "coin": 0.0023}
+#: their masses (kg), as the robot's object models know them: what the seal must carry
+MASS_KG = {"card": 0.005, "box": 0.097, "coin": 0.0075}
 #: the round ones among them, by diameter: what the hand camera's disc locator looks for
 DIAMETER = {"coin": 0.0232}
 #: the rectangular top faces (long, short side): what its rectangle locator looks for

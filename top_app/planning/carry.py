@@ -30,7 +30,7 @@ from top_app.robot.description import (
     WRIST_FLEX,
     WRIST_ROLL,
 )
-from top_app.robot.seal_loads import SIZING_FRICTION, static_loads
+from top_app.robot.seal_loads import CUP_HOLD_N, GRAVITY, SIZING_FRICTION, static_loads
 
 #: how far the wrist may tilt the cup off straight down, and the grid it is searched on
 MAX_TILT_RAD = math.radians(60.0)
@@ -38,6 +38,11 @@ TILT_STEP_RAD = math.radians(5.0)
 ROLL_STEP_RAD = math.radians(10.0)
 #: loads per unit weight this close count as equal (then the compact pose wins)
 LOAD_TIE = 0.02
+#: a load that takes at most this share of the seal's limits, hanging still in neutral, is
+#: carried there (compact, proven round tables and clutter): a card (5 g) or a coin takes
+#: 2-3 %; the gelatin box (97 g), levered through its 28 mm, about 47 %, and the fold's swings
+#: add to that (it fell off in exp4), so it goes to the transport pose
+NEUTRAL_SHARE_MAX = 0.2
 _FLEX, _ROLL = CONTROLLED.index(WRIST_FLEX), CONTROLLED.index(WRIST_ROLL)
 
 
@@ -60,6 +65,13 @@ def load_share(world: CollisionWorld, q: np.ndarray, held: HeldObject) -> float:
     centre, _ = held.pose_in_cup()
     loads = static_loads(1.0 / 9.81, rot.apply(np.array(centre, float)), rot.as_matrix()[:, 2])
     return loads.ratio(1.0, SIZING_FRICTION)
+
+
+def carried_in_neutral(world: CollisionWorld, q_neutral: np.ndarray, held: HeldObject) -> bool:
+    """Whether ``held`` may be carried with the arm at neutral (``q_neutral``): its still
+    weight takes at most ``NEUTRAL_SHARE_MAX`` of the seal's limits there."""
+    weight = held.mass_kg * float(np.linalg.norm(GRAVITY))
+    return weight * load_share(world, q_neutral, held) / CUP_HOLD_N <= NEUTRAL_SHARE_MAX
 
 
 def _reach(world: CollisionWorld, q: np.ndarray, held: HeldObject) -> float:

@@ -73,6 +73,7 @@ class HeldObject:
     thickness: float
     offset: tuple[float, float] = (0.0, 0.0)
     turn: float = 0.0
+    mass_kg: float = 0.0  # from the robot's object model: what the seal carries
 
     def half_extents(self) -> tuple[float, float, float]:
         # cup frame: z out of the cup, y along the hand's long side

@@ -15,6 +15,8 @@ import numpy as np
 
 #: the cup's rim radius (the URDF's ``hand_suction_link`` cylinder)
 CUP_RIM_RADIUS_M = 0.009
+#: the cup's holding force as the robot rates it (the thesis's figure for the HSR's pad)
+CUP_HOLD_N = 3.0
 #: the lip's friction a gripper is sized with, for a margin (rubber on a dry face holds more)
 SIZING_FRICTION = 0.5
 GRAVITY = np.array([0.0, 0.0, -9.81])
