@@ -37,7 +37,7 @@ from top_app.planning.planner import motion_free, plan
 from top_app.planning.robot_model import wrap_near
 from top_app.planning.scene import HIDDEN
 from top_app.planning.timing import time_path
-from top_app.robot.description import MOVING
+from top_app.robot.description import BASE_LINKS, MOVING
 from top_app.robot.thinking import Thought
 from top_app.robot.types import Pose2D
 
@@ -131,8 +131,7 @@ class BaseMoveWorker(MovingWorker):
         attempt, legs = 0, 0
         while True:
             self._survey(goal, ctx, fresh=attempt == 0 and legs == 0)  # later: keep the looks
-            target = self._target(goal)
-            bad = self.mover.world.collisions(target, ignore=(HIDDEN,))  # only what was seen
+            target, bad = self._free_target(goal)
             if bad:
                 where = goal.name or goal.pose
                 return MoveResult(MoveOutcome.BLOCKED, f"waypoint {where} occupied: {bad[0]}")
@@ -163,6 +162,23 @@ class BaseMoveWorker(MovingWorker):
         self.mover.follow(trajectory, watch=False, contact=False, cancel=ctx.cancel_event)
 
     # -- looking along the way ---------------------------------------------------------------
+    def _free_target(self, goal: BaseGoal) -> tuple[np.ndarray, list[str]]:
+        """The goal pose, checked against what was seen; where only the arm or what it
+        carries would touch (the transport pose's hand under a table's edge beside the
+        waypoint), the base stands back along its heading ``BACK_AWAY_M`` at most instead: a
+        viewpoint or a handover point a step further back serves the same. The target and
+        the collisions that still block it."""
+        world = self.mover.world
+        target = self._target(goal)
+        bad = world.contacts(target, ignore=(HIDDEN,))  # only what was seen
+        if not bad or any(c.part in BASE_LINKS for c in bad):
+            return target, [str(c) for c in bad]
+        for back in BACK_AWAY_M:
+            behind = backed(target, back)
+            if not world.contacts(behind, ignore=(HIDDEN,)):
+                return behind, []
+        return target, [str(c) for c in bad]
+
     def _target(self, goal: BaseGoal) -> np.ndarray:
         start = self.mover.q_now()
         target = start.copy()
