@@ -321,6 +321,23 @@ def test_a_crossing_person_waits_for_the_robot_in_their_way_and_walks_on(world):
     assert walker.position() is None and walker.walked > walker.length  # walked on, and left
 
 
+def test_a_person_the_robot_touches_stops_until_it_is_clear(world):
+    """Walking slowly away from the robot (it is behind them, not in their way), they are
+    caught up with and touched from behind: they stop while touched, and walk on once the
+    robot has backed away."""
+    crossing = {"at_s": 0.0, "type": "person_crossing", "from": [0.45, 0.0], "to": [2.45, 0.0]}
+    s = world([], world={"events": [{**crossing, "speed": 0.1}]})
+    walker = s.walkers[0]
+    s.robot.move_base(Pose2D(0.6, 0.0, 0.0))  # catches up with them (stopped by the touch)
+    assert "walker_0" in s.truth.peak_by_body()
+    waited = walker.waited_s
+    assert waited > 0.0
+    s.robot.move_base(Pose2D(0.0, 0.0, 0.0))
+    walked = walker.walked
+    s.robot.wait(1.0)
+    assert walker.walked > walked + 0.08  # clear: on they go
+
+
 def test_a_person_who_does_not_stop_pushes_the_robot_no_harder_than_a_person_can(world):
     """One who does not look walks into the standing robot: the bump is a rated collision,
     and then they stand pressed against it (not through it) with what a person pushes with,
