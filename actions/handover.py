@@ -20,12 +20,14 @@ from actions.thinking import charge_perception
 from actions.worker import GoalContext
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
+from top_app.planning.carry import carried_in_neutral
 from top_app.robot.description import CUP_LINK
 from top_app.robot.interface import Robot
 from top_app.robot.thinking import Thought
 from top_app.robot.types import MotionStatus, Stop, StopCause
 
 #: where the cup is held out, in the base frame: ahead, at a person's hand height, facing them
+#: (or facing down, for a load the arm carries cup-down)
 OFFER_AT = (0.30, 0.0, 0.95)
 PULL_N = 1.0  # wrist force change that is a person pulling
 PULL_TICKS = 3
@@ -70,6 +72,13 @@ class HandoverWorker(MovingWorker):
         fx, fy, z = goal.offer_at
         point = np.array([base.x + c * fx - s * fy, base.y + s * fx + c * fy, z])
         facing = np.array([c, s, 0.0])
+        held = self.scene.held
+        if held is not None and not carried_in_neutral(
+            mover.world, neutral_configuration(mover.q_now()), held
+        ):
+            # a load carried cup-down (the transport pose) is held out cup-down too: turning
+            # the face upright on the way out levers it off (a box fell at the person's feet)
+            facing = np.array([0.0, 0.0, -1.0])
         planned = mover.plan_to_cup(point, facing, base.yaw + math.pi / 2)
         wall_s = planned.planning_wall_s
         result = HandoverResult(HandoverOutcome.NO_PLAN, planned.reason, planning_wall_s=wall_s)
