@@ -339,9 +339,10 @@ def test_a_person_the_robot_touches_stops_until_it_is_clear(world):
 
 
 def test_a_person_who_does_not_stop_pushes_the_robot_no_harder_than_a_person_can(world):
-    """One who does not look walks into the standing robot: the bump is a rated collision,
-    and then they stand pressed against it (not through it) with what a person pushes with,
-    not the solver's hundreds of newtons for a body that cannot be held up."""
+    """One who does not look walks into the standing robot: the bump is a rated collision of
+    a person's strength, and then they stand pressed against it (not through it) with what a
+    person pushes with, not the solver's hundreds of newtons for a body that cannot be held
+    up."""
     import pybullet as p
 
     from top_app.sim.person import BODY_RADIUS_M, PUSH_N
@@ -349,7 +350,8 @@ def test_a_person_who_does_not_stop_pushes_the_robot_no_harder_than_a_person_can
     crossing = {"at_s": 0.0, "type": "person_crossing", "from": [-1.5, 0.0], "to": [1.5, 0.0]}
     s = world([], world={"events": [{**crossing, "speed": 1.0, "stops_for_robot": False}]})
     s.robot.wait(2.0)
-    assert s.truth.peak_by_body().get("walker_0", 0.0) > 10.0  # the bump is rated
+    bump = s.truth.peak_by_body().get("walker_0", 0.0)
+    assert 10.0 < bump < 300.0, bump  # rated, and a person's bump, not a rigid body's 600 N
     walker, pushes = s.sim.bodies["walker_0"].id, []
 
     def push(dt: float) -> None:

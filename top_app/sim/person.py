@@ -38,8 +38,10 @@ STOWED_AT = np.array([70.0, 70.0])  # where put-away objects lie (off the stage,
 #: still rated; a kinematic body would push with whatever the solver needs (400-1200 N)
 PUSH_N = 50.0
 #: the body's mass as its driver feels it: light, so it keeps its walking pace (50 N moves
-#: 5 kg at 10 m/s^2), while what it pushes with is capped by the driver
-DRIVEN_KG = 5.0
+#: 0.5 kg at 100 m/s^2), while what it pushes with is capped by the driver; and a bump at
+#: walking speed (1.4 m/s) meets the robot at about 155 N for a solver step (5 kg: over
+#: 600 N), under ISO/TS 15066's transient limits for the body (hand, arm, chest: 280-300 N)
+DRIVEN_KG = 0.5
 
 
 class PersonBody:
