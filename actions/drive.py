@@ -306,7 +306,12 @@ class BaseMoveWorker(MovingWorker):
         why = ""
         # the hidden space behind what was seen counts, unless start or goal stand in it
         wide = max(DRIVE_PADDING_M, world.padding)
-        for padding, ignore in ((wide, ()), (world.padding, ()), (world.padding, (HIDDEN,))):
+        tries = [(wide, ()), (world.padding, ()), (world.padding, (HIDDEN,))]
+        if world.collisions(start, (HIDDEN,)):
+            # a base left inside a table's padding by a reach (a standpoint at its edge): the
+            # way out is planned in the robot's exact model, no padding
+            tries.append((0.0, (HIDDEN,)))
+        for padding, ignore in tries:
             with world.padding_as(padding):
                 if world.collisions(start, ignore) or world.collisions(target, ignore):
                     continue
