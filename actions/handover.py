@@ -20,7 +20,7 @@ from actions.thinking import charge_perception
 from actions.worker import GoalContext
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
-from top_app.planning.carry import carried_in_neutral
+from top_app.planning.carry import needs_transport
 from top_app.robot.description import CUP_LINK
 from top_app.robot.interface import Robot
 from top_app.robot.thinking import Thought
@@ -73,9 +73,7 @@ class HandoverWorker(MovingWorker):
         point = np.array([base.x + c * fx - s * fy, base.y + s * fx + c * fy, z])
         facing = np.array([c, s, 0.0])
         held = self.scene.held
-        if held is not None and not carried_in_neutral(
-            mover.world, neutral_configuration(mover.q_now()), held
-        ):
+        if needs_transport(mover.world, mover.q_now(), held):
             # a load carried cup-down (the transport pose) is held out cup-down too: turning
             # the face upright on the way out levers it off (a box fell at the person's feet)
             facing = np.array([0.0, 0.0, -1.0])

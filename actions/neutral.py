@@ -22,11 +22,11 @@ import numpy as np
 from actions.motion import Motion, MovingWorker
 from actions.outcomes import MotionOutcome, MoveOutcome, passed_on
 from actions.worker import GoalContext
-from top_app.planning.carry import carried_in_neutral, transport_configuration
+from top_app.planning.carry import needs_transport, transport_configuration, with_arm
 from top_app.planning.cartesian import back_off, lift
 from top_app.planning.planner import PlanFailure, PlanResult, motion_free
 from top_app.planning.timing import time_path
-from top_app.robot.description import BASE_LINK, CONTROLLED, CUP_LINK, NEUTRAL_ARM
+from top_app.robot.description import ARM_JOINTS, BASE_JOINTS, BASE_LINK, CUP_LINK, NEUTRAL_ARM
 
 UNSTICK_M = 0.03  # after a collision stop, back the cup off this far before planning
 CLEAR_TRIES, CLEAR_WAIT_S = 5, 1.0  # folding waits this often, this long, for a clear path
@@ -60,10 +60,7 @@ class MoveResult:
 
 def neutral_configuration(q: np.ndarray) -> np.ndarray:
     """``q`` with the arm at :data:`NEUTRAL_ARM` (base and head unchanged)."""
-    out = np.asarray(q, dtype=float).copy()
-    for name, value in NEUTRAL_ARM.items():
-        out[CONTROLLED.index(name)] = value
-    return out
+    return with_arm(q, NEUTRAL_ARM)
 
 
 def backed(q: np.ndarray, distance: float) -> np.ndarray:
@@ -83,12 +80,14 @@ def move_ended(ctx: GoalContext, motion: Motion) -> MoveResult:
 
 class NeutralWorker(MovingWorker):
     action = "neutral"
+    _transport: np.ndarray | None = None
 
     def run(self, goal: NeutralGoal, ctx: GoalContext) -> MoveResult:
         """Fold the arm; when something is in the way or was touched (a person still standing
         where the arm stopped, or walking into it), wait a moment and look again,
         ``CLEAR_TRIES`` times at most. An arm already folded has nothing to do."""
         q = self.mover.q_now()
+        self._transport = None  # the transport arm for this goal's load, chosen once
         if np.abs(self._folded(q) - q).max() < FOLDED_TOLERANCE:
             return MoveResult(MoveOutcome.SUCCEEDED, "already folded")
         for attempt in range(CLEAR_TRIES):
@@ -106,18 +105,24 @@ class NeutralWorker(MovingWorker):
 
     def _carrying(self) -> bool:
         """Whether the cup holds something neutral's upright face would load too much (a
-        card or a coin it carries at neutral; see :func:`carried_in_neutral`)."""
+        card or a coin it carries at neutral; see :func:`needs_transport`)."""
         held = self.scene.held
-        if held is None or not self.robot.suction().sucked:
-            return False
-        q = neutral_configuration(self.mover.q_now())
-        return not carried_in_neutral(self.mover.world, q, held)
+        return self.robot.suction().sucked and needs_transport(
+            self.mover.world, self.mover.q_now(), held
+        )
 
     def _folded(self, q: np.ndarray) -> np.ndarray:
-        """``q`` folded: the transport pose for a load neutral would peel off, else neutral."""
-        if self._carrying():
-            return transport_configuration(self.mover.world, q, self.scene.held)
-        return neutral_configuration(q)
+        """``q`` folded: the transport pose for a load neutral would peel off, else neutral.
+        The transport arm does not depend on where the base stands (only the robot itself and
+        the floor decide it), so it is chosen once per goal."""
+        if not self._carrying():
+            return neutral_configuration(q)
+        if self._transport is None:
+            self._transport = transport_configuration(self.mover.world, q, self.scene.held)
+        out = np.asarray(q, dtype=float).copy()
+        arm = slice(len(BASE_JOINTS), len(BASE_JOINTS) + len(ARM_JOINTS))
+        out[arm] = self._transport[arm]
+        return out
 
     def _look_at_the_fold(self, ctx: GoalContext) -> None:
         """Look where the folding arm will sweep, just in front of the base: after a reach

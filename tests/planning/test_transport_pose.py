@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from top_app.planning.carry import carried_in_neutral, transport_configuration
+from top_app.planning.carry import needs_transport, transport_configuration
 from top_app.planning.collision import CollisionWorld
 from top_app.planning.scene import HeldObject
 from top_app.robot.description import CONTROLLED, CUP_LINK, NEUTRAL_ARM
@@ -135,7 +135,7 @@ def test_light_loads_are_carried_at_neutral_the_box_in_the_transport_pose(world)
         length, width, thickness = CATALOG[name].size_m
         obj = HeldObject(length, width, thickness, mass_kg=MASS_KG[name])
         assert MASS_KG[name] == CATALOG[name].mass_kg  # the robot's model is the object's
-        assert carried_in_neutral(world, neutral, obj) is at_neutral, name
+        assert needs_transport(world, neutral, obj) is not at_neutral, name
     # a card held at its corner still hangs light enough
     card = HeldObject(0.086, 0.054, 0.0008, (0.02, 0.015), mass_kg=MASS_KG["card"])
-    assert carried_in_neutral(world, neutral, card)
+    assert not needs_transport(world, neutral, card)

@@ -17,6 +17,7 @@ estimate, from its grasp and the object's localisation.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -26,6 +27,7 @@ from top_app.planning.scene import HeldObject
 from top_app.robot.description import (
     CONTROLLED,
     CUP_LINK,
+    NEUTRAL_ARM,
     TRANSPORT_ARM,
     WRIST_FLEX,
     WRIST_ROLL,
@@ -46,12 +48,17 @@ NEUTRAL_SHARE_MAX = 0.2
 _FLEX, _ROLL = CONTROLLED.index(WRIST_FLEX), CONTROLLED.index(WRIST_ROLL)
 
 
-def transport_arm(q: np.ndarray) -> np.ndarray:
-    """``q`` with the arm at :data:`TRANSPORT_ARM` (base and head unchanged)."""
+def with_arm(q: np.ndarray, arm: Mapping[str, float]) -> np.ndarray:
+    """``q`` with the arm joints of ``arm`` set (base, head and the rest unchanged)."""
     out = np.asarray(q, dtype=float).copy()
-    for name, value in TRANSPORT_ARM.items():
+    for name, value in arm.items():
         out[CONTROLLED.index(name)] = value
     return out
+
+
+def transport_arm(q: np.ndarray) -> np.ndarray:
+    """``q`` with the arm at :data:`TRANSPORT_ARM` (base and head unchanged)."""
+    return with_arm(q, TRANSPORT_ARM)
 
 
 def load_share(world: CollisionWorld, q: np.ndarray, held: HeldObject) -> float:
@@ -67,11 +74,14 @@ def load_share(world: CollisionWorld, q: np.ndarray, held: HeldObject) -> float:
     return loads.ratio(1.0, SIZING_FRICTION)
 
 
-def carried_in_neutral(world: CollisionWorld, q_neutral: np.ndarray, held: HeldObject) -> bool:
-    """Whether ``held`` may be carried with the arm at neutral (``q_neutral``): its still
-    weight takes at most ``NEUTRAL_SHARE_MAX`` of the seal's limits there."""
+def needs_transport(world: CollisionWorld, q: np.ndarray, held: HeldObject | None) -> bool:
+    """Whether ``held`` must be carried in the transport pose: its still weight would take
+    more than ``NEUTRAL_SHARE_MAX`` of the seal's limits with the arm at neutral (``q``'s base)."""
+    if held is None:
+        return False
     weight = held.mass_kg * float(np.linalg.norm(GRAVITY))
-    return weight * load_share(world, q_neutral, held) / CUP_HOLD_N <= NEUTRAL_SHARE_MAX
+    share = weight * load_share(world, with_arm(q, NEUTRAL_ARM), held) / CUP_HOLD_N
+    return share > NEUTRAL_SHARE_MAX
 
 
 def _reach(world: CollisionWorld, q: np.ndarray, held: HeldObject) -> float:
