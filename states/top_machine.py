@@ -117,9 +117,21 @@ def _filer(outcome: str):
     return file
 
 
+def _file_preempted(local: Any) -> None:
+    """A task preempted (Ctrl-C, SIGTERM) still files what it knew: its estimate, its pick and
+    why it was failing, as ``preempted``; one preempted before PREPARE has nothing to file."""
+    if "target" in local:
+        record = TaskRecord.of(local)
+        local["results"] = [*local["results"], {"outcome": "preempted", "record": record}]
+
+
 def build_task_machine(ctx: TopContext) -> StateMachine:
     task = StateMachine(
-        ["filed", "aborted"], input_keys=["task", "results"], output_keys=["results"], name="TASK"
+        ["filed", "aborted"],
+        input_keys=["task", "results"],
+        output_keys=["results"],
+        name="TASK",
+        when_preempted=_file_preempted,
     )
     task.add("PREPARE", CBState(_prepare, ["ready"], ["task"], START_KEYS), {"ready": "TOP"})
     task.add(
@@ -139,7 +151,7 @@ def build_task_machine(ctx: TopContext) -> StateMachine:
 
 def _summarise(ud: Any) -> str:
     outcomes = [r["outcome"] for r in ud.results]
-    return "succeeded" if outcomes and all(o == "succeeded" for o in outcomes) else "failed"
+    return "succeeded" if all(o == "succeeded" for o in outcomes) else "failed"  # none: done
 
 
 def build_mission_machine(ctx: TopContext) -> StateMachine:

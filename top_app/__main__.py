@@ -2,6 +2,6 @@
 
 import sys
 
-from top_app.cli import main
+from top_app.entry import main
 
 sys.exit(main())

@@ -4,13 +4,12 @@ them to argparse. Bad input exits with code 2 and a message naming what was wron
 from __future__ import annotations
 
 import argparse
-import signal
+import os
 import sys
-import threading
 from collections.abc import Sequence
 
-from top_app import commands
-from top_app.missions.loader import MissionError
+from top_app import commands, interrupts
+from top_app.missions.errors import MissionError
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -164,20 +163,45 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _plain_logs() -> None:
+    """No terminal colour codes in what goes to a file or a pipe (rerun's Rust logger and
+    anything else that honours NO_COLOR)."""
+    if not sys.stderr.isatty():
+        os.environ.setdefault("NO_COLOR", "1")
+        os.environ.setdefault("RUST_LOG_STYLE", "never")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if threading.current_thread() is threading.main_thread():
-        # Ctrl-C (and kill -INT) interrupts, also where the shell started ``top`` with SIGINT
-        # ignored (a background job of a script): Python then installs no handler itself
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+    """Exit codes: see README ("Exit codes"); 2 for bad input, 130 when a signal came before
+    any work started."""
+    interrupts.reset()
+    interrupts.install()
+    try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+    except KeyboardInterrupt:
+        print("top: interrupted", file=sys.stderr)
+        return 130
+    _plain_logs()
+    code = _run(args)
+    if interrupts.last_signal() is not None and argv is None:  # a process, not a test's call
+        interrupts.ignore_from_now()
+    if interrupts.abandoned():  # a thread still runs the robot: end without finalising
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    return code
+
+
+def _run(args: argparse.Namespace) -> int:
     try:
         return int(args.func(args) or 0)
     except (commands.BadInput, MissionError) as exc:
         print(f"top {args.command}: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print(f"top {args.command}: interrupted", file=sys.stderr)
+        print(f"top {args.command}: interrupted ({interrupts.last_signal() or 'SIGINT'})",
+              file=sys.stderr)  # fmt: skip
         return 130
 
 

@@ -5,8 +5,11 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+#: where runs write unless told otherwise
+RUNS_ROOT = "runs"
 
-def make_run_dir(name: str, out: str | None = None, root: str | Path = "runs") -> Path:
+
+def make_run_dir(name: str, out: str | None = None, root: str | Path = RUNS_ROOT) -> Path:
     """Create and return the output folder for one run."""
     if out:
         path = Path(out)

@@ -161,8 +161,9 @@ class TaskScorer:
         if event.state == "MOVE_TO_DROP_POINT":  # a person who took it already: held to them
             self.on_cup_at_drop = where == Where.ON_CUP or where == Where.HANDED_OVER
 
-    def finish(self, run: Any) -> TaskScore:
-        """``run`` is the robot's :class:`states.task.TaskRecord` for the task."""
+    def finish(self, run: Any, interrupted: bool = False) -> TaskScore:
+        """``run`` is the robot's :class:`states.task.TaskRecord` for the task; ``interrupted``:
+        the task was stopped before its end, so Placed is scored only if it happened."""
         est = None
         if run.find is not None and run.find.estimate is not None:
             est = np.asarray(run.find.estimate.position, dtype=float)
@@ -197,4 +198,6 @@ class TaskScorer:
         if self.then in (AfterPick.LAY_DOWN, AfterPick.HANDOVER) and score.stable:
             wanted = Where.IN_BOX if self.then == AfterPick.LAY_DOWN else Where.HANDED_OVER
             score.placed = int(score.final_location == wanted)
+            if interrupted and not score.placed:
+                score.placed = None  # not decided: it might yet have been
         return score

@@ -1,14 +1,9 @@
 """The default mission end to end, the way ``make demo`` runs it: the report's contract, the
-thesis's scores, the recording read back, and a run cut short by Ctrl-C."""
+thesis's scores and the recording read back (a run cut short by a signal: test_signals)."""
 
 from __future__ import annotations
 
 import json
-import os
-import signal
-import subprocess
-import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -87,32 +82,3 @@ def test_the_recording_holds_what_the_robot_saw_planned_and_did(demo_run):
     ]
     missing = [e for e in wanted if not any(p == e or p.startswith(e + "/") for p in paths)]
     assert missing == [], sorted(paths)
-
-
-def test_ctrl_c_stops_the_robot_and_still_writes_report_and_recording(tmp_path):
-    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "top_app", "run", str(DEMO), "--out", str(tmp_path)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        env=env,
-    )
-    try:
-        deadline = time.monotonic() + 120
-        assert proc.stdout is not None
-        for line in proc.stdout:  # interrupt once the pick is under way
-            if "FIND_OBJECT --found-->" in line or time.monotonic() > deadline:
-                break
-        time.sleep(0.5)
-        proc.send_signal(signal.SIGINT)
-        rest, _ = proc.communicate(timeout=120)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode == 1, rest
-    assert "interrupted" in rest
-    report = json.loads((tmp_path / "report.json").read_text())
-    assert report["error"] == "interrupted" and report["outcome"] == "failed"
-    assert report["transitions"]  # what happened up to the interrupt
-    assert telemetry.LOG in entity_paths(tmp_path / "recording.rrd")

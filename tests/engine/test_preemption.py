@@ -376,3 +376,41 @@ def test_preempt_requested_flag_and_on_preempt_callback():
     top.request_preempt()
     assert run.result() == "preempted"
     assert callers == [threading.current_thread().name]
+
+
+def test_when_preempted_leaves_what_the_run_knew_in_the_output_keys():
+    """A task machine preempted mid-run still files its record: ``when_preempted`` sees the
+    machine's blackboard and what it writes there to an output key reaches the caller; a run
+    that ends normally never calls it."""
+    from top_app.engine import UserData
+
+    calls: list[dict] = []
+
+    def file_it(local) -> None:
+        calls.append(dict(local))
+        local["filed"] = {"known": local["known"], "outcome": "preempted"}
+
+    def build() -> tuple[StateMachine, Scripted]:
+        log: list[str] = []
+        sm = StateMachine(["succeeded"], output_keys=["filed"], when_preempted=file_it)
+        sm.add("LEARN", CBState(lambda ud: setattr(ud, "known", 42) or "ok", ["ok"], [], ["known"]),
+               {"ok": "WAIT"})  # fmt: skip
+        wait = sm.add("WAIT", Scripted(log, (BLOCK,), outcomes=["done"]), {"done": "FILE"})
+        sm.add("FILE", CBState(lambda ud: setattr(ud, "filed", {"outcome": "done"}) or "ok",
+               ["ok"], [], ["filed"]), {"ok": "succeeded"})  # fmt: skip
+        return sm, wait
+
+    sm, wait = build()
+    ud = UserData()
+    run = Background(sm, ud)
+    wait_for(wait.entered, "WAIT to start")
+    sm.request_preempt()
+    assert run.result() == "preempted"
+    assert ud["filed"] == {"known": 42, "outcome": "preempted"}
+    assert calls and calls[0]["known"] == 42
+
+    sm, wait = build()
+    wait.script = ["done"]
+    ud = UserData()
+    assert sm.execute(ud) == "succeeded" and ud["filed"] == {"outcome": "done"}
+    assert len(calls) == 1

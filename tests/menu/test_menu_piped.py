@@ -45,7 +45,7 @@ def test_end_of_input_quits_cleanly():
 def test_a_missing_mission_file_exits_2_with_a_message(tmp_path):
     done = run_piped("q\n", "menu", "--mission", str(tmp_path / "nope.yaml"))
     assert done.returncode == 2
-    assert "nope.yaml: no such mission file" in done.stderr
+    assert "nope.yaml: file not found" in done.stderr
     assert "Traceback" not in done.stderr
 
 
@@ -61,4 +61,16 @@ def test_malformed_yaml_exits_2_with_a_message(tmp_path):
 def test_a_negative_seed_exits_2():
     done = run_piped("q\n", "menu", "--seed", "-1")
     assert done.returncode == 2
-    assert "--seed must be a non-negative integer" in done.stderr
+    assert "--seed must be an integer from 0 to" in done.stderr and "-1" in done.stderr
+
+
+def test_a_map_that_is_not_utf8_is_refused_inside_the_map_sub_menu(tmp_path):
+    """The error stays in the sub-menu: the lines after it are map commands, not main-menu
+    ones (``s`` here would otherwise start the state machine)."""
+    bad = tmp_path / "latin1.yaml"
+    bad.write_bytes("waypoints: {caf\xe9: {x: 0, y: 0}}\n".encode("latin-1"))
+    done = run_piped(f"m\nl\n{bad}\ns\n{tmp_path / 'saved.yaml'}\nb\nq\n", "menu")
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "not loaded:" in done.stdout and "not UTF-8" in done.stdout
+    assert "FIND_OBJECT --" not in done.stdout  # no state machine ran
+    assert "Traceback" not in done.stderr

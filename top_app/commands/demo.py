@@ -10,14 +10,17 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from top_app.run_dir import make_run_dir
+from top_app.commands.paths import output_dir
+from top_app.run_dir import RUNS_ROOT, make_run_dir
 
 DEMO_MISSION = Path(__file__).resolve().parents[2] / "missions" / "demo.yaml"
 
 
 def demo(args: argparse.Namespace) -> int:
-    from top_app.commands.run import run
+    from top_app.commands.run import check_seed, run
 
+    check_seed(args.seed)
+    output_dir(args.out or RUNS_ROOT, "--out" if args.out else "the default output folder")
     out = make_run_dir("demo", args.out)
     run_args = argparse.Namespace(
         mission=str(DEMO_MISSION),

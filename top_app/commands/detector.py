@@ -7,6 +7,9 @@ import json
 from pathlib import Path
 
 from top_app.commands.common import BadInput
+from top_app.commands.paths import output_dir, output_file
+from top_app.commands.run import check_seed
+from top_app.output_files import write_text_atomic
 from top_app.perception.detector.heldout import (
     HELDOUT_IMAGES,
     HELDOUT_SEED,
@@ -20,25 +23,52 @@ def dataset(args: argparse.Namespace) -> int:
 
     if args.images < 1:
         raise BadInput(f"--images must be at least 1, got {args.images}")
+    if args.workers < 1:
+        raise BadInput(f"--workers must be at least 1, got {args.workers}")
+    check_seed(args.seed)
+    output_dir(args.out, "--out")
     path = generate(Path(args.out), args.images, args.seed, split=args.split, workers=args.workers)
     print(f"wrote {args.images} images and {path}")
     return 0
 
 
 def _check_data(path: str | None) -> Path | None:
+    """The data set folder, its annotations checked whole before any work (None: none given)."""
+    from top_app.perception.dataset.check import DataSetError, check_data_set
+
     if path is None:
         return None
-    data = Path(path)
-    if not (data / "annotations.json").is_file():
-        raise BadInput(f"--data {path}: no annotations.json there (make one with top dataset)")
-    return data
+    try:
+        check_data_set(Path(path))
+    except DataSetError as exc:
+        raise BadInput(f"--data {exc}") from None
+    return Path(path)
+
+
+def _check_model(path: str | None) -> Path | None:
+    """A weights folder holding what the detector loads (None: the shipped one)."""
+    from top_app.perception.detector.infer import CONFIG, WEIGHTS
+
+    if path is None:
+        return None
+    folder = Path(path)
+    if not folder.is_dir():
+        raise BadInput(f"--model {path}: no such folder")
+    missing = [name for name in (WEIGHTS, CONFIG) if not (folder / name).is_file()]
+    if missing:
+        raise BadInput(f"--model {path}: no {' or '.join(missing)} there (train-detector --out)")
+    return folder
 
 
 def eval_detector(args: argparse.Namespace) -> int:
     from top_app.perception.detector.evaluate import write_json
 
+    if args.write_card and args.data is not None:
+        raise BadInput("--write-card scores the shipped held-out set: leave out --data")
+    if args.json:
+        output_file(args.json, "--json")
+    model_dir = _check_model(args.model)
     data = _check_data(args.data) or default_heldout()
-    model_dir = Path(args.model) if args.model else None
     ours, base = evaluate_both(data, model_dir)
     print(
         f"{'':8} {'mAP@0.5':>9} {'mAP@.5:.95':>11} {'recall':>7} {'precision':>9} "
@@ -63,8 +93,6 @@ def eval_detector(args: argparse.Namespace) -> int:
         write_json(Path(args.json), ours, base)
         print(f"wrote {args.json}")
     if args.write_card:
-        if args.data is not None:
-            raise BadInput("--write-card scores the shipped held-out set: leave out --data")
         folder = write_card(model_dir, ours, base)
         print(f"wrote {folder / 'config.json'} and {folder / 'MODEL_CARD.md'}")
     return 0
@@ -82,7 +110,7 @@ def write_card(model_dir: Path | None, ours: dict, base: dict) -> Path:
     folder = model_dir or MODEL_DIR
     config = json.loads((folder / "config.json").read_text(encoding="utf-8"))
     config["heldout"] = {"detector": ours, "baseline": base}
-    (folder / "config.json").write_text(json.dumps(config, indent=2) + "\n", encoding="utf-8")
+    write_text_atomic(folder / "config.json", json.dumps(config, indent=2) + "\n")
     write_model_card(
         folder / "MODEL_CARD.md",
         config,
@@ -98,8 +126,12 @@ def train_detector(args: argparse.Namespace) -> int:
 
     from top_app.perception.detector.train import TrainConfig, train
 
+    for key in ("epochs", "batch"):
+        if getattr(args, key) < 1:
+            raise BadInput(f"--{key} must be at least 1, got {getattr(args, key)}")
+    check_seed(args.seed)
     data = _check_data(args.data)
-    out = Path(args.out)
+    out = output_dir(args.out, "--out")
     cfg = TrainConfig(epochs=args.epochs, seed=args.seed, batch=args.batch)
     bar = tqdm(total=None, unit="step", desc="training")
 
@@ -111,7 +143,7 @@ def train_detector(args: argparse.Namespace) -> int:
     config = train(data, out, cfg, progress)
     bar.close()
     config["weights_mb"] = round((out / "tinytop.pt").stat().st_size / 1e6, 2)
-    (out / "config.json").write_text(json.dumps(config, indent=2) + "\n", encoding="utf-8")
+    write_text_atomic(out / "config.json", json.dumps(config, indent=2) + "\n")
     write_card(out, *evaluate_both(default_heldout(), out))
     print(f"wrote {out / 'tinytop.pt'}, config.json and MODEL_CARD.md")
     return 0

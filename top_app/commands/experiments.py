@@ -1,9 +1,9 @@
 """``top experiments``: the thesis's chapter 5 experiments, and more, in the simulator.
 
 Writes results.json after every try, and report.md and the chart when the run ends, however
-it ends: Ctrl-C stops the tries and still writes both for the tries that finished. Exit
-codes: 0 when every try ran (failed tries are results, not errors), 2 for bad options, 130
-when interrupted.
+it ends: Ctrl-C, SIGTERM or SIGHUP stops the tries and still writes both for the tries that
+finished. Exit codes: 0 when every try ran (failed tries are results, not errors), 2 for bad
+options, 130 when interrupted.
 """
 
 from __future__ import annotations
@@ -13,7 +13,9 @@ import sys
 import time
 from pathlib import Path
 
+from top_app import interrupts
 from top_app.commands.common import BadInput
+from top_app.commands.paths import output_dir
 from top_app.run_dir import make_run_dir
 
 
@@ -30,9 +32,13 @@ def _names(only: str | None) -> list[str] | None:
 
 
 def _check(args: argparse.Namespace) -> None:
+    from top_app.missions.schema import MAX_SEED
+
     for key in ("trials", "random", "seed"):
         if getattr(args, key) < 0:
             raise BadInput(f"--{key} must be a non-negative integer, got {getattr(args, key)}")
+    if args.seed > MAX_SEED:
+        raise BadInput(f"--seed must be at most {MAX_SEED}, got {args.seed}")
     if args.workers < 1:
         raise BadInput(f"--workers must be at least 1, got {args.workers}")
     if args.trials == 0 and args.random == 0:
@@ -47,6 +53,8 @@ def experiments(args: argparse.Namespace) -> int:
     from top_app.experiments.store import ResultsFile
 
     _check(args)
+    if args.out:
+        output_dir(args.out, "--out")
     tries = build_tries(_names(args.only), args.trials, args.random, args.seed)
     out = make_run_dir("experiments", args.out)
     options = {k: getattr(args, k) for k in ("trials", "random", "seed", "workers", "only")}
@@ -65,11 +73,12 @@ def experiments(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         print("interrupted: writing the report of the finished tries", file=sys.stderr)
     finally:
-        store.write(finished, complete)
-        meta = {"options": options, "started": store.started, "planned_tries": len(tries),
-                "complete": complete, "wall_s": time.perf_counter() - wall0}  # fmt: skip
-        write_report(out / "report.md", finished, meta)
-        draw_chart(out / CHART, finished)
+        with interrupts.winding_down():  # a second signal does not cut the files short
+            store.write(finished, complete)
+            meta = {"options": options, "started": store.started, "planned_tries": len(tries),
+                    "complete": complete, "wall_s": time.perf_counter() - wall0}  # fmt: skip
+            write_report(out / "report.md", finished, meta)
+            draw_chart(out / CHART, finished)
     _print_summary(out, finished)
     return 0 if complete else 130
 

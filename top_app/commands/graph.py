@@ -13,7 +13,9 @@ import sys
 from pathlib import Path
 
 from top_app.commands.common import MACHINES, BadInput
+from top_app.commands.paths import output_file
 from top_app.engine import to_dot, to_mermaid
+from top_app.output_files import write_atomic
 
 FORMATS = ("mermaid", "dot", "png")
 
@@ -42,12 +44,8 @@ def render(machine_name: str, fmt: str) -> str | bytes:
 
 
 def write_graph(machine_name: str, fmt: str, out: Path) -> Path:
-    out.parent.mkdir(parents=True, exist_ok=True)
     data = render(machine_name, fmt)
-    if isinstance(data, bytes):
-        out.write_bytes(data)
-    else:
-        out.write_text(data, encoding="utf-8")
+    write_atomic(out, data)
     return out
 
 
@@ -55,6 +53,7 @@ def graph(args: argparse.Namespace) -> int:
     if args.format == "png" and not args.out:
         raise BadInput("--format png writes a file: give --out FILE.png")
     if args.out:
+        output_file(args.out, "--out")
         print(f"wrote {write_graph(args.machine, args.format, Path(args.out))}")
     else:
         print(render(args.machine, args.format), end="")

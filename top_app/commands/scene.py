@@ -8,17 +8,19 @@ world from above and behind the robot).
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
+from typing import TYPE_CHECKING
 
-import cv2
-import numpy as np
+from top_app.commands.paths import output_dir
 
-from top_app.missions.loader import load_mission
-from top_app.robot.types import CameraInfo
+if TYPE_CHECKING:  # cv2, numpy and the robot types load when a scene is drawn, not at start
+    import numpy as np
 
 
 def depth_colour(depth: np.ndarray, near: float = 0.2, far: float = 3.0) -> np.ndarray:
     """Depth as a colour map (BGR), NaN (no return) in black."""
+    import cv2
+    import numpy as np
+
     scaled = np.clip((np.nan_to_num(depth, nan=far) - near) / (far - near), 0, 1)
     image = cv2.applyColorMap((255 * (1 - scaled)).astype(np.uint8), cv2.COLORMAP_TURBO)
     image[np.isnan(depth)] = 0
@@ -27,6 +29,7 @@ def depth_colour(depth: np.ndarray, near: float = 0.2, far: float = 3.0) -> np.n
 
 def overview_pose(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """A camera above and behind the scene's centre, looking at it (optical frame)."""
+    import numpy as np
     from scipy.spatial.transform import Rotation
 
     centre = points.mean(axis=0)
@@ -41,13 +44,20 @@ def overview_pose(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def scene(args: argparse.Namespace) -> int:
+    import cv2
+    import numpy as np
+
+    from top_app.commands.run import check_seed
+    from top_app.missions.loader import load_mission
+    from top_app.robot.types import CameraInfo
     from top_app.sim.cameras import render
     from top_app.sim.session import start_session
 
+    check_seed(args.seed)
+    out = output_dir(args.out, "--out")
     mission = load_mission(args.mission)
     session = start_session(mission, seed=args.seed)
     try:
-        out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         frame = session.robot.head_rgbd()
         head = np.hstack([cv2.cvtColor(frame.rgb, cv2.COLOR_RGB2BGR), depth_colour(frame.depth)])

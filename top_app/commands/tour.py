@@ -8,12 +8,12 @@ even when the run fails or is interrupted.
 from __future__ import annotations
 
 import argparse
-import json
 import time
-from pathlib import Path
 from typing import Any
 
+from top_app.commands.paths import output_dir
 from top_app.engine import EventLog, MachineEvent, UserData, to_mermaid
+from top_app.output_files import write_json, write_text_atomic
 from top_app.run_dir import make_run_dir
 
 
@@ -31,6 +31,8 @@ def _printer(t0: float):
 def tour(args: argparse.Namespace) -> int:
     from top_app.engine_tour import build_tour
 
+    if args.out:
+        output_dir(args.out, "--out")
     out = make_run_dir("tour", args.out)
     tour = build_tour()
     log = EventLog()
@@ -42,7 +44,7 @@ def tour(args: argparse.Namespace) -> int:
         "TOP engine tour: nested machines, an Iterator, workers with feedback, a watchdog "
         "Concurrence (no robot)."
     )
-    (out / "machine.mmd").write_text(to_mermaid(tour), encoding="utf-8")
+    write_text_atomic(out / "machine.mmd", to_mermaid(tour))
     ud = UserData(deadline_s=0.2)
     report: dict[str, Any] = {"tour": "engine-tour", "outcome": "error"}
     started = time.perf_counter()
@@ -64,14 +66,10 @@ def tour(args: argparse.Namespace) -> int:
             for e in log.events
             if e.kind == "transition"
         ]
-        _write_json(out / "report.json", report)
+        write_json(out / "report.json", report)
         log.write_jsonl(out / "events.jsonl")
         print(
             f"outcome: {report['outcome']}; report: {out / 'report.json'}; events: "
             f"{out / 'events.jsonl'}; graph: {out / 'machine.mmd'}"
         )
     return 0 if report["outcome"] == "succeeded" else 1
-
-
-def _write_json(path: Path, data: dict[str, Any]) -> None:
-    path.write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from typing import Any
 
 from top_app.engine.container import Container
@@ -19,6 +19,11 @@ class StateMachine(Container):
     A target is a sibling's label or one of this machine's outcomes. The first state added is
     the initial one unless ``initial=`` (here or in :meth:`add`) says otherwise. ``preempted``
     needs no transition: a preempted child always makes the machine return ``preempted``.
+
+    ``when_preempted(local)``, if given, is called with the machine's own blackboard when it is
+    preempted, before it returns: what a preempted run knew (a task's record) can be left in
+    its output keys, which are copied out as on any return. It is not a state: it must be
+    quick, it is not itself preempted, and nothing maps its result.
     """
 
     def __init__(
@@ -30,9 +35,11 @@ class StateMachine(Container):
         initial: str | None = None,
         name: str = "SM",
         clock: Any = None,
+        when_preempted: Callable[[UserData], None] | None = None,
     ) -> None:
         super().__init__(outcomes, input_keys, output_keys, name=name, clock=clock)
         self._initial = initial
+        self._when_preempted = when_preempted
         self._transitions: dict[str, dict[str, str]] = {}
 
     def add(
@@ -67,6 +74,12 @@ class StateMachine(Container):
 
     # -- running --------------------------------------------------------------------------------
     def _execute_children(self, local: UserData) -> str:
+        outcome = self._run_children(local)
+        if outcome == PREEMPTED and self._when_preempted is not None:
+            self._when_preempted(local)
+        return outcome
+
+    def _run_children(self, local: UserData) -> str:
         clock = self.clock
         label = self._initial
         assert label is not None  # validate() guarantees it

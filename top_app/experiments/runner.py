@@ -7,8 +7,9 @@ on ordered by try id after every finished try, so a caller can write them as the
 an interrupted run keeps what finished.
 
 Ctrl-C: in this process ``MissionRun`` preempts the robot and the run stops after that try.
-Pool workers ignore SIGINT (otherwise each would print a traceback from wherever it waits);
-the main process cancels the queued tries and terminates the workers instead.
+Pool workers ignore SIGINT, SIGTERM and SIGHUP (otherwise each would print a traceback from
+wherever it waits, or die before the main process writes what finished); the main process
+cancels the queued tries and kills the workers instead.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ import yaml
 
 from top_app.experiments.catalog import EXPERIMENTS, Try, realise
 from top_app.experiments.outcome import result_of
+from top_app.interrupts import STOPPING
 
 Result = dict[str, Any]
 OnResult = Callable[[list[Result]], None]
@@ -61,8 +63,10 @@ def run_try(t: Try) -> Result:
     return result_of(t, report, categories(t.experiment), time.perf_counter() - wall0)
 
 
-def _ignore_sigint() -> None:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+def _ignore_stopping_signals() -> None:
+    """Pool workers leave Ctrl-C, SIGTERM and SIGHUP to the main process, which ends them."""
+    for sig in STOPPING:
+        signal.signal(sig, signal.SIG_IGN)
 
 
 def _progress(total: int, enabled: bool):
@@ -107,7 +111,9 @@ def run_tries(
 
 def _run_pool(tries, workers: int, runner, finished: Callable[[Result], None]) -> None:
     ctx = mp.get_context("spawn")  # a fresh interpreter: no pybullet or torch state forked
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_ignore_sigint)
+    pool = ProcessPoolExecutor(
+        max_workers=workers, mp_context=ctx, initializer=_ignore_stopping_signals
+    )
     pending: set[Future] = set()
     try:
         pending = {pool.submit(runner, t) for t in tries}
@@ -129,5 +135,5 @@ def _stop(pool: ProcessPoolExecutor, pending: set[Future]) -> None:
         fut.cancel()
     for proc in list(getattr(pool, "_processes", {}).values()):
         if proc.is_alive():
-            proc.terminate()
+            proc.kill()  # they ignore SIGTERM
     pool.shutdown(wait=True, cancel_futures=True)

@@ -1,11 +1,12 @@
 """Run one command's robot work in a thread of its own, so that Ctrl-C can preempt it.
 
 The main thread never runs a state or a worker itself: it starts the job thread and waits for
-it. While a job runs, SIGINT is caught by a handler that only sets an event (no
-KeyboardInterrupt can then land halfway through starting the thread, leaving a job running that
-nobody stops); the waiting main thread sees it, asks the job to stop (``request_preempt()`` on
-the running state or machine, a cancel of the running worker goal) and waits for it to finish,
-so the arm is still when the menu comes back. More Ctrl-Cs while it winds down change nothing.
+it. While a job runs, Ctrl-C (and SIGTERM or SIGHUP) is caught by a handler that only sets an
+event (no KeyboardInterrupt can then land halfway through starting the thread, leaving a job
+running that nobody stops); the waiting main thread sees it, asks the job to stop
+(``request_preempt()`` on the running state or machine, a cancel of the running worker goal)
+and waits for it to finish, so the arm is still when the menu comes back. More Ctrl-Cs while
+it winds down change nothing.
 
 The wait is on an Event the job sets when it ends, not on ``Thread.join``: in CPython 3.11 a
 join cut short by a KeyboardInterrupt can leave the thread reported as not alive while it
@@ -14,13 +15,13 @@ still runs.
 
 from __future__ import annotations
 
-import signal
 import threading
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
+
+from top_app.interrupts import signals_set
 
 #: wall seconds a preempted job gets to stop before the menu gives up waiting for it
 STOP_GRACE_S = 30.0
@@ -60,7 +61,7 @@ def run_job(
         finally:
             done.set()
 
-    with _sigint_sets(interrupt):
+    with signals_set(interrupt):
         threading.Thread(target=target, name="top-menu-job", daemon=True).start()
         if on_started is not None:
             on_started()
@@ -70,20 +71,6 @@ def run_job(
                 box.stopped = _stop_and_wait(done, stop, STOP_GRACE_S)
                 break
     return box
-
-
-@contextmanager
-def _sigint_sets(event: threading.Event) -> Iterator[None]:
-    """While inside, SIGINT sets ``event`` instead of raising KeyboardInterrupt (main thread
-    only: elsewhere Python delivers no SIGINT anyway, and the handler cannot be changed)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = signal.signal(signal.SIGINT, lambda *_: event.set())
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
 
 
 def _stop_and_wait(done: threading.Event, stop: Callable[[], None], grace_s: float) -> bool:

@@ -2,7 +2,8 @@
 
 Ctrl-C means two things: during a command it stops that command (the job thread is preempted,
 see :mod:`top_app.menu.jobs`, or a sub-menu is left) and the menu comes back; at the prompt it
-quits, as end of input does, with exit code 0.
+quits, as end of input does, with exit code 0. SIGTERM and SIGHUP stop a running command as
+Ctrl-C does and then end the menu, with exit code 1 (the session was ended, not quit).
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ from __future__ import annotations
 import sys
 import traceback
 
+from top_app import interrupts
 from top_app.menu.commands import COMMANDS
 from top_app.menu.parsing import BadValue
 from top_app.menu.session import MenuSession
@@ -35,14 +37,20 @@ def lookup(key: str):
 
 
 def menu_loop(session: MenuSession) -> int:
-    """Run the menu until QUIT, end of input or Ctrl-C at the prompt; the exit code (0)."""
+    """Run the menu until QUIT, end of input, Ctrl-C at the prompt (exit code 0), or SIGTERM
+    or SIGHUP (1)."""
     io = session.io
     io.say(MENU)
     while True:
+        if interrupts.terminated():
+            io.say(f"QUIT: ended by {interrupts.last_signal()}")
+            return 1
         try:
             key = io.read(PROMPT)
         except KeyboardInterrupt:
             io.say()
+            if interrupts.terminated():
+                continue
             key = None
         if key is None or key.lower() in ("q", "quit"):
             io.say("QUIT: bye")

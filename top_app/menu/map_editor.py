@@ -63,6 +63,8 @@ class MapEditor:
                 action()
             except BadValue as exc:
                 self.io.say(f"  not done: {exc}")
+            except Exception as exc:  # a bug in one command must not drop out of the sub-menu
+                self.io.say(f"  not done: error: {type(exc).__name__}: {exc}")
 
     # -- the commands ------------------------------------------------------------------------
     def _changed(self, message: str) -> None:

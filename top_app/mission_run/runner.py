@@ -24,6 +24,7 @@ from states.top_machine import (
     TOP_PATH,
     build_mission_machine,
 )
+from top_app import interrupts
 from top_app.engine import UserData
 from top_app.engine.events import MachineEvent
 from top_app.mission_run.app import build_app
@@ -41,6 +42,8 @@ from top_app.scoring import TaskScorer
 from top_app.sim.session import SimSession
 
 Printer = Callable[[str], None]
+#: wall seconds an interrupted run waits for the robot to stop before it writes and ends
+STOP_GRACE_S = 30.0
 
 
 @dataclass
@@ -81,6 +84,10 @@ class MissionRun:
         self.session: SimSession | None = None
         self.tools: Toolbox | None = None
         self.print: Printer = (lambda _msg: None) if options.quiet else print
+        #: the robot did not stop within the grace (or a second signal hurried the run): its
+        #: thread is left to die with the process
+        self.abandoned = False
+        self.interrupted_by: str | None = None
 
     # -- set-up ------------------------------------------------------------------------------
     def _setup(self) -> TopContext:
@@ -156,15 +163,19 @@ class MissionRun:
             error = exc
             outcome = "aborted"
         finally:
-            report.update(self._summary(ud, book, outcome, wall0, error))
-            if self.options.report is not None:
-                write_report(self.options.report, report)
-            if self.recorder is not None:
-                self.recorder.close()
-            if self.tools is not None:
-                self.tools.close()
-            if self.session is not None:
-                self.session.close()
+            if isinstance(error, KeyboardInterrupt):
+                interrupts.ending()
+            with interrupts.winding_down():  # no signal cuts the report or the recording short
+                report.update(self._summary(ud, book, outcome, wall0, error))
+                if self.options.report is not None:
+                    write_report(self.options.report, report)
+                if self.recorder is not None:
+                    self.recorder.close()
+                if not self.abandoned:  # else the machine's thread may still use them
+                    if self.tools is not None:
+                        self.tools.close()
+                    if self.session is not None:
+                        self.session.close()
         if error is not None and not isinstance(error, KeyboardInterrupt):
             raise error
         return report
@@ -191,11 +202,18 @@ class MissionRun:
             while not finished.wait(0.1):
                 pass
         except KeyboardInterrupt:
-            self.print("interrupted: stopping the robot")
-            deadline = time.monotonic() + 30.0
-            while not finished.is_set() and time.monotonic() < deadline:
-                machine.request_preempt()  # again, in case it arrived between two states
-                finished.wait(0.5)
+            self.interrupted_by = interrupts.last_signal() or "SIGINT"
+            self.print(f"interrupted ({self.interrupted_by}): stopping the robot")
+            with interrupts.winding_down():  # a second signal hurries, it does not raise
+                deadline = time.monotonic() + STOP_GRACE_S
+                while not finished.is_set() and time.monotonic() < deadline:
+                    if interrupts.hurried():
+                        break
+                    machine.request_preempt()  # again, in case it arrived between two states
+                    finished.wait(0.2)
+            self.abandoned = not finished.is_set()
+            if self.abandoned:
+                interrupts.abandon()
             box.setdefault("outcome", "preempted")
             box["interrupted"] = True
         if "error" in box:
@@ -206,6 +224,7 @@ class MissionRun:
 
     def _summary(self, ud, book: _Book, outcome: str, wall0: float, error) -> dict[str, Any]:
         results = ud.get("results", [])
+        robot = self.session.robot if self.session is not None else None
         tasks, k = [], 0
         for plan in self.plans:
             if plan.problem is not None:
@@ -214,24 +233,30 @@ class MissionRun:
             filed = results[k] if k < len(results) else None
             scorer = book.scorers[k] if k < len(book.scorers) else None
             record = filed["record"] if filed else None
-            score = scorer.finish(record) if scorer is not None and record is not None else None
             outcome_k = filed["outcome"] if filed else "failed"
+            score = None
+            if scorer is not None and record is not None:
+                score = scorer.finish(record, interrupted=outcome_k == "preempted")
             entry = task_entry(plan, outcome_k, record, score, book.t0)
             if k < len(book.task_times):
                 start, end = book.task_times[k]
-                entry["sim_time_s"] = max(0.0, end - start)
                 (thought0, kinds0), (thought1, kinds1) = book.task_marks[k]
+                if (filed is None or outcome_k == "preempted") and robot is not None:
+                    end = robot.now()  # stopped mid-task: it ran until now
+                    thought1, kinds1 = book.watch.mark() if book.watch else (thought1, kinds1)
+                entry["sim_time_s"] = max(0.0, end - start)
                 entry["time"] = {
                     **split_between(start, thought0, end, thought1).as_dict(),
                     "thinking_by_kind": thinking_by_kind(kinds0, kinds1),
                     "by_state": book.task_states[k].as_dict(),
                 }
-            if filed is None:
+            if outcome_k == "preempted":
+                entry["failure"] = "interrupted"
+            elif filed is None:
                 entry["failure"] = "interrupted" if error is not None else "not run"
             tasks.append(entry)
             k += 1
-        ok = bool(tasks) and all(t["outcome"] == "succeeded" for t in tasks)
-        robot = self.session.robot if self.session is not None else None
+        ok = all(t["outcome"] == "succeeded" for t in tasks)  # no tasks: nothing failed
         summary: dict[str, Any] = {
             "outcome": "succeeded" if ok and outcome == "succeeded" else "failed",
             "wall_time_s": time.perf_counter() - wall0,
@@ -242,10 +267,12 @@ class MissionRun:
         }
         if outcome not in ("succeeded", "failed"):
             summary["ended"] = outcome
-        if error is not None:
-            summary["error"] = (
-                "interrupted" if isinstance(error, KeyboardInterrupt) else repr(error)
-            )
+        if isinstance(error, KeyboardInterrupt):
+            summary["error"] = "interrupted"
+            summary["interrupted_by"] = self.interrupted_by or interrupts.last_signal() or "SIGINT"
+            summary["robot_stopped"] = not self.abandoned
+        elif error is not None:
+            summary["error"] = repr(error)
         return summary
 
     @staticmethod

@@ -7,7 +7,9 @@ refers to what (objects on tables, waypoints, tasks).
 
 from __future__ import annotations
 
+import os
 import re
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -15,18 +17,10 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ValidationError
 
+from top_app.missions.errors import MissionError
 from top_app.missions.schema import MapSpec, MissionSpec
 
-
-class MissionError(Exception):
-    """Bad mission or map input; the CLI prints it and exits with code 2."""
-
-    def __init__(self, file: Path | str, message: str, key: str | None = None) -> None:
-        self.file = str(file)
-        self.key = key
-        self.message = message
-        where = f"{self.file}: {key}: " if key else f"{self.file}: "
-        super().__init__(where + message)
+__all__ = ["MAX_FILE_BYTES", "Mission", "MissionError", "load_map", "load_mission", "load_yaml"]
 
 
 class _StrictLoader(yaml.SafeLoader):
@@ -67,17 +61,57 @@ _StrictLoader.add_constructor(
 )
 
 
-def load_yaml(path: Path) -> Any:
-    if not path.is_file():
-        raise MissionError(path, "file not found" if not path.exists() else "not a file")
+#: mission and map files larger than this are refused unread: a thousand tasks take 50 kB
+MAX_FILE_BYTES = 2_000_000
+
+
+def read_text(path: Path) -> str:
+    """The file's text; MissionError (naming the file) for anything that is not a readable
+    UTF-8 text file of at most MAX_FILE_BYTES: missing, a folder, a symlink loop, unreadable,
+    too large, binary or another encoding."""
     try:
-        with path.open(encoding="utf-8") as f:
-            return yaml.load(f, Loader=_StrictLoader)
+        info = path.stat()
+    except FileNotFoundError:
+        raise MissionError(path, "file not found") from None
+    except (OSError, ValueError) as exc:  # a symlink loop, a name too long, a NUL in the name
+        raise MissionError(
+            path, f"cannot read it: {getattr(exc, 'strerror', None) or exc}"
+        ) from None
+    if not stat.S_ISREG(info.st_mode):
+        raise MissionError(
+            path, "not a file" if not stat.S_ISDIR(info.st_mode) else "a folder, not a file"
+        )
+    if info.st_size > MAX_FILE_BYTES:
+        raise MissionError(
+            path,
+            f"{info.st_size / 1e6:.1f} MB, over the {MAX_FILE_BYTES / 1e6:.0f} MB limit "
+            "of a mission or map file",
+        )
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise MissionError(path, f"cannot read it: {exc.strerror or exc}") from None
+    if b"\0" in data:
+        raise MissionError(path, "binary data, not a YAML text file")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise MissionError(
+            path, f"not UTF-8 text: byte 0x{data[exc.start]:02x} at offset {exc.start}"
+        ) from None
+
+
+def load_yaml(path: Path) -> Any:
+    text = read_text(path)
+    try:
+        return yaml.load(text, Loader=_StrictLoader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
         problem = getattr(exc, "problem", None) or str(exc)
         raise MissionError(path, f"malformed YAML: {where}{problem}") from None
+    except RecursionError:  # deeply nested brackets
+        raise MissionError(path, "malformed YAML: nested too deeply") from None
 
 
 def _loc(loc: tuple[Any, ...]) -> str:
@@ -140,9 +174,10 @@ def validate(data: Any, model: type[BaseModel], path: Path, prefix: tuple[Any, .
         raise MissionError(path, message + more, full_key or None) from None
 
 
-def load_map(path: str | Path) -> MapSpec:
+def load_map(path: str | Path, data: Any = None) -> MapSpec:
+    """The map in ``path``; ``data``: its YAML, when the caller has read it already."""
     path = Path(path)
-    return validate(load_yaml(path), MapSpec, path)
+    return validate(load_yaml(path) if data is None else data, MapSpec, path)
 
 
 @dataclass(frozen=True)
@@ -154,17 +189,19 @@ class Mission:
     map_path: Path | None  # None for an inline map
 
 
-def load_mission(path: str | Path) -> Mission:
+def load_mission(path: str | Path, data: Any = None) -> Mission:
+    """The mission in ``path``; ``data``: its YAML, when the caller has read it already."""
     from top_app.missions.checks import check_mission
 
     path = Path(path)
-    data = load_yaml(path)
+    if data is None:
+        data = load_yaml(path)
     if not isinstance(data, dict):
         raise MissionError(path, f"expected a mapping at the top level, got {type(data).__name__}")
     map_path = None
     if isinstance(data.get("map"), str):
-        map_path = (path.parent / data["map"]).resolve()
-        if not map_path.is_file():
+        map_path = Path(os.path.abspath(path.parent / data["map"]))  # no resolve(): a loop raises
+        if not os.path.lexists(map_path):
             raise MissionError(
                 path, f"map file {data['map']!r} not found (looked for {map_path})", "map"
             )

@@ -14,13 +14,22 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from top_app.planning import planners
 from top_app.settings import DEFAULTS, Settings
 
+#: the world's extent: every position lies within this many metres of the map's origin
+WORLD_EXTENT_M = 100.0
+#: the largest size of anything in the world (a table 10 m long is a long table)
+MAX_SIZE_M = 10.0
+#: seeds are what numpy, pybullet and OMPL all take (OMPL's setSeed overflows past 2**64 - 2)
+MAX_SEED = 2**32 - 1
+
 Finite = Annotated[float, Field(allow_inf_nan=False)]
+Coordinate = Annotated[float, Field(ge=-WORLD_EXTENT_M, le=WORLD_EXTENT_M, allow_inf_nan=False)]
+Size = Annotated[float, Field(gt=0, le=MAX_SIZE_M, allow_inf_nan=False)]
+Seconds = Annotated[float, Field(ge=0, le=3600, allow_inf_nan=False)]
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 Probability = Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
 Name = Annotated[str, Field(min_length=1, pattern=r"^[A-Za-z0-9_\-]+$")]
-XY = tuple[Finite, Finite]
-XYZ = tuple[Finite, Finite, Finite]
+XY = tuple[Coordinate, Coordinate]
+XYZ = tuple[Coordinate, Coordinate, Coordinate]
 
 
 class Spec(BaseModel):
@@ -31,8 +40,8 @@ class Spec(BaseModel):
 class Waypoint(Spec):
     """A named base pose; ``gaze`` is a point in the robot's base frame to look at there."""
 
-    x: Finite
-    y: Finite
+    x: Coordinate
+    y: Coordinate
     yaw_deg: Finite = 0.0
     gaze: XYZ | None = None
 
@@ -68,20 +77,20 @@ class TableSpec(Spec):
     """``size``: [length along its x, width along its y, height of the top]."""
 
     name: Name
-    x: Finite
-    y: Finite
+    x: Coordinate
+    y: Coordinate
     yaw_deg: Finite = 0.0
-    size: tuple[Positive, Positive, Positive]
+    size: tuple[Size, Size, Size]
     tilt_deg: Annotated[float, Field(ge=-30, le=30, allow_inf_nan=False)] = 0.0
     tilt_axis: Literal["x", "y"] = "y"  # tilting about y slopes the top along the table's x
-    texture_seed: int = 0
+    texture_seed: Annotated[int, Field(ge=0, le=MAX_SEED)] = 0
 
 
 class StorageBoxSpec(Spec):
-    x: Finite
-    y: Finite
+    x: Coordinate
+    y: Coordinate
     yaw_deg: Finite = 0.0
-    size: tuple[Positive, Positive, Positive] = (0.3, 0.25, 0.2)
+    size: tuple[Size, Size, Size] = (0.3, 0.25, 0.2)
     marker_id: Annotated[int, Field(ge=0, le=49)] = 7  # ArUco DICT_4X4_50
     marker_size_m: Positive | None = None  # the printed black square; default 0.6 x min(h, w)
 
@@ -137,16 +146,16 @@ class PersonSpec(Spec):
     """A person who takes what is held out to them, after ``take_delay_s``."""
 
     at: Name | XY
-    take_delay_s: NonNegative = 1.0
-    pull_force_n: Positive = 6.0
+    take_delay_s: Seconds = 1.0
+    pull_force_n: Annotated[float, Field(gt=0, le=200, allow_inf_nan=False)] = 6.0
 
 
 class PersonCrossing(Spec):
-    at_s: NonNegative
+    at_s: Seconds
     type: Literal["person_crossing"]
     from_: XY = Field(alias="from")
     to: XY
-    speed: Positive = 0.8
+    speed: Annotated[float, Field(gt=0, le=5, allow_inf_nan=False)] = 0.8  # m/s: a run
     #: whether they stop and wait while the robot is within their personal space ahead;
     #: false: one who does not look (a test of the robot's own monitoring)
     stops_for_robot: bool = True
@@ -220,10 +229,12 @@ class TaskSpec(Spec):
 
 class MissionSpec(Spec):
     name: Name
-    seed: Annotated[int, Field(ge=0)] = 0
+    seed: Annotated[int, Field(ge=0, le=MAX_SEED)] = 0
     map: MapSpec
     world: WorldSpec
     faults: FaultSpec = Field(default_factory=FaultSpec)
     sim: SimSpec = Field(default_factory=SimSpec)
     settings: SettingsSpec = Field(default_factory=SettingsSpec)
+    #: none is a valid mission: a world for ``top menu`` and ``top scene``; ``top run`` has
+    #: nothing to do in it and says so (outcome succeeded, no tasks)
     tasks: list[TaskSpec] = Field(default_factory=list)
