@@ -130,6 +130,9 @@ def settings_menu(
         except BadValue as exc:
             io.say(f"  refused: {exc}")
             continue
+        except Exception as exc:  # a bug must not drop out of the sub-menu: the next lines
+            io.say(f"  refused: error: {type(exc).__name__}: {exc}")  # are settings input
+            continue
         io.say(f"  {setting.title} = {getattr(settings, setting.field)}")
         if on_change is not None:
             on_change(settings)
