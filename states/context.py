@@ -74,6 +74,14 @@ class TopContext:
             return min(s.detection_threshold, s.verified_detection_threshold)
         return s.detection_threshold
 
+    def sure_for(self, label: str) -> float | None:
+        """Where the close look verifies ``label`` (its threshold lowered), a detection under
+        the settings' own threshold does not end the search while other looks may show a
+        surer one: wood grain fires the coin detector at 0.3-0.4 where the real coin, in a
+        later look at the rest of the top, scores 0.9 (wild seed 127 try 15)."""
+        s = self.tools.settings
+        return s.detection_threshold if self.threshold_for(label) < s.detection_threshold else None
+
     def note(self, source: str, data: dict[str, Any], payload: Any = None) -> None:
         """``payload``: the worker result behind ``data`` (frames, detections, paths)."""
         if self.on_note is not None:

@@ -10,12 +10,19 @@ from states.context import TopContext
 from top_app.robot.types import AfterPick
 
 
-def find_goal(ud: Any, threshold: float, avoid: tuple = (), partial: bool = True) -> FindGoal:
+def find_goal(
+    ud: Any, threshold: float, avoid: tuple = (), partial: bool = True, sure: float | None = None
+) -> FindGoal:
     """What to look for (``ud``'s target), passing over the places already found empty and
     ``avoid`` (the storage box: what lies in it was put there); an object something hides in
-    part if ``partial``."""
+    part if ``partial``; detections under ``sure`` only if no look shows a surer one."""
     return FindGoal(
-        ud.target, threshold=threshold, ruled_out=tuple(ud.ruled_out), avoid=avoid, partial=partial
+        ud.target,
+        threshold=threshold,
+        sure=sure,
+        ruled_out=tuple(ud.ruled_out),
+        avoid=avoid,
+        partial=partial,
     )
 
 
@@ -41,8 +48,9 @@ class FindObject(TopState):
         avoid = tuple(self.ctx.tools.scene.known_regions())  # the storage box, once seen
         threshold = self.ctx.threshold_for(ud.target)
         last_view = ud.next_viewpoint >= len(self.ctx.map.viewpoints)  # none left to try
+        sure = self.ctx.sure_for(ud.target)
         result: FindResult = self.call(
-            self.ctx.tools.find, find_goal(ud, threshold, avoid, partial=last_view)
+            self.ctx.tools.find, find_goal(ud, threshold, avoid, partial=last_view, sure=sure)
         )
         ud.detection_wall_s += result.detection_wall_s
         ud.find = result

@@ -267,6 +267,10 @@ def find_tables(
         n, d, rms = _fit(pts[idx])
         table = _table_from_inliers(pts[idx], n, d, rms)
         pts, rows, cols, normals = (np.delete(a, idx, axis=0) for a in (pts, rows, cols, normals))
+        if n[2] < cos_tilt:
+            # the blob is a strip (a top's front edge seen edge on): its own fit turns about
+            # the strip's line to any tilt (72 degrees, wild seed 127 try 13), it is no top
+            continue
         if table.area < min_area:
             break
         tables.append(table)
