@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 from pycocotools import mask as mask_util
 
+from top_app.output_files import write_text_atomic
 from top_app.perception.dataset.spec import TARGET_KINDS
 
 CATEGORIES = [
@@ -86,4 +87,4 @@ def write_coco(
         "images": images,
         "annotations": numbered,
     }
-    path.write_text(json.dumps(doc, separators=(",", ":")))
+    write_text_atomic(path, json.dumps(doc, separators=(",", ":")))  # never half a file
