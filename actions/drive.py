@@ -59,6 +59,8 @@ LEG_M, MAX_LEGS = 2.0, 6
 #: where a person met at the goal may be: ahead of the base's front (0.23 m) and a margin
 PERSON_FROM_M, PERSON_TO_M, PERSON_HALF_M = 0.32, 1.5, 0.45
 PATH_LOOKS = 3  # rounds of looking along a planned path and planning again
+PERSON_SPACE = "person_space"  # the obstacle a drive to meet a person keeps its base out of
+PERSON_SPACE_TOP_M = 0.4  # up to the base's top (0.35 m): what the base would sweep
 LOOKED_M = 0.6  # a point of the path this near an earlier look counts as seen
 DRIVE_SHADOW_M = 0.3  # the depth taken behind what a drive's look shows
 BACK_OFF_M = 0.06  # after a stop, this far back the way the base came
@@ -118,10 +120,28 @@ class BaseMoveWorker(MovingWorker):
         if not goal.check:
             return self._straight(goal, ctx, watch=False)
         self.mover.watch_exclude = [space_ahead(goal.pose)] if goal.meets_person else []
+        kept_out = goal.meets_person and self._keep_out(space_ahead(goal.pose))
         try:
             return self._replanning(goal, ctx)
         finally:
             self.mover.watch_exclude = []
+            if kept_out:
+                self.mover.world.remove(PERSON_SPACE)
+
+    def _keep_out(self, space: ExcludeBox) -> bool:
+        """The space where the person met at the goal stands, as an obstacle to the base for
+        the drive's planning: the path watch does not stop for what is there, so the way in
+        must not pass through it (wild seed 131 try 1: planned round a table, the way came
+        through the person and the base met them at 57 N). Only up to the base's height: the
+        arm may carry a load over it. Not where the base stands in it already."""
+        here = self.mover.q_now()
+        if space.contains(np.array([[here[0], here[1], 0.1]]))[0]:
+            return False
+        c, s = math.cos(space.yaw / 2), math.sin(space.yaw / 2)
+        centre = np.array([space.centre[0], space.centre[1], PERSON_SPACE_TOP_M / 2])
+        half = np.array([*space.half_extents[:2], PERSON_SPACE_TOP_M / 2])
+        self.mover.world.add_box(PERSON_SPACE, centre, half, (0.0, 0.0, s, c))
+        return True
 
     def _replanning(self, goal: BaseGoal, ctx: GoalContext) -> MoveResult:
         """Survey, plan and drive, a leg of at most ``LEG_M`` at a time (depth reaches 3 m:
