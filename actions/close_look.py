@@ -39,6 +39,7 @@ SETTLE_S = 0.15  # the hand stops swinging before the picture
 DISC_DONE_M, FACE_DONE_M = 0.0008, 0.003
 CORRECTION_SPEED = 0.03  # m/s
 IMPLAUSIBLE_M = 0.04  # a fix this far from the cup is another object's, not the estimate's
+FRAME_TRIES, FRAME_PERIOD_S = 3, 1 / 30  # a dropped hand camera frame is taken again
 
 
 def gets_close_look(label: str, close_look_below_m: float, seen_size: float = 0.0) -> bool:
@@ -131,6 +132,18 @@ def _cup_on_plane(robot: Robot, point: np.ndarray, normal: np.ndarray) -> np.nda
     return cup.position + float((point - cup.position) @ normal) / denom * axis
 
 
+def _hand_frame(robot: Robot) -> CameraFrame | None:
+    """A hand camera frame that is not a dropped one (black, no data), ``FRAME_TRIES`` tries
+    a frame period apart; None if every one dropped (wild seed 131 try 10: a dropped frame
+    read as "no coin here" ruled the real coin out for the rest of the task)."""
+    for _ in range(FRAME_TRIES):
+        frame = robot.hand_camera()
+        if not frame.dropped:
+            return frame
+        robot.wait(FRAME_PERIOD_S)
+    return None
+
+
 def take_close_look(
     robot: Robot,
     mover: Mover,
@@ -151,7 +164,13 @@ def take_close_look(
     for k in range(MAX_LOOKS):
         ctx.check_cancel()
         robot.wait(SETTLE_S)
-        fix = locator.locate(robot.hand_camera(), out.estimate.position)
+        frame = _hand_frame(robot)
+        if frame is None:  # no picture is no evidence: the object is not ruled out
+            out.looks.append({"look": k + 1, "dropped": True})
+            out.reason = f"no hand camera frame on look {k + 1}: the last estimate stands"
+            out.verifies = False
+            return out
+        fix = locator.locate(frame, out.estimate.position)
         charge_perception(robot, Thought.CLOSE_LOOK)
         if fix is None:
             out.looks.append({"look": k + 1, "seen": False})

@@ -34,7 +34,11 @@ PULL_TICKS = 3
 RELEASE_WAIT_S = 3.0
 TAKEN_WAIT_S = 0.3  # after a stop on the way out, how long the seal may take to read lost
 TAKEN_NEAR_M = 0.35  # ... and how near the offer point the cup must be (in the person's reach)
-RELEASED_M = 0.15  # half size of the space around the cup the handed-over object is in
+#: half size of the space at the cup that the handed-over object, and the hand holding it,
+#: are in
+RELEASED_M = 0.25
+#: a retreat the path watch stopped (the person's hand moving away with it) is tried again
+RETREAT_RETRIES, RETREAT_WAIT_S = 2, 1.0
 RELEASED = Stop(StopCause.RELEASED)  # the seal is gone after the suction went off
 GONE = Stop(StopCause.GONE)  # ... or after a stop near the person
 
@@ -144,6 +148,14 @@ class HandoverWorker(MovingWorker):
         mover.watch_exclude = [ExcludeBox(cup, np.full(3, RELEASED_M), 0.0, 0.0)]
         try:
             back = mover.move_to(neutral_configuration(mover.q_now()), cancel=ctx.cancel_event)
+            for _ in range(RETREAT_RETRIES):
+                # the person's hand, putting the object away, crossed the way back: it is
+                # gone a moment later (wild seed 131 try 19), a touch is another matter
+                if back.ok or not back.stopped_for(StopCause.OBSTACLE):
+                    break
+                ctx.feedback({"phase": "retreat again", "after": back.reason})
+                robot.wait(RETREAT_WAIT_S, cancel=ctx.cancel_event)
+                back = mover.move_to(neutral_configuration(mover.q_now()), cancel=ctx.cancel_event)
         finally:
             mover.watch_exclude = []
         done = HandoverOutcome.HANDED_OVER
