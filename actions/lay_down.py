@@ -285,7 +285,9 @@ class LayDownWorker(MovingWorker):
         result.steps.append("rim_felt")
         back = radius - RIM_OVERHANG_M + 0.01  # the object's leading edge 1 cm inside
         for depth in SCRAPE_DEPTHS:  # of the object's thickness below the felt height
-            if not robot.suction().sucked:
+            # the sensor reading false is not enough: the residual vacuum, under its
+            # threshold, can still hold a coin (wild seed 131 try 7 stopped scraping so)
+            if not self._on_cup(result):
                 return
             low = felt[0] - depth * thickness
             for name, move in (
