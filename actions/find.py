@@ -291,6 +291,11 @@ class FindWorker(Worker[FindGoal, FindResult]):
             axis = frame.pose.rotation.apply([0.0, 0.0, 1.0])  # the optical axis
             along = float(axis @ normal)
             aim = eye + axis * float((point - eye) @ normal) / along if along < -1e-3 else point
+            if not table.inside(aim[None], margin=0.05)[0]:
+                # the view's axis meets the top's plane off the top (a tilted top seen edge on
+                # fits a plane that passes the eye: its axis met it 15 cm ahead, and the
+                # raised head looked at the floor under the table; wild seed 137 try 12)
+                aim = point
         height = float((eye - point) @ normal)
         lift = self.robot.joint_state()[ARM_LIFT]
         want = min(LIFT_MAX_M, lift + 2.0 * (MIN_VIEW_HEIGHT_M - height))
