@@ -147,3 +147,50 @@ def test_the_softer_pass_finds_nothing_on_the_bare_edge_of_a_table():
                             looking_down(0.15), 0.0)  # fmt: skip
         prior = np.array([(140 - INFO.cx) * 0.15 / INFO.fx, -(165 - INFO.cy) * 0.15 / INFO.fy, 0])
         assert locate_disc(frame, prior, np.array([0.0, 0.0, 1.0]), 0.0232) is None, seed
+
+
+class _DroppingHand:
+    """A robot whose hand camera drops ``drops`` frames (black, no data) and then gives a
+    bare table: enough of the robot interface for the close look's first look."""
+
+    def __init__(self, drops: int) -> None:
+        rng = np.random.default_rng(5)
+        table = np.clip(np.stack([150 + grain(rng)] * 3, -1), 0, 255).astype(np.uint8)
+        self.bare = CameraFrame(table, None, INFO, looking_down(0.15), 0.0)
+        self.drops, self.frames = drops, 0
+
+    def wait(self, _s: float) -> None:
+        pass
+
+    def think(self, _kind, s: float) -> float:
+        return s
+
+    def hand_camera(self) -> CameraFrame:
+        self.frames += 1
+        if self.frames <= self.drops:
+            black = np.zeros_like(self.bare.rgb)
+            return CameraFrame(black, None, INFO, self.bare.pose, 0.0, dropped=True)
+        return self.bare
+
+
+class _Goal:
+    def check_cancel(self) -> None:
+        pass
+
+
+@pytest.mark.parametrize(("drops", "absent"), [(1, True), (99, False)])
+def test_a_dropped_hand_camera_frame_is_taken_again_and_never_means_nothing_is_there(drops, absent):
+    """One dropped frame: the next one is looked at (a bare table: the coin is absent). Every
+    frame dropped: no picture is no evidence, the estimate stands and nothing is ruled out
+    (a dropped frame read as "no coin" once ruled the real coin out for the whole task)."""
+    from actions.close_look import take_close_look
+    from top_app.perception.localize import ObjectEstimate
+
+    robot = _DroppingHand(drops)
+    estimate = ObjectEstimate(
+        "coin", np.zeros(3), np.array([0.0, 0.0, 1.0]), 0.0, (0.023, 0.023), 0, "depth", 0.9
+    )
+    look = take_close_look(robot, None, estimate, lambda _c: None, _Goal())  # type: ignore[arg-type]
+    assert look.absent is absent
+    assert not look.seen
+    assert robot.frames == (drops + 1 if absent else 3)
