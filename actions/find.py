@@ -67,6 +67,11 @@ class FindGoal:
     #: take an object something hides in part (its top seen less than ``PARTLY_SEEN``): its
     #: estimate is off by centimetres; the machine asks for it only at the last viewpoint
     partial: bool = True
+    #: the object as a pick last saw it (it had no plan from there and suggested this
+    #: standpoint): if no look shows it, the head turns to it and the find gives it back, with
+    #: that frame for the planning scene (wild seed 137 try 10: a coin on a tilted top that
+    #: no look from its standpoint detected)
+    known: ObjectEstimate | None = None
 
 
 @dataclass
@@ -80,6 +85,7 @@ class FindResult:
     detection_wall_s: float = 0.0
     frame: CameraFrame | None = None
     recentred: bool = False  # the estimate is from a second look, the head turned to it
+    remembered: bool = False  # the estimate is the goal's ``known`` one: no look showed it
     seen_fraction: float | None = None  # of the table top in view (None: no top in view)
     unseen_m2: float = 0.0
     standpoint: Pose2D | None = None  # where to stand to see the rest of the top
@@ -93,6 +99,7 @@ class FindResult:
             "label": self.label,
             "looks": self.looks,
             "recentred": self.recentred,
+            "remembered": self.remembered,
             "seen_fraction": None if self.seen_fraction is None else round(self.seen_fraction, 3),
             "unseen_m2": round(self.unseen_m2, 4),
             "standpoint": None
@@ -169,6 +176,16 @@ class FindWorker(Worker[FindGoal, FindResult]):
         self.robot = robot
         self.detector = detector
         self.table_finder = table_finder  # frame -> (point, normal) | None, for shiny objects
+
+    def _remembered(self, known: ObjectEstimate, result: FindResult, ctx: GoalContext) -> None:
+        """``known`` as the find's answer, with a frame of it (the head turned to it)."""
+        ctx.check_cancel()
+        self.robot.gaze_at(np.asarray(known.position, float), cancel=ctx.cancel_event)
+        frame = self.robot.head_rgbd()
+        if frame.dropped:
+            return
+        result.found, result.estimate, result.frame, result.remembered = True, known, frame, True
+        ctx.feedback({"remembered": [round(float(v), 3) for v in known.position]})
 
     def _ranked(
         self, goal: FindGoal, matches: list[Detection], frame: CameraFrame
@@ -412,6 +429,8 @@ class FindWorker(Worker[FindGoal, FindResult]):
             _, result.detection, result.estimate, result.frame = faint
             result.found = True
             ctx.feedback({"faint": round(result.detection.score, 3)})
+        if not result.found and goal.known is not None:
+            self._remembered(goal.known, result, ctx)
         result.instead = sorted(seen)
         if coverage is not None:
             result.table = coverage.table

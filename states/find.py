@@ -11,7 +11,12 @@ from top_app.robot.types import AfterPick
 
 
 def find_goal(
-    ud: Any, threshold: float, avoid: tuple = (), partial: bool = True, sure: float | None = None
+    ud: Any,
+    threshold: float,
+    avoid: tuple = (),
+    partial: bool = True,
+    sure: float | None = None,
+    known: Any = None,
 ) -> FindGoal:
     """What to look for (``ud``'s target), passing over the places already found empty and
     ``avoid`` (the storage box: what lies in it was put there); an object something hides in
@@ -20,6 +25,7 @@ def find_goal(
         ud.target,
         threshold=threshold,
         sure=sure,
+        known=known,
         ruled_out=tuple(ud.ruled_out),
         avoid=avoid,
         partial=partial,
@@ -39,9 +45,10 @@ class FindObject(TopState):
                 "next_viewpoint",
                 "ruled_out",
                 "standpoints",
+                "known",
                 "detection_wall_s",
             ),
-            writes=("find", "standpoints", "detection_wall_s"),
+            writes=("find", "standpoints", "known", "detection_wall_s"),
         )
 
     def step(self, ud: Any) -> str:
@@ -49,9 +56,9 @@ class FindObject(TopState):
         threshold = self.ctx.threshold_for(ud.target)
         last_view = ud.next_viewpoint >= len(self.ctx.map.viewpoints)  # none left to try
         sure = self.ctx.sure_for(ud.target)
-        result: FindResult = self.call(
-            self.ctx.tools.find, find_goal(ud, threshold, avoid, partial=last_view, sure=sure)
-        )
+        goal = find_goal(ud, threshold, avoid, partial=last_view, sure=sure, known=ud.known)
+        result: FindResult = self.call(self.ctx.tools.find, goal)
+        ud.known = None  # once: a pick from here that fails again suggests its own
         ud.detection_wall_s += result.detection_wall_s
         ud.find = result
         self.ctx.note(self.label, result.summary(), result)

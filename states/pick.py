@@ -26,6 +26,7 @@ class PickObject(TopState):
     def __init__(self, ctx: TopContext) -> None:
         keys = (
             "find",
+            "known",
             "ruled_out",
             "misses",
             "standpoints",
@@ -63,6 +64,7 @@ class PickObject(TopState):
             ud.failure = f"no_plan: {result.reason}"
             if result.standpoint is not None:
                 ud.standpoints = (*ud.standpoints, (result.standpoint, at))
+                ud.known = found.estimate
             return "no_plan"
         if result.outcome == PickOutcome.NOT_THERE:
             ud.ruled_out = (*ud.ruled_out, at)

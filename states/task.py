@@ -14,7 +14,7 @@ from dataclasses import dataclass, fields
 from enum import StrEnum
 from typing import Any
 
-from actions.find import FindResult
+from actions.find import FindResult, ObjectEstimate
 from actions.pick import PickResult
 from top_app.robot.types import AfterPick, Pose2D
 
@@ -53,6 +53,9 @@ class TaskRecord:
     misses: tuple[Miss, ...] = ()  # a Miss per find again
     standpoints: tuple[Standpoint, ...] = ()  # to try before the map's next viewpoint
     standpoints_tried: int = 0
+    #: the object a pick had no plan for, where it was seen: a find from the standpoint the
+    #: pick suggested that does not see it again takes it from there (it did not move)
+    known: ObjectEstimate | None = None
     planning_wall_s: float = 0.0
     detection_wall_s: float = 0.0
 

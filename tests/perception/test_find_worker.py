@@ -242,3 +242,20 @@ def test_a_card_top_seen_in_part_is_partly_hidden_unless_the_border_cuts_it():
     assert not partly_hidden(_card_estimate((0.064, 0.022)), at_border)  # the border cut it
     assert not partly_seen(_card_estimate((0.084, 0.052)))
     assert not partly_seen(_card_estimate((0.02, 0.02), "coin"))  # a disc: no footprint
+
+
+def test_a_known_object_no_look_shows_is_given_back_with_a_frame_of_it(find):
+    """From a pick's standpoint the object may not be detected (a coin on a tilted top, seen
+    from its far side): the find gives back where the pick saw it, the head turned to it for a
+    frame of the planning scene, and says so; without one it stays not found."""
+    where = np.array([0.6, 0.05, 0.72])
+    known = ObjectEstimate("card", where, np.array([0.0, 0.0, 1.0]), 0.0, (0.085, 0.054), 0,
+                           "depth", 0.9)  # fmt: skip
+    _, r = find([], "card", known=known)
+    assert r.found and r.remembered and r.estimate is known
+    assert r.frame is not None and not r.frame.dropped
+    axis = r.frame.pose.rotation.apply([0.0, 0.0, 1.0])  # the head looks at it
+    to = where - r.frame.pose.position
+    assert float(axis @ to) / np.linalg.norm(to) > 0.99
+    _, r = find([], "card")
+    assert not r.found and not r.remembered

@@ -48,3 +48,21 @@ def test_no_plan_hands_the_suggested_standpoint_to_the_machine() -> None:
     run = found_run()
     assert execute(PickObject(ctx), run) == "no_plan"
     assert run.standpoints == ((stand, (1.0, 0.2, 0.72)),)
+    assert run.known is run.find.estimate  # where it was: the find from there may use it
+
+
+def test_the_find_at_the_standpoint_gets_the_known_object_once() -> None:
+    """The find from a pick's standpoint is told where the object was (a find that does not
+    see it gives that back); the next find is not (a pick that fails again says anew)."""
+    from states.find import FindObject
+
+    missing = SimpleNamespace(found=False, instead=[], detection_wall_s=0.0, standpoint=None,
+                              unseen_at=None, summary=lambda: {})  # fmt: skip
+    find = Scripted("find", missing, missing)
+    ctx = context(StubRobot(), find=find)
+    run = found_run()
+    run.known = was = run.find.estimate
+    assert execute(FindObject(ctx), run) == "not_found"
+    assert find.goals[0].known is was and run.known is None
+    assert execute(FindObject(ctx), run) == "not_found"
+    assert find.goals[1].known is None
