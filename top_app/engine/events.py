@@ -7,6 +7,7 @@ JSON lines, streamed to rerun or compared in tests.
 from __future__ import annotations
 
 import json
+import os
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -61,9 +62,12 @@ class EventLog:
         ]
 
     def write_jsonl(self, path: str | Path) -> Path:
-        """Write one JSON object per line; flushed and closed before returning."""
+        """Write one JSON object per line, whole: to a temporary file beside ``path``, then
+        renamed into place (an interrupted write leaves the old file or the new one)."""
         path = Path(path)
-        with path.open("w", encoding="utf-8") as f:
+        tmp = path.with_name(f".{path.name}.tmp")
+        with tmp.open("w", encoding="utf-8") as f:
             for e in self.events:
                 f.write(json.dumps(e.to_dict()) + "\n")
+        os.replace(tmp, path)
         return path
