@@ -15,7 +15,8 @@ from __future__ import annotations
 
 import signal
 import threading
-from collections.abc import Iterator
+import time
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any
 
@@ -97,6 +98,27 @@ def signals_set(event: threading.Event) -> Iterator[None]:
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
+
+
+def stop_and_wait(
+    done: threading.Event, stop: Callable[[], None], grace_s: float, poll_s: float = 0.05
+) -> bool:
+    """Ask a running machine to stop (``stop()``) and wait up to ``grace_s`` wall seconds for
+    ``done``, or until a further signal hurries the wait; whether it ended. The wall clock
+    only bounds the wait for a robot that ignores the request; it decides no outcome.
+
+    The request is repeated every half second: a preempt reaches only a state that is running,
+    so one sent in the instant before the machine started (or between a worker's goals) would
+    otherwise be lost. Repeats are harmless by the engine's preempt protocol.
+    """
+    deadline = time.monotonic() + grace_s
+    next_request = 0.0
+    while not done.is_set() and time.monotonic() < deadline and not hurried():
+        if time.monotonic() >= next_request:
+            stop()
+            next_request = time.monotonic() + 0.5
+        done.wait(poll_s)
+    return done.is_set()
 
 
 def ending() -> None:

@@ -1,4 +1,5 @@
-"""What the sub-commands share: the bad-input error and the machines they can build."""
+"""What the sub-commands share: the bad-input error, the seed check and the machines they can
+build."""
 
 from __future__ import annotations
 
@@ -9,6 +10,14 @@ from top_app.engine import StateMachine
 
 class BadInput(Exception):
     """Input the user must fix; ``top`` prints it and exits with code 2."""
+
+
+def check_seed(seed: int | None) -> None:
+    """``--seed`` within what every library takes (the schema's limit on ``seed``)."""
+    from top_app.missions.schema import MAX_SEED
+
+    if seed is not None and not 0 <= seed <= MAX_SEED:
+        raise BadInput(f"--seed must be an integer from 0 to {MAX_SEED}, got {seed}")
 
 
 def _tour() -> StateMachine:

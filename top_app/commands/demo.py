@@ -17,7 +17,8 @@ DEMO_MISSION = Path(__file__).resolve().parents[2] / "missions" / "demo.yaml"
 
 
 def demo(args: argparse.Namespace) -> int:
-    from top_app.commands.run import check_seed, run
+    from top_app.commands.common import check_seed
+    from top_app.commands.run import run
 
     check_seed(args.seed)
     output_dir(args.out or RUNS_ROOT, "--out" if args.out else "the default output folder")

@@ -6,9 +6,8 @@ import argparse
 import json
 from pathlib import Path
 
-from top_app.commands.common import BadInput
+from top_app.commands.common import BadInput, check_seed
 from top_app.commands.paths import output_dir, output_file
-from top_app.commands.run import check_seed
 from top_app.output_files import write_text_atomic
 from top_app.perception.detector.heldout import (
     HELDOUT_IMAGES,

@@ -12,8 +12,8 @@ from pathlib import Path
 
 
 def menu(args: argparse.Namespace) -> int:
+    from top_app.commands.common import check_seed
     from top_app.commands.demo import DEMO_MISSION
-    from top_app.commands.run import check_seed
     from top_app.menu.io import MenuIO
     from top_app.menu.loop import menu_loop
     from top_app.menu.session import MenuSession

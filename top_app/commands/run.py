@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 
 from top_app import interrupts
-from top_app.commands.common import BadInput
+from top_app.commands.common import BadInput, check_seed
 from top_app.commands.paths import output_dir, output_file
 from top_app.run_dir import RUNS_ROOT, make_run_dir
 
@@ -38,14 +38,6 @@ def validate(args: argparse.Namespace) -> int:
             for warning in mission_warnings(mission.spec):
                 print(f"{name}: warning: {warning}")
     return 0
-
-
-def check_seed(seed: int | None) -> None:
-    """``--seed`` within what every library takes (the schema's limit on ``seed``)."""
-    from top_app.missions.schema import MAX_SEED
-
-    if seed is not None and not 0 <= seed <= MAX_SEED:
-        raise BadInput(f"--seed must be an integer from 0 to {MAX_SEED}, got {seed}")
 
 
 def _outputs(args: argparse.Namespace) -> None:

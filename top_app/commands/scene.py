@@ -47,7 +47,7 @@ def scene(args: argparse.Namespace) -> int:
     import cv2
     import numpy as np
 
-    from top_app.commands.run import check_seed
+    from top_app.commands.common import check_seed
     from top_app.missions.loader import load_mission
     from top_app.robot.types import CameraInfo
     from top_app.sim.cameras import render

@@ -16,12 +16,11 @@ still runs.
 from __future__ import annotations
 
 import threading
-import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from top_app.interrupts import signals_set
+from top_app.interrupts import signals_set, stop_and_wait
 
 #: wall seconds a preempted job gets to stop before the menu gives up waiting for it
 STOP_GRACE_S = 30.0
@@ -68,23 +67,6 @@ def run_job(
         while not done.wait(POLL_S):
             if interrupt.is_set():
                 box.interrupted = True
-                box.stopped = _stop_and_wait(done, stop, STOP_GRACE_S)
+                box.stopped = stop_and_wait(done, stop, STOP_GRACE_S, POLL_S)
                 break
     return box
-
-
-def _stop_and_wait(done: threading.Event, stop: Callable[[], None], grace_s: float) -> bool:
-    """Ask the job to stop and wait up to ``grace_s`` wall seconds; True if it ended.
-
-    The request is repeated every half second: a preempt reaches only a state that is running,
-    so one sent in the instant before the job's machine started (or between a worker's goals)
-    would otherwise be lost. Repeats are harmless by the engine's preempt protocol.
-    """
-    deadline = time.monotonic() + grace_s
-    next_request = 0.0
-    while not done.is_set() and time.monotonic() < deadline:
-        if time.monotonic() >= next_request:
-            stop()
-            next_request = time.monotonic() + 0.5
-        done.wait(POLL_S)
-    return done.is_set()

@@ -205,13 +205,8 @@ class MissionRun:
             self.interrupted_by = interrupts.last_signal() or "SIGINT"
             self.print(f"interrupted ({self.interrupted_by}): stopping the robot")
             with interrupts.winding_down():  # a second signal hurries, it does not raise
-                deadline = time.monotonic() + STOP_GRACE_S
-                while not finished.is_set() and time.monotonic() < deadline:
-                    if interrupts.hurried():
-                        break
-                    machine.request_preempt()  # again, in case it arrived between two states
-                    finished.wait(0.2)
-            self.abandoned = not finished.is_set()
+                stopped = interrupts.stop_and_wait(finished, machine.request_preempt, STOP_GRACE_S)
+            self.abandoned = not stopped
             if self.abandoned:
                 interrupts.abandon()
             box.setdefault("outcome", "preempted")
