@@ -155,7 +155,7 @@ class PickWorker(MovingWorker):
             motion, grasp = self._approach(candidates, result, ctx)
         if motion is None or grasp is None:
             q, offset = self.mover.q_now(), self.settings.approach_offset_m
-            result.standpoint = standpoint(self.scene, candidates, q, offset)
+            result.standpoint = standpoint(self.scene, candidates, q, (offset, offset * LOW_HOVER))
             return result
         if not motion.ok:
             return self._failed(result, motion, ctx)

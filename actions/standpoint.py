@@ -46,18 +46,23 @@ def standpoint(
     scene: PlanningScene,
     candidates: Sequence[Grasp],
     q: np.ndarray,
-    approach_offset_m: float,
+    hovers_m: Sequence[float],
 ) -> Pose2D | None:
     """The standpoint for the cheapest of ``candidates`` that has IK from somewhere else, or
-    None if none has (``scene.table`` is the target's; ``q`` where the robot stands)."""
+    None if none has (``scene.table`` is the target's; ``q`` where the robot stands).
+    ``hovers_m``: the pre-grasp heights the pick would try, in its order (over a high counter
+    only the lower one is within the hand's reach, from any side)."""
     world, tables, target_table = scene.world, scene.tables, scene.table
-    found = _reach(world, candidates, q, approach_offset_m, lambda xy: True)
+    found = None
+    for hover in hovers_m:
+        found = found or _reach(world, candidates, q, hover, lambda xy: True)
     if found is None and target_table is not None and worth_a_look(target_table):
         with world.touching(scene.names(TABLE), BASE_LINKS):
-            found = _reach(
-                world, candidates, q, approach_offset_m,
-                lambda xy: footprint_distance(target_table, xy) >= BASE_CLEAR_M - KNEE_GUESS_M,
-            )  # fmt: skip
+            for hover in hovers_m:
+                found = found or _reach(
+                    world, candidates, q, hover,
+                    lambda xy: footprint_distance(target_table, xy) >= BASE_CLEAR_M - KNEE_GUESS_M,
+                )  # fmt: skip
     if found is None:
         return None
     x, y, yaw = found

@@ -38,7 +38,7 @@ def _card_on(table: TablePlane, dx: float) -> list[Grasp]:
 def _stand_by(scene: PlanningScene, table: TablePlane, dx: float):
     empty = VoxelMap(np.zeros(0, dtype=np.int64), 0.015)
     scene.update(PerceivedScene(table, empty, 0.0))
-    return standpoint(scene, _card_on(table, dx), HERE, 0.1)
+    return standpoint(scene, _card_on(table, dx), HERE, (0.1, 0.05))
 
 
 def test_a_card_at_the_far_edge_is_reached_from_the_far_side():
@@ -69,5 +69,24 @@ def test_a_card_deep_on_a_counter_gets_a_standpoint_off_the_edge_the_base_may_go
         assert BASE_CLEAR_M <= footprint_distance(counter, np.array([stand.x, stand.y])) < 0.5
         low = _top(1.2, (0.9, 0.9), 0.36)
         assert _stand_by(scene, low, 0.12) is None
+    finally:
+        scene.close()
+
+
+def test_over_a_high_counter_the_standpoint_is_for_the_lower_pre_grasp():
+    """A counter 0.88 m high: 10 cm over a card the hand cannot point down from any side (the
+    wrist is at its limit), 5 cm over it it can. With only the usual pre-grasp there is no
+    standpoint; with the lower one too (the pick tries it next) there is one, round the far
+    side (wild seed 139, try 5: a box 11 cm from a 0.83 m counter's far edge)."""
+    scene = PlanningScene()
+    try:
+        counter = _top(0.81, (0.4, 0.8), 0.88)
+        empty = VoxelMap(np.zeros(0, dtype=np.int64), 0.015)
+        scene.update(PerceivedScene(counter, empty, 0.0))
+        card = _card_on(counter, 0.17)
+        assert standpoint(scene, card, HERE, (0.1,)) is None
+        stand = standpoint(scene, card, HERE, (0.1, 0.05))
+        assert stand is not None
+        assert stand.x > 1.01 and math.cos(stand.yaw) < -0.5
     finally:
         scene.close()
