@@ -58,6 +58,9 @@ KNOWN_MARGIN_M = 0.045
 LEG_M, MAX_LEGS = 2.0, 6
 #: where a person met at the goal may be: ahead of the base's front (0.23 m) and a margin
 PERSON_FROM_M, PERSON_TO_M, PERSON_HALF_M = 0.32, 1.5, 0.45
+#: a person waiting for a handover stands within arm's reach of the held object: at least
+#: this far ahead of the goal is theirs (a body of 0.18 m radius 0.6 m ahead, and a margin)
+PERSON_KEEP_MIN_M = 0.9
 PATH_LOOKS = 3  # rounds of looking along a planned path and planning again
 PERSON_SPACE = "person_space"  # the obstacle a drive to meet a person keeps its base out of
 PERSON_SPACE_TOP_M = 0.4  # up to the base's top (0.35 m): what the base would sweep
@@ -133,15 +136,25 @@ class BaseMoveWorker(MovingWorker):
         the drive's planning: the path watch does not stop for what is there, so the way in
         must not pass through it (wild seed 131 try 1: planned round a table, the way came
         through the person and the base met them at 57 N). Only up to the base's height: the
-        arm may carry a load over it. Not where the base stands in it already."""
+        arm may carry a load over it. Where the base stands in its far part already (a pick
+        beside the handover point), it ends ``PERSON_KEEP_MIN_M`` ahead of the goal, the
+        nearest a person waits to be handed something; where the base is in that, there is
+        none (wild seed 149 try 4: the start in the space, the drive had no plan)."""
         here = self.mover.q_now()
-        if space.contains(np.array([[here[0], here[1], 0.1]]))[0]:
-            return False
+        world = self.mover.world
         c, s = math.cos(space.yaw / 2), math.sin(space.yaw / 2)
-        centre = np.array([space.centre[0], space.centre[1], PERSON_SPACE_TOP_M / 2])
-        half = np.array([*space.half_extents[:2], PERSON_SPACE_TOP_M / 2])
-        self.mover.world.add_box(PERSON_SPACE, centre, half, (0.0, 0.0, s, c))
-        return True
+        for far in (PERSON_TO_M, PERSON_KEEP_MIN_M):
+            length = far - PERSON_FROM_M
+            ahead = PERSON_FROM_M + length / 2 - (PERSON_FROM_M + PERSON_TO_M) / 2
+            heading = np.array([math.cos(space.yaw), math.sin(space.yaw)])
+            centre_xy = np.asarray(space.centre[:2], float) + ahead * heading
+            centre = np.array([*centre_xy, PERSON_SPACE_TOP_M / 2])
+            half = np.array([length / 2, space.half_extents[1], PERSON_SPACE_TOP_M / 2])
+            world.add_box(PERSON_SPACE, centre, half, (0.0, 0.0, s, c))
+            if not any(hit.other == PERSON_SPACE for hit in world.contacts(here)):
+                return True
+            world.remove(PERSON_SPACE)
+        return False
 
     def _replanning(self, goal: BaseGoal, ctx: GoalContext) -> MoveResult:
         """Survey, plan and drive, a leg of at most ``LEG_M`` at a time (depth reaches 3 m:

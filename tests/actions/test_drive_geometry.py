@@ -68,3 +68,40 @@ def test_a_waypoint_only_the_carrying_arm_would_touch_is_stood_back_from():
         assert bad and target[0] == pytest.approx(0.0)
     finally:
         world.close()
+
+
+def test_the_person_space_kept_out_of_a_drive_ends_short_of_a_base_already_in_its_far_part():
+    """The drive to a handover keeps its base out of the space ahead of the goal. A robot that
+    picked beside the handover point may stand in that space's far end: the space then ends
+    0.9 m ahead (where a waiting person still is), so the drive's start is free; a robot in
+    that nearer part gets no keep-out at all (wild seed 149 try 4: 'start or goal in
+    collision: base_link touches person_space')."""
+    from types import SimpleNamespace
+
+    from actions.drive import PERSON_KEEP_MIN_M, PERSON_SPACE, BaseMoveWorker
+    from top_app.planning.collision import CollisionWorld
+    from top_app.robot.description import CONTROLLED
+
+    world = CollisionWorld()
+    try:
+        goal = Pose2D(0.0, 0.0, 0.0)
+        here = np.zeros(len(CONTROLLED))
+        me = SimpleNamespace(mover=SimpleNamespace(world=world, q_now=lambda: here))
+
+        def kept(x: float, y: float) -> bool:
+            here[0], here[1] = x, y
+            out = BaseMoveWorker._keep_out(me, space_ahead(goal))
+            if out:
+                assert not world.contacts(here)  # the start is free of it
+                person = here.copy()
+                person[0], person[1] = 0.6, 0.0  # a base where the person stands
+                assert any(c.other == PERSON_SPACE for c in world.contacts(person))
+                world.remove(PERSON_SPACE)
+            return out
+
+        assert kept(-1.0, 0.0)  # behind the goal: the whole space is kept out
+        assert kept(1.3, 0.6)  # beside its far end: the shorter space
+        assert PERSON_KEEP_MIN_M < 1.3 - 0.25
+        assert not kept(0.7, 0.55)  # beside where the person stands: none
+    finally:
+        world.close()
