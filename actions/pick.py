@@ -33,10 +33,10 @@ from actions.worker import GoalContext
 from top_app.perception.localize import MASS_KG, THICKNESS, ObjectEstimate
 from top_app.perception.scene import perceive_scene, target_exclusion
 from top_app.perception.table_plane import TablePlane
-from top_app.planning.cartesian import back_off, descend
+from top_app.planning.cartesian import CartesianFailure, back_off, descend
 from top_app.planning.kinematics import target_rotation
 from top_app.planning.planner import CHECKS_PER_S, PlanFailure, motion_free
-from top_app.planning.scene import TABLE, HeldObject
+from top_app.planning.scene import HIDDEN, TABLE, VOXELS, HeldObject
 from top_app.planning.timing import time_path
 from top_app.robot.description import CUP_LINK, HAND_LINKS, HEAD_CAMERA_LINK
 from top_app.robot.interface import Robot
@@ -59,6 +59,8 @@ SEARCH_PLANS = 6
 #: a motion that ended so is the pick's failure (a stop for the seal or the touch is not)
 FAILED = (MotionOutcome.COLLISION, MotionOutcome.ABORTED, MotionOutcome.CANCELED)
 LOW_HOVER = 0.5  # of the approach offset: the pre-grasp where the usual one is out of reach
+#: a lift whose start meets the voxels where the object lay peels off this far without them
+PEEL_M = 0.03
 VACUUM_BUILD_S = 0.4  # after the seal, let the pump reach full vacuum (3 time constants)
 
 
@@ -184,6 +186,24 @@ class PickWorker(MovingWorker):
             if look.seen:  # the planning scene leaves out the object where it really is
                 self._perceive(goal, look.estimate, seen_at)
         return self._descend_and_lift(goal, grasp, result, ctx)
+
+    def _lift(self, ctx: GoalContext) -> Motion:
+        """Away from the top along the cup axis, the object on the cup still touching it.
+        Where the held object's model meets the seen voxels where it lay (what a partial
+        mask left of it, the shadow behind it), it first peels ``PEEL_M`` off regardless:
+        the hand came down through the space above it (wild seed 149 try 2: no lift at
+        all, and the fold from the top swept the box into a can)."""
+        world, offset = self.mover.world, self.settings.approach_offset_m
+        up = back_off(world, self.mover.q_now(), offset, ignore=(TABLE,), speed=0.08)
+        if up.trajectory is None and up.reason is CartesianFailure.COLLISION:
+            peel = back_off(
+                world, self.mover.q_now(), PEEL_M, ignore=(TABLE, VOXELS, HIDDEN), speed=0.08
+            )
+            motion = self.mover.straight(peel, contact=False, cancel=ctx.cancel_event)
+            if not motion.ok:
+                return motion
+            up = back_off(world, self.mover.q_now(), offset - PEEL_M, ignore=(TABLE,), speed=0.08)
+        return self.mover.straight(up, contact=False, cancel=ctx.cancel_event)
 
     def _perceive(self, goal: PickGoal, est: ObjectEstimate, seen_at: np.ndarray) -> None:
         """The planning scene from the frame the object was found in, the object left out: by
@@ -352,10 +372,7 @@ class PickWorker(MovingWorker):
             robot.wait(VACUUM_BUILD_S)
             self.scene.attach(held_object(goal.estimate, grasp))
         ctx.feedback({"phase": "lift", "sucked": result.sucked})
-        up = back_off(  # away from the top, the object on the cup still touching it
-            mover.world, mover.q_now(), self.settings.approach_offset_m, ignore=(TABLE,), speed=0.08
-        )
-        motion = mover.straight(up, contact=False, cancel=ctx.cancel_event)
+        motion = self._lift(ctx)
         if not motion.ok and motion.status is not MotionOutcome.NO_PLAN:
             return self._failed(result, motion, ctx)
         result.outcome = PickOutcome.PICKED
