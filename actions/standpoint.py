@@ -31,6 +31,10 @@ from top_app.robot.description import BASE_LINKS
 from top_app.robot.types import Pose2D
 
 GRASPS = 4  # the cheapest grasps tried
+#: IK goals asked for per grasp, before the filter on where the base may stand: the first
+#: few found all round may all lie nearer than that allows (wild seed 149 try 7: three
+#: under a coffee table's edge, deeper than the knee guess, and none asked for beyond)
+GOALS = 12
 TRAVEL_M = 2.5  # how far from where it stands the base may be
 MIN_M = 0.3  # nearer than this is no other standpoint
 BACK_M, BACK_MAX_M = 0.1, 0.6  # backed off this much, and further while under a top
@@ -86,7 +90,7 @@ def _reach(
     for grasp in candidates[:GRASPS]:
         goals = solve_cup_pose(
             world, grasp.hover(approach_offset_m), grasp.axis, grasp.yaw, q,
-            max_base_travel=TRAVEL_M, max_solutions=3, angles_deg=ALL_ROUND_DEG,
+            max_base_travel=TRAVEL_M, max_solutions=GOALS, angles_deg=ALL_ROUND_DEG,
         )  # fmt: skip
         for g in goals:
             if np.linalg.norm(g[:2] - q[:2]) > MIN_M and base_ok(g[:2]):

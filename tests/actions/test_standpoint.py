@@ -35,6 +35,13 @@ def _card_on(table: TablePlane, dx: float) -> list[Grasp]:
     ]
 
 
+def _faces(stand, point: np.ndarray) -> bool:
+    """Whether the base at ``stand`` faces ``point`` within 45 degrees (the arm reaches ahead
+    and to the left)."""
+    bearing = math.atan2(point[1] - stand.y, point[0] - stand.x)
+    return math.cos(bearing - stand.yaw) > math.cos(math.radians(45))
+
+
 def _stand_by(scene: PlanningScene, table: TablePlane, dx: float):
     empty = VoxelMap(np.zeros(0, dtype=np.int64), 0.015)
     scene.update(PerceivedScene(table, empty, 0.0))
@@ -50,7 +57,7 @@ def test_a_card_at_the_far_edge_is_reached_from_the_far_side():
         stand = _stand_by(scene, desk, 0.17)
         assert stand is not None
         assert stand.x > 1.01  # beyond the far edge
-        assert math.cos(stand.yaw) < -0.5  # facing the desk, back towards -x
+        assert _faces(stand, desk.centre + np.array([0.17, 0.0, 0.0]))  # back towards the card
         assert footprint_distance(desk, np.array([stand.x, stand.y])) >= BASE_CLEAR_M
     finally:
         scene.close()
@@ -87,6 +94,25 @@ def test_over_a_high_counter_the_standpoint_is_for_the_lower_pre_grasp():
         assert standpoint(scene, card, HERE, (0.1,)) is None
         stand = standpoint(scene, card, HERE, (0.1, 0.05))
         assert stand is not None
-        assert stand.x > 1.01 and math.cos(stand.yaw) < -0.5
+        assert stand.x > 1.01 and _faces(stand, counter.centre + np.array([0.17, 0.0, 0.0]))
+    finally:
+        scene.close()
+
+
+def test_a_card_mid_way_into_a_long_coffee_table_gets_a_standpoint_off_its_side():
+    """A coffee table 0.72 x 1.6 m, 0.5 m high: a card half way in, 0.35 m from its end, is
+    reached only with the base's front under a long side; the first IK goals found all round
+    lie deeper under it than the knee guess allows, so more are asked for (wild seed 149 try
+    7: no standpoint, the task failed at its only viewpoint)."""
+    scene = PlanningScene()
+    try:
+        table = _top(0.75, (0.72, 1.6), 0.5)
+        empty = VoxelMap(np.zeros(0, dtype=np.int64), 0.015)
+        scene.update(PerceivedScene(table, empty, 0.0))
+        point = table.centre + np.array([0.0, 0.45, 0.0008])
+        card = [Grasp(point, DOWN, yaw, k, "g") for k, yaw in enumerate((0.0, math.pi / 2))]
+        stand = standpoint(scene, card, HERE, (0.1, 0.05))
+        assert stand is not None
+        assert footprint_distance(table, np.array([stand.x, stand.y])) >= BASE_CLEAR_M
     finally:
         scene.close()
