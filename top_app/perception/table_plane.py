@@ -26,6 +26,9 @@ from top_app.perception.pointcloud import (
 from top_app.robot.types import CameraFrame, Pose
 
 UP = np.array([0.0, 0.0, 1.0])
+#: the floor-plan cell in which a top's inliers must connect (a far top's points lie a few
+#: centimetres apart along the view; a gap of a cell is bridged)
+CLUSTER_CELL_M = 0.05
 
 
 def plane_frame(normal: np.ndarray, origin: np.ndarray, x_hint: np.ndarray | None = None) -> Pose:
@@ -177,6 +180,24 @@ def _largest_blob(rows: np.ndarray, cols: np.ndarray, shape: tuple[int, int]) ->
     return lab == int(np.argmax(counts))
 
 
+def _largest_cluster(pts: np.ndarray, cell: float = CLUSTER_CELL_M) -> np.ndarray:
+    """Which points belong to the largest patch connected on the floor plan (cells of
+    ``cell`` metres, gaps up to a cell bridged). Pixels next to each other in the image can be
+    metres apart in depth: a tilted top's plane, carried on, meets a person's arm behind the
+    table, and one image blob made a 2.6 m top of the two (wild seed 149 try 18)."""
+    ij = np.floor(pts[:, :2] / cell).astype(np.int64)
+    ij -= ij.min(axis=0)
+    shape = tuple(int(v) + 1 for v in ij.max(axis=0))
+    grid = np.zeros(shape, np.uint8)
+    grid[ij[:, 0], ij[:, 1]] = 1
+    grid = cv2.dilate(grid, np.ones((3, 3), np.uint8))
+    _, labels = cv2.connectedComponents(grid, connectivity=8)
+    lab = labels[ij[:, 0], ij[:, 1]]
+    counts = np.bincount(lab)
+    counts[0] = 0
+    return lab == int(np.argmax(counts))
+
+
 def _table_from_inliers(
     pts: np.ndarray, normal: np.ndarray, offset: float, rms: float
 ) -> TablePlane:
@@ -264,6 +285,7 @@ def find_tables(
             break
         idx = np.flatnonzero(sel)
         idx = idx[_largest_blob(rows[idx], cols[idx], grid_shape)]
+        idx = idx[_largest_cluster(pts[idx])]
         n, d, rms = _fit(pts[idx])
         table = _table_from_inliers(pts[idx], n, d, rms)
         pts, rows, cols, normals = (np.delete(a, idx, axis=0) for a in (pts, rows, cols, normals))
