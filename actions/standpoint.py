@@ -41,8 +41,10 @@ BACK_M, BACK_MAX_M = 0.1, 0.6  # backed off this much, and further while under a
 BASE_CLEAR_M = BASE_FRONT_M + 0.03  # the base's reach (its bumper), the padding and a margin
 #: how far under the target table's edge the base may reach in the IK (a guess the knee look
 #: will check: a chair's knee space is deeper than this); small enough that the base's torso
-#: column, part of its link, stays outside the edge
-KNEE_GUESS_M = 0.12
+#: column, part of its link and 0.07 m ahead of the base's centre, stays outside the edge it
+#: faces (0.12 left a coin 0.24 m in on a tilted 0.86 m counter without one: wild seed 149
+#: try 18)
+KNEE_GUESS_M = 0.16
 ALL_ROUND_DEG = tuple(float(a) for a in range(-180, 180, 30))
 
 
