@@ -70,6 +70,9 @@ BACK_OFF_M = 0.06  # after a stop, this far back the way the base came
 DRIVE_PADDING_M = 0.05  # round the robot for a drive, where the start and the goal allow it
 FACE_BEYOND_M = 0.5  # a drive longer than this starts with the base turned towards its goal
 RESOLUTION_M = 0.02
+#: a start or goal in the hidden space clears it this far round (the base's radius, 0.21 m,
+#: the wide padding and a margin) before the drive leaves all of it out
+OPEN_ENDS_M = 0.35
 N = len(MOVING)
 
 
@@ -117,6 +120,7 @@ class BaseMoveWorker(MovingWorker):
         self.mover.watch_unseen = True  # a drive goes where no look may have been
         self.mover.watch_known_margin_m = KNOWN_MARGIN_M
         self._ignored: tuple[str, ...] = ()  # what the last path was planned without
+        self._opened: tuple[np.ndarray, ...] = ()  # the ends it cleared the hidden space round
         self._looked: list[np.ndarray] = []  # where this drive's looks went
 
     def run(self, goal: BaseGoal, ctx: GoalContext) -> MoveResult:
@@ -337,40 +341,47 @@ class BaseMoveWorker(MovingWorker):
         target = np.concatenate([target[:N], start[N:]])
         world = mover.world
         why = ""
-        # the hidden space behind what was seen counts, unless start or goal stand in it
+        # the hidden space behind what was seen counts; where start or goal stand in it, all
+        # but its part round them, and only then none of it
         wide = max(DRIVE_PADDING_M, world.padding)
-        tries = [(wide, ()), (world.padding, ()), (world.padding, (HIDDEN,))]
+        ends = (start, target)
+        tries = [
+            (wide, (), ()),
+            (world.padding, (), ()),
+            (world.padding, (), ends),
+            (world.padding, (HIDDEN,), ()),
+        ]
         if world.collisions(start, (HIDDEN,)):
             # a base left inside a table's padding by a reach (a standpoint at its edge): the
             # way out is planned in the robot's exact model, no padding
-            tries.append((0.0, (HIDDEN,)))
-        for padding, ignore in tries:
-            with world.padding_as(padding):
+            tries.append((0.0, (HIDDEN,), ()))
+        for padding, ignore, opened in tries:
+            with world.padding_as(padding), self.scene.hidden_cleared(opened, OPEN_ENDS_M):
                 if world.collisions(start, ignore) or world.collisions(target, ignore):
                     continue
                 path = self._free_drive(start, target, ignore)
+                if path is None:
+                    kwargs = mover.settings.plan_kwargs()  # round the table: the base only
+                    kwargs["time_s"] = max(kwargs["time_s"], DRIVE_PLAN_S)  # long ways round
+                    kwargs |= {"planner": DRIVE_PLANNER, "attempts": DRIVE_ATTEMPTS}
+                    planned = plan(world, start, target, base_only=True, ignore=ignore, **kwargs)
+                    path, why = (planned.path, "") if planned.ok else (None, planned.reason)
                 if path is not None:
-                    self._ignored = ignore
+                    self._ignored, self._opened = ignore, opened
                     return path, ""
-                kwargs = mover.settings.plan_kwargs()  # round the table: the base only
-                kwargs["time_s"] = max(kwargs["time_s"], DRIVE_PLAN_S)  # long ways round
-                kwargs |= {"planner": DRIVE_PLANNER, "attempts": DRIVE_ATTEMPTS}
-                planned = plan(world, start, target, base_only=True, ignore=ignore, **kwargs)
-                if planned.ok:
-                    self._ignored = ignore
-                    return planned.path, ""
-                why = planned.reason
         if not why:
             bad = world.collisions(start) or world.collisions(target)
             why = f"start or goal in collision: {bad[0]}" if bad else "no way"
         return None, why
 
     def _free(self, path: list[np.ndarray]) -> bool:
-        """The path checked again as it was planned (hidden space left out if it was)."""
+        """The path checked again as it was planned (hidden space left out, all or round its
+        ends, if it was)."""
         world, ignore = self.mover.world, self._ignored
-        return all(
-            motion_free(world, a, b, RESOLUTION_M, ignore) for a, b in itertools.pairwise(path)
-        )
+        with self.scene.hidden_cleared([path[0], path[-1]] if self._opened else (), OPEN_ENDS_M):
+            return all(
+                motion_free(world, a, b, RESOLUTION_M, ignore) for a, b in itertools.pairwise(path)
+            )
 
     def _look_ahead(self, towards: np.ndarray) -> None:
         """The head towards where the base goes first (straight ahead for a short move or

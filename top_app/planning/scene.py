@@ -9,6 +9,8 @@ table seen (remembered), the obstacle voxels of the last look, the storage box o
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -116,6 +118,7 @@ class PlanningScene:
         self.tables: list[TablePlane] = []  # the last one seen first
         self.voxels: VoxelMap | None = None
         self.seen_voxels: VoxelMap | None = None  # of ``voxels``, those depth showed
+        self.hidden: VoxelMap | None = None  # of ``voxels``, the unseen space behind the rest
         self.frame: CameraFrame | None = None  # the frame the scene was last built from
         self.frame_q: np.ndarray | None = None  # the robot's configuration at that frame
         self.held: HeldObject | None = None  # what hangs on the cup, as the planner sees it
@@ -132,6 +135,7 @@ class PlanningScene:
         """Forget every perceived obstacle (the floor stays)."""
         self._remove_perceived()
         self.box_pose, self.voxels, self.seen_voxels, self.frame = None, None, None, None
+        self.hidden = None
         self.frame_q = None
         self.tables = []
 
@@ -205,10 +209,38 @@ class PlanningScene:
         if len(seen):
             self._add_voxels(VOXELS, seen)
         hidden = VoxelMap(np.setdiff1d(voxels.keys, seen.keys), voxels.voxel)
+        self.hidden = hidden
         if len(hidden):
             self._add_voxels(HIDDEN, hidden)
         if box is not None and model is not None:
             self.set_storage_box(model, box)
+
+    @contextmanager
+    def hidden_cleared(self, points: Sequence[np.ndarray], radius: float) -> Iterator[None]:
+        """For its duration, the hidden space less its columns within ``radius`` of each of
+        ``points`` (x, y first): a drive whose start or goal stands in the unseen space behind
+        what was seen (a drop point beyond the box) plans with the rest of it still in the way,
+        the unseen back of a person beside the way among it (wild seed 151 try 7: with all of
+        it left out, the way went round behind a person, and the arm met them at 59 N)."""
+        hidden = self.hidden
+        if hidden is None or not len(hidden):
+            yield
+            return
+        xy = hidden.centres()[:, :2]
+        near = np.zeros(len(xy), dtype=bool)
+        for point in points:
+            near |= np.linalg.norm(xy - np.asarray(point, float)[:2], axis=1) < radius
+        if not near.any():
+            yield
+            return
+        self._remove(HIDDEN)
+        if not near.all():
+            self._add_voxels(HIDDEN, VoxelMap(hidden.keys[~near], hidden.voxel))
+        try:
+            yield
+        finally:
+            self._remove(HIDDEN)
+            self._add_voxels(HIDDEN, hidden)
 
     def _off_robot(self, voxels: VoxelMap, q: np.ndarray | None) -> VoxelMap:
         """``voxels`` less those on the robot itself at ``q``."""
