@@ -51,7 +51,8 @@ class HandoverGoal:
 
 @dataclass
 class HandoverResult:
-    """``outcome``: handed_over, timeout (still holding), no_plan, collision, aborted."""
+    """``outcome``: handed_over, nothing_held, timeout (still holding), no_plan, collision,
+    aborted."""
 
     outcome: HandoverOutcome
     reason: str = ""
@@ -67,6 +68,8 @@ class HandoverWorker(MovingWorker):
 
     def run(self, goal: HandoverGoal, ctx: GoalContext) -> HandoverResult:
         robot, mover = self.robot, self.mover
+        if not robot.suction().sucked:  # lost on the way: an empty cup is not handed over
+            return HandoverResult(HandoverOutcome.NOTHING_HELD, "the pressure sensor reads false")
         frame = robot.head_rgbd()
         if not frame.dropped:
             self.scene.update(perceive_scene(frame, find_table=False), mover.q_now())

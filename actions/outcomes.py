@@ -81,6 +81,7 @@ class HandoverOutcome(StrEnum):
     motion's, passed on."""
 
     HANDED_OVER = "handed_over"
+    NOTHING_HELD = "nothing_held"  # the pressure sensor read false before it began
     TIMEOUT = "timeout"  # nobody took it (still holding)
     NO_PLAN = "no_plan"
     COLLISION = "collision"

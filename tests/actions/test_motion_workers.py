@@ -186,6 +186,8 @@ def test_a_fault_in_the_rise_after_the_release_still_counts_as_placed(scene):
 
 def test_handover_completes(scene):
     s = scene([CARD], person={"at": "handover"})
+    empty = s.run(s.tools.handover, HandoverGoal(timeout_s=15.0))  # an empty cup is not offered
+    assert empty.outcome == "nothing_held", empty.summary()
     assert s.run(s.tools.pick, pick_goal(s.find())).sucked
     assert s.run(s.tools.neutral, NeutralGoal()).outcome == "succeeded"
     drive(s, "handover")

@@ -338,3 +338,21 @@ def test_no_way_back_to_any_viewpoint_ends_the_task() -> None:
     assert run.failure == (
         "could not return to viewpoint side, nor reach another: side (blocked: scripted)"
     )
+
+
+def test_an_object_lost_in_the_fold_ends_the_task_before_the_drive() -> None:
+    """The pressure sensor reads true after the pick and false after the fold (the object
+    swept off against a bottle beside it): the task fails there, it does not carry an empty
+    cup to the drop point."""
+    rig = Rig(find=[found()])
+    rig.w["pick"].results = [rig.seals(True)]
+
+    def fold(goal: Any) -> SimpleNamespace:
+        rig.robot.sucked = False
+        return outcome("succeeded")
+
+    rig.w["neutral"].results = [fold]
+    ends, run, path = rig.run("handover")
+    assert ends == "failed" and path[-1] == "GO_TO_NEUTRAL:failed"
+    assert run.failure == "dropped: the pressure sensor reads false after the fold"
+    assert rig.w["handover"].goals == []
