@@ -202,13 +202,15 @@ class BaseMoveWorker(MovingWorker):
     def _free_target(self, goal: BaseGoal) -> tuple[np.ndarray, list[str]]:
         """The goal pose, checked against what was seen; where only the arm or what it
         carries would touch (the transport pose's hand under a table's edge beside the
-        waypoint), the base stands back along its heading ``BACK_AWAY_M`` at most instead: a
-        viewpoint or a handover point a step further back serves the same. The target and
-        the collisions that still block it."""
+        waypoint), or the base only a table's top or legs (a tilted top seen from afar, its
+        near edge modelled 0.26 m too near: wild seed 167 try 7), the base stands back along
+        its heading ``BACK_AWAY_M`` at most instead: a viewpoint or a handover point a step
+        further back serves the same. The target and the collisions that still block it."""
         world = self.mover.world
         target = self._target(goal)
         bad = world.contacts(target, ignore=(HIDDEN,))  # only what was seen
-        if not bad or any(c.part in BASE_LINKS for c in bad):
+        tables = self.scene.table_parts()
+        if not bad or any(c.part in BASE_LINKS and c.other not in tables for c in bad):
             return target, [str(c) for c in bad]
         for back in BACK_AWAY_M:
             behind = backed(target, back)

@@ -60,12 +60,22 @@ def test_a_waypoint_only_the_carrying_arm_would_touch_is_stood_back_from():
         assert world.contacts(carrying) and not any(
             c.part == "base_link" for c in world.contacts(carrying)
         )
-        me = SimpleNamespace(mover=SimpleNamespace(world=world), _target=lambda goal: carrying)
+        me = SimpleNamespace(
+            mover=SimpleNamespace(world=world),
+            scene=SimpleNamespace(table_parts=lambda: {"desk", "desk#1"}),
+            _target=lambda goal: carrying,
+        )
         target, bad = BaseMoveWorker._free_target(me, BaseGoal(Pose2D(0.0, 0.0, 0.0), "view"))
         assert bad == [] and target[0] < -0.05 and target[1] == pytest.approx(0.0)
         world.add_box("wall#0", (0.2, 0.0, 0.1), (0.02, 0.3, 0.1))  # against the base too
         target, bad = BaseMoveWorker._free_target(me, BaseGoal(Pose2D(0.0, 0.0, 0.0), "view"))
         assert bad and target[0] == pytest.approx(0.0)
+        # a table's modelled near edge over the base's front (a tilted top seen from afar):
+        # stood back from too, where a wall is not
+        world.remove("wall#0")
+        world.add_box("desk#1", (0.25, 0.0, 0.3), (0.05, 0.4, 0.3))
+        target, bad = BaseMoveWorker._free_target(me, BaseGoal(Pose2D(0.0, 0.0, 0.0), "view"))
+        assert bad == [] and target[0] < -0.05
     finally:
         world.close()
 

@@ -87,6 +87,11 @@ class HeldObject:
         return ((self.offset[0], self.offset[1], self.thickness / 2 + 0.001), quat)
 
 
+def _table_name(i: int) -> str:
+    """The obstacle of the ``i``-th remembered table (the last one seen is ``TABLE``)."""
+    return TABLE if i == 0 else f"{TABLE}_{i + 1}"
+
+
 def inside_boxes(points: np.ndarray, boxes: np.ndarray) -> np.ndarray:
     """Which points (N, 3) lie in at least one axis-aligned box of ``boxes`` (M, 2, 3)."""
     if len(points) == 0 or len(boxes) == 0:
@@ -203,7 +208,7 @@ class PlanningScene:
         self.frame_q = None if q is None else np.asarray(q, float).copy()
         self.seen_from = None if q is None else np.asarray(q[:2], float).copy()
         for i, table in enumerate(self.tables):
-            name = TABLE if i == 0 else f"{TABLE}_{i + 1}"
+            name = _table_name(i)
             for k, (centre, half, quat) in enumerate(table_boxes(table)):
                 self._add_box(name, name if k == 0 else f"{name}#{k}", centre, half, quat)
         if len(seen):
@@ -262,6 +267,10 @@ class PlanningScene:
             return []
         half = np.array(self._box_model.size) / 2
         return [ExcludeBox(self.box_pose.position, half, self.box_pose.heading, 0.03)]
+
+    def table_parts(self) -> set[str]:
+        """The obstacle names of every remembered table's top and legs."""
+        return {n for i in range(len(self.tables)) for n in self.names(_table_name(i))}
 
     def names(self, base: str) -> list[str]:
         """Every obstacle name belonging to ``base`` (the storage box has several parts)."""
