@@ -147,13 +147,14 @@ class BaseMoveWorker(MovingWorker):
         here = self.mover.q_now()
         world = self.mover.world
         c, s = math.cos(space.yaw / 2), math.sin(space.yaw / 2)
+        heading = np.array([math.cos(space.yaw), math.sin(space.yaw)])
         for far in (PERSON_TO_M, PERSON_KEEP_MIN_M):
-            length = far - PERSON_FROM_M
-            ahead = PERSON_FROM_M + length / 2 - (PERSON_FROM_M + PERSON_TO_M) / 2
-            heading = np.array([math.cos(space.yaw), math.sin(space.yaw)])
-            centre_xy = np.asarray(space.centre[:2], float) + ahead * heading
-            centre = np.array([*centre_xy, PERSON_SPACE_TOP_M / 2])
-            half = np.array([length / 2, space.half_extents[1], PERSON_SPACE_TOP_M / 2])
+            # the space from PERSON_FROM_M to ``far`` ahead of the goal: its centre moves back
+            # from the whole space's by half the part cut off
+            centre_xy = np.asarray(space.centre[:2], float) + (far - PERSON_TO_M) / 2 * heading
+            up = PERSON_SPACE_TOP_M / 2
+            centre = np.array([*centre_xy, up])
+            half = np.array([(far - PERSON_FROM_M) / 2, space.half_extents[1], up])
             world.add_box(PERSON_SPACE, centre, half, (0.0, 0.0, s, c))
             if not any(hit.other == PERSON_SPACE for hit in world.contacts(here)):
                 return True

@@ -173,6 +173,12 @@ def _largest_blob(rows: np.ndarray, cols: np.ndarray, shape: tuple[int, int]) ->
     grid = np.zeros(shape, np.uint8)
     grid[rows, cols] = 1
     grid = cv2.morphologyEx(grid, cv2.MORPH_CLOSE, np.ones((3, 3), np.uint8))
+    return _in_largest_component(grid, rows, cols)
+
+
+def _in_largest_component(grid: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """Which of the cells (``rows``, ``cols``) lie in the largest 8-connected component of
+    the binary ``grid``."""
     _, labels = cv2.connectedComponents(grid, connectivity=8)
     lab = labels[rows, cols]
     counts = np.bincount(lab, minlength=2)
@@ -191,11 +197,7 @@ def _largest_cluster(pts: np.ndarray, cell: float = CLUSTER_CELL_M) -> np.ndarra
     grid = np.zeros(shape, np.uint8)
     grid[ij[:, 0], ij[:, 1]] = 1
     grid = cv2.dilate(grid, np.ones((3, 3), np.uint8))
-    _, labels = cv2.connectedComponents(grid, connectivity=8)
-    lab = labels[ij[:, 0], ij[:, 1]]
-    counts = np.bincount(lab)
-    counts[0] = 0
-    return lab == int(np.argmax(counts))
+    return _in_largest_component(grid, ij[:, 0], ij[:, 1])
 
 
 def _table_from_inliers(
