@@ -45,7 +45,12 @@ DRAG_LIMIT_N = 5.0
 RIM_OVERHANG_M = 0.007
 SCRAPE_DEPTHS = (0.6, 0.9)  # a second, lower slide if the first left it on the cup
 RIM_CLEARANCE_M = 0.02  # the held object above the rim while it moves over a wall
+PEEL_M = 0.03  # a rise from a wall's top clears it (padding included) before it is checked
 SLOW_M_S = 0.01  # feeling for the rim
+#: the feel stops with the cup's face this far above the modelled rim: a held coin meets the
+#: wall's top with the cup 5 mm above it (coin_smooth experiment), the box's modelled rim is
+#: within 0.5 mm of the true one
+FEEL_FLOOR_M = 0.002
 PUMP_CHECK_S = 0.3  # the pump on for this long tells an open cup from one still carrying
 #: a failed motion that the lay-down passes on as its own outcome (any other is no_plan)
 PASSED_ON = {
@@ -178,9 +183,7 @@ class LayDownWorker(MovingWorker):
                 if result.fault
                 else "the pressure sensor still reads true"
             )
-        rise = rim + CLEARANCE_M - robot.link_pose(CUP_LINK).position[2]
-        up = back_off(mover.world, mover.q_now(), rise, speed=0.08)
-        motion = mover.straight(up, cancel=ctx.cancel_event)
+        motion = self._rise(rim + CLEARANCE_M - robot.link_pose(CUP_LINK).position[2], ctx)
         if result.outcome in (LayDownOutcome.STILL_ATTACHED, LayDownOutcome.ABORTED):
             result.steps.append("raised")
             return result
@@ -224,6 +227,23 @@ class LayDownWorker(MovingWorker):
                 result.released_after_m = travelled[0]
                 return
 
+    def _rise(self, height: float, ctx: GoalContext) -> Motion:
+        """Straight up by ``height``. Where the cup starts on a wall of the box (a rim feel
+        ends with the object on the wall's top, inside the padded cup's reach of it), the
+        first ``PEEL_M`` ignore the box: up from a top is away from it, and a rise refused
+        there left the fold to sweep the cup across the wall (wild seed 179 try 18, 24 N)."""
+        world, q = self.mover.world, self.mover.q_now()
+        up = back_off(world, q, height, speed=0.08)
+        box = set(self.scene.names(BOX))
+        on_box = [d.rsplit(" touches ", 1)[-1] in box for d in up.details]
+        if not up.ok and up.fraction == 0 and on_box and all(on_box) and height > PEEL_M:
+            peel = back_off(world, q, PEEL_M, ignore=tuple(box), speed=0.05)
+            motion = self.mover.straight(peel, cancel=ctx.cancel_event)
+            if not motion.ok:
+                return motion
+            up = back_off(world, self.mover.q_now(), height - PEEL_M, speed=0.08)
+        return self.mover.straight(up, cancel=ctx.cancel_event)
+
     def _lowering_free(self, q: np.ndarray) -> bool:
         """Whether the cup can go straight down from ``q`` into the box (an arm near its lift
         limit above the box could not)."""
@@ -266,9 +286,10 @@ class LayDownWorker(MovingWorker):
                 result.steps.append(f"{name}_failed")
                 self._note_fault(result, motion)
                 return
-        down = descend(
-            mover.world, mover.q_now(), RIM_CLEARANCE_M + 0.01, speed=SLOW_M_S, ignore=(wall,)
-        )
+        # no lower than just above the rim: an object that slipped in before the touch
+        # leaves the cup itself to meet the wall (wild seed 179 try 18: 125 N)
+        floor = max(0.0, robot.link_pose(CUP_LINK).position[2] - (rim + FEEL_FLOOR_M))
+        down = descend(mover.world, mover.q_now(), floor, speed=SLOW_M_S, ignore=(wall,))
         touching = touch_monitor(robot, PRESS_N)
         felt: list[float] = []
 

@@ -1,0 +1,129 @@
+"""The rise after a release: a cup left on a wall's top by the rim feel (the padded cup meets
+the modelled wall) still rises straight up, clear of the box, rather than leaving the fold to
+sweep it across the wall; a cup that meets anything else there stays put. And the feel for
+the rim never takes the cup itself onto the wall's top."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+
+from actions.lay_down import FEEL_FLOOR_M, LayDownResult, LayDownWorker
+from actions.motion import Motion
+from actions.outcomes import LayDownOutcome
+from tests.actions.test_pick_lift import _Mover
+from top_app.planning.collision import CollisionWorld
+from top_app.planning.kinematics import cup_pose, solve_cup_pose
+from top_app.planning.scene import HeldObject, StorageBoxModel
+from top_app.robot.description import CONTROLLED, NEUTRAL
+from top_app.robot.types import Pose
+
+RIM = 0.3
+WALL = (0.7, 0.0, RIM / 2)
+
+
+def _on_wall(world: CollisionWorld) -> _Mover:
+    """The cup 3 mm above a wall's top (a coin's thickness), over its inner half."""
+    world.set_padding(0.01)
+    world.add_box("storage_box#2", WALL, (0.01, 0.2, RIM / 2))
+    q0 = np.array([NEUTRAL.get(j, 0.0) for j in CONTROLLED])
+    at = np.array([WALL[0] + 0.005, 0.0, RIM + 0.003])
+    q = solve_cup_pose(world, at, (0.0, 0.0, -1.0), 0.0, q0, ignore=("storage_box#2",))[0]
+    assert world.in_collision(q)
+    return _Mover(world, q)
+
+
+def _rise(mover: _Mover, parts: list[str], height: float = 0.08) -> float:
+    me = SimpleNamespace(mover=mover, scene=SimpleNamespace(names=lambda base: parts))
+    start = cup_pose(mover.world, mover.q).position[2]
+    LayDownWorker._rise(me, height, SimpleNamespace(cancel_event=None))
+    return float(cup_pose(mover.world, mover.q).position[2] - start)
+
+
+def test_a_cup_on_the_box_wall_rises_the_whole_way():
+    world = CollisionWorld()
+    try:
+        rose = _rise(_on_wall(world), ["storage_box#0", "storage_box#2"])
+        assert abs(rose - 0.08) < 0.003
+    finally:
+        world.close()
+
+
+def test_a_cup_touching_something_other_than_the_box_does_not_move():
+    world = CollisionWorld()
+    try:
+        mover = _on_wall(world)
+        world.add_box("voxels", (WALL[0] + 0.03, 0.0, RIM + 0.02), (0.01, 0.01, 0.01))
+        assert _rise(mover, ["storage_box#2"]) < 1e-6
+    finally:
+        world.close()
+
+
+class _Robot:
+    """The cup where the mover's configuration puts it; the wrist feels nothing (the held
+    object slipped in before it met the wall)."""
+
+    def __init__(self, mover: _Mover) -> None:
+        self.mover = mover
+
+    def link_pose(self, _link: str) -> SimpleNamespace:
+        return SimpleNamespace(position=cup_pose(self.mover.world, self.mover.q).position)
+
+    def wait(self, _s: float, monitor=None) -> None:
+        pass
+
+    def wrist_wrench(self) -> SimpleNamespace:
+        return SimpleNamespace(force=np.zeros(3))
+
+
+class _Recording(_Mover):
+    """The lowest the cup's face came where its footprint overlaps the wall (x below
+    ``over``)."""
+
+    def __init__(self, world: CollisionWorld, q: np.ndarray, over: float) -> None:
+        super().__init__(world, q)
+        self.over, self.lowest = over, np.inf
+
+    def straight(self, result, **kw: object) -> Motion:
+        for q in result.configurations:
+            cup = cup_pose(self.world, q).position
+            if cup[0] < self.over:
+                self.lowest = min(self.lowest, cup[2])
+        return super().straight(result, **kw)
+
+
+def test_feeling_for_the_rim_never_lowers_the_cup_onto_the_wall():
+    model = StorageBoxModel((0.3, 0.25, 0.2), 7, 0.12)
+    pose = Pose(np.array([0.75, 0.0, 0.1]), np.array([0.0, 0.0, 0.0, 1.0]))
+    rim = model.rim_height(pose)
+    world = CollisionWorld()
+    try:
+        world.set_padding(0.01)
+        for k, (centre, half, quat) in enumerate(model.walls(pose)):
+            world.add_box(f"storage_box#{k}", centre, half, quat)
+        q0 = np.array([NEUTRAL.get(j, 0.0) for j in CONTROLLED])
+        inside = np.array([0.75, 0.0, rim - 0.04])  # lowered into the box, the coin released
+        q = solve_cup_pose(world, inside, (0.0, 0.0, -1.0), 0.0, q0)[0]
+        cup_radius = 0.009
+        inner_face = pose.position[0] - 0.15 + model.wall_m
+        mover = _Recording(world, q, inner_face + cup_radius)
+        me = SimpleNamespace(robot=_Robot(mover), mover=mover)
+        me._cup_to = lambda q, target: LayDownWorker._cup_to(me, q, target)
+        coin = HeldObject(0.024, 0.024, 0.0023)
+        result = LayDownResult(LayDownOutcome.NO_PLAN)
+        LayDownWorker._scrape_on_rim(
+            me,  # type: ignore[arg-type]
+            SimpleNamespace(box=model),
+            pose,
+            np.array([-1.0, 0.0, 0.0]),
+            "storage_box#2",
+            coin,
+            result,
+            SimpleNamespace(cancel_event=None),
+        )
+        assert result.steps == ["rim_not_felt"], result.steps
+        # over the wall's inner part the whole time: the cup's face stays above its top
+        assert mover.lowest >= rim + FEEL_FLOOR_M - 1e-3, mover.lowest - rim
+    finally:
+        world.close()
