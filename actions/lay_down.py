@@ -34,7 +34,10 @@ CLEARANCE_M = 0.06  # cup above the rim before lowering
 BELOW_RIM_M = 0.04  # how deep the cup goes below the rim
 SEARCH_PAN_RAD = (0.0, 0.45, -0.45, 0.9, -0.9)  # the head's sweep for the marker
 SHAPE_WITHIN_M = 0.8  # a box-shaped cluster this near the expected place is the box
-PRESS_N = 2.0  # wrist force that means the held object rests on the wall's top
+#: wrist force that means the held object rests on the wall's top: a coin flat on the cup
+#: meets it with a jump past 2.5 N, one the seal lets tilt with 0.3-0.5 N (wild seed 131
+#: try 7 slid 2 mm down the wall's edge at 0.46 N); the arm at rest reads within 0.02 N
+PRESS_N = 0.25
 #: the drag stops once the wrist feels this much more than at rest: a card's residual seal
 #: peels off against the wall at 1.5-2.5 N (lay_down experiment); a harder push is the hand,
 #: or a seal the wall will not break, pressing into the box, and the scoring's 10 N is a
@@ -175,6 +178,8 @@ class LayDownWorker(MovingWorker):
             # driving the base into the box
             self._scrape_on_rim(goal, pose, -along, f"{BOX}#2", held, result, ctx)
         if self._on_cup(result):
+            if held is not None:  # still carried: the rise, the fold and a retry plan with it
+                self.scene.attach(held)
             result.outcome = (
                 LayDownOutcome.ABORTED if result.fault else LayDownOutcome.STILL_ATTACHED
             )
@@ -184,13 +189,12 @@ class LayDownWorker(MovingWorker):
                 else "the pressure sensor still reads true"
             )
         motion = self._rise(rim + CLEARANCE_M - robot.link_pose(CUP_LINK).position[2], ctx)
+        result.steps.append("raised" if motion.ok else f"rise {motion.status}")
         if result.outcome in (LayDownOutcome.STILL_ATTACHED, LayDownOutcome.ABORTED):
-            result.steps.append("raised")
             return result
         # the object left the cup below the rim: it is in the box whether or not the rise
         # after it went through (a controller fault there made a retry find nothing held);
         # go-to-neutral plans out from wherever the arm stopped
-        result.steps.append("raised" if motion.ok else f"rise {motion.status}")
         ctx.check_cancel()
         result.outcome = LayDownOutcome.PLACED
         result.reason = "" if motion.ok else f"the rise after the release: {motion.reason}"
@@ -290,7 +294,7 @@ class LayDownWorker(MovingWorker):
         # leaves the cup itself to meet the wall (wild seed 179 try 18: 125 N)
         floor = max(0.0, robot.link_pose(CUP_LINK).position[2] - (rim + FEEL_FLOOR_M))
         down = descend(mover.world, mover.q_now(), floor, speed=SLOW_M_S, ignore=(wall,))
-        touching = touch_monitor(robot, PRESS_N)
+        touching = touch_monitor(robot, PRESS_N, axial=True)
         felt: list[float] = []
 
         def on_rim(r: Robot) -> Stop | None:

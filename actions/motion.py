@@ -40,6 +40,7 @@ N = len(MOVING)
 FAULT_RESUMES = 1  # a controller fault's trajectory followed on from where it stopped
 LIMIT_SLACK = 3e-3  # rad or m
 CARRY_SPEED_SCALE = 0.5
+NOISE_K = 5.0  # a touch departs from the rest force by this many times its noise at least
 Listener = Callable[[Robot], None]
 
 
@@ -77,15 +78,29 @@ def force_monitor(robot: Robot, limit_n: float) -> Monitor:
     return check
 
 
-def touch_monitor(robot: Robot, limit_n: float, settle_s: float = 0.25) -> Monitor:
+def touch_monitor(
+    robot: Robot, limit_n: float, settle_s: float = 0.25, axial: bool = False
+) -> Monitor:
     """Stop as ``TOUCHED`` once the wrist force departs by ``limit_n`` from its mean over
-    ``settle_s`` of rest first (the hand's own swing would otherwise read as a touch)."""
+    ``settle_s`` of rest first (the hand's own swing would otherwise read as a touch);
+    ``axial``: only a push back into the cup along its axis (the sensor's +z, against the
+    held load's weight), which a held object meeting a surface gives and neither the hand's
+    sideways sway after a move nor the jolt as a descent starts does. A sensor noisier than
+    that at rest raises the limit to ``NOISE_K`` times its spread, so a real wrist sensor's
+    noise is not taken for a touch."""
+    pick = (lambda f: f[2:]) if axial else (lambda f: f)
     samples: list[np.ndarray] = []
-    robot.wait(settle_s, monitor=lambda r: samples.append(r.wrist_wrench().force))
-    baseline = np.mean(samples, axis=0) if samples else robot.wrist_wrench().force
+    robot.wait(settle_s, monitor=lambda r: samples.append(pick(r.wrist_wrench().force)))
+    if samples:
+        baseline = np.mean(samples, axis=0)
+        spread = np.linalg.norm(samples - baseline, axis=1)
+        limit_n = max(limit_n, NOISE_K * float(np.sqrt(np.mean(spread**2))))
+    else:
+        baseline = pick(robot.wrist_wrench().force)
 
     def check(r: Robot) -> Stop | None:
-        touching = np.linalg.norm(r.wrist_wrench().force - baseline) > limit_n
+        change = pick(r.wrist_wrench().force) - baseline
+        touching = (change[0] if axial else np.linalg.norm(change)) > limit_n
         return Stop(StopCause.TOUCHED) if touching else None
 
     return check

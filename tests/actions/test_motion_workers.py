@@ -163,6 +163,23 @@ def test_lay_down_drags_the_card_off_into_the_box(scene):
     assert max(t.peak_n for t in on_box) < CONTACT_N
 
 
+def test_a_coin_the_drag_cannot_catch_is_scraped_off_on_the_rim(scene):
+    """A coin lies within the hand's footprint, so no wall catches it in the drag: the cup
+    feels the front wall's top with it and slides it across the inner edge; only the coin
+    touches the box."""
+    s = scene([{"type": "coin", "on": "desk", "at": [-0.05, 0.05], "surface": "smooth"}])
+    assert s.run(s.tools.pick, pick_goal(s.find("coin"))).sucked
+    assert s.run(s.tools.neutral, NeutralGoal()).outcome == "succeeded"
+    drive(s, "drop")
+    box = s.session.sim.bodies["storage_box"].spec
+    model = StorageBoxModel(tuple(box.size), box.marker_id, box.marker_side())
+    placed = s.run(s.tools.lay_down, LayDownGoal(model))
+    assert placed.outcome == "placed", " ".join(placed.steps)
+    assert "rim_felt" in placed.steps and placed.steps[-1] == "raised", placed.steps
+    assert s.truth.location("coin").kind == "in_box"
+    assert robot_touched(s.truth).get("storage_box", 0.0) < CONTACT_N
+
+
 def test_a_fault_in_the_rise_after_the_release_still_counts_as_placed(scene):
     """The controllers fail as the arm rises out of the box, the card already off the cup
     inside it: the card is placed (a retry would find nothing held and fail the task)."""

@@ -9,7 +9,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from actions.motion import force_monitor, motion_from
+from actions.motion import force_monitor, motion_from, touch_monitor
 from actions.outcomes import (
     HandoverOutcome,
     LayDownOutcome,
@@ -39,6 +39,44 @@ def test_the_force_monitor_stops_for_unexpected_contact_only_past_its_limit() ->
     assert check(robot) is None  # type: ignore[arg-type]
     force[0] = np.array([0.0, 0.0, 7.5])
     assert check(robot) == Stop(StopCause.CONTACT, "wrist force changed by 7.5 N")  # type: ignore[arg-type]
+
+
+class _Wrist:
+    """A wrist sensor that reads ``rest`` (with ``noise`` added in turn) while waiting."""
+
+    def __init__(self, rest: tuple[float, float, float], noise: float = 0.0) -> None:
+        self.force, self.rest, self.noise, self.k = np.array(rest), np.array(rest), noise, 0
+
+    def wait(self, s: float, monitor) -> None:
+        for _ in range(int(s / 0.01)):
+            self.k += 1
+            self.force = self.rest + np.array([0.0, 0.0, self.noise * (-1) ** self.k])
+            monitor(self)
+        self.force = self.rest
+
+    def wrist_wrench(self) -> SimpleNamespace:
+        return SimpleNamespace(force=self.force)
+
+
+def _touches(check, robot: _Wrist, force: tuple[float, float, float]) -> bool:
+    robot.force = np.array(force)
+    return check(robot) == Stop(StopCause.TOUCHED)
+
+
+def test_the_touch_monitor_feels_a_push_into_the_cup_not_sway_or_a_jolt() -> None:
+    robot = _Wrist((0.0, 0.0, -4.0))  # a coin's and the hand's weight on the sensor
+    plain, axial = touch_monitor(robot, 0.25), touch_monitor(robot, 0.25, axial=True)
+    sway, jolt, push = (0.0, 0.3, -4.0), (0.0, 0.0, -4.3), (0.0, 0.0, -3.6)
+    assert _touches(plain, robot, sway) and _touches(plain, robot, jolt)
+    assert not _touches(axial, robot, sway) and not _touches(axial, robot, jolt)
+    assert _touches(axial, robot, push)
+
+
+def test_a_noisy_wrist_raises_the_touch_limit_above_its_noise() -> None:
+    robot = _Wrist((0.0, 0.0, -4.0), noise=0.2)
+    check = touch_monitor(robot, 0.25, axial=True)
+    assert not _touches(check, robot, (0.0, 0.0, -3.6))  # 0.4 N: within 5 x the noise
+    assert _touches(check, robot, (0.0, 0.0, -2.9))
 
 
 @pytest.mark.parametrize(
