@@ -10,10 +10,12 @@ The box's pose comes from its ArUco marker; its size is the robot's model of its
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from actions.drag_reach import drag_reaches
 from actions.motion import Motion, MovingWorker, combine, touch_monitor
 from actions.outcomes import LayDownOutcome, MotionOutcome
 from actions.thinking import charge_perception
@@ -23,6 +25,7 @@ from top_app.perception.markers import box_pose_from_marker, detect_markers
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
 from top_app.planning.cartesian import back_off, descend, move_cup
+from top_app.planning.planner import PlanFailure, PlanResult
 from top_app.planning.scene import BOX, HeldObject, StorageBoxModel
 from top_app.robot.description import CUP_LINK, HEAD_PAN, HEAD_TILT
 from top_app.robot.interface import Robot
@@ -147,12 +150,10 @@ class LayDownWorker(MovingWorker):
         self.scene.update(perceive_scene(frame, exclude=[region], find_table=False), mover.q_now())
         charge_perception(robot, Thought.SCENE)
         self.scene.set_storage_box(box, pose)
-        yaw = pose.heading  # the hand's long side (and the object's) along the box's length
-        along = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+        along = np.array([math.cos(pose.heading), math.sin(pose.heading), 0.0])
         rim = box.rim_height(pose)
         above = np.array([pose.position[0], pose.position[1], rim + CLEARANCE_M])
-        planned = mover.plan_to_cup(above, DOWN, yaw, goal_ok=self._lowering_free)
-        result.planning_wall_s = planned.planning_wall_s
+        planned = self._plan_above_box(above, along, box, result)
         if not planned.ok:
             result.reason = planned.reason
             return result
@@ -247,6 +248,42 @@ class LayDownWorker(MovingWorker):
                 return motion
             up = back_off(world, self.mover.q_now(), height - PEEL_M, speed=0.08)
         return self.mover.straight(up, cancel=ctx.cancel_event)
+
+    def _plan_above_box(
+        self, above: np.ndarray, along: np.ndarray, box: StorageBoxModel, result: LayDownResult
+    ) -> PlanResult:
+        """A plan to above the box, the hand's long side (and the object's) along the box's
+        length: from a stand where the drag takes the object's edge past a wall, the hand
+        turned half round if need be (the palm then trails), else any stand it can lower
+        from."""
+        heading = math.atan2(along[1], along[0])
+        held, mover = self.scene.held, self.mover
+        tries: list[tuple[float, Callable[[np.ndarray], bool]]] = []
+        if held is not None:
+            half_inner = box.size[0] / 2 - box.wall_m
+            centre = above.copy()
+
+            def reaches(q: np.ndarray) -> bool:
+                if not self._lowering_free(q):
+                    return False
+                self.scene.detach()  # in the drag the object may touch the walls
+                try:
+                    lower = CLEARANCE_M + BELOW_RIM_M
+                    return drag_reaches(mover.world, q, held, lower, centre, along, half_inner)
+                finally:
+                    self.scene.attach(held)
+
+            tries += [(heading, reaches), (heading + math.pi, reaches)]
+        tries.append((heading, self._lowering_free))
+        planned = PlanResult(False, reason=PlanFailure.NO_IK)
+        for k, (yaw, goal_ok) in enumerate(tries):
+            planned = mover.plan_to_cup(above, DOWN, yaw, goal_ok=goal_ok)
+            result.planning_wall_s += planned.planning_wall_s
+            if planned.ok:
+                if k == 1:
+                    result.steps.append("hand_turned")
+                break
+        return planned
 
     def _lowering_free(self, q: np.ndarray) -> bool:
         """Whether the cup can go straight down from ``q`` into the box (an arm near its lift
