@@ -340,11 +340,13 @@ class MovingWorker(Worker):
     def settle(self) -> None:
         self.mover.charge_thinking()
 
-    def look(self, keep_near_robot: bool = False) -> None:
+    def look(self, keep_near_robot: bool = False, keep_unseen: bool = False) -> None:
         """Refresh the planning scene's table and voxels from the head camera (see
-        :meth:`PlanningScene.update` for ``keep_near_robot``)."""
+        :meth:`PlanningScene.update` for ``keep_near_robot`` and ``keep_unseen``)."""
         frame = self.robot.head_rgbd()
         if not frame.dropped:
             q = self.mover.q_now()
-            self.scene.update(perceive_scene(frame), q, keep_near_robot=keep_near_robot)
+            self.scene.update(
+                perceive_scene(frame), q, keep_near_robot=keep_near_robot, keep_unseen=keep_unseen
+            )
             charge_perception(self.robot, Thought.SCENE)

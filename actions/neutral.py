@@ -134,7 +134,7 @@ class NeutralWorker(MovingWorker):
         ahead = FOLD_LOOK_AHEAD_M
         self.robot.gaze_at(np.array([q[0] + c * ahead, q[1] + s * ahead, FOLD_LOOK_Z_M]),
                            cancel=ctx.cancel_event)  # fmt: skip
-        self.look(keep_near_robot=True)
+        self.look(keep_near_robot=True, keep_unseen=True)
 
     def _fold(self, ctx: GoalContext) -> Motion:
         mover = self.mover

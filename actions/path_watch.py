@@ -15,8 +15,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from top_app.perception.line_of_sight import MAX_RANGE_M, outside_view, seen_free
 from top_app.perception.obstacles import ExcludeBox, VoxelMap
-from top_app.perception.pointcloud import depth_to_points, in_image, project
+from top_app.perception.pointcloud import depth_to_points
 from top_app.perception.table_plane import TablePlane
 from top_app.planning.collision import CollisionWorld
 from top_app.planning.scene import inside_boxes
@@ -28,46 +29,9 @@ SWEEP_GROW_M = 0.03  # margin around the links' boxes ahead
 SELF_GROW_M = 0.05  # points this close to the robot's boxes now are the robot itself
 FLOOR_Z = 0.03
 TABLE_MARGIN_M = 0.025
-MAX_RANGE_M = 3.0
 SHADOW_M, SHADOW_SAMPLES = 0.3, 6  # an unseen body may reach this far behind what is seen
-FREE_MARGIN_M = 0.04  # in front of the reference surface by this much (plus noise) is new
 LINE_SAMPLES = 24  # samples along a line of sight, for the robot's own body in the way
 OWN_CLEARANCE_M = 0.03  # the end of a line of sight that may touch the robot's own boxes
-
-
-def seen_free(
-    points: np.ndarray, reference: CameraFrame, margin_m: float = FREE_MARGIN_M
-) -> np.ndarray:
-    """Which points lie where ``reference`` (the frame the plan was made from) saw free space:
-    inside its image and clearly in front of the surface it measured along that pixel's ray.
-    What it could not see (behind an obstacle, outside the image) is not called new: only a
-    change in space the robot had seen empty stops a motion. No return counts as free to the
-    sensor's range."""
-    u, v, z = project(points, reference)
-    inside = in_image(u, v, reference.info)
-    out = np.zeros(len(points), dtype=bool)
-    if not inside.any() or reference.depth is None:
-        return out
-    rows = np.round(v[inside]).astype(int)
-    cols = np.round(u[inside]).astype(int)
-    measured = reference.depth[rows, cols].astype(float)
-    measured = np.where(np.isfinite(measured), measured, MAX_RANGE_M)
-    zi = z[inside]
-    out[inside] = zi < measured - (margin_m + 0.01 * zi**2)
-    return out
-
-
-def outside_view(points: np.ndarray, reference: CameraFrame) -> np.ndarray:
-    """Which points the reference frame did not see at all: out of its image, behind its
-    camera, or where it measured no depth."""
-    u, v, z = project(points, reference)
-    inside = in_image(u, v, reference.info) & (z > 0)
-    out = ~inside
-    if inside.any() and reference.depth is not None:
-        rows = np.round(v[inside]).astype(int)
-        cols = np.round(u[inside]).astype(int)
-        out[inside] = ~np.isfinite(reference.depth[rows, cols])
-    return out
 
 
 def behind_robot(points: np.ndarray, eye: np.ndarray, boxes: np.ndarray) -> np.ndarray:

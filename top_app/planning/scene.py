@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from top_app.perception.line_of_sight import seen_free
 from top_app.perception.obstacles import ExcludeBox, VoxelMap
 from top_app.perception.scene import PerceivedScene
 from top_app.perception.table_plane import TablePlane, merge_tables, same_table
@@ -90,6 +91,11 @@ class HeldObject:
 def _table_name(i: int) -> str:
     """The obstacle of the ``i``-th remembered table (the last one seen is ``TABLE``)."""
     return TABLE if i == 0 else f"{TABLE}_{i + 1}"
+
+
+def _not_seen_free(voxels: VoxelMap, frame: CameraFrame) -> VoxelMap:
+    """``voxels`` less those where ``frame`` saw free space."""
+    return VoxelMap(voxels.keys[~seen_free(voxels.centres(), frame)], voxels.voxel)
 
 
 def inside_boxes(points: np.ndarray, boxes: np.ndarray) -> np.ndarray:
@@ -177,6 +183,7 @@ class PlanningScene:
         q: np.ndarray | None = None,
         accumulate: bool = False,
         keep_near_robot: bool = False,
+        keep_unseen: bool = False,
     ) -> None:
         """The voxels of ``perceived`` (added to the ones kept if ``accumulate``), less those
         on the robot itself at ``q`` (its configuration when the frame was taken); its table
@@ -186,7 +193,12 @@ class PlanningScene:
         the robot from what touches it (within ``SELF_GROW_M`` of its links' boxes) stay. A
         hand lifted beside a can takes the can's near side for itself; the frame from before
         the reach saw the can whole, and a fold planned without it sweeps the palm across
-        its top."""
+        its top.
+
+        ``keep_unseen``: the voxels kept before stay unless this frame saw free space there
+        (a look at where the fold will sweep, just ahead of the base, showed none of a bottle
+        the find's frame had seen 20 cm from the target, and the fold swept the held box into
+        it: wild seed 157 try 10)."""
         box, model = self.box_pose, self._box_model
         before = self.seen_voxels
         if perceived.table is not None:
@@ -198,6 +210,13 @@ class PlanningScene:
             if near.any():
                 kept = VoxelMap(before.keys[near], before.voxel)
                 voxels, seen = voxels.merge(kept), seen.merge(kept)
+        if keep_unseen and perceived.frame is not None and self.voxels is not None:
+            old_all, old_seen = self.voxels, before
+            # less what the robot's body now fills: there it has been, so nothing stands
+            if len(old_all):
+                voxels = voxels.merge(self._off_robot(_not_seen_free(old_all, perceived.frame), q))
+            if old_seen is not None and len(old_seen):
+                seen = seen.merge(self._off_robot(_not_seen_free(old_seen, perceived.frame), q))
         if accumulate and self.voxels is not None and len(self.voxels):
             voxels = self.voxels.merge(voxels) if len(voxels) else self.voxels
             if self.seen_voxels is not None:
