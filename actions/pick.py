@@ -113,15 +113,22 @@ class PickResult:
         }
 
 
-def held_object(estimate: ObjectEstimate, grasp: Grasp | None = None) -> HeldObject:
+def held_object(
+    estimate: ObjectEstimate, grasp: Grasp | None = None, cup_rotation: np.ndarray | None = None
+) -> HeldObject:
     """The object as it hangs on the cup: centred, or off the axis and turned as ``grasp``
-    holds it."""
+    holds it, in the cup frame the arm reached (``cup_rotation``, from the joint states; the
+    grasp's own when not given). The cup is round, so the arm may reach the grasp's yaw
+    half a turn round: taken from the grasp, a 12 mm offset came out on the wrong side, the
+    transport pose tilted the box away from under the cup and the seal broke in the fold
+    (wild seed 193 try 4)."""
     length, width = estimate.extent
     thickness = THICKNESS.get(estimate.label, 0.01)
     mass = MASS_KG.get(estimate.label, 0.0)
     if grasp is None:
         return HeldObject(float(length), float(width), thickness, mass_kg=mass)
-    cup = target_rotation(grasp.axis, grasp.yaw)  # columns: the cup frame's axes, map frame
+    # columns: the cup frame's axes, map frame
+    cup = target_rotation(grasp.axis, grasp.yaw) if cup_rotation is None else cup_rotation
     centre = np.asarray(estimate.position, float) - grasp.point
     ox, oy = float(cup[:, 0] @ centre), float(cup[:, 1] @ centre)
     long_side = np.array([math.cos(estimate.yaw), math.sin(estimate.yaw), 0.0])
@@ -370,7 +377,8 @@ class PickWorker(MovingWorker):
         result.sucked = robot.suction().sucked
         if result.sucked:
             robot.wait(VACUUM_BUILD_S)
-            self.scene.attach(held_object(goal.estimate, grasp))
+            reached = robot.link_pose(CUP_LINK).rotation.as_matrix()
+            self.scene.attach(held_object(goal.estimate, grasp, reached))
         ctx.feedback({"phase": "lift", "sucked": result.sucked})
         motion = self._lift(ctx)
         if not motion.ok and motion.status is not MotionOutcome.NO_PLAN:

@@ -19,6 +19,7 @@ from actions.grasps import (
 )
 from actions.pick import held_object
 from top_app.perception.localize import FOOTPRINT, ObjectEstimate
+from top_app.planning.kinematics import target_rotation
 
 
 def estimate(label: str = "card", yaw: float = 0.3) -> ObjectEstimate:
@@ -85,3 +86,17 @@ def test_an_off_centre_turned_grasp_holds_the_object_off_the_axis_and_turned():
     assert held_object(est).offset == (0.0, 0.0) and held_object(est).turn == 0.0
     turned = next(g for g in candidates(est) if g.label == "centre, yaw +90")
     assert abs(held_object(est, turned).turn) == pytest.approx(math.pi / 2)
+
+
+def test_the_held_offset_is_taken_in_the_cup_frame_the_arm_reached():
+    """The cup is round: the arm may reach a grasp's yaw half a turn round, and then the load
+    hangs on the other side of the cup's own frame (the transport pose tilts by it)."""
+    est = estimate(yaw=0.0)
+    grasp = next(g for g in candidates(est, np.array([0.0, 0.2])) if g.offset[0] < 0)
+    planned = held_object(est, grasp)
+    as_planned = target_rotation(grasp.axis, grasp.yaw)
+    assert held_object(est, grasp, as_planned).offset == pytest.approx(planned.offset)
+    half_round = as_planned @ np.diag([-1.0, -1.0, 1.0])  # the same axis, turned by pi
+    flipped = held_object(est, grasp, half_round)
+    assert flipped.offset == pytest.approx(tuple(-v for v in planned.offset))
+    assert math.hypot(*flipped.offset) == pytest.approx(abs(grasp.offset[0]), abs=1e-9)
