@@ -240,8 +240,8 @@ class LayDownWorker(MovingWorker):
         world, q = self.mover.world, self.mover.q_now()
         up = back_off(world, q, height, speed=0.08)
         box = set(self.scene.names(BOX))
-        on_box = [d.rsplit(" touches ", 1)[-1] in box for d in up.details]
-        if not up.ok and up.fraction == 0 and on_box and all(on_box) and height > PEEL_M:
+        touching = world.contacts(q) if not up.ok and up.fraction == 0 else []
+        if touching and all(c.other in box for c in touching) and height > PEEL_M:
             peel = back_off(world, q, PEEL_M, ignore=tuple(box), speed=0.05)
             motion = self.mover.straight(peel, cancel=ctx.cancel_event)
             if not motion.ok:
