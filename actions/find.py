@@ -26,6 +26,7 @@ from actions.thinking import charge_perception
 from actions.worker import GoalContext, Worker
 from top_app.perception.coverage import TopCoverage
 from top_app.perception.detector.infer import Detection
+from top_app.perception.lies_on import carrier
 from top_app.perception.localize import FOOTPRINT, ObjectEstimate, localize
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.table_plane import TablePlane, find_table
@@ -401,6 +402,10 @@ class FindWorker(Worker[FindGoal, FindResult]):
             matches = [d for d in detections if d.label == goal.label]
             seen |= {d.label for d in detections if d.label != goal.label}
             ctx.feedback({"look": look, "seen": sorted(d.label for d in detections)})
+            kept = [d for d in matches if carrier(d, detections) is None]
+            if len(kept) < len(matches):
+                ctx.feedback({"look": look, "part_of_another": len(matches) - len(kept)})
+                matches = kept
             sure = [d for d in matches if goal.sure is None or d.score >= goal.sure]
             if not sure:
                 faint = self._faintest_guess(goal, matches, frame, ctx, look, faint)

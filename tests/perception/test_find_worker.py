@@ -259,3 +259,38 @@ def test_a_known_object_no_look_shows_is_given_back_with_a_frame_of_it(find):
     assert float(axis @ to) / np.linalg.norm(to) > 0.99
     _, r = find([], "card")
     assert not r.found and not r.remembered
+
+
+class WithACoinInTheCardsPrint:
+    """The shipped detector, and a coin (0.55) at the centre of every card it detects: the
+    look-alike disc in a card's print, as the detector sees now and then from afar."""
+
+    def __init__(self, detector: Detector) -> None:
+        self.detector = detector
+
+    def detect(self, rgb: np.ndarray, threshold: float = 0.5) -> list[Detection]:
+        found = self.detector.detect(rgb, threshold)
+        for card in [d for d in found if d.label == "card"]:
+            cx, cy = card.centre
+            mask = np.zeros(rgb.shape[:2], bool)
+            mask[int(cy) - 3 : int(cy) + 3, int(cx) - 4 : int(cx) + 4] = True
+            found.append(Detection("coin", 0.55, (cx - 4, cy - 3, cx + 4, cy + 3), mask))
+        return found
+
+
+def test_a_coin_in_a_cards_print_is_passed_over_for_the_coin_beside_it(tmp_path, detector):
+    """The card nearer the robot (first by the find's 'lowest' rule), the coin behind it: the
+    disc in the card's print is part of the card, and the coin is found (wild seed 197
+    try 6)."""
+    objects = [
+        {"type": "card", "on": "desk", "at": [-0.12, 0.0], "yaw_deg": 30},
+        {"type": "coin", "on": "desk", "at": [0.08, 0.12], "surface": "smooth"},
+    ]
+    s = desk_session(tmp_path / "m.yaml", objects)
+    try:
+        worker = FindWorker(s.robot, WithACoinInTheCardsPrint(detector), table_from_frame)
+        r = run_worker(worker, FindGoal("coin")).value
+        assert r.found
+        assert np.linalg.norm(r.estimate.position - top_of(s, "coin", 0.0023)) < 0.015
+    finally:
+        s.close()
