@@ -57,6 +57,11 @@ SLOW_M_S = 0.01  # feeling for the rim
 #: wall's top with the cup 5 mm above it (coin_smooth experiment), the box's modelled rim is
 #: within 0.5 mm of the true one
 FEEL_FLOOR_M = 0.002
+#: the feel heeds the wrist only with the cup this near the modelled rim: starting to move
+#: down lightens the hand's weight on the sensor by more than a touch's 0.25 N, and the feel
+#: stopped 2 cm above the wall (a variant of wild seed 179 try 18); the object's bottom is
+#: still some 6 mm above the rim there, more than the box's located height is off
+FEEL_ARMED_M = 0.01
 PUMP_CHECK_S = 0.3  # the pump on for this long tells an open cup from one still carrying
 #: a failed motion that the lay-down passes on as its own outcome (any other is no_plan)
 PASSED_ON = {
@@ -335,6 +340,8 @@ class LayDownWorker(MovingWorker):
         felt: list[float] = []
 
         def on_rim(r: Robot) -> Stop | None:
+            if r.link_pose(CUP_LINK).position[2] > rim + FEEL_ARMED_M:
+                return None  # the descent's start jolts the sensor like a touch
             hit = touching(r)
             if hit is not None:  # the height at the touch, not where the arm came to rest after it
                 felt.append(float(r.link_pose(CUP_LINK).position[2]))

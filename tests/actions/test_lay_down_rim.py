@@ -11,7 +11,7 @@ import numpy as np
 
 from actions.lay_down import FEEL_FLOOR_M, LayDownResult, LayDownWorker
 from actions.motion import Motion
-from actions.outcomes import LayDownOutcome
+from actions.outcomes import LayDownOutcome, MotionOutcome
 from tests.actions.test_pick_lift import _Mover
 from top_app.planning.collision import CollisionWorld
 from top_app.planning.kinematics import cup_pose, solve_cup_pose
@@ -125,5 +125,84 @@ def test_feeling_for_the_rim_never_lowers_the_cup_onto_the_wall():
         assert result.steps == ["rim_not_felt"], result.steps
         # over the wall's inner part the whole time: the cup's face stays above its top
         assert mover.lowest >= rim + FEEL_FLOOR_M - 1e-3, mover.lowest - rim
+    finally:
+        world.close()
+
+
+class _Jolted(_Robot):
+    """The wrist as the simulator's reads it in a feel: each move's first steps lighten the
+    hand by 0.5 N along the sensor's axis (the arm starting to move down), and the coin's
+    bottom meeting the rim pushes back by 2 N."""
+
+    def __init__(self, mover: _Mover, rim: float) -> None:
+        super().__init__(mover)
+        self.rim, self.steps = rim, 0
+
+    def wrist_wrench(self) -> SimpleNamespace:
+        cup_z = cup_pose(self.mover.world, self.mover.q).position[2]
+        axial = 0.5 if self.steps < 3 else 0.0
+        if cup_z <= self.rim + 0.0041:  # the coin's 2.3 mm and the cup's 1.8 mm above it
+            axial += 2.0
+        return SimpleNamespace(force=np.array([0.0, 0.0, -4.0 + axial]))
+
+    def suction(self) -> SimpleNamespace:
+        return SimpleNamespace(sucked=True)
+
+
+class _Feeling(_Mover):
+    """Follows straight moves step by step, heeding the monitor as the arm's does."""
+
+    def __init__(self, world: CollisionWorld, q: np.ndarray) -> None:
+        super().__init__(world, q)
+        self.robot: _Jolted | None = None
+
+    def straight(self, result, monitor=None, **kw: object) -> Motion:
+        if result.trajectory is None:
+            return Motion(MotionOutcome.NO_PLAN, str(result.reason))
+        self.robot.steps = 0
+        for q in result.configurations:
+            self.q = q
+            stop = monitor(self.robot) if monitor is not None else None
+            self.robot.steps += 1
+            if stop is not None:
+                return Motion(MotionOutcome.STOPPED, stop=stop)
+        return Motion(MotionOutcome.SUCCEEDED)
+
+
+def test_the_rim_feel_is_not_fooled_by_the_descents_start():
+    """The jolt as the feel's descent starts, 2 cm above the wall, is no touch: the rim is
+    felt where the coin meets it."""
+    model = StorageBoxModel((0.3, 0.25, 0.2), 7, 0.12)
+    pose = Pose(np.array([0.75, 0.0, 0.1]), np.array([0.0, 0.0, 0.0, 1.0]))
+    rim = model.rim_height(pose)
+    world = CollisionWorld()
+    try:
+        world.set_padding(0.01)
+        for k, (centre, half, quat) in enumerate(model.walls(pose)):
+            world.add_box(f"storage_box#{k}", centre, half, quat)
+        q0 = np.array([NEUTRAL.get(j, 0.0) for j in CONTROLLED])
+        q = solve_cup_pose(world, np.array([0.75, 0.0, rim - 0.04]), (0.0, 0.0, -1.0), 0.0, q0)
+        mover = _Feeling(world, q[0])
+        robot = _Jolted(mover, rim)
+        mover.robot = robot
+        me = SimpleNamespace(robot=robot, mover=mover)
+        me._cup_to = lambda q, target: LayDownWorker._cup_to(me, q, target)
+        me._on_cup = lambda result: True  # the coin stays on: every scrape is tried
+        me._note_fault = LayDownWorker._note_fault
+        result = LayDownResult(LayDownOutcome.NO_PLAN)
+        LayDownWorker._scrape_on_rim(
+            me,  # type: ignore[arg-type]
+            SimpleNamespace(box=model),
+            pose,
+            np.array([-1.0, 0.0, 0.0]),
+            "storage_box#2",
+            HeldObject(0.024, 0.024, 0.0023),
+            result,
+            SimpleNamespace(cancel_event=None),
+        )
+        assert result.steps[0] == "rim_felt", result.steps
+        assert "scrape" in result.steps
+        # the scrapes go below where the coin met the rim, not 2 cm above it
+        assert cup_pose(world, mover.q).position[2] < rim + 0.0041, cup_pose(world, mover.q)
     finally:
         world.close()
