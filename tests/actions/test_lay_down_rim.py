@@ -93,35 +93,46 @@ class _Recording(_Mover):
         return super().straight(result, **kw)
 
 
+MODEL = StorageBoxModel((0.3, 0.25, 0.2), 7, 0.12)
+BOX_POSE = Pose(np.array([0.75, 0.0, 0.1]), np.array([0.0, 0.0, 0.0, 1.0]))
+
+
+def _in_the_box(world: CollisionWorld) -> np.ndarray:
+    """The box's walls in ``world`` and the arm with the cup 4 cm below the rim, centred (the
+    lay-down lowered it there and released)."""
+    world.set_padding(0.01)
+    for k, (centre, half, quat) in enumerate(MODEL.walls(BOX_POSE)):
+        world.add_box(f"storage_box#{k}", centre, half, quat)
+    q0 = np.array([NEUTRAL.get(j, 0.0) for j in CONTROLLED])
+    inside = np.array([0.75, 0.0, MODEL.rim_height(BOX_POSE) - 0.04])
+    return solve_cup_pose(world, inside, (0.0, 0.0, -1.0), 0.0, q0)[0]
+
+
+def _scrape(me: SimpleNamespace, result: LayDownResult) -> None:
+    """The rim feel and scrapes toward the front wall, with a coin on the cup."""
+    me._cup_to = lambda q, target: LayDownWorker._cup_to(me, q, target)
+    LayDownWorker._scrape_on_rim(
+        me,  # type: ignore[arg-type]
+        SimpleNamespace(box=MODEL),
+        BOX_POSE,
+        np.array([-1.0, 0.0, 0.0]),
+        "storage_box#2",
+        HeldObject(0.024, 0.024, 0.0023),
+        result,
+        SimpleNamespace(cancel_event=None),
+    )
+
+
 def test_feeling_for_the_rim_never_lowers_the_cup_onto_the_wall():
-    model = StorageBoxModel((0.3, 0.25, 0.2), 7, 0.12)
-    pose = Pose(np.array([0.75, 0.0, 0.1]), np.array([0.0, 0.0, 0.0, 1.0]))
-    rim = model.rim_height(pose)
+    rim = MODEL.rim_height(BOX_POSE)
     world = CollisionWorld()
     try:
-        world.set_padding(0.01)
-        for k, (centre, half, quat) in enumerate(model.walls(pose)):
-            world.add_box(f"storage_box#{k}", centre, half, quat)
-        q0 = np.array([NEUTRAL.get(j, 0.0) for j in CONTROLLED])
-        inside = np.array([0.75, 0.0, rim - 0.04])  # lowered into the box, the coin released
-        q = solve_cup_pose(world, inside, (0.0, 0.0, -1.0), 0.0, q0)[0]
+        q = _in_the_box(world)
         cup_radius = 0.009
-        inner_face = pose.position[0] - 0.15 + model.wall_m
+        inner_face = BOX_POSE.position[0] - 0.15 + MODEL.wall_m
         mover = _Recording(world, q, inner_face + cup_radius)
-        me = SimpleNamespace(robot=_Robot(mover), mover=mover)
-        me._cup_to = lambda q, target: LayDownWorker._cup_to(me, q, target)
-        coin = HeldObject(0.024, 0.024, 0.0023)
         result = LayDownResult(LayDownOutcome.NO_PLAN)
-        LayDownWorker._scrape_on_rim(
-            me,  # type: ignore[arg-type]
-            SimpleNamespace(box=model),
-            pose,
-            np.array([-1.0, 0.0, 0.0]),
-            "storage_box#2",
-            coin,
-            result,
-            SimpleNamespace(cancel_event=None),
-        )
+        _scrape(SimpleNamespace(robot=_Robot(mover), mover=mover), result)
         assert result.steps == ["rim_not_felt"], result.steps
         # over the wall's inner part the whole time: the cup's face stays above its top
         assert mover.lowest >= rim + FEEL_FLOOR_M - 1e-3, mover.lowest - rim
@@ -172,34 +183,17 @@ class _Feeling(_Mover):
 def test_the_rim_feel_is_not_fooled_by_the_descents_start():
     """The jolt as the feel's descent starts, 2 cm above the wall, is no touch: the rim is
     felt where the coin meets it."""
-    model = StorageBoxModel((0.3, 0.25, 0.2), 7, 0.12)
-    pose = Pose(np.array([0.75, 0.0, 0.1]), np.array([0.0, 0.0, 0.0, 1.0]))
-    rim = model.rim_height(pose)
+    rim = MODEL.rim_height(BOX_POSE)
     world = CollisionWorld()
     try:
-        world.set_padding(0.01)
-        for k, (centre, half, quat) in enumerate(model.walls(pose)):
-            world.add_box(f"storage_box#{k}", centre, half, quat)
-        q0 = np.array([NEUTRAL.get(j, 0.0) for j in CONTROLLED])
-        q = solve_cup_pose(world, np.array([0.75, 0.0, rim - 0.04]), (0.0, 0.0, -1.0), 0.0, q0)
-        mover = _Feeling(world, q[0])
+        mover = _Feeling(world, _in_the_box(world))
         robot = _Jolted(mover, rim)
         mover.robot = robot
         me = SimpleNamespace(robot=robot, mover=mover)
-        me._cup_to = lambda q, target: LayDownWorker._cup_to(me, q, target)
         me._on_cup = lambda result: True  # the coin stays on: every scrape is tried
         me._note_fault = LayDownWorker._note_fault
         result = LayDownResult(LayDownOutcome.NO_PLAN)
-        LayDownWorker._scrape_on_rim(
-            me,  # type: ignore[arg-type]
-            SimpleNamespace(box=model),
-            pose,
-            np.array([-1.0, 0.0, 0.0]),
-            "storage_box#2",
-            HeldObject(0.024, 0.024, 0.0023),
-            result,
-            SimpleNamespace(cancel_event=None),
-        )
+        _scrape(me, result)
         assert result.steps[0] == "rim_felt", result.steps
         assert "scrape" in result.steps
         # the scrapes go below where the coin met the rim, not 2 cm above it
