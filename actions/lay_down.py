@@ -62,7 +62,8 @@ FEEL_FLOOR_M = 0.002
 #: stopped 2 cm above the wall (a variant of wild seed 179 try 18); the object's bottom is
 #: still some 6 mm above the rim there, more than the box's located height is off
 FEEL_ARMED_M = 0.01
-PUMP_CHECK_S = 0.3  # the pump on for this long tells an open cup from one still carrying
+#: the pump on for up to this long tells an open cup from one still carrying
+PUMP_CHECK_S = 0.3
 #: a failed motion that the lay-down passes on as its own outcome (any other is no_plan)
 PASSED_ON = {
     MotionOutcome.COLLISION: LayDownOutcome.COLLISION,
@@ -396,7 +397,8 @@ class LayDownWorker(MovingWorker):
         """Whether the object is still on the cup. A pressure sensor reading true says so; a
         false one may be the residual vacuum sunk below the sensor's threshold while it still
         holds a light object (a coin on a partial seal), so it is checked: the pump on for a
-        moment seals a cup that carries something, and draws nothing through an open one.
+        moment seals a cup that carries something, and draws nothing through an open one; it
+        stops as the switch closes, leaving the vacuum just over its threshold.
         Once the cup is found open, it stays open."""
         robot = self.robot
         if robot.suction().sucked:
@@ -404,7 +406,11 @@ class LayDownWorker(MovingWorker):
         if result.cup_open:
             return False
         robot.set_suction(True)
-        robot.wait(PUMP_CHECK_S)
+        # off again as soon as the switch closes: pumped the whole time, the cup was back at
+        # full vacuum, and no scrape sheared the coin off it (wild seed 179 try 18)
+        robot.wait(
+            PUMP_CHECK_S, monitor=lambda r: Stop(StopCause.SEALED) if r.suction().sucked else None
+        )
         still = robot.suction().sucked
         robot.set_suction(False)
         robot.wait(0.2)

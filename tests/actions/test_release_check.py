@@ -4,6 +4,7 @@ threshold, and only a moment of pumping tells an open cup from one that still ca
 
 from __future__ import annotations
 
+import math
 from types import SimpleNamespace
 
 from actions.lay_down import LayDownResult, LayDownWorker
@@ -48,3 +49,33 @@ def test_an_open_cup_is_checked_once() -> None:
     assert not on_cup(cup, result) and result.steps == ["cup_open"]
     waited = cup.waited
     assert not on_cup(cup, result) and cup.waited == waited  # no second pulse
+
+
+class DrawnCup(Cup):
+    """A cup whose vacuum the pump draws up with the simulator's 0.12 s time constant when it
+    carries something; the switch closes over 0.1, and ``wait`` heeds its monitor."""
+
+    def __init__(self, vacuum: float) -> None:
+        super().__init__(carries=True)
+        self.vacuum = vacuum
+
+    def suction(self) -> SuctionReading:
+        return SuctionReading(self.pump, self.vacuum > 0.1, self.vacuum, 0.0)
+
+    def wait(self, seconds: float, monitor=None, **_) -> None:
+        dt = 1.0 / 240.0  # the simulator's control tick
+        for _ in range(round(seconds / dt)):
+            if self.pump:
+                self.vacuum += (1.0 - self.vacuum) * (1.0 - math.exp(-dt / 0.12))
+            self.waited += dt
+            if monitor is not None and monitor(self) is not None:
+                return
+
+
+def test_the_check_leaves_the_residual_vacuum_weak() -> None:
+    """The pump stops as the switch closes: a coin held on the residual vacuum under the
+    threshold is found out, and the seal that the scrapes must break stays as weak as it was
+    (pumped for the whole check, it was back at full vacuum: wild seed 179 try 18)."""
+    cup, result = DrawnCup(vacuum=0.09), LayDownResult(LayDownOutcome.NO_PLAN)
+    assert on_cup(cup, result) and result.steps == ["still_on_cup"]
+    assert not cup.pump and cup.vacuum < 0.2
