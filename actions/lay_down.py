@@ -354,6 +354,10 @@ class LayDownWorker(MovingWorker):
             return
         result.steps.append("rim_felt")
         back = radius - RIM_OVERHANG_M + 0.01  # the object's leading edge 1 cm inside
+        # every scrape starts from the same place, ``back`` inside where the rim was felt:
+        # measured from where the last slide ended, each began 12 mm further out, and the third
+        # slid the coin past the wall's outer face
+        start = float(robot.link_pose(CUP_LINK).position @ toward) - back
         for depth in SCRAPE_DEPTHS:  # of the object's thickness below the felt height
             # the sensor reading false is not enough: the residual vacuum, under its
             # threshold, can still hold a coin (wild seed 131 try 7 stopped scraping so)
@@ -364,7 +368,14 @@ class LayDownWorker(MovingWorker):
                 ("up", lambda q: back_off(mover.world, q, 0.01, speed=0.05, ignore=(wall,))),
                 (
                     "back",
-                    lambda q: move_cup(mover.world, q, -toward, back, speed=0.05, ignore=(wall,)),
+                    lambda q: move_cup(
+                        mover.world,
+                        q,
+                        -toward,
+                        float(robot.link_pose(CUP_LINK).position @ toward) - start,
+                        speed=0.05,
+                        ignore=(wall,),
+                    ),
                 ),
                 (
                     "down",

@@ -166,11 +166,13 @@ class _Feeling(_Mover):
     def __init__(self, world: CollisionWorld, q: np.ndarray) -> None:
         super().__init__(world, q)
         self.robot: _Jolted | None = None
+        self.ends: list[np.ndarray] = []  # where each move is to end
 
     def straight(self, result, monitor=None, **kw: object) -> Motion:
         if result.trajectory is None:
             return Motion(MotionOutcome.NO_PLAN, str(result.reason))
         self.robot.steps = 0
+        self.ends.append(cup_pose(self.world, result.configurations[-1]).position)
         for q in result.configurations:
             self.q = q
             stop = monitor(self.robot) if monitor is not None else None
@@ -182,7 +184,7 @@ class _Feeling(_Mover):
 
 def test_the_rim_feel_is_not_fooled_by_the_descents_start():
     """The jolt as the feel's descent starts, 2 cm above the wall, is no touch: the rim is
-    felt where the coin meets it."""
+    felt where the coin meets it, and every scrape slides from the same place below it."""
     rim = MODEL.rim_height(BOX_POSE)
     world = CollisionWorld()
     try:
@@ -196,6 +198,10 @@ def test_the_rim_feel_is_not_fooled_by_the_descents_start():
         _scrape(me, result)
         assert result.steps[0] == "rim_felt", result.steps
         assert "scrape" in result.steps
+        # rise, over the wall, feel, then up, back, down, slide for each scrape: every slide
+        # starts where the first did (from where the last ended, each began 12 mm further out)
+        assert len(mover.ends) == 3 + 4 * 2, len(mover.ends)
+        assert abs(mover.ends[5][0] - mover.ends[9][0]) < 1e-3
         # the scrapes go below where the coin met the rim, not 2 cm above it
         assert cup_pose(world, mover.q).position[2] < rim + 0.0041, cup_pose(world, mover.q)
     finally:
