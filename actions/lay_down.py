@@ -355,8 +355,8 @@ class LayDownWorker(MovingWorker):
         result.steps.append("rim_felt")
         back = radius - RIM_OVERHANG_M + 0.01  # the object's leading edge 1 cm inside
         # every scrape starts from the same place, ``back`` inside where the rim was felt:
-        # measured from where the last slide ended, each began 12 mm further out, and the third
-        # slid the coin past the wall's outer face
+        # measured from where the last slide ended, each began 12 mm further out, and the
+        # second slid the coin over the wall's inner edge (wild seed 199 try 3)
         start = float(robot.link_pose(CUP_LINK).position @ toward) - back
         for depth in SCRAPE_DEPTHS:  # of the object's thickness below the felt height
             # the sensor reading false is not enough: the residual vacuum, under its
