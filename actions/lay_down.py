@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from actions.drag_reach import drag_reaches
-from actions.motion import Motion, MovingWorker, combine, touch_monitor
+from actions.motion import Motion, MovingWorker, combine, touch_monitor, until_sealed
 from actions.outcomes import LayDownOutcome, MotionOutcome
 from actions.thinking import charge_perception
 from actions.worker import GoalContext
@@ -419,9 +419,7 @@ class LayDownWorker(MovingWorker):
         robot.set_suction(True)
         # off again as soon as the switch closes: pumped the whole time, the cup was back at
         # full vacuum, and no scrape sheared the coin off it (wild seed 179 try 18)
-        robot.wait(
-            PUMP_CHECK_S, monitor=lambda r: Stop(StopCause.SEALED) if r.suction().sucked else None
-        )
+        robot.wait(PUMP_CHECK_S, monitor=until_sealed)
         still = robot.suction().sucked
         robot.set_suction(False)
         robot.wait(0.2)

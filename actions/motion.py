@@ -65,6 +65,11 @@ class Motion:
         return self.stop is not None and self.stop.cause is cause
 
 
+def until_sealed(robot: Robot) -> Stop | None:
+    """A monitor that stops as ``SEALED`` once the pressure sensor reads a seal."""
+    return Stop(StopCause.SEALED) if robot.suction().sucked else None
+
+
 def force_monitor(robot: Robot, limit_n: float) -> Monitor:
     """Stop when the wrist force departs from its value at the start by ``limit_n``."""
     baseline = robot.wrist_wrench().force.copy()

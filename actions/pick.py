@@ -24,7 +24,7 @@ from actions import grasps
 from actions.close_look import gets_close_look, take_close_look
 from actions.grasps import Grasp
 from actions.knee_look import look_under, step_back, worth_a_look
-from actions.motion import Motion, MovingWorker, touch_monitor
+from actions.motion import Motion, MovingWorker, combine, touch_monitor, until_sealed
 from actions.neutral import backed
 from actions.outcomes import MotionOutcome, PickOutcome
 from actions.standpoint import standpoint
@@ -39,9 +39,8 @@ from top_app.planning.planner import CHECKS_PER_S, PlanFailure, motion_free
 from top_app.planning.scene import HIDDEN, TABLE, VOXELS, HeldObject
 from top_app.planning.timing import time_path
 from top_app.robot.description import CUP_LINK, HAND_LINKS, HEAD_CAMERA_LINK
-from top_app.robot.interface import Robot
 from top_app.robot.thinking import Thought
-from top_app.robot.types import CameraFrame, Pose2D, Stop, StopCause
+from top_app.robot.types import CameraFrame, Pose2D
 
 DESCENT_OVERSHOOT_M = 0.015  # how far past the expected surface the descent may go
 DESCENT_SPEED = 0.05  # m/s along the cup axis, down to SLOW_ZONE_M above the surface
@@ -355,11 +354,9 @@ class PickWorker(MovingWorker):
         with self._onto_table():
             path = descend(mover.world, start, remaining, speed=SLOW_SPEED)
         touching = touch_monitor(robot, TOUCH_N, SETTLE_S)
-
-        def sealed_or_touching(r: Robot) -> Stop | None:
-            return Stop(StopCause.SEALED) if r.suction().sucked else touching(r)
-
-        motion = mover.straight(path, monitor=sealed_or_touching, cancel=ctx.cancel_event)
+        motion = mover.straight(
+            path, monitor=combine(until_sealed, touching), cancel=ctx.cancel_event
+        )
         if motion.status in FAILED:
             robot.set_suction(False)
             return self._failed(result, motion, ctx)
@@ -370,10 +367,7 @@ class PickWorker(MovingWorker):
         else:  # the straight line ended early in the planning scene: say where and why
             result.descent_stop = f"{path.reason} at {path.fraction:.0%}: {', '.join(path.details)}"
         if not robot.suction().sucked:  # the vacuum may need a moment after touching down
-            robot.wait(
-                SEAL_WAIT_S,
-                monitor=lambda r: Stop(StopCause.SEALED) if r.suction().sucked else None,
-            )
+            robot.wait(SEAL_WAIT_S, monitor=until_sealed)
         result.sucked = robot.suction().sucked
         if result.sucked:
             robot.wait(VACUUM_BUILD_S)
