@@ -27,7 +27,7 @@ from actions.worker import GoalContext, Worker
 from top_app.perception.coverage import TopCoverage
 from top_app.perception.detector.infer import Detection
 from top_app.perception.lies_on import carrier
-from top_app.perception.localize import FOOTPRINT, ObjectEstimate, localize
+from top_app.perception.localize import ObjectEstimate, localize
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.table_plane import TablePlane, find_table
 from top_app.robot.description import ARM_LIFT, HEAD_PAN, HEAD_TILT
@@ -126,11 +126,8 @@ PARTLY_SEEN = 0.6  # of a top's known area: an estimate of less is of a part, th
 def partly_seen(estimate: ObjectEstimate) -> bool:
     """Whether the estimate is of a part of the object: the top it spans is much smaller
     than its class's (something hides the rest, or the image's border cuts it)."""
-    size = FOOTPRINT.get(estimate.label)
-    extent = estimate.extent
-    if size is None or extent is None:
-        return False
-    return float(extent[0]) * float(extent[1]) < PARTLY_SEEN * size[0] * size[1]
+    share = estimate.seen_share
+    return share is not None and share < PARTLY_SEEN
 
 
 def partly_hidden(estimate: ObjectEstimate, mask: np.ndarray) -> bool:

@@ -52,6 +52,10 @@ SEAL_WAIT_S = 0.6  # after touching without a seal, how long the vacuum may take
 #: a top seen at a lower elevation than this gets the close look (the thesis desk's far end:
 #: 11 degrees; a card on a 0.83 m counter 0.8 m away: 6)
 EDGE_ON_DEG = 8.0
+#: a top seen over less than this share of its known area gets the close look: the rest was
+#: hidden and the centre is the part's (wild seed 223 try 1: a box behind a mustard bottle
+#: seen 74 %, 23 mm off, sealed off-centre and lost on the lift three times)
+SEEN_WHOLE = 0.85
 #: the grasp search may spend the checks of this many plans in all (then the next viewpoint
 #: or a standpoint is tried, as the thesis would)
 SEARCH_PLANS = 6
@@ -69,6 +73,9 @@ class PickGoal:
     frame: CameraFrame  # the frame the object was found in: the planning scene comes from it
     mask: np.ndarray | None = None  # the detector's mask of the target in that frame
     table: TablePlane | None = None  # the top as the find's looks showed it, all together
+    #: the close look whatever the class: a pick before this one lost the object (its
+    #: estimate may be what failed the seal, and the lost object may lie elsewhere now)
+    look_closely: bool = False
 
 
 @dataclass
@@ -170,8 +177,7 @@ class PickWorker(MovingWorker):
         result.grasp = grasp.label
         cup = self.robot.link_pose(CUP_LINK).position
         result.cup_error_m = float(np.linalg.norm(cup - grasp.hover(self.hover_m)))
-        small = gets_close_look(est.label, self.settings.close_look_below_m, max(est.extent))
-        if small or seen_edge_on(est, goal.frame):
+        if self._looks_closely(goal):
             chosen = grasp
 
             def replan(centre: np.ndarray) -> Motion:
@@ -192,6 +198,15 @@ class PickWorker(MovingWorker):
             if look.seen:  # the planning scene leaves out the object where it really is
                 self._perceive(goal, look.estimate, seen_at)
         return self._descend_and_lift(goal, grasp, result, ctx)
+
+    def _looks_closely(self, goal: PickGoal) -> bool:
+        """Whether the hand camera checks the estimate from the hover: a small object, a top
+        seen edge on or in part, or a pick again after the object was lost."""
+        est = goal.estimate
+        small = gets_close_look(est.label, self.settings.close_look_below_m, max(est.extent))
+        share = est.seen_share
+        in_part = share is not None and share < SEEN_WHOLE
+        return small or in_part or goal.look_closely or seen_edge_on(est, goal.frame)
 
     def _lift(self, ctx: GoalContext) -> Motion:
         """Away from the top along the cup axis, the object on the cup still touching it.

@@ -52,6 +52,7 @@ class PickObject(TopState):
             found.frame,
             None if found.detection is None else found.detection.mask,
             found.table,
+            look_closely=Miss.NO_SEAL in ud.misses,
         )
         result: PickResult = self.call(self.ctx.tools.pick, goal)
         ud.pick = result

@@ -90,6 +90,32 @@ def test_a_card_estimate_a_centimetre_off_is_corrected_when_cards_get_the_close_
     assert s.truth.cup_offset(name) < 0.002
 
 
+def test_a_box_seen_in_part_is_looked_at_closely_and_sealed_near_its_centre(scene):
+    """A box top seen over 60 % of its area (something hid the rest), its centre 15 mm off:
+    the close look, which boxes do not get by default, finds the whole top and centres the cup
+    (wild seed 223 try 1: three picks sealed at the edge and lost the box on the lift)."""
+    s = scene([{"type": "box", "on": "desk", "at": [-0.05, 0.05], "yaw_deg": 20}])
+    found = s.find("box")
+    (name,) = [n for n, b in s.session.sim.bodies.items() if b.type == "box"]
+    shift = np.array([0.009, -0.012, 0.0])
+    long, short = found.estimate.extent
+    part = replace(found.estimate, position=found.estimate.position + shift,
+                   extent=(long, 0.6 * short))  # fmt: skip
+    picked = s.run(s.tools.pick, PickGoal(part, found.frame, found.detection.mask))
+    look = picked.close_look
+    assert look is not None and look["seen"], look
+    assert np.linalg.norm(np.array(look["correction_mm"][:2]) / 1000 + shift[:2]) < 0.004
+    assert picked.sucked and s.truth.cup_offset(name) < 0.004
+
+
+def test_a_pick_after_a_lost_one_looks_at_a_card_closely(scene):
+    s = scene([{"type": "card", "on": "desk", "at": [-0.05, 0.05], "yaw_deg": 90}])
+    found = s.find("card")
+    goal = PickGoal(found.estimate, found.frame, found.detection.mask, look_closely=True)
+    picked = s.run(s.tools.pick, goal)
+    assert picked.close_look is not None and picked.close_look["seen"] and picked.sucked
+
+
 def test_cards_are_not_looked_at_twice(scene):
     """The close look is for small objects (``close_look_below_m``): a card goes straight down."""
     s = scene([{"type": "card", "on": "desk", "at": [-0.05, 0.05], "yaw_deg": 90}])

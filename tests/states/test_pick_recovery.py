@@ -8,6 +8,7 @@ import numpy as np
 from scripted import Scripted, StubRobot, context, execute, outcome, task
 
 from states.pick import PickObject
+from states.task import Miss
 from top_app.engine import UserData
 
 
@@ -39,6 +40,18 @@ def test_seal_lost_in_the_stop_is_a_retry_too() -> None:
     pick = Scripted("pick", outcome("aborted", reason="fault", sucked=True))
     ctx = context(StubRobot(sucked=False), pick=pick)
     assert execute(PickObject(ctx), found_run()) == "collision"
+
+
+def test_a_pick_after_one_that_lost_the_object_asks_for_the_close_look() -> None:
+    pick = Scripted("pick", outcome("picked", sucked=True), outcome("picked", sucked=True))
+    ctx = context(StubRobot(sucked=True), pick=pick)
+    run = found_run()
+    execute(PickObject(ctx), run)
+    run.misses = (Miss.NOT_THERE,)  # nothing under the hover: the next pick is of another
+    execute(PickObject(ctx), run)
+    run.misses = (Miss.NOT_THERE, Miss.NO_SEAL)
+    execute(PickObject(ctx), run)
+    assert [g.look_closely for g in pick.goals] == [False, False, True]
 
 
 def test_no_plan_hands_the_suggested_standpoint_to_the_machine() -> None:

@@ -61,6 +61,16 @@ class ObjectEstimate:
             "score": self.score,
         }
 
+    @property
+    def seen_share(self) -> float | None:
+        """The share of its class's known top area that the estimate spans (None where the
+        class has no rectangular top): well under 1, something hid the rest, and the centre
+        is the part's."""
+        size = FOOTPRINT.get(self.label)
+        if size is None or self.extent is None:
+            return None
+        return float(self.extent[0]) * float(self.extent[1]) / (size[0] * size[1])
+
 
 def nominal_size(label: str) -> float | None:
     """The class's largest top-face dimension (m), where the class's shape is known."""
