@@ -27,7 +27,7 @@ from actions.worker import GoalContext, Worker
 from top_app.perception.coverage import TopCoverage
 from top_app.perception.detector.infer import Detection
 from top_app.perception.lies_on import carrier
-from top_app.perception.localize import ObjectEstimate, localize
+from top_app.perception.localize import ObjectEstimate, localize, nominal_size
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.table_plane import TablePlane, find_table
 from top_app.robot.description import ARM_LIFT, HEAD_PAN, HEAD_TILT
@@ -65,8 +65,9 @@ class FindGoal:
     #: regions whose objects are not for the taking: the storage box (what is in it is done)
     avoid: tuple[ExcludeBox, ...] = ()
     recentre: bool = True  # look again, the head turned to it, at an object the border cuts
-    #: take an object something hides in part (its top seen less than ``PARTLY_SEEN``): its
-    #: estimate is off by centimetres; the machine asks for it only at the last viewpoint
+    #: take an object something hides in part (its top seen less than ``PARTLY_SEEN``) or
+    #: seen so obliquely that its estimate smeared (``SMEARED``): either is off by
+    #: centimetres; the machine asks for them only at the last viewpoint
     partial: bool = True
     #: the object as a pick last saw it (it had no plan from there and suggested this
     #: standpoint): if no look shows it, the head turns to it and the find gives it back, with
@@ -121,6 +122,10 @@ MIN_TABLE_M = 0.25  # a plane smaller than this either way is an object's top, n
 LIFT_MAX_M = 0.2
 RECENTRE_MATCH_M = 0.1  # the object seen again is the detection this near the first estimate
 PARTLY_SEEN = 0.6  # of a top's known area: an estimate of less is of a part, the rest hidden
+#: an estimate whose long side is this many times its class's was seen so obliquely that its
+#: depth smeared along the view (wild seed 151 try 20: a card 1.2 m away at 6 degrees to a
+#: tilted top, 17 cm long and 36 mm off, where the next viewpoint was half as far)
+SMEARED = 1.5
 
 
 def partly_seen(estimate: ObjectEstimate) -> bool:
@@ -133,6 +138,12 @@ def partly_seen(estimate: ObjectEstimate) -> bool:
 def partly_hidden(estimate: ObjectEstimate, mask: np.ndarray) -> bool:
     """Partly seen with the image's border clear of it: something stands in front."""
     return partly_seen(estimate) and not cut_by_border(mask)
+
+
+def smeared(estimate: ObjectEstimate) -> bool:
+    """Whether the estimate is stretched far past its class's size (see ``SMEARED``)."""
+    size = nominal_size(estimate.label)
+    return size is not None and float(max(estimate.extent)) > SMEARED * size
 
 
 def cut_by_border(mask: np.ndarray, border: int = BORDER_PX) -> bool:
@@ -214,7 +225,7 @@ class FindWorker(Worker[FindGoal, FindResult]):
     ) -> tuple[Detection, ObjectEstimate] | None:
         """The preferred match that localises and is not at a ruled-out place, with its
         estimate; None if there is none (each is localised only when its turn comes)."""
-        passed = hidden = 0
+        passed = hidden = oblique = 0
         for detection in self._ranked(goal, matches, frame):
             estimate = localize(detection, frame, table)
             charge_perception(self.robot, Thought.LOCALISATION)
@@ -222,12 +233,15 @@ class FindWorker(Worker[FindGoal, FindResult]):
                 continue
             if not goal.partial and partly_hidden(estimate, detection.mask):
                 hidden += 1
+            elif not goal.partial and smeared(estimate):
+                oblique += 1
             elif not self._ruled_out(goal, estimate):
                 return detection, estimate
             else:
                 passed += 1
-        if passed or hidden:
-            ctx.feedback({"look": look + 1, "passed_over": passed, "partly_hidden": hidden})
+        if passed or hidden or oblique:
+            counts = {"passed_over": passed, "partly_hidden": hidden, "smeared": oblique}
+            ctx.feedback({"look": look + 1, **counts})
         return None
 
     def _ruled_out(self, goal: FindGoal, estimate: ObjectEstimate) -> bool:

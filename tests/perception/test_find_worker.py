@@ -5,6 +5,7 @@ and a scene without the target (not found after the second, lower look)."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -12,7 +13,14 @@ from desks import DESK, THESIS_POSITIONS, desk_session
 from scipy.spatial.transform import Rotation
 
 from actions import run_worker
-from actions.find import FindGoal, FindWorker, partly_hidden, partly_seen, table_from_frame
+from actions.find import (
+    FindGoal,
+    FindWorker,
+    partly_hidden,
+    partly_seen,
+    smeared,
+    table_from_frame,
+)
 from top_app.perception.detector.infer import Detection, Detector
 from top_app.perception.localize import ObjectEstimate
 
@@ -242,6 +250,28 @@ def test_a_card_top_seen_in_part_is_partly_hidden_unless_the_border_cuts_it():
     assert not partly_hidden(_card_estimate((0.064, 0.022)), at_border)  # the border cut it
     assert not partly_seen(_card_estimate((0.084, 0.052)))
     assert not partly_seen(_card_estimate((0.02, 0.02), "coin"))  # a disc: no footprint
+
+
+def test_a_card_seen_so_obliquely_that_it_smeared_is_left_for_a_nearer_viewpoint(find, monkeypatch):
+    """A card 1.2 m away at 6 degrees to a tilted top came out 17 cm long and 36 mm off (wild
+    seed 151 try 20): like a card seen in part, the find passes it over where another
+    viewpoint is left to try, and takes it at the last one."""
+    import actions.find as find_module
+
+    assert smeared(_card_estimate((0.17, 0.077))) and not smeared(_card_estimate((0.1, 0.06)))
+    assert smeared(_card_estimate((0.04, 0.03), "coin"))
+    stretched = find_module.localize
+
+    def localize(*args, **kwargs):
+        est = stretched(*args, **kwargs)
+        return None if est is None else replace(est, extent=(2 * est.extent[0], est.extent[1]))
+
+    monkeypatch.setattr(find_module, "localize", localize)
+    card = [{"type": "card", "on": "desk", "at": [-0.1, 0.0], "yaw_deg": 0}]
+    _, r = find(card, partial=False)
+    assert not r.found
+    _, r = find(card, partial=True)
+    assert r.found
 
 
 def test_a_known_object_no_look_shows_is_given_back_with_a_frame_of_it(find):
