@@ -27,8 +27,9 @@ from actions.worker import GoalContext, Worker
 from top_app.perception.coverage import TopCoverage
 from top_app.perception.detector.infer import Detection
 from top_app.perception.lies_on import carrier
-from top_app.perception.localize import ObjectEstimate, localize, nominal_size
+from top_app.perception.localize import ObjectEstimate, localize
 from top_app.perception.obstacles import ExcludeBox
+from top_app.perception.seen_well import cut_by_border, partly_hidden, partly_seen, smeared
 from top_app.perception.table_plane import TablePlane, find_table
 from top_app.robot.description import ARM_LIFT, HEAD_PAN, HEAD_TILT
 from top_app.robot.interface import Robot
@@ -113,7 +114,6 @@ class FindResult:
         }
 
 
-BORDER_PX = 2
 #: the camera at least this high above the top (the thesis desk: 0.19; the head is 0.91 m up)
 MIN_VIEW_HEIGHT_M = 0.12
 MIN_TABLE_M = 0.25  # a plane smaller than this either way is an object's top, not a table
@@ -121,39 +121,6 @@ MIN_TABLE_M = 0.25  # a plane smaller than this either way is an object's top, n
 #: tilts down)
 LIFT_MAX_M = 0.2
 RECENTRE_MATCH_M = 0.1  # the object seen again is the detection this near the first estimate
-PARTLY_SEEN = 0.6  # of a top's known area: an estimate of less is of a part, the rest hidden
-#: an estimate whose long side is this many times its class's was seen so obliquely that its
-#: depth smeared along the view (wild seed 151 try 20: a card 1.2 m away at 6 degrees to a
-#: tilted top, 17 cm long and 36 mm off, where the next viewpoint was half as far)
-SMEARED = 1.5
-
-
-def partly_seen(estimate: ObjectEstimate) -> bool:
-    """Whether the estimate is of a part of the object: the top it spans is much smaller
-    than its class's (something hides the rest, or the image's border cuts it)."""
-    share = estimate.seen_share
-    return share is not None and share < PARTLY_SEEN
-
-
-def partly_hidden(estimate: ObjectEstimate, mask: np.ndarray) -> bool:
-    """Partly seen with the image's border clear of it: something stands in front."""
-    return partly_seen(estimate) and not cut_by_border(mask)
-
-
-def smeared(estimate: ObjectEstimate) -> bool:
-    """Whether the estimate is stretched far past its class's size (see ``SMEARED``)."""
-    size = nominal_size(estimate.label)
-    return size is not None and float(max(estimate.extent)) > SMEARED * size
-
-
-def cut_by_border(mask: np.ndarray, border: int = BORDER_PX) -> bool:
-    """Whether the image's border cuts the mask: part of the object is outside the view."""
-    return bool(
-        mask[:border].any()
-        or mask[-border:].any()
-        or mask[:, :border].any()
-        or mask[:, -border:].any()
-    )
 
 
 def table_from_frame(frame: CameraFrame) -> tuple[np.ndarray, np.ndarray] | None:

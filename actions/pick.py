@@ -32,6 +32,7 @@ from actions.thinking import charge_perception
 from actions.worker import GoalContext
 from top_app.perception.localize import MASS_KG, THICKNESS, ObjectEstimate
 from top_app.perception.scene import perceive_scene, target_exclusion
+from top_app.perception.seen_well import seen_in_part, smeared
 from top_app.perception.table_plane import TablePlane
 from top_app.planning.cartesian import CartesianFailure, back_off, descend
 from top_app.planning.kinematics import target_rotation
@@ -52,10 +53,6 @@ SEAL_WAIT_S = 0.6  # after touching without a seal, how long the vacuum may take
 #: a top seen at a lower elevation than this gets the close look (the thesis desk's far end:
 #: 11 degrees; a card on a 0.83 m counter 0.8 m away: 6)
 EDGE_ON_DEG = 8.0
-#: a top seen over less than this share of its known area gets the close look: the rest was
-#: hidden and the centre is the part's (wild seed 223 try 1: a box behind a mustard bottle
-#: seen 74 %, 23 mm off, sealed off-centre and lost on the lift three times)
-SEEN_WHOLE = 0.85
 #: the grasp search may spend the checks of this many plans in all (then the next viewpoint
 #: or a standpoint is tried, as the thesis would)
 SEARCH_PLANS = 6
@@ -201,12 +198,11 @@ class PickWorker(MovingWorker):
 
     def _looks_closely(self, goal: PickGoal) -> bool:
         """Whether the hand camera checks the estimate from the hover: a small object, a top
-        seen edge on or in part, or a pick again after the object was lost."""
+        seen edge on, in part or smeared, or a pick again after the object was lost."""
         est = goal.estimate
         small = gets_close_look(est.label, self.settings.close_look_below_m, max(est.extent))
-        share = est.seen_share
-        in_part = share is not None and share < SEEN_WHOLE
-        return small or in_part or goal.look_closely or seen_edge_on(est, goal.frame)
+        poorly = seen_in_part(est) or smeared(est) or seen_edge_on(est, goal.frame)
+        return small or poorly or goal.look_closely
 
     def _lift(self, ctx: GoalContext) -> Motion:
         """Away from the top along the cup axis, the object on the cup still touching it.

@@ -13,16 +13,10 @@ from desks import DESK, THESIS_POSITIONS, desk_session
 from scipy.spatial.transform import Rotation
 
 from actions import run_worker
-from actions.find import (
-    FindGoal,
-    FindWorker,
-    partly_hidden,
-    partly_seen,
-    smeared,
-    table_from_frame,
-)
+from actions.find import FindGoal, FindWorker, table_from_frame
 from top_app.perception.detector.infer import Detection, Detector
 from top_app.perception.localize import ObjectEstimate
+from top_app.perception.seen_well import partly_hidden, partly_seen, smeared
 
 
 @pytest.fixture(scope="module")
