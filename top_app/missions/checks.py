@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from top_app.missions.loader import MissionError
-from top_app.missions.schema import MissionSpec, ObjectSpec
+from top_app.missions.schema import FLOOR, BinSpec, FillSpec, MissionSpec, ObjectSpec
 
 _EPS = 1e-6
 
@@ -28,6 +28,19 @@ def object_names(spec: MissionSpec) -> list[str]:
         counts[obj.type] = counts.get(obj.type, 0) + 1
         names.append(obj.type if counts[obj.type] == 1 else f"{obj.type}_{counts[obj.type]}")
     return names
+
+
+def fill_names(spec: MissionSpec) -> list[tuple[str, FillSpec, str]]:
+    """(bin, fill entry, name) for every object dropped into a bin, in the order they are
+    dropped: ``<bin>_<type>_<k>``, k counting from 1 per bin and type."""
+    out = []
+    for b in spec.world.bins:
+        counts: dict[str, int] = {}
+        for fill in b.fill:
+            for _ in range(fill.count):
+                counts[fill.type] = counts.get(fill.type, 0) + 1
+                out.append((b.name, fill, f"{b.name}_{fill.type}_{counts[fill.type]}"))
+    return out
 
 
 def footprint(obj: ObjectSpec, size: tuple[float, float, float]) -> np.ndarray:
@@ -95,6 +108,7 @@ def check_mission(spec: MissionSpec, path: Path) -> None:
 
     _check_support_chains(spec, names, path)
     _check_fit(spec, names, sizes, tables, path)
+    _check_bins(spec, set(names) | set(tables), tables, path)
     _check_people_and_tasks(spec, names, path)
 
 
@@ -153,6 +167,76 @@ def _check_fit(spec, names, sizes, tables, path) -> None:
                     f"{key}.at",
                 )
         placed.setdefault(obj.on, []).append((i, corners))
+
+
+def _bin_corners(b: BinSpec) -> np.ndarray:
+    """The bin's outer footprint in its support's top frame."""
+    ox, oy, _ = b.outer_size()
+    yaw = math.radians(b.yaw_deg)
+    c, s = math.cos(yaw), math.sin(yaw)
+    local = np.array([[ox, oy], [-ox, oy], [-ox, -oy], [ox, -oy]]) / 2
+    return local @ np.array([[c, s], [-s, c]]) + np.array(b.at)
+
+
+def _check_bins(spec: MissionSpec, taken: set[str], tables: dict, path: Path) -> None:
+    """Names unique, the support a table (or the floor) the bin stands on wholly, bins apart,
+    and every fill type known and small enough to lie flat inside its bin."""
+    from top_app.sim.object_catalog import object_type
+
+    corners: dict[str, list[tuple[str, np.ndarray]]] = {}
+    seen = set(taken)
+    for i, b in enumerate(spec.world.bins):
+        key = f"world.bins[{i}]"
+        if b.name in seen or b.name == FLOOR:
+            raise MissionError(path, f"duplicate name {b.name!r}", f"{key}.name")
+        seen.add(b.name)
+        if b.on != FLOOR and b.on not in tables:
+            raise MissionError(
+                path,
+                f"a bin stands on the floor or a table, not {b.on!r} "
+                f"(tables: {', '.join(tables) or 'none'})",
+                f"{key}.on",
+            )
+        outline = _bin_corners(b)
+        if b.on in tables:
+            half = np.array(tables[b.on].size[:2]) / 2
+            if (np.abs(outline) > half + _EPS).any():
+                raise MissionError(
+                    path,
+                    f"the bin ({b.outer_size()[0]:.3f} x {b.outer_size()[1]:.3f} m outside) at "
+                    f"{list(b.at)} does not stand wholly on {b.on!r} (x within +-{half[0]:.3f}, "
+                    f"y within +-{half[1]:.3f})",
+                    f"{key}.at",
+                )
+        for other, theirs in corners.get(b.on, []):
+            if overlaps(outline, theirs):
+                raise MissionError(path, f"the bin overlaps bin {other!r}", f"{key}.at")
+        corners.setdefault(b.on, []).append((b.name, outline))
+        for j, fill in enumerate(b.fill):
+            fkey = f"{key}.fill[{j}]"
+            try:
+                kind = object_type(fill.type)
+            except KeyError as exc:
+                raise MissionError(path, str(exc.args[0]), f"{fkey}.type") from None
+            if fill.surface is not None and kind.shape != "cylinder":
+                raise MissionError(
+                    path, f"'surface' applies to coins only, not {fill.type!r}", f"{fkey}.surface"
+                )
+            if sorted(kind.size_m[:2])[-1] > min(b.inner_size[:2]):
+                raise MissionError(
+                    path,
+                    f"a {fill.type} ({kind.size_m[0]:.3f} x {kind.size_m[1]:.3f} m) does not fit "
+                    f"in the bin ({b.inner_size[0]:.3f} x {b.inner_size[1]:.3f} m inside)",
+                    f"{fkey}.type",
+                )
+    names = [name for _, _, name in fill_names(spec)]
+    for name in names:
+        if name in taken:
+            raise MissionError(
+                path,
+                f"{name!r} names an object already and an object the bin is filled with",
+                "world.bins",
+            )
 
 
 def _check_people_and_tasks(spec: MissionSpec, names: list[str], path: Path) -> None:

@@ -142,6 +142,46 @@ class ObjectSpec(Spec):
         return self
 
 
+class FillSpec(Spec):
+    """``count`` objects of ``type`` that the mission drops into a bin from above."""
+
+    type: Name
+    count: Annotated[int, Field(ge=1, le=100)] = 1
+    #: a card's printed face up as it is let go (random: either, by the mission seed)
+    side: Literal["front", "back", "random"] = "random"
+    surface: Literal["smooth", "embossed"] | None = None
+
+
+FLOOR = "floor"  # what a bin stands on when it stands on no table
+
+
+class BinSpec(Spec):
+    """An open bin with walls (seed 001's is 585 x 385 x 300 mm inside), standing on the floor
+    or on a table, an ArUco marker on the outside of its front (-x) wall; ``fill`` is dropped
+    into it with physics before the robot starts, so piles are random (seeded), touching and
+    stacked.
+
+    ``at`` is [x, y] of the bin's centre in its support's top frame (the map frame on the
+    floor); ``inner_size`` [length along its x, width, depth of the walls above its floor]."""
+
+    name: Name
+    on: Name = FLOOR
+    at: XY
+    yaw_deg: Finite = 0.0
+    inner_size: tuple[Size, Size, Size] = (0.585, 0.385, 0.3)
+    wall_m: Annotated[float, Field(gt=0, le=0.05, allow_inf_nan=False)] = 0.01
+    marker_id: Annotated[int, Field(ge=0, le=49)] = 8  # ArUco DICT_4X4_50
+    fill: list[FillSpec] = Field(default_factory=list)
+
+    def outer_size(self) -> tuple[float, float, float]:
+        lx, ly, h = self.inner_size
+        return lx + 2 * self.wall_m, ly + 2 * self.wall_m, h + self.wall_m
+
+    def marker_side(self) -> float:
+        """Side of the marker's black square on the front wall: known to the robot."""
+        return 0.6 * min(self.outer_size()[1], self.outer_size()[2])
+
+
 class PersonSpec(Spec):
     """A person who takes what is held out to them, after ``take_delay_s``."""
 
@@ -165,6 +205,7 @@ class WorldSpec(Spec):
     tables: list[TableSpec] = Field(default_factory=list)
     storage_box: StorageBoxSpec | None = None
     objects: list[ObjectSpec] = Field(default_factory=list)
+    bins: list[BinSpec] = Field(default_factory=list)
     person: PersonSpec | None = None
     events: list[PersonCrossing] = Field(default_factory=list)
 

@@ -25,6 +25,7 @@ class BodyKind(StrEnum):
     TABLE = "table"
     OBJECT = "object"
     STORAGE_BOX = "storage_box"
+    BIN = "bin"
     PERSON = "person"
     FLOOR = "floor"
 

@@ -1,14 +1,14 @@
 """Build a simulated world from a mission's ``world:`` section.
 
 Tables (size, height, pose, tilt), the storage box with its ArUco marker, objects on tables or
-on other objects (at a position or at random in a region, by the mission seed) and a person.
+on other objects (at a position or at random in a region, by the mission seed), bins with the
+piles dropped into them (``top_app/sim/bins.py``) and a person.
 Everything is static except the objects. Placement errors that only show when building (a
 region with no room left) raise :class:`WorldError` naming the key, like the loader does.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -19,14 +19,20 @@ from top_app.missions.checks import footprint, object_names, overlaps
 from top_app.missions.loader import MissionError
 from top_app.missions.schema import MissionSpec, ObjectSpec, StorageBoxSpec, TableSpec
 from top_app.sim import textures
+from top_app.sim.bins import build_bin, fill_bins
+from top_app.sim.body_parts import (
+    Frame,
+    Parts,
+    marker_plate,
+    object_dynamics,
+    static_compound,
+    support_frame,
+)
 from top_app.sim.object_catalog import load_object, object_type
 from top_app.sim.simulation import Body, BodyKind, Simulation
 
-MARKER_QUAD = Path(__file__).resolve().parents[2] / "models" / "markers" / "quad.obj"
 TABLE_TOP_THICKNESS = 0.03
 WALL = 0.01
-THIN_M = 0.005  # coins thinner than this get stiff contacts (see place_object)
-THIN_CONTACT_STIFFNESS, THIN_CONTACT_DAMPING = 1e5, 300.0
 #: pybullet draws a GEOM_PLANE as a 256 m square of 1 m checker squares centred on its origin
 FLOOR_HALF_M = 128.0
 #: the floor mesh: 1 m cells (the checker's squares) up to 6 m from the origin, then cells
@@ -38,52 +44,11 @@ class WorldError(MissionError):
     """A world that passed the schema but cannot be built (exit code 2)."""
 
 
-@dataclass(frozen=True)
-class Frame:
-    """A pose in the world; objects lie in the top frame of their support."""
-
-    position: np.ndarray
-    rotation: Rotation
-
-    def apply(self, local: np.ndarray) -> np.ndarray:
-        return self.position + self.rotation.apply(local)
-
-
 def table_top_frame(t: TableSpec) -> Frame:
     """Origin at the centre of the top surface, x along the table's length, z its normal."""
     tilt = Rotation.from_euler(t.tilt_axis, t.tilt_deg, degrees=True)
     rotation = Rotation.from_euler("z", t.yaw_deg, degrees=True) * tilt
     return Frame(np.array([t.x, t.y, t.size[2]]), rotation)
-
-
-#: (centre, half extents, orientation) boxes in a frame
-Parts = list[tuple[np.ndarray, np.ndarray, Rotation]]
-
-
-def _static_compound(sim: Simulation, boxes: Parts, frame: Frame, rgba: list[float]) -> int:
-    """A static body made of boxes given as (centre, half extents, orientation) in ``frame``."""
-    c = sim.client
-    centres = [b[0].tolist() for b in boxes]
-    halves = [b[1].tolist() for b in boxes]
-    turns = [b[2].as_quat().tolist() for b in boxes]
-    col = p.createCollisionShapeArray(
-        [p.GEOM_BOX] * len(boxes),
-        halfExtents=halves,
-        collisionFramePositions=centres,
-        collisionFrameOrientations=turns,
-        physicsClientId=c,
-    )
-    vis = p.createVisualShapeArray(
-        [p.GEOM_BOX] * len(boxes),
-        halfExtents=halves,
-        visualFramePositions=centres,
-        visualFrameOrientations=turns,
-        rgbaColors=[rgba] * len(boxes),
-        physicsClientId=c,
-    )
-    return p.createMultiBody(
-        0, col, vis, frame.position.tolist(), frame.rotation.as_quat().tolist(), physicsClientId=c
-    )
 
 
 LEG_INSET_M, LEG_HALF_M = 0.04, 0.02  # legs stand this far in from the top's corners; their size
@@ -124,7 +89,7 @@ def table_parts(t: TableSpec) -> Parts:
 
 def build_table(sim: Simulation, t: TableSpec, texture_dir: Path | None) -> Body:
     frame = table_top_frame(t)
-    body = _static_compound(sim, table_parts(t), frame, [0.72, 0.56, 0.38, 1])
+    body = static_compound(sim, table_parts(t), frame, [0.72, 0.56, 0.38, 1])
     tex = p.loadTexture(
         str(textures.table_texture_path(texture_dir, t.texture_seed)), physicsClientId=sim.client
     )
@@ -155,24 +120,9 @@ def build_storage_box(sim: Simulation, b: StorageBoxSpec, texture_dir: Path | No
     """An open box; the marker plate faces out of its front wall (the box's -x side)."""
     frame, parts = storage_box_parts(b)
     half = np.array(b.size) / 2
-    body = _static_compound(sim, parts, frame, [0.35, 0.45, 0.62, 1])
-    side = b.marker_side() / textures.marker_square_fraction()  # the plate, white border too
-    plate_rot = frame.rotation * Rotation.from_euler("y", -90, degrees=True)
-    plate_pos = frame.apply(np.array([-half[0] - 0.001, 0.0, half[2]]))
-    vis = p.createVisualShape(
-        p.GEOM_MESH,
-        fileName=str(MARKER_QUAD),
-        meshScale=[side, side, 1],
-        physicsClientId=sim.client,
-    )
-    plate = p.createMultiBody(
-        0, -1, vis, plate_pos.tolist(), plate_rot.as_quat().tolist(), physicsClientId=sim.client
-    )
-    tex = p.loadTexture(
-        str(textures.marker_texture_path(texture_dir, b.marker_id)), physicsClientId=sim.client
-    )
-    p.changeVisualShape(
-        plate, -1, textureUniqueId=tex, rgbaColor=[1, 1, 1, 1], physicsClientId=sim.client
+    body = static_compound(sim, parts, frame, [0.35, 0.45, 0.62, 1])
+    plate = marker_plate(
+        sim, frame, np.array([-half[0], 0.0, half[2]]), b.marker_side(), b.marker_id, texture_dir
     )
     marker_side = b.marker_side()
     info = {"frame": frame, "marker_body": plate, "marker_side_m": marker_side}
@@ -232,16 +182,6 @@ def build_floor_visual(sim: Simulation, texture_dir: Path | None) -> int:
     return body
 
 
-def _support_frame(sim: Simulation, on: str) -> Frame:
-    body = sim.bodies[on]
-    if body.kind == BodyKind.TABLE:
-        return body.info["top_frame"]
-    pos, quat = p.getBasePositionAndOrientation(body.id, physicsClientId=sim.client)
-    rot = Rotation.from_quat(quat)
-    size = object_type(body.type).size_m
-    return Frame(np.array(pos) + rot.apply([0, 0, size[2] / 2]), rot)
-
-
 def _support_extent(sim: Simulation, on: str) -> tuple[float, float]:
     body = sim.bodies[on]
     if body.kind == BodyKind.TABLE:
@@ -284,7 +224,7 @@ def place_object(
     assert at is not None
     fixed = obj.model_copy(update={"at": at, "region": None, "yaw_deg": yaw or 0.0})
     placed.setdefault(obj.on, []).append(footprint(fixed, kind.size_m))
-    frame = _support_frame(sim, obj.on)
+    frame = support_frame(sim, obj.on)
     position = frame.apply(np.array([at[0], at[1], kind.size_m[2] / 2 + 0.0005]))
     rotation = frame.rotation * Rotation.from_euler("z", yaw or 0.0, degrees=True)
     body = load_object(
@@ -296,25 +236,7 @@ def place_object(
         surface=obj.surface,
         texture_dir=texture_dir,
     )
-    # resting objects may sleep (Bullet wakes them on contact): about twice the steps per second
-    p.changeDynamics(
-        body,
-        -1,
-        lateralFriction=kind.lateral_friction,
-        activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING,
-        physicsClientId=sim.client,
-    )
-    if kind.shape == "cylinder" and kind.size_m[2] < THIN_M:
-        # a coin: a few grams, 2 mm thick, between the heavy arm and the table; Bullet's default
-        # contacts let the cup sink through it into the table (mass ratio, implicit cylinder); a
-        # stiff contact spring keeps the cup on top, so the wrist feels the touch
-        p.changeDynamics(
-            body,
-            -1,
-            contactStiffness=THIN_CONTACT_STIFFNESS,
-            contactDamping=THIN_CONTACT_DAMPING,
-            physicsClientId=sim.client,
-        )
+    object_dynamics(sim, body, kind)
     info = {"suction_surface": kind.suction_surface, "yaw_deg": yaw or 0.0, "at": at}
     return sim.add_body(Body(name, body, BodyKind.OBJECT, kind.name, obj, info))
 
@@ -351,10 +273,13 @@ def build_world(
         build_table(sim, table, texture_dir)
     if spec.world.storage_box is not None:
         build_storage_box(sim, spec.world.storage_box, texture_dir)
+    for b in spec.world.bins:
+        build_bin(sim, b, texture_dir)
     names = object_names(spec)
     placed: dict[str, list[np.ndarray]] = {}
     for i in _support_order(spec, names):
         place_object(sim, spec.world.objects[i], names[i], i, path, placed, texture_dir)
+    fill_bins(sim, spec, texture_dir)  # the piles settle on what lies in and around them
     build_floor_visual(sim, texture_dir)  # after the world: drawn last (see there)
     if settle_s > 0:
         sim.settle(settle_s)
