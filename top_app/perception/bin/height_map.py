@@ -1,0 +1,99 @@
+"""The pile as a height map over the bin's floor: what the slices and the blobs work on.
+
+Why a grid in the bin's own frame: the slices of seed 003 are contours of equal height above
+the floor, and the blobs are 2-D shapes in the floor's plane; in the camera's image a tilted
+view would shear both. Each cell keeps the highest point that falls in it (the top surface is
+what the hand meets); cells no point fell in are NaN (a shadow, a shiny spot, the walls' hidden
+strip).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+from top_app.perception.pointcloud import depth_to_points
+from top_app.robot.types import CameraFrame, Pose
+
+CELL_M = 0.002  # fine enough for a coin's 23 mm (11 cells across), coarse enough to fill
+WALL_MARGIN_M = 0.008  # points this near the walls are the walls' (depth noise), not the pile's
+FILL_CELLS = 2.0  # gaps this narrow between depth points are closed (see _fill_gaps)
+FLOOR_MARGIN_M = 0.003  # points this little above the floor are the floor (a card is 0.8 mm)
+
+
+@dataclass(frozen=True)
+class BinView:
+    """The bin as the robot knows it: ``floor`` the pose of its inner floor's centre (z up,
+    x along its length), ``inner`` its inside length, width and wall height (m)."""
+
+    floor: Pose
+    inner: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class HeightMap:
+    """Height above the bin's floor (m) per cell, rows along the bin's y, columns along its x;
+    cell (0, 0) at the inner corner (-length/2, -width/2). 0 is the floor seen, NaN a cell no
+    depth point fell in."""
+
+    heights: np.ndarray
+    cell_m: float
+    view: BinView
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.heights.shape  # type: ignore[return-value]
+
+    def to_bin(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+        """(N, 2) bin-frame x, y of cell centres."""
+        length, width, _ = self.view.inner
+        x = -length / 2 + (np.asarray(cols, float) + 0.5) * self.cell_m
+        y = -width / 2 + (np.asarray(rows, float) + 0.5) * self.cell_m
+        return np.column_stack([x, y])
+
+    def to_map(self, xy: np.ndarray, z: np.ndarray | float = 0.0) -> np.ndarray:
+        """Bin-frame (x, y) at height ``z`` above the floor into the map frame."""
+        xy = np.atleast_2d(np.asarray(xy, float))
+        z = np.broadcast_to(np.asarray(z, float), (len(xy),))
+        return self.view.floor.transform_points(np.column_stack([xy, z]))
+
+
+def height_map(frame: CameraFrame, view: BinView, cell_m: float = CELL_M) -> HeightMap:
+    """The frame's depth points inside the bin, binned onto the floor's grid (highest per cell)."""
+    length, width, depth = view.inner
+    rows, cols = round(width / cell_m), round(length / cell_m)
+    heights = np.full((rows, cols), np.nan)
+    if frame.depth is None or frame.dropped:
+        return HeightMap(heights, cell_m, view)
+    points = depth_to_points(frame)
+    local = (points - view.floor.position) @ view.floor.rotation.as_matrix()
+    inside = (
+        (np.abs(local[:, 0]) < length / 2 - WALL_MARGIN_M)
+        & (np.abs(local[:, 1]) < width / 2 - WALL_MARGIN_M)
+        & (local[:, 2] > -FLOOR_MARGIN_M)
+        & (local[:, 2] < depth + 0.1)  # above the walls: the robot's own hand, not the pile
+    )
+    local = local[inside]
+    c = np.clip(((local[:, 0] + length / 2) / cell_m).astype(int), 0, cols - 1)
+    r = np.clip(((local[:, 1] + width / 2) / cell_m).astype(int), 0, rows - 1)
+    flat = np.full(rows * cols, -np.inf)
+    np.maximum.at(flat, r * cols + c, local[:, 2])
+    heights = np.where(np.isfinite(flat), flat, np.nan).reshape(rows, cols)
+    heights[heights < FLOOR_MARGIN_M] = 0.0  # the floor, seen
+    return HeightMap(_fill_gaps(heights), cell_m, view)
+
+
+def _fill_gaps(heights: np.ndarray, reach: float = FILL_CELLS) -> np.ndarray:
+    """Cells no point fell in, within ``reach`` cells of one that has a height, get the nearest
+    one's: at a slant view the pixels' footprints are sparser than the grid, and the gaps
+    would cut each top into specks; wider holes (shadows) stay unseen."""
+    missing = np.isnan(heights)
+    if not missing.any() or missing.all():
+        return heights
+    distance, (ri, ci) = ndimage.distance_transform_edt(missing, return_indices=True)
+    out = heights.copy()
+    fill = missing & (distance <= reach)
+    out[fill] = heights[ri[fill], ci[fill]]
+    return out
