@@ -53,6 +53,9 @@ SEAL_WAIT_S = 0.6  # after touching without a seal, how long the vacuum may take
 #: a top seen at a lower elevation than this gets the close look (the thesis desk's far end:
 #: 11 degrees; a card on a 0.83 m counter 0.8 m away: 6)
 EDGE_ON_DEG = 8.0
+#: a top tilted more than this from level gets the close look: the head camera's estimate of a
+#: card on a tilted top came out 5 to 6 mm off in wild tries (the clause: within 5 mm)
+TILTED_DEG = 3.0
 #: the grasp search may spend the checks of this many plans in all (then the next viewpoint
 #: or a standpoint is tried, as the thesis would)
 SEARCH_PLANS = 6
@@ -149,6 +152,13 @@ def seen_edge_on(estimate: ObjectEstimate, frame: CameraFrame) -> bool:
     return math.degrees(math.asin(min(1.0, sine))) < EDGE_ON_DEG
 
 
+def tilted(estimate: ObjectEstimate) -> bool:
+    """Whether the estimate's top is tilted more than ``TILTED_DEG`` from level."""
+    normal = np.asarray(estimate.normal, float)
+    cosine = abs(float(normal[2])) / max(float(np.linalg.norm(normal)), 1e-9)
+    return math.degrees(math.acos(min(1.0, cosine))) > TILTED_DEG
+
+
 class PickWorker(MovingWorker):
     action = "pick"
     #: how far above the touch point the current pre-grasp is (the approach offset, or less
@@ -198,10 +208,11 @@ class PickWorker(MovingWorker):
 
     def _looks_closely(self, goal: PickGoal) -> bool:
         """Whether the hand camera checks the estimate from the hover: a small object, a top
-        seen edge on, in part or smeared, or a pick again after the object was lost."""
+        seen edge on, in part or smeared, a tilted top, or a pick again after the object was
+        lost."""
         est = goal.estimate
         small = gets_close_look(est.label, self.settings.close_look_below_m, max(est.extent))
-        poorly = seen_in_part(est) or smeared(est) or seen_edge_on(est, goal.frame)
+        poorly = seen_in_part(est) or smeared(est) or seen_edge_on(est, goal.frame) or tilted(est)
         return small or poorly or goal.look_closely
 
     def _lift(self, ctx: GoalContext) -> Motion:

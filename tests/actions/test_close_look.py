@@ -116,6 +116,22 @@ def test_a_pick_after_a_lost_one_looks_at_a_card_closely(scene):
     assert picked.close_look is not None and picked.close_look["seen"] and picked.sucked
 
 
+def test_a_card_on_a_tilted_top_is_looked_at_closely_and_sealed_near_its_centre(scene):
+    """On a top tilted 8 degrees the head camera's estimate of a card can be 5 to 6 mm off
+    (wild seed 211 try 12); the close look puts the cup within 2 mm of the centre."""
+    from robot_scenes import DESK
+
+    card = {"type": "card", "on": "desk", "at": [-0.05, 0.05], "yaw_deg": 90}
+    s = scene([card], desk={**DESK, "tilt_deg": 8})
+    found = s.find("card")
+    (name,) = [n for n, b in s.session.sim.bodies.items() if b.type == "card"]
+    shift = np.array([0.004, -0.004, 0.0])  # as far off as the wild tries saw it
+    off = replace(found.estimate, position=found.estimate.position + shift)
+    picked = s.run(s.tools.pick, PickGoal(off, found.frame, found.detection.mask))
+    assert picked.close_look is not None and picked.close_look["seen"], picked.close_look
+    assert picked.sucked and s.truth.cup_offset(name) < 0.002
+
+
 def test_cards_are_not_looked_at_twice(scene):
     """The close look is for small objects (``close_look_below_m``): a card goes straight down."""
     s = scene([{"type": "card", "on": "desk", "at": [-0.05, 0.05], "yaw_deg": 90}])
