@@ -30,7 +30,7 @@ from actions.outcomes import MotionOutcome, PickOutcome
 from actions.standpoint import standpoint
 from actions.thinking import charge_perception
 from actions.worker import GoalContext
-from top_app.perception.localize import MASS_KG, THICKNESS, ObjectEstimate
+from top_app.perception.localize import FOOTPRINT, MASS_KG, THICKNESS, ObjectEstimate
 from top_app.perception.scene import perceive_scene, target_exclusion
 from top_app.perception.seen_well import seen_in_part, smeared
 from top_app.perception.table_plane import TablePlane
@@ -122,13 +122,16 @@ class PickResult:
 def held_object(
     estimate: ObjectEstimate, grasp: Grasp | None = None, cup_rotation: np.ndarray | None = None
 ) -> HeldObject:
-    """The object as it hangs on the cup: centred, or off the axis and turned as ``grasp``
+    """The object as it hangs on the cup (its class's size where known, else the size seen):
+    centred, or off the axis and turned as ``grasp``
     holds it, in the cup frame the arm reached (``cup_rotation``, from the joint states; the
     grasp's own when not given). The cup is round, so the arm may reach the grasp's yaw
     half a turn round: taken from the grasp, a 12 mm offset came out on the wrong side, the
     transport pose tilted the box away from under the cup and the seal broke in the fold
     (wild seed 193 try 4)."""
-    length, width = estimate.extent
+    # the class's own size where it is known: a seen extent may be smeared or cut (a card seen
+    # 105 x 68 mm made the drag in the box look 10 mm longer than it was: wild seed 229 try 5)
+    length, width = FOOTPRINT.get(estimate.label, estimate.extent)
     thickness = THICKNESS.get(estimate.label, 0.01)
     mass = MASS_KG.get(estimate.label, 0.0)
     if grasp is None:

@@ -5,6 +5,7 @@ the robot; and how an off-centre, turned grasp holds the object for the planner.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -100,3 +101,13 @@ def test_the_held_offset_is_taken_in_the_cup_frame_the_arm_reached():
     flipped = held_object(est, grasp, half_round)
     assert flipped.offset == pytest.approx(tuple(-v for v in planned.offset))
     assert math.hypot(*flipped.offset) == pytest.approx(abs(grasp.offset[0]), abs=1e-9)
+
+
+def test_the_held_object_has_its_class_size_not_the_size_seen():
+    """A card seen 105 x 68 mm (smeared) hangs on the cup as the 86 x 54 mm card it is: the
+    lay-down judges by it whether a drag takes its edge past a wall (wild seed 229 try 5)."""
+    seen = replace(estimate("card"), extent=(0.105, 0.068))
+    held = held_object(seen)
+    assert (held.length, held.width) == pytest.approx(FOOTPRINT["card"])
+    unknown = replace(estimate("card"), label="washer", extent=(0.03, 0.02))
+    assert (held_object(unknown).length, held_object(unknown).width) == (0.03, 0.02)
