@@ -36,6 +36,16 @@ def test_two_fits_of_one_tilted_top_eight_degrees_apart_are_one_table():
     assert merged.size[0] >= 0.66 and merged.size[1] >= 0.54  # the outline around both
 
 
+def test_a_grazing_strip_fit_eighteen_degrees_off_over_a_high_top_is_the_same_table():
+    """A 0.85 m counter tilted 6 degrees, its near 16 cm seen from 1.3 m and fit 18 degrees
+    off (wild seed 227 try 11): over the top and within 2 cm of it, it is that top."""
+    whole = top((-1.64, -0.85, 0.86), (0.73, 1.39), 6.0, (1.0, 0.0, 0.0), n=2000)
+    strip = top((-1.33, -0.96, 0.845), (0.16, 1.31), 18.0, (0.0, 1.0, 0.0), n=300)
+    assert same_table(whole, strip) and same_table(strip, whole)
+    steep = top((-1.33, -0.96, 0.845), (0.16, 1.31), 25.0, (0.0, 1.0, 0.0), n=300)
+    assert not same_table(whole, steep)  # a lectern's steep top on a desk is its own
+
+
 def test_tables_side_by_side_and_a_tray_on_a_table_stay_apart():
     table = top((0.0, 0.0, 0.72), (0.8, 0.6))
     beside = top((0.0, 0.8, 0.72), (0.8, 0.6))  # 20 cm gap

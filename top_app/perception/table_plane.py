@@ -312,14 +312,16 @@ def same_table(
     b: TablePlane,
     angle_deg: float = 3.0,
     gap_m: float = 0.01,
-    fit_angle_deg: float = 12.0,
+    fit_angle_deg: float = 20.0,
     fit_gap_m: float = 0.03,
 ) -> bool:
     """Whether two fitted planes are one table top seen twice: parallel, at the same height,
     and with outlines that touch; or, where one outline's centre lies over the other, planes
     within ``fit_angle_deg`` and ``fit_gap_m`` there (a tilted top seen in part, or with a box
-    on it, can fit 8 degrees off: kept apart, the two would stand in each other's way, and two
-    real tables do not overlap at one height)."""
+    on it, can fit 8 degrees off, and the near strip of a high tilted counter seen grazing
+    from 1.3 m 18 degrees off: kept apart, the two would stand in each other's way, that
+    strip over the real top blocked every descent onto a coin 10 cm in (wild seed 227 try
+    11), and two real tables do not overlap at one height)."""
     angle = math.degrees(math.acos(float(np.clip(a.normal @ b.normal, -1.0, 1.0))))
     touching = bool(a.inside(b.polygon(), margin=0.05).any() or b.inside(a.polygon(), 0.05).any())
     if angle <= angle_deg and abs(float(a.signed_distance(b.centre)[0])) <= gap_m and touching:
