@@ -66,7 +66,6 @@ def overlaps(a: np.ndarray, b: np.ndarray) -> bool:
 
 
 def check_mission(spec: MissionSpec, path: Path) -> None:
-    from top_app.sim.object_catalog import object_type
 
     world = spec.world
     tables = {}
@@ -86,15 +85,8 @@ def check_mission(spec: MissionSpec, path: Path) -> None:
     sizes = []
     for i, obj in enumerate(world.objects):
         key = f"world.objects[{i}]"
-        try:
-            kind = object_type(obj.type)
-        except KeyError as exc:
-            raise MissionError(path, str(exc.args[0]), f"{key}.type") from None
+        kind = _kind(obj.type, obj.surface, key, path)
         sizes.append(kind.size_m)
-        if obj.surface is not None and kind.shape != "cylinder":
-            raise MissionError(
-                path, f"'surface' applies to coins only, not {obj.type!r}", f"{key}.surface"
-            )
         if obj.on not in tables and obj.on not in by_name:
             raise MissionError(
                 path,
@@ -110,6 +102,22 @@ def check_mission(spec: MissionSpec, path: Path) -> None:
     _check_fit(spec, names, sizes, tables, path)
     _check_bins(spec, set(names) | set(tables), tables, path)
     _check_people_and_tasks(spec, names, path)
+
+
+def _kind(type_name: str, surface: str | None, key: str, path: Path):
+    """The catalog's object type of ``type_name`` (``key``: where the mission names it); a
+    surface is a coin's only."""
+    from top_app.sim.object_catalog import object_type
+
+    try:
+        kind = object_type(type_name)
+    except KeyError as exc:
+        raise MissionError(path, str(exc.args[0]), f"{key}.type") from None
+    if surface is not None and kind.shape != "cylinder":
+        raise MissionError(
+            path, f"'surface' applies to coins only, not {type_name!r}", f"{key}.surface"
+        )
+    return kind
 
 
 def _check_support_chains(spec: MissionSpec, names: list[str], path: Path) -> None:
@@ -181,7 +189,6 @@ def _bin_corners(b: BinSpec) -> np.ndarray:
 def _check_bins(spec: MissionSpec, taken: set[str], tables: dict, path: Path) -> None:
     """Names unique, the support a table (or the floor) the bin stands on wholly, bins apart,
     and every fill type known and small enough to lie flat inside its bin."""
-    from top_app.sim.object_catalog import object_type
 
     corners: dict[str, list[tuple[str, np.ndarray]]] = {}
     seen = set(taken)
@@ -214,14 +221,7 @@ def _check_bins(spec: MissionSpec, taken: set[str], tables: dict, path: Path) ->
         corners.setdefault(b.on, []).append((b.name, outline))
         for j, fill in enumerate(b.fill):
             fkey = f"{key}.fill[{j}]"
-            try:
-                kind = object_type(fill.type)
-            except KeyError as exc:
-                raise MissionError(path, str(exc.args[0]), f"{fkey}.type") from None
-            if fill.surface is not None and kind.shape != "cylinder":
-                raise MissionError(
-                    path, f"'surface' applies to coins only, not {fill.type!r}", f"{fkey}.surface"
-                )
+            kind = _kind(fill.type, fill.surface, fkey, path)
             if sorted(kind.size_m[:2])[-1] > min(b.inner_size[:2]):
                 raise MissionError(
                     path,
