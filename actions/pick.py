@@ -155,6 +155,15 @@ def seen_edge_on(estimate: ObjectEstimate, frame: CameraFrame) -> bool:
     return math.degrees(math.asin(min(1.0, sine))) < EDGE_ON_DEG
 
 
+def _down(world, q: np.ndarray, distance: float, **kwargs):
+    """The descent along the cup axis by the arm alone where it can make it (straight down it
+    always can: the lift lowers it), else with the base: a base that shuffles in the descent
+    from a stand in a table's knee space met its leg and stopped the cup 1 cm short of a
+    coin (wild seed 233 try 15)."""
+    path = descend(world, q, distance, move_base=False, **kwargs)
+    return path if path.ok else descend(world, q, distance, **kwargs)
+
+
 def tilted(estimate: ObjectEstimate) -> bool:
     """Whether the estimate's top is tilted more than ``TILTED_DEG`` from level."""
     normal = np.asarray(estimate.normal, float)
@@ -342,7 +351,7 @@ class PickWorker(MovingWorker):
     def _descent_free(self, q: np.ndarray) -> bool:
         """Whether the cup can go straight down from ``q`` to the object (table ignored)."""
         with self._onto_table():
-            return descend(self.mover.world, q, self.hover_m).ok
+            return _down(self.mover.world, q, self.hover_m).ok
 
     def _onto_table(self) -> AbstractContextManager[None]:
         """The cup and the hand may touch the table top the object lies on; the arm may not
@@ -368,7 +377,7 @@ class PickWorker(MovingWorker):
         start = mover.q_now()
         if fast > 0.005:
             with self._onto_table():
-                path = descend(mover.world, start, fast, speed=DESCENT_SPEED)
+                path = _down(mover.world, start, fast, speed=DESCENT_SPEED)
             motion = mover.straight(path, cancel=ctx.cancel_event)
             if motion.status in FAILED:
                 robot.set_suction(False)
@@ -377,7 +386,7 @@ class PickWorker(MovingWorker):
                 start = path.configurations[-1]  # left the arm (a hair off it)
         remaining = offset - fast + DESCENT_OVERSHOOT_M
         with self._onto_table():
-            path = descend(mover.world, start, remaining, speed=SLOW_SPEED)
+            path = _down(mover.world, start, remaining, speed=SLOW_SPEED)
         touching = touch_monitor(robot, TOUCH_N, SETTLE_S)
         motion = mover.straight(
             path, monitor=combine(until_sealed, touching), cancel=ctx.cancel_event

@@ -1,16 +1,23 @@
-"""The lift after the seal: the object on the cup peels off where it lay even when its model
-meets the voxels seen there (a partial mask's remains, the shadow behind it), then rises
-checked; what stands above it still stops the lift."""
+"""The descent and the lift after the seal: the descent lowers the arm alone where it can; the
+object on the cup peels off where it lay even when its model meets the voxels seen there (a
+partial mask's remains, the shadow behind it), then rises checked; what stands above it still
+stops the lift."""
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "planning"))
+
+from planning_scenes import desk_world, pick_pose
+
 from actions.motion import Motion
 from actions.outcomes import MotionOutcome
-from actions.pick import PEEL_M, PickWorker
+from actions.pick import PEEL_M, PickWorker, _down
 from top_app.planning.collision import CollisionWorld
 from top_app.planning.kinematics import cup_pose, solve_cup_pose
 from top_app.robot.description import CONTROLLED, NEUTRAL
@@ -76,3 +83,14 @@ def test_something_above_the_box_still_stops_the_lift_after_the_peel():
         assert rose >= PEEL_M - 0.003 and rose < 0.07
     finally:
         world.close()
+
+
+def test_the_descent_lowers_the_arm_alone_where_it_can():
+    """A base that shuffles in the descent from a stand in a table's knee space met its leg and
+    stopped the cup 1 cm short of a coin (wild seed 233 try 15): straight down, the lift does
+    it all and the base stays where it stands."""
+    with desk_world(padding=0.0, spam=False) as world:
+        q = pick_pose((0.75, 0.0), 0.80)
+        path = _down(world, q, 0.05)
+        assert path.ok
+        assert np.abs(np.array(path.configurations)[:, :3] - q[:3]).max() == 0.0
