@@ -158,3 +158,19 @@ def test_a_top_face_keeps_its_own_patches_and_drops_a_neighbours():
     assert len(_own_patches(np.vstack([box, spill]).astype(np.float32), "spam")) == len(box) + len(
         spill
     )  # no known size: nothing to judge by
+
+
+def test_a_fit_beyond_the_seals_reach_with_no_flat_top_in_it_is_taken_flat():
+    """A box seen mostly by its side fit 25 degrees off the table, and no plane near the
+    table's normal held a fair share of its points (wild seed 233 try 18). A face leaning 30
+    degrees, with no flat part, could not be sealed on either: it is taken flat, its top
+    where the upper third of its points gather (a flat object's top is its highest part)."""
+    u, v = np.meshgrid(np.linspace(-0.0425, 0.0425, 30), np.linspace(-0.036, 0.036, 25))
+    slope = math.radians(30)
+    points = np.column_stack([u.ravel() * math.cos(slope), v.ravel(),
+                              0.03 + u.ravel() * math.sin(slope)])  # fmt: skip
+    steep = np.array([-math.sin(slope), 0.0, math.cos(slope)])
+    table = (np.zeros(3), np.array([0.0, 0.0, 1.0]))
+    centre, normal = _lying_flat(points, points.mean(axis=0), steep, table, 0.006)
+    assert normal == pytest.approx([0.0, 0.0, 1.0])
+    assert centre[2] > 0.03 + 0.01  # in its upper part, not its middle

@@ -200,7 +200,16 @@ def _lying_flat(
         if support is None:
             support = int((np.abs((points - centre) @ normal) < inlier_m).sum())
         if support2 < FLAT_SHARE * support or angle2 > SLICED_DEG:
-            return centre, normal
+            # no flat top stands out either. A top leaning this far could not be sealed on
+            # (the cup seals on faces up to 20 degrees off its axis), so nothing is lost by
+            # taking it flat, its top at the level most of its upper third share (a flat
+            # object's top is its highest part; a side spreads below it); what it won: a box
+            # seen from its side fit 25 degrees off the table, and three picks touched its
+            # edge at that angle without a seal (wild seed 233 try 18)
+            heights = points @ t_normal
+            upper = heights[heights >= np.percentile(heights, 200 / 3)]
+            level = _densest_level(upper, max(0.002, inlier_m / 4))
+            return centre + (level - float(centre @ t_normal)) * t_normal, t_normal
         centre, normal, angle = c2, n2, angle2
     near = np.abs((points - centre) @ normal) < inlier_m
     if not near.any():
