@@ -20,8 +20,10 @@ from top_app.planning.collision import CollisionWorld
 from top_app.planning.kinematics import cup_pose
 from top_app.planning.scene import HeldObject
 
-#: the object's modelled edge this far beyond the inner face (its seen extent may be 5 mm over)
-PAST_M = 0.01
+#: the object's modelled edge this far beyond the inner face: where the cup sealed on it is
+#: known only to the estimate's error (a card planned 13 mm past stopped short: wild seed 239
+#: try 10; at 10 mm, 229 try 5 as well)
+PAST_M = 0.02
 
 
 def leading_extent(held: HeldObject, cup_rotation: np.ndarray, direction: np.ndarray) -> float:
