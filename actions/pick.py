@@ -34,7 +34,8 @@ from top_app.perception.localize import FOOTPRINT, MASS_KG, THICKNESS, ObjectEst
 from top_app.perception.scene import perceive_scene, target_exclusion
 from top_app.perception.seen_well import seen_in_part, smeared
 from top_app.perception.table_plane import TablePlane
-from top_app.planning.cartesian import CartesianFailure, back_off, descend
+from top_app.planning.cartesian import CartesianFailure, CartesianResult, back_off, descend
+from top_app.planning.collision import CollisionWorld
 from top_app.planning.kinematics import target_rotation
 from top_app.planning.planner import CHECKS_PER_S, PlanFailure, motion_free
 from top_app.planning.scene import HIDDEN, TABLE, VOXELS, HeldObject
@@ -155,7 +156,7 @@ def seen_edge_on(estimate: ObjectEstimate, frame: CameraFrame) -> bool:
     return math.degrees(math.asin(min(1.0, sine))) < EDGE_ON_DEG
 
 
-def _down(world, q: np.ndarray, distance: float, **kwargs):
+def _down(world: CollisionWorld, q: np.ndarray, distance: float, **kwargs) -> CartesianResult:
     """The descent along the cup axis by the arm alone where it can make it (straight down it
     always can: the lift lowers it), else with the base: a base that shuffles in the descent
     from a stand in a table's knee space met its leg and stopped the cup 1 cm short of a

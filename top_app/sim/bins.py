@@ -79,7 +79,9 @@ def build_bin(sim: Simulation, b: BinSpec, texture_dir: Path | None) -> Body:
     return sim.add_body(Body(b.name, body, BodyKind.BIN, "bin", b, info))
 
 
-def _release_pose(sim: Simulation, b: BinSpec, frame: Frame, reach: float) -> tuple:
+def _release_pose(
+    sim: Simulation, b: BinSpec, frame: Frame, reach: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Where an object ``reach`` in radius is let go: over the bin's inside, clear of its
     walls, above them; any orientation (a uniform random rotation)."""
     (lx, ly, h), w = b.inner_size, b.wall_m
