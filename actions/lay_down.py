@@ -15,19 +15,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from actions.box_search import SEARCH_PAN_RAD, locate_box
 from actions.drag_reach import drag_reaches
 from actions.motion import Motion, MovingWorker, combine, touch_monitor, until_sealed
 from actions.outcomes import LayDownOutcome, MotionOutcome
 from actions.thinking import charge_perception
 from actions.worker import GoalContext
-from top_app.perception.box_shape import find_box_by_shape
-from top_app.perception.markers import box_pose_from_marker, detect_markers
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
 from top_app.planning.cartesian import back_off, descend, move_cup
 from top_app.planning.planner import PlanFailure, PlanResult
 from top_app.planning.scene import BOX, HeldObject, StorageBoxModel
-from top_app.robot.description import CUP_LINK, HEAD_PAN, HEAD_TILT
+from top_app.robot.description import CUP_LINK
 from top_app.robot.interface import Robot
 from top_app.robot.thinking import Thought
 from top_app.robot.types import CameraFrame, Pose, Stop, StopCause
@@ -35,8 +34,6 @@ from top_app.robot.types import CameraFrame, Pose, Stop, StopCause
 DOWN = np.array([0.0, 0.0, -1.0])
 CLEARANCE_M = 0.06  # cup above the rim before lowering
 BELOW_RIM_M = 0.04  # how deep the cup goes below the rim
-SEARCH_PAN_RAD = (0.0, 0.45, -0.45, 0.9, -0.9)  # the head's sweep for the marker
-SHAPE_WITHIN_M = 0.8  # a box-shaped cluster this near the expected place is the box
 #: wrist force that means the held object rests on the wall's top: a coin flat on the cup
 #: meets it with a jump past 2.5 N, one the seal lets tilt with 0.3-0.5 N (wild seed 131
 #: try 7 slid 2 mm down the wall's edge at 0.46 N); the arm at rest reads within 0.02 N
@@ -113,33 +110,13 @@ class LayDownWorker(MovingWorker):
     action = "lay_down"
 
     def find_box(self, goal: LayDownGoal, ctx: GoalContext) -> tuple[Pose, CameraFrame, str] | None:
-        """The box's pose, the frame it was seen in and how: by its marker, the head swept
-        round the expected place; else by its shape in depth in one of those frames (a
-        marker turned away is not a lost box); None if neither."""
+        """The box's pose, the frame it was seen in and how (:func:`locate_box`)."""
+        look_at = None
         if goal.expected is not None:
-            x, y = goal.expected
-            self.robot.gaze_at(np.array([x, y, goal.box.size[2]]), cancel=ctx.cancel_event)
-        tilt = self.robot.joint_state()[HEAD_TILT]
-        pan0 = self.robot.joint_state()[HEAD_PAN]
-        shaped: tuple[Pose, CameraFrame, str] | None = None
-        near = None if goal.expected is None else np.array(goal.expected, float)
-        for pan in goal.search_pan_rad:
-            ctx.check_cancel()
-            if pan:
-                self.robot.move_joints(
-                    {HEAD_PAN: pan0 + pan, HEAD_TILT: tilt},
-                    cancel=ctx.cancel_event,
-                )
-            frame = self.robot.head_rgbd()
-            found = detect_markers(frame, goal.box.marker_side_m, ids={goal.box.marker_id})
-            charge_perception(self.robot, Thought.MARKER)
-            if found:
-                return box_pose_from_marker(found[0], goal.box.size), frame, "marker"
-            if shaped is None:
-                pose = find_box_by_shape(frame, goal.box.size, near, SHAPE_WITHIN_M)
-                charge_perception(self.robot, Thought.BOX_SHAPE)
-                shaped = None if pose is None else (pose, frame, "shape")
-        return shaped
+            look_at = np.array([*goal.expected, goal.box.size[2]])
+        located = locate_box(self.robot, goal.box, look_at, goal.search_pan_rad, ctx.cancel_event)
+        ctx.check_cancel()
+        return located
 
     def run(self, goal: LayDownGoal, ctx: GoalContext) -> LayDownResult:
         robot, mover, box = self.robot, self.mover, goal.box
