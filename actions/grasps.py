@@ -54,7 +54,7 @@ class Grasp:
         return self.point - self.axis * distance
 
 
-def _tilted(normal: np.ndarray, towards: np.ndarray, degrees: float) -> np.ndarray:
+def tilted_axis(normal: np.ndarray, towards: np.ndarray, degrees: float) -> np.ndarray:
     """The approach axis (into the face) tilted by ``degrees`` so that the cup leans
     ``towards`` (a horizontal direction): it comes in from that side."""
     n = normal / np.linalg.norm(normal)
@@ -122,7 +122,7 @@ def candidates(est: ObjectEstimate, robot_xy: np.ndarray | None = None) -> list[
                              (ox, oy)))  # fmt: skip
     if toward_robot is not None and np.linalg.norm(toward_robot) > 1e-6:
         tilt = tilt_deg(est)
-        axis = _tilted(n, toward_robot, tilt)
+        axis = tilted_axis(n, toward_robot, tilt)
         for a in (0.0, 90.0):
             label = f"centre, tilted {tilt:.0f} deg, yaw {a:+.0f}"
             yaw = est.yaw + math.radians(a)

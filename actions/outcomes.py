@@ -76,6 +76,26 @@ class LayDownOutcome(StrEnum):
     ABORTED = "aborted"
 
 
+class BinLookOutcome(StrEnum):
+    """The look into a bin (:class:`actions.bin_look.BinLookResult`)."""
+
+    SEEN = "seen"  # the bin located and something on its floor to pick
+    EMPTY = "empty"  # the bin located and nothing above its floor
+    BIN_NOT_FOUND = "bin_not_found"  # neither its marker nor its shape was seen
+
+
+class PlaceOutcome(StrEnum):
+    """Putting the held object down on a table (:class:`actions.place.PlaceResult`)."""
+
+    PLACED = "placed"
+    NOTHING_HELD = "nothing_held"
+    NO_TABLE = "no_table"  # no table top seen under the cell
+    NO_PLAN = "no_plan"
+    STILL_ATTACHED = "still_attached"  # the residual vacuum held on past the wait
+    COLLISION = "collision"
+    ABORTED = "aborted"
+
+
 class HandoverOutcome(StrEnum):
     """The handover (:class:`actions.handover.HandoverResult`): its own words, or the failed
     motion's, passed on."""

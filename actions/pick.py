@@ -156,7 +156,9 @@ def seen_edge_on(estimate: ObjectEstimate, frame: CameraFrame) -> bool:
     return math.degrees(math.asin(min(1.0, sine))) < EDGE_ON_DEG
 
 
-def _down(world: CollisionWorld, q: np.ndarray, distance: float, **kwargs) -> CartesianResult:
+def descent_path(
+    world: CollisionWorld, q: np.ndarray, distance: float, **kwargs
+) -> CartesianResult:
     """The descent along the cup axis by the arm alone where it can make it (straight down it
     always can: the lift lowers it), else with the base: a base that shuffles in the descent
     from a stand in a table's knee space met its leg and stopped the cup 1 cm short of a
@@ -352,7 +354,7 @@ class PickWorker(MovingWorker):
     def _descent_free(self, q: np.ndarray) -> bool:
         """Whether the cup can go straight down from ``q`` to the object (table ignored)."""
         with self._onto_table():
-            return _down(self.mover.world, q, self.hover_m).ok
+            return descent_path(self.mover.world, q, self.hover_m).ok
 
     def _onto_table(self) -> AbstractContextManager[None]:
         """The cup and the hand may touch the table top the object lies on; the arm may not
@@ -378,7 +380,7 @@ class PickWorker(MovingWorker):
         start = mover.q_now()
         if fast > 0.005:
             with self._onto_table():
-                path = _down(mover.world, start, fast, speed=DESCENT_SPEED)
+                path = descent_path(mover.world, start, fast, speed=DESCENT_SPEED)
             motion = mover.straight(path, cancel=ctx.cancel_event)
             if motion.status in FAILED:
                 robot.set_suction(False)
@@ -387,7 +389,7 @@ class PickWorker(MovingWorker):
                 start = path.configurations[-1]  # left the arm (a hair off it)
         remaining = offset - fast + DESCENT_OVERSHOOT_M
         with self._onto_table():
-            path = _down(mover.world, start, remaining, speed=SLOW_SPEED)
+            path = descent_path(mover.world, start, remaining, speed=SLOW_SPEED)
         touching = touch_monitor(robot, TOUCH_N, SETTLE_S)
         motion = mover.straight(
             path, monitor=combine(until_sealed, touching), cancel=ctx.cancel_event

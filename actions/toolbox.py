@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from actions.bin_look import BinLookWorker
+from actions.bin_pick import BinPickWorker
 from actions.drive import BaseMoveWorker
 from actions.find import DetectorLike, FindWorker, table_from_frame
 from actions.gaze import GazeWorker
@@ -17,6 +19,7 @@ from actions.lay_down import LayDownWorker
 from actions.motion import Listener
 from actions.neutral import NeutralWorker
 from actions.pick import PickWorker
+from actions.place import PlaceWorker
 from top_app.planning.scene import PlanningScene
 from top_app.robot.interface import Robot
 from top_app.settings import Settings
@@ -35,6 +38,9 @@ class Toolbox:
     base: BaseMoveWorker = field(init=False)
     lay_down: LayDownWorker = field(init=False)
     handover: HandoverWorker = field(init=False)
+    bin_look: BinLookWorker = field(init=False)
+    bin_pick: BinPickWorker = field(init=False)
+    place: PlaceWorker = field(init=False)
 
     def __post_init__(self) -> None:
         robot, settings = self.robot, self.settings
@@ -46,9 +52,13 @@ class Toolbox:
         self.base = BaseMoveWorker(robot, self.scene, settings)
         self.lay_down = LayDownWorker(robot, self.scene, settings)
         self.handover = HandoverWorker(robot, self.scene, settings)
+        self.bin_look = BinLookWorker(robot, self.scene, settings)
+        self.bin_pick = BinPickWorker(robot, self.scene, settings)
+        self.place = PlaceWorker(robot, self.scene, settings)
 
     def movers(self):
-        return [w.mover for w in (self.pick, self.neutral, self.base, self.lay_down, self.handover)]
+        workers = (self.pick, self.neutral, self.base, self.lay_down, self.handover)
+        return [w.mover for w in (*workers, self.bin_look, self.bin_pick, self.place)]
 
     def configure(self, settings: Settings) -> None:
         """New settings for every moving worker (the menu's SETTINGS)."""

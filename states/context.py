@@ -53,6 +53,8 @@ class Bounds:
     standpoints: int = 2  # base poses a pick (no plan) or a find (top unseen) suggested, per task
     drive_faults: int = 1  # drives and folds planned again after a controller fault, each
     handover_timeout_s: float = 20.0
+    bin_misses: int = 3  # picks from a bin in a row that did not hold, had no plan or stopped
+    bin_candidates: int = 6  # pick points of one look tried before the bin is looked into again
 
 
 @dataclass
@@ -62,6 +64,8 @@ class TopContext:
     tools: Toolbox
     map: RobotMap
     box: StorageBoxModel | None = None
+    #: the bins the robot knows (like its storage box), by name: what a bin task names
+    bins: dict[str, StorageBoxModel] = field(default_factory=dict)
     bounds: Bounds = field(default_factory=Bounds)
     #: every worker's feedback and every state's note, for the report and the recording
     on_note: Callable[[str, dict[str, Any], Any], None] | None = None

@@ -15,6 +15,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from states.bin_machine import BIN_OUTCOMES, build_bin_machine
+from states.bin_task import BIN_KEYS, BIN_START_KEYS, BinRecord
 from states.context import TopContext
 from states.find import FindObject
 from states.neutral import GoToNeutral
@@ -29,7 +31,10 @@ TOP_OUTCOMES = ("succeeded", "failed", "aborted")
 #: file a task's outcome: what a hook on the mission machine tells a task's events by
 TASK_PATH = "MISSION/EACH_TASK/TASK"
 TOP_PATH = f"{TASK_PATH}/TOP"
-FILE_STATES = frozenset(f"FILE_{outcome.upper()}" for outcome in TOP_OUTCOMES)
+BIN_PATH = f"{TASK_PATH}/BIN"
+FILE_STATES = frozenset(
+    f"FILE_{kind}{outcome.upper()}" for kind in ("", "BIN_") for outcome in TOP_OUTCOMES
+)
 TOP_FIRST_STATE = "MOVE_TO_NEXT_VIEWPOINT"
 
 
@@ -103,15 +108,20 @@ def build_top_machine(ctx: TopContext) -> StateMachine:
 
 
 def _prepare(ud: Any) -> str:
+    """The task's start values: a bin task's (``kind: bin``) for BIN, else TOP's."""
     task = ud.task
-    for key, value in TaskRecord.start(task["target"], task["then"]).items():
+    if task.get("kind") == "bin":
+        start, kind = BinRecord.start(task), "bin"
+    else:
+        start, kind = TaskRecord.start(task["target"], task["then"]), "top"
+    for key, value in start.items():
         ud[key] = value
-    return "ready"
+    return kind
 
 
-def _filer(outcome: str):
+def _filer(outcome: str, record_of=TaskRecord.of):
     def file(ud: Any) -> str:
-        ud.results = [*ud.results, {"outcome": outcome, "record": TaskRecord.of(ud)}]
+        ud.results = [*ud.results, {"outcome": outcome, "record": record_of(ud)}]
         return "aborted" if outcome == "aborted" else "filed"
 
     return file
@@ -122,7 +132,11 @@ def _file_preempted(local: Any) -> None:
     why it was failing, as ``preempted``; one preempted before PREPARE has nothing to file."""
     if "target" in local:
         record = TaskRecord.of(local)
-        local["results"] = [*local["results"], {"outcome": "preempted", "record": record}]
+    elif "cells" in local:
+        record = BinRecord.of(local)
+    else:
+        return
+    local["results"] = [*local["results"], {"outcome": "preempted", "record": record}]
 
 
 def build_task_machine(ctx: TopContext) -> StateMachine:
@@ -133,17 +147,29 @@ def build_task_machine(ctx: TopContext) -> StateMachine:
         name="TASK",
         when_preempted=_file_preempted,
     )
-    task.add("PREPARE", CBState(_prepare, ["ready"], ["task"], START_KEYS), {"ready": "TOP"})
+    task.add(
+        "PREPARE",
+        CBState(
+            _prepare, ["top", "bin"], ["task"], tuple(dict.fromkeys(START_KEYS + BIN_START_KEYS))
+        ),
+        {"top": "TOP", "bin": "BIN"},
+    )
     task.add(
         "TOP",
         build_top_machine(ctx),
         {"succeeded": "FILE_SUCCEEDED", "failed": "FILE_FAILED", "aborted": "FILE_ABORTED"},
     )
+    task.add("BIN", build_bin_machine(ctx), {o: f"FILE_BIN_{o.upper()}" for o in BIN_OUTCOMES})
     for outcome in TOP_OUTCOMES:
         ends = "aborted" if outcome == "aborted" else "filed"
         task.add(
             f"FILE_{outcome.upper()}",
             CBState(_filer(outcome), [ends], [*TASK_KEYS, "results"], ["results"]),
+            {ends: ends},
+        )
+        task.add(
+            f"FILE_BIN_{outcome.upper()}",
+            CBState(_filer(outcome, BinRecord.of), [ends], [*BIN_KEYS, "results"], ["results"]),
             {ends: ends},
         )
     return task

@@ -34,6 +34,12 @@ class Settings:
     #: ... for objects the pick's close look verifies before it descends (a coin): a false
     #: detection costs one approach there, a missed coin the whole task
     verified_detection_threshold: float = 0.3
+    #: the order a bin task tries the pile's objects in: ``highest_first`` (seed 001) or
+    #: ``random`` (the baseline it is compared with)
+    bin_order: str = "highest_first"
+    #: a bin pick may tilt the cup (seed 001's 5-degree steps) where no straight approach
+    #: plans; False: straight approaches only (the baseline the experiments compare with)
+    bin_tilts: bool = True
 
     def plan_kwargs(self) -> dict:
         return {

@@ -17,7 +17,7 @@ from planning_scenes import desk_world, pick_pose
 
 from actions.motion import Motion
 from actions.outcomes import MotionOutcome
-from actions.pick import PEEL_M, PickWorker, _down
+from actions.pick import PEEL_M, PickWorker, descent_path
 from top_app.planning.collision import CollisionWorld
 from top_app.planning.kinematics import cup_pose, solve_cup_pose
 from top_app.robot.description import CONTROLLED, NEUTRAL
@@ -91,6 +91,6 @@ def test_the_descent_lowers_the_arm_alone_where_it_can():
     it all and the base stays where it stands."""
     with desk_world(padding=0.0, spam=False) as world:
         q = pick_pose((0.75, 0.0), 0.80)
-        path = _down(world, q, 0.05)
+        path = descent_path(world, q, 0.05)
         assert path.ok
         assert np.abs(np.array(path.configurations)[:, :3] - q[:3]).max() == 0.0

@@ -157,7 +157,12 @@ def test_planning_never_reads_the_simulation():
 
 def test_ground_truth_is_read_only_where_outcomes_are_scored():
     """Only the session (which hands it over) and the scoring module import ground truth."""
-    allowed = {"top_app/sim/session.py", "top_app/sim/ground_truth.py", "top_app/scoring.py"}
+    allowed = {
+        "top_app/sim/session.py",
+        "top_app/sim/ground_truth.py",
+        "top_app/scoring/tasks.py",
+        "top_app/scoring/bins.py",
+    }
     files = [
         p
         for p in sources("top_app", "actions", "states")

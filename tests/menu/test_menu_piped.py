@@ -74,3 +74,13 @@ def test_a_map_that_is_not_utf8_is_refused_inside_the_map_sub_menu(tmp_path):
     assert "not loaded:" in done.stdout and "not UTF-8" in done.stdout
     assert "FIND_OBJECT --" not in done.stdout  # no state machine ran
     assert "Traceback" not in done.stderr
+
+
+def test_the_bin_commands_look_into_the_bin_and_say_when_a_mission_has_none():
+    done = run_piped("o\nq\n", "menu", "--mission", "missions/bin_pick.yaml")
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert re.search(r"LOOK_INTO_BIN: seen: \d objects", done.stdout), done.stdout[-2000:]
+    assert "o  LOOK_INTO_BIN" in done.stdout  # the menu lists the bin commands
+    assert re.search(r"pick point 1: \[[-\d., ]+\] score \d\.\d\d", done.stdout)
+    none = run_piped("b\nq\n", "menu", "--mission", "missions/demo.yaml")
+    assert none.returncode == 0 and "the mission has no bin task" in none.stdout

@@ -120,5 +120,6 @@ def test_the_paths_a_mission_hook_tells_tasks_by_are_the_machines() -> None:
     task = mission.children["EACH_TASK"].children["TASK"]
     assert task.path == states.top_machine.TASK_PATH
     assert task.children["TOP"].path == states.top_machine.TOP_PATH
-    files = {label for label in task.children if label not in ("PREPARE", "TOP")}
+    assert task.children["BIN"].path == states.top_machine.BIN_PATH
+    files = {label for label in task.children if label not in ("PREPARE", "TOP", "BIN")}
     assert files == states.top_machine.FILE_STATES

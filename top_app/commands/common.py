@@ -40,6 +40,12 @@ def _top() -> StateMachine:
     return build_top_machine(_top_context())
 
 
+def _bin() -> StateMachine:
+    from states.bin_machine import build_bin_machine
+
+    return build_bin_machine(_top_context())
+
+
 def _mission() -> StateMachine:
     from states.top_machine import build_mission_machine
 
@@ -49,5 +55,6 @@ def _mission() -> StateMachine:
 MACHINES: dict[str, Callable[[], StateMachine]] = {
     "mission": _mission,
     "top": _top,
+    "bin": _bin,
     "tour": _tour,
 }

@@ -136,7 +136,8 @@ def _print_result(result: dict, report: Path, record: Path | None, quiet: bool) 
     """The result: with ``quiet`` one line, else every task's line and the files too."""
     if not quiet:
         for i, task in enumerate(result["tasks"]):
-            score = " ".join(f"{k}={v}" for k, v in task["score"].items() if v is not None)
+            scores = (task["score"] or {}).items()
+            score = " ".join(f"{k}={v}" for k, v in scores if v is not None)
             why = f"  ({task['failure']})" if task["failure"] else ""
             print(f"task {i + 1} {task['task']}: {task['outcome']}  {score}{why}")
     ended = f" (interrupted by {result['interrupted_by']})" if "interrupted_by" in result else ""

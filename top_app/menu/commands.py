@@ -18,6 +18,7 @@ from states.neutral import GoToNeutral
 from states.pick import PickObject
 from states.place import Handover, LayDown
 from states.top_machine import build_top_machine
+from top_app.menu.bin_commands import bin_task, look_into_bin
 from top_app.menu.info import describe_find, info_lines
 from top_app.menu.map_editor import MapEditor
 from top_app.menu.parsing import parse_point
@@ -175,4 +176,6 @@ COMMANDS: dict[str, tuple[str, Command]] = {
     "m": ("MAP_SETTINGS", map_settings),
     "c": ("SETTINGS", settings),
     "i": ("INFO", info),
+    "o": ("LOOK_INTO_BIN", look_into_bin),
+    "b": ("BIN_TASK", bin_task),
 }

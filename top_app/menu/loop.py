@@ -24,6 +24,7 @@ MENU = """TOP menu (times are robot time, in simulated seconds; Ctrl-C stops a r
   h  HANDOVER             n  RETURN_TO_NEUTRAL    g  GAZE_AT_POINT
   a  ACTIVATE_SUCTION     d  DEACTIVATE_SUCTION
   m  MAP_SETTINGS         c  SETTINGS             i  INFO
+  o  LOOK_INTO_BIN        b  BIN_TASK             (a mission's first bin task)
   q  QUIT"""
 
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from actions.toolbox import Toolbox
 from states.context import Bounds, TopContext
-from top_app.mission_run.setup import box_model, motion_settings, robot_map
+from top_app.mission_run.setup import bin_models, box_model, motion_settings, robot_map
 from top_app.missions.loader import Mission
 from top_app.settings import Settings
 from top_app.sim.session import SimSession, start_session
@@ -51,5 +51,7 @@ def build_app(
     seed = spec.seed if seed is None else seed
     session = start_session(mission, seed, gui=gui)
     tools = Toolbox(session.robot, Detector(), motion_settings(spec, seed))
-    ctx = TopContext(tools, robot_map(spec), box_model(spec), bounds or Bounds())
+    ctx = TopContext(
+        tools, robot_map(spec), box_model(spec), bins=bin_models(spec), bounds=bounds or Bounds()
+    )
     return RobotApp(mission, seed, session, tools, ctx)

@@ -64,5 +64,28 @@ def task_entry(plan, outcome: str, run, score, t0: float = 0.0) -> dict[str, Any
     return entry
 
 
+def bin_task_entry(plan, outcome: str, run, score, t0: float = 0.0) -> dict[str, Any]:
+    """A bin task's report entry: ``run`` the robot's BinRecord (or None), ``score`` its
+    BinScore (or None)."""
+    failure = None if outcome == "succeeded" else (run.failure if run else plan.problem)
+    entry: dict[str, Any] = {
+        "task": plan.spec,
+        "kind": "bin",
+        "outcome": "succeeded" if outcome == "succeeded" else "failed",
+        "score": score.as_dict() if score is not None else None,
+        "failure": failure or (None if outcome == "succeeded" else outcome),
+        "sim_time_s": 0.0,
+        "planning_wall_s": run.planning_wall_s if run else 0.0,
+        "detection_wall_s": 0.0,
+        "robot": run.summary() if run is not None else None,
+    }
+    if score is not None:
+        entry["truth"] = {
+            "placements": score.placements,
+            "touched": [t.as_dict(t0) for t in score.touched],
+        }
+    return entry
+
+
 def write_report(path: Path, report: dict[str, Any]) -> None:
     write_json(path, report, digits=4)

@@ -16,8 +16,10 @@ from pathlib import Path
 from typing import Any
 
 from actions.toolbox import Toolbox
+from states.bin_machine import BIN_FIRST_STATE
 from states.context import Bounds, TopContext
 from states.top_machine import (
+    BIN_PATH,
     FILE_STATES,
     TASK_PATH,
     TOP_FIRST_STATE,
@@ -28,7 +30,7 @@ from top_app import interrupts
 from top_app.engine import UserData
 from top_app.engine.events import MachineEvent
 from top_app.mission_run.app import build_app
-from top_app.mission_run.report import task_entry, transition_row, write_report
+from top_app.mission_run.report import bin_task_entry, task_entry, transition_row, write_report
 from top_app.mission_run.setup import TaskPlan, task_plans
 from top_app.mission_run.timing import (
     StateTimes,
@@ -38,7 +40,7 @@ from top_app.mission_run.timing import (
     thinking_rates,
 )
 from top_app.missions.loader import Mission
-from top_app.scoring import TaskScorer
+from top_app.scoring import BinTaskScorer, TaskScorer
 from top_app.sim.session import SimSession
 
 Printer = Callable[[str], None]
@@ -64,13 +66,26 @@ class _Book:
 
     t0: float
     transitions: list[dict[str, Any]] = field(default_factory=list)
-    scorers: list[TaskScorer] = field(default_factory=list)
+    scorers: list[TaskScorer | BinTaskScorer] = field(default_factory=list)
     task_times: list[list[float]] = field(default_factory=list)
     watch: Stopwatch | None = None
     #: per task: the thinking (total, by kind) at its start and end, and its TOP states
     task_marks: list[list[tuple[float, dict[str, float]]]] = field(default_factory=list)
     task_states: list[StateTimes] = field(default_factory=list)
     run_states: StateTimes = field(default_factory=StateTimes)
+
+
+def _scorer(truth, plan: TaskPlan, mission: Mission) -> TaskScorer | BinTaskScorer:
+    """The task's scorer: a bin task's follows the pile's objects into the grid."""
+    if not plan.is_bin:
+        return TaskScorer(truth, list(plan.candidates), plan.then, TOP_FIRST_STATE)
+    start = plan.bin_task
+    assert start is not None
+    table = plan.spec["place_at"]["table"]
+    return BinTaskScorer(
+        truth, list(plan.candidates), table, list(start["cells"]), start["grid_yaw"],
+        start["wanted"], BIN_FIRST_STATE,
+    )  # fmt: skip
 
 
 class MissionRun:
@@ -106,13 +121,12 @@ class MissionRun:
             if event.kind != "transition":
                 return
             book.transitions.append(transition_row(event, book.t0, split))
-            task, top = event.machine == TASK_PATH, event.machine == TOP_PATH
+            task = event.machine == TASK_PATH
+            top = event.machine in (TOP_PATH, BIN_PATH)
             mark = book.watch.mark() if book.watch is not None else (0.0, {})
             if task and event.state == "PREPARE" and truth is not None:
                 plan = runnable[len(book.scorers)]
-                book.scorers.append(
-                    TaskScorer(truth, list(plan.candidates), plan.then, TOP_FIRST_STATE)
-                )
+                book.scorers.append(_scorer(truth, plan, self.mission))
                 book.task_times.append([event.time, event.time])
                 book.task_marks.append([mark, mark])
                 book.task_states.append(StateTimes())
@@ -232,7 +246,8 @@ class MissionRun:
             score = None
             if scorer is not None and record is not None:
                 score = scorer.finish(record, interrupted=outcome_k == "preempted")
-            entry = task_entry(plan, outcome_k, record, score, book.t0)
+            make_entry = bin_task_entry if plan.is_bin else task_entry
+            entry = make_entry(plan, outcome_k, record, score, book.t0)
             if k < len(book.task_times):
                 start, end = book.task_times[k]
                 (thought0, kinds0), (thought1, kinds1) = book.task_marks[k]

@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass
 
 from states.context import RobotMap, Waypoint
-from top_app.missions.checks import object_names
+from top_app.missions.checks import fill_names, grid_cells, object_names
 from top_app.missions.loader import Mission
 from top_app.missions.schema import MissionSpec
 from top_app.planning.scene import StorageBoxModel
@@ -30,8 +30,16 @@ class TaskPlan:
     then: AfterPick
     candidates: tuple[str, ...]
     problem: str | None = None  # why the robot cannot do it (no detector class for the type)
+    #: a bin task's start for the BIN machine (:class:`states.bin_task.BinRecord`)
+    bin_task: dict | None = None
+
+    @property
+    def is_bin(self) -> bool:
+        return self.bin_task is not None
 
     def for_machine(self) -> dict:
+        if self.bin_task is not None:
+            return {"kind": "bin", **self.bin_task}
         return {"target": self.target, "then": self.then}
 
 
@@ -55,6 +63,37 @@ def box_model(spec: MissionSpec) -> StorageBoxModel | None:
     return StorageBoxModel(tuple(float(v) for v in b.size), b.marker_id, b.marker_side())
 
 
+def bin_models(spec: MissionSpec) -> dict[str, StorageBoxModel]:
+    """The robot's models of the bins (outer size, wall, marker), by name."""
+    return {
+        b.name: StorageBoxModel(
+            tuple(float(v) for v in b.outer_size()), b.marker_id, b.marker_side(), b.wall_m
+        )
+        for b in spec.world.bins
+    }
+
+
+def bin_plan(spec: MissionSpec, task) -> TaskPlan:
+    """A bin task as the BIN machine gets it: the grid's cells in the map frame (the robot's
+    map), and, for scoring only, the names of what fills the bin."""
+    place = task.place_at
+    grid = place.grid
+    cells = tuple((float(x), float(y)) for x, y in grid_cells(grid))
+    start = {
+        "bin": task.pick_from,
+        "stand_at": task.stand_at,
+        "place_stand": place.stand_at,
+        "cells": cells,
+        "grid_yaw": math.radians(grid.yaw_deg),
+        "orientation": place.orientation,
+        "wanted": task.wanted,
+        "order": spec.settings.bin_order,
+    }
+    fill = tuple(name for bin_name, _, name in fill_names(spec) if bin_name == task.pick_from)
+    spec_dict = task.model_dump(exclude_none=True, exclude_unset=True)
+    return TaskPlan(spec_dict, "pile", AfterPick.LAY_DOWN, fill, bin_task=start)
+
+
 def motion_settings(spec: MissionSpec, seed: int) -> Settings:
     return spec.settings.settings(seed)
 
@@ -65,6 +104,9 @@ def task_plans(mission: Mission) -> list[TaskPlan]:
     names = object_names(spec)  # the simulator's body names
     plans = []
     for task in spec.tasks:
+        if task.pick_from is not None:
+            plans.append(bin_plan(spec, task))
+            continue
         wanted = task.pick or task.find
         assert wanted is not None
         then = AfterPick(task.then) if task.pick else AfterPick.FIND

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from actions.bin_look import BinLookResult
 from actions.find import FindResult
 from actions.pick import PickResult
 from top_app.planning.kinematics import cup_pose
@@ -109,6 +110,19 @@ class RunRecorder:
                 self._log_find(payload)
             if isinstance(payload, PickResult) and payload.path:
                 self._log_pick(payload)
+            if isinstance(payload, BinLookResult) and payload.heights is not None:
+                self._log_bin(payload)
+
+    def _log_bin(self, look: BinLookResult) -> None:
+        if look.frame is not None:
+            self.rec.log_camera("head_camera", look.frame)
+        heights = look.heights
+        assert heights is not None and look.labels is not None
+        rows, cols = np.nonzero(np.isfinite(heights.heights))
+        pile = heights.to_map(heights.to_bin(rows, cols), heights.heights[rows, cols])
+        picks = [c.point for c in look.candidates]
+        labels = [f"{k + 1}: {c.pick.score:.2f}" for k, c in enumerate(look.candidates)]
+        self.rec.log_bin(pile, look.labels[rows, cols], np.array(picks).reshape(-1, 3), labels)
 
     def _log_find(self, found: FindResult) -> None:
         self.rec.log_camera("head_camera", found.frame)

@@ -248,24 +248,81 @@ class SettingsSpec(Spec):
     close_look_below_m: Annotated[float, Field(ge=0.0, le=0.5, allow_inf_nan=False)] = (
         DEFAULTS.close_look_below_m
     )
+    #: the order a bin task tries the pile's objects in
+    bin_order: Literal["highest_first", "random"] = "highest_first"
+    #: a bin pick may tilt the cup where no straight approach plans
+    bin_tilts: bool = True
 
     def settings(self, seed: int) -> Settings:
         """The robot's settings: these, the rest at their defaults."""
         return Settings(**self.model_dump(), seed=seed)
 
 
+class GridSpec(Spec):
+    """Cells for placed objects, in the map frame (what the robot's map is in): ``origin`` the
+    first cell's centre, columns along ``yaw_deg``, rows to their left, ``spacing_m`` apart."""
+
+    origin: XY
+    yaw_deg: Finite = 0.0
+    columns: Annotated[int, Field(ge=1, le=20)] = 3
+    rows: Annotated[int, Field(ge=1, le=20)] = 2
+    spacing_m: Annotated[float, Field(ge=0.03, le=1.0, allow_inf_nan=False)] = 0.1
+
+    @property
+    def capacity(self) -> int:
+        return self.columns * self.rows
+
+
+class PlaceAtSpec(Spec):
+    """Where a bin task puts what it picks: the grid's cells on ``table``, the robot standing
+    at the waypoint ``stand_at``; ``orientation: required`` lays each object's long side
+    along the grid's columns, ``free`` as it comes."""
+
+    table: Name
+    stand_at: Name
+    pattern: Literal["grid"] = "grid"
+    grid: GridSpec
+    orientation: Literal["required", "free"] = "free"
+
+
 class TaskSpec(Spec):
+    """``{pick: OBJECT, then: ...}``, ``{find: OBJECT}`` or a bin task, ``{pick_from: BIN,
+    stand_at: WAYPOINT, count: all | N, place_at: {...}}`` (seeds 001 and 003: the pile's
+    objects one by one, highest first, into the grid)."""
+
     pick: Name | None = None
     find: Name | None = None
+    pick_from: Name | None = None
+    stand_at: Name | None = None  # a bin task's waypoint, from which the robot sees into the bin
+    count: Annotated[int, Field(ge=1, le=400)] | Literal["all"] | None = None
+    place_at: PlaceAtSpec | None = None
     then: Literal["lay_down", "handover", "hold"] = "hold"
 
     @model_validator(mode="after")
     def _one_verb(self) -> TaskSpec:
-        if (self.pick is None) == (self.find is None):
-            raise ValueError("a task is either {pick: OBJECT, then: ...} or {find: OBJECT}")
-        if self.find is not None and "then" in self.model_fields_set:
+        verbs = [v for v in (self.pick, self.find, self.pick_from) if v is not None]
+        if len(verbs) != 1:
+            raise ValueError(
+                "a task is either {pick: OBJECT, then: ...}, {find: OBJECT} or "
+                "{pick_from: BIN, stand_at: WAYPOINT, count: ..., place_at: {...}}"
+            )
+        if self.pick is None and "then" in self.model_fields_set:
             raise ValueError("'then' applies only to pick tasks")
+        bin_keys = ("stand_at", "count", "place_at")
+        if self.pick_from is None:
+            given = [k for k in bin_keys if k in self.model_fields_set]
+            if given:
+                raise ValueError(f"{', '.join(given)} apply only to bin tasks (pick_from)")
+        else:
+            missing = [k for k in ("stand_at", "place_at") if getattr(self, k) is None]
+            if missing:
+                raise ValueError(f"a bin task (pick_from) needs {' and '.join(missing)}")
         return self
+
+    @property
+    def wanted(self) -> int | None:
+        """A bin task's count (None: all there are, as far as the grid has room)."""
+        return None if self.count in (None, "all") else int(self.count)
 
 
 class MissionSpec(Spec):

@@ -33,6 +33,7 @@ LATENCY_S: dict[Thought, float] = {
     Thought.BOX_SHAPE: 0.010,
     Thought.CLOSE_LOOK: 0.050,
     Thought.KNEE_SPACE: 0.082,
+    Thought.BIN: 0.15,
 }
 
 

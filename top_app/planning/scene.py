@@ -29,6 +29,7 @@ TABLE, VOXELS, BOX = "table", "voxels", "storage_box"
 HIDDEN = "voxels_hidden"
 SELF_GROW_M = 0.04  # depth this close to the robot's own links is the robot
 PERCEIVED = (TABLE, VOXELS, BOX)
+BIN_PREFIX = "bin:"  # a located bin's parts: ``bin:NAME#k``
 
 
 @dataclass(frozen=True)
@@ -125,6 +126,8 @@ class PlanningScene:
         self.world = CollisionWorld(padding=padding)
         self.world.add_floor()
         self.box_pose: Pose | None = None
+        #: the bins located so far, by name: their model and pose (from the marker)
+        self.bins: dict[str, tuple[StorageBoxModel, Pose]] = {}
         self._box_model: StorageBoxModel | None = None
         self.tables: list[TablePlane] = []  # the last one seen first
         self.voxels: VoxelMap | None = None
@@ -147,6 +150,7 @@ class PlanningScene:
         self._remove_perceived()
         self.box_pose, self.voxels, self.seen_voxels, self.frame = None, None, None, None
         self.hidden = None
+        self.bins = {}
         self.frame_q = None
         self.tables = []
 
@@ -238,6 +242,8 @@ class PlanningScene:
             self._add_voxels(HIDDEN, hidden)
         if box is not None and model is not None:
             self.set_storage_box(model, box)
+        for name, (bin_model, pose) in list(self.bins.items()):
+            self.set_bin(name, bin_model, pose)
 
     @contextmanager
     def hidden_cleared(self, points: Sequence[np.ndarray], radius: float) -> Iterator[None]:
@@ -280,12 +286,25 @@ class PlanningScene:
             self._add_box(BOX, f"{BOX}#{k}", centre, half, quat)
         self.box_pose, self._box_model = pose, model
 
+    def set_bin(self, name: str, model: StorageBoxModel, pose: Pose) -> None:
+        """A bin at ``pose`` (from its marker), floor and walls ``bin:NAME#k``: kept like the
+        storage box through every later update, so every motion plans round its walls."""
+        base = f"{BIN_PREFIX}{name}"
+        self._remove(base)
+        for k, (centre, half, quat) in enumerate(model.walls(pose)):
+            self._add_box(base, f"{base}#{k}", centre, half, quat)
+        self.bins[name] = (model, pose)
+
     def known_regions(self) -> list[ExcludeBox]:
-        """Regions modelled other than by voxels (the storage box), for the path watch."""
-        if self.box_pose is None or self._box_model is None:
-            return []
-        half = np.array(self._box_model.size) / 2
-        return [ExcludeBox(self.box_pose.position, half, self.box_pose.heading, 0.03)]
+        """Regions modelled other than by voxels (the storage box, the bins), for the path
+        watch."""
+        known = list(self.bins.values())
+        if self.box_pose is not None and self._box_model is not None:
+            known.append((self._box_model, self.box_pose))
+        return [
+            ExcludeBox(pose.position, np.array(model.size) / 2, pose.heading, 0.03)
+            for model, pose in known
+        ]
 
     def table_parts(self) -> set[str]:
         """The obstacle names of every remembered table's top and legs."""

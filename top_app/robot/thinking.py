@@ -27,6 +27,7 @@ class Thought(StrEnum):
     BOX_SHAPE = "box_shape"  # the storage box found by its shape in depth
     CLOSE_LOOK = "close_look"  # the hand camera's fix of an object
     KNEE_SPACE = "knee_space"  # the free space under a table's edge carved from depth
+    BIN = "bin"  # a pile's height map, its slices, blobs and pick points
     PLANNING = "planning"  # collision checks: motion planning, straight moves, IK goal checks
     IK = "ik"  # inverse-kinematics iterations (a Jacobian and a damped least-squares step)
 

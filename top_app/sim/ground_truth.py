@@ -27,6 +27,7 @@ class Where(StrEnum):
     ON_TABLE = "on_table"
     ON_OBJECT = "on_object"
     ON_FLOOR = "on_floor"
+    IN_BIN = "in_bin"
     ELSEWHERE = "elsewhere"
 
 
@@ -35,6 +36,7 @@ RESTS_ON = {
     BodyKind.TABLE: Where.ON_TABLE,
     BodyKind.OBJECT: Where.ON_OBJECT,
     BodyKind.FLOOR: Where.ON_FLOOR,
+    BodyKind.BIN: Where.IN_BIN,
 }
 
 

@@ -111,3 +111,24 @@ class CupTrace:
     @staticmethod
     def _strip(points: list[np.ndarray]) -> rr.LineStrips3D:
         return rr.LineStrips3D([np.array(points)], colors=[TRACE_COLOUR], radii=0.002)
+
+
+def segment_points(points: Any, segments: Any) -> rr.Points3D:
+    """Height-map cells as points, one colour per segment (grey where none)."""
+    pts = points3(points)
+    ids = np.asarray(segments, dtype=int).reshape(-1)
+    hues = (ids * 0.61803) % 1.0
+    colours = np.column_stack(
+        [
+            127 + 127 * np.cos(2 * np.pi * hues),
+            127 + 127 * np.cos(2 * np.pi * (hues - 1 / 3)),
+            127 + 127 * np.cos(2 * np.pi * (hues - 2 / 3)),
+        ]
+    ).astype(np.uint8)
+    colours[ids == 0] = (110, 110, 110)
+    return rr.Points3D(pts, colors=colours, radii=0.0012)
+
+
+def pick_points(points: Any, labels: list[str]) -> rr.Points3D:
+    """Pick points, labelled (their rank and score)."""
+    return rr.Points3D(points3(points), labels=labels, radii=0.004, colors=[ESTIMATE_COLOUR])

@@ -17,8 +17,12 @@ import cv2
 import numpy as np
 
 from top_app.perception.bin.height_map import HeightMap
+from top_app.perception.bin.top_face import cut_by_the_unseen, rectangle, seen_edges_rectangle
 
 TOP_PERCENTILE = 90.0
+#: the cells within this of a blob's top are its top face (a box's sides, seen at an angle,
+#: lie lower: a box by the bin's near wall came out 103 x 80 mm with them, 34 degrees off)
+TOP_BAND_M = 0.006
 
 
 @dataclass(frozen=True)
@@ -37,6 +41,9 @@ class Blob:
     #: two objects at one height that touch (slices keep only peaks apart)
     solidity: float
     cells: np.ndarray  # (N, 2) rows, columns of its cells
+    #: the top face's rectangle (long and short side), where the top is one: the size of the
+    #: object as it will hang on the cup (the silhouette takes in the sides the head sees)
+    face_m: tuple[float, float] | None = None
 
     @property
     def major_axis(self) -> np.ndarray:
@@ -73,10 +80,22 @@ def blobs(labels: np.ndarray, heights: HeightMap, min_area_m2: float = 0.0) -> l
             continue
         xy = heights.to_bin(rows, cols)
         centroid = xy.mean(axis=0)
-        cov = np.cov((xy - centroid).T)
-        values, vectors = np.linalg.eigh(cov)
-        major = vectors[:, int(np.argmax(values))]
-        angle = math.atan2(float(major[1]), float(major[0]))
+        z_own = heights.heights[own]
+        top = float(np.percentile(z_own[np.isfinite(z_own)], TOP_PERCENTILE)) if own.any() else 0
+        face = own & (np.nan_to_num(heights.heights, nan=-1.0) >= top - TOP_BAND_M)
+        face_rows, face_cols = np.nonzero(face)
+        rect = None
+        if len(face_rows) >= 3:  # the top face alone: the sides the head sees widen the blob
+            if cut_by_the_unseen(face, heights.heights):
+                rect = seen_edges_rectangle(face, heights.heights, heights.to_bin, cell)
+            else:
+                rect = rectangle(heights.to_bin(face_rows, face_cols), cell)
+        angle = None if rect is None else rect[0]
+        if angle is None:
+            cov = np.cov((xy - centroid).T)
+            values, vectors = np.linalg.eigh(cov)
+            major = vectors[:, int(np.argmax(values))]
+            angle = math.atan2(float(major[1]), float(major[0]))
         angle = (angle + math.pi / 2) % math.pi - math.pi / 2  # an axis has no sign
         major = np.array([math.cos(angle), math.sin(angle)])
         pivots = np.array(
@@ -96,6 +115,7 @@ def blobs(labels: np.ndarray, heights: HeightMap, min_area_m2: float = 0.0) -> l
                 pivots=pivots,
                 top_m=float(np.percentile(z, TOP_PERCENTILE)) if len(z) else 0.0,
                 solidity=float(own.sum() / len(rows)),
+                face_m=None if rect is None else (float(rect[1]), float(rect[2])),
                 cells=np.column_stack([rows, cols]),
             )
         )

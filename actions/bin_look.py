@@ -1,0 +1,191 @@
+"""The look into a bin: its pose from the marker, the pile's height map, the top layer cut
+into objects (seed 003's slices and blobs) and their pick points, in the order they are tried.
+
+The bin's walls join the planning scene from its marker (and stay for every later motion);
+the pile itself goes in as voxels, so a descent that would land the hand on a neighbour is
+not planned. The order is seed 001's highest first: the objects of the topmost layer before
+those under them, within a layer the best-scoring pick point (seed 003's centre and gap
+scores) first; ``random`` is the baseline the experiments compare it with.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from actions.box_search import locate_box
+from actions.find import LIFT_MAX_M
+from actions.motion import MovingWorker
+from actions.outcomes import BinLookOutcome
+from actions.thinking import charge_perception
+from actions.worker import GoalContext
+from top_app.perception.bin.blobs import Blob, blobs
+from top_app.perception.bin.height_map import BinView, HeightMap, height_map
+from top_app.perception.bin.pick_points import PickPoint, pick_points
+from top_app.perception.bin.slices import slice_segments
+from top_app.perception.obstacles import ExcludeBox
+from top_app.perception.scene import perceive_scene
+from top_app.planning.scene import StorageBoxModel
+from top_app.robot.description import ARM_LIFT
+from top_app.robot.thinking import Thought
+from top_app.robot.types import CameraFrame, Pose
+
+#: objects whose tops lie within this of each other are one layer (highest first sorts layers)
+LAYER_M = 0.012
+#: what is smaller than this seen from above is a fragment (a sliver under another object)
+MIN_BLOB_M2 = 4e-4
+WALL_MARGIN_M = 0.012  # depth this near a wall is the wall (modelled), not an obstacle
+ORDERS = ("highest_first", "random")
+
+
+@dataclass(frozen=True)
+class BinLookGoal:
+    name: str
+    model: StorageBoxModel  # the bin as the robot knows it: outer size, wall, marker
+    look_at: np.ndarray | None = None  # where it is expected (map frame)
+    order: str = "highest_first"
+    seed: int = 0  # the random order's
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A pick point of the pile in the map frame, with the object (blob) it lies on."""
+
+    point: np.ndarray  # on the object's top
+    normal: np.ndarray  # the top's normal there, up
+    yaw: float  # the object's major axis, map frame
+    size: tuple[float, float, float]  # major, minor, height above the bin's floor (m)
+    pick: PickPoint
+    blob: Blob
+
+    def summary(self) -> dict:
+        return {
+            **self.pick.summary(),
+            "at": [round(float(v), 4) for v in self.point],
+            "object": self.blob.summary(),
+        }
+
+
+@dataclass
+class BinLookResult:
+    outcome: BinLookOutcome
+    reason: str = ""
+    pose: Pose | None = None  # the bin's centre (at half height) from its marker
+    located_by: str = ""
+    frame: CameraFrame | None = None
+    heights: HeightMap | None = None
+    labels: np.ndarray | None = None
+    objects: list[Blob] = field(default_factory=list)
+    candidates: list[Candidate] = field(default_factory=list)  # in the order to try
+    exclude: list[ExcludeBox] = field(default_factory=list)  # the walls, for the scene
+
+    def summary(self) -> dict:
+        return {
+            "outcome": self.outcome,
+            "reason": self.reason,
+            "bin": None if self.pose is None else [round(float(v), 4) for v in self.pose.position],
+            "located_by": self.located_by,
+            "objects": len(self.objects),
+            "candidates": [c.summary() for c in self.candidates[:5]],
+        }
+
+
+def bin_view(model: StorageBoxModel, pose: Pose) -> BinView:
+    """The bin's inner floor (its centre, z up) and inside size, from its located centre."""
+    lx, ly, h = model.size
+    w = model.wall_m
+    up = pose.rotation.as_matrix()[:, 2]
+    floor = Pose(pose.position - (h / 2 - w) * up, pose.quaternion.copy())
+    return BinView(floor, (lx - 2 * w, ly - 2 * w, h - w))
+
+
+def wall_regions(model: StorageBoxModel, pose: Pose) -> list[ExcludeBox]:
+    """The bin's floor and walls as regions the voxels leave out (they are modelled)."""
+    return [
+        ExcludeBox(centre, half, pose.heading, WALL_MARGIN_M)
+        for centre, half, _ in model.walls(pose)
+    ]
+
+
+def ordered(cands: list[Candidate], order: str, seed: int = 0) -> list[Candidate]:
+    """``highest_first``: by layer from the top, then by score; ``random``: objects in a
+    seeded random order, each object's points by score."""
+    if not cands:
+        return []
+    if order == "random":
+        labels = sorted({c.blob.label for c in cands})
+        random.Random(seed).shuffle(labels)
+        rank = {label: k for k, label in enumerate(labels)}
+        return sorted(cands, key=lambda c: (rank[c.blob.label], -c.pick.score))
+    top = max(c.blob.top_m for c in cands)
+    return sorted(cands, key=lambda c: (math.floor((top - c.blob.top_m) / LAYER_M), -c.pick.score))
+
+
+def _size(blob: Blob) -> tuple[float, float, float]:
+    """The object's length, width (its top face's rectangle where it has one, else the
+    silhouette's axes) and its top's height above the floor."""
+    length, width = blob.face_m if blob.face_m is not None else (blob.major_m, blob.minor_m)
+    return (length, width, blob.top_m)
+
+
+class BinLookWorker(MovingWorker):
+    action = "bin_look"
+
+    def run(self, goal: BinLookGoal, ctx: GoalContext) -> BinLookResult:
+        robot = self.robot
+        if robot.joint_state()[ARM_LIFT] > 0.0:  # the marker is read from the torso's rest
+            robot.move_joints({ARM_LIFT: 0.0}, cancel=ctx.cancel_event)
+        located = locate_box(robot, goal.model, goal.look_at, cancel=ctx.cancel_event)
+        ctx.check_cancel()
+        known = self.scene.bins.get(goal.name)
+        if located is None and known is not None:
+            # the bin stands where its marker put it before: a view of the marker lost to the
+            # arm or the angle does not lose the bin
+            located = (known[1], None, "remembered")
+        if located is None:
+            why = f"marker {goal.model.marker_id} not seen, nor the bin's shape"
+            return BinLookResult(BinLookOutcome.BIN_NOT_FOUND, why)
+        pose, _, how = located
+        view = bin_view(goal.model, pose)
+        # from as high as the folded arm lets the head be: the near wall hides less of what
+        # lies behind it, and the tops are seen less obliquely
+        robot.move_joints({ARM_LIFT: LIFT_MAX_M}, cancel=ctx.cancel_event)
+        robot.gaze_at(view.floor.position, cancel=ctx.cancel_event)  # into the bin
+        frame = robot.head_rgbd()
+        result = BinLookResult(BinLookOutcome.EMPTY, pose=pose, located_by=how, frame=frame)
+        result.exclude = wall_regions(goal.model, pose)
+        self.scene.set_bin(goal.name, goal.model, pose)
+        self.scene.update(perceive_scene(frame, exclude=result.exclude), self.mover.q_now())
+        charge_perception(robot, Thought.SCENE)
+        heights = height_map(frame, view)
+        labels = slice_segments(heights.heights)
+        found = blobs(labels, heights, MIN_BLOB_M2)
+        points = pick_points(labels, heights, found)
+        charge_perception(robot, Thought.BIN)
+        result.heights, result.labels, result.objects = heights, labels, found
+        by_label = {b.label: b for b in found}
+        floor_rot = view.floor.rotation
+        heading = pose.heading
+        cands = [
+            Candidate(
+                heights.to_map(pp.xy, pp.z)[0],
+                floor_rot.apply(pp.normal),
+                float(math.remainder(heading + by_label[pp.label].angle, math.pi)),
+                _size(by_label[pp.label]),
+                pp,
+                by_label[pp.label],
+            )
+            for pp in points
+        ]
+        result.candidates = ordered(cands, goal.order, goal.seed)
+        if found:
+            result.outcome = BinLookOutcome.SEEN
+            if not cands:
+                result.reason = f"{len(found)} objects seen, none with a top the cup can seal"
+        else:
+            result.reason = "nothing above the bin's floor"
+        ctx.feedback({"phase": "segmented", "objects": len(found), "candidates": len(cands)})
+        return result

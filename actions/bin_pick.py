@@ -1,0 +1,246 @@
+"""The pick from a bin: the cup onto one pick point of the pile, sealed, lifted over the rim.
+
+The look (:mod:`actions.bin_look`) chose the point and its object; this worker plans the
+cup onto it with the bin's walls and the rest of the pile in the planning scene, the target
+left out. Seed 001 tilts its tool in 5-degree steps away from a wall that a straight approach
+would touch; here the straight approach comes first with the hand turned all round, then the
+tilted ones (the hand leaning in from the bin's middle), up to ``TILT_LIMIT_DEG`` (the seal's
+own tolerance, 20 degrees, less a margin for the face's fit). The collision test is the
+planner's own model of the arm's links, not the seed's two spheres: on the HSR the wrist sits
+19 cm up the cup's axis, above the rim wherever the cup can be (docs/bin-picking.md).
+
+The descent stops at a seal or a touch, as the table pick's does; the lift takes the object
+straight up until its bottom clears the rim.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from actions.bin_look import BinLookResult, Candidate
+from actions.grasps import Grasp, tilted_axis
+from actions.motion import Motion, MovingWorker, combine, touch_monitor, until_sealed
+from actions.outcomes import MotionOutcome, PickOutcome
+from actions.pick import (
+    DESCENT_OVERSHOOT_M,
+    DESCENT_SPEED,
+    FAILED,
+    PEEL_M,
+    SEAL_WAIT_S,
+    SETTLE_S,
+    SLOW_SPEED,
+    SLOW_ZONE_M,
+    TOUCH_N,
+    VACUUM_BUILD_S,
+    descent_path,
+    held_object,
+)
+from actions.thinking import charge_perception
+from actions.worker import GoalContext
+from top_app.perception.localize import ObjectEstimate
+from top_app.perception.obstacles import ExcludeBox
+from top_app.perception.scene import perceive_scene
+from top_app.planning.cartesian import lift
+from top_app.planning.planner import CHECKS_PER_S, PlanFailure
+from top_app.planning.scene import BIN_PREFIX, HIDDEN, VOXELS
+from top_app.robot.description import CUP_LINK
+from top_app.robot.thinking import Thought
+
+HOVER_M = 0.08  # the pre-grasp above the pick point, along the approach
+TILT_STEP_DEG = 5.0  # seed 001's step
+TILT_LIMIT_DEG = 15.0
+HAND_TURNS_DEG = (0.0, 90.0, 45.0, 135.0)  # the hand's long side from the object's major axis
+RIM_CLEAR_M = 0.04  # the held object's bottom this far over the rim at the end of the lift
+SEARCH_PLANS = 8  # the search's bounded work, in plans' worth of collision checks
+MAX_THICKNESS_M = 0.03  # the held object's modelled thickness at most (its top's height else)
+
+
+@dataclass(frozen=True)
+class BinPickGoal:
+    look: BinLookResult
+    candidate: Candidate
+    rim_z: float  # the bin's rim, map frame
+
+
+@dataclass
+class BinPickResult:
+    outcome: PickOutcome
+    reason: str = ""
+    sucked: bool = False
+    grasp: str = ""
+    tilt_deg: float = 0.0
+    descent_stop: str = ""
+    attempts: list[dict] = field(default_factory=list)
+    planning_wall_s: float = 0.0
+    cup_yaw: float = 0.0  # the hand's long side when it sealed (map yaw)
+
+    @property
+    def planned(self) -> bool:
+        return self.outcome != PickOutcome.NO_PLAN
+
+    def summary(self) -> dict:
+        return {
+            "outcome": self.outcome,
+            "reason": self.reason,
+            "sucked": self.sucked,
+            "grasp": self.grasp,
+            "tilt_deg": self.tilt_deg,
+            "descent_stop": self.descent_stop,
+            "attempts": self.attempts,
+            "planning_wall_s": round(self.planning_wall_s, 4),
+        }
+
+
+def target_region(c: Candidate) -> ExcludeBox:
+    """The chosen object as the voxels leave it out: its blob from its top to the floor."""
+    major, minor, top = c.size
+    centre = np.asarray(c.point, float) - np.array([0.0, 0.0, top / 2])
+    return ExcludeBox(centre, np.array([major / 2, minor / 2, top / 2 + 0.01]), c.yaw, 0.012)
+
+
+def estimate_of(c: Candidate) -> ObjectEstimate:
+    """The chosen object as a pick estimate (no class: the slices do not know one)."""
+    return ObjectEstimate(
+        "pile_object", np.asarray(c.point, float), np.asarray(c.normal, float), c.yaw,
+        (c.size[0], c.size[1]), 0, "slices", float(c.pick.score),
+    )  # fmt: skip
+
+
+def grasps(c: Candidate, centre: np.ndarray) -> list[tuple[Grasp, float]]:
+    """Straight approaches with the hand turned all round, then tilted ones leaning in from
+    the bin's middle ``centre``, 5 degrees a step: (grasp, tilt)."""
+    normal = np.asarray(c.normal, float)
+    towards = np.asarray(centre, float) - np.asarray(c.point, float)
+    towards[2] = 0.0
+    out = []
+    steps = int(TILT_LIMIT_DEG / TILT_STEP_DEG)
+    for k in range(steps + 1):
+        tilt = k * TILT_STEP_DEG
+        if k and np.linalg.norm(towards) < 1e-6:
+            break
+        axis = tilted_axis(normal, towards, tilt) if k else -normal / np.linalg.norm(normal)
+        for turn in HAND_TURNS_DEG:
+            yaw = c.yaw + math.radians(turn)
+            label = f"turned {turn:.0f}" + (f", tilted {tilt:.0f}" if k else "")
+            grasp = Grasp(np.asarray(c.point, float), axis, yaw, tilt + turn / 100, label)
+            out.append((grasp, tilt))
+    return out
+
+
+class BinPickWorker(MovingWorker):
+    action = "bin_pick"
+    hover_m = HOVER_M
+
+    def run(self, goal: BinPickGoal, ctx: GoalContext) -> BinPickResult:
+        look, cand = goal.look, goal.candidate
+        self.scene.detach()
+        assert look.frame is not None and look.pose is not None
+        region = target_region(cand)
+        scene = perceive_scene(look.frame, exclude=[*look.exclude, region])
+        self.scene.update(scene, self.mover.q_now())
+        charge_perception(self.robot, Thought.SCENE)
+        self.mover.watch_exclude = [region]
+        result = BinPickResult(PickOutcome.NO_PLAN)
+        tries = grasps(cand, look.pose.position)
+        if not self.settings.bin_tilts:
+            tries = [(g, tilt) for g, tilt in tries if tilt == 0.0]
+        motion, grasp = self._approach(tries, result, ctx)
+        if motion is None or grasp is None:
+            return result
+        if not motion.ok:
+            return self._failed(result, motion, ctx)
+        return self._descend_and_lift(goal, grasp, result, ctx)
+
+    def _approach(self, tries, result: BinPickResult, ctx: GoalContext):
+        spent, budget = 0, SEARCH_PLANS * self.settings.planning_time_s * CHECKS_PER_S
+        for k, (grasp, tilt) in enumerate(tries):
+            ctx.check_cancel()
+            if spent >= budget:
+                result.reason = f"{result.reason} (the grasp search spent {spent} checks)"
+                break
+            planned = self.mover.plan_to_cup(
+                grasp.hover(self.hover_m),
+                grasp.axis,
+                grasp.yaw,
+                goal_ok=self._descent_free,
+                max_goals=2 if k == 0 else 1,
+            )
+            spent += planned.checks
+            result.planning_wall_s += planned.planning_wall_s
+            result.attempts.append(
+                {"grasp": grasp.label, "ok": planned.ok, "reason": planned.reason}
+            )
+            if planned.ok:
+                result.grasp, result.tilt_deg, result.cup_yaw = grasp.label, tilt, grasp.yaw
+                result.reason = ""
+                return self.mover.execute(planned, cancel=ctx.cancel_event), grasp
+            result.reason = planned.reason
+            if planned.reason is PlanFailure.WALL_CAP:
+                break
+        return None, None
+
+    def _descent_free(self, q: np.ndarray) -> bool:
+        return descent_path(self.mover.world, q, self.hover_m).ok
+
+    def _failed(self, result: BinPickResult, motion: Motion, ctx: GoalContext) -> BinPickResult:
+        ctx.check_cancel()
+        collided = motion.status is MotionOutcome.COLLISION
+        result.outcome = PickOutcome.COLLISION if collided else PickOutcome.ABORTED
+        result.reason = motion.reason
+        return result
+
+    def _descend_and_lift(
+        self, goal: BinPickGoal, grasp: Grasp, result: BinPickResult, ctx: GoalContext
+    ) -> BinPickResult:
+        robot, mover = self.robot, self.mover
+        robot.set_suction(True)
+        fast = self.hover_m - SLOW_ZONE_M
+        path = descent_path(mover.world, mover.q_now(), fast, speed=DESCENT_SPEED)
+        motion = mover.straight(path, cancel=ctx.cancel_event)
+        if motion.status in FAILED:
+            robot.set_suction(False)
+            return self._failed(result, motion, ctx)
+        start = path.configurations[-1] if path.configurations else mover.q_now()
+        path = descent_path(mover.world, start, SLOW_ZONE_M + DESCENT_OVERSHOOT_M, speed=SLOW_SPEED)
+        touching = touch_monitor(robot, TOUCH_N, SETTLE_S)
+        monitor = combine(until_sealed, touching)
+        motion = mover.straight(path, monitor=monitor, cancel=ctx.cancel_event)
+        if motion.status in FAILED:
+            robot.set_suction(False)
+            return self._failed(result, motion, ctx)
+        result.descent_stop = motion.reason or ("end_of_descent" if path.ok else path.reason)
+        if not robot.suction().sucked:
+            robot.wait(SEAL_WAIT_S, monitor=until_sealed)
+        result.sucked = robot.suction().sucked
+        if result.sucked:
+            robot.wait(VACUUM_BUILD_S)
+            reached = robot.link_pose(CUP_LINK).rotation.as_matrix()
+            held = held_object(estimate_of(goal.candidate), grasp, reached)
+            thickness = min(goal.candidate.size[2], MAX_THICKNESS_M)
+            self.scene.attach(replace(held, thickness=thickness))
+        motion = self._lift(goal, ctx)
+        if not motion.ok and motion.status is not MotionOutcome.NO_PLAN:
+            return self._failed(result, motion, ctx)
+        if not motion.ok:
+            result.reason = f"the lift: {motion.reason}"
+        result.outcome = PickOutcome.PICKED
+        return result
+
+    def _lift(self, goal: BinPickGoal, ctx: GoalContext) -> Motion:
+        """Straight up until the held object's bottom clears the rim: the way the hand came
+        down (checked for the hand), and on above the hover, where only the arm's own
+        approach was. The held object is left out of the check against the pile, the bin and
+        the tables: modelled as thick as its top's height and as wide as its silhouette
+        (both more than it may be), it starts among what it lay on and beside, and rises
+        along a wall it leaned on, as a real one slides up it."""
+        mover = self.mover
+        cup_z = float(self.robot.link_pose(CUP_LINK).position[2])
+        thickness = self.scene.held.thickness if self.scene.held is not None else 0.0
+        height = max(PEEL_M, goal.rim_z + RIM_CLEAR_M + thickness - cup_z)
+        bins = [n for name in self.scene.bins for n in self.scene.names(f"{BIN_PREFIX}{name}")]
+        ignore = (VOXELS, HIDDEN, *self.scene.table_parts(), *bins)
+        up = lift(mover.world, mover.q_now(), height, ignore=ignore, speed=0.08)
+        return mover.straight(up, cancel=ctx.cancel_event)

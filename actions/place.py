@@ -1,0 +1,165 @@
+"""Putting the held object down on a table: at a grid cell, the hand turned as required.
+
+Seed 001 places each object in a grid on a table, in the orientation the task requires; its
+vacuum tool lets go when the valve opens. The HSR's cup keeps a residual vacuum after the pump
+stops (a card for up to a minute: the thesis scrapes it off on the box's wall), and on an open
+table there is no wall. So the object is lowered until the wrist feels it meet the top, the
+pump is switched off, and the robot waits, the object pressed on the table, until the seal
+has let go as far as the pressure sensor can tell, up to ``RELEASE_WAIT_S`` of robot time; then
+the cup rises slowly along its axis. What still hangs on then (a light card can) is reported
+as ``still_attached``: the wrist's force change as the cup leaves tells it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from actions.motion import Motion, MovingWorker, touch_monitor
+from actions.outcomes import MotionOutcome, PlaceOutcome
+from actions.thinking import charge_perception
+from actions.worker import GoalContext
+from top_app.perception.scene import perceive_scene
+from top_app.perception.table_plane import TablePlane, find_tables
+from top_app.planning.cartesian import back_off, descend
+from top_app.planning.scene import TABLE
+from top_app.robot.interface import Robot
+from top_app.robot.thinking import Thought
+from top_app.robot.types import Stop, StopCause
+
+HOVER_M = 0.06  # the held object's bottom this far above the top before it is lowered
+OVERSHOOT_M = 0.02  # the lowering may go this far past the expected top
+LOWER_SPEED = 0.02
+MEET_N = 0.8  # the wrist's change that says the object rests on the top
+RELEASE_WAIT_S = 40.0  # the longest wait for the seal to let go, pressed on the top
+RISE_M = 0.05
+RISE_SPEED = 0.01
+#: after the rise, the wrist reads at least this much less than it did above the cell: the
+#: object's weight is off the cup (a gelatin box weighs 0.95 N). A card's 0.05 N is not felt,
+#: and a card is still held by the residual vacuum then: it is reported still attached
+LET_GO_N = 0.3
+CELL_ON_TOP_M = 0.02  # the cell must lie this far inside the top the head camera saw
+
+
+@dataclass(frozen=True)
+class PlaceGoal:
+    cell: tuple[float, float]  # map x, y
+    yaws: tuple[float, ...]  # the hand's long side, map yaw, in order of preference
+    thickness_m: float  # the held object's, as modelled on the cup
+    look_at_z: float = 0.7  # where the head first looks for the top (the stand's gaze)
+
+
+@dataclass
+class PlaceResult:
+    outcome: PlaceOutcome
+    reason: str = ""
+    yaw: float | None = None  # the hand's yaw it was put down with
+    top_z: float | None = None
+    waited_s: float = 0.0
+    steps: list[str] = field(default_factory=list)
+
+    def summary(self) -> dict:
+        return {
+            "outcome": self.outcome,
+            "reason": self.reason,
+            "yaw_deg": None if self.yaw is None else round(math.degrees(self.yaw), 1),
+            "top_z": None if self.top_z is None else round(self.top_z, 4),
+            "waited_s": round(self.waited_s, 2),
+            "steps": self.steps,
+        }
+
+
+def table_under(tables: list[TablePlane], xy: np.ndarray) -> TablePlane | None:
+    """The highest of ``tables`` whose seen outline holds ``xy`` (a tray on a table)."""
+    holding = []
+    for table in tables:
+        point = np.array([xy[0], xy[1], float(table.height_at(np.asarray(xy)))])
+        if table.inside(point[None, :], -CELL_ON_TOP_M)[0]:
+            holding.append((float(point[2]), table))
+    return max(holding, key=lambda item: item[0])[1] if holding else None
+
+
+def _released(robot: Robot) -> Stop | None:
+    return None if robot.suction().sucked else Stop(StopCause.TOUCHED)
+
+
+class PlaceWorker(MovingWorker):
+    action = "place"
+
+    def run(self, goal: PlaceGoal, ctx: GoalContext) -> PlaceResult:
+        robot, mover = self.robot, self.mover
+        if not robot.suction().sucked:
+            return PlaceResult(PlaceOutcome.NOTHING_HELD, "the pressure sensor reads false")
+        xy = np.asarray(goal.cell, float)
+        robot.gaze_at(np.array([xy[0], xy[1], goal.look_at_z]), cancel=ctx.cancel_event)
+        frame = robot.head_rgbd()
+        tables = [] if frame.dropped else find_tables(frame)
+        charge_perception(robot, Thought.TABLE)
+        table = table_under(tables, xy)
+        if table is None:
+            return PlaceResult(PlaceOutcome.NO_TABLE, f"no table top seen under {list(goal.cell)}")
+        self.scene.update(perceive_scene(frame, table=table), mover.q_now())
+        charge_perception(robot, Thought.SCENE)
+        top = np.array([xy[0], xy[1], float(table.height_at(xy))])
+        result = PlaceResult(PlaceOutcome.NO_PLAN, top_z=float(top[2]))
+        down = -np.asarray(table.normal, float)
+        cup_at = top - down * (goal.thickness_m + HOVER_M)
+        for yaw in goal.yaws:
+            ctx.check_cancel()
+            planned = mover.plan_to_cup(cup_at, down, yaw, goal_ok=self._lowering_free)
+            if planned.ok:
+                break
+            result.reason = planned.reason
+        else:
+            return result
+        motion = mover.execute(planned, cancel=ctx.cancel_event)
+        if not motion.ok:
+            return self._failed(result, motion, ctx)
+        result.yaw, result.reason = yaw, ""
+        result.steps.append("above_cell")
+        before = robot.wrist_wrench().force.copy()
+        # the table is left out: the object meets it, and the lowering stops at the touch
+        path = descend(
+            mover.world, mover.q_now(), HOVER_M + OVERSHOOT_M, speed=LOWER_SPEED, ignore=(TABLE,)
+        )
+        meets = touch_monitor(robot, MEET_N, 0.2, axial=True)
+        motion = mover.straight(path, monitor=meets, cancel=ctx.cancel_event)
+        if motion.status in (MotionOutcome.COLLISION, MotionOutcome.ABORTED):
+            return self._failed(result, motion, ctx)
+        result.steps.append("lowered")
+        robot.set_suction(False)
+        t0 = robot.now()
+        robot.wait(RELEASE_WAIT_S, monitor=_released)
+        result.waited_s = robot.now() - t0
+        ctx.check_cancel()
+        held = self.scene.held
+        self.scene.detach()
+        rise = back_off(mover.world, mover.q_now(), RISE_M, speed=RISE_SPEED, ignore=(TABLE,))
+        motion = mover.straight(rise, cancel=ctx.cancel_event)
+        result.steps.append("raised" if motion.ok else f"rise {motion.status}")
+        # the object's weight came off the wrist as the cup rose: it stayed on the table
+        let_go = float(np.linalg.norm(robot.wrist_wrench().force - before)) > LET_GO_N
+        if robot.suction().sucked or not let_go:
+            if held is not None:
+                self.scene.attach(held)
+            result.outcome = PlaceOutcome.STILL_ATTACHED
+            result.reason = (
+                "the pressure sensor still reads true"
+                if robot.suction().sucked
+                else f"the wrist felt no weight come off (under {LET_GO_N} N)"
+            )
+            return result
+        result.outcome = PlaceOutcome.PLACED
+        return result
+
+    def _lowering_free(self, q: np.ndarray) -> bool:
+        return descend(self.mover.world, q, HOVER_M, ignore=(TABLE,)).ok
+
+    def _failed(self, result: PlaceResult, motion: Motion, ctx: GoalContext) -> PlaceResult:
+        ctx.check_cancel()
+        collided = motion.status is MotionOutcome.COLLISION
+        result.outcome = PlaceOutcome.COLLISION if collided else PlaceOutcome.ABORTED
+        result.reason = motion.reason
+        return result

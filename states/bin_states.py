@@ -1,0 +1,225 @@
+"""The BIN machine's states: to the bin, look in, pick, check, to the table, place, repeat.
+
+Each calls the workers through the action client like the TOP states (:mod:`states.base`);
+every loop is bounded (``Bounds.bin_misses`` failed picks in a row, ``bin_candidates`` pick
+points per look, the grid's cells), so no pile can keep the robot forever.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from actions.bin_look import BinLookGoal, BinLookResult
+from actions.bin_pick import BinPickGoal, BinPickResult
+from actions.neutral import NeutralGoal
+from actions.outcomes import BinLookOutcome, MoveOutcome, PickOutcome, PlaceOutcome
+from actions.place import PlaceGoal, PlaceResult
+from states.base import TopState
+from states.context import TopContext
+from states.neutral import GoToNeutral
+from states.viewpoints import _Driving
+from top_app.robot.description import CUP_LINK
+
+DEFAULT_TOP_Z = 0.7  # where the head looks for a table top when the stand has no gaze
+
+
+class MoveToBin(_Driving):
+    """reached | blocked."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        super().__init__(ctx, ("reached", "blocked"), reads=("stand_at",))
+
+    def step(self, ud: Any) -> str:
+        if self.drive(self.ctx.map.waypoints[ud.stand_at]) != MoveOutcome.SUCCEEDED:
+            ud.failure = f"could not reach {ud.stand_at} ({self.why})"
+            return "blocked"
+        return "reached"
+
+
+class LookIntoBin(TopState):
+    """seen (pick points to try) | empty (nothing above the floor) | failed (the bin not
+    found, or objects with no top the cup can seal)."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        keys = ("looks", "tried")
+        super().__init__(
+            ctx,
+            ("seen", "empty", "failed"),
+            reads=("bin", "stand_at", "order", *keys),
+            writes=("look", *keys),
+        )
+
+    def step(self, ud: Any) -> str:
+        self.call(self.ctx.tools.neutral, NeutralGoal())  # the arm out of the head's view
+        model = self.ctx.bins[ud.bin]
+        gaze = self.ctx.map.waypoints[ud.stand_at].gaze_in_map()
+        goal = BinLookGoal(ud.bin, model, None if gaze is None else gaze, ud.order, ud.looks)
+        look: BinLookResult = self.call(self.ctx.tools.bin_look, goal)
+        ud.look, ud.looks, ud.tried = look, ud.looks + 1, 0
+        self.ctx.note(self.label, look.summary(), look)
+        if look.outcome == BinLookOutcome.EMPTY:
+            return "empty"
+        if look.outcome != BinLookOutcome.SEEN:
+            return self.fail(ud, f"{look.outcome}: {look.reason}")
+        if not look.candidates:
+            return self.fail(ud, f"no_pick_point: {look.reason}")
+        return "seen"
+
+
+class PickFromBin(TopState):
+    """picked | next (no plan for this pick point: the next one) | look_again (every point
+    of this look tried, or a stop: look again) | failed (too many missed in a row)."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        keys = ("tried", "picks", "missed", "planning_wall_s")
+        super().__init__(
+            ctx,
+            ("picked", "next", "look_again", "failed"),
+            reads=("bin", "look", *keys),
+            writes=("pick", "held_turn", *keys),
+        )
+
+    def step(self, ud: Any) -> str:
+        look = ud.look
+        bounds = self.ctx.bounds
+        if ud.tried >= min(len(look.candidates), bounds.bin_candidates):
+            return self._missed(ud, f"no_plan for any of {ud.tried} pick points")
+        cand = look.candidates[ud.tried]
+        ud.tried += 1
+        rim = float(look.pose.position[2] + self.ctx.bins[ud.bin].size[2] / 2)
+        result: BinPickResult = self.call(self.ctx.tools.bin_pick, BinPickGoal(look, cand, rim))
+        ud.pick, ud.planning_wall_s = result, ud.planning_wall_s + result.planning_wall_s
+        self.ctx.note(self.label, result.summary(), result)
+        if result.outcome == PickOutcome.NO_PLAN:
+            return "next"
+        ud.picks += 1
+        if result.outcome != PickOutcome.PICKED:
+            return self._missed(ud, f"pick {result.outcome}: {result.reason}")
+        ud.held_turn = float(math.remainder(cand.yaw - result.cup_yaw, math.pi))
+        return "picked"
+
+    def _missed(self, ud: Any, why: str) -> str:
+        self.ctx.tools.robot.set_suction(False)
+        ud.missed += 1
+        if ud.missed >= self.ctx.bounds.bin_misses:
+            return self.fail(ud, f"{why} ({ud.missed} missed in a row)")
+        ud.failure = why
+        return "look_again"
+
+
+class CheckBinPick(TopState):
+    """holding | lost (the pressure sensor reads false: suction off, look again)."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        super().__init__(ctx, ("holding", "lost", "failed"), reads=("missed",), writes=("missed",))
+
+    def step(self, ud: Any) -> str:
+        robot = self.ctx.tools.robot
+        if robot.suction().sucked:
+            return "holding"
+        robot.set_suction(False)
+        ud.missed += 1
+        if ud.missed >= self.ctx.bounds.bin_misses:
+            return self.fail(ud, f"no_seal: {ud.missed} picks in a row did not hold")
+        ud.failure = "no_seal"
+        return "lost"
+
+
+class FoldHolding(GoToNeutral):
+    """done | dropped (the seal let go in the fold: look into the bin again, a miss) |
+    failed (the fold itself failed)."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        TopState.__init__(self, ctx, ("done", "dropped", "failed"), ("missed",), ("missed",))
+
+    def step(self, ud: Any) -> str:
+        outcome = super().step(ud)
+        if outcome == "failed" and not self.ctx.tools.robot.suction().sucked:
+            self.ctx.tools.robot.set_suction(False)
+            ud.missed += 1
+            if ud.missed < self.ctx.bounds.bin_misses:
+                return "dropped"
+        return outcome
+
+
+class MoveToPlace(_Driving):
+    """reached | blocked."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        super().__init__(ctx, ("reached", "blocked"), reads=("place_stand",))
+
+    def step(self, ud: Any) -> str:
+        if self.drive(self.ctx.map.waypoints[ud.place_stand]) != MoveOutcome.SUCCEEDED:
+            ud.failure = f"could not reach {ud.place_stand} ({self.why})"
+            return "blocked"
+        return "reached"
+
+
+class PlaceOnTable(TopState):
+    """placed | failed. The next free cell; with ``orientation: required`` the hand turned so
+    that the object's major axis (as the look saw it) lies along the grid's columns. A cell
+    with no plan (something lies too near it: an object put down off its own cell) is passed
+    over for the next one."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        super().__init__(
+            ctx,
+            ("placed", "failed"),
+            reads=(
+                "cells", "next_cell", "placed", "grid_yaw", "orientation", "held_turn",
+                "place_stand",
+            ),
+            writes=("placed", "next_cell", "missed"),
+        )  # fmt: skip
+
+    def step(self, ud: Any) -> str:
+        robot, scene = self.ctx.tools.robot, self.ctx.tools.scene
+        thickness = scene.held.thickness if scene.held is not None else 0.02
+        cup_yaw = _hand_yaw(robot)
+        if ud.orientation == "required" and ud.held_turn is not None:
+            want = ud.grid_yaw - ud.held_turn
+            yaws = (want, want + math.pi)
+        else:
+            yaws = tuple(cup_yaw + d for d in (0.0, math.pi / 2, math.pi, -math.pi / 2))
+        gaze = self.ctx.map.waypoints[ud.place_stand].gaze_in_map()
+        top_z = DEFAULT_TOP_Z if gaze is None else float(gaze[2])
+        passed = []
+        while ud.next_cell < len(ud.cells):
+            k = ud.next_cell
+            ud.next_cell += 1
+            goal = PlaceGoal(ud.cells[k], yaws, thickness, top_z)
+            result: PlaceResult = self.call(self.ctx.tools.place, goal)
+            self.ctx.note(self.label, {"cell": k, **result.summary()}, result)
+            if result.outcome == PlaceOutcome.NO_PLAN:
+                passed.append(f"cell {k} ({result.reason})")
+                continue
+            if result.outcome != PlaceOutcome.PLACED:
+                return self.fail(ud, f"place {result.outcome}: {result.reason}")
+            wanted = None if ud.held_turn is None else ud.grid_yaw
+            entry = {"cell": k, "at": list(ud.cells[k]), "yaw": wanted, **result.summary()}
+            ud.placed = (*ud.placed, entry)
+            ud.missed = 0
+            return "placed"
+        return self.fail(ud, f"place no_plan: no cell left ({', '.join(passed)})")
+
+
+def _hand_yaw(robot) -> float:
+    """The hand's long side (the cup frame's y) as a map yaw."""
+    y = robot.link_pose(CUP_LINK).rotation.as_matrix()[:, 1]
+    return math.atan2(y[1], y[0])
+
+
+def more_to_do(ud: Any) -> str:
+    """more | done: the count met or the grid full."""
+    enough = ud.wanted is not None and len(ud.placed) >= ud.wanted
+    return "done" if enough or ud.next_cell >= len(ud.cells) else "more"
+
+
+def empty_bin(ud: Any) -> str:
+    """The bin is empty: done for ``count: all``, failed short of a count."""
+    if ud.wanted is None or len(ud.placed) >= ud.wanted:
+        ud.failure = None
+        return "done"
+    ud.failure = f"bin_empty: {len(ud.placed)} of {ud.wanted} placed"
+    return "short"

@@ -1,0 +1,95 @@
+"""The bin's choices: highest first (seed 001) against a seeded random order, and seed 001's
+tool tilts in 5-degree steps leaning in from the bin's middle; a pick point next to a wall
+gets a tilted grasp whose descent is collision-free where the straight one is not."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from actions.bin_look import Candidate, bin_view, ordered, wall_regions
+from actions.bin_pick import TILT_LIMIT_DEG, grasps
+from actions.pick import descent_path
+from top_app.perception.bin.blobs import Blob
+from top_app.perception.bin.pick_points import PickPoint
+from top_app.planning.kinematics import solve_cup_pose
+from top_app.planning.scene import PlanningScene, StorageBoxModel
+from top_app.robot.types import Pose
+
+
+def _cand(label: int, top: float, score: float, xy=(0.0, 0.0)) -> Candidate:
+    blob = Blob(label, 0.006, np.array(xy), 0.0, 0.085, 0.073, np.zeros((4, 2)), top, 1.0,
+                np.zeros((0, 2), int))  # fmt: skip
+    pick = PickPoint(label, np.array(xy), top, np.array([0.0, 0.0, 1.0]), score, 1, 1, math.inf)
+    point = np.array([xy[0], xy[1], top])
+    return Candidate(point, np.array([0.0, 0.0, 1.0]), 0.0, (0.085, 0.073, top), pick, blob)
+
+
+def test_highest_first_takes_the_top_layer_first_and_the_best_point_within_it():
+    low_best = _cand(1, 0.028, 0.99)
+    top_a, top_b = _cand(2, 0.058, 0.6), _cand(3, 0.052, 0.9)  # one layer (within 12 mm)
+    order = ordered([low_best, top_a, top_b], "highest_first")
+    assert [c.blob.label for c in order] == [3, 2, 1]
+
+
+def test_the_random_order_is_seeded():
+    cands = [_cand(k, 0.03 * k, 0.5) for k in range(1, 7)]
+    first = [c.blob.label for c in ordered(cands, "random", seed=5)]
+    assert first == [c.blob.label for c in ordered(cands, "random", seed=5)]
+    assert sorted(first) == list(range(1, 7))
+    assert any(first != [c.blob.label for c in ordered(cands, "random", seed=s)] for s in range(4))
+
+
+def test_the_tilts_step_by_5_degrees_and_lean_in_from_the_middle():
+    cand = _cand(1, 0.03, 0.9, xy=(0.8, 0.0))
+    centre = np.array([0.6, 0.0, 0.0])  # the bin's middle lies at -x of the point
+    tries = grasps(cand, centre)
+    tilts = sorted({t for _, t in tries})
+    assert tilts == [0.0, 5.0, 10.0, 15.0] and max(tilts) == TILT_LIMIT_DEG
+    for grasp, tilt in tries:
+        hover = grasp.hover(0.1)
+        angle = math.degrees(math.acos(-grasp.axis[2]))
+        assert angle == pytest.approx(tilt, abs=1e-6)
+        if tilt:
+            assert hover[0] < cand.point[0]  # the hand comes in from the middle's side
+
+
+@pytest.fixture(scope="module")
+def bin_scene():
+    """A bin 30 x 36 cm inside, walls 10 cm, on the floor 0.6 m ahead of the robot."""
+    scene = PlanningScene(padding=0.01)
+    model = StorageBoxModel((0.32, 0.38, 0.11), 8, 0.06, 0.01)
+    pose = Pose(np.array([0.62, 0.0, 0.055 + 0.45]), np.array([0.0, 0.0, 0.0, 1.0]))
+    scene.world.add_box("bench", np.array([0.62, 0.0, 0.225]), np.array([0.25, 0.7, 0.225]),
+                        np.array([0.0, 0.0, 0.0, 1.0]))  # fmt: skip
+    scene.set_bin("bin_a", model, pose)
+    yield scene, model, pose
+    scene.close()
+
+
+def _free_descents(scene, grasp, hover=0.08):
+    q0 = np.zeros(len(scene.world.limits.lower))
+    goals = solve_cup_pose(scene.world, grasp.hover(hover), grasp.axis, grasp.yaw, q0)
+    return [q for q in goals if descent_path(scene.world, q, hover).ok]
+
+
+def test_a_pick_point_at_a_wall_gets_a_tilted_grasp_with_a_free_descent(bin_scene):
+    scene, model, pose = bin_scene
+    view = bin_view(model, pose)
+    assert len(wall_regions(model, pose)) == 5
+    # the top of a box (28 mm) whose pick point is 20 mm from the inside of the left wall
+    inner_y = view.inner[1] / 2
+    point = view.floor.position + np.array([0.0, inner_y - 0.02, 0.028])
+    cand = _cand(1, float(point[2]), 0.9, xy=(float(point[0]), float(point[1])))
+    tries = grasps(cand, pose.position)
+    first_free = next(((g, t) for g, t in tries if _free_descents(scene, g)), None)
+    assert first_free is not None
+    _, tilt = first_free
+    assert tilt > 0, "a straight approach beside the wall should meet it"
+    # and well away from the walls the straight approach comes first
+    middle = view.floor.position + np.array([0.0, 0.0, 0.028])
+    cand = _cand(1, float(middle[2]), 0.9, xy=(float(middle[0]), float(middle[1])))
+    first = next(((g, t) for g, t in grasps(cand, pose.position) if _free_descents(scene, g)))
+    assert first[1] == 0.0
