@@ -89,4 +89,11 @@ def _print_summary(out: Path, results: list[dict]) -> None:
     for g in group(results):
         cells = " ".join(f"{c}={t.fraction()}" for c, t in g.totals.items())
         print(f"{g.experiment:18s} {g.series:6s} {len(g.results):3d} tries  {cells}")
+    from top_app.experiments.bin_report import HEAD, experiment_row, is_bin
+
+    bins = [r for r in results if is_bin(r)]
+    for name in dict.fromkeys(r["experiment"] for r in bins):
+        row = experiment_row(name, [r for r in bins if r["experiment"] == name])
+        cells = "  ".join(f"{h}={v}" for h, v in zip(HEAD[2:], row[2:], strict=True))
+        print(f"{name:18s} random {int(row[1]):3d} tries  {cells}")
     print(f"report: {out / 'report.md'}\nresults: {out / 'results.json'}")

@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
+from top_app.experiments import bin_piles, wild
 from top_app.experiments import layouts as L
-from top_app.experiments import wild
 from top_app.experiments.layouts import Layout
 from top_app.experiments.tally import categories_for
 from top_app.robot.types import AfterPick
@@ -53,6 +53,9 @@ class Experiment:
     #: its randomised layouts are drawn where the try runs (a feasibility check per draw
     #: takes seconds: the pool's workers share that work)
     lazy: bool = False
+    #: in the default set (``top experiments`` without ``--only``); the bin experiments run
+    #: only when named, so the thesis's default set stays as it is
+    default: bool = True
 
     @property
     def categories(self) -> tuple[str, ...]:
@@ -91,6 +94,10 @@ NOTES = {
     "yaw and tilt, one to three viewpoints, clutter, several objects of a class, the box at "
     "any yaw, people, faults, one to three tasks), each checked for feasibility first "
     "(top_app/experiments/feasibility.py); randomised tries only (--random N).",
+    "bin_c": "Random piles from top_app/experiments/bin_piles.py (a bench 0.40 to 0.55 m "
+    "high, a bin with 8 to 12 cm walls at its front edge turned up to 8 degrees, 2 to 5 "
+    "gelatin boxes dropped in), emptied into a 2 x 3 grid beside it, long sides along the "
+    "columns; randomised tries only (--random N), and only when named with --only.",
     "controller_faults": "Controller failures are drawn per executed trajectory at 0.067 (3 in "
     "the thesis's 45 tries); a try executes several trajectories, so more tries meet one "
     "than the thesis's 3 in 45.",
@@ -231,6 +238,14 @@ EXPERIMENTS: dict[str, Experiment] = {
                    _rand(L.random_card, **PERSON_WORLD), then="handover"),
         Experiment("wild", "layouts nobody tuned for: any table, room and task list",
                    lambda n: [], wild.random_wild, then="mixed", lazy=True),
+        Experiment("bin_c", "bin picking, seed 001's C: boxes into a grid, orientation required",
+                   lambda n: [], bin_piles.random_bin_boxes, then="place", default=False),
+        Experiment("bin_c_random", "bin_c's piles picked in a random order, not highest first",
+                   lambda n: [], bin_piles.random_bin_boxes, then="place", default=False,
+                   settings={"bin_order": "random"}, twin="bin_c"),
+        Experiment("bin_c_straight", "bin_c's piles with straight approaches only, no tilts",
+                   lambda n: [], bin_piles.random_bin_boxes, then="place", default=False,
+                   settings={"bin_tilts": False}, twin="bin_c"),
     )
 }  # fmt: skip
 
@@ -298,7 +313,7 @@ def build_tries(
     unknown = [n for n in names or () if n not in EXPERIMENTS]
     if unknown:
         raise KeyError(f"unknown experiment(s) {', '.join(unknown)}; known: {known()}")
-    wanted = [e for n, e in EXPERIMENTS.items() if names is None or n in names]
+    wanted = [e for n, e in EXPERIMENTS.items() if (n in names if names else e.default)]
     tries: list[Try] = []
     for exp in wanted:
         for series, count in (("fixed", trials), ("random", random)):

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from top_app.experiments.bin_report import bin_section
 from top_app.experiments.catalog import EXPERIMENTS, ROOT, SETTINGS_FILE, settings
 from top_app.experiments.layouts import THESIS_POSITIONS
 from top_app.experiments.paired import HEAD, pair_row, twins
@@ -228,6 +229,7 @@ def render(results: Sequence[Result], meta: dict[str, Any]) -> str:
         *throughput_section(groups),
         *twins_section(groups),
         *wild_section(results),
+        *bin_section(results, {n: e.twin for n, e in EXPERIMENTS.items()}),
     ]
     for name, exp in EXPERIMENTS.items():
         mine = [g for g in groups if g.experiment == name]

@@ -10,6 +10,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from top_app.experiments.bin_report import is_bin
 from top_app.experiments.catalog import EXPERIMENTS, SERIES
 from top_app.experiments.tally import Total, categories_for, merge, no_deduction, tally
 from top_app.experiments.thesis_results import THESIS, ThesisTable, figure_5_5_tables
@@ -67,6 +68,8 @@ def group(results: Iterable[Result]) -> list[Series]:
     """The series that have finished tries, in catalog order (fixed before random)."""
     by: dict[tuple[str, str], list[Result]] = {}
     for r in sorted(results, key=lambda r: r["id"]):
+        if is_bin(r):  # scored per object, in their own section (bin_report)
+            continue
         by.setdefault((r["experiment"], r["series"]), []).append(r)
     return [
         Series(name, s, tuple(by[name, s]), rated(name))

@@ -1,0 +1,57 @@
+"""The bin experiments: run only when named, their piles valid missions the same for every
+twin, and their tries scored per object into report.md's bin section."""
+
+from __future__ import annotations
+
+import yaml
+
+from top_app.experiments.bin_report import bin_section, is_bin
+from top_app.experiments.catalog import EXPERIMENTS, build_tries
+from top_app.missions.loader import load_mission
+
+
+def test_the_default_set_leaves_the_bin_experiments_out():
+    names = {t.experiment for t in build_tries(None, trials=1, random=0)}
+    assert not any(n.startswith("bin_") for n in names)
+
+
+def test_bin_tries_are_valid_missions_and_twins_share_their_piles(tmp_path):
+    tries = build_tries(["bin_c", "bin_c_random", "bin_c_straight"], trials=1, random=4)
+    assert {t.series for t in tries} == {"random"} and len(tries) == 12
+    by = {(t.experiment, t.index): t for t in tries}
+    for k in range(4):
+        base = by["bin_c", k]
+        path = tmp_path / f"{k}.yaml"
+        path.write_text(yaml.safe_dump(base.mission, sort_keys=False))
+        spec = load_mission(path).spec
+        assert spec.tasks[0].pick_from == "bin_a" and 2 <= spec.world.bins[0].fill[0].count <= 5
+        for twin in ("bin_c_random", "bin_c_straight"):
+            other = by[twin, k]
+            assert other.seed == base.seed and other.mission["world"] == base.mission["world"]
+    assert by["bin_c_random", 0].mission["settings"]["bin_order"] == "random"
+    assert by["bin_c_straight", 0].mission["settings"]["bin_tilts"] is False
+    assert EXPERIMENTS["bin_c_random"].twin == "bin_c"
+
+
+def _result(experiment: str, index: int, placed: int, objects: int = 4) -> dict:
+    score = {"objects": objects, "wanted": None, "picked": placed, "placed": placed,
+             "within_5_deg": placed, "within_15_deg": placed, "face_up": placed,
+             "collision": 1, "left_in_bin": objects - placed}  # fmt: skip
+    key = f"{experiment}/random/{index + 1}"
+    failure = None if placed == objects else "x"
+    return {"experiment": experiment, "index": index, "key": key, "score": score,
+            "sim_time_s": 360.0, "failure": failure}  # fmt: skip
+
+
+def test_the_bin_section_scores_per_object_and_pairs_the_twins():
+    results = [_result("bin_c", 0, 4), _result("bin_c", 1, 3), _result("bin_c_random", 0, 2),
+               _result("bin_c_random", 1, 3)]  # fmt: skip
+    assert all(is_bin(r) for r in results)
+    text = "\n".join(bin_section(results, {"bin_c_random": "bin_c"}))
+    assert "| bin_c | 2 | 8 | 7/8 (87.5 %)" in text
+    assert "placed per robot hour" in text and "| 35 |" in text  # 7 in 720 s
+    assert (
+        "bin_c_random against bin_c on the same 2 piles: more objects placed on 0, fewer on 1"
+        in text
+    )
+    assert "93.3-96.3" in text

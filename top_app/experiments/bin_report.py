@@ -1,0 +1,116 @@
+"""The bin experiments in report.md, beside seed 001's Table 3.
+
+Seed 001 scores per object: detection accuracy, the pose within 5 and within 15 degrees,
+and pick-and-place success. TOP's bin tries are scored from ground truth by
+``top_app/scoring/bins.py``: success is an object lying on the table within 3 cm of its cell;
+the pose is its long side against the grid's columns, over the objects placed. The
+segmentation needs no detector, so there is no detection accuracy to state. Picks per hour
+count placed objects per hour of robot time, thinking included. Twins (the same piles and
+seeds under other settings) are compared pile by pile.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from top_app.experiments.tally import Total
+
+Result = dict[str, Any]
+#: seed 001's Table 3, pick-and-place success (the experiment the bin tries stand for)
+SEED_TABLE_3 = {
+    "bin_c": "C (boxes, orientation required): 93.3-96.3 % pick-and-place; the issue's target 95 %",
+}
+SEED_TABLE_3_ALL = (
+    "Seed 001's Table 3: A textured packets, orientation free, 97.1 % detection, 85.7 % "
+    "within 5 degrees / 100 % within 15, success 100 %; B pushpins 90.5 %; C boxes, orientation "
+    "required, 93.3-96.3 %; D metal workpieces 89.5 %. Only C's objects exist in TOP so far "
+    "(the packets, pushpins and workpieces are not modelled yet: docs/bin-picking.md)."
+)
+
+
+def is_bin(result: Result) -> bool:
+    return (result.get("score") or {}).get("left_in_bin") is not None or result.get(
+        "experiment", ""
+    ).startswith("bin_")
+
+
+def _sum(results: Sequence[Result], key: str) -> int:
+    return sum(int((r.get("score") or {}).get(key) or 0) for r in results)
+
+
+def _objects(r: Result) -> int:
+    return int((r.get("score") or {}).get("objects") or 0)
+
+
+def _pct(t: Total) -> str:
+    if not t.maximum:
+        return "-"
+    lo, hi = t.interval() or (t.rate, t.rate)
+    return f"{t.fraction()} ({100 * t.rate:.1f} %) [{100 * lo:.0f}, {100 * hi:.0f}]"
+
+
+def experiment_row(name: str, results: Sequence[Result]) -> list[str]:
+    objects = sum(_objects(r) for r in results)
+    placed = _sum(results, "placed")
+    hours = sum(float(r.get("sim_time_s", 0.0)) for r in results) / 3600.0
+    collisions = sum(1 for r in results if (r.get("score") or {}).get("collision") == 0)
+    return [
+        name,
+        str(len(results)),
+        str(objects),
+        _pct(Total(_sum(results, "picked"), objects)),
+        _pct(Total(placed, objects)),
+        _pct(Total(_sum(results, "within_5_deg"), placed)),
+        _pct(Total(_sum(results, "within_15_deg"), placed)),
+        _pct(Total(_sum(results, "face_up"), placed)),
+        str(collisions),
+        f"{placed / hours:.0f}" if hours > 0 else "-",
+    ]
+
+
+HEAD = [
+    "experiment", "tries", "objects", "picked", "placed (success)", "within 5 deg",
+    "within 15 deg", "face up", "tries with a collision", "placed per robot hour",
+]  # fmt: skip
+
+
+def paired_lines(results: Sequence[Result], base: str, twin: str) -> list[str]:
+    """Pile by pile: objects placed by ``twin`` against ``base`` on the same piles."""
+    mine = {r["index"]: r for r in results if r["experiment"] == base}
+    theirs = {r["index"]: r for r in results if r["experiment"] == twin}
+    both = sorted(set(mine) & set(theirs))
+    if not both:
+        return []
+    more = sum(1 for i in both if _sum([theirs[i]], "placed") > _sum([mine[i]], "placed"))
+    fewer = sum(1 for i in both if _sum([theirs[i]], "placed") < _sum([mine[i]], "placed"))
+    return [
+        f"- {twin} against {base} on the same {len(both)} piles: more objects placed on "
+        f"{more}, fewer on {fewer}, as many on {len(both) - more - fewer}."
+    ]
+
+
+def bin_section(results: Sequence[Result], twins: dict[str, str]) -> list[str]:
+    """The bin experiments' table and their twins' comparisons; nothing without bin tries."""
+    mine = [r for r in results if is_bin(r)]
+    if not mine:
+        return []
+    names = list(dict.fromkeys(r["experiment"] for r in mine))
+    rows = [experiment_row(n, [r for r in mine if r["experiment"] == n]) for n in names]
+    lines = ["## Bin picking (seeds 001 and 003)", "", SEED_TABLE_3_ALL, ""]
+    lines += [_row(HEAD), _row(["---"] * len(HEAD)), *(_row(r) for r in rows), ""]
+    for n in names:
+        if n in SEED_TABLE_3:
+            lines.append(f"- Seed 001, {SEED_TABLE_3[n]}.")
+    for n in names:
+        if twins.get(n):
+            lines += paired_lines(mine, twins[n], n)
+    failures = [(r["key"], r.get("failure")) for r in mine if r.get("failure")]
+    if failures:
+        lines += ["", "Tries that did not place every object, by cause:", ""]
+        lines += [f"- {key}: {why}" for key, why in failures]
+    return [*lines, ""]
+
+
+def _row(cells: Sequence[str]) -> str:
+    return "| " + " | ".join(c.replace("|", "/") for c in cells) + " |"
