@@ -37,6 +37,8 @@ from top_app.robot.types import CameraFrame, Pose
 LAYER_M = 0.012
 #: what is smaller than this seen from above is a fragment (a sliver under another object)
 MIN_BLOB_M2 = 4e-4
+SUPPORT_LOOK_M = 0.12  # the look at the bin's support aims this far in front of its near wall
+NARROW_M = 0.045  # a top narrower than this is an object's side (a box's is 28 mm)
 WALL_MARGIN_M = 0.012  # depth this near a wall is the wall (modelled), not an obstacle
 ORDERS = ("highest_first", "random")
 
@@ -56,6 +58,7 @@ class Candidate:
 
     point: np.ndarray  # on the object's top
     normal: np.ndarray  # the top's normal there, up
+    centre: np.ndarray  # the object's top centre (the blob's centroid at its top's height)
     yaw: float  # the object's major axis, map frame
     size: tuple[float, float, float]  # major, minor, height above the bin's floor (m)
     pick: PickPoint
@@ -119,9 +122,28 @@ def ordered(cands: list[Candidate], order: str, seed: int = 0) -> list[Candidate
         labels = sorted({c.blob.label for c in cands})
         random.Random(seed).shuffle(labels)
         rank = {label: k for k, label in enumerate(labels)}
-        return sorted(cands, key=lambda c: (rank[c.blob.label], -c.pick.score))
+        return sorted(cands, key=lambda c: (narrow(c), rank[c.blob.label], -c.pick.score))
     top = max(c.blob.top_m for c in cands)
-    return sorted(cands, key=lambda c: (math.floor((top - c.blob.top_m) / LAYER_M), -c.pick.score))
+
+    def rank(c: Candidate) -> tuple:
+        return (narrow(c), math.floor((top - c.blob.top_m) / LAYER_M), -c.pick.score)
+
+    return sorted(cands, key=rank)
+
+
+def narrow(c: Candidate) -> bool:
+    """A top narrower than ``NARROW_M`` (a box standing on its side): the cup seals on it, but
+    the object hangs from it by its long side and peels off in the fold (random bin tries);
+    such points come last, whatever the order, when nothing else is left."""
+    return min(c.size[:2]) < NARROW_M
+
+
+def _support_point(model: StorageBoxModel, pose: Pose) -> np.ndarray:
+    """Where the bin's support (a bench, the floor) shows in front of its near (-x) wall."""
+    heading = np.array([math.cos(pose.heading), math.sin(pose.heading), 0.0])
+    point = pose.position - (model.size[0] / 2 + SUPPORT_LOOK_M) * heading
+    point[2] = pose.position[2] - model.size[2] / 2
+    return point
 
 
 def _size(blob: Blob) -> tuple[float, float, float]:
@@ -133,6 +155,16 @@ def _size(blob: Blob) -> tuple[float, float, float]:
 
 class BinLookWorker(MovingWorker):
     action = "bin_look"
+
+    def _look_at_the_support(self, model, pose, walls, ctx: GoalContext) -> None:
+        """A look at the top the bin stands on, in front of it: the bench joins the planning
+        scene (a view into the bin shows little of it, and a pick's base pose drove into its
+        unseen edge: random bin tries)."""
+        self.robot.gaze_at(_support_point(model, pose), cancel=ctx.cancel_event)
+        frame = self.robot.head_rgbd()
+        if not frame.dropped:
+            self.scene.update(perceive_scene(frame, exclude=walls), self.mover.q_now())
+            charge_perception(self.robot, Thought.SCENE)
 
     def run(self, goal: BinLookGoal, ctx: GoalContext) -> BinLookResult:
         robot = self.robot
@@ -150,15 +182,21 @@ class BinLookWorker(MovingWorker):
             return BinLookResult(BinLookOutcome.BIN_NOT_FOUND, why)
         pose, _, how = located
         view = bin_view(goal.model, pose)
+        walls = wall_regions(goal.model, pose)
+        self.scene.set_bin(goal.name, goal.model, pose)
+        self._look_at_the_support(goal.model, pose, walls, ctx)
         # from as high as the folded arm lets the head be: the near wall hides less of what
         # lies behind it, and the tops are seen less obliquely
         robot.move_joints({ARM_LIFT: LIFT_MAX_M}, cancel=ctx.cancel_event)
         robot.gaze_at(view.floor.position, cancel=ctx.cancel_event)  # into the bin
-        frame = robot.head_rgbd()
+        frame, seen_at = robot.head_rgbd(), self.mover.q_now()
+        # and down again: raised, the folded hand meets the head tilted into the bin, and a
+        # pick cannot start in collision
+        robot.move_joints({ARM_LIFT: 0.0}, cancel=ctx.cancel_event)
         result = BinLookResult(BinLookOutcome.EMPTY, pose=pose, located_by=how, frame=frame)
-        result.exclude = wall_regions(goal.model, pose)
-        self.scene.set_bin(goal.name, goal.model, pose)
-        self.scene.update(perceive_scene(frame, exclude=result.exclude), self.mover.q_now())
+        result.exclude = walls
+        # the pile's voxels; no table from this frame (a box's top would pass for one)
+        self.scene.update(perceive_scene(frame, exclude=walls, find_table=False), seen_at)
         charge_perception(robot, Thought.SCENE)
         heights = height_map(frame, view)
         labels = slice_segments(heights.heights)
@@ -173,6 +211,7 @@ class BinLookWorker(MovingWorker):
             Candidate(
                 heights.to_map(pp.xy, pp.z)[0],
                 floor_rot.apply(pp.normal),
+                heights.to_map(by_label[pp.label].centroid, by_label[pp.label].top_m)[0],
                 float(math.remainder(heading + by_label[pp.label].angle, math.pi)),
                 _size(by_label[pp.label]),
                 pp,

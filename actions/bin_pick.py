@@ -55,7 +55,12 @@ TILT_LIMIT_DEG = 15.0
 HAND_TURNS_DEG = (0.0, 90.0, 45.0, 135.0)  # the hand's long side from the object's major axis
 RIM_CLEAR_M = 0.04  # the held object's bottom this far over the rim at the end of the lift
 SEARCH_PLANS = 8  # the search's bounded work, in plans' worth of collision checks
-MAX_THICKNESS_M = 0.03  # the held object's modelled thickness at most (its top's height else)
+#: the held object is modelled as thick as its top stood above the bin's floor (it may lie on
+#: others and be thinner: the placement lowers it until it meets the table), at most this
+MAX_THICKNESS_M = 0.15
+WEIGH_S = 0.3  # the arm rests this long before the wrist's force is read for a weight
+GRAVITY_M_S2 = 9.81
+MAX_MASS_KG = 1.2  # the HSR's payload
 
 
 @dataclass(frozen=True)
@@ -76,6 +81,7 @@ class BinPickResult:
     attempts: list[dict] = field(default_factory=list)
     planning_wall_s: float = 0.0
     cup_yaw: float = 0.0  # the hand's long side when it sealed (map yaw)
+    held_kg: float | None = None  # the held object's mass, weighed by the wrist after the lift
 
     @property
     def planned(self) -> bool:
@@ -91,6 +97,7 @@ class BinPickResult:
             "descent_stop": self.descent_stop,
             "attempts": self.attempts,
             "planning_wall_s": round(self.planning_wall_s, 4),
+            "held_kg": None if self.held_kg is None else round(self.held_kg, 4),
         }
 
 
@@ -102,9 +109,11 @@ def target_region(c: Candidate) -> ExcludeBox:
 
 
 def estimate_of(c: Candidate) -> ObjectEstimate:
-    """The chosen object as a pick estimate (no class: the slices do not know one)."""
+    """The chosen object as a pick estimate (no class: the slices do not know one), centred
+    where its top is: a pick point off the centre holds it off the cup's axis, and the fold's
+    transport pose is chosen for where its weight hangs."""
     return ObjectEstimate(
-        "pile_object", np.asarray(c.point, float), np.asarray(c.normal, float), c.yaw,
+        "pile_object", np.asarray(c.centre, float), np.asarray(c.normal, float), c.yaw,
         (c.size[0], c.size[1]), 0, "slices", float(c.pick.score),
     )  # fmt: skip
 
@@ -196,6 +205,8 @@ class BinPickWorker(MovingWorker):
         self, goal: BinPickGoal, grasp: Grasp, result: BinPickResult, ctx: GoalContext
     ) -> BinPickResult:
         robot, mover = self.robot, self.mover
+        robot.wait(WEIGH_S)
+        empty = robot.wrist_wrench().force.copy()  # the hand's own weight, at the hover
         robot.set_suction(True)
         fast = self.hover_m - SLOW_ZONE_M
         path = descent_path(mover.world, mover.q_now(), fast, speed=DESCENT_SPEED)
@@ -226,8 +237,23 @@ class BinPickWorker(MovingWorker):
             return self._failed(result, motion, ctx)
         if not motion.ok:
             result.reason = f"the lift: {motion.reason}"
+        if self.scene.held is not None and robot.suction().sucked:
+            result.held_kg = self._weigh(empty)
         result.outcome = PickOutcome.PICKED
         return result
+
+    def _weigh(self, empty: np.ndarray) -> float:
+        """The held object's mass from the wrist: its force over the lift, the hand turned as
+        at the hover (a straight move keeps the orientation). The fold's transport pose is
+        chosen for that weight: a box carried as if weightless, cup up, peeled off in the
+        fold (random bin tries)."""
+        self.robot.wait(WEIGH_S)
+        weight = float(np.linalg.norm(self.robot.wrist_wrench().force - empty))
+        mass = min(MAX_MASS_KG, weight / GRAVITY_M_S2)
+        held = replace(self.scene.held, mass_kg=mass)
+        self.scene.detach()
+        self.scene.attach(held)
+        return mass
 
     def _lift(self, goal: BinPickGoal, ctx: GoalContext) -> Motion:
         """Straight up until the held object's bottom clears the rim: the way the hand came

@@ -31,6 +31,9 @@ from top_app.robot.types import Stop, StopCause
 
 HOVER_M = 0.06  # the held object's bottom this far above the top before it is lowered
 OVERSHOOT_M = 0.02  # the lowering may go this far past the expected top
+#: the held object may be this thin however thick it is modelled (its top's height above the
+#: bin's floor, where it may have lain on others): the lowering goes on until it meets the top
+MIN_THICKNESS_M = 0.005
 LOWER_SPEED = 0.02
 MEET_N = 0.8  # the wrist's change that says the object rests on the top
 RELEASE_WAIT_S = 40.0  # the longest wait for the seal to let go, pressed on the top
@@ -47,7 +50,7 @@ CELL_ON_TOP_M = 0.02  # the cell must lie this far inside the top the head camer
 class PlaceGoal:
     cell: tuple[float, float]  # map x, y
     yaws: tuple[float, ...]  # the hand's long side, map yaw, in order of preference
-    thickness_m: float  # the held object's, as modelled on the cup
+    thickness_m: float  # the held object's, as modelled on the cup (at most: it may be thinner)
     look_at_z: float = 0.7  # where the head first looks for the top (the stand's gaze)
 
 
@@ -121,9 +124,8 @@ class PlaceWorker(MovingWorker):
         result.steps.append("above_cell")
         before = robot.wrist_wrench().force.copy()
         # the table is left out: the object meets it, and the lowering stops at the touch
-        path = descend(
-            mover.world, mover.q_now(), HOVER_M + OVERSHOOT_M, speed=LOWER_SPEED, ignore=(TABLE,)
-        )
+        reach = HOVER_M + max(0.0, goal.thickness_m - MIN_THICKNESS_M) + OVERSHOOT_M
+        path = descend(mover.world, mover.q_now(), reach, speed=LOWER_SPEED, ignore=(TABLE,))
         meets = touch_monitor(robot, MEET_N, 0.2, axial=True)
         motion = mover.straight(path, monitor=meets, cancel=ctx.cancel_event)
         if motion.status in (MotionOutcome.COLLISION, MotionOutcome.ABORTED):

@@ -18,13 +18,13 @@ from actions.place import PlaceGoal, PlaceResult
 from states.base import TopState
 from states.context import TopContext
 from states.neutral import GoToNeutral
-from states.viewpoints import _Driving
+from states.viewpoints import DrivingState
 from top_app.robot.description import CUP_LINK
 
 DEFAULT_TOP_Z = 0.7  # where the head looks for a table top when the stand has no gaze
 
 
-class MoveToBin(_Driving):
+class MoveToBin(DrivingState):
     """reached | blocked."""
 
     def __init__(self, ctx: TopContext) -> None:
@@ -54,7 +54,7 @@ class LookIntoBin(TopState):
         self.call(self.ctx.tools.neutral, NeutralGoal())  # the arm out of the head's view
         model = self.ctx.bins[ud.bin]
         gaze = self.ctx.map.waypoints[ud.stand_at].gaze_in_map()
-        goal = BinLookGoal(ud.bin, model, None if gaze is None else gaze, ud.order, ud.looks)
+        goal = BinLookGoal(ud.bin, model, gaze, ud.order, ud.looks)
         look: BinLookResult = self.call(self.ctx.tools.bin_look, goal)
         ud.look, ud.looks, ud.tried = look, ud.looks + 1, 0
         self.ctx.note(self.label, look.summary(), look)
@@ -131,19 +131,21 @@ class FoldHolding(GoToNeutral):
     failed (the fold itself failed)."""
 
     def __init__(self, ctx: TopContext) -> None:
-        TopState.__init__(self, ctx, ("done", "dropped", "failed"), ("missed",), ("missed",))
+        keys = ("missed", "dropped")
+        TopState.__init__(self, ctx, ("done", "dropped", "failed"), keys, keys)
 
     def step(self, ud: Any) -> str:
         outcome = super().step(ud)
         if outcome == "failed" and not self.ctx.tools.robot.suction().sucked:
             self.ctx.tools.robot.set_suction(False)
             ud.missed += 1
+            ud.dropped += 1
             if ud.missed < self.ctx.bounds.bin_misses:
                 return "dropped"
         return outcome
 
 
-class MoveToPlace(_Driving):
+class MoveToPlace(DrivingState):
     """reached | blocked."""
 
     def __init__(self, ctx: TopContext) -> None:
@@ -217,9 +219,13 @@ def more_to_do(ud: Any) -> str:
 
 
 def empty_bin(ud: Any) -> str:
-    """The bin is empty: done for ``count: all``, failed short of a count."""
-    if ud.wanted is None or len(ud.placed) >= ud.wanted:
-        ud.failure = None
-        return "done"
-    ud.failure = f"bin_empty: {len(ud.placed)} of {ud.wanted} placed"
-    return "short"
+    """The bin is empty: done for ``count: all`` (unless the robot dropped some on the way:
+    they are neither in the bin nor in the grid), failed short of a count."""
+    if ud.wanted is not None and len(ud.placed) < ud.wanted:
+        ud.failure = f"bin_empty: {len(ud.placed)} of {ud.wanted} placed"
+        return "short"
+    if ud.dropped:
+        ud.failure = f"dropped: {ud.dropped} let go of in the fold, {len(ud.placed)} placed"
+        return "short"
+    ud.failure = None
+    return "done"

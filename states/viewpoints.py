@@ -21,7 +21,9 @@ from top_app.robot.types import AfterPick
 ARRIVED_M, ARRIVED_RAD = 0.01, math.radians(1.0)
 
 
-class _Driving(TopState):
+class DrivingState(TopState):
+    """A state that drives the base to a waypoint of the map (the TOP and BIN machines')."""
+
     why = ""  # why the last drive failed
 
     def drive(self, wp: Waypoint, meets_person: bool = False) -> MoveOutcome:
@@ -51,7 +53,7 @@ class _Driving(TopState):
         self.call(self.ctx.tools.neutral, NeutralGoal())
 
 
-class MoveToNextViewpoint(_Driving):
+class MoveToNextViewpoint(DrivingState):
     """reached | blocked (try the next one) | none_left."""
 
     def __init__(self, ctx: TopContext) -> None:
@@ -101,7 +103,7 @@ class MoveToNextViewpoint(_Driving):
         return "reached"
 
 
-class MoveToLastViewpoint(_Driving):
+class MoveToLastViewpoint(DrivingState):
     """After a grasp that did not hold: suction off, fold the arm, back to where the object was
     found, to find it again (bounded). reached | failed.
 
@@ -147,7 +149,7 @@ class MoveToLastViewpoint(_Driving):
         )
 
 
-class MoveToDropPoint(_Driving):
+class MoveToDropPoint(DrivingState):
     """To the drop point (lay_down) or the handover point (handover); ``hold`` ends the task
     holding the object. lay_down | handover | hold | blocked."""
 

@@ -24,7 +24,8 @@ def _cand(label: int, top: float, score: float, xy=(0.0, 0.0)) -> Candidate:
                 np.zeros((0, 2), int))  # fmt: skip
     pick = PickPoint(label, np.array(xy), top, np.array([0.0, 0.0, 1.0]), score, 1, 1, math.inf)
     point = np.array([xy[0], xy[1], top])
-    return Candidate(point, np.array([0.0, 0.0, 1.0]), 0.0, (0.085, 0.073, top), pick, blob)
+    up = np.array([0.0, 0.0, 1.0])
+    return Candidate(point, up, point.copy(), 0.0, (0.085, 0.073, top), pick, blob)
 
 
 def test_highest_first_takes_the_top_layer_first_and_the_best_point_within_it():

@@ -94,3 +94,16 @@ def test_a_turned_grid_turns_its_cells(tmp_path):
     cells = plan.for_machine()["cells"]
     assert cells[1] == pytest.approx((0.6, -0.15))  # the columns run along +y now
     assert plan.for_machine()["grid_yaw"] == pytest.approx(math.pi / 2)
+
+
+def test_a_bin_turned_away_from_its_stand_is_warned_of(tmp_path, capsys):
+    data = copy.deepcopy(load_yaml(MISSION))
+    data["world"]["bins"][0]["yaw_deg"] = 180
+    path = tmp_path / "turned.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    assert main(["validate", str(path)]) == 0
+    out = capsys.readouterr()
+    text = out.out + out.err
+    assert "world.bins[0]" in text and "faces 180 degrees away from 'at_bin'" in text, text
+    assert main(["validate", str(MISSION)]) == 0
+    assert "faces" not in capsys.readouterr().out

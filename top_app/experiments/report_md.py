@@ -216,7 +216,7 @@ def render(results: Sequence[Result], meta: dict[str, Any]) -> str:
         "were in the scene, so its Collision counts fewer tries); Placed only for lay-down and "
         "handover. Rates carry 95 % Wilson "
         "intervals in brackets. TOP's tries are scored from simulator ground truth "
-        "(top_app/scoring.py). The categories end at Stable (or Placed): the Task columns "
+        "(top_app/scoring/). The categories end at Stable (or Placed): the Task columns "
         "say whether the task itself succeeded, and count the tries that scored without a "
         "deduction yet failed afterwards (the arm could not fold back, the drive was "
         "blocked).",

@@ -357,17 +357,45 @@ def warnings(spec: MissionSpec) -> list[str]:
     box, m = spec.world.storage_box, spec.map
     if box is not None and m.drop_point is not None:
         wp = m.waypoints[m.drop_point]
-        yaw = math.radians(box.yaw_deg)
-        facing = np.array([-math.cos(yaw), -math.sin(yaw)])  # the front (-x) wall's normal
-        to_drop = np.array([wp.x - box.x, wp.y - box.y])
-        if np.linalg.norm(to_drop) > 1e-6:
-            cos = float(facing @ to_drop / np.linalg.norm(to_drop))
-            angle = math.degrees(math.acos(max(-1.0, min(1.0, cos))))
-            if angle > MARKER_VIEW_DEG:
-                out.append(
-                    f"world.storage_box: its marker {box.marker_id} faces {angle:.0f} degrees "
-                    f"away from the drop point {m.drop_point!r} (more than "
-                    f"{MARKER_VIEW_DEG:.0f}): the robot will not read it from there, and "
-                    "will find the box by its shape or walk round it"
-                )
+        angle = _turned_away((box.x, box.y), box.yaw_deg, (wp.x, wp.y))
+        if angle is not None:
+            out.append(
+                f"world.storage_box: its marker {box.marker_id} faces {angle:.0f} degrees "
+                f"away from the drop point {m.drop_point!r} (more than "
+                f"{MARKER_VIEW_DEG:.0f}): the robot will not read it from there, and "
+                "will find the box by its shape or walk round it"
+            )
+    bins = {b.name: (i, b) for i, b in enumerate(spec.world.bins)}
+    tables = {t.name: t for t in spec.world.tables}
+    for task in spec.tasks:
+        if task.pick_from is None or task.pick_from not in bins:
+            continue
+        i, b = bins[task.pick_from]
+        xy, yaw = np.array(b.at, float), b.yaw_deg
+        if b.on in tables:  # the bin's place and heading in the map frame
+            t = tables[b.on]
+            c, s_ = math.cos(math.radians(t.yaw_deg)), math.sin(math.radians(t.yaw_deg))
+            xy = np.array([t.x, t.y]) + np.array([[c, -s_], [s_, c]]) @ xy
+            yaw += t.yaw_deg
+        wp = m.waypoints[task.stand_at]
+        angle = _turned_away(tuple(xy), yaw, (wp.x, wp.y))
+        if angle is not None:
+            out.append(
+                f"world.bins[{i}]: the marker {b.marker_id} of {b.name!r} faces {angle:.0f} "
+                f"degrees away from {task.stand_at!r}, where the robot looks into it (more "
+                f"than {MARKER_VIEW_DEG:.0f}): it will look for the bin by its shape"
+            )
     return out
+
+
+def _turned_away(at: tuple[float, float], yaw_deg: float, seen_from: tuple[float, float]):
+    """How far a box's front (-x) wall, where its marker is, faces away from ``seen_from``
+    (degrees) where that is more than ``MARKER_VIEW_DEG``; else None."""
+    yaw = math.radians(yaw_deg)
+    facing = np.array([-math.cos(yaw), -math.sin(yaw)])  # the front wall's outward normal
+    to_seen = np.array(seen_from, float) - np.array(at, float)
+    if np.linalg.norm(to_seen) < 1e-6:
+        return None
+    cos = float(facing @ to_seen / np.linalg.norm(to_seen))
+    angle = math.degrees(math.acos(max(-1.0, min(1.0, cos))))
+    return angle if angle > MARKER_VIEW_DEG else None
