@@ -21,23 +21,11 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from actions.bin_look import BinLookResult, Candidate
+from actions.descent import descend_to_seal, descent_path
 from actions.grasps import Grasp, tilted_axis
-from actions.motion import Motion, MovingWorker, combine, touch_monitor, until_sealed
+from actions.motion import Motion, MovingWorker, ended_by
 from actions.outcomes import MotionOutcome, PickOutcome
-from actions.pick import (
-    DESCENT_OVERSHOOT_M,
-    DESCENT_SPEED,
-    FAILED,
-    PEEL_M,
-    SEAL_WAIT_S,
-    SETTLE_S,
-    SLOW_SPEED,
-    SLOW_ZONE_M,
-    TOUCH_N,
-    VACUUM_BUILD_S,
-    descent_path,
-    held_object,
-)
+from actions.pick import PEEL_M, held_object
 from actions.thinking import charge_perception
 from actions.worker import GoalContext
 from top_app.perception.localize import ObjectEstimate
@@ -195,39 +183,21 @@ class BinPickWorker(MovingWorker):
         return descent_path(self.mover.world, q, self.hover_m).ok
 
     def _failed(self, result: BinPickResult, motion: Motion, ctx: GoalContext) -> BinPickResult:
-        ctx.check_cancel()
-        collided = motion.status is MotionOutcome.COLLISION
-        result.outcome = PickOutcome.COLLISION if collided else PickOutcome.ABORTED
-        result.reason = motion.reason
-        return result
+        return ended_by(result, motion, ctx, PickOutcome.COLLISION, PickOutcome.ABORTED)
 
     def _descend_and_lift(
         self, goal: BinPickGoal, grasp: Grasp, result: BinPickResult, ctx: GoalContext
     ) -> BinPickResult:
-        robot, mover = self.robot, self.mover
+        robot = self.robot
         robot.wait(WEIGH_S)
         empty = robot.wrist_wrench().force.copy()  # the hand's own weight, at the hover
-        robot.set_suction(True)
-        fast = self.hover_m - SLOW_ZONE_M
-        path = descent_path(mover.world, mover.q_now(), fast, speed=DESCENT_SPEED)
-        motion = mover.straight(path, cancel=ctx.cancel_event)
-        if motion.status in FAILED:
-            robot.set_suction(False)
-            return self._failed(result, motion, ctx)
-        start = path.configurations[-1] if path.configurations else mover.q_now()
-        path = descent_path(mover.world, start, SLOW_ZONE_M + DESCENT_OVERSHOOT_M, speed=SLOW_SPEED)
-        touching = touch_monitor(robot, TOUCH_N, SETTLE_S)
-        monitor = combine(until_sealed, touching)
-        motion = mover.straight(path, monitor=monitor, cancel=ctx.cancel_event)
-        if motion.status in FAILED:
-            robot.set_suction(False)
-            return self._failed(result, motion, ctx)
-        result.descent_stop = motion.reason or ("end_of_descent" if path.ok else path.reason)
-        if not robot.suction().sucked:
-            robot.wait(SEAL_WAIT_S, monitor=until_sealed)
+        failed, result.descent_stop = descend_to_seal(
+            robot, self.mover, self.hover_m, ctx.cancel_event
+        )
+        if failed is not None:
+            return self._failed(result, failed, ctx)
         result.sucked = robot.suction().sucked
         if result.sucked:
-            robot.wait(VACUUM_BUILD_S)
             reached = robot.link_pose(CUP_LINK).rotation.as_matrix()
             held = held_object(estimate_of(goal.candidate), grasp, reached)
             thickness = min(goal.candidate.size[2], MAX_THICKNESS_M)

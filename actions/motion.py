@@ -355,3 +355,13 @@ class MovingWorker(Worker):
                 perceive_scene(frame), q, keep_near_robot=keep_near_robot, keep_unseen=keep_unseen
             )
             charge_perception(self.robot, Thought.SCENE)
+
+
+def ended_by(result, motion: Motion, ctx, collision, aborted):
+    """``result`` of a worker whose motion failed: ``collision`` for a collision stop, else
+    ``aborted`` (a controller fault), with the motion's reason; a cancel ends the goal as
+    preempted instead."""
+    ctx.check_cancel()
+    result.outcome = collision if motion.status is MotionOutcome.COLLISION else aborted
+    result.reason = motion.reason
+    return result

@@ -22,9 +22,10 @@ import numpy as np
 
 from actions import grasps
 from actions.close_look import gets_close_look, take_close_look
+from actions.descent import descend_to_seal, descent_path
 from actions.grasps import Grasp
 from actions.knee_look import look_under, step_back, worth_a_look
-from actions.motion import Motion, MovingWorker, combine, touch_monitor, until_sealed
+from actions.motion import Motion, MovingWorker, ended_by
 from actions.neutral import backed
 from actions.outcomes import MotionOutcome, PickOutcome
 from actions.standpoint import standpoint
@@ -34,8 +35,7 @@ from top_app.perception.localize import FOOTPRINT, MASS_KG, THICKNESS, ObjectEst
 from top_app.perception.scene import perceive_scene, target_exclusion
 from top_app.perception.seen_well import seen_in_part, smeared
 from top_app.perception.table_plane import TablePlane
-from top_app.planning.cartesian import CartesianFailure, CartesianResult, back_off, descend
-from top_app.planning.collision import CollisionWorld
+from top_app.planning.cartesian import CartesianFailure, back_off
 from top_app.planning.kinematics import target_rotation
 from top_app.planning.planner import CHECKS_PER_S, PlanFailure, motion_free
 from top_app.planning.scene import HIDDEN, TABLE, VOXELS, HeldObject
@@ -44,13 +44,6 @@ from top_app.robot.description import CUP_LINK, HAND_LINKS, HEAD_CAMERA_LINK
 from top_app.robot.thinking import Thought
 from top_app.robot.types import CameraFrame, Pose2D
 
-DESCENT_OVERSHOOT_M = 0.015  # how far past the expected surface the descent may go
-DESCENT_SPEED = 0.05  # m/s along the cup axis, down to SLOW_ZONE_M above the surface
-SLOW_ZONE_M = 0.02
-SLOW_SPEED = 0.01  # the last part: contact comes gently
-TOUCH_N = 5.0  # wrist force change that means the cup touches the surface
-SETTLE_S = 0.25  # the hand rests before the descent, for a clean force baseline
-SEAL_WAIT_S = 0.6  # after touching without a seal, how long the vacuum may take to build
 #: a top seen at a lower elevation than this gets the close look (the thesis desk's far end:
 #: 11 degrees; a card on a 0.83 m counter 0.8 m away: 6)
 EDGE_ON_DEG = 8.0
@@ -60,12 +53,9 @@ TILTED_DEG = 3.0
 #: the grasp search may spend the checks of this many plans in all (then the next viewpoint
 #: or a standpoint is tried, as the thesis would)
 SEARCH_PLANS = 6
-#: a motion that ended so is the pick's failure (a stop for the seal or the touch is not)
-FAILED = (MotionOutcome.COLLISION, MotionOutcome.ABORTED, MotionOutcome.CANCELED)
 LOW_HOVER = 0.5  # of the approach offset: the pre-grasp where the usual one is out of reach
 #: a lift whose start meets the voxels where the object lay peels off this far without them
 PEEL_M = 0.03
-VACUUM_BUILD_S = 0.4  # after the seal, let the pump reach full vacuum (3 time constants)
 
 
 @dataclass(frozen=True)
@@ -154,17 +144,6 @@ def seen_edge_on(estimate: ObjectEstimate, frame: CameraFrame) -> bool:
     normal = np.asarray(estimate.normal, float)
     sine = abs(float(ray @ normal)) / max(float(np.linalg.norm(ray)), 1e-9)
     return math.degrees(math.asin(min(1.0, sine))) < EDGE_ON_DEG
-
-
-def descent_path(
-    world: CollisionWorld, q: np.ndarray, distance: float, **kwargs
-) -> CartesianResult:
-    """The descent along the cup axis by the arm alone where it can make it (straight down it
-    always can: the lift lowers it), else with the base: a base that shuffles in the descent
-    from a stand in a table's knee space met its leg and stopped the cup 1 cm short of a
-    coin (wild seed 233 try 15)."""
-    path = descend(world, q, distance, move_base=False, **kwargs)
-    return path if path.ok else descend(world, q, distance, **kwargs)
 
 
 def tilted(estimate: ObjectEstimate) -> bool:
@@ -362,52 +341,20 @@ class PickWorker(MovingWorker):
         return self.mover.world.touching(TABLE, HAND_LINKS)
 
     def _failed(self, result: PickResult, motion: Motion, ctx: GoalContext) -> PickResult:
-        ctx.check_cancel()  # a cancelled motion ends the goal as preempted
-        collided = motion.status is MotionOutcome.COLLISION
-        result.outcome = PickOutcome.COLLISION if collided else PickOutcome.ABORTED
-        result.reason = motion.reason
-        return result
+        return ended_by(result, motion, ctx, PickOutcome.COLLISION, PickOutcome.ABORTED)
 
     def _descend_and_lift(
         self, goal: PickGoal, grasp: Grasp, result: PickResult, ctx: GoalContext
     ) -> PickResult:
-        robot, mover = self.robot, self.mover
-        robot.set_suction(True)
+        robot = self.robot
         ctx.feedback({"phase": "descend"})
-        offset = self.hover_m
-        # quickly to just above the surface, then slowly the last part, where contact may come
-        fast = max(0.0, offset - SLOW_ZONE_M)
-        start = mover.q_now()
-        if fast > 0.005:
-            with self._onto_table():
-                path = descent_path(mover.world, start, fast, speed=DESCENT_SPEED)
-            motion = mover.straight(path, cancel=ctx.cancel_event)
-            if motion.status in FAILED:
-                robot.set_suction(False)
-                return self._failed(result, motion, ctx)
-            if path.configurations:  # go on along the checked line, not from where tracking
-                start = path.configurations[-1]  # left the arm (a hair off it)
-        remaining = offset - fast + DESCENT_OVERSHOOT_M
-        with self._onto_table():
-            path = descent_path(mover.world, start, remaining, speed=SLOW_SPEED)
-        touching = touch_monitor(robot, TOUCH_N, SETTLE_S)
-        motion = mover.straight(
-            path, monitor=combine(until_sealed, touching), cancel=ctx.cancel_event
+        failed, result.descent_stop = descend_to_seal(
+            robot, self.mover, self.hover_m, ctx.cancel_event, self._onto_table
         )
-        if motion.status in FAILED:
-            robot.set_suction(False)
-            return self._failed(result, motion, ctx)
-        if motion.reason:
-            result.descent_stop = motion.reason
-        elif path.ok:
-            result.descent_stop = "end_of_descent"
-        else:  # the straight line ended early in the planning scene: say where and why
-            result.descent_stop = f"{path.reason} at {path.fraction:.0%}: {', '.join(path.details)}"
-        if not robot.suction().sucked:  # the vacuum may need a moment after touching down
-            robot.wait(SEAL_WAIT_S, monitor=until_sealed)
+        if failed is not None:
+            return self._failed(result, failed, ctx)
         result.sucked = robot.suction().sucked
         if result.sucked:
-            robot.wait(VACUUM_BUILD_S)
             reached = robot.link_pose(CUP_LINK).rotation.as_matrix()
             self.scene.attach(held_object(goal.estimate, grasp, reached))
         ctx.feedback({"phase": "lift", "sucked": result.sucked})

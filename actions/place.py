@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from actions.motion import Motion, MovingWorker, touch_monitor
+from actions.motion import Motion, MovingWorker, ended_by, touch_monitor
 from actions.outcomes import MotionOutcome, PlaceOutcome
 from actions.thinking import charge_perception
 from actions.worker import GoalContext
@@ -160,8 +160,4 @@ class PlaceWorker(MovingWorker):
         return descend(self.mover.world, q, HOVER_M, ignore=(TABLE,)).ok
 
     def _failed(self, result: PlaceResult, motion: Motion, ctx: GoalContext) -> PlaceResult:
-        ctx.check_cancel()
-        collided = motion.status is MotionOutcome.COLLISION
-        result.outcome = PlaceOutcome.COLLISION if collided else PlaceOutcome.ABORTED
-        result.reason = motion.reason
-        return result
+        return ended_by(result, motion, ctx, PlaceOutcome.COLLISION, PlaceOutcome.ABORTED)

@@ -11,7 +11,7 @@ import pytest
 
 from actions.bin_look import Candidate, bin_view, ordered, wall_regions
 from actions.bin_pick import TILT_LIMIT_DEG, grasps
-from actions.pick import descent_path
+from actions.descent import descent_path
 from top_app.perception.bin.blobs import Blob
 from top_app.perception.bin.pick_points import PickPoint
 from top_app.planning.kinematics import solve_cup_pose

@@ -15,9 +15,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "planning"))
 
 from planning_scenes import desk_world, pick_pose
 
+from actions.descent import descent_path
 from actions.motion import Motion
 from actions.outcomes import MotionOutcome
-from actions.pick import PEEL_M, PickWorker, descent_path
+from actions.pick import PEEL_M, PickWorker
 from top_app.planning.collision import CollisionWorld
 from top_app.planning.kinematics import cup_pose, solve_cup_pose
 from top_app.robot.description import CONTROLLED, NEUTRAL

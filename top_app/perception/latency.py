@@ -16,6 +16,10 @@ project runs on (2026-12-21, under a load average of 4 to 9 from other work):
   mark (a table fit and the marking) 68-122 ms, the planning scene 32-278 ms (without and with
   its table fit), markers 1.5-8.6 ms, the box by its shape 7.9-9.9 ms, the close look's fix
   49.7 ms; the knee space carved from the demo's first head frame, 81.1 ms.
+* a look into a bin (its height map, slices, blobs and pick points), measured the same way
+  on 2026-12-23 (the fastest of 15 repetitions, with two experiment workers busy): 83 to
+  275 ms on the first looks of missions/bin_pick.yaml and two random bin tries, 275 ms with
+  five objects in the pile.
 """
 
 from __future__ import annotations
@@ -33,7 +37,7 @@ LATENCY_S: dict[Thought, float] = {
     Thought.BOX_SHAPE: 0.010,
     Thought.CLOSE_LOOK: 0.050,
     Thought.KNEE_SPACE: 0.082,
-    Thought.BIN: 0.15,
+    Thought.BIN: 0.28,
 }
 
 
