@@ -25,3 +25,24 @@ def test_a_far_top_seen_at_a_grazing_angle_stays_one_patch():
     # rows 1.2 cell apart along the view (x), points 1 cm apart across it
     rows = _patch(2.0, 0.0, 0.5, 0.8, (1.2 * CLUSTER_CELL_M, 0.01))
     assert _largest_cluster(rows).all()
+
+
+def test_inliers_that_scatter_into_specks_are_no_top_and_no_crash(monkeypatch):
+    """A fit on two points crashed the placement's look at a table (random bin try)."""
+    from drawn import INFO, looking_down
+
+    from top_app.perception import table_plane
+    from top_app.robot.types import CameraFrame
+
+    depth = np.full((INFO.height, INFO.width), 0.75)  # a top 0.75 m below a camera at 1.5 m
+    frame = CameraFrame(np.zeros((INFO.height, INFO.width, 3), np.uint8), depth, INFO,
+                        looking_down(1.5), 0.0)  # fmt: skip
+    assert len(table_plane.find_tables(frame)) == 1
+
+    def two(pts):
+        keep = np.zeros(len(pts), bool)
+        keep[:2] = True
+        return keep
+
+    monkeypatch.setattr(table_plane, "_largest_cluster", two)
+    assert table_plane.find_tables(frame) == []

@@ -47,7 +47,9 @@ def random_bin_boxes(rng: np.random.Generator) -> Layout:
     t = math.radians(yaw)
     half_x = ox / 2 * math.cos(t) + oy / 2 * abs(math.sin(t))
     bin_x = -BENCH_DEPTH_M / 2 + gap + half_x + 0.005
-    bin_y = 0.35 + float(rng.uniform(-0.03, 0.03))
+    # rounded like every drawn number: results.json keeps 4 digits, and its mission must be
+    # the one that ran
+    bin_y = round(0.35 + float(rng.uniform(-0.03, 0.03)), 3)
     world: dict[str, Any] = {
         "tables": [
             {"name": "bench", "x": bench_x, "y": 0.0,

@@ -288,6 +288,8 @@ def find_tables(
         idx = np.flatnonzero(sel)
         idx = idx[_largest_blob(rows[idx], cols[idx], grid_shape)]
         idx = idx[_largest_cluster(pts[idx])]
+        if len(idx) < 3:  # the inliers scattered into specks: no top (random bin try crashed)
+            break
         n, d, rms = _fit(pts[idx])
         table = _table_from_inliers(pts[idx], n, d, rms)
         pts, rows, cols, normals = (np.delete(a, idx, axis=0) for a in (pts, rows, cols, normals))
