@@ -40,7 +40,7 @@ def build_bin_machine(ctx: TopContext) -> StateMachine:
     )
     sm.add(
         "BIN_EMPTY",
-        CBState(empty_bin, ["done", "short"], ["wanted", "placed", "dropped"], ["failure"]),
+        CBState(empty_bin, ["done", "short"], ["wanted", "placed"], ["failure"]),
         {"done": "succeeded", "short": "failed"},
     )
     sm.add(

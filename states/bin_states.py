@@ -219,13 +219,11 @@ def more_to_do(ud: Any) -> str:
 
 
 def empty_bin(ud: Any) -> str:
-    """The bin is empty: done for ``count: all`` (unless the robot dropped some on the way:
-    they are neither in the bin nor in the grid), failed short of a count."""
+    """The bin is empty: done for ``count: all``, failed short of a count. What the fold let
+    go of (``dropped``, in the record) may have fallen back in and been picked again, or not:
+    the robot cannot tell, the scoring can."""
     if ud.wanted is not None and len(ud.placed) < ud.wanted:
         ud.failure = f"bin_empty: {len(ud.placed)} of {ud.wanted} placed"
-        return "short"
-    if ud.dropped:
-        ud.failure = f"dropped: {ud.dropped} let go of in the fold, {len(ud.placed)} placed"
         return "short"
     ud.failure = None
     return "done"

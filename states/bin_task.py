@@ -37,7 +37,7 @@ class BinRecord:
     looks: int = 0
     picks: int = 0
     missed: int = 0  # picks in a row that did not hold or had no plan
-    dropped: int = 0  # objects the seal let go of in the fold, out of the bin
+    dropped: int = 0  # objects the seal let go of in the fold (back into the bin or not)
     placed: tuple[dict, ...] = ()  # per object put down: its cell, the yaw, how it went
     next_cell: int = 0  # the first cell not yet filled nor passed over
     planning_wall_s: float = 0.0
@@ -57,6 +57,7 @@ class BinRecord:
             "looks": self.looks,
             "picks": self.picks,
             "placed": len(self.placed),
+            "dropped": self.dropped,
             "wanted": self.wanted,
             "cells": len(self.cells),
             "last_look": None if self.look is None else self.look.summary(),
