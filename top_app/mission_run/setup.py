@@ -11,7 +11,8 @@ import math
 from dataclasses import dataclass
 
 from states.context import RobotMap, Waypoint
-from top_app.missions.checks import fill_names, grid_cells, object_names
+from top_app.missions.bin_checks import grid_cells
+from top_app.missions.checks import fill_names, object_names
 from top_app.missions.loader import Mission
 from top_app.missions.schema import MissionSpec
 from top_app.planning.scene import StorageBoxModel
