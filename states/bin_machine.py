@@ -14,8 +14,7 @@ from states.bin_states import (
     CheckBinPick,
     FoldHolding,
     LookIntoBin,
-    MoveToBin,
-    MoveToPlace,
+    MoveToStand,
     PickFromBin,
     PlaceOnTable,
     empty_bin,
@@ -32,7 +31,8 @@ BIN_FIRST_STATE = "MOVE_TO_BIN"
 def build_bin_machine(ctx: TopContext) -> StateMachine:
     sm = StateMachine(BIN_OUTCOMES, input_keys=BIN_START_KEYS, output_keys=BIN_KEYS, name="BIN")
     ab = {"aborted": "aborted"}
-    sm.add(BIN_FIRST_STATE, MoveToBin(ctx), {"reached": "LOOK_INTO_BIN", "blocked": "failed", **ab})
+    to_bin = MoveToStand(ctx, "stand_at")
+    sm.add(BIN_FIRST_STATE, to_bin, {"reached": "LOOK_INTO_BIN", "blocked": "failed", **ab})
     sm.add(
         "LOOK_INTO_BIN",
         LookIntoBin(ctx),
@@ -66,7 +66,7 @@ def build_bin_machine(ctx: TopContext) -> StateMachine:
     )
     sm.add(
         "MOVE_TO_PLACE",
-        MoveToPlace(ctx),
+        MoveToStand(ctx, "place_stand"),
         {"reached": "PLACE_ON_TABLE", "blocked": "failed", **ab},
     )
     sm.add("PLACE_ON_TABLE", PlaceOnTable(ctx), {"placed": "NEXT_OBJECT", "failed": "failed", **ab})

@@ -24,15 +24,18 @@ from top_app.robot.description import CUP_LINK
 DEFAULT_TOP_Z = 0.7  # where the head looks for a table top when the stand has no gaze
 
 
-class MoveToBin(DrivingState):
-    """reached | blocked."""
+class MoveToStand(DrivingState):
+    """To the waypoint the task names under ``key`` (the bin's stand, the grid's).
+    reached | blocked."""
 
-    def __init__(self, ctx: TopContext) -> None:
-        super().__init__(ctx, ("reached", "blocked"), reads=("stand_at",))
+    def __init__(self, ctx: TopContext, key: str) -> None:
+        super().__init__(ctx, ("reached", "blocked"), reads=(key,))
+        self.key = key
 
     def step(self, ud: Any) -> str:
-        if self.drive(self.ctx.map.waypoints[ud.stand_at]) != MoveOutcome.SUCCEEDED:
-            ud.failure = f"could not reach {ud.stand_at} ({self.why})"
+        name = ud[self.key]
+        if self.drive(self.ctx.map.waypoints[name]) != MoveOutcome.SUCCEEDED:
+            ud.failure = f"could not reach {name} ({self.why})"
             return "blocked"
         return "reached"
 
@@ -143,19 +146,6 @@ class FoldHolding(GoToNeutral):
             if ud.missed < self.ctx.bounds.bin_misses:
                 return "dropped"
         return outcome
-
-
-class MoveToPlace(DrivingState):
-    """reached | blocked."""
-
-    def __init__(self, ctx: TopContext) -> None:
-        super().__init__(ctx, ("reached", "blocked"), reads=("place_stand",))
-
-    def step(self, ud: Any) -> str:
-        if self.drive(self.ctx.map.waypoints[ud.place_stand]) != MoveOutcome.SUCCEEDED:
-            ud.failure = f"could not reach {ud.place_stand} ({self.why})"
-            return "blocked"
-        return "reached"
 
 
 class PlaceOnTable(TopState):
