@@ -17,12 +17,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from actions.box_search import locate_box
-from actions.find import LIFT_MAX_M
+from actions.find import LIFT_MAX_M, DetectorLike
 from actions.motion import MovingWorker
 from actions.outcomes import BinLookOutcome
 from actions.thinking import charge_perception
 from actions.worker import GoalContext
 from top_app.perception.bin.blobs import Blob, blobs
+from top_app.perception.bin.detector_split import split_by_detections
 from top_app.perception.bin.height_map import BinView, HeightMap, height_map
 from top_app.perception.bin.pick_points import PickPoint, pick_points
 from top_app.perception.bin.slices import slice_segments
@@ -156,6 +157,21 @@ def _size(blob: Blob) -> tuple[float, float, float]:
 class BinLookWorker(MovingWorker):
     action = "bin_look"
 
+    def __init__(self, robot, scene, settings=None, detector: DetectorLike | None = None) -> None:
+        super().__init__(robot, scene, settings)
+        #: splits the slices' regions that hold several objects (None: the slices alone)
+        self.detector = detector
+
+    def _segment(self, frame: CameraFrame, heights: HeightMap) -> np.ndarray:
+        """The top layer's labels: the slices, split where the detector sees several
+        objects in one region (flat tops side by side at one height)."""
+        labels = slice_segments(heights.heights)
+        if self.detector is None or frame.rgb is None or not labels.any():
+            return labels
+        detections = self.detector.detect(frame.rgb, threshold=self.settings.detection_threshold)
+        charge_perception(self.robot, Thought.DETECTION)
+        return split_by_detections(labels, heights, frame, detections)
+
     def _look_at_the_support(self, model, pose, walls, ctx: GoalContext) -> None:
         """A look at the top the bin stands on, in front of it: the bench joins the planning
         scene (a view into the bin shows little of it, and a pick's base pose drove into its
@@ -199,7 +215,7 @@ class BinLookWorker(MovingWorker):
         self.scene.update(perceive_scene(frame, exclude=walls, find_table=False), seen_at)
         charge_perception(robot, Thought.SCENE)
         heights = height_map(frame, view)
-        labels = slice_segments(heights.heights)
+        labels = self._segment(frame, heights)
         found = blobs(labels, heights, MIN_BLOB_M2)
         points = pick_points(labels, heights, found)
         charge_perception(robot, Thought.BIN)

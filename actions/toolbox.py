@@ -52,7 +52,7 @@ class Toolbox:
         self.base = BaseMoveWorker(robot, self.scene, settings)
         self.lay_down = LayDownWorker(robot, self.scene, settings)
         self.handover = HandoverWorker(robot, self.scene, settings)
-        self.bin_look = BinLookWorker(robot, self.scene, settings)
+        self.bin_look = BinLookWorker(robot, self.scene, settings, self.detector)
         self.bin_pick = BinPickWorker(robot, self.scene, settings)
         self.place = PlaceWorker(robot, self.scene, settings)
 

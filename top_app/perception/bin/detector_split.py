@@ -1,0 +1,120 @@
+"""The detector's instances cut a slice region that holds several objects (seed 001's
+segmentation by the detector, on top of seed 003's slices).
+
+Slices part objects by height; boxes lying flat side by side on the bin's floor have one
+height, so their tops came out as one region (a 220 cm2 blob of three gelatin boxes, whose
+middle pick point sealed across the seam and lost the box on the lift, three times in a
+row: random bin tries). The detector sees the seams the depth cannot. Its masks are its
+class's pixels inside each instance's box, so two boxes side by side share theirs; its
+centres are sharp (2.4 mm on the held-out set). Each instance's centre, through the depth,
+is a seed on the height map; a region that holds two or more seeds and whose top face is no
+rectangle is split between them, each cell to the nearest seed. A rectangular region is left
+whole, and an instance whose image box lies inside another's is not a seed of its own (the
+detector took a box's printed label for a card).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from scipy import ndimage
+
+from top_app.perception.bin.blobs import blobs
+from top_app.perception.bin.height_map import HeightMap
+from top_app.perception.detector.infer import Detection
+from top_app.perception.pointcloud import depth_to_points
+from top_app.robot.types import CameraFrame
+
+#: an instance whose image box lies this much inside another's is a part of that object
+INSIDE_SHARE = 0.7
+CENTRE_PX = 3  # the depth around an instance's centre, this many pixels each way
+#: seeds nearer than this are one object seen twice (a coin's top is 23 mm across)
+MIN_APART_M = 0.02
+
+
+def _inside(a: tuple[float, ...], b: tuple[float, ...]) -> float:
+    """The share of image box ``a`` that lies inside ``b``."""
+    w = max(0.0, min(a[2], b[2]) - max(a[0], b[0]))
+    h = max(0.0, min(a[3], b[3]) - max(a[1], b[1]))
+    area = max((a[2] - a[0]) * (a[3] - a[1]), 1e-9)
+    return w * h / area
+
+
+def wholes(detections: Sequence[Detection]) -> list[Detection]:
+    """The instances less those whose image box lies mostly inside a larger one's."""
+    by_size = sorted(detections, key=lambda d: -(d.box[2] - d.box[0]) * (d.box[3] - d.box[1]))
+    kept: list[Detection] = []
+    for det in by_size:
+        if all(_inside(det.box, k.box) < INSIDE_SHARE for k in kept):
+            kept.append(det)
+    return kept
+
+
+def seed_cell(detection: Detection, frame: CameraFrame, heights: HeightMap) -> tuple | None:
+    """(row, col) of the height map's cell under the instance's centre, None where the depth
+    there is missing or falls outside the bin."""
+    if frame.depth is None:
+        return None
+    h, w = frame.depth.shape
+    u, v = (round(c) for c in detection.centre)
+    window = np.zeros((h, w), bool)
+    window[max(v - CENTRE_PX, 0) : v + CENTRE_PX + 1, max(u - CENTRE_PX, 0) : u + CENTRE_PX + 1] = (
+        True
+    )
+    points = depth_to_points(frame, window)
+    if len(points) == 0:
+        return None
+    view = heights.view
+    local = (np.median(points, axis=0) - view.floor.position) @ view.floor.rotation.as_matrix()
+    length, width, _ = view.inner
+    col = int((local[0] + length / 2) // heights.cell_m)
+    row = int((local[1] + width / 2) // heights.cell_m)
+    n_rows, n_cols = heights.shape
+    return (row, col) if 0 <= row < n_rows and 0 <= col < n_cols else None
+
+
+def _seeds(
+    labels: np.ndarray, detections: Sequence[Detection], frame: CameraFrame, heights: HeightMap
+) -> dict[int, list[tuple[int, int]]]:
+    """Per region, the seed cells of the instances whose centres lie on it."""
+    out: dict[int, list[tuple[int, int]]] = {}
+    apart = MIN_APART_M / heights.cell_m
+    for det in wholes(detections):
+        cell = seed_cell(det, frame, heights)
+        if cell is None or labels[cell] == 0:
+            continue
+        region = out.setdefault(int(labels[cell]), [])
+        if all(np.hypot(cell[0] - r, cell[1] - c) >= apart for r, c in region):
+            region.append(cell)
+    return out
+
+
+def split_by_detections(
+    labels: np.ndarray,
+    heights: HeightMap,
+    frame: CameraFrame,
+    detections: Sequence[Detection],
+) -> np.ndarray:
+    """``labels`` with each non-rectangular region that holds two or more instances' seeds
+    split between them (the new parts numbered after the existing labels)."""
+    seeds = {k: v for k, v in _seeds(labels, detections, frame, heights).items() if len(v) > 1}
+    if not seeds:
+        return labels
+    rectangular = {b.label for b in blobs(labels, heights) if b.face_m is not None}
+    out = labels.copy()
+    next_label = int(labels.max()) + 1
+    for label, cells in seeds.items():
+        if label in rectangular:
+            continue
+        distances = []
+        for cell in cells:
+            away = np.ones(labels.shape, bool)
+            away[cell] = False
+            distances.append(ndimage.distance_transform_edt(away))
+        owner = np.argmin(distances, axis=0)
+        region = labels == label
+        for i in range(1, len(cells)):
+            out[region & (owner == i)] = next_label
+            next_label += 1
+    return out
