@@ -79,3 +79,16 @@ def test_one_instance_or_none_leaves_the_region_whole(ell):
     frame, heights, labels = ell
     for dets in ([], [_instance(*CENTRES[1])]):
         assert np.array_equal(split_by_detections(labels, heights, frame, dets), labels)
+
+
+def test_two_boxes_end_to_end_are_two_though_together_a_rectangle():
+    centres = [(-0.0425, 0.0), (0.0425, 0.0)]
+    frame = _looking_down({"tops": [(TOP, _rect(x, y, BOX)) for x, y in centres]})
+    heights = height_map(frame, LEVEL)
+    labels = slice_segments(heights.heights)
+    (whole,) = blobs(labels, heights, 4e-4)
+    assert whole.face_m == pytest.approx((2 * BOX[0], BOX[1]), abs=0.006)
+    split = blobs(split_by_detections(labels, heights, frame, [_instance(*c) for c in centres]),
+                  heights, 4e-4)  # fmt: skip
+    assert sorted(round(b.centroid[0], 2) for b in split) == [-0.04, 0.04]
+    assert all(b.face_m == pytest.approx(BOX, abs=0.006) for b in split)

@@ -7,10 +7,10 @@ middle pick point sealed across the seam and lost the box on the lift, three tim
 row: random bin tries). The detector sees the seams the depth cannot. Its masks are its
 class's pixels inside each instance's box, so two boxes side by side share theirs; its
 centres are sharp (2.4 mm on the held-out set). Each instance's centre, through the depth,
-is a seed on the height map; a region that holds two or more seeds and whose top face is no
-rectangle is split between them, each cell to the nearest seed. A rectangular region is left
-whole, and an instance whose image box lies inside another's is not a seed of its own (the
-detector took a box's printed label for a card).
+is a seed on the height map; a region that holds two or more seeds is split between them,
+each cell to the nearest seed, whatever its shape (two boxes end to end made one 170 x 85 mm
+rectangle). An instance whose image box lies inside another's is not a seed of its own (the
+detector took a box's printed label for a card), nor one within ``MIN_APART_M`` of another.
 """
 
 from __future__ import annotations
@@ -20,7 +20,6 @@ from collections.abc import Sequence
 import numpy as np
 from scipy import ndimage
 
-from top_app.perception.bin.blobs import blobs
 from top_app.perception.bin.height_map import HeightMap
 from top_app.perception.detector.infer import Detection
 from top_app.perception.pointcloud import depth_to_points
@@ -96,17 +95,13 @@ def split_by_detections(
     frame: CameraFrame,
     detections: Sequence[Detection],
 ) -> np.ndarray:
-    """``labels`` with each non-rectangular region that holds two or more instances' seeds
-    split between them (the new parts numbered after the existing labels)."""
+    """``labels`` with each region that holds two or more instances' seeds split between them (the new parts numbered after the existing labels)."""
     seeds = {k: v for k, v in _seeds(labels, detections, frame, heights).items() if len(v) > 1}
     if not seeds:
         return labels
-    rectangular = {b.label for b in blobs(labels, heights) if b.face_m is not None}
     out = labels.copy()
     next_label = int(labels.max()) + 1
     for label, cells in seeds.items():
-        if label in rectangular:
-            continue
         distances = []
         for cell in cells:
             away = np.ones(labels.shape, bool)
@@ -117,4 +112,20 @@ def split_by_detections(
         for i in range(1, len(cells)):
             out[region & (owner == i)] = next_label
             next_label += 1
+    return out
+
+
+def classes(
+    labels: np.ndarray,
+    heights: HeightMap,
+    frame: CameraFrame,
+    detections: Sequence[Detection],
+) -> dict[int, str]:
+    """The detector's class of each region an instance's centre lies on (the best-scoring
+    instance's where several do)."""
+    out: dict[int, str] = {}
+    for det in sorted(wholes(detections), key=lambda d: -d.score):
+        cell = seed_cell(det, frame, heights)
+        if cell is not None and labels[cell] > 0:
+            out.setdefault(int(labels[cell]), det.label)
     return out
