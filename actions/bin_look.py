@@ -23,8 +23,9 @@ from actions.outcomes import BinLookOutcome
 from actions.thinking import charge_perception
 from actions.worker import GoalContext
 from top_app.perception.bin.blobs import Blob, blobs
-from top_app.perception.bin.detector_split import split_by_detections
+from top_app.perception.bin.detector_split import classes, split_by_detections
 from top_app.perception.bin.height_map import BinView, HeightMap, height_map
+from top_app.perception.bin.model_pose import BinCloud, ModelPose, model_pose
 from top_app.perception.bin.pick_points import PickPoint, pick_points
 from top_app.perception.bin.slices import slice_segments
 from top_app.perception.obstacles import ExcludeBox
@@ -64,12 +65,14 @@ class Candidate:
     size: tuple[float, float, float]  # major, minor, height above the bin's floor (m)
     pick: PickPoint
     blob: Blob
+    model: ModelPose | None = None  # its pose from its model, where it was registered
 
     def summary(self) -> dict:
         return {
             **self.pick.summary(),
             "at": [round(float(v), 4) for v in self.point],
             "object": self.blob.summary(),
+            "model": None if self.model is None else self.model.summary(),
         }
 
 
@@ -154,6 +157,22 @@ def _size(blob: Blob) -> tuple[float, float, float]:
     return (length, width, blob.top_m)
 
 
+def _candidate(
+    pp: PickPoint, blob: Blob, model: ModelPose | None, heights: HeightMap, pose: Pose
+) -> Candidate:
+    """A pick point with its object's centre, yaw and size in the map frame: from its
+    registered model where the fit was accepted, else from its blob."""
+    point = heights.to_map(pp.xy, pp.z)[0]
+    normal = heights.view.floor.rotation.apply(pp.normal)
+    if model is not None and model.accepted and model.centre is not None:
+        centre, yaw = heights.to_map(model.centre, model.top_m)[0], model.yaw
+        size = (*(model.face_m or _size(blob)[:2]), blob.top_m)
+    else:
+        centre, yaw, size = heights.to_map(blob.centroid, blob.top_m)[0], blob.angle, _size(blob)
+    yaw = float(math.remainder(pose.heading + yaw, math.pi))
+    return Candidate(point, normal, centre, yaw, size, pp, blob, model)
+
+
 class BinLookWorker(MovingWorker):
     action = "bin_look"
 
@@ -162,15 +181,31 @@ class BinLookWorker(MovingWorker):
         #: splits the slices' regions that hold several objects (None: the slices alone)
         self.detector = detector
 
-    def _segment(self, frame: CameraFrame, heights: HeightMap) -> np.ndarray:
-        """The top layer's labels: the slices, split where the detector sees several
-        objects in one region (flat tops side by side at one height)."""
+    def _segment(self, frame: CameraFrame, heights: HeightMap) -> tuple[np.ndarray, dict]:
+        """The top layer's labels (the slices, split where the detector sees several
+        objects in one region: flat tops side by side at one height) and each region's
+        class where the detector saw one."""
         labels = slice_segments(heights.heights)
         if self.detector is None or frame.rgb is None or not labels.any():
-            return labels
+            return labels, {}
         detections = self.detector.detect(frame.rgb, threshold=self.settings.detection_threshold)
         charge_perception(self.robot, Thought.DETECTION)
-        return split_by_detections(labels, heights, frame, detections)
+        labels = split_by_detections(labels, heights, frame, detections)
+        return labels, classes(labels, heights, frame, detections)
+
+    def _model_poses(self, frame, heights, labels, found, kinds, points) -> dict[int, ModelPose]:
+        """Each classified blob's pose from its model (seed 001), accepted or not."""
+        if not kinds:
+            return {}
+        cloud = BinCloud(frame, heights)
+        best: dict[int, PickPoint] = {}
+        for pp in points:
+            if pp.label not in best or pp.score > best[pp.label].score:
+                best[pp.label] = pp
+        out = {b.label: model_pose(cloud, labels, b, kinds[b.label], best.get(b.label))
+               for b in found if b.label in kinds}  # fmt: skip
+        charge_perception(self.robot, Thought.REGISTRATION, len(out))
+        return out
 
     def _look_at_the_support(self, model, pose, walls, ctx: GoalContext) -> None:
         """A look at the top the bin stands on, in front of it: the bench joins the planning
@@ -215,25 +250,15 @@ class BinLookWorker(MovingWorker):
         self.scene.update(perceive_scene(frame, exclude=walls, find_table=False), seen_at)
         charge_perception(robot, Thought.SCENE)
         heights = height_map(frame, view)
-        labels = self._segment(frame, heights)
+        labels, kinds = self._segment(frame, heights)
         found = blobs(labels, heights, MIN_BLOB_M2)
         points = pick_points(labels, heights, found)
         charge_perception(robot, Thought.BIN)
+        models = self._model_poses(frame, heights, labels, found, kinds, points)
         result.heights, result.labels, result.objects = heights, labels, found
         by_label = {b.label: b for b in found}
-        floor_rot = view.floor.rotation
-        heading = pose.heading
         cands = [
-            Candidate(
-                heights.to_map(pp.xy, pp.z)[0],
-                floor_rot.apply(pp.normal),
-                heights.to_map(by_label[pp.label].centroid, by_label[pp.label].top_m)[0],
-                float(math.remainder(heading + by_label[pp.label].angle, math.pi)),
-                _size(by_label[pp.label]),
-                pp,
-                by_label[pp.label],
-            )
-            for pp in points
+            _candidate(pp, by_label[pp.label], models.get(pp.label), heights, pose) for pp in points
         ]
         result.candidates = ordered(cands, goal.order, goal.seed)
         if found:

@@ -19,7 +19,10 @@ project runs on (2026-12-21, under a load average of 4 to 9 from other work):
 * a look into a bin (its height map, slices, blobs and pick points), measured the same way
   on 2026-12-23 (the fastest of 15 repetitions, with two experiment workers busy): 83 to
   275 ms on the first looks of missions/bin_pick.yaml and two random bin tries, 275 ms with
-  five objects in the pile.
+  five objects in the pile;
+* an object's pose in a bin from its model (``perception.bin.model_pose``), measured the same
+  way on 2026-12-23 on an idle machine: 25 to 63 ms per object on the first and a later look
+  of a random bin try (two to four hypotheses each).
 """
 
 from __future__ import annotations
@@ -38,6 +41,7 @@ LATENCY_S: dict[Thought, float] = {
     Thought.CLOSE_LOOK: 0.050,
     Thought.KNEE_SPACE: 0.082,
     Thought.BIN: 0.28,
+    Thought.REGISTRATION: 0.065,
 }
 
 

@@ -28,6 +28,7 @@ class Thought(StrEnum):
     CLOSE_LOOK = "close_look"  # the hand camera's fix of an object
     KNEE_SPACE = "knee_space"  # the free space under a table's edge carved from depth
     BIN = "bin"  # a pile's height map, its slices, blobs and pick points
+    REGISTRATION = "registration"  # one object's pose in a bin from its model (ICP)
     PLANNING = "planning"  # collision checks: motion planning, straight moves, IK goal checks
     IK = "ik"  # inverse-kinematics iterations (a Jacobian and a damped least-squares step)
 

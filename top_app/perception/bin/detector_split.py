@@ -95,7 +95,8 @@ def split_by_detections(
     frame: CameraFrame,
     detections: Sequence[Detection],
 ) -> np.ndarray:
-    """``labels`` with each region that holds two or more instances' seeds split between them (the new parts numbered after the existing labels)."""
+    """``labels`` with each region that holds two or more instances' seeds split between
+    them (the new parts numbered after the existing labels)."""
     seeds = {k: v for k, v in _seeds(labels, detections, frame, heights).items() if len(v) > 1}
     if not seeds:
         return labels

@@ -1,6 +1,6 @@
 """Model-based pose registration for bin picking (seed 001's CAD-based pose estimation).
 
-How a caller uses it, per blob the bin pipeline found (nothing in TOP calls it yet):
+How a caller uses it, per blob the bin pipeline found (as ``perception.bin.model_pose`` does):
 
 1. ``model = model_of(t.name, t.shape, t.size_m)`` for the catalog type ``t`` of the class
    the detector claims (or ``workpiece_cloud()``); build it once per class, it does not

@@ -1,0 +1,168 @@
+"""Each object's pose in the bin from its model (seed 001's CAD-based pose estimation).
+
+The blob's top face gives a yaw, but a gelatin box's 85 x 73 mm top is nearly square (its
+long side came out a quarter turn off) and a top cut by a neighbour or the near wall's shadow
+misleads the rectangle. The object's own points, cut from the bin's cloud by its region,
+registered against a cloud sampled from its model (``top_app.perception.registration``:
+the visible faces only, hypotheses from the top face, ICP by small-gicp), give its centre and
+yaw from everything the camera saw of it, sides included. A fit the mismatch filter rejects
+(too few points near the model: another class, or an object half hidden) is not used: the
+top face's rectangle stays, and the reason is kept for the log.
+
+The object models are the robot's own object knowledge (``perception.localize``: the
+classes' footprints and thicknesses), the class the detector's (``detector_split``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cache
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from top_app.perception.bin.blobs import Blob
+from top_app.perception.bin.height_map import HeightMap
+from top_app.perception.bin.pick_points import PickPoint
+from top_app.perception.localize import FOOTPRINT, THICKNESS
+from top_app.perception.pointcloud import depth_to_points
+from top_app.perception.registration import ModelCloud, accept, model_of, register
+from top_app.perception.registration.hypotheses import pose, tilt_to
+from top_app.robot.types import CameraFrame
+
+#: a resting face is tried where its sides are within this of the blob's top face's
+FACE_MATCH = 0.3
+#: a face whose shorter side is this close to its longer is tried turned a quarter too
+NEAR_SQUARE = 0.8
+MIN_POINTS = 40
+#: a share of the visible model the points must cover: lower than the registration's default,
+#: as in a pile a neighbour hides part of every face the camera faces (a box standing on its
+#: side fit at 0.99 and 1.3 mm with 37 % of its visible faces seen)
+MIN_COVERAGE = 0.3
+#: the rotations that turn a box's x, y or z axis up (which face it rests on), each with the
+#: extra turn that lays its longer in-plane side along the blob's angle
+RESTING = (
+    ("z up", Rotation.identity(), (0, 1), 0.0),
+    ("y up", Rotation.from_rotvec([-math.pi / 2, 0.0, 0.0]), (0, 2), 0.0),
+    ("x up", Rotation.from_rotvec([0.0, -math.pi / 2, 0.0]), (1, 2), -math.pi / 2),
+)
+
+
+@dataclass(frozen=True)
+class ModelPose:
+    """An object's registered pose in the bin's frame (m, rad), or why there is none."""
+
+    label: str
+    accepted: bool
+    reason: str
+    centre: np.ndarray | None = None  # (x, y) of the model's centre
+    yaw: float = 0.0  # the longer side of its top face, from the bin's x, in (-pi/2, pi/2]
+    face_m: tuple[float, float] | None = None  # that face's sides, longer first
+    top_m: float = 0.0
+    fitness: float = 0.0
+
+    def summary(self) -> dict:
+        out: dict = {"class": self.label, "accepted": self.accepted, "reason": self.reason}
+        if self.accepted and self.centre is not None:
+            out |= {
+                "centre": [round(float(v), 4) for v in self.centre],
+                "yaw_deg": round(math.degrees(self.yaw), 1),
+                "fitness": round(self.fitness, 3),
+            }
+        return out
+
+
+def size_of(label: str) -> tuple[float, float, float] | None:
+    """The box-shaped class's full extents (length, width, thickness), None for others."""
+    if label not in FOOTPRINT or label not in THICKNESS:
+        return None
+    return (*FOOTPRINT[label], THICKNESS[label])
+
+
+@cache
+def _model(label: str) -> ModelCloud | None:
+    size = size_of(label)
+    return None if size is None else model_of(label, "box", size)
+
+
+class BinCloud:
+    """The frame's points in the bin's frame with the height map's cell each falls in."""
+
+    def __init__(self, frame: CameraFrame, heights: HeightMap) -> None:
+        view = heights.view
+        rot = view.floor.rotation.as_matrix()
+        self.local = (depth_to_points(frame) - view.floor.position) @ rot
+        length, width, _ = view.inner
+        cols = np.floor((self.local[:, 0] + length / 2) / heights.cell_m).astype(int)
+        rows = np.floor((self.local[:, 1] + width / 2) / heights.cell_m).astype(int)
+        n_rows, n_cols = heights.shape
+        self.inside = (rows >= 0) & (rows < n_rows) & (cols >= 0) & (cols < n_cols)
+        self.rows, self.cols = np.clip(rows, 0, n_rows - 1), np.clip(cols, 0, n_cols - 1)
+        self.camera = (frame.pose.position - view.floor.position) @ rot
+
+    def of(self, labels: np.ndarray, label: int) -> np.ndarray:
+        """The points on the region ``label``."""
+        return self.local[self.inside & (labels[self.rows, self.cols] == label)]
+
+
+def _hypotheses(
+    blob: Blob, size: tuple[float, float, float], top: PickPoint | None
+) -> list[np.ndarray]:
+    """Initial poses: each resting face that matches the blob's top face, its longer side
+    along the blob's angle, and across it where the face is near square, tilted as the top
+    is at its pick point (a box leaning on another). (A box is the same turned a half turn
+    about its up axis: no hypothesis for that.)"""
+    face = blob.face_m or (blob.major_m, blob.minor_m)
+    normal, z = np.array([0.0, 0.0, 1.0]), blob.top_m
+    if top is not None and top.normal[2] > 0.5:
+        # the top's plane through the pick point, met over the blob's centroid
+        normal = top.normal / np.linalg.norm(top.normal)
+        z = top.z - float(normal[:2] @ (blob.centroid - top.xy)) / float(normal[2])
+    tilt = tilt_to(normal)
+    out = []
+    for _, rest, (a, b), extra in RESTING:
+        sides = sorted((size[a], size[b]), reverse=True)
+        if any(abs(s - f) > FACE_MATCH * s for s, f in zip(sides, face, strict=True)):
+            continue
+        up = next(i for i in range(3) if i not in (a, b))
+        centre = np.array([*blob.centroid, z]) - normal * size[up] / 2
+        for turn in (0.0, math.pi / 2) if sides[1] >= NEAR_SQUARE * sides[0] else (0.0,):
+            r = tilt * Rotation.from_rotvec([0.0, 0.0, blob.angle + extra + turn]) * rest
+            out.append(pose(r, centre))
+    return out
+
+
+def _face_of(t: np.ndarray, size: tuple[float, float, float]) -> tuple[float, tuple, float]:
+    """(yaw of the longer side of the face turned up, its sides, the top's height)."""
+    r = t[:3, :3]
+    up = int(np.argmax(np.abs(r[2])))
+    a, b = (i for i in range(3) if i != up)
+    long_axis, short_axis = (a, b) if size[a] >= size[b] else (b, a)
+    d = r[:, long_axis]
+    yaw = math.atan2(float(d[1]), float(d[0]))
+    yaw = (yaw + math.pi / 2) % math.pi - math.pi / 2
+    return yaw, (size[long_axis], size[short_axis]), float(t[2, 3] + size[up] / 2)
+
+
+def model_pose(
+    cloud: BinCloud, labels: np.ndarray, blob: Blob, label: str, top: PickPoint | None = None
+) -> ModelPose:
+    """The registered pose of ``blob`` as an object of class ``label``; ``top`` its best
+    pick point (where the top's tilt is read)."""
+    model, size = _model(label), size_of(label)
+    if model is None or size is None:
+        return ModelPose(label, False, f"no box model of class {label!r}")
+    observed = cloud.of(labels, blob.label)
+    if len(observed) < MIN_POINTS:
+        return ModelPose(label, False, f"{len(observed)} points on it")
+    starts = _hypotheses(blob, size, top)
+    if not starts:
+        return ModelPose(label, False, f"its top {blob.face_m} matches no face of a {label}")
+    towards = cloud.camera - np.array([*blob.centroid, blob.top_m])
+    reg = register(observed, model, starts, towards / np.linalg.norm(towards))
+    verdict = accept(reg, min_coverage=MIN_COVERAGE)
+    if not verdict.accepted:
+        return ModelPose(label, False, verdict.reason, fitness=reg.fitness)
+    yaw, face, top = _face_of(reg.pose, size)
+    return ModelPose(label, True, "ok", reg.pose[:2, 3].copy(), yaw, face, top, reg.fitness)
