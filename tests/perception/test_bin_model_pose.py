@@ -10,6 +10,7 @@ import numpy as np
 import pybullet as p
 import pytest
 import yaml
+from scipy.spatial.transform import Rotation
 
 from actions.find import LIFT_MAX_M
 from top_app.perception.bin.blobs import blobs
@@ -65,8 +66,7 @@ def pile(tmp_path_factory):
         size = np.array(size_of("box"))
         for body in s.sim.objects():
             pos, quat = p.getBasePositionAndOrientation(body.id, physicsClientId=s.sim.client)
-            r = (frame.rotation.inv() * __import__("scipy").spatial.transform.Rotation.from_quat(
-                quat)).as_matrix()  # fmt: skip
+            r = (frame.rotation.inv() * Rotation.from_quat(quat)).as_matrix()
             up = int(np.argmax(np.abs(r[2])))
             a, b = (i for i in range(3) if i != up)
             d = r[:, a if size[a] >= size[b] else b]
