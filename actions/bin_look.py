@@ -62,7 +62,9 @@ class Candidate:
     normal: np.ndarray  # the top's normal there, up
     centre: np.ndarray  # the object's top centre (the blob's centroid at its top's height)
     yaw: float  # the object's major axis, map frame
-    size: tuple[float, float, float]  # major, minor, height above the bin's floor (m)
+    #: major, minor, and its thickness: the model's where registered, else its top's height
+    #: above the bin's floor (it may lie on the floor: the most it can be)
+    size: tuple[float, float, float]
     pick: PickPoint
     blob: Blob
     model: ModelPose | None = None  # its pose from its model, where it was registered
@@ -166,7 +168,8 @@ def _candidate(
     normal = heights.view.floor.rotation.apply(pp.normal)
     if model is not None and model.accepted and model.centre is not None:
         centre, yaw = heights.to_map(model.centre, model.top_m)[0], model.yaw
-        size = (*(model.face_m or _size(blob)[:2]), blob.top_m)
+        # as thick as the model (on a box, a box's top stands 56 mm over the floor)
+        size = (*(model.face_m or _size(blob)[:2]), model.height_m)
     else:
         centre, yaw, size = heights.to_map(blob.centroid, blob.top_m)[0], blob.angle, _size(blob)
     yaw = float(math.remainder(pose.heading + yaw, math.pi))

@@ -43,8 +43,9 @@ TILT_LIMIT_DEG = 15.0
 HAND_TURNS_DEG = (0.0, 90.0, 45.0, 135.0)  # the hand's long side from the object's major axis
 RIM_CLEAR_M = 0.04  # the held object's bottom this far over the rim at the end of the lift
 SEARCH_PLANS = 8  # the search's bounded work, in plans' worth of collision checks
-#: the held object is modelled as thick as its top stood above the bin's floor (it may lie on
-#: others and be thinner: the placement lowers it until it meets the table), at most this
+#: the held object is modelled as thick as its model where it was registered, else as its top
+#: stood above the bin's floor (it may lie on others and be thinner: the placement lowers it
+#: until it meets the table), at most this
 MAX_THICKNESS_M = 0.15
 WEIGH_S = 0.3  # the arm rests this long before the wrist's force is read for a weight
 GRAVITY_M_S2 = 9.81

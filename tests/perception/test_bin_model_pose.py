@@ -93,6 +93,8 @@ def test_accepted_model_poses_lie_where_the_boxes_lie(pile):
     for m in accepted:
         centre, yaw = min(truth, key=lambda t: np.linalg.norm(t[0][:2] - m.centre))
         assert np.linalg.norm(centre[:2] - m.centre) < 0.004, m.summary()
+        # the face it rests on and so its thickness below the top: its centre's height
+        assert m.top_m - m.height_m / 2 == pytest.approx(centre[2], abs=0.004)
         err = abs(math.remainder(yaw - m.yaw, math.pi))
         assert math.degrees(err) < 3.0, (m.summary(), math.degrees(yaw))
 

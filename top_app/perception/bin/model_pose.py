@@ -60,6 +60,7 @@ class ModelPose:
     yaw: float = 0.0  # the longer side of its top face, from the bin's x, in (-pi/2, pi/2]
     face_m: tuple[float, float] | None = None  # that face's sides, longer first
     top_m: float = 0.0
+    height_m: float = 0.0  # its extent from that face down (what the cup will carry below it)
     fitness: float = 0.0
 
     def summary(self) -> dict:
@@ -133,8 +134,9 @@ def _hypotheses(
     return out
 
 
-def _face_of(t: np.ndarray, size: tuple[float, float, float]) -> tuple[float, tuple, float]:
-    """(yaw of the longer side of the face turned up, its sides, the top's height)."""
+def _face_of(t: np.ndarray, size: tuple[float, float, float]) -> tuple[float, tuple, float, float]:
+    """(yaw of the longer side of the face turned up, its sides, the top's height, the
+    object's extent below it)."""
     r = t[:3, :3]
     up = int(np.argmax(np.abs(r[2])))
     a, b = (i for i in range(3) if i != up)
@@ -142,7 +144,7 @@ def _face_of(t: np.ndarray, size: tuple[float, float, float]) -> tuple[float, tu
     d = r[:, long_axis]
     yaw = math.atan2(float(d[1]), float(d[0]))
     yaw = (yaw + math.pi / 2) % math.pi - math.pi / 2
-    return yaw, (size[long_axis], size[short_axis]), float(t[2, 3] + size[up] / 2)
+    return yaw, (size[long_axis], size[short_axis]), float(t[2, 3] + size[up] / 2), size[up]
 
 
 def model_pose(
@@ -164,5 +166,6 @@ def model_pose(
     verdict = accept(reg, min_coverage=MIN_COVERAGE)
     if not verdict.accepted:
         return ModelPose(label, False, verdict.reason, fitness=reg.fitness)
-    yaw, face, top = _face_of(reg.pose, size)
-    return ModelPose(label, True, "ok", reg.pose[:2, 3].copy(), yaw, face, top, reg.fitness)
+    yaw, face, top, height = _face_of(reg.pose, size)
+    centre = reg.pose[:2, 3].copy()
+    return ModelPose(label, True, "ok", centre, yaw, face, top, height, reg.fitness)
