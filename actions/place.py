@@ -6,7 +6,9 @@ stops (a card for up to a minute: the thesis scrapes it off on the box's wall), 
 table there is no wall. So the object is lowered until the wrist feels it meet the top, the
 pump is switched off, and the robot waits, the object pressed on the table, until the seal
 has let go as far as the pressure sensor can tell, up to ``RELEASE_WAIT_S`` of robot time; then
-the cup rises slowly along its axis. What still hangs on then (a light card can) is reported
+the cup rises slowly along its axis. A load carried face down (the transport pose) goes to
+its cell by joint-space lines that keep the cup's face down
+(:mod:`top_app.planning.carried_approach`). What still hangs on then (a light card can) is reported
 as ``still_attached``: the wrist's force change as the cup leaves tells it.
 """
 
@@ -23,7 +25,10 @@ from actions.thinking import charge_perception
 from actions.worker import GoalContext
 from top_app.perception.scene import perceive_scene
 from top_app.perception.table_plane import TablePlane, find_tables
+from top_app.planning.carried_approach import carried_approach
+from top_app.planning.carry import needs_transport
 from top_app.planning.cartesian import back_off, descend
+from top_app.planning.planner import PlanResult
 from top_app.planning.scene import TABLE
 from top_app.robot.interface import Robot
 from top_app.robot.thinking import Thought
@@ -109,17 +114,31 @@ class PlaceWorker(MovingWorker):
         result = PlaceResult(PlaceOutcome.NO_PLAN, top_z=float(top[2]))
         down = -np.asarray(table.normal, float)
         cup_at = top - down * (goal.thickness_m + HOVER_M)
-        for yaw in goal.yaws:
-            ctx.check_cancel()
-            planned = mover.plan_to_cup(cup_at, down, yaw, goal_ok=self._lowering_free)
-            if planned.ok:
-                break
-            result.reason = planned.reason
+        carried = None
+        if self.scene.held is not None and needs_transport(
+            mover.world, mover.q_now(), self.scene.held
+        ):
+            carried = carried_approach(
+                mover.world, mover.q_now(), cup_at, goal.yaws, self._lowering_free
+            )
+            mover.charge_thinking()
+        if carried is not None:
+            path, yaw = carried
+            motion = mover.execute(PlanResult(True, path), cancel=ctx.cancel_event)
+            if not motion.ok:
+                return self._failed(result, motion, ctx)
         else:
-            return result
-        motion = mover.execute(planned, cancel=ctx.cancel_event)
-        if not motion.ok:
-            return self._failed(result, motion, ctx)
+            for yaw in goal.yaws:
+                ctx.check_cancel()
+                planned = mover.plan_to_cup(cup_at, down, yaw, goal_ok=self._lowering_free)
+                if planned.ok:
+                    break
+                result.reason = planned.reason
+            else:
+                return result
+            motion = mover.execute(planned, cancel=ctx.cancel_event)
+            if not motion.ok:
+                return self._failed(result, motion, ctx)
         result.yaw, result.reason = yaw, ""
         result.steps.append("above_cell")
         before = robot.wrist_wrench().force.copy()
