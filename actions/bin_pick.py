@@ -239,5 +239,7 @@ class BinPickWorker(MovingWorker):
         height = max(PEEL_M, goal.rim_z + RIM_CLEAR_M + thickness - cup_z)
         bins = [n for name in self.scene.bins for n in self.scene.names(f"{BIN_PREFIX}{name}")]
         ignore = (VOXELS, HIDDEN, *self.scene.table_parts(), *bins)
-        up = lift(mover.world, mover.q_now(), height, ignore=ignore, speed=0.08)
+        # the base stays: the lift ignores the tables, and a base let drift (the straight move
+        # may use it) drove into the bench the bin stands on (missions/bin_pick.yaml)
+        up = lift(mover.world, mover.q_now(), height, ignore=ignore, speed=0.08, move_base=False)
         return mover.straight(up, cancel=ctx.cancel_event)
