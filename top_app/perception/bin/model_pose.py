@@ -35,6 +35,11 @@ from top_app.robot.types import CameraFrame
 FACE_MATCH = 0.3
 #: a face whose shorter side is this close to its longer is tried turned a quarter too
 NEAR_SQUARE = 0.8
+#: the winning fit must beat every fit that ends turned otherwise by this much fitness: a
+#: gelatin box's near-square top fit a quarter turn off at 0.86 (random bin try 8), and the
+#: box so modelled on the cup stood in the pile's voxels
+DECISIVE = 0.03
+OTHERWISE_DEG = 10.0
 MIN_POINTS = 40
 #: a share of the visible model the points must cover: lower than the registration's default,
 #: as in a pile a neighbour hides part of every face the camera faces (a box standing on its
@@ -167,5 +172,12 @@ def model_pose(
     if not verdict.accepted:
         return ModelPose(label, False, verdict.reason, fitness=reg.fitness)
     yaw, face, top, height = _face_of(reg.pose, size)
+    for trial in reg.trials:
+        other = _face_of(trial.pose, size)[0]
+        turned = abs(math.degrees(math.remainder(other - yaw, math.pi))) > OTHERWISE_DEG
+        if turned and trial.fitness > reg.fitness - DECISIVE:
+            why = (f"ambiguous: fits at {math.degrees(yaw):.0f} and {math.degrees(other):.0f} "
+                   f"degrees ({reg.fitness:.2f}, {trial.fitness:.2f})")  # fmt: skip
+            return ModelPose(label, False, why, fitness=reg.fitness)
     centre = reg.pose[:2, 3].copy()
     return ModelPose(label, True, "ok", centre, yaw, face, top, height, reg.fitness)
