@@ -64,13 +64,8 @@ def seed_cell(detection: Detection, frame: CameraFrame, heights: HeightMap) -> t
     points = depth_to_points(frame, window)
     if len(points) == 0:
         return None
-    view = heights.view
-    local = (np.median(points, axis=0) - view.floor.position) @ view.floor.rotation.as_matrix()
-    length, width, _ = view.inner
-    col = int((local[0] + length / 2) // heights.cell_m)
-    row = int((local[1] + width / 2) // heights.cell_m)
-    n_rows, n_cols = heights.shape
-    return (row, col) if 0 <= row < n_rows and 0 <= col < n_cols else None
+    rows, cols, inside = heights.cells(heights.view.local(np.median(points, axis=0)[None]))
+    return (int(rows[0]), int(cols[0])) if inside[0] else None
 
 
 def _seeds(

@@ -31,6 +31,10 @@ class BinView:
     floor: Pose
     inner: tuple[float, float, float]
 
+    def local(self, points: np.ndarray) -> np.ndarray:
+        """Map-frame points (N, 3) in the floor's frame."""
+        return (np.asarray(points, float) - self.floor.position) @ self.floor.rotation.as_matrix()
+
 
 @dataclass(frozen=True)
 class HeightMap:
@@ -53,6 +57,16 @@ class HeightMap:
         y = -width / 2 + (np.asarray(rows, float) + 0.5) * self.cell_m
         return np.column_stack([x, y])
 
+    def cells(self, local: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(rows, columns, inside) of the cells floor-frame points (N, 3) fall in: clipped to
+        the grid, ``inside`` where they were on it."""
+        length, width, _ = self.view.inner
+        cols = np.floor((local[:, 0] + length / 2) / self.cell_m).astype(int)
+        rows = np.floor((local[:, 1] + width / 2) / self.cell_m).astype(int)
+        n_rows, n_cols = self.shape
+        inside = (rows >= 0) & (rows < n_rows) & (cols >= 0) & (cols < n_cols)
+        return np.clip(rows, 0, n_rows - 1), np.clip(cols, 0, n_cols - 1), inside
+
     def to_map(self, xy: np.ndarray, z: np.ndarray | float = 0.0) -> np.ndarray:
         """Bin-frame (x, y) at height ``z`` above the floor into the map frame."""
         xy = np.atleast_2d(np.asarray(xy, float))
@@ -68,7 +82,7 @@ def height_map(frame: CameraFrame, view: BinView, cell_m: float = CELL_M) -> Hei
     if frame.depth is None or frame.dropped:
         return HeightMap(heights, cell_m, view)
     points = depth_to_points(frame)
-    local = (points - view.floor.position) @ view.floor.rotation.as_matrix()
+    local = view.local(points)
     inside = (
         (np.abs(local[:, 0]) < length / 2 - WALL_MARGIN_M)
         & (np.abs(local[:, 1]) < width / 2 - WALL_MARGIN_M)

@@ -97,15 +97,9 @@ class BinCloud:
 
     def __init__(self, frame: CameraFrame, heights: HeightMap) -> None:
         view = heights.view
-        rot = view.floor.rotation.as_matrix()
-        self.local = (depth_to_points(frame) - view.floor.position) @ rot
-        length, width, _ = view.inner
-        cols = np.floor((self.local[:, 0] + length / 2) / heights.cell_m).astype(int)
-        rows = np.floor((self.local[:, 1] + width / 2) / heights.cell_m).astype(int)
-        n_rows, n_cols = heights.shape
-        self.inside = (rows >= 0) & (rows < n_rows) & (cols >= 0) & (cols < n_cols)
-        self.rows, self.cols = np.clip(rows, 0, n_rows - 1), np.clip(cols, 0, n_cols - 1)
-        self.camera = (frame.pose.position - view.floor.position) @ rot
+        self.local = view.local(depth_to_points(frame))
+        self.rows, self.cols, self.inside = heights.cells(self.local)
+        self.camera = view.local(frame.pose.position[None])[0]
 
     def of(self, labels: np.ndarray, label: int) -> np.ndarray:
         """The points on the region ``label``."""
