@@ -15,10 +15,13 @@ import os
 import tempfile
 import uuid
 from collections.abc import Callable, Mapping
+from functools import partial
 from pathlib import Path
 
 import cv2
 import numpy as np
+
+from top_app.sim import bin_object_textures
 
 ARUCO_DICT = cv2.aruco.DICT_4X4_50  # the detector must use the same dictionary
 ATLAS_COLS, ATLAS_ROWS = 3, 2
@@ -392,6 +395,9 @@ OBJECT_TEXTURES: dict[str, Callable[[], Image]] = {
     "mustard": mustard_atlas,
     "coin_embossed": lambda: coin_atlas("embossed"),
     "coin_smooth": lambda: coin_atlas("smooth"),
+    # seed 001's bin objects: drawn from bin_object_textures's data (it imports nothing here)
+    **{key: partial(product_atlas, *args) for key, args in bin_object_textures.PRINTED.items()},
+    **bin_object_textures.METAL,
 }
 
 
