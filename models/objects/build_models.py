@@ -3,8 +3,10 @@
 Why a generator: sizes and masses live in ``top_app/sim/object_catalog.py``; inertias are computed
 from the same sizes and the meshes' UVs follow the atlas layout in ``top_app/sim/textures.py``
 (pybullet's primitive box and cylinder visuals have unusable UVs, so textured objects need meshes).
-Collision shapes stay primitives (box, implicit cylinder). The generated files are committed
-beside this script and a test checks that they equal its output: run
+Collision shapes stay primitives (box, implicit cylinder): one per part of a compound type (the
+workpiece's plate and boss, the pushpin's head and needle), whose mesh merges the parts' meshes
+(each part's faces address the atlas cells as a lone box or cylinder would). The generated
+files are committed beside this script and a test checks that they equal its output: run
 ``python models/objects/build_models.py`` after an edit.
 
 ``unit_box_tiled.obj`` is a 1 m cube whose every face shows the whole texture; scale it with
@@ -16,12 +18,16 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from top_app.sim.object_catalog import CATALOG, ObjectType
+from top_app.sim.object_catalog import CATALOG, ObjectType, Part
 from top_app.sim.textures import ATLAS_COLS, ATLAS_ROWS, BOX_FACES, FACE_AXES
 
 HERE = Path(__file__).resolve().parent
 INSET = 0.004  # UV inset inside an atlas cell: no bleeding from the neighbouring cell
 SEGMENTS = 48  # coin rim segments
+Vec3 = tuple[float, float, float]
+#: vertices, uvs, normals, faces (lists of 0-based (vertex, uv, normal) index triples)
+Mesh = tuple[list, list, list, list]
+ORIGIN: Vec3 = (0.0, 0.0, 0.0)
 
 
 def _f(v: float) -> str:
@@ -46,8 +52,13 @@ def _obj(title: str, verts: list, uvs: list, normals: list, faces: list) -> str:
     return "\n".join(lines) + "\n"
 
 
-def box_obj(size: tuple[float, float, float], tiled: bool = False) -> str:
-    """A box centred at the origin; each face maps its atlas cell (or the whole texture)."""
+def _moved(v: Vec3, offset: Vec3) -> Vec3:
+    """``v`` shifted by ``offset``; untouched where there is none (the same floats, the same
+    files for the single-primitive types)."""
+    return v if offset == ORIGIN else (v[0] + offset[0], v[1] + offset[1], v[2] + offset[2])
+
+
+def _box_mesh(size: Vec3, tiled: bool = False, offset: Vec3 = ORIGIN) -> Mesh:
     verts, uvs, normals, faces = [], [], [], []
     for i, face in enumerate(BOX_FACES):
         right, up = FACE_AXES[face]
@@ -57,20 +68,22 @@ def box_obj(size: tuple[float, float, float], tiled: bool = False) -> str:
         normals.append(n)
         base = len(verts)
         for s, t in ((0, 0), (1, 0), (1, 1), (0, 1)):
-            verts.append(
-                tuple(
-                    (n[k] * 0.5 + (s - 0.5) * right[k] + (t - 0.5) * up[k]) * size[k]
-                    for k in range(3)
-                )
+            corner = tuple(
+                (n[k] * 0.5 + (s - 0.5) * right[k] + (t - 0.5) * up[k]) * size[k] for k in range(3)
             )
+            verts.append(_moved(corner, offset))
             uvs.append((float(s), float(t)) if tiled else _uv(i, s, t))
         faces.append([(base + j, base + j, i) for j in (0, 1, 2)])
         faces.append([(base + j, base + j, i) for j in (0, 2, 3)])
-    return _obj(f"box {size}", verts, uvs, normals, faces)
+    return verts, uvs, normals, faces
 
 
-def cylinder_obj(diameter: float, height: float) -> str:
-    """A z-axis cylinder: top cap in atlas cell 0, bottom cap in cell 1, the rim in cell 2."""
+def box_obj(size: Vec3, tiled: bool = False) -> str:
+    """A box centred at the origin; each face maps its atlas cell (or the whole texture)."""
+    return _obj(f"box {size}", *_box_mesh(size, tiled))
+
+
+def _cylinder_mesh(diameter: float, height: float, offset: Vec3 = ORIGIN) -> Mesh:
     r, h = diameter / 2, height / 2
     verts, uvs, normals, faces = [], [], [(0.0, 0.0, 1.0), (0.0, 0.0, -1.0)], []
     angles = [2 * math.pi * k / SEGMENTS for k in range(SEGMENTS + 1)]
@@ -96,20 +109,65 @@ def cylinder_obj(diameter: float, height: float) -> str:
         n0, n1 = 2 + k, 3 + k
         faces.append([(b0, b0, n0), (b1, b1, n1), (t1, t1, n1)])
         faces.append([(b0, b0, n0), (t1, t1, n1), (t0, t0, n0)])
-    return _obj(f"cylinder d={diameter} h={height}", verts, uvs, normals, faces)
+    return [_moved(v, offset) for v in verts], uvs, normals, faces
+
+
+def cylinder_obj(diameter: float, height: float) -> str:
+    """A z-axis cylinder: top cap in atlas cell 0, bottom cap in cell 1, the rim in cell 2."""
+    return _obj(f"cylinder d={diameter} h={height}", *_cylinder_mesh(diameter, height))
+
+
+def _part_mesh(part: Part) -> Mesh:
+    if part.shape == "cylinder":
+        return _cylinder_mesh(part.size_m[0], part.size_m[2], part.offset_m)
+    return _box_mesh(part.size_m, offset=part.offset_m)
+
+
+def parts_obj(ot: ObjectType) -> str:
+    """One mesh of all of a compound type's parts, each at its offset (faces renumbered)."""
+    verts, uvs, normals, faces = [], [], [], []
+    for part in ot.parts:
+        v, t, n, f = _part_mesh(part)
+        nv, nt, nn = len(verts), len(uvs), len(normals)
+        faces += [[(a + nv, b + nt, c + nn) for a, b, c in face] for face in f]
+        verts, uvs, normals = verts + v, uvs + t, normals + n
+    title = " + ".join(f"{q.shape} {q.size_m} at {q.offset_m}" for q in ot.parts)
+    return _obj(f"{ot.name}: {title}", verts, uvs, normals, faces)
+
+
+def _geometry(shape: str, size: Vec3) -> str:
+    if shape == "cylinder":
+        return f'<cylinder radius="{_f(size[0] / 2)}" length="{_f(size[2])}"/>'
+    return f'<box size="{_f(size[0])} {_f(size[1])} {_f(size[2])}"/>'
+
+
+def _collisions(ot: ObjectType) -> str:
+    """One collision element per part (pybullet makes them one compound shape of the link)."""
+    parts = ot.parts or (Part(ot.shape, ot.size_m),)
+    return "".join(
+        f"""
+    <collision>
+      <origin xyz="{" ".join(_f(c) for c in q.offset_m)}" rpy="0 0 0"/>
+      <geometry>{_geometry(q.shape, q.size_m)}</geometry>
+    </collision>"""
+        for q in parts
+    )
 
 
 def urdf(ot: ObjectType) -> str:
-    """A one-link URDF: textured mesh visual, primitive collision, inertia from the shape."""
-    x, y, z = ot.size_m
+    """A one-link URDF: textured mesh visual, primitive collision(s), inertia from the shape.
+
+    The inertial origin stays at the body origin even where a compound's centre of mass is not
+    there (the workpiece's is 4.2 mm along x): pybullet reports the inertial frame as the base
+    pose, and the rest of TOP takes the base pose for the body frame.
+    """
     ixx, iyy, izz = ot.inertia_diagonal()
-    if ot.shape == "cylinder":
-        geom = f'<cylinder radius="{_f(x / 2)}" length="{_f(z)}"/>'
-    else:
-        geom = f'<box size="{_f(x)} {_f(y)} {_f(z)}"/>'
+    origin = "Origin at the geometric centre"
+    if ot.parts:  # the inertial origin there too, though not the centre of mass (see above)
+        origin = "Origin as in the catalog's notes, the inertial origin there too"
     return f"""<?xml version="1.0"?>
 <!-- {ot.name}: generated by build_models.py from top_app/sim/object_catalog.py; do not edit.
-     Origin at the geometric centre; textures are applied at load time (load_object). -->
+     {origin}; textures are applied at load time (load_object). -->
 <robot name="{ot.name}">
   <link name="{ot.name}">
     <contact>
@@ -124,11 +182,7 @@ def urdf(ot: ObjectType) -> str:
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry><mesh filename="{ot.urdf.stem}.obj" scale="1 1 1"/></geometry>
       <material name="white"><color rgba="1 1 1 1"/></material>
-    </visual>
-    <collision>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry>{geom}</geometry>
-    </collision>
+    </visual>{_collisions(ot)}
   </link>
 </robot>
 """
@@ -140,7 +194,7 @@ def generated_files() -> dict[str, str]:
     for ot in CATALOG.values():
         x, _, z = ot.size_m
         mesh = cylinder_obj(x, z) if ot.shape == "cylinder" else box_obj(ot.size_m)
-        out[f"{ot.urdf.stem}.obj"] = mesh
+        out[f"{ot.urdf.stem}.obj"] = parts_obj(ot) if ot.parts else mesh
         out[ot.urdf.name] = urdf(ot)
     return out
 

@@ -26,7 +26,12 @@ from top_app.sim.suction import SuctionParams
 MARGIN = 0.5
 #: the hand's farthest reach from the base's centre while carrying (the footprint is 0.21 m)
 MAX_REACH_M = 0.40
-TARGETS = [name for name, t in CATALOG.items() if t.detector_class is not None]
+#: the detector's classes the cup can cover: the pushpin's 10 mm head is narrower than its rim
+TARGETS = [
+    name
+    for name, t in CATALOG.items()
+    if t.detector_class is not None and t.size_m[1] / 2 > CUP_RIM_RADIUS_M
+]
 
 
 @pytest.fixture(scope="module")

@@ -16,6 +16,8 @@ from top_app.sim import textures
 from top_app.sim.object_catalog import CATALOG, MODELS_DIR, load_object, object_type
 
 NAMES = list(CATALOG)
+#: the pushpin falls over whatever way it is put down (test_bin_objects.py checks how it lands)
+FLAT_RESTING = [n for n in NAMES if n != "pushpin"]
 
 
 @pytest.fixture(scope="module")
@@ -73,7 +75,9 @@ def test_object_loads_with_catalog_mass_inertia_friction_and_size(
         p.resetBasePositionAndOrientation(body, (0, 0, 0.5), quat, physicsClientId=client)
         lo, hi = p.getAABB(body, -1, physicsClientId=client)
         rot = np.abs(np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3))
-        expected = rot @ np.array(ot.size_m)
+        # a compound shape's AABB is its bounding box's, padded by its 1 mm margin each side
+        # (its contacts are not: the rest heights are exact)
+        expected = rot @ (np.array(ot.size_m) + (0.002 if ot.parts else 0.0))
         assert np.allclose(np.subtract(hi, lo), expected, atol=1e-3), (name, quat)
 
 
@@ -87,7 +91,9 @@ def test_alias_and_unknown_names() -> None:
 
 def test_classes_and_coin_surfaces(client: int, tex_dir: Path) -> None:
     targets = {n: CATALOG[n].detector_class for n in NAMES if CATALOG[n].is_target_class}
-    assert targets == {"card": "card", "box": "box", "coin": "coin"}
+    bin_objects = ("sauce_ketchup", "sauce_egg", "sauce_pepper", "cracker_saltine")
+    bin_objects += ("cracker_cheese", "cracker_wheat", "workpiece", "pushpin")
+    assert targets == {"card": "card", "box": "box", "coin": "coin"} | {n: n for n in bin_objects}
     assert CATALOG["spam"].detector_class is None and CATALOG["mustard"].detector_class is None
     assert object_type("coin").suction_surface == "embossed"
     assert object_type("coin", surface="smooth").suction_surface == "flat"
@@ -222,7 +228,7 @@ def test_aruco_texture_is_detected_alone_and_rendered(
     assert edge / 480 == pytest.approx(textures.marker_square_fraction(), abs=0.01)
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", FLAT_RESTING)
 def test_dropped_object_comes_to_rest_flat_and_stays(name: str, client: int, tex_dir: Path) -> None:
     """Dropped 1 cm onto a plane (friction 0.5), then 2 s at 240 Hz: no creep above 1 mm."""
     p.setGravity(0, 0, -9.81, physicsClientId=client)
@@ -231,7 +237,7 @@ def test_dropped_object_comes_to_rest_flat_and_stays(name: str, client: int, tex
         0, p.createCollisionShape(p.GEOM_PLANE, physicsClientId=client), physicsClientId=client
     )
     p.changeDynamics(plane, -1, lateralFriction=0.5, physicsClientId=client)
-    half_z = object_type(name).size_m[2] / 2
+    half_z = object_type(name).size_m[2] / 2 - object_type(name).bounds_centre_m[2]  # to the origin
     quat = p.getQuaternionFromEuler([0, 0, 0.3])
     body = load_object(client, name, (0.02, -0.01, half_z + 0.01), quat, texture_dir=tex_dir)
     for _ in range(240):

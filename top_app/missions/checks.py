@@ -108,13 +108,13 @@ def check_mission(spec: MissionSpec, path: Path) -> None:
 def _kind(type_name: str, surface: str | None, key: str, path: Path):
     """The catalog's object type of ``type_name`` (``key``: where the mission names it); a
     surface is a coin's only."""
-    from top_app.sim.object_catalog import object_type
+    from top_app.sim.object_catalog import SURFACES, object_type
 
     try:
         kind = object_type(type_name)
     except KeyError as exc:
         raise MissionError(path, str(exc.args[0]), f"{key}.type") from None
-    if surface is not None and kind.shape != "cylinder":
+    if surface is not None and kind.name not in SURFACES:  # the pushpin is a cylinder too
         raise MissionError(
             path, f"'surface' applies to coins only, not {type_name!r}", f"{key}.surface"
         )

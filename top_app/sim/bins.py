@@ -111,7 +111,8 @@ def fill_bins(sim: Simulation, spec: MissionSpec, texture_dir: Path | None) -> l
         side = fill.side
         if side == "random":
             side = "back" if kind.name == "card" and sim.rng.random() < 0.5 else "front"
-        reach = float(np.linalg.norm(kind.size_m)) / 2
+        # about the origin, which a compound (the pushpin) has off its bounding box's centre
+        reach = float(np.linalg.norm(kind.size_m)) / 2 + float(np.linalg.norm(kind.bounds_centre_m))
         position, quat = _release_pose(sim, specs[bin_name], frames[bin_name], reach)
         body = load_object(
             sim.client,

@@ -71,8 +71,9 @@ def support_frame(sim: Simulation, on: str) -> Frame:
         return body.info["top_frame"]
     pos, quat = p.getBasePositionAndOrientation(body.id, physicsClientId=sim.client)
     rot = Rotation.from_quat(quat)
-    size = object_type(body.type).size_m
-    return Frame(np.array(pos) + rot.apply([0, 0, size[2] / 2]), rot)
+    kind = object_type(body.type)
+    cx, cy, cz = kind.bounds_centre_m  # the origin but for a compound (the workpiece)
+    return Frame(np.array(pos) + rot.apply([cx, cy, cz + kind.size_m[2] / 2]), rot)
 
 
 def marker_plate(
@@ -116,7 +117,10 @@ def object_dynamics(sim: Simulation, body: int, kind: ObjectType) -> None:
         activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING,
         physicsClientId=sim.client,
     )
-    if kind.shape == "cylinder" and kind.size_m[2] < THIN_M:
+    # a compound is never "thin" here: the pushpin's 3 mm head is, but with the stiff spring the
+    # 0.6 g pin dropped on a plane was still turning at up to 1.7 rad/s after 4 s (default
+    # contacts: under 0.4), and the 18 mm cup cannot seal its 10 mm head anyway
+    if not kind.parts and kind.shape == "cylinder" and kind.size_m[2] < THIN_M:
         # a coin: a few grams, 2 mm thick, between the heavy arm and the table; Bullet's default
         # contacts let the cup sink through it into the table (mass ratio, implicit cylinder); a
         # stiff contact spring keeps the cup on top, so the wrist feels the touch

@@ -6,16 +6,20 @@ a test checks the committed files still match, so physics, rendering and plannin
 
 Body frames: origin at the geometric centre (also the centre of mass), ``size_m`` is the full
 extent along the body x, y, z axes, +z is the face that is up when loaded with identity rotation.
+Compound types (``parts``: the workpiece, the pushpin) keep their own frame, named in their
+notes; ``size_m`` is then the bounding extent and ``bounds_centre_m`` the bounding box's centre.
 """
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+import math
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
+import numpy as np
 import pybullet as p
 
 from top_app.sim import textures
@@ -24,6 +28,44 @@ MODELS_DIR = Path(__file__).resolve().parents[2] / "models" / "objects"
 LOAD_FLAGS = p.URDF_USE_INERTIA_FROM_FILE | p.URDF_USE_IMPLICIT_CYLINDER
 Shape = Literal["box", "cylinder"]
 SuctionSurface = Literal["flat", "embossed", "curved"]
+Vec3 = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Part:
+    """One primitive of a compound type: full ``size_m`` (a cylinder's is d, d, length, its
+    axis along z) with its centre at ``offset_m`` in the body frame."""
+
+    shape: Shape
+    size_m: Vec3
+    offset_m: Vec3 = (0.0, 0.0, 0.0)
+
+    @property
+    def volume(self) -> float:
+        x, y, z = self.size_m
+        return math.pi * x * x * z / 4 if self.shape == "cylinder" else x * y * z
+
+
+def _primitive_inertia(shape: Shape, size: Vec3, m: float) -> Vec3:
+    """Principal moments of a solid box or z-axis cylinder about its centre."""
+    x, y, z = size
+    if shape == "cylinder":
+        r = x / 2
+        side = m * (3 * r * r + z * z) / 12
+        return (side, side, m * r * r / 2)
+    return (m * (y * y + z * z) / 12, m * (x * x + z * z) / 12, m * (x * x + y * y) / 12)
+
+
+def _vec(a: Iterable[float]) -> Vec3:
+    x, y, z = (float(v) for v in a)
+    return (x, y, z)
+
+
+def _bounds(parts: Sequence[Part]) -> tuple[np.ndarray, np.ndarray]:
+    """Lowest and highest corner of the parts' bounding box in the body frame."""
+    lo = np.min([np.subtract(q.offset_m, np.divide(q.size_m, 2)) for q in parts], axis=0)
+    hi = np.max([np.add(q.offset_m, np.divide(q.size_m, 2)) for q in parts], axis=0)
+    return lo, hi
 
 
 @dataclass(frozen=True)
@@ -48,6 +90,9 @@ class ObjectType:
     lateral_friction: float = 0.5
     surface: str | None = None
     notes: str = ""
+    #: primitives of a compound type (collision shapes, merged mesh); empty: one ``shape``
+    #: of ``size_m`` centred at the origin
+    parts: tuple[Part, ...] = ()
 
     @property
     def texture_keys(self) -> tuple[str, ...]:
@@ -63,15 +108,96 @@ class ObjectType:
             raise ValueError(f"{self.name} has no texture variant {variant!r}: {list(table)}")
         return table[variant]
 
-    def inertia_diagonal(self) -> tuple[float, float, float]:
-        """Principal moments about the centre for a solid of this shape and mass."""
-        x, y, z = self.size_m
-        m = self.mass_kg
-        if self.shape == "cylinder":
-            r = x / 2
-            side = m * (3 * r * r + z * z) / 12
-            return (side, side, m * r * r / 2)
-        return (m * (y * y + z * z) / 12, m * (x * x + z * z) / 12, m * (x * x + y * y) / 12)
+    @property
+    def bounds_centre_m(self) -> Vec3:
+        """Centre of the bounding box in the body frame: the origin unless a compound's frame
+        is elsewhere (its lowest point in the body frame is ``bounds_centre_m - size_m / 2``)."""
+        if not self.parts:
+            return (0.0, 0.0, 0.0)
+        lo, hi = _bounds(self.parts)
+        return _vec(np.round((lo + hi) / 2, 9))
+
+    def centre_of_mass_m(self) -> Vec3:
+        """The solid's centre of mass (uniform density) in the body frame.
+
+        The simulator puts the centre of mass at the body origin regardless (see ``urdf`` in
+        build_models.py): for the workpiece that is 4.2 mm off along x and 1.6 mm along z.
+        """
+        if not self.parts:
+            return (0.0, 0.0, 0.0)
+        vols = np.array([q.volume for q in self.parts])
+        centre = vols @ np.array([q.offset_m for q in self.parts]) / vols.sum()
+        return _vec(centre)
+
+    def inertia_diagonal(self) -> Vec3:
+        """Principal moments about the centre for a solid of this shape and mass.
+
+        A compound's: each part's moments about the compound's centre of mass (mass split by
+        volume, parallel-axis theorem); the products of inertia the boss's offset makes (the
+        workpiece's ixz is 4.5 % of its iyy) are dropped, since pybullet would turn the body's
+        inertial frame, and with it the base pose, onto the principal axes.
+        """
+        if not self.parts:
+            return _primitive_inertia(self.shape, self.size_m, self.mass_kg)
+        vols = np.array([q.volume for q in self.parts])
+        masses = self.mass_kg * vols / vols.sum()
+        com = np.array(self.centre_of_mass_m())
+        total = np.zeros(3)
+        for q, m in zip(self.parts, masses, strict=True):
+            d = np.subtract(q.offset_m, com)
+            total += np.array(_primitive_inertia(q.shape, q.size_m, float(m)))
+            total += m * (d @ d - d * d)  # parallel axes: m (|d|^2 - d_k^2) about axis k
+        return _vec(total)
+
+
+def _metres(mm: Sequence[float]) -> Vec3:
+    return _vec(round(v / 1000.0, 7) for v in mm)
+
+
+def _part(shape: Shape, size_mm: Vec3, offset_mm: Vec3 = (0.0, 0.0, 0.0)) -> Part:
+    return Part(shape, _metres(size_mm), _metres(offset_mm))
+
+
+def _extent_mm(parts: Sequence[Part]) -> Vec3:
+    """A compound's bounding extent (mm), for ``_entry``."""
+    lo, hi = _bounds(parts)
+    return _vec(round(float(v) * 1000.0, 4) for v in hi - lo)
+
+
+def _printed(name: str, size_mm: Vec3, mass: float, faces: str, notes: str) -> ObjectType:
+    """A printed box of seed 001's bins, its own detector class; texture key = name."""
+    tex = (("front", name),)
+    return _entry(name, size_mm, mass, "box", f"{name}.urdf", "flat", faces, tex, name, notes=notes)
+
+
+SACHET = "the two large faces (front print or back print up); the 5 mm rims are crimped seams"
+CRACKERS = "all six faces are flat; the large front and back faces are the intended grasp"
+#: seed 001's four bin experiments (docs/bin-picking.md) bring sauce sachets, cracker boxes,
+#: metal workpieces and pushpins; the printed ones: (name, size mm, mass kg, faces, notes)
+# fmt: off
+PRINTED = (
+    ("sauce_ketchup", (70.0, 45.0, 5.0), 0.012, SACHET,
+     "ketchup sachet lying flat: red print on +z, ingredients on -z"),
+    ("sauce_egg", (62.0, 50.0, 5.0), 0.011, SACHET,
+     "salted-egg sauce sachet lying flat: yellow/orange print on +z, the back on -z"),
+    ("sauce_pepper", (56.0, 40.0, 4.0), 0.008, SACHET,
+     "pepper sachet lying flat: black/white print on +z, the back on -z"),
+    ("cracker_saltine", (100.0, 62.0, 26.0), 0.100, CRACKERS,
+     "small saltine cracker box lying flat: brand on +z, nutrition facts on -z"),
+    ("cracker_cheese", (92.0, 68.0, 24.0), 0.095, CRACKERS,
+     "small cheese cracker box lying flat: brand on +z, nutrition facts on -z"),
+    ("cracker_wheat", (104.0, 56.0, 28.0), 0.105, CRACKERS,
+     "small wheat cracker box lying flat: brand on +z, nutrition facts on -z"),
+)
+# fmt: on
+WORKPIECE_PARTS = (
+    _part("box", (80.0, 50.0, 6.0)),  # the plate, centred at the origin
+    _part("box", (30.0, 30.0, 8.0), (18.0, 0.0, 7.0)),  # the boss on its front (+z)
+)
+PUSHPIN_PARTS = (
+    _part("cylinder", (10.0, 10.0, 3.0)),  # the head, centred at the origin
+    _part("cylinder", (1.0, 1.0, 8.0), (0.0, 0.0, -5.5)),  # the needle below it (-z)
+)
 
 
 def _entry(
@@ -84,9 +210,9 @@ def _entry(
     faces: str,
     tex: tuple[tuple[str, str], ...],
     detector: str | None,
-    **kw: str,
+    **kw: Any,
 ) -> ObjectType:
-    x, y, z = (round(v / 1000.0, 7) for v in size_mm)
+    x, y, z = _metres(size_mm)
     return ObjectType(
         name,
         (x, y, z),
@@ -167,6 +293,39 @@ CATALOG: dict[str, ObjectType] = {
             (("front", "mustard"),),
             None,
             notes="YCB 006 bottle standing upright, 160.3 mm tall, label on the 90 mm faces",
+        ),
+        *(_printed(*row) for row in PRINTED),
+        _entry(
+            "workpiece",
+            _extent_mm(WORKPIECE_PARTS),
+            0.084,
+            "box",
+            "workpiece.urdf",
+            "flat",
+            "the back, the plate's front beside the boss and the boss's 30 x 30 mm top",
+            (("front", "workpiece"),),
+            "workpiece",
+            parts=WORKPIECE_PARTS,
+            notes="seed 001's texture-less aluminium workpiece, the geometry of "
+            "top_app/perception/registration/workpiece.py: an 80 x 50 x 6 mm plate with a "
+            "30 x 30 x 8 mm boss on its front (+z) at x = 18 mm; origin at the PLATE's centre, "
+            "not the bounding box's (that is 4 mm above it: bounds_centre_m); front and back "
+            "look alike, only the shape tells them apart",
+        ),
+        _entry(
+            "pushpin",
+            _extent_mm(PUSHPIN_PARTS),
+            0.0006,
+            "cylinder",
+            "pushpin.urdf",
+            "flat",
+            "the head's flat 10 mm top in principle; the HSR's 18 mm cup overhangs it, no seal",
+            (("front", "pushpin"),),
+            "pushpin",
+            parts=PUSHPIN_PARTS,
+            notes="texture-less metal pushpin: a 10 x 3 mm head and a 1 x 8 mm needle along -z; "
+            "origin at the HEAD's centre (the bounding box's is 4 mm below it); two collision "
+            "cylinders, so it rolls on its side",
         ),
     )
 }

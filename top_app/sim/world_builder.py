@@ -225,7 +225,8 @@ def place_object(
     fixed = obj.model_copy(update={"at": at, "region": None, "yaw_deg": yaw or 0.0})
     placed.setdefault(obj.on, []).append(footprint(fixed, kind.size_m))
     frame = support_frame(sim, obj.on)
-    position = frame.apply(np.array([at[0], at[1], kind.size_m[2] / 2 + 0.0005]))
+    lift = kind.size_m[2] / 2 - kind.bounds_centre_m[2]  # origin over the underside
+    position = frame.apply(np.array([at[0], at[1], lift + 0.0005]))
     rotation = frame.rotation * Rotation.from_euler("z", yaw or 0.0, degrees=True)
     body = load_object(
         sim.client,
