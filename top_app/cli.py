@@ -62,6 +62,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="heldout over-represents the hard cases, from other seeds",
     )
     ds.add_argument("--workers", type=int, default=2, help="parallel render processes")
+    ds.add_argument(
+        "--scenes",
+        choices=["tables", "piles"],
+        default="tables",
+        help="objects on tables, or piles in bins settled by physics (3 views a pile)",
+    )
     ds.set_defaults(func=commands.dataset)
 
     tr = sub.add_parser(
@@ -69,7 +75,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="train the detector from scratch on the CPU, "
         "then evaluate it and write its model card",
     )
-    tr.add_argument("--data", metavar="DIR", required=True)
+    tr.add_argument(
+        "--data",
+        metavar="DIR",
+        nargs="+",
+        required=True,
+        help="one or more data sets (top dataset --out), e.g. tables and piles",
+    )
     tr.add_argument("--out", metavar="DIR", default="models/detector/")
     tr.add_argument("--epochs", type=int, default=14)
     tr.add_argument("--batch", type=int, default=16)

@@ -104,7 +104,9 @@ def test_an_image_is_reproducible_from_its_seed_alone(sets, restart_every) -> No
 def test_masks_bboxes_areas_and_ids(sets, name) -> None:
     coco = load_coco(sets[name])
     assert coco["categories"] == CATEGORIES
-    assert [(c["id"], c["name"]) for c in CATEGORIES] == [(1, "card"), (2, "box"), (3, "coin")]
+    ids = [(c["id"], c["name"]) for c in CATEGORIES]
+    assert ids[:3] == [(1, "card"), (2, "box"), (3, "coin")]  # older sets keep their ids
+    assert len(ids) == 11 and ids[-1] == (11, "pushpin")
     assert [im["id"] for im in coco["images"]] == list(range(1, N + 1))
     assert [a["id"] for a in coco["annotations"]] == list(range(1, len(coco["annotations"]) + 1))
     assert coco["annotations"], "no instances at all"
@@ -128,7 +130,7 @@ def test_masks_bboxes_areas_and_ids(sets, name) -> None:
 def test_pycocotools_loads_and_scores_perfect_detections_as_perfect(sets) -> None:
     path = sets["heldout"] / "annotations.json"
     gt = COCO(str(path))
-    assert sorted(gt.getCatIds()) == [1, 2, 3]
+    assert sorted(gt.getCatIds()) == list(range(1, 12))
     ann = gt.loadAnns(gt.getAnnIds())[0]
     assert np.array_equal(gt.annToMask(ann).astype(bool), decode_mask(ann))
     keys = ("image_id", "category_id", "segmentation")

@@ -16,7 +16,7 @@ from pycocotools import mask as mask_utils
 from top_app.perception.detector import baseline
 from top_app.perception.detector.evaluate import evaluate
 from top_app.perception.detector.infer import Detection, decode
-from top_app.perception.detector.model import STRIDE, TinyTOP
+from top_app.perception.detector.model import CLASSES, STRIDE, TinyTOP
 from top_app.perception.detector.targets import IGNORE, Instance, make_targets
 from top_app.perception.detector.train import TrainConfig, train
 
@@ -261,5 +261,6 @@ def test_tinytop_output_shapes_and_size():
     model = TinyTOP(32).eval()
     with torch.inference_mode():
         out = model(torch.zeros(1, 3, 480, 640))
-    assert out["heatmap"].shape == (1, 3, 120, 160) and out["mask"].shape == (1, 4, 120, 160)
+    n = len(CLASSES)
+    assert out["heatmap"].shape == (1, n, 120, 160) and out["mask"].shape == (1, n + 1, 120, 160)
     assert sum(p.numel() for p in model.parameters()) * 4 / 1e6 < 20

@@ -9,10 +9,14 @@ from pathlib import Path
 from top_app.commands.common import BadInput, check_seed
 from top_app.commands.paths import output_dir, output_file
 from top_app.output_files import write_text_atomic
+from top_app.perception.dataset.spec import TARGET_KINDS
 from top_app.perception.detector.heldout import (
     HELDOUT_IMAGES,
     HELDOUT_SEED,
+    PILE_HELDOUT_IMAGES,
+    PILE_HELDOUT_SEED,
     default_heldout,
+    default_pile_heldout,
     evaluate_both,
 )
 
@@ -26,7 +30,14 @@ def dataset(args: argparse.Namespace) -> int:
         raise BadInput(f"--workers must be at least 1, got {args.workers}")
     check_seed(args.seed)
     output_dir(args.out, "--out")
-    path = generate(Path(args.out), args.images, args.seed, split=args.split, workers=args.workers)
+    path = generate(
+        Path(args.out),
+        args.images,
+        args.seed,
+        split=args.split,
+        workers=args.workers,
+        scenes=args.scenes,
+    )
     print(f"wrote {args.images} images and {path}")
     return 0
 
@@ -73,8 +84,8 @@ def eval_detector(args: argparse.Namespace) -> int:
         f"{'':8} {'mAP@0.5':>9} {'mAP@.5:.95':>11} {'recall':>7} {'precision':>9} "
         f"{'centre mm':>10}   baseline mAP@0.5"
     )
-    for cls in ("card", "box", "coin"):
-        o, b = ours[cls], base[cls]
+    for cls in (c for c in TARGET_KINDS if c in ours):
+        o, b = ours[cls], base.get(cls, {"map50": 0.0})
         print(
             f"{cls:8} {o['map50']:>9.3f} {o['map50_95']:>11.3f} {_num(o['recall']):>7.3f} "
             f"{_num(o['precision']):>9.3f} {_num(o['center_error_mm']):>10.2f}   "
@@ -92,23 +103,31 @@ def eval_detector(args: argparse.Namespace) -> int:
         write_json(Path(args.json), ours, base)
         print(f"wrote {args.json}")
     if args.write_card:
-        folder = write_card(model_dir, ours, base)
+        piles, _ = evaluate_both(default_pile_heldout(), model_dir)
+        folder = write_card(model_dir, ours, base, piles)
         print(f"wrote {folder / 'config.json'} and {folder / 'MODEL_CARD.md'}")
     return 0
+
+
+def _set_of(folder: Path) -> dict:
+    """What made a data set folder: its scenes, image count and seed (for the model card)."""
+    info = json.loads((folder / "annotations.json").read_text(encoding="utf-8"))["info"]
+    return {"scenes": info.get("scenes", "tables"), "images": info["images"], "seed": info["seed"]}
 
 
 def _num(value: float | None) -> float:
     return float("nan") if value is None else value
 
 
-def write_card(model_dir: Path | None, ours: dict, base: dict) -> Path:
-    """Store held-out scores in the weights' config.json and rewrite their model card."""
+def write_card(model_dir: Path | None, ours: dict, base: dict, piles: dict) -> Path:
+    """Store held-out scores (the tables, TOP's detector and the baseline; the piles) in the
+    weights' config.json and rewrite their model card."""
     from top_app.perception.detector.infer import MODEL_DIR
     from top_app.perception.detector.model_card import write_model_card
 
     folder = model_dir or MODEL_DIR
     config = json.loads((folder / "config.json").read_text(encoding="utf-8"))
-    config["heldout"] = {"detector": ours, "baseline": base}
+    config["heldout"] = {"detector": ours, "baseline": base, "piles": piles}
     write_text_atomic(folder / "config.json", json.dumps(config, indent=2) + "\n")
     write_model_card(
         folder / "MODEL_CARD.md",
@@ -116,6 +135,8 @@ def write_card(model_dir: Path | None, ours: dict, base: dict) -> Path:
         ours,
         base,
         {"images": HELDOUT_IMAGES, "seed": HELDOUT_SEED},
+        piles,
+        {"images": PILE_HELDOUT_IMAGES, "seed": PILE_HELDOUT_SEED},
     )
     return folder
 
@@ -129,7 +150,7 @@ def train_detector(args: argparse.Namespace) -> int:
         if getattr(args, key) < 1:
             raise BadInput(f"--{key} must be at least 1, got {getattr(args, key)}")
     check_seed(args.seed)
-    data = _check_data(args.data)
+    data = [_check_data(d) for d in args.data]
     out = output_dir(args.out, "--out")
     cfg = TrainConfig(epochs=args.epochs, seed=args.seed, batch=args.batch)
     bar = tqdm(total=None, unit="step", desc="training")
@@ -142,7 +163,9 @@ def train_detector(args: argparse.Namespace) -> int:
     config = train(data, out, cfg, progress)
     bar.close()
     config["weights_mb"] = round((out / "tinytop.pt").stat().st_size / 1e6, 2)
+    config["train"]["sets"] = [_set_of(d) for d in data]
     write_text_atomic(out / "config.json", json.dumps(config, indent=2) + "\n")
-    write_card(out, *evaluate_both(default_heldout(), out))
+    piles, _ = evaluate_both(default_pile_heldout(), out)
+    write_card(out, *evaluate_both(default_heldout(), out), piles)
     print(f"wrote {out / 'tinytop.pt'}, config.json and MODEL_CARD.md")
     return 0

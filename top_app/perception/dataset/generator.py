@@ -17,7 +17,7 @@ import cv2
 import numpy as np
 from tqdm import tqdm
 
-from top_app.perception.dataset import annotate, coco, noise
+from top_app.perception.dataset import annotate, coco, noise, piles
 from top_app.perception.dataset.layout import HARD_CASES, TABLE_TEXTURE_SEEDS
 from top_app.perception.dataset.renderer import SceneRenderer
 from top_app.perception.dataset.sampler import sample_scene
@@ -129,11 +129,53 @@ def _write_one(
     return index, record, anns
 
 
+def _job_pile(task: tuple) -> list[tuple[int, dict[str, Any], list[dict[str, Any]]]]:
+    return _write_pile(*task)
+
+
+def _write_pile(
+    pile: int, seed: int, split: str, width: int, height: int, images_dir: str, images: int
+) -> list[tuple[int, dict[str, Any], list[dict[str, Any]]]]:
+    """The views of pile ``pile`` as images ``pile * VIEWS ...``, up to ``images`` in all."""
+    out = []
+    views = piles.render_pile(image_seed(seed, pile, split), width, height)
+    for view, (rgb, record, anns) in enumerate(views):
+        index = pile * piles.VIEWS + view
+        if index >= images:
+            break
+        name = f"{index:06d}.png"
+        if not cv2.imwrite(str(Path(images_dir) / name), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)):
+            raise OSError(f"could not write {images_dir}/{name}")
+        record = {"file_name": f"images/{name}", "dataset_seed": seed, "index": index,
+                  "split": split, **record}  # fmt: skip
+        out.append((index, record, anns))
+    return out
+
+
 def _prepare_textures() -> None:
     """Write every texture once here, so parallel workers only read them."""
     textures.ensure_textures()
     for s in TABLE_TEXTURE_SEEDS:
         textures.table_texture_path(None, s)
+
+
+def _generate_piles(results: list, seed, split, width, height, images_dir: Path, workers, bar):
+    """Fill ``results`` with the views of as many piles as the images need."""
+    images = len(results)
+    count = -(-images // piles.VIEWS)
+    tasks = [(i, seed, split, width, height, str(images_dir), images) for i in range(count)]
+    if workers == 1 or count <= 1:
+        done = map(_job_pile, tasks)
+        for views in done:
+            for res in views:
+                results[res[0]] = res
+                bar.update()
+        return
+    with mp.get_context("spawn").Pool(min(workers, count)) as pool:
+        for views in pool.imap_unordered(_job_pile, tasks, chunksize=1):
+            for res in views:
+                results[res[0]] = res
+                bar.update()
 
 
 def generate(
@@ -145,13 +187,17 @@ def generate(
     width: int = 640,
     height: int = 480,
     progress: bool = True,
+    scenes: str = "tables",
 ) -> Path:
     """Write ``out_dir/images/NNNNNN.png`` and ``out_dir/annotations.json``; returns the JSON.
 
     ``workers > 1`` renders in spawned processes, each with its own pybullet client; the
     result does not depend on the worker count. Image ``file_name``s are relative to
-    ``out_dir``; image ids are ``index + 1``.
+    ``out_dir``; image ids are ``index + 1``. ``scenes="piles"`` renders bins filled by
+    physics (``piles``), ``VIEWS`` images of each pile, instead of the table scenes.
     """
+    if scenes not in ("tables", "piles"):
+        raise ValueError(f"scenes must be 'tables' or 'piles', not {scenes!r}")
     if images < 0 or workers < 1 or width < 16 or height < 16:
         raise ValueError("need images >= 0, workers >= 1 and an image of at least 16x16")
     image_seed(seed, 0, split)  # validates seed and split
@@ -163,7 +209,9 @@ def generate(
     results: list[tuple[int, dict, list[dict]] | None] = [None] * images
     bar = tqdm(total=images, disable=not progress, desc=f"dataset {split}", unit="img")
     try:
-        if workers == 1 or images <= 1:
+        if scenes == "piles":
+            _generate_piles(results, seed, split, width, height, images_dir, workers, bar)
+        elif workers == 1 or images <= 1:
             renderer = SceneRenderer()
             try:
                 for task in tasks:
@@ -182,6 +230,8 @@ def generate(
     records, annotations = [], []
     for res in results:
         assert res is not None
+        if scenes == "piles":
+            res[1]["tags"] = ["pile"]
         index, record, anns = res
         records.append({"id": index + 1, **record})
         annotations.extend({"image_id": index + 1, **a} for a in anns)
@@ -189,6 +239,7 @@ def generate(
         "description": "TOP synthetic head-camera images (pybullet TinyRenderer)",
         "version": FORMAT_VERSION,
         "split": split,
+        "scenes": scenes,
         "seed": seed,
         "images": images,
         "width": width,

@@ -13,7 +13,20 @@ Vec3 = tuple[float, float, float]
 Quat = tuple[float, float, float, float]
 RGBA = tuple[float, float, float, float]
 
-TARGET_KINDS = ("card", "box", "coin")  # the detector classes, in category-id order
+#: the detector classes, in category-id order: TOP's three, then seed 001's bin objects
+TARGET_KINDS = (
+    "card",
+    "box",
+    "coin",
+    "sauce_ketchup",
+    "sauce_egg",
+    "sauce_pepper",
+    "cracker_saltine",
+    "cracker_cheese",
+    "cracker_wheat",
+    "workpiece",
+    "pushpin",
+)
 CATALOG_KINDS = (*TARGET_KINDS, "spam", "mustard")
 
 

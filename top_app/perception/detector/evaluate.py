@@ -83,6 +83,8 @@ def evaluate(
             timed(rgb)
         latencies.append((time.perf_counter() - start) * 1000)
         for d in detections:
+            if d.label not in by_name:  # a class this set has no labels of (older sets)
+                continue
             x0, y0, x1, y1 = d.box
             rle = mask_utils.encode(np.asfortranarray(d.mask.astype(np.uint8)))
             rle["counts"] = rle["counts"].decode()

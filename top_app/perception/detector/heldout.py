@@ -8,6 +8,10 @@ from pathlib import Path
 
 HELDOUT_IMAGES = 60
 HELDOUT_SEED = 1000
+#: the held-out piles (bins filled by physics, three views each): every class, seed 001's
+#: objects among them, as the bin look sees them
+PILE_HELDOUT_IMAGES = 90
+PILE_HELDOUT_SEED = 2000
 
 
 def default_heldout(cache: Path | None = None) -> Path:
@@ -17,6 +21,20 @@ def default_heldout(cache: Path | None = None) -> Path:
     root = cache or Path(tempfile.gettempdir()) / f"top-heldout-{HELDOUT_SEED}-{HELDOUT_IMAGES}"
     if not (root / "annotations.json").is_file():
         generate(root, HELDOUT_IMAGES, HELDOUT_SEED, split="heldout", workers=2)
+    return root
+
+
+def default_pile_heldout(cache: Path | None = None) -> Path:
+    """The shipped held-out piles, regenerated deterministically when not cached."""
+    from top_app.perception.dataset import generate
+
+    name = f"top-heldout-piles-{PILE_HELDOUT_SEED}-{PILE_HELDOUT_IMAGES}"
+    root = cache or Path(tempfile.gettempdir()) / name
+    if not (root / "annotations.json").is_file():
+        generate(
+            root, PILE_HELDOUT_IMAGES, PILE_HELDOUT_SEED, split="heldout", workers=2,
+            scenes="piles",
+        )  # fmt: skip
     return root
 
 

@@ -14,7 +14,9 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-CLASSES = ("card", "box", "coin")
+from top_app.perception.dataset.spec import TARGET_KINDS
+
+CLASSES = TARGET_KINDS  # what a model trained by TOP tells apart (its config says its own)
 STRIDE = 4
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -163,8 +163,14 @@ def losses(
     }
 
 
+def load_all(data: Path | Sequence[Path]) -> list[Sample]:
+    """The samples of one data set folder or of several (tables and piles), in order."""
+    folders = [data] if isinstance(data, Path) else list(data)
+    return [s for folder in folders for s in load_samples(Path(folder))]
+
+
 def train(
-    data: Path,
+    data: Path | Sequence[Path],
     out_dir: Path,
     cfg: TrainConfig,
     progress: Callable[[int, int, dict[str, float]], None] | None = None,
@@ -195,7 +201,7 @@ def train(
 
 def _train(data, out_dir, cfg: TrainConfig, progress, good_enough, check_every: int) -> dict:
     rng = np.random.default_rng(cfg.seed)
-    samples = load_samples(data)
+    samples = load_all(data)
     model = TinyTOP(cfg.width)
     opt = torch.optim.AdamW(model.parameters(), cfg.lr, weight_decay=cfg.weight_decay)
     steps_per_epoch = max(1, math.ceil(len(samples) / cfg.batch))
@@ -230,7 +236,7 @@ def _train(data, out_dir, cfg: TrainConfig, progress, good_enough, check_every: 
 
 
 def _save(model, out_dir: Path, cfg: TrainConfig, images: int, steps: int, started: float,
-          running: dict[str, float], data: Path, stopped_at: int | None) -> dict:  # fmt: skip
+          running: dict[str, float], data, stopped_at: int | None) -> dict:  # fmt: skip
     out_dir.mkdir(parents=True, exist_ok=True)
     torch.save(model.state_dict(), out_dir / WEIGHTS)
     summary = {
@@ -244,7 +250,7 @@ def _save(model, out_dir: Path, cfg: TrainConfig, images: int, steps: int, start
             "stopped_at_epoch": stopped_at,
             "minutes": round((time.perf_counter() - started) / 60, 1),
             "final_losses": {k: round(v, 4) for k, v in running.items()},
-            "data": str(data),
+            "data": str(data) if isinstance(data, Path) else [str(d) for d in data],
         },
     }
     (out_dir / CONFIG).write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
