@@ -20,14 +20,30 @@ from top_app.perception.detector.infer import Detection
 from top_app.perception.pointcloud import camera_to_map, depth_to_points
 from top_app.robot.types import CameraFrame
 
-#: nominal thickness (m) of each detector class: object knowledge, like a CAD model
-THICKNESS = {"card": 0.0008, "box": 0.028, "coin": 0.0023}
-#: their masses (kg), as the robot's object models know them: what the seal must carry
-MASS_KG = {"card": 0.005, "box": 0.097, "coin": 0.0075}
+#: the robot's object models, per detector class: (long side, short side, thickness) in m and
+#: mass in kg, like a CAD model and a datasheet; seed 001's bin objects after TOP's three (the
+#: workpiece's thickness is plate and boss; a pushpin's size is its head's)
+_MODELS: dict[str, tuple[float, float, float, float]] = {
+    "card": (0.086, 0.054, 0.0008, 0.005),
+    "box": (0.085, 0.073, 0.028, 0.097),
+    "coin": (0.0232, 0.0232, 0.0023, 0.0075),
+    "sauce_ketchup": (0.070, 0.045, 0.005, 0.012),
+    "sauce_egg": (0.062, 0.050, 0.005, 0.011),
+    "sauce_pepper": (0.056, 0.040, 0.004, 0.008),
+    "cracker_saltine": (0.100, 0.062, 0.026, 0.100),
+    "cracker_cheese": (0.092, 0.068, 0.024, 0.095),
+    "cracker_wheat": (0.104, 0.056, 0.028, 0.105),
+    "workpiece": (0.080, 0.050, 0.014, 0.084),
+    "pushpin": (0.010, 0.010, 0.003, 0.0006),
+}
+#: nominal thickness (m) of each detector class
+THICKNESS = {k: v[2] for k, v in _MODELS.items()}
+#: their masses (kg): what the seal must carry
+MASS_KG = {k: v[3] for k, v in _MODELS.items()}
 #: the round ones among them, by diameter: what the hand camera's disc locator looks for
-DIAMETER = {"coin": 0.0232}
+DIAMETER = {"coin": 0.0232, "pushpin": 0.010}
 #: the rectangular top faces (long, short side): what its rectangle locator looks for
-FOOTPRINT = {"card": (0.086, 0.054), "box": (0.085, 0.073)}
+FOOTPRINT = {k: v[:2] for k, v in _MODELS.items() if k not in DIAMETER}
 MIN_DEPTH_POINTS = 25
 FLAT_PRIOR_DEG = 6.0
 SLICED_DEG = 20.0

@@ -29,6 +29,7 @@ from top_app.perception.localize import FOOTPRINT, THICKNESS
 from top_app.perception.pointcloud import depth_to_points
 from top_app.perception.registration import ModelCloud, accept, model_of, register
 from top_app.perception.registration.hypotheses import pose, tilt_to
+from top_app.perception.registration.workpiece import workpiece_cloud
 from top_app.robot.types import CameraFrame
 
 #: a resting face is tried where its sides are within this of the blob's top face's
@@ -52,6 +53,14 @@ RESTING = (
     ("y up", Rotation.from_rotvec([-math.pi / 2, 0.0, 0.0]), (0, 2), 0.0),
     ("x up", Rotation.from_rotvec([0.0, -math.pi / 2, 0.0]), (1, 2), -math.pi / 2),
 )
+#: a flat part whose front and back differ (seed 001's workpiece: a boss on its front, off
+#: its centre) rests on either large face, and is not the same turned a half turn
+FLAT_SIDES = (
+    ("front up", Rotation.identity(), (0, 1), 0.0),
+    ("back up", Rotation.from_rotvec([math.pi, 0.0, 0.0]), (0, 1), 0.0),
+)
+#: the classes whose model is no plain box, with their resting faces
+SHAPED = {"workpiece": (workpiece_cloud, FLAT_SIDES)}
 
 
 @dataclass(frozen=True)
@@ -67,6 +76,7 @@ class ModelPose:
     top_m: float = 0.0
     height_m: float = 0.0  # its extent from that face down (what the cup will carry below it)
     fitness: float = 0.0
+    front_up: bool | None = None  # for a part whose sides differ: its front (+z) faces up
 
     def summary(self) -> dict:
         out: dict = {"class": self.label, "accepted": self.accepted, "reason": self.reason}
@@ -76,6 +86,8 @@ class ModelPose:
                 "yaw_deg": round(math.degrees(self.yaw), 1),
                 "fitness": round(self.fitness, 3),
             }
+            if self.front_up is not None:
+                out["front_up"] = self.front_up
         return out
 
 
@@ -88,6 +100,8 @@ def size_of(label: str) -> tuple[float, float, float] | None:
 
 @cache
 def _model(label: str) -> ModelCloud | None:
+    if label in SHAPED:
+        return SHAPED[label][0]()
     size = size_of(label)
     return None if size is None else model_of(label, "box", size)
 
@@ -107,7 +121,7 @@ class BinCloud:
 
 
 def _hypotheses(
-    blob: Blob, size: tuple[float, float, float], top: PickPoint | None
+    blob: Blob, size: tuple[float, float, float], top: PickPoint | None, label: str = ""
 ) -> list[np.ndarray]:
     """Initial poses: each resting face that matches the blob's top face, its longer side
     along the blob's angle, and across it where the face is near square, tilted as the top
@@ -121,13 +135,17 @@ def _hypotheses(
         z = top.z - float(normal[:2] @ (blob.centroid - top.xy)) / float(normal[2])
     tilt = tilt_to(normal)
     out = []
-    for _, rest, (a, b), extra in RESTING:
+    shaped = label in SHAPED
+    for _, rest, (a, b), extra in SHAPED[label][1] if shaped else RESTING:
         sides = sorted((size[a], size[b]), reverse=True)
         if any(abs(s - f) > FACE_MATCH * s for s, f in zip(sides, face, strict=True)):
             continue
         up = next(i for i in range(3) if i not in (a, b))
         centre = np.array([*blob.centroid, z]) - normal * size[up] / 2
-        for turn in (0.0, math.pi / 2) if sides[1] >= NEAR_SQUARE * sides[0] else (0.0,):
+        turns = [0.0, math.pi / 2] if sides[1] >= NEAR_SQUARE * sides[0] else [0.0]
+        if shaped:  # not the same turned a half turn
+            turns += [t + math.pi for t in turns]
+        for turn in turns:
             r = tilt * Rotation.from_rotvec([0.0, 0.0, blob.angle + extra + turn]) * rest
             out.append(pose(r, centre))
     return out
@@ -157,7 +175,7 @@ def model_pose(
     observed = cloud.of(labels, blob.label)
     if len(observed) < MIN_POINTS:
         return ModelPose(label, False, f"{len(observed)} points on it")
-    starts = _hypotheses(blob, size, top)
+    starts = _hypotheses(blob, size, top, label)
     if not starts:
         return ModelPose(label, False, f"its top {blob.face_m} matches no face of a {label}")
     towards = cloud.camera - np.array([*blob.centroid, blob.top_m])
@@ -174,4 +192,5 @@ def model_pose(
                    f"degrees ({reg.fitness:.2f}, {trial.fitness:.2f})")  # fmt: skip
             return ModelPose(label, False, why, fitness=reg.fitness)
     centre = reg.pose[:2, 3].copy()
-    return ModelPose(label, True, "ok", centre, yaw, face, top, height, reg.fitness)
+    front_up = bool(reg.pose[2, 2] > 0) if model.sides_differ else None
+    return ModelPose(label, True, "ok", centre, yaw, face, top, height, reg.fitness, front_up)
