@@ -31,6 +31,7 @@ from top_app.planning.cartesian import back_off, descend
 from top_app.planning.planner import PlanResult
 from top_app.planning.scene import TABLE
 from top_app.robot.interface import Robot
+from top_app.robot.seal_loads import residual_hold_s
 from top_app.robot.thinking import Thought
 from top_app.robot.types import Stop, StopCause
 
@@ -48,6 +49,9 @@ RISE_SPEED = 0.01
 #: object's weight is off the cup (a gelatin box weighs 0.95 N). A card's 0.05 N is not felt,
 #: and a card is still held by the residual vacuum then: it is reported still attached
 LET_GO_N = 0.3
+#: the longest hold after the sensor reads false, for the residual vacuum to let a light
+#: object go (a card needs about 25 s, a packet about 20 s)
+MAX_RESIDUAL_HOLD_S = 45.0
 CELL_ON_TOP_M = 0.02  # the cell must lie this far inside the top the head camera saw
 
 
@@ -153,16 +157,25 @@ class PlaceWorker(MovingWorker):
         robot.set_suction(False)
         t0 = robot.now()
         robot.wait(RELEASE_WAIT_S, monitor=_released)
+        held = self.scene.held
+        mass = held.mass_kg if held is not None else 0.0
+        hold = min(residual_hold_s(mass), MAX_RESIDUAL_HOLD_S) if mass > 0 else 0.0
+        if not robot.suction().sucked and hold > 0:
+            # the sensor's false is not the seal's: a light object hangs on until the residual
+            # vacuum is below its weight (the datasheet's decay), pressed on the top meanwhile
+            robot.wait(hold)
         result.waited_s = robot.now() - t0
         ctx.check_cancel()
-        held = self.scene.held
         self.scene.detach()
         rise = back_off(mover.world, mover.q_now(), RISE_M, speed=RISE_SPEED, ignore=(TABLE,))
         motion = mover.straight(rise, cancel=ctx.cancel_event)
         result.steps.append("raised" if motion.ok else f"rise {motion.status}")
         # the object's weight came off the wrist as the cup rose: it stayed on the table
         let_go = float(np.linalg.norm(robot.wrist_wrench().force - before)) > LET_GO_N
-        if robot.suction().sucked or not let_go:
+        felt = mass * 9.81 > 2 * LET_GO_N  # lighter: the wrist cannot tell it is off the cup
+        if not felt and not robot.suction().sucked:
+            result.steps.append("unfelt")  # too light to weigh: the wait is all there is
+        elif robot.suction().sucked or not let_go:
             if held is not None:
                 self.scene.attach(held)
             result.outcome = PlaceOutcome.STILL_ATTACHED

@@ -17,6 +17,11 @@ import numpy as np
 CUP_RIM_RADIUS_M = 0.009
 #: the cup's holding force as the robot rates it (the thesis's figure for the HSR's pad)
 CUP_HOLD_N = 3.0
+#: the residual vacuum's decay after the pump stops, and the share of the full vacuum at
+#: which the pressure switch reads false, as the cup's datasheet gives them: a light object
+#: is still held for a while after the sensor reads false (the thesis: a card up to a minute)
+CUP_RESIDUAL_S = 14.0
+CUP_SENSOR_SHARE = 0.1
 #: the lip's friction a gripper is sized with, for a margin (rubber on a dry face holds more)
 SIZING_FRICTION = 0.5
 GRAVITY = np.array([0.0, 0.0, -9.81])
@@ -61,3 +66,11 @@ def static_loads(mass_kg: float, lever: np.ndarray, axis: np.ndarray) -> SealLoa
     """The loads of an object of ``mass_kg`` hanging still on the cup (map frame): the cup
     carries its weight, and no torque beyond the weight's lever."""
     return seal_loads(-mass_kg * GRAVITY, np.zeros(3), lever, axis)
+
+
+def residual_hold_s(mass_kg: float, share_of_weight: float = 0.5) -> float:
+    """How long after the pressure sensor reads false the residual vacuum still holds more
+    than ``share_of_weight`` of an object of ``mass_kg`` (0 for one heavier than that)."""
+    weight = max(mass_kg, 1e-6) * -GRAVITY[2]
+    at_trip = CUP_SENSOR_SHARE * CUP_HOLD_N
+    return max(0.0, CUP_RESIDUAL_S * float(np.log(at_trip / (share_of_weight * weight))))
