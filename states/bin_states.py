@@ -80,7 +80,7 @@ class PickFromBin(TopState):
             ctx,
             ("picked", "next", "look_again", "failed"),
             reads=("bin", "look", *keys),
-            writes=("pick", "held_turn", *keys),
+            writes=("pick", "held_turn", "held_class", *keys),
         )
 
     def step(self, ud: Any) -> str:
@@ -100,6 +100,7 @@ class PickFromBin(TopState):
         if result.outcome != PickOutcome.PICKED:
             return self._missed(ud, f"pick {result.outcome}: {result.reason}")
         ud.held_turn = float(math.remainder(cand.yaw - result.cup_yaw, math.pi))
+        ud.held_class = None if cand.model is None else cand.model.label
         return "picked"
 
     def _missed(self, ud: Any, why: str) -> str:
@@ -160,7 +161,7 @@ class PlaceOnTable(TopState):
             ("placed", "failed"),
             reads=(
                 "cells", "next_cell", "placed", "grid_yaw", "orientation", "held_turn",
-                "place_stand",
+                "place_stand", "held_class",
             ),
             writes=("placed", "next_cell", "missed"),
         )  # fmt: skip
@@ -189,7 +190,8 @@ class PlaceOnTable(TopState):
             if result.outcome != PlaceOutcome.PLACED:
                 return self.fail(ud, f"place {result.outcome}: {result.reason}")
             wanted = None if ud.held_turn is None else ud.grid_yaw
-            entry = {"cell": k, "at": list(ud.cells[k]), "yaw": wanted, **result.summary()}
+            entry = {"cell": k, "at": list(ud.cells[k]), "yaw": wanted, "class": ud.held_class,
+                     **result.summary()}  # fmt: skip
             ud.placed = (*ud.placed, entry)
             ud.missed = 0
             return "placed"

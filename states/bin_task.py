@@ -32,6 +32,7 @@ class BinRecord:
     look: BinLookResult | None = None  # the last look into the bin
     pick: BinPickResult | None = None  # the last pick
     held_turn: float | None = None  # the held object's major axis from the hand's long side
+    held_class: str | None = None  # the detector's class of the region it was picked from
     failure: str | None = None
     tried: int = 0  # candidates of the last look tried so far
     looks: int = 0

@@ -24,7 +24,9 @@ def test_bin_tries_are_valid_missions_and_twins_share_their_piles(tmp_path):
         path = tmp_path / f"{k}.yaml"
         path.write_text(yaml.safe_dump(base.mission, sort_keys=False))
         spec = load_mission(path).spec
-        assert spec.tasks[0].pick_from == "bin_a" and 2 <= spec.world.bins[0].fill[0].count <= 5
+        fill = spec.world.bins[0].fill
+        assert spec.tasks[0].pick_from == "bin_a" and 2 <= sum(f.count for f in fill) <= 5
+        assert {f.type for f in fill} <= {"cracker_saltine", "cracker_cheese", "cracker_wheat"}
         for twin in ("bin_c_random", "bin_c_straight"):
             other = by[twin, k]
             assert other.seed == base.seed and other.mission["world"] == base.mission["world"]
@@ -36,6 +38,7 @@ def test_bin_tries_are_valid_missions_and_twins_share_their_piles(tmp_path):
 def _result(experiment: str, index: int, placed: int, objects: int = 4) -> dict:
     score = {"objects": objects, "wanted": None, "picked": placed, "placed": placed,
              "within_5_deg": placed, "within_15_deg": placed, "face_up": placed,
+             "classified": placed - 1,
              "collision": 1, "left_in_bin": objects - placed}  # fmt: skip
     key = f"{experiment}/random/{index + 1}"
     failure = None if placed == objects else "x"
@@ -48,10 +51,22 @@ def test_the_bin_section_scores_per_object_and_pairs_the_twins():
                _result("bin_c_random", 1, 3)]  # fmt: skip
     assert all(is_bin(r) for r in results)
     text = "\n".join(bin_section(results, {"bin_c_random": "bin_c"}))
-    assert "| bin_c | 2 | 8 | 7/8 (87.5 %)" in text
+    assert "| bin_c | 2 | 8 | 7/8 (87.5 %)" in text and "| 5/7 (71.4 %)" in text
     assert "placed per robot hour" in text and "| 35 |" in text  # 7 in 720 s
     assert (
         "bin_c_random against bin_c on the same 2 piles: more objects placed on 0, fewer on 1"
         in text
     )
-    assert "93.3-96.3" in text
+    assert "pick-and-place 93.3 / 96.3 / 93.3 %" in text
+
+
+def test_every_bin_experiment_draws_valid_piles_of_its_objects(tmp_path):
+    want = {"bin_a": "sauce_", "bin_b": "pushpin", "bin_d": "workpiece", "bin_box": "box"}
+    tries = build_tries(list(want), trials=1, random=3)
+    for t in tries:
+        path = tmp_path / f"{t.experiment}_{t.index}.yaml"
+        path.write_text(yaml.safe_dump(t.mission, sort_keys=False))
+        spec = load_mission(path).spec
+        assert all(f.type.startswith(want[t.experiment]) for f in spec.world.bins[0].fill)
+        free = t.experiment in ("bin_a", "bin_b")
+        assert spec.tasks[0].place_at.orientation == ("free" if free else "required")

@@ -42,7 +42,8 @@ def load(tmp_path: Path, mission: dict):
 
 
 def test_the_experiment_names():
-    bins = ["bin_c", "bin_c_random", "bin_c_straight"]  # tests/experiments/test_bin_tries.py
+    bins = ["bin_a", "bin_b", "bin_c", "bin_c_random", "bin_c_straight", "bin_d", "bin_box"]
+    # the bin tries: tests/experiments/test_bin_tries.py
     assert list(EXPERIMENTS) == [*THE_NAMES, "wild", *bins]  # wild: tests/experiments/test_wild.py
     assert [n for n, e in EXPERIMENTS.items() if e.thesis] == THE_NAMES[:5]
     assert [n for n, e in EXPERIMENTS.items() if not e.default] == bins

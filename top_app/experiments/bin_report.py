@@ -3,8 +3,8 @@
 Seed 001 scores per object: detection accuracy, the pose within 5 and within 15 degrees,
 and pick-and-place success. TOP's bin tries are scored from ground truth by
 ``top_app/scoring/bins.py``: success is an object lying on the table within 3 cm of its cell;
-the pose is its long side against the grid's columns, over the objects placed. The
-segmentation needs no detector, so there is no detection accuracy to state. Picks per hour
+the pose is its long side against the grid's columns, over the objects placed; detection,
+whether the detector named the region an object was picked from with its own class. Picks per hour
 count placed objects per hour of robot time, thinking included. Twins (the same piles and
 seeds under other settings) are compared pile by pile.
 """
@@ -19,13 +19,20 @@ from top_app.experiments.tally import Total
 Result = dict[str, Any]
 #: seed 001's Table 3, pick-and-place success (the experiment the bin tries stand for)
 SEED_TABLE_3 = {
-    "bin_c": "C (boxes, orientation required): 93.3-96.3 % pick-and-place; the issue's target 95 %",
+    "bin_a": "A (three sauce packets, orientation free): detection 97.1 / 85.7 / 100 %, "
+    "pick-and-place 97.1 / 84.3 / 100 %",
+    "bin_b": "B (pushpins, orientation free, a small-nozzle tool): detection 100 %, "
+    "pick-and-place 90.5 %",
+    "bin_c": "C (three cracker boxes, orientation required): detection 96.6 / 100 / 100 %, "
+    "pose 96.6 / 96.3 / 93.3 %, pick-and-place 93.3 / 96.3 / 93.3 %; the issue's target 95 %",
+    "bin_d": "D (metal workpieces, orientation required): detection 100 %, pose within 5 "
+    "degrees 87.5 %, pick-and-place 89.5 %; the issue's target 95 %",
 }
 SEED_TABLE_3_ALL = (
-    "Seed 001's Table 3: A textured packets, orientation free, 97.1 % detection, 85.7 % "
-    "within 5 degrees / 100 % within 15, success 100 %; B pushpins 90.5 %; C boxes, orientation "
-    "required, 93.3-96.3 %; D metal workpieces 89.5 %. Only C's objects exist in TOP so far "
-    "(the packets, pushpins and workpieces are not modelled yet: docs/bin-picking.md)."
+    "Seed 001's Table 3 (per experiment below). Its detection accuracy is here the share of "
+    "placed objects whose region the detector named with the object's own class; its pose "
+    "columns the placed objects' long sides within 5 and 15 degrees of the grid's columns; "
+    "its success an object on the table within 3 cm of its cell."
 )
 
 
@@ -60,6 +67,7 @@ def experiment_row(name: str, results: Sequence[Result]) -> list[str]:
         str(len(results)),
         str(objects),
         _pct(Total(_sum(results, "picked"), objects)),
+        _pct(Total(_sum(results, "classified"), placed)),
         _pct(Total(placed, objects)),
         _pct(Total(_sum(results, "within_5_deg"), placed)),
         _pct(Total(_sum(results, "within_15_deg"), placed)),
@@ -70,7 +78,8 @@ def experiment_row(name: str, results: Sequence[Result]) -> list[str]:
 
 
 HEAD = [
-    "experiment", "tries", "objects", "picked", "placed (success)", "within 5 deg",
+    "experiment", "tries", "objects", "picked", "class right (detection)", "placed (success)",
+    "within 5 deg",
     "within 15 deg", "face up", "tries with a collision", "placed per robot hour",
 ]  # fmt: skip
 

@@ -94,10 +94,19 @@ NOTES = {
     "yaw and tilt, one to three viewpoints, clutter, several objects of a class, the box at "
     "any yaw, people, faults, one to three tasks), each checked for feasibility first "
     "(top_app/experiments/feasibility.py); randomised tries only (--random N).",
-    "bin_c": "Random piles from top_app/experiments/bin_piles.py (a bench 0.40 to 0.55 m "
-    "high, a bin with 8 to 12 cm walls at its front edge turned up to 8 degrees, 2 to 5 "
-    "gelatin boxes dropped in), emptied into a 2 x 3 grid beside it, long sides along the "
-    "columns; randomised tries only (--random N), and only when named with --only.",
+    "bin_a": "Random piles from top_app/experiments/bin_piles.py (a bench 0.40 to 0.55 m "
+    "high, a bin with 8 to 12 cm walls at its front edge turned up to 8 degrees) of 3 to 6 "
+    "sauce packets of three kinds, emptied into a 3 x 3 grid beside it, any yaw; randomised "
+    "tries only (--random N), and only when named with --only. So are all the bin "
+    "experiments below.",
+    "bin_b": "Piles as bin_a's of 4 to 9 pushpins (10 mm heads), into a 3 x 3 grid, any yaw.",
+    "bin_c": "Piles as bin_a's of 2 to 5 cracker boxes of three kinds, into a 2 x 3 grid, "
+    "long sides along the columns.",
+    "bin_d": "Piles as bin_a's of 2 to 6 flat metal workpieces (a plate with a boss on its "
+    "front), into a 2 x 3 grid, long sides along the columns, front up.",
+    "bin_box": "Piles as bin_a's of 2 to 5 gelatin boxes, into a 2 x 3 grid, long sides "
+    "along the columns (the experiment called bin_c before seed 001's cracker boxes existed; "
+    "its piles are drawn under its own name, so they are not bin_c's old ones).",
     "controller_faults": "Controller failures are drawn per executed trajectory at 0.067 (3 in "
     "the thesis's 45 tries); a try executes several trajectories, so more tries meet one "
     "than the thesis's 3 in 45.",
@@ -238,14 +247,25 @@ EXPERIMENTS: dict[str, Experiment] = {
                    _rand(L.random_card, **PERSON_WORLD), then="handover"),
         Experiment("wild", "layouts nobody tuned for: any table, room and task list",
                    lambda n: [], wild.random_wild, then="mixed", lazy=True),
-        Experiment("bin_c", "bin picking, seed 001's C: boxes into a grid, orientation required",
-                   lambda n: [], bin_piles.random_bin_boxes, then="place", default=False),
+        Experiment("bin_a", "bin picking, seed 001's A: sauce packets into a grid, any yaw",
+                   lambda n: [], bin_piles.random_bin_a, then="place", default=False),
+        Experiment("bin_b", "bin picking, seed 001's B: pushpins into a grid, any yaw",
+                   lambda n: [], bin_piles.random_bin_b, then="place", default=False),
+        Experiment("bin_c", "bin picking, seed 001's C: cracker boxes into a grid, "
+                   "orientation required",
+                   lambda n: [], bin_piles.random_bin_c, then="place", default=False),
         Experiment("bin_c_random", "bin_c's piles picked in a random order, not highest first",
-                   lambda n: [], bin_piles.random_bin_boxes, then="place", default=False,
+                   lambda n: [], bin_piles.random_bin_c, then="place", default=False,
                    settings={"bin_order": "random"}, twin="bin_c"),
         Experiment("bin_c_straight", "bin_c's piles with straight approaches only, no tilts",
-                   lambda n: [], bin_piles.random_bin_boxes, then="place", default=False,
+                   lambda n: [], bin_piles.random_bin_c, then="place", default=False,
                    settings={"bin_tilts": False}, twin="bin_c"),
+        Experiment("bin_d", "bin picking, seed 001's D: metal workpieces into a grid, "
+                   "orientation and face required",
+                   lambda n: [], bin_piles.random_bin_d, then="place", default=False),
+        Experiment("bin_box", "bin picking: TOP's gelatin boxes into a grid, orientation "
+                   "required (the objects the bin work was first measured on)",
+                   lambda n: [], bin_piles.random_bin_boxes, then="place", default=False),
     )
 }  # fmt: skip
 

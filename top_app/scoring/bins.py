@@ -36,6 +36,9 @@ class BinScore:
     within_5_deg: int = 0
     within_15_deg: int = 0
     face_up: int = 0
+    #: placed objects whose region the detector had named with their own class (seed 001's
+    #: detection accuracy, over what was taken out)
+    classified: int = 0
     collision: int = 1  # 1: no contact above CONTACT_N that counts against the robot
     left_in_bin: int = 0
     placements: list[dict[str, Any]] = field(default_factory=list)
@@ -50,6 +53,7 @@ class BinScore:
             "within_5_deg": self.within_5_deg,
             "within_15_deg": self.within_15_deg,
             "face_up": self.face_up,
+            "classified": self.classified,
             "collision": self.collision,
             "left_in_bin": self.left_in_bin,
         }
@@ -124,9 +128,13 @@ class BinTaskScorer:
         score.touched = [t for t in self._contacts if t.peak_n > CONTACT_N and self.rated(t)]
         score.collision = int(not score.touched)
         intended = [p["cell"] for p in run.placed] if run is not None else []
+        claimed = [p.get("class") for p in run.placed] if run is not None else []
         for k, name in self.put:
             cell_k = intended[k] if k < len(intended) else k  # the cell the robot chose
             entry: dict[str, Any] = {"cell": cell_k, "object": name}
+            if name is not None and k < len(claimed):
+                kind = self.truth.type_of(name)
+                entry |= {"type": kind, "class": claimed[k]}
             if name is not None and cell_k < len(self.cells):
                 where = self.truth.location(name)
                 pos, quat = self.truth.pose(name)
@@ -145,6 +153,7 @@ class BinTaskScorer:
                     score.within_5_deg += int(yaw_err <= WITHIN_DEG[0])
                     score.within_15_deg += int(yaw_err <= WITHIN_DEG[1])
                     score.face_up += int(up)
+                    score.classified += int(entry.get("class") == entry.get("type"))
             score.placements.append(entry)
         score.left_in_bin = sum(
             1 for n in self.fill if self.truth.location(n).kind in (Where.IN_BIN, Where.ON_OBJECT)

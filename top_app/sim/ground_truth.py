@@ -114,6 +114,10 @@ class GroundTruth:
         )
         return np.array(pos), np.array(quat)
 
+    def type_of(self, name: str) -> str:
+        """The catalog type of the object ``name`` (what a detector should have called it)."""
+        return self.sim.bodies[name].type
+
     def cup_offset(self, name: str) -> float:
         """How far the object's centre lies from the cup's axis (m): the grasp's precision."""
         cup_pos, cup_quat = self.cup.cup_pose()
