@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from actions.bin_look import BinLookResult
 from actions.find import FindResult
@@ -122,7 +123,13 @@ class RunRecorder:
         pile = heights.to_map(heights.to_bin(rows, cols), heights.heights[rows, cols])
         picks = [c.point for c in look.candidates]
         labels = [f"{k + 1}: {c.pick.score:.2f}" for k, c in enumerate(look.candidates)]
-        self.rec.log_bin(pile, look.labels[rows, cols], np.array(picks).reshape(-1, 3), labels)
+        self.rec.log_bin(
+            pile,
+            look.labels[rows, cols],
+            np.array(picks).reshape(-1, 3),
+            labels,
+            _models(look),
+        )
 
     def _log_find(self, found: FindResult) -> None:
         self.rec.log_camera("head_camera", found.frame)
@@ -161,4 +168,26 @@ def _dense(path: list[np.ndarray], per_segment: int = 10) -> list[np.ndarray]:
         for k in range(per_segment):
             out.append(np.asarray(a) + (np.asarray(b) - np.asarray(a)) * k / per_segment)
     out.append(np.asarray(path[-1]))
+    return out
+
+
+def _models(look: BinLookResult) -> tuple[list, list, list, list]:
+    """The look's accepted model poses in the map frame: centres, half sizes, quaternions
+    and labels (one per object, however many pick points it has)."""
+    heights = look.heights
+    assert heights is not None
+    floor = heights.view.floor.rotation
+    seen: dict[int, Any] = {}
+    for c in look.candidates:
+        m = c.model
+        if m is not None and m.accepted and m.centre is not None and m.face_m is not None:
+            seen.setdefault(c.blob.label, m)
+    out: tuple[list, list, list, list] = ([], [], [], [])
+    for m in seen.values():
+        centre = heights.to_map(m.centre[None], m.top_m - m.height_m / 2)[0]
+        turn = floor * Rotation.from_euler("z", m.yaw)
+        out[0].append(centre)
+        out[1].append([m.face_m[0] / 2, m.face_m[1] / 2, m.height_m / 2])
+        out[2].append(turn.as_quat())
+        out[3].append(f"{m.label} {m.fitness:.2f}")
     return out

@@ -27,6 +27,7 @@ TABLE = "world/table"
 VOXELS = "world/voxels"
 BIN_PILE = "world/bin/pile"  # the pile's height map as points, coloured by segment
 BIN_PICKS = "world/bin/pick_points"  # the pick points in the order they are tried
+BIN_MODELS = "world/bin/models"  # the objects' registered models, as boxes
 PLAN = "world/plan"
 CUP_TRACE = "world/cup_trace"
 SUCTION_VACUUM = "suction/vacuum"

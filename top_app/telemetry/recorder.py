@@ -24,6 +24,7 @@ import rerun as rr
 from top_app.telemetry import images, machine, scene
 from top_app.telemetry.blueprint import default_blueprint
 from top_app.telemetry.paths import (
+    BIN_MODELS,
     BIN_PICKS,
     BIN_PILE,
     CUP_TRACE,
@@ -264,13 +265,17 @@ class Recorder:
             if (rec := self._begin()) is not None:
                 rec.log(VOXELS, scene.voxel_boxes(voxels, size))
 
-    def log_bin(self, pile: Any, segments: Any, picks: Any, labels: list[str]) -> None:
+    def log_bin(
+        self, pile: Any, segments: Any, picks: Any, labels: list[str], models: Any = None
+    ) -> None:
         """A look into a bin: the pile's cells (N, 3) coloured by their segment (0: none),
-        and its pick points (M, 3) labelled in the order the robot tries them."""
+        its pick points (M, 3) labelled in the order the robot tries them, and the objects'
+        registered models (``models``: centres, half sizes, quaternions, labels) as boxes."""
         with self._lock:
             if (rec := self._begin()) is not None:
                 rec.log(BIN_PILE, scene.segment_points(pile, segments))
                 rec.log(BIN_PICKS, scene.pick_points(picks, labels))
+                rec.log(BIN_MODELS, scene.model_boxes(*(models or ([], [], [], []))))
 
     def log_path(self, name: str, points: Any) -> None:
         """A planned path of cup positions (N, 3) at ``world/plan/<name>``."""

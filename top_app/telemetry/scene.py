@@ -129,6 +129,18 @@ def segment_points(points: Any, segments: Any) -> rr.Points3D:
     return rr.Points3D(pts, colors=colours, radii=0.0012)
 
 
+def model_boxes(centres: Any, half_sizes: Any, quaternions: Any, labels: list[str]) -> rr.Boxes3D:
+    """Registered object models as wire boxes, labelled with their class and fit."""
+    quats = np.asarray(quaternions, float).reshape(-1, 4)
+    return rr.Boxes3D(
+        centers=points3(centres),
+        half_sizes=np.asarray(half_sizes, float).reshape(-1, 3),
+        quaternions=[rr.Quaternion(xyzw=q) for q in quats],
+        labels=labels,
+        colors=[ESTIMATE_COLOUR],
+    )
+
+
 def pick_points(points: Any, labels: list[str]) -> rr.Points3D:
     """Pick points, labelled (their rank and score)."""
     return rr.Points3D(points3(points), labels=labels, radii=0.004, colors=[ESTIMATE_COLOUR])
