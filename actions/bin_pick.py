@@ -33,8 +33,8 @@ from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
 from top_app.planning.cartesian import lift
 from top_app.planning.planner import CHECKS_PER_S, PlanFailure
-from top_app.planning.scene import BIN_PREFIX, HIDDEN, VOXELS
-from top_app.robot.description import CUP_LINK
+from top_app.planning.scene import BIN_PREFIX, HIDDEN, TABLE, VOXELS
+from top_app.robot.description import CUP_LINK, HAND_LINKS
 from top_app.robot.thinking import Thought
 
 HOVER_M = 0.08  # the pre-grasp above the pick point, along the approach
@@ -181,7 +181,17 @@ class BinPickWorker(MovingWorker):
         return None, None
 
     def _descent_free(self, q: np.ndarray) -> bool:
-        return descent_path(self.mover.world, q, self.hover_m).ok
+        with self._onto_floor():
+            return descent_path(self.mover.world, q, self.hover_m).ok
+
+    def _onto_floor(self):
+        """The descent's checks let the hand touch the bins' floors: a packet 5 mm thick lies
+        within the scene's padding of the floor, and the straight line down stopped 1 cm
+        short of it (random bin_a try 1: three picks that did not reach the packet)."""
+        floors = [f"{BIN_PREFIX}{name}#0" for name in self.scene.bins]
+        # and the bench under a bin's floor, which its padding reaches through the floor
+        under = [TABLE, *self.scene.table_parts()]
+        return self.mover.world.touching([*floors, *under], HAND_LINKS)
 
     def _failed(self, result: BinPickResult, motion: Motion, ctx: GoalContext) -> BinPickResult:
         return ended_by(result, motion, ctx, PickOutcome.COLLISION, PickOutcome.ABORTED)
@@ -193,7 +203,7 @@ class BinPickWorker(MovingWorker):
         robot.wait(WEIGH_S)
         empty = robot.wrist_wrench().force.copy()  # the hand's own weight, at the hover
         failed, result.descent_stop = descend_to_seal(
-            robot, self.mover, self.hover_m, ctx.cancel_event
+            robot, self.mover, self.hover_m, ctx.cancel_event, self._onto_floor
         )
         if failed is not None:
             return self._failed(result, failed, ctx)

@@ -20,8 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from top_app.perception.localize import DIAMETER, FOOTPRINT, ObjectEstimate
+from top_app.robot.seal_loads import CUP_RIM_RADIUS_M
 
-CUP_RIM_RADIUS_M = 0.009
 RIM_MARGIN_M = 0.008  # the rim this far inside the face's edge, at least
 YAW_STEP_DEG = 30.0  # hand yaws all round (with the half turn the IK also tries)
 OFF_CENTRE_FRACTION = (0.6,)  # of the way from the centre to the farthest sealing place

@@ -26,8 +26,9 @@ import numpy as np
 
 from top_app.perception.bin.blobs import Blob
 from top_app.perception.bin.height_map import HeightMap
+from top_app.robot.seal_loads import CUP_RIM_RADIUS_M
 
-CUP_RADIUS_M = 0.009  # the seal's patch (the cup is 18 mm wide)
+CUP_RADIUS_M = CUP_RIM_RADIUS_M  # the seal's patch (the cup is 18 mm wide)
 FLAT_M = 0.004  # the patch may stray this much from its plane and still seal
 MAX_TILT_DEG = 35.0  # steeper than this from the floor's normal, no approach is planned
 SIGMA = math.log(5.0)
