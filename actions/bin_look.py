@@ -28,10 +28,12 @@ from top_app.perception.bin.height_map import BinView, HeightMap, height_map
 from top_app.perception.bin.model_pose import BinCloud, ModelPose, model_pose
 from top_app.perception.bin.pick_points import PickPoint, pick_points
 from top_app.perception.bin.slices import slice_segments
+from top_app.perception.localize import MASS_KG
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
 from top_app.planning.scene import StorageBoxModel
 from top_app.robot.description import ARM_LIFT
+from top_app.robot.seal_loads import CUP_HOLD_N, static_loads
 from top_app.robot.thinking import Thought
 from top_app.robot.types import CameraFrame, Pose
 
@@ -43,6 +45,9 @@ SUPPORT_LOOK_M = 0.12  # the look at the bin's support aims this far in front of
 NARROW_M = 0.045  # a top narrower than this is an object's side (a box's is 28 mm)
 WALL_MARGIN_M = 0.012  # depth this near a wall is the wall (modelled), not an obstacle
 ORDERS = ("highest_first", "random")
+#: the most of the cup's rated hold a pick point's static load may take: the lift's and the
+#: fold's accelerations come on top (a gelatin box held at its centre takes a third)
+MAX_SEAL_LOAD = 0.8
 
 
 @dataclass(frozen=True)
@@ -69,9 +74,26 @@ class Candidate:
     blob: Blob
     model: ModelPose | None = None  # its pose from its model, where it was registered
 
+    def seal_load(self) -> float | None:
+        """The seal's static load at this pick point as a share of the cup's rated hold: the
+        class's mass hanging at the registered model's centre (None without a model)."""
+        m = self.model
+        if m is None or not m.accepted or m.label not in MASS_KG:
+            return None
+        com = self.centre - self.normal * m.height_m / 2  # ``centre`` is its top's centre
+        return static_loads(MASS_KG[m.label], com - self.point, -self.normal).ratio(CUP_HOLD_N)
+
+    def holds(self) -> bool:
+        """Whether the cup can carry the object from here: a workpiece held by its boss, 18
+        mm beside its centre, peeled off on every lift (random bin_d try 1)."""
+        load = self.seal_load()
+        return load is None or load <= MAX_SEAL_LOAD
+
     def summary(self) -> dict:
+        load = self.seal_load()
         return {
             **self.pick.summary(),
+            "seal_load": None if load is None else round(load, 2),
             "at": [round(float(v), 4) for v in self.point],
             "object": self.blob.summary(),
             "model": None if self.model is None else self.model.summary(),
@@ -263,7 +285,7 @@ class BinLookWorker(MovingWorker):
         cands = [
             _candidate(pp, by_label[pp.label], models.get(pp.label), heights, pose) for pp in points
         ]
-        result.candidates = ordered(cands, goal.order, goal.seed)
+        result.candidates = ordered([c for c in cands if c.holds()], goal.order, goal.seed)
         if found:
             result.outcome = BinLookOutcome.SEEN
             if not cands:

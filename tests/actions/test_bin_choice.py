@@ -94,3 +94,19 @@ def test_a_pick_point_at_a_wall_gets_a_tilted_grasp_with_a_free_descent(bin_scen
     cand = _cand(1, float(middle[2]), 0.9, xy=(float(middle[0]), float(middle[1])))
     first = next(((g, t) for g, t in grasps(cand, pose.position) if _free_descents(scene, g)))
     assert first[1] == 0.0
+
+
+def test_a_pick_point_whose_seal_would_carry_the_model_far_off_centre_is_left_out():
+    """A workpiece (84 g) held 18 mm beside its centre of mass loads the seal past the share
+    of the cup's hold the lift leaves; held 5 mm beside it, well within."""
+    from dataclasses import replace
+
+    from top_app.perception.bin.model_pose import ModelPose
+
+    model = ModelPose("workpiece", True, "ok", np.zeros(2), 0.0, (0.08, 0.05), 0.014, 0.014)
+    centred = replace(_cand(1, 0.014, 0.9), model=model)
+    for off, holds in ((0.005, True), (0.018, False)):
+        c = replace(centred, point=centred.centre + np.array([off, 0.0, 0.0]))
+        assert c.holds() is holds, (off, c.seal_load())
+    unmodelled = _cand(2, 0.014, 0.9)
+    assert unmodelled.seal_load() is None and unmodelled.holds()
