@@ -23,9 +23,10 @@ from actions.outcomes import BinLookOutcome
 from actions.thinking import charge_perception
 from actions.worker import GoalContext
 from top_app.perception.bin.blobs import Blob, blobs
-from top_app.perception.bin.detector_split import classes, split_by_detections
+from top_app.perception.bin.detector_split import instances, split_by_detections
 from top_app.perception.bin.height_map import BinView, HeightMap, height_map
-from top_app.perception.bin.model_pose import BinCloud, ModelPose, model_pose
+from top_app.perception.bin.model_grasp import model_pick
+from top_app.perception.bin.model_pose import BinCloud, ModelPose, model_pose, shaped_boxes
 from top_app.perception.bin.pick_points import PickPoint, pick_points
 from top_app.perception.bin.slices import slice_segments
 from top_app.perception.localize import MASS_KG
@@ -198,6 +199,21 @@ def _candidate(
     return Candidate(point, normal, centre, yaw, size, pp, blob, model)
 
 
+def _model_picks(points: list[PickPoint], models: dict[int, ModelPose]) -> list[PickPoint]:
+    """Each accepted part made of several boxes is picked where its model says (the face
+    nearest its centre of mass), not where the slices' region lay; the rest as they were."""
+    picks: dict[int, PickPoint] = {}
+    for label, m in models.items():
+        boxes = shaped_boxes(m.label)
+        if m.accepted and m.pose is not None and boxes is not None:
+            got = model_pick(m.pose, boxes)
+            if got is not None:
+                xy, z = got[0][:2], float(got[0][2])
+                picks[label] = PickPoint(label, xy, z, got[1], 1.0, 1.0, 1.0, math.inf)
+    kept = [pp for pp in points if pp.label not in picks]
+    return [*picks.values(), *kept]
+
+
 class BinLookWorker(MovingWorker):
     action = "bin_look"
 
@@ -209,26 +225,34 @@ class BinLookWorker(MovingWorker):
     def _segment(self, frame: CameraFrame, heights: HeightMap) -> tuple[np.ndarray, dict]:
         """The top layer's labels (the slices, split where the detector sees several
         objects in one region: flat tops side by side at one height) and each region's
-        class where the detector saw one."""
+        detector instance where the detector saw one."""
         labels = slice_segments(heights.heights)
         if self.detector is None or frame.rgb is None or not labels.any():
             return labels, {}
         detections = self.detector.detect(frame.rgb, threshold=self.settings.detection_threshold)
         charge_perception(self.robot, Thought.DETECTION)
         labels = split_by_detections(labels, heights, frame, detections)
-        return labels, classes(labels, heights, frame, detections)
+        return labels, instances(labels, heights, frame, detections)
 
-    def _model_poses(self, frame, heights, labels, found, kinds, points) -> dict[int, ModelPose]:
-        """Each classified blob's pose from its model (seed 001), accepted or not."""
-        if not kinds:
+    def _model_poses(self, frame, heights, labels, found, seen, points) -> dict[int, ModelPose]:
+        """Each classified blob's pose from its model (seed 001), accepted or not: a part
+        made of several boxes from the points under its detector mask (it spans slices)."""
+        if not seen:
             return {}
         cloud = BinCloud(frame, heights)
         best: dict[int, PickPoint] = {}
         for pp in points:
             if pp.label not in best or pp.score > best[pp.label].score:
                 best[pp.label] = pp
-        out = {b.label: model_pose(cloud, labels, b, kinds[b.label], best.get(b.label))
-               for b in found if b.label in kinds}  # fmt: skip
+        out = {}
+        for b in found:
+            det = seen.get(b.label)
+            if det is None:
+                continue
+            masked = None
+            if shaped_boxes(det.label) is not None and det.mask is not None:
+                masked = cloud.under(frame, det.mask, heights)
+            out[b.label] = model_pose(cloud, labels, b, det.label, best.get(b.label), masked)
         charge_perception(self.robot, Thought.REGISTRATION, len(out))
         return out
 
@@ -275,11 +299,12 @@ class BinLookWorker(MovingWorker):
         self.scene.update(perceive_scene(frame, exclude=walls, find_table=False), seen_at)
         charge_perception(robot, Thought.SCENE)
         heights = height_map(frame, view)
-        labels, kinds = self._segment(frame, heights)
+        labels, seen = self._segment(frame, heights)
         found = blobs(labels, heights, MIN_BLOB_M2)
         points = pick_points(labels, heights, found)
         charge_perception(robot, Thought.BIN)
-        models = self._model_poses(frame, heights, labels, found, kinds, points)
+        models = self._model_poses(frame, heights, labels, found, seen, points)
+        points = _model_picks(points, models)
         result.heights, result.labels, result.objects = heights, labels, found
         by_label = {b.label: b for b in found}
         cands = [

@@ -14,24 +14,27 @@ from scipy.spatial.transform import Rotation
 
 from actions.find import LIFT_MAX_M
 from top_app.perception.bin.blobs import blobs
-from top_app.perception.bin.detector_split import classes, split_by_detections
+from top_app.perception.bin.detector_split import classes, instances, split_by_detections
 from top_app.perception.bin.height_map import BinView, height_map
+from top_app.perception.bin.model_grasp import model_pick
 from top_app.perception.bin.model_pose import BinCloud, model_pose, size_of
 from top_app.perception.bin.pick_points import pick_points
 from top_app.perception.bin.slices import slice_segments
 from top_app.perception.detector.infer import Detector
+from top_app.perception.registration.workpiece import WORKPIECE_BOXES
 from top_app.robot.description import ARM_LIFT
 from top_app.robot.types import Pose
 
 
-@pytest.fixture(scope="module")
-def pile(tmp_path_factory):
+def _shot(tmp_path_factory, fill: list[dict], seed: int, kind: str):
+    """A pile of ``fill`` on a bench as the bin look sees it, and each object's centre, long
+    top side's yaw and whether its +z faces up, in the floor's frame (the scoring's truth)."""
     from top_app.missions.loader import load_mission
     from top_app.sim.session import start_session
 
     data = {  # the bin on a bench, as in missions/bin_pick.yaml
         "name": "pile",
-        "seed": 11,
+        "seed": seed,
         "map": {
             "waypoints": {"start": {"x": 0.0, "y": 0.0, "gaze": [0.64, 0.0, 0.45]}},
             "start": "start",
@@ -45,7 +48,7 @@ def pile(tmp_path_factory):
                     "on": "bench",
                     "at": [-0.06, 0.0],
                     "inner_size": [0.3, 0.36, 0.1],
-                    "fill": [{"type": "box", "count": 5}],
+                    "fill": fill,
                 }
             ],
         },
@@ -62,8 +65,8 @@ def pile(tmp_path_factory):
         s.robot.move_joints({ARM_LIFT: LIFT_MAX_M})
         s.robot.gaze_at(floor.position)
         shot = s.robot.head_rgbd()
-        truth = []  # each box's centre and long top side's yaw in the floor's frame (scoring)
-        size = np.array(size_of("box"))
+        truth = []
+        size = np.array(size_of(kind))
         for body in s.sim.objects():
             pos, quat = p.getBasePositionAndOrientation(body.id, physicsClientId=s.sim.client)
             r = (frame.rotation.inv() * Rotation.from_quat(quat)).as_matrix()
@@ -71,10 +74,15 @@ def pile(tmp_path_factory):
             a, b = (i for i in range(3) if i != up)
             d = r[:, a if size[a] >= size[b] else b]
             truth.append((frame.rotation.inv().apply(np.array(pos) - floor.position),
-                          math.atan2(d[1], d[0])))  # fmt: skip
-        yield shot, BinView(floor, spec.inner_size), truth
+                          math.atan2(d[1], d[0]), r[2, 2] > 0))  # fmt: skip
+        return shot, BinView(floor, spec.inner_size), truth
     finally:
         s.close()
+
+
+@pytest.fixture(scope="module")
+def pile(tmp_path_factory):
+    return _shot(tmp_path_factory, [{"type": "box", "count": 5}], 11, "box")
 
 
 def test_accepted_model_poses_lie_where_the_boxes_lie(pile):
@@ -91,7 +99,7 @@ def test_accepted_model_poses_lie_where_the_boxes_lie(pile):
     accepted = [m for m in poses if m.accepted]
     assert accepted, [m.summary() for m in poses]
     for m in accepted:
-        centre, yaw = min(truth, key=lambda t: np.linalg.norm(t[0][:2] - m.centre))
+        centre, yaw, _ = min(truth, key=lambda t: np.linalg.norm(t[0][:2] - m.centre))
         assert np.linalg.norm(centre[:2] - m.centre) < 0.004, m.summary()
         # the face it rests on and so its thickness below the top: its centre's height
         assert m.top_m - m.height_m / 2 == pytest.approx(centre[2], abs=0.004)
@@ -106,3 +114,34 @@ def test_a_class_without_a_box_model_is_not_registered(pile):
     blob = blobs(labels, hm, 4e-4)[0]
     m = model_pose(BinCloud(shot, hm), labels, blob, "coin")
     assert not m.accepted and "no box model" in m.reason
+
+
+def test_workpieces_are_registered_front_or_back_up_and_picked_near_their_centre(
+    tmp_path_factory,
+):
+    """The workpiece's own model, from the points under the detector's mask (front up, its
+    boss is a slice of its own): the accepted pose says which face is up, where its plate's
+    centre lies and how it is turned; the model's pick point is on a face that takes the cup,
+    near its centre of mass (its origin), not on the boss 18 mm beside it."""
+    fill = [{"type": "workpiece", "count": 4}]
+    shot, view, truth = _shot(tmp_path_factory, fill, 5, "workpiece")
+    hm = height_map(shot, view)
+    detections = Detector().detect(shot.rgb, threshold=0.5)
+    labels = split_by_detections(slice_segments(hm.heights), hm, shot, detections)
+    seen = instances(labels, hm, shot, detections)
+    cloud = BinCloud(shot, hm)
+    found = blobs(labels, hm, 4e-4)
+    poses = [model_pose(cloud, labels, b, "workpiece", None,
+                        cloud.under(shot, seen[b.label].mask, hm))
+             for b in found if b.label in seen and seen[b.label].label == "workpiece"]  # fmt: skip
+    accepted = [m for m in poses if m.accepted]
+    assert len(accepted) >= 2, [m.summary() for m in poses]
+    for m in accepted:
+        centre, yaw, front_up = min(truth, key=lambda t: np.linalg.norm(t[0][:2] - m.centre))
+        assert np.linalg.norm(centre[:2] - m.centre) < 0.005, m.summary()
+        assert m.front_up is front_up, m.summary()
+        err = abs(math.remainder(yaw - m.yaw, math.pi))
+        assert math.degrees(err) < 3.0, (m.summary(), math.degrees(yaw))
+        point, normal = model_pick(m.pose, WORKPIECE_BOXES)
+        assert normal[2] > 0.8
+        assert np.linalg.norm((point - m.pose[:3, 3])[:2]) < 0.011  # the boss's is 18 mm off

@@ -111,17 +111,27 @@ def split_by_detections(
     return out
 
 
+def instances(
+    labels: np.ndarray,
+    heights: HeightMap,
+    frame: CameraFrame,
+    detections: Sequence[Detection],
+) -> dict[int, Detection]:
+    """The detector's instance of each region its centre lies on (the best-scoring one's
+    where several do)."""
+    out: dict[int, Detection] = {}
+    for det in sorted(wholes(detections), key=lambda d: -d.score):
+        cell = seed_cell(det, frame, heights)
+        if cell is not None and labels[cell] > 0:
+            out.setdefault(int(labels[cell]), det)
+    return out
+
+
 def classes(
     labels: np.ndarray,
     heights: HeightMap,
     frame: CameraFrame,
     detections: Sequence[Detection],
 ) -> dict[int, str]:
-    """The detector's class of each region an instance's centre lies on (the best-scoring
-    instance's where several do)."""
-    out: dict[int, str] = {}
-    for det in sorted(wholes(detections), key=lambda d: -d.score):
-        cell = seed_cell(det, frame, heights)
-        if cell is not None and labels[cell] > 0:
-            out.setdefault(int(labels[cell]), det.label)
-    return out
+    """The detector's class of each region an instance's centre lies on."""
+    return {k: d.label for k, d in instances(labels, heights, frame, detections).items()}

@@ -16,9 +16,10 @@ classes' footprints and thicknesses), the class the detector's (``detector_split
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cache
 
+import cv2
 import numpy as np
 from scipy.spatial.transform import Rotation
 
@@ -29,7 +30,8 @@ from top_app.perception.localize import FOOTPRINT, THICKNESS
 from top_app.perception.pointcloud import depth_to_points
 from top_app.perception.registration import ModelCloud, accept, model_of, register
 from top_app.perception.registration.hypotheses import pose, tilt_to
-from top_app.perception.registration.workpiece import workpiece_cloud
+from top_app.perception.registration.model_cloud import Box
+from top_app.perception.registration.workpiece import WORKPIECE_BOXES, workpiece_cloud
 from top_app.robot.types import CameraFrame
 
 #: a resting face is tried where its sides are within this of the blob's top face's
@@ -42,6 +44,7 @@ NEAR_SQUARE = 0.8
 DECISIVE = 0.03
 OTHERWISE_DEG = 10.0
 MIN_POINTS = 40
+FLOOR_M = 0.002  # points this near the floor are the floor
 #: a share of the visible model the points must cover: lower than the registration's default,
 #: as in a pile a neighbour hides part of every face the camera faces (a box standing on its
 #: side fit at 0.99 and 1.3 mm with 37 % of its visible faces seen)
@@ -59,8 +62,13 @@ FLAT_SIDES = (
     ("front up", Rotation.identity(), (0, 1), 0.0),
     ("back up", Rotation.from_rotvec([math.pi, 0.0, 0.0]), (0, 1), 0.0),
 )
-#: the classes whose model is no plain box, with their resting faces
-SHAPED = {"workpiece": (workpiece_cloud, FLAT_SIDES)}
+#: the classes whose model is no plain box: its cloud, its resting faces, its boxes
+SHAPED = {"workpiece": (workpiece_cloud, FLAT_SIDES, WORKPIECE_BOXES)}
+
+
+def shaped_boxes(label: str) -> tuple[Box, ...] | None:
+    """The boxes of a class whose model is made of several (None for a plain box)."""
+    return SHAPED[label][2] if label in SHAPED else None
 
 
 @dataclass(frozen=True)
@@ -77,6 +85,7 @@ class ModelPose:
     height_m: float = 0.0  # its extent from that face down (what the cup will carry below it)
     fitness: float = 0.0
     front_up: bool | None = None  # for a part whose sides differ: its front (+z) faces up
+    pose: np.ndarray | None = None  # the registered model's pose (4 x 4), the bin's frame
 
     def summary(self) -> dict:
         out: dict = {"class": self.label, "accepted": self.accepted, "reason": self.reason}
@@ -118,6 +127,14 @@ class BinCloud:
     def of(self, labels: np.ndarray, label: int) -> np.ndarray:
         """The points on the region ``label``."""
         return self.local[self.inside & (labels[self.rows, self.cols] == label)]
+
+    def under(self, frame: CameraFrame, mask: np.ndarray, heights: HeightMap) -> np.ndarray:
+        """The points under an instance's image mask, inside the bin and above its floor
+        (seed 001 cuts an object's cloud from the bin's by its mask)."""
+        local = heights.view.local(depth_to_points(frame, mask=mask))
+        half = np.asarray(heights.view.inner[:2]) / 2
+        keep = (np.abs(local[:, :2]) < half).all(axis=1) & (local[:, 2] > FLOOR_M)
+        return local[keep]
 
 
 def _hypotheses(
@@ -164,15 +181,38 @@ def _face_of(t: np.ndarray, size: tuple[float, float, float]) -> tuple[float, tu
     return yaw, (size[long_axis], size[short_axis]), float(t[2, 3] + size[up] / 2), size[up]
 
 
+def footprint_blob(blob: Blob, points: np.ndarray) -> Blob:
+    """``blob`` as the instance's points outline it: their smallest rectangle's centre,
+    angle and sides, their top. A part whose top steps (the workpiece's boss over its plate)
+    spans two slices: the region the detector's centre fell on is the boss alone."""
+    (cx, cy), (w, h), angle = cv2.minAreaRect(points[:, :2].astype(np.float32))
+    theta = math.radians(angle) + (0.0 if w >= h else math.pi / 2)
+    face = (max(w, h), min(w, h))
+    top = float(np.percentile(points[:, 2], 98))
+    return replace(
+        blob, centroid=np.array([cx, cy]), angle=theta, major_m=face[0], minor_m=face[1],
+        face_m=face, top_m=top,
+    )  # fmt: skip
+
+
 def model_pose(
-    cloud: BinCloud, labels: np.ndarray, blob: Blob, label: str, top: PickPoint | None = None
+    cloud: BinCloud,
+    labels: np.ndarray,
+    blob: Blob,
+    label: str,
+    top: PickPoint | None = None,
+    observed: np.ndarray | None = None,
 ) -> ModelPose:
     """The registered pose of ``blob`` as an object of class ``label``; ``top`` its best
-    pick point (where the top's tilt is read)."""
+    pick point (where the top's tilt is read); ``observed`` its points where they are not the
+    region's (under the detector's mask: :meth:`BinCloud.under`), its outline then theirs."""
     model, size = _model(label), size_of(label)
     if model is None or size is None:
         return ModelPose(label, False, f"no box model of class {label!r}")
-    observed = cloud.of(labels, blob.label)
+    if observed is not None and len(observed) >= MIN_POINTS:
+        blob = footprint_blob(blob, observed)
+    else:
+        observed = cloud.of(labels, blob.label)
     if len(observed) < MIN_POINTS:
         return ModelPose(label, False, f"{len(observed)} points on it")
     starts = _hypotheses(blob, size, top, label)
@@ -193,4 +233,6 @@ def model_pose(
             return ModelPose(label, False, why, fitness=reg.fitness)
     centre = reg.pose[:2, 3].copy()
     front_up = bool(reg.pose[2, 2] > 0) if model.sides_differ else None
-    return ModelPose(label, True, "ok", centre, yaw, face, top, height, reg.fitness, front_up)
+    return ModelPose(
+        label, True, "ok", centre, yaw, face, top, height, reg.fitness, front_up, reg.pose
+    )

@@ -148,13 +148,22 @@ def sample_camera(
         return None
     cam_z = rng.uniform(low, 1.35)
     position = np.array([*yaw_rot.apply([*xy, 0.0])[:2], cam_z])
-    quat = Rotation.from_quat(geometry.look_at_quaternion(position, look))
     jitter = Rotation.from_euler("xyz", [*np.radians(rng.uniform(-3, 3, 2)), 0.0])
     roll = Rotation.from_euler("z", math.radians(rng.normal(0, 0.7)))
+    camera = head_camera(position, look, jitter * roll, width, height)
+    return camera, area
+
+
+def head_camera(
+    position: np.ndarray, look: np.ndarray, turn: Rotation, width: int, height: int
+) -> Camera:
+    """The head camera at ``position`` looking at ``look``, turned further by ``turn`` (the
+    aim's jitter and roll), its intrinsics scaled to ``width`` x ``height``."""
+    quat = Rotation.from_quat(geometry.look_at_quaternion(position, look)) * turn
     sx, sy = width / HEAD_CAMERA.width, height / HEAD_CAMERA.height
-    camera = Camera(
+    return Camera(
         position=tuple(float(c) for c in position),  # type: ignore[arg-type]
-        quaternion=tuple(float(c) for c in (quat * jitter * roll).as_quat()),  # type: ignore[arg-type]
+        quaternion=tuple(float(c) for c in quat.as_quat()),  # type: ignore[arg-type]
         look_at=tuple(float(c) for c in look),  # type: ignore[arg-type]
         fx=HEAD_CAMERA.fx * sx,
         fy=HEAD_CAMERA.fy * sy,
@@ -163,4 +172,3 @@ def sample_camera(
         width=width,
         height=height,
     )
-    return camera, area

@@ -22,8 +22,8 @@ import pybullet as p
 from scipy.spatial.transform import Rotation
 
 from top_app.missions.schema import MissionSpec
-from top_app.perception.dataset import annotate, coco, geometry, noise
-from top_app.perception.dataset.layout import random_rgba, sample_lighting
+from top_app.perception.dataset import annotate, coco, noise
+from top_app.perception.dataset.layout import head_camera, random_rgba, sample_lighting
 from top_app.perception.dataset.spec import Camera, Lighting
 from top_app.sim.bins import build_bin, fill_bins
 from top_app.sim.cameras import HEAD_CAMERA, projection_matrix, view_matrix
@@ -109,20 +109,8 @@ def _camera(rng: np.random.Generator, target: np.ndarray, width: int, height: in
         [distance * math.cos(azimuth), distance * math.sin(azimuth), cam_z - target[2]]
     )
     look = target + np.array([*rng.uniform(-0.08, 0.08, 2), 0.0])
-    quat = Rotation.from_quat(geometry.look_at_quaternion(position, look))
     jitter = Rotation.from_euler("xyz", [*np.radians(rng.uniform(-3, 3, 2)), rng.normal(0, 0.012)])
-    sx, sy = width / HEAD_CAMERA.width, height / HEAD_CAMERA.height
-    return Camera(
-        position=tuple(float(c) for c in position),  # type: ignore[arg-type]
-        quaternion=tuple(float(c) for c in (quat * jitter).as_quat()),  # type: ignore[arg-type]
-        look_at=tuple(float(c) for c in look),  # type: ignore[arg-type]
-        fx=HEAD_CAMERA.fx * sx,
-        fy=HEAD_CAMERA.fy * sy,
-        cx=HEAD_CAMERA.cx * sx,
-        cy=HEAD_CAMERA.cy * sy,
-        width=width,
-        height=height,
-    )
+    return head_camera(position, look, jitter, width, height)
 
 
 def _image(
