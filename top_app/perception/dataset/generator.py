@@ -159,23 +159,25 @@ def _prepare_textures() -> None:
         textures.table_texture_path(None, s)
 
 
-def _generate_piles(results: list, seed, split, width, height, images_dir: Path, workers, bar):
+def _generate_piles(
+    results: list, seed: int, split: str, width: int, height: int, images_dir: Path,
+    workers: int, bar: tqdm,
+) -> None:  # fmt: skip
     """Fill ``results`` with the views of as many piles as the images need."""
     images = len(results)
     count = -(-images // piles.VIEWS)
     tasks = [(i, seed, split, width, height, str(images_dir), images) for i in range(count)]
-    if workers == 1 or count <= 1:
-        done = map(_job_pile, tasks)
+    pool = mp.get_context("spawn").Pool(min(workers, count)) if workers > 1 and count > 1 else None
+    try:
+        done = pool.imap_unordered(_job_pile, tasks, chunksize=1) if pool else map(_job_pile, tasks)
         for views in done:
             for res in views:
                 results[res[0]] = res
                 bar.update()
-        return
-    with mp.get_context("spawn").Pool(min(workers, count)) as pool:
-        for views in pool.imap_unordered(_job_pile, tasks, chunksize=1):
-            for res in views:
-                results[res[0]] = res
-                bar.update()
+    finally:
+        if pool is not None:
+            pool.close()
+            pool.join()
 
 
 def generate(
