@@ -70,3 +70,20 @@ def test_every_bin_experiment_draws_valid_piles_of_its_objects(tmp_path):
         assert all(f.type.startswith(want[t.experiment]) for f in spec.world.bins[0].fill)
         free = t.experiment in ("bin_a", "bin_b")
         assert spec.tasks[0].place_at.orientation == ("free" if free else "required")
+
+
+def test_mixed_piles_are_scored_per_type_as_the_seed_counts_each_sauce():
+    from top_app.experiments.bin_report import type_lines
+
+    fill = [{"type": "sauce_egg", "count": 2}, {"type": "sauce_pepper", "count": 1}]
+    placements = [
+        {"type": "sauce_egg", "class": "sauce_egg", "where": "on_table", "error_m": 0.004},
+        {"type": "sauce_egg", "class": "sauce_pepper", "where": "on_table", "error_m": 0.01},
+        {"type": "sauce_pepper", "class": "sauce_pepper", "where": "on_table", "error_m": 0.05},
+    ]
+    result = {"mission": {"world": {"bins": [{"fill": fill}]}},
+              "tasks": [{"truth": {"placements": placements}}]}  # fmt: skip
+    (line,) = type_lines("bin_a", [result])
+    assert "sauce_egg placed 2/2 (100.0 %)" in line and "class right 1/2 (50.0 %)" in line
+    assert "sauce_pepper placed 0/1 (0.0 %)" in line  # 5 cm off its cell
+    assert type_lines("bin_d", [{"mission": {"world": {"bins": [{"fill": fill[:1]}]}}}]) == []

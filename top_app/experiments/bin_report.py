@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from top_app.experiments.tally import Total
+from top_app.scoring.bins import PLACED_WITHIN_M
 
 Result = dict[str, Any]
 #: seed 001's Table 3, pick-and-place success (the experiment the bin tries stand for)
@@ -84,6 +85,40 @@ HEAD = [
 ]  # fmt: skip
 
 
+def _types(r: Result) -> dict[str, int]:
+    """The try's objects per type, from its mission's fills."""
+    out: dict[str, int] = {}
+    for b in (r.get("mission") or {}).get("world", {}).get("bins", []):
+        for f in b.get("fill", []):
+            out[f["type"]] = out.get(f["type"], 0) + int(f.get("count", 1))
+    return out
+
+
+def type_lines(name: str, results: Sequence[Result]) -> list[str]:
+    """Per object type (seed 001 counts each sauce and each box apart): placed, and named
+    right by the detector, where the experiment's piles mix several types."""
+    objects: dict[str, int] = {}
+    placed: dict[str, int] = {}
+    right: dict[str, int] = {}
+    for r in results:
+        for t, n in _types(r).items():
+            objects[t] = objects.get(t, 0) + n
+        for task in r.get("tasks") or []:
+            for p in (task.get("truth") or {}).get("placements", []):
+                t = p.get("type")
+                on_cell = p.get("where") == "on_table" and p.get("error_m", 1.0) <= PLACED_WITHIN_M
+                if t is None or not on_cell:
+                    continue
+                placed[t] = placed.get(t, 0) + 1
+                right[t] = right.get(t, 0) + int(p.get("class") == t)
+    if len(objects) < 2:
+        return []
+    parts = [f"{t} placed {_pct(Total(placed.get(t, 0), n))}, class right "
+             f"{_pct(Total(right.get(t, 0), placed.get(t, 0)))}"
+             for t, n in sorted(objects.items())]  # fmt: skip
+    return [f"- {name} per type: " + "; ".join(parts) + "."]
+
+
 def paired_lines(results: Sequence[Result], base: str, twin: str) -> list[str]:
     """Pile by pile: objects placed by ``twin`` against ``base`` on the same piles."""
     mine = {r["index"]: r for r in results if r["experiment"] == base}
@@ -109,6 +144,7 @@ def bin_section(results: Sequence[Result], twins: dict[str, str]) -> list[str]:
     lines = ["## Bin picking (seeds 001 and 003)", "", SEED_TABLE_3_ALL, ""]
     lines += [_row(HEAD), _row(["---"] * len(HEAD)), *(_row(r) for r in rows), ""]
     for n in names:
+        lines += type_lines(n, [r for r in mine if r["experiment"] == n])
         if n in SEED_TABLE_3:
             lines.append(f"- Seed 001, {SEED_TABLE_3[n]}.")
     for n in names:
