@@ -25,6 +25,8 @@ def _table(metrics: dict[str, Any], baseline: dict[str, Any] | None) -> list[str
     rows = [head, "|---|" + "---:|" * (7 if baseline else 6)]
     for cls in (c for c in TARGET_KINDS if c in metrics):
         m = metrics[cls]
+        if m.get("recall") is None and m.get("precision") is None:
+            continue  # the set has no labels of it (the tables hold no bin objects)
         row = (
             f"| {cls} | {m.get('map50')} | {m.get('map50_95')} | {m.get('mask_map50')} | "
             f"{m.get('recall')} | {m.get('precision')} | {m.get('center_error_mm')} |"
