@@ -30,6 +30,8 @@ class Toolbox:
     robot: Robot
     detector: DetectorLike
     settings: Settings = field(default_factory=Settings)
+    #: the bin look's detector (one that knows the bins' objects); the table one if None
+    bin_detector: DetectorLike | None = None
     scene: PlanningScene = field(init=False)
     find: FindWorker = field(init=False)
     pick: PickWorker = field(init=False)
@@ -52,7 +54,8 @@ class Toolbox:
         self.base = BaseMoveWorker(robot, self.scene, settings)
         self.lay_down = LayDownWorker(robot, self.scene, settings)
         self.handover = HandoverWorker(robot, self.scene, settings)
-        self.bin_look = BinLookWorker(robot, self.scene, settings, self.detector)
+        bins = self.bin_detector or self.detector
+        self.bin_look = BinLookWorker(robot, self.scene, settings, bins)
         self.bin_pick = BinPickWorker(robot, self.scene, settings)
         self.place = PlaceWorker(robot, self.scene, settings)
 

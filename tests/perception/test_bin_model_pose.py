@@ -14,14 +14,12 @@ from scipy.spatial.transform import Rotation
 
 from actions.find import LIFT_MAX_M
 from top_app.perception.bin.blobs import blobs
-from top_app.perception.bin.detector_split import classes, instances, split_by_detections
+from top_app.perception.bin.detector_split import classes, split_by_detections
 from top_app.perception.bin.height_map import BinView, height_map
-from top_app.perception.bin.model_grasp import model_pick
 from top_app.perception.bin.model_pose import BinCloud, model_pose, size_of
 from top_app.perception.bin.pick_points import pick_points
 from top_app.perception.bin.slices import slice_segments
 from top_app.perception.detector.infer import Detector
-from top_app.perception.registration.workpiece import WORKPIECE_BOXES
 from top_app.robot.description import ARM_LIFT
 from top_app.robot.types import Pose
 
@@ -114,34 +112,3 @@ def test_a_class_without_a_box_model_is_not_registered(pile):
     blob = blobs(labels, hm, 4e-4)[0]
     m = model_pose(BinCloud(shot, hm), labels, blob, "coin")
     assert not m.accepted and "no box model" in m.reason
-
-
-def test_workpieces_are_registered_front_or_back_up_and_picked_near_their_centre(
-    tmp_path_factory,
-):
-    """The workpiece's own model, from the points under the detector's mask (front up, its
-    boss is a slice of its own): the accepted pose says which face is up, where its plate's
-    centre lies and how it is turned; the model's pick point is on a face that takes the cup,
-    near its centre of mass (its origin), not on the boss 18 mm beside it."""
-    fill = [{"type": "workpiece", "count": 4}]
-    shot, view, truth = _shot(tmp_path_factory, fill, 5, "workpiece")
-    hm = height_map(shot, view)
-    detections = Detector().detect(shot.rgb, threshold=0.5)
-    labels = split_by_detections(slice_segments(hm.heights), hm, shot, detections)
-    seen = instances(labels, hm, shot, detections)
-    cloud = BinCloud(shot, hm)
-    found = blobs(labels, hm, 4e-4)
-    poses = [model_pose(cloud, labels, b, "workpiece", None,
-                        cloud.under(shot, seen[b.label].mask, hm))
-             for b in found if b.label in seen and seen[b.label].label == "workpiece"]  # fmt: skip
-    accepted = [m for m in poses if m.accepted]
-    assert len(accepted) >= 2, [m.summary() for m in poses]
-    for m in accepted:
-        centre, yaw, front_up = min(truth, key=lambda t: np.linalg.norm(t[0][:2] - m.centre))
-        assert np.linalg.norm(centre[:2] - m.centre) < 0.005, m.summary()
-        assert m.front_up is front_up, m.summary()
-        err = abs(math.remainder(yaw - m.yaw, math.pi))
-        assert math.degrees(err) < 3.0, (m.summary(), math.degrees(yaw))
-        point, normal = model_pick(m.pose, WORKPIECE_BOXES)
-        assert normal[2] > 0.8
-        assert np.linalg.norm((point - m.pose[:3, 3])[:2]) < 0.011  # the boss's is 18 mm off

@@ -92,10 +92,10 @@ def test_full_size_when_asked_and_dropped_frames_keep_only_the_pose(tmp_path):
 
 def test_class_ids_are_the_detector_order_then_new_labels():
     ids = ClassIds()
-    assert [ids.id_of(c) for c in KNOWN_CLASSES] == [1, 2, 3]
+    assert [ids.id_of(c) for c in KNOWN_CLASSES] == list(range(1, len(KNOWN_CLASSES) + 1))
     ids.annotation_context()
     assert not ids.dirty
-    assert ids.id_of("marker") == 4 and ids.dirty
+    assert ids.id_of("marker") == len(KNOWN_CLASSES) + 1 and ids.dirty
 
 
 def test_masks_overlap_best_detection_wins():
@@ -166,7 +166,7 @@ def test_unknown_detection_labels_and_missing_masks(tmp_path):
     with Recorder("top_test", path=path) as rec:
         rec.log_detections("hand_camera", [odd])  # no camera logged: boxes as given
     boxes = "world/hand_camera/image/detections"
-    assert inputs.column(path, boxes, "Boxes2D:class_ids")[0] == [4]
+    assert inputs.column(path, boxes, "Boxes2D:class_ids")[0] == [len(KNOWN_CLASSES) + 1]
     assert inputs.column(path, boxes, "Boxes2D:centers")[0] == [[15.0, 15.0]]
     assert inputs.rows(path, boxes + "/masks") == 0
 

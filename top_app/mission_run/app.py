@@ -45,12 +45,13 @@ def build_app(
 ) -> RobotApp:
     """Start the world of ``mission`` and the robot's software on it (``gui``: pybullet's
     window too)."""
-    from top_app.perception.detector.infer import Detector
+    from top_app.perception.detector.infer import BIN_MODEL_DIR, Detector
 
     spec = mission.spec
     seed = spec.seed if seed is None else seed
     session = start_session(mission, seed, gui=gui)
-    tools = Toolbox(session.robot, Detector(), motion_settings(spec, seed))
+    bins = Detector(BIN_MODEL_DIR) if spec.world.bins else None
+    tools = Toolbox(session.robot, Detector(), motion_settings(spec, seed), bins)
     ctx = TopContext(
         tools, robot_map(spec), box_model(spec), bins=bin_models(spec), bounds=bounds or Bounds()
     )

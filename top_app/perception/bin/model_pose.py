@@ -155,11 +155,15 @@ def _hypotheses(
     shaped = label in SHAPED
     for _, rest, (a, b), extra in SHAPED[label][1] if shaped else RESTING:
         sides = sorted((size[a], size[b]), reverse=True)
-        if any(abs(s - f) > FACE_MATCH * s for s, f in zip(sides, face, strict=True)):
+        # a shaped part's outline is its mask's, which bleeds into its neighbours: no match
+        # of sides asked, and every quarter turn tried
+        if not shaped and any(
+            abs(s - f) > FACE_MATCH * s for s, f in zip(sides, face, strict=True)
+        ):
             continue
         up = next(i for i in range(3) if i not in (a, b))
         centre = np.array([*blob.centroid, z]) - normal * size[up] / 2
-        turns = [0.0, math.pi / 2] if sides[1] >= NEAR_SQUARE * sides[0] else [0.0]
+        turns = [0.0, math.pi / 2] if sides[1] >= NEAR_SQUARE * sides[0] or shaped else [0.0]
         if shaped:  # not the same turned a half turn
             turns += [t + math.pi for t in turns]
         for turn in turns:

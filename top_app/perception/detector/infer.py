@@ -15,6 +15,9 @@ from torch.nn.utils.fusion import fuse_conv_bn_eval
 from top_app.perception.detector.model import CLASSES, STRIDE, TinyTOP
 
 MODEL_DIR = Path(__file__).resolve().parents[3] / "models" / "detector"
+#: the bin look's: trained on piles too, it knows seed 001's objects; on the tables'
+#: hard cases it is worse than the table detector (its model card), so each does its own work
+BIN_MODEL_DIR = MODEL_DIR.parent / "detector_bins"
 WEIGHTS = "tinytop.pt"
 CONFIG = "config.json"
 
