@@ -31,7 +31,7 @@ from top_app.planning.cartesian import back_off, descend
 from top_app.planning.planner import PlanResult
 from top_app.planning.scene import TABLE
 from top_app.robot.interface import Robot
-from top_app.robot.seal_loads import residual_hold_s
+from top_app.robot.seal_loads import GRAVITY, residual_hold_s
 from top_app.robot.thinking import Thought
 from top_app.robot.types import Stop, StopCause
 
@@ -172,7 +172,7 @@ class PlaceWorker(MovingWorker):
         result.steps.append("raised" if motion.ok else f"rise {motion.status}")
         # the object's weight came off the wrist as the cup rose: it stayed on the table
         let_go = float(np.linalg.norm(robot.wrist_wrench().force - before)) > LET_GO_N
-        felt = mass * 9.81 > 2 * LET_GO_N  # lighter: the wrist cannot tell it is off the cup
+        felt = mass * -GRAVITY[2] > 2 * LET_GO_N  # lighter: the wrist cannot weigh it coming off
         if not felt and not robot.suction().sucked:
             result.steps.append("unfelt")  # too light to weigh: the wait is all there is
         elif robot.suction().sucked or not let_go:
