@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import random
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -42,13 +43,16 @@ from top_app.robot.types import CameraFrame, Pose
 LAYER_M = 0.012
 #: what is smaller than this seen from above is a fragment (a sliver under another object)
 MIN_BLOB_M2 = 4e-4
-SUPPORT_LOOK_M = 0.12  # the look at the bin's support aims this far in front of its near wall
+SUPPORT_LOOK_M = 0.12  # the looks at the bin's support aim this far in front of its near wall
+SUPPORT_SIDE_M = 0.15  # and this far beyond its side walls
 NARROW_M = 0.045  # a top narrower than this is an object's side (a box's is 28 mm)
 WALL_MARGIN_M = 0.012  # depth this near a wall is the wall (modelled), not an obstacle
 ORDERS = ("highest_first", "random")
 #: the most of the cup's rated hold a pick point's static load may take: the lift's and the
 #: fold's accelerations come on top (a gelatin box held at its centre takes a third)
 MAX_SEAL_LOAD = 0.8
+#: a candidate whose object's top centre lies this near one whose pick missed is that object
+AVOID_M = 0.03
 
 
 @dataclass(frozen=True)
@@ -58,6 +62,8 @@ class BinLookGoal:
     look_at: np.ndarray | None = None  # where it is expected (map frame)
     order: str = "highest_first"
     seed: int = 0  # the random order's
+    #: the top centres (map frame) of objects whose picks missed: tried after all others
+    avoid: tuple[tuple[float, float, float], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -142,20 +148,31 @@ def wall_regions(model: StorageBoxModel, pose: Pose) -> list[ExcludeBox]:
     ]
 
 
-def ordered(cands: list[Candidate], order: str, seed: int = 0) -> list[Candidate]:
+def ordered(
+    cands: list[Candidate], order: str, seed: int = 0, avoid: Sequence[Sequence[float]] = ()
+) -> list[Candidate]:
     """``highest_first``: by layer from the top, then by score; ``random``: objects in a
-    seeded random order, each object's points by score."""
+    seeded random order, each object's points by score. Either way narrow tops come last,
+    and before them the objects whose picks missed (their centres in ``avoid``)."""
     if not cands:
         return []
+    missed = np.asarray(avoid, float).reshape(-1, 3)
+
+    def tried(c: Candidate) -> bool:
+        if not len(missed):
+            return False
+        return bool(np.linalg.norm(missed - np.asarray(c.centre), axis=1).min() < AVOID_M)
+
     if order == "random":
         labels = sorted({c.blob.label for c in cands})
         random.Random(seed).shuffle(labels)
-        rank = {label: k for k, label in enumerate(labels)}
-        return sorted(cands, key=lambda c: (narrow(c), rank[c.blob.label], -c.pick.score))
+        at = {label: k for k, label in enumerate(labels)}
+        return sorted(cands, key=lambda c: (narrow(c), tried(c), at[c.blob.label], -c.pick.score))
     top = max(c.blob.top_m for c in cands)
 
     def rank(c: Candidate) -> tuple:
-        return (narrow(c), math.floor((top - c.blob.top_m) / LAYER_M), -c.pick.score)
+        layer = math.floor((top - c.blob.top_m) / LAYER_M)
+        return (narrow(c), tried(c), layer, -c.pick.score)
 
     return sorted(cands, key=rank)
 
@@ -167,12 +184,16 @@ def narrow(c: Candidate) -> bool:
     return min(c.size[:2]) < NARROW_M
 
 
-def _support_point(model: StorageBoxModel, pose: Pose) -> np.ndarray:
-    """Where the bin's support (a bench, the floor) shows in front of its near (-x) wall."""
+def support_points(model: StorageBoxModel, pose: Pose) -> list[np.ndarray]:
+    """Where the bin's support (a bench, the floor) shows in front of its near (-x) wall:
+    beyond either side wall, where the arm folds past the bin, then in the middle (the head
+    ends facing the bin)."""
     heading = np.array([math.cos(pose.heading), math.sin(pose.heading), 0.0])
-    point = pose.position - (model.size[0] / 2 + SUPPORT_LOOK_M) * heading
-    point[2] = pose.position[2] - model.size[2] / 2
-    return point
+    side = np.array([-heading[1], heading[0], 0.0])
+    middle = pose.position - (model.size[0] / 2 + SUPPORT_LOOK_M) * heading
+    middle[2] = pose.position[2] - model.size[2] / 2
+    reach = model.size[1] / 2 + SUPPORT_SIDE_M
+    return [middle + reach * side, middle - reach * side, middle]
 
 
 def _size(blob: Blob) -> tuple[float, float, float]:
@@ -257,14 +278,19 @@ class BinLookWorker(MovingWorker):
         return out
 
     def _look_at_the_support(self, model, pose, walls, ctx: GoalContext) -> None:
-        """A look at the top the bin stands on, in front of it: the bench joins the planning
-        scene (a view into the bin shows little of it, and a pick's base pose drove into its
-        unseen edge: random bin tries)."""
-        self.robot.gaze_at(_support_point(model, pose), cancel=ctx.cancel_event)
-        frame = self.robot.head_rgbd()
-        if not frame.dropped:
-            self.scene.update(perceive_scene(frame, exclude=walls), self.mover.q_now())
-            charge_perception(self.robot, Thought.SCENE)
+        """Looks at the top the bin stands on, in front of it and beside it: the bench joins
+        the planning scene (a view into the bin shows little of it, and a pick's base pose
+        drove into its unseen edge: random bin tries), as far as the folding arm may sweep (a
+        fold carrying a box past the bin's side wall met the bench where no look had seen it:
+        random bin_c try 1). The voxels of the looks add up; the last look into the bin
+        replaces those over the pile."""
+        for k, point in enumerate(support_points(model, pose)):
+            self.robot.gaze_at(point, cancel=ctx.cancel_event)
+            frame = self.robot.head_rgbd()
+            if not frame.dropped:
+                scene = perceive_scene(frame, exclude=walls)
+                self.scene.update(scene, self.mover.q_now(), accumulate=k > 0)
+                charge_perception(self.robot, Thought.SCENE)
 
     def run(self, goal: BinLookGoal, ctx: GoalContext) -> BinLookResult:
         robot = self.robot
@@ -287,6 +313,10 @@ class BinLookWorker(MovingWorker):
         self._look_at_the_support(goal.model, pose, walls, ctx)
         # from as high as the folded arm lets the head be: the near wall hides less of what
         # lies behind it, and the tops are seen less obliquely
+        # turned to the bin before the torso rises: raised, the head's pan meets the folded
+        # hand, and a frame taken 0.55 rad short of the bin saw none of the pile (random bin_d
+        # try 2: "empty", three workpieces in it)
+        robot.gaze_at(view.floor.position, cancel=ctx.cancel_event)
         robot.move_joints({ARM_LIFT: LIFT_MAX_M}, cancel=ctx.cancel_event)
         robot.gaze_at(view.floor.position, cancel=ctx.cancel_event)  # into the bin
         frame, seen_at = robot.head_rgbd(), self.mover.q_now()
@@ -310,7 +340,8 @@ class BinLookWorker(MovingWorker):
         cands = [
             _candidate(pp, by_label[pp.label], models.get(pp.label), heights, pose) for pp in points
         ]
-        result.candidates = ordered([c for c in cands if c.holds()], goal.order, goal.seed)
+        holding = [c for c in cands if c.holds()]
+        result.candidates = ordered(holding, goal.order, goal.seed, goal.avoid)
         if found:
             result.outcome = BinLookOutcome.SEEN
             if not cands:

@@ -145,15 +145,24 @@ class BinPickWorker(MovingWorker):
         tries = grasps(cand, look.pose.position)
         if not self.settings.bin_tilts:
             tries = [(g, tilt) for g, tilt in tries if tilt == 0.0]
-        motion, grasp = self._approach(tries, result, ctx)
+        thickness = min(cand.size[2], MAX_THICKNESS_M)
+        motion, grasp = self._approach(tries, result, ctx, goal.rim_z + RIM_CLEAR_M + thickness)
         if motion is None or grasp is None:
             return result
         if not motion.ok:
             return self._failed(result, motion, ctx)
         return self._descend_and_lift(goal, grasp, result, ctx)
 
-    def _approach(self, tries, result: BinPickResult, ctx: GoalContext):
+    def _approach(self, tries, result: BinPickResult, ctx: GoalContext, clear_z: float):
+        """The first grasp of ``tries`` with a plan to its hover, from which the descent is
+        free and the cup can be lifted back up to ``clear_z`` (the held object over the rim)."""
         spent, budget = 0, SEARCH_PLANS * self.settings.planning_time_s * CHECKS_PER_S
+
+        def goal_ok(q: np.ndarray) -> bool:
+            with self._onto_floor():
+                down = descent_path(self.mover.world, q, self.hover_m)
+            return down.ok and self._liftable(down.configurations[-1], clear_z)
+
         for k, (grasp, tilt) in enumerate(tries):
             ctx.check_cancel()
             if spent >= budget:
@@ -163,7 +172,7 @@ class BinPickWorker(MovingWorker):
                 grasp.hover(self.hover_m),
                 grasp.axis,
                 grasp.yaw,
-                goal_ok=self._descent_free,
+                goal_ok=goal_ok,
                 max_goals=2 if k == 0 else 1,
             )
             spent += planned.checks
@@ -180,9 +189,17 @@ class BinPickWorker(MovingWorker):
                 break
         return None, None
 
-    def _descent_free(self, q: np.ndarray) -> bool:
-        with self._onto_floor():
-            return descent_path(self.mover.world, q, self.hover_m).ok
+    def _liftable(self, q: np.ndarray, clear_z: float) -> bool:
+        """Whether the arm can raise the cup from the pick point (``q``, the descent's end)
+        straight up to ``clear_z`` with the base still (the lift's own terms): a pick reached
+        with the arm flexed far down left 1.5 cm of lift, and the held box stayed below the
+        rim (random bin_c try 2)."""
+        world = self.mover.world
+        world.set_configuration(q)
+        height = clear_z - float(world.link_pose(CUP_LINK)[0][2])
+        if height <= 0.0:
+            return True
+        return lift(world, q, height, check_collisions=False, move_base=False).ok
 
     def _onto_floor(self):
         """The descent's checks let the hand touch the bins' floors: a packet 5 mm thick lies
@@ -252,4 +269,8 @@ class BinPickWorker(MovingWorker):
         # the base stays: the lift ignores the tables, and a base let drift (the straight move
         # may use it) drove into the bench the bin stands on (missions/bin_pick.yaml)
         up = lift(mover.world, mover.q_now(), height, ignore=ignore, speed=0.08, move_base=False)
-        return mover.straight(up, cancel=ctx.cancel_event)
+        motion = mover.straight(up, cancel=ctx.cancel_event)
+        if motion.ok and not up.ok:  # the part it could do, done: the rest is the fold's
+            motion.status = MotionOutcome.NO_PLAN
+            motion.reason = f"{up.reason} at {up.fraction:.0%}"
+        return motion

@@ -97,6 +97,20 @@ def _released(robot: Robot) -> Stop | None:
     return None if robot.suction().sucked else Stop(StopCause.TOUCHED)
 
 
+def let_go(robot: Robot, mass_kg: float) -> float:
+    """Pump off, and wait until the seal has let an object of ``mass_kg`` go: the pressure
+    sensor's false, up to ``RELEASE_WAIT_S``, then, the sensor's false not being the seal's,
+    until the residual vacuum is below the object's weight (the datasheet's decay). The
+    robot time waited."""
+    robot.set_suction(False)
+    t0 = robot.now()
+    robot.wait(RELEASE_WAIT_S, monitor=_released)
+    hold = min(residual_hold_s(mass_kg), MAX_RESIDUAL_HOLD_S) if mass_kg > 0 else 0.0
+    if not robot.suction().sucked and hold > 0:
+        robot.wait(hold)
+    return robot.now() - t0
+
+
 class PlaceWorker(MovingWorker):
     action = "place"
 
@@ -154,28 +168,21 @@ class PlaceWorker(MovingWorker):
         if motion.status in (MotionOutcome.COLLISION, MotionOutcome.ABORTED):
             return self._failed(result, motion, ctx)
         result.steps.append("lowered")
-        robot.set_suction(False)
-        t0 = robot.now()
-        robot.wait(RELEASE_WAIT_S, monitor=_released)
         held = self.scene.held
         mass = held.mass_kg if held is not None else 0.0
-        hold = min(residual_hold_s(mass), MAX_RESIDUAL_HOLD_S) if mass > 0 else 0.0
-        if not robot.suction().sucked and hold > 0:
-            # the sensor's false is not the seal's: a light object hangs on until the residual
-            # vacuum is below its weight (the datasheet's decay), pressed on the top meanwhile
-            robot.wait(hold)
-        result.waited_s = robot.now() - t0
+        # pressed on the top meanwhile: a light object hangs on after the sensor's false
+        result.waited_s = let_go(robot, mass)
         ctx.check_cancel()
         self.scene.detach()
         rise = back_off(mover.world, mover.q_now(), RISE_M, speed=RISE_SPEED, ignore=(TABLE,))
         motion = mover.straight(rise, cancel=ctx.cancel_event)
         result.steps.append("raised" if motion.ok else f"rise {motion.status}")
         # the object's weight came off the wrist as the cup rose: it stayed on the table
-        let_go = float(np.linalg.norm(robot.wrist_wrench().force - before)) > LET_GO_N
+        came_off = float(np.linalg.norm(robot.wrist_wrench().force - before)) > LET_GO_N
         felt = mass * -GRAVITY[2] > 2 * LET_GO_N  # lighter: the wrist cannot weigh it coming off
         if not felt and not robot.suction().sucked:
             result.steps.append("unfelt")  # too light to weigh: the wait is all there is
-        elif robot.suction().sucked or not let_go:
+        elif robot.suction().sucked or not came_off:
             if held is not None:
                 self.scene.attach(held)
             result.outcome = PlaceOutcome.STILL_ATTACHED

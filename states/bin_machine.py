@@ -3,8 +3,10 @@
 MOVE_TO_BIN -> LOOK_INTO_BIN -> PICK_FROM_BIN -> CHECK_BIN_PICK -> GO_TO_NEUTRAL ->
 MOVE_TO_PLACE -> PLACE_ON_TABLE -> NEXT_OBJECT, and round again until the count is met, the
 grid is full or the bin is empty. The error paths: a pick point with no plan gives way to the
-next of the same look; a stop, a lost seal or a look's points all tried lead to a new look
-(the pile may have moved); ``Bounds.bin_misses`` such misses in a row end the task. It runs
+next of the same look; a stop, a lost seal, a fold with no plan (the object put back into the
+bin), an object lost on the way to the table or a look's points all tried lead to a new look
+(the pile may have moved), which tries the objects of those misses last;
+``Bounds.bin_misses`` such misses in a row end the task. It runs
 inside the mission's TASK machine beside TOP (:mod:`states.top_machine`), wired the same way.
 """
 
@@ -69,7 +71,11 @@ def build_bin_machine(ctx: TopContext) -> StateMachine:
         MoveToStand(ctx, "place_stand"),
         {"reached": "PLACE_ON_TABLE", "blocked": "failed", **ab},
     )
-    sm.add("PLACE_ON_TABLE", PlaceOnTable(ctx), {"placed": "NEXT_OBJECT", "failed": "failed", **ab})
+    sm.add(
+        "PLACE_ON_TABLE",
+        PlaceOnTable(ctx),
+        {"placed": "NEXT_OBJECT", "dropped": BIN_FIRST_STATE, "failed": "failed", **ab},
+    )
     sm.add(
         "NEXT_OBJECT",
         CBState(more_to_do, ["more", "done"], ["wanted", "placed", "cells", "next_cell"]),

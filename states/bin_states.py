@@ -10,11 +10,13 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numpy as np
+
 from actions.bin_look import BinLookGoal, BinLookResult
 from actions.bin_pick import BinPickGoal, BinPickResult
 from actions.neutral import NeutralGoal
 from actions.outcomes import BinLookOutcome, MoveOutcome, PickOutcome, PlaceOutcome
-from actions.place import PlaceGoal, PlaceResult
+from actions.place import PlaceGoal, PlaceResult, let_go
 from states.base import TopState
 from states.context import TopContext
 from states.neutral import GoToNeutral
@@ -49,7 +51,7 @@ class LookIntoBin(TopState):
         super().__init__(
             ctx,
             ("seen", "empty", "failed"),
-            reads=("bin", "stand_at", "order", *keys),
+            reads=("bin", "stand_at", "order", "avoid", *keys),
             writes=("look", *keys),
         )
 
@@ -57,7 +59,7 @@ class LookIntoBin(TopState):
         self.call(self.ctx.tools.neutral, NeutralGoal())  # the arm out of the head's view
         model = self.ctx.bins[ud.bin]
         gaze = self.ctx.map.waypoints[ud.stand_at].gaze_in_map()
-        goal = BinLookGoal(ud.bin, model, gaze, ud.order, ud.looks)
+        goal = BinLookGoal(ud.bin, model, gaze, ud.order, ud.looks, ud.avoid)
         look: BinLookResult = self.call(self.ctx.tools.bin_look, goal)
         ud.look, ud.looks, ud.tried = look, ud.looks + 1, 0
         self.ctx.note(self.label, look.summary(), look)
@@ -75,19 +77,19 @@ class PickFromBin(TopState):
     of this look tried, or a stop: look again) | failed (too many missed in a row)."""
 
     def __init__(self, ctx: TopContext) -> None:
-        keys = ("tried", "picks", "missed", "planning_wall_s")
+        keys = ("tried", "picks", "missed", "planning_wall_s", "avoid")
         super().__init__(
             ctx,
             ("picked", "next", "look_again", "failed"),
             reads=("bin", "look", *keys),
-            writes=("pick", "held_turn", "held_class", *keys),
+            writes=("pick", "held_turn", "held_class", "held_at", *keys),
         )
 
     def step(self, ud: Any) -> str:
         look = ud.look
         bounds = self.ctx.bounds
         if ud.tried >= min(len(look.candidates), bounds.bin_candidates):
-            return self._missed(ud, f"no_plan for any of {ud.tried} pick points")
+            return missed(self, ud, f"no_plan for any of {ud.tried} pick points")
         cand = look.candidates[ud.tried]
         ud.tried += 1
         rim = float(look.pose.position[2] + self.ctx.bins[ud.bin].size[2] / 2)
@@ -97,56 +99,87 @@ class PickFromBin(TopState):
         if result.outcome == PickOutcome.NO_PLAN:
             return "next"
         ud.picks += 1
+        ud.held_at = tuple(float(v) for v in cand.centre)
         if result.outcome != PickOutcome.PICKED:
-            return self._missed(ud, f"pick {result.outcome}: {result.reason}")
+            return missed(self, ud, f"pick {result.outcome}: {result.reason}")
         ud.held_turn = float(math.remainder(cand.yaw - result.cup_yaw, math.pi))
         ud.held_class = None if cand.model is None else cand.model.label
         return "picked"
 
-    def _missed(self, ud: Any, why: str) -> str:
-        self.ctx.tools.robot.set_suction(False)
-        ud.missed += 1
-        if ud.missed >= self.ctx.bounds.bin_misses:
-            return self.fail(ud, f"{why} ({ud.missed} missed in a row)")
-        ud.failure = why
-        return "look_again"
+
+def missed(state: TopState, ud: Any, why: str, outcome: str = "look_again") -> str:
+    """A pick that came to nothing: suction off, one more miss in a row (``Bounds.bin_misses``
+    of them end the task), and the object it was of (``held_at``) is tried last by the next
+    looks, after every other one (a pick point the cup cannot seal on, or a box whose fold
+    has no plan, failed the same way three looks in a row: random bin_d try 4)."""
+    state.ctx.tools.robot.set_suction(False)
+    ud.missed += 1
+    if ud.held_at is not None:
+        ud.avoid = (*ud.avoid, ud.held_at)
+    if ud.missed >= state.ctx.bounds.bin_misses:
+        return state.fail(ud, f"{why} ({ud.missed} missed in a row)")
+    ud.failure = why
+    return outcome
 
 
 class CheckBinPick(TopState):
     """holding | lost (the pressure sensor reads false: suction off, look again)."""
 
     def __init__(self, ctx: TopContext) -> None:
-        super().__init__(ctx, ("holding", "lost", "failed"), reads=("missed",), writes=("missed",))
+        keys = ("missed", "avoid")
+        super().__init__(ctx, ("holding", "lost", "failed"), (*keys, "held_at"), keys)
 
     def step(self, ud: Any) -> str:
-        robot = self.ctx.tools.robot
-        if robot.suction().sucked:
+        if self.ctx.tools.robot.suction().sucked:
             return "holding"
-        robot.set_suction(False)
-        ud.missed += 1
-        if ud.missed >= self.ctx.bounds.bin_misses:
-            return self.fail(ud, f"no_seal: {ud.missed} picks in a row did not hold")
-        ud.failure = "no_seal"
-        return "lost"
+        return missed(self, ud, "no_seal: the pick did not hold", "lost")
 
 
 class FoldHolding(GoToNeutral):
-    """done | dropped (the seal let go in the fold: look into the bin again, a miss) |
-    failed (the fold itself failed)."""
+    """done | dropped (the seal let go in the fold, or the fold had no plan and the object
+    was put back into the bin: look into the bin again, a miss) | failed (the fold itself
+    failed elsewhere, or too many misses in a row)."""
 
     def __init__(self, ctx: TopContext) -> None:
-        keys = ("missed", "dropped")
-        TopState.__init__(self, ctx, ("done", "dropped", "failed"), keys, keys)
+        keys = ("missed", "dropped", "avoid")
+        TopState.__init__(
+            self, ctx, ("done", "dropped", "failed"), (*keys, "held_at", "bin", "failure"), keys
+        )
 
     def step(self, ud: Any) -> str:
         outcome = super().step(ud)
-        if outcome == "failed" and not self.ctx.tools.robot.suction().sucked:
-            self.ctx.tools.robot.set_suction(False)
-            ud.missed += 1
+        if outcome != "failed":
+            return outcome
+        robot = self.ctx.tools.robot
+        if robot.suction().sucked:
+            if not self._over_bin(ud.bin):
+                return outcome
+            # the lift left it over the pile (or in the bin): no fold from here, so back it goes,
+            # and the next look tries the other objects first (a box lifted off its end had no
+            # fold within the budget: random bin_c try 1)
+            why = ud.failure
+            self._put_back()
             ud.dropped += 1
-            if ud.missed < self.ctx.bounds.bin_misses:
-                return "dropped"
-        return outcome
+            return missed(self, ud, f"put back: {why}", "dropped")
+        ud.dropped += 1
+        return missed(self, ud, ud.failure or "dropped in the fold", "dropped")
+
+    def _over_bin(self, name: str) -> bool:
+        known = self.ctx.tools.scene.bins.get(name)
+        if known is None:
+            return False
+        model, pose = known
+        cup = self.ctx.tools.robot.link_pose(CUP_LINK).position
+        local = pose.rotation.inv().apply(cup - pose.position)
+        inner = np.array(model.size[:2]) / 2 - model.wall_m
+        return bool(np.all(np.abs(local[:2]) < inner))
+
+    def _put_back(self) -> None:
+        """Pump off over the bin, and wait until the residual vacuum has let the object go
+        (the sensor's word, then the datasheet's decay for a light one), as a place does."""
+        scene = self.ctx.tools.scene
+        let_go(self.ctx.tools.robot, scene.held.mass_kg if scene.held is not None else 0.0)
+        scene.detach()
 
 
 class PlaceOnTable(TopState):
@@ -158,12 +191,12 @@ class PlaceOnTable(TopState):
     def __init__(self, ctx: TopContext) -> None:
         super().__init__(
             ctx,
-            ("placed", "failed"),
+            ("placed", "dropped", "failed"),
             reads=(
                 "cells", "next_cell", "placed", "grid_yaw", "orientation", "held_turn",
-                "place_stand", "held_class",
+                "place_stand", "held_class", "held_at", "missed", "dropped", "avoid",
             ),
-            writes=("placed", "next_cell", "missed"),
+            writes=("placed", "next_cell", "missed", "dropped", "avoid"),
         )  # fmt: skip
 
     def step(self, ud: Any) -> str:
@@ -187,6 +220,11 @@ class PlaceOnTable(TopState):
             if result.outcome == PlaceOutcome.NO_PLAN:
                 passed.append(f"cell {k} ({result.reason})")
                 continue
+            if result.outcome == PlaceOutcome.NOTHING_HELD:
+                # lost on the way (a box that peeled off in the drive): back to the bin
+                ud.next_cell = k
+                ud.dropped += 1
+                return missed(self, ud, f"place {result.outcome}: {result.reason}", "dropped")
             if result.outcome != PlaceOutcome.PLACED:
                 return self.fail(ud, f"place {result.outcome}: {result.reason}")
             wanted = None if ud.held_turn is None else ud.grid_yaw

@@ -33,12 +33,16 @@ class BinRecord:
     pick: BinPickResult | None = None  # the last pick
     held_turn: float | None = None  # the held object's major axis from the hand's long side
     held_class: str | None = None  # the detector's class of the region it was picked from
+    held_at: tuple[float, float, float] | None = None  # the picked object's top centre, map
     failure: str | None = None
     tried: int = 0  # candidates of the last look tried so far
     looks: int = 0
     picks: int = 0
     missed: int = 0  # picks in a row that did not hold or had no plan
     dropped: int = 0  # objects the seal let go of in the fold (back into the bin or not)
+    #: the objects (their tops' centres, map frame) of the picks that missed: a new look
+    #: tries every other object before these again
+    avoid: tuple[tuple[float, float, float], ...] = ()
     placed: tuple[dict, ...] = ()  # per object put down: its cell, the yaw, how it went
     next_cell: int = 0  # the first cell not yet filled nor passed over
     planning_wall_s: float = 0.0

@@ -1,0 +1,130 @@
+"""The BIN machine's misses, with scripted workers: an object lost on the way to the table
+sends the robot back to the bin, a fold with no plan over the bin puts the object back, and
+the next look tries the missed object last."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from types import SimpleNamespace
+
+import numpy as np
+from scripted import Scripted, StubRobot, context, outcome
+
+from actions.bin_look import Candidate, ordered
+from states.bin_machine import build_bin_machine
+from states.bin_states import FoldHolding, PlaceOnTable
+from states.bin_task import BinRecord
+from top_app.engine import UserData
+from top_app.menu.runs import one_state_machine
+from top_app.perception.bin.blobs import Blob
+from top_app.perception.bin.pick_points import PickPoint
+from top_app.planning.scene import StorageBoxModel
+from top_app.robot.types import Pose
+
+BIN = StorageBoxModel((0.32, 0.38, 0.12), 8, 0.06, 0.01)
+BIN_POSE = Pose(np.array([0.6, 0.0, 0.56]), np.array([0.0, 0.0, 0.0, 1.0]))
+
+
+@dataclass
+class BinRobot(StubRobot):
+    """The stub robot with a clock, a cup pose and waits that pass at once."""
+
+    cup: np.ndarray = field(default_factory=lambda: np.array([0.6, 0.0, 0.7]))
+    t: float = 0.0
+
+    def now(self) -> float:
+        return self.t
+
+    def wait(self, seconds: float, monitor=None, cancel=None) -> None:
+        self.t += seconds if monitor is None or monitor(self) is None else 0.0
+
+    def link_pose(self, link: str) -> Pose:
+        return Pose(self.cup.copy(), np.array([0.0, 0.0, 0.0, 1.0]))
+
+
+@dataclass
+class HeldScene:
+    bins: dict = field(default_factory=lambda: {"bin_a": (BIN, BIN_POSE)})
+    held: object | None = None
+
+    def known_regions(self) -> list:
+        return []
+
+    def detach(self) -> None:
+        self.held = None
+
+
+def _ud(**values) -> UserData:
+    cells = ((0.5, -0.4), (0.5, -0.56))
+    record = BinRecord("bin_a", "home", "drop", cells, 0.0, "free", None)
+    start = BinRecord.start({k: getattr(record, k) for k in BinRecord.__dataclass_fields__})
+    return UserData({**start, "held_at": (0.6, 0.02, 0.6), **values})
+
+
+def _execute(state, ud: UserData) -> str:
+    machine = build_bin_machine(state.ctx)
+    label = next(k for k, child in machine.children.items() if type(child) is type(state))
+    return one_state_machine(label, state, None, machine.remapping_of(label)).execute(ud)
+
+
+def _ctx(robot: BinRobot, **workers):
+    ctx = context(robot, **workers)
+    ctx.tools.scene = HeldScene(held=SimpleNamespace(thickness=0.03, mass_kg=0.1))
+    ctx.bins = {"bin_a": BIN}
+    return ctx
+
+
+def test_an_object_lost_on_the_way_to_the_table_sends_the_robot_back_to_the_bin():
+    place = Scripted("place", outcome("nothing_held", reason="the pressure sensor reads false"))
+    robot = BinRobot(sucked=False)
+    ud = _ud()
+    assert _execute(PlaceOnTable(_ctx(robot, place=place)), ud) == "dropped"
+    assert ud.missed == 1 and ud.dropped == 1 and ud.placed == ()
+    assert ud.next_cell == 0  # the cell is still free for the next object
+    assert ud.avoid == ((0.6, 0.02, 0.6),)
+
+
+def test_a_fold_with_no_plan_over_the_bin_puts_the_object_back():
+    neutral = Scripted("neutral", outcome("no_plan", reason="timeout"))
+    robot = BinRobot(sucked=True)
+    ctx = _ctx(robot, neutral=neutral)
+    ud = _ud()
+    assert _execute(FoldHolding(ctx), ud) == "dropped"
+    assert not robot.sucked and ctx.tools.scene.held is None
+    assert ud.missed == 1 and ud.dropped == 1 and "put back" in ud.failure
+    assert ud.avoid == ((0.6, 0.02, 0.6),)
+
+
+def test_a_fold_with_no_plan_outside_the_bin_keeps_the_object_and_fails():
+    neutral = Scripted("neutral", outcome("no_plan", reason="timeout"))
+    robot = BinRobot(sucked=True, cup=np.array([0.2, 0.4, 0.7]))  # beside the bin
+    ctx = _ctx(robot, neutral=neutral)
+    ud = _ud()
+    assert _execute(FoldHolding(ctx), ud) == "failed"
+    assert robot.sucked and ud.avoid == ()
+
+
+def test_misses_in_a_row_are_bounded():
+    place = Scripted("place", outcome("nothing_held", reason="lost"))
+    robot = BinRobot(sucked=False)
+    ud = _ud(missed=2)
+    assert _execute(PlaceOnTable(_ctx(robot, place=place)), ud) == "failed"
+    assert "3 missed in a row" in ud.failure
+
+
+def cand(label: int, top: float, score: float, xy=(0.0, 0.0)) -> Candidate:
+    """A pick point at the centre of a packet-sized top, ``top`` above the floor."""
+    blob = Blob(label, 0.006, np.array(xy), 0.0, 0.085, 0.073, np.zeros((4, 2)), top, 1.0,
+                np.zeros((0, 2), int))  # fmt: skip
+    up = np.array([0.0, 0.0, 1.0])
+    pick = PickPoint(label, np.array(xy), top, up, score, 1, 1, float("inf"))
+    point = np.array([xy[0], xy[1], top])
+    return Candidate(point, up, point.copy(), 0.0, (0.085, 0.073, top), pick, blob)
+
+
+def test_the_next_look_tries_a_missed_object_after_every_other():
+    missed, other = cand(1, 0.06, 0.95, xy=(0.0, 0.0)), cand(2, 0.03, 0.5, xy=(0.1, 0.0))
+    assert [c.blob.label for c in ordered([missed, other], "highest_first")] == [1, 2]
+    avoid = [tuple(missed.centre + np.array([0.01, 0.0, 0.0]))]  # the pile may shift a little
+    for order in ("highest_first", "random"):
+        assert [c.blob.label for c in ordered([missed, other], order, 3, avoid)] == [2, 1]
