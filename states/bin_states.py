@@ -81,7 +81,7 @@ class PickFromBin(TopState):
         super().__init__(
             ctx,
             ("picked", "next", "look_again", "failed"),
-            reads=("bin", "look", *keys),
+            reads=("bin", "look", "held_at", *keys),
             writes=("pick", "held_turn", "held_class", "held_at", *keys),
         )
 
@@ -89,6 +89,7 @@ class PickFromBin(TopState):
         look = ud.look
         bounds = self.ctx.bounds
         if ud.tried >= min(len(look.candidates), bounds.bin_candidates):
+            ud.held_at = tuple(float(v) for v in look.candidates[0].centre)  # the first choice
             return missed(self, ud, f"no_plan for any of {ud.tried} pick points")
         cand = look.candidates[ud.tried]
         ud.tried += 1

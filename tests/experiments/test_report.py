@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 from top_app.experiments.catalog import build_tries
 from top_app.experiments.chart import draw_chart
 from top_app.experiments.outcome import failure_reason, result_of
@@ -173,3 +175,13 @@ def test_bad_options_exit_2_with_the_list_of_names(capsys):
     assert "known: exp1_card, exp2_obstacles" in capsys.readouterr().err
     assert main(["experiments", "--workers", "0"]) == 2
     assert main(["experiments", "--trials", "0"]) == 2  # and --random 0: nothing to run
+
+
+def test_a_crashed_try_is_stored_with_its_message():
+    """A try whose run raised is a result naming the error, which results.json can hold (a
+    crash mid-series once ended the whole run writing it)."""
+    t = build_tries(["exp2_obstacles"], trials=1)[0]
+    result = result_of(t, None, categories(t.experiment), 1.0, KeyError("held_at"))
+    assert result["error"] == "KeyError: 'held_at'"
+    assert result["failure"] == "error: KeyError: 'held_at'"
+    json.dumps(result)

@@ -10,9 +10,9 @@ from types import SimpleNamespace
 import numpy as np
 from scripted import Scripted, StubRobot, context, outcome
 
-from actions.bin_look import Candidate, ordered
+from actions.bin_look import BinLookResult, Candidate, ordered
 from states.bin_machine import build_bin_machine
-from states.bin_states import FoldHolding, PlaceOnTable
+from states.bin_states import FoldHolding, PickFromBin, PlaceOnTable
 from states.bin_task import BinRecord
 from top_app.engine import UserData
 from top_app.menu.runs import one_state_machine
@@ -128,3 +128,12 @@ def test_the_next_look_tries_a_missed_object_after_every_other():
     avoid = [tuple(missed.centre + np.array([0.01, 0.0, 0.0]))]  # the pile may shift a little
     for order in ("highest_first", "random"):
         assert [c.blob.label for c in ordered([missed, other], order, 3, avoid)] == [2, 1]
+
+
+def test_a_pick_that_stopped_marks_its_object_for_the_next_look():
+    first, other = cand(1, 0.06, 0.9, xy=(0.0, 0.0)), cand(2, 0.03, 0.5, xy=(0.1, 0.0))
+    look = BinLookResult("seen", candidates=[first, other], pose=BIN_POSE)
+    bin_pick = Scripted("bin_pick", outcome("collision", reason="stopped", cup_yaw=0.0))
+    ud = _ud(look=look, held_at=None)
+    assert _execute(PickFromBin(_ctx(BinRobot(), bin_pick=bin_pick)), ud) == "look_again"
+    assert ud.missed == 1 and ud.avoid == (tuple(first.centre),)

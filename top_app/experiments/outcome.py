@@ -90,6 +90,8 @@ def result_of(
     one task), and every task in ``tasks``."""
     task = (report or {}).get("tasks", [{}])[0] if report and report.get("tasks") else {}
     error = error or (report or {}).get("error")
+    if isinstance(error, BaseException):  # a crashed try: its message, as JSON holds it
+        error = f"{type(error).__name__}: {error}"
     score = task.get("score") or dict.fromkeys(("found", "planned", "picked", "stable",
                                                 "collision", "placed"))  # fmt: skip
     reason = f"error: {error}" if error else failure_reason(task, categories)
