@@ -37,12 +37,19 @@ from top_app.planning.scene import BIN_PREFIX, HIDDEN, TABLE, VOXELS
 from top_app.robot.description import CUP_LINK, HAND_LINKS
 from top_app.robot.thinking import Thought
 
-HOVER_M = 0.08  # the pre-grasp above the pick point, along the approach
+HOVER_M = 0.08  # the pre-grasp above the pick point, along the approach, at least
+#: and at least this far above the rim: the planner's goal in the free space over the bin, the
+#: way down between the walls the descent's straight line (checked), not the planner's search
+HOVER_OVER_RIM_M = 0.03
 TILT_STEP_DEG = 5.0  # seed 001's step
 TILT_LIMIT_DEG = 15.0
 HAND_TURNS_DEG = (0.0, 90.0, 45.0, 135.0)  # the hand's long side from the object's major axis
 RIM_CLEAR_M = 0.04  # the held object's bottom this far over the rim at the end of the lift
 SEARCH_PLANS = 8  # the search's bounded work, in plans' worth of collision checks
+#: a pick's base pose stays this near the stand the bin was seen from: the whole-body IK also
+#: offers poses beyond the bench, facing back, which no plan within the budget reaches (five
+#: of them timed out for one box and spent the search's budget: random bin_c try 3)
+MAX_BASE_SHIFT_M = 0.4
 #: the held object is modelled as thick as its model where it was registered, else as its top
 #: stood above the bin's floor (it may lie on others and be thinner: the placement lowers it
 #: until it meets the table), at most this
@@ -146,6 +153,7 @@ class BinPickWorker(MovingWorker):
         if not self.settings.bin_tilts:
             tries = [(g, tilt) for g, tilt in tries if tilt == 0.0]
         thickness = min(cand.size[2], MAX_THICKNESS_M)
+        self.hover_m = max(HOVER_M, goal.rim_z + HOVER_OVER_RIM_M - float(cand.point[2]))
         motion, grasp = self._approach(tries, result, ctx, goal.rim_z + RIM_CLEAR_M + thickness)
         if motion is None or grasp is None:
             return result
@@ -154,11 +162,16 @@ class BinPickWorker(MovingWorker):
         return self._descend_and_lift(goal, grasp, result, ctx)
 
     def _approach(self, tries, result: BinPickResult, ctx: GoalContext, clear_z: float):
-        """The first grasp of ``tries`` with a plan to its hover, from which the descent is
-        free and the cup can be lifted back up to ``clear_z`` (the held object over the rim)."""
+        """The first grasp of ``tries`` with a plan to its hover, from a base pose near the
+        stand, from which the descent is free and the cup can be lifted back up to
+        ``clear_z`` (the held object over the rim)."""
         spent, budget = 0, SEARCH_PLANS * self.settings.planning_time_s * CHECKS_PER_S
 
+        base = self.mover.q_now()[:2]
+
         def goal_ok(q: np.ndarray) -> bool:
+            if np.hypot(*(q[:2] - base)) > MAX_BASE_SHIFT_M:
+                return False
             with self._onto_floor():
                 down = descent_path(self.mover.world, q, self.hover_m)
             return down.ok and self._liftable(down.configurations[-1], clear_z)
