@@ -18,16 +18,18 @@ from actions.neutral import NeutralGoal
 from actions.outcomes import BinLookOutcome, MoveOutcome, PickOutcome, PlaceOutcome
 from actions.place import PlaceGoal, PlaceResult, let_go
 from states.base import TopState
-from states.context import TopContext
+from states.context import TopContext, Waypoint
 from states.neutral import GoToNeutral
 from states.viewpoints import DrivingState
 from top_app.robot.description import CUP_LINK
+from top_app.robot.types import Pose2D
 
 DEFAULT_TOP_Z = 0.7  # where the head looks for a table top when the stand has no gaze
 
 
 class MoveToStand(DrivingState):
-    """To the waypoint the task names under ``key`` (the bin's stand, the grid's).
+    """To the waypoint the task names under ``key`` (the bin's stand, the grid's), or, where
+    the planning scene has something on it, to a pose beside it (``STAND_SHIFTS_M``).
     reached | blocked."""
 
     def __init__(self, ctx: TopContext, key: str) -> None:
@@ -36,10 +38,30 @@ class MoveToStand(DrivingState):
 
     def step(self, ud: Any) -> str:
         name = ud[self.key]
-        if self.drive(self.ctx.map.waypoints[name]) != MoveOutcome.SUCCEEDED:
-            ud.failure = f"could not reach {name} ({self.why})"
-            return "blocked"
-        return "reached"
+        for stand in stands_at(self.ctx.map.waypoints[name]):
+            if self.drive(stand) == MoveOutcome.SUCCEEDED:
+                return "reached"
+            if "occupied" not in self.why:
+                break  # the way, not the stand, is blocked: another stand would not help
+        ud.failure = f"could not reach {name} ({self.why})"
+        return "blocked"
+
+
+#: where a stand is occupied, poses this far back and to either side (in its own frame) are
+#: tried in turn: a box dropped in the fold lay on the floor where the base stands to look
+#: into the bin (random bin_c try 3). The looks and picks plan from wherever the base is.
+STAND_SHIFTS_M = ((-0.12, 0.0), (-0.24, 0.0), (0.0, 0.15), (0.0, -0.15))
+
+
+def stands_at(wp: Waypoint) -> list[Waypoint]:
+    """``wp`` and the poses beside it, facing the same way, looking at the same point."""
+    c, s = math.cos(wp.pose.yaw), math.sin(wp.pose.yaw)
+    out = [wp]
+    for dx, dy in STAND_SHIFTS_M:
+        pose = Pose2D(wp.pose.x + c * dx - s * dy, wp.pose.y + s * dx + c * dy, wp.pose.yaw)
+        gaze = None if wp.gaze is None else (wp.gaze[0] - dx, wp.gaze[1] - dy, wp.gaze[2])
+        out.append(Waypoint(wp.name, pose, gaze))
+    return out
 
 
 class LookIntoBin(TopState):

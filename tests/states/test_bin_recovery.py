@@ -8,18 +8,19 @@ from dataclasses import dataclass, field
 from types import SimpleNamespace
 
 import numpy as np
-from scripted import Scripted, StubRobot, context, outcome
+import pytest
+from scripted import Scripted, StubRobot, context, drives, outcome
 
 from actions.bin_look import BinLookResult, Candidate, ordered
 from states.bin_machine import build_bin_machine
-from states.bin_states import FoldHolding, PickFromBin, PlaceOnTable
+from states.bin_states import FoldHolding, MoveToStand, PickFromBin, PlaceOnTable, stands_at
 from states.bin_task import BinRecord
 from top_app.engine import UserData
 from top_app.menu.runs import one_state_machine
 from top_app.perception.bin.blobs import Blob
 from top_app.perception.bin.pick_points import PickPoint
 from top_app.planning.scene import StorageBoxModel
-from top_app.robot.types import Pose
+from top_app.robot.types import Pose, Pose2D
 
 BIN = StorageBoxModel((0.32, 0.38, 0.12), 8, 0.06, 0.01)
 BIN_POSE = Pose(np.array([0.6, 0.0, 0.56]), np.array([0.0, 0.0, 0.0, 1.0]))
@@ -137,3 +138,20 @@ def test_a_pick_that_stopped_marks_its_object_for_the_next_look():
     ud = _ud(look=look, held_at=None)
     assert _execute(PickFromBin(_ctx(BinRobot(), bin_pick=bin_pick)), ud) == "look_again"
     assert ud.missed == 1 and ud.avoid == (tuple(first.centre),)
+
+
+def test_an_occupied_stand_gives_way_to_one_beside_it():
+    robot = BinRobot()
+    blocked = outcome("blocked", reason="waypoint home occupied: base_link touches voxels")
+    base = Scripted("base", blocked, drives(robot))
+    gaze = Scripted("gaze", outcome("succeeded"))
+    neutral = Scripted("neutral", outcome("succeeded"), outcome("succeeded"))
+    ctx = _ctx(robot, base=base, gaze=gaze, neutral=neutral)
+    robot.pose = Pose2D(-1.0, 0.0, 0.0)
+    assert _execute(MoveToStand(ctx, "stand_at"), _ud()) == "reached"
+    home = ctx.map.waypoints["home"]
+    first, second = (g.pose for g in base.goals)
+    assert first == home.pose and second == stands_at(home)[1].pose
+    assert second.x == pytest.approx(home.pose.x - 0.12)
+    # it looks at the same point from there
+    assert gaze.goals[0].point == pytest.approx(home.gaze_in_map())
