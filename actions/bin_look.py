@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import random
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -30,7 +30,7 @@ from top_app.perception.bin.model_grasp import model_pick
 from top_app.perception.bin.model_pose import BinCloud, ModelPose, model_pose, shaped_boxes
 from top_app.perception.bin.pick_points import PickPoint, pick_points
 from top_app.perception.bin.slices import slice_segments
-from top_app.perception.localize import MASS_KG
+from top_app.perception.localize import MASS_KG, THICKNESS
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
 from top_app.planning.scene import StorageBoxModel
@@ -53,6 +53,7 @@ ORDERS = ("highest_first", "random")
 MAX_SEAL_LOAD = 0.8
 #: a candidate whose object's top centre lies this near one whose pick missed is that object
 AVOID_M = 0.03
+NEAR_CENTRE_M = 0.01  # an unregistered part's points score 1/2 this far from its centre
 
 
 @dataclass(frozen=True)
@@ -80,15 +81,17 @@ class Candidate:
     pick: PickPoint
     blob: Blob
     model: ModelPose | None = None  # its pose from its model, where it was registered
+    #: where its weight hangs (map frame): the registered model's centre, or a masked part's
+    #: outline's centre under its top; None where neither is known
+    com: np.ndarray | None = None
 
     def seal_load(self) -> float | None:
         """The seal's static load at this pick point as a share of the cup's rated hold: the
-        class's mass hanging at the registered model's centre (None without a model)."""
+        class's mass hanging at ``com`` (None where the class or ``com`` is unknown)."""
         m = self.model
-        if m is None or not m.accepted or m.label not in MASS_KG:
+        if m is None or self.com is None or m.label not in MASS_KG:
             return None
-        com = self.centre - self.normal * m.height_m / 2  # ``centre`` is its top's centre
-        return static_loads(MASS_KG[m.label], com - self.point, -self.normal).ratio(CUP_HOLD_N)
+        return static_loads(MASS_KG[m.label], self.com - self.point, -self.normal).ratio(CUP_HOLD_N)
 
     def holds(self) -> bool:
         """Whether the cup can carry the object from here: a workpiece held by its boss, 18
@@ -210,28 +213,46 @@ def _candidate(
     registered model where the fit was accepted, else from its blob."""
     point = heights.to_map(pp.xy, pp.z)[0]
     normal = heights.view.floor.rotation.apply(pp.normal)
+    com = None
     if model is not None and model.accepted and model.centre is not None:
         centre, yaw = heights.to_map(model.centre, model.top_m)[0], model.yaw
         # as thick as the model (on a box, a box's top stands 56 mm over the floor)
         size = (*(model.face_m or _size(blob)[:2]), model.height_m)
+        com = centre - normal * model.height_m / 2  # ``centre`` is its top's centre
     else:
         centre, yaw, size = heights.to_map(blob.centroid, blob.top_m)[0], blob.angle, _size(blob)
+        if model is not None and model.centre is not None and model.label in THICKNESS:
+            com = heights.to_map(model.centre, pp.z - THICKNESS[model.label] / 2)[0]
     yaw = float(math.remainder(pose.heading + yaw, math.pi))
-    return Candidate(point, normal, centre, yaw, size, pp, blob, model)
+    return Candidate(point, normal, centre, yaw, size, pp, blob, model, com)
 
 
 def _model_picks(points: list[PickPoint], models: dict[int, ModelPose]) -> list[PickPoint]:
     """Each accepted part made of several boxes is picked where its model says (the face
-    nearest its centre of mass), not where the slices' region lay; the rest as they were."""
+    nearest its centre of mass), not where the slices' region lay; an unregistered one of
+    those classes on its region's point nearest its mask's outline's centre (the boss's
+    inner edge rather than its middle); the rest as they were."""
     picks: dict[int, PickPoint] = {}
+    nearer: dict[int, np.ndarray] = {}  # unregistered parts: their outline's centre
     for label, m in models.items():
         boxes = shaped_boxes(m.label)
-        if m.accepted and m.pose is not None and boxes is not None:
+        if boxes is None:
+            continue
+        if m.accepted and m.pose is not None:
             got = model_pick(m.pose, boxes)
             if got is not None:
                 xy, z = got[0][:2], float(got[0][2])
                 picks[label] = PickPoint(label, xy, z, got[1], 1.0, 1.0, 1.0, math.inf)
-    kept = [pp for pp in points if pp.label not in picks]
+        elif m.centre is not None:
+            nearer[label] = m.centre
+    kept = []
+    for pp in points:
+        if pp.label in picks:
+            continue
+        if pp.label in nearer:  # the region's points by their distance to the part's centre
+            d = float(np.linalg.norm(pp.xy - nearer[pp.label]))
+            pp = replace(pp, score=1.0 / (1.0 + d / NEAR_CENTRE_M))
+        kept.append(pp)
     return [*picks.values(), *kept]
 
 

@@ -104,9 +104,29 @@ def test_a_pick_point_whose_seal_would_carry_the_model_far_off_centre_is_left_ou
     from top_app.perception.bin.model_pose import ModelPose
 
     model = ModelPose("workpiece", True, "ok", np.zeros(2), 0.0, (0.08, 0.05), 0.014, 0.014)
-    centred = replace(_cand(1, 0.014, 0.9), model=model)
+    plain = _cand(1, 0.014, 0.9)
+    # its weight hangs half its height under its top's centre, as the look puts it
+    centred = replace(plain, model=model, com=plain.centre - plain.normal * 0.007)
     for off, holds in ((0.005, True), (0.018, False)):
         c = replace(centred, point=centred.centre + np.array([off, 0.0, 0.0]))
         assert c.holds() is holds, (off, c.seal_load())
     unmodelled = _cand(2, 0.014, 0.9)
     assert unmodelled.seal_load() is None and unmodelled.holds()
+
+
+def test_an_unregistered_part_is_picked_nearest_its_outline_centre():
+    """A workpiece whose fit was rejected keeps its mask's outline centre: of its region's
+    points the one nearest that centre comes first, not the boss's middle."""
+    from actions.bin_look import _model_picks
+    from top_app.perception.bin.model_pose import ModelPose
+
+    up = np.array([0.0, 0.0, 1.0])
+    boss_middle = PickPoint(1, np.array([0.02, 0.0]), 0.02, up, 0.95, 1, 1, math.inf)
+    inner_edge = PickPoint(1, np.array([0.006, 0.0]), 0.02, up, 0.6, 0.5, 1, math.inf)
+    rejected = ModelPose("workpiece", False, "does not fit", centre=np.array([0.0, 0.0]))
+    first = max(_model_picks([boss_middle, inner_edge], {1: rejected}), key=lambda p: p.score)
+    assert np.allclose(first.xy, inner_edge.xy)
+    # a class of one box keeps the slices' scores
+    box = ModelPose("box", False, "does not fit", centre=np.array([0.0, 0.0]))
+    first = max(_model_picks([boss_middle, inner_edge], {1: box}), key=lambda p: p.score)
+    assert np.allclose(first.xy, boss_middle.xy)

@@ -78,7 +78,8 @@ class ModelPose:
     label: str
     accepted: bool
     reason: str
-    centre: np.ndarray | None = None  # (x, y) of the model's centre
+    #: (x, y) of the model's centre; not accepted, the masked instance's outline's centre
+    centre: np.ndarray | None = None
     yaw: float = 0.0  # the longer side of its top face, from the bin's x, in (-pi/2, pi/2]
     face_m: tuple[float, float] | None = None  # that face's sides, longer first
     top_m: float = 0.0
@@ -213,20 +214,29 @@ def model_pose(
     model, size = _model(label), size_of(label)
     if model is None or size is None:
         return ModelPose(label, False, f"no box model of class {label!r}")
+    footprint = None  # the instance's outline's centre, where its mask gave one
     if observed is not None and len(observed) >= MIN_POINTS:
         blob = footprint_blob(blob, observed)
-    else:
+        footprint = blob.centroid.copy()
+
+    def rejected(why: str, fitness: float = 0.0) -> ModelPose:
+        """Not registered; a masked instance keeps its outline's centre: the pick is put
+        near it, and its seal load weighed from it (a workpiece held by the far side of its
+        boss peeled off on every lift: random bin_d try 1)."""
+        return ModelPose(label, False, why, centre=footprint, fitness=fitness)
+
+    if observed is None or footprint is None:
         observed = cloud.of(labels, blob.label)
     if len(observed) < MIN_POINTS:
-        return ModelPose(label, False, f"{len(observed)} points on it")
+        return rejected(f"{len(observed)} points on it")
     starts = _hypotheses(blob, size, top, label)
     if not starts:
-        return ModelPose(label, False, f"its top {blob.face_m} matches no face of a {label}")
+        return rejected(f"its top {blob.face_m} matches no face of a {label}")
     towards = cloud.camera - np.array([*blob.centroid, blob.top_m])
     reg = register(observed, model, starts, towards / np.linalg.norm(towards))
     verdict = accept(reg, min_coverage=MIN_COVERAGE)
     if not verdict.accepted:
-        return ModelPose(label, False, verdict.reason, fitness=reg.fitness)
+        return rejected(verdict.reason, reg.fitness)
     yaw, face, top, height = _face_of(reg.pose, size)
     for trial in reg.trials:
         other = _face_of(trial.pose, size)[0]
@@ -234,7 +244,7 @@ def model_pose(
         if turned and trial.fitness > reg.fitness - DECISIVE:
             why = (f"ambiguous: fits at {math.degrees(yaw):.0f} and {math.degrees(other):.0f} "
                    f"degrees ({reg.fitness:.2f}, {trial.fitness:.2f})")  # fmt: skip
-            return ModelPose(label, False, why, fitness=reg.fitness)
+            return rejected(why, reg.fitness)
     centre = reg.pose[:2, 3].copy()
     front_up = bool(reg.pose[2, 2] > 0) if model.sides_differ else None
     return ModelPose(
