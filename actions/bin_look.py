@@ -155,11 +155,18 @@ def ordered(
     cands: list[Candidate], order: str, seed: int = 0, avoid: Sequence[Sequence[float]] = ()
 ) -> list[Candidate]:
     """``highest_first``: by layer from the top, then by score; ``random``: objects in a
-    seeded random order, each object's points by score. Either way narrow tops come last,
-    and before them the objects whose picks missed (their centres in ``avoid``)."""
+    seeded random order. Either way each object's best point before any object's second
+    (a look's points are tried ``Bounds.bin_candidates`` at most: six points of one object out
+    of reach left the others untried three looks in a row, random bin_c try 5), narrow tops
+    last, and before them the objects whose picks missed (their centres in ``avoid``)."""
     if not cands:
         return []
     missed = np.asarray(avoid, float).reshape(-1, 3)
+    nth: dict[int, int] = {}  # each candidate's place among its object's points, by score
+    seen: dict[int, int] = {}
+    for c in sorted(cands, key=lambda c: -c.pick.score):
+        nth[id(c)] = seen.get(c.blob.label, 0)
+        seen[c.blob.label] = nth[id(c)] + 1
 
     def tried(c: Candidate) -> bool:
         if not len(missed):
@@ -170,12 +177,12 @@ def ordered(
         labels = sorted({c.blob.label for c in cands})
         random.Random(seed).shuffle(labels)
         at = {label: k for k, label in enumerate(labels)}
-        return sorted(cands, key=lambda c: (narrow(c), tried(c), at[c.blob.label], -c.pick.score))
+        return sorted(cands, key=lambda c: (narrow(c), tried(c), nth[id(c)], at[c.blob.label]))
     top = max(c.blob.top_m for c in cands)
 
     def rank(c: Candidate) -> tuple:
         layer = math.floor((top - c.blob.top_m) / LAYER_M)
-        return (narrow(c), tried(c), layer, -c.pick.score)
+        return (narrow(c), tried(c), layer, nth[id(c)], -c.pick.score)
 
     return sorted(cands, key=rank)
 

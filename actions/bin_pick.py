@@ -46,10 +46,12 @@ TILT_LIMIT_DEG = 15.0
 HAND_TURNS_DEG = (0.0, 90.0, 45.0, 135.0)  # the hand's long side from the object's major axis
 RIM_CLEAR_M = 0.04  # the held object's bottom this far over the rim at the end of the lift
 SEARCH_PLANS = 8  # the search's bounded work, in plans' worth of collision checks
-#: a pick's base pose stays this near the stand the bin was seen from: the whole-body IK also
-#: offers poses beyond the bench, facing back, which no plan within the budget reaches (five
-#: of them timed out for one box and spent the search's budget: random bin_c try 3)
-MAX_BASE_SHIFT_M = 0.4
+#: a pick's base pose stays this near the stand the bin was seen from, the nearest planned
+#: first: the whole-body IK also offers poses behind the bench, facing back, 1.2 m away,
+#: which no plan within the budget reaches (five of them timed out for one box and spent the
+#: search's budget: random bin_c try 3); the bench's end, 0.9 m away, is a stand a plan
+#: reaches (seed 41's random bin_c try 5: nothing nearer reached the pile's top box)
+MAX_BASE_SHIFT_M = 1.0
 #: the held object is modelled as thick as its model where it was registered, else as its top
 #: stood above the bin's floor (it may lie on others and be thinner: the placement lowers it
 #: until it meets the table), at most this
@@ -163,14 +165,17 @@ class BinPickWorker(MovingWorker):
 
     def _approach(self, tries, result: BinPickResult, ctx: GoalContext, clear_z: float):
         """The first grasp of ``tries`` with a plan to its hover, from a base pose near the
-        stand, from which the descent is free and the cup can be lifted back up to
-        ``clear_z`` (the held object over the rim)."""
+        stand (the nearest first), from which the descent is free and the cup can be lifted
+        back up to ``clear_z`` (the held object over the rim)."""
         spent, budget = 0, SEARCH_PLANS * self.settings.planning_time_s * CHECKS_PER_S
 
         base = self.mover.q_now()[:2]
 
+        def shift(q: np.ndarray) -> float:
+            return float(np.hypot(*(q[:2] - base)))
+
         def goal_ok(q: np.ndarray) -> bool:
-            if np.hypot(*(q[:2] - base)) > MAX_BASE_SHIFT_M:
+            if shift(q) > MAX_BASE_SHIFT_M:
                 return False
             with self._onto_floor():
                 down = descent_path(self.mover.world, q, self.hover_m)
@@ -187,6 +192,7 @@ class BinPickWorker(MovingWorker):
                 grasp.yaw,
                 goal_ok=goal_ok,
                 max_goals=2 if k == 0 else 1,
+                prefer=shift,
             )
             spent += planned.checks
             result.planning_wall_s += planned.planning_wall_s

@@ -169,9 +169,11 @@ class Mover:
         ignore: Sequence[str] = (),
         goal_ok: Callable[[np.ndarray], bool] | None = None,
         max_goals: int = 3,
+        prefer: Callable[[np.ndarray], float] | None = None,
     ) -> PlanResult:
         """Plan to a cup pose. ``goal_ok`` screens the IK solutions first (the pick keeps only
-        those from which the straight descent is free); ``no_ik`` says none was left."""
+        those from which the straight descent is free); ``no_ik`` says none was left.
+        ``prefer``: the solutions are planned to in its ascending order (else the IK's)."""
         if goal_ok is None:
             result = plan_to_cup_pose(
                 self.world,
@@ -187,6 +189,8 @@ class Mover:
         t0 = time.perf_counter()
         q0 = self.q_now()
         goals = [g for g in solve_cup_pose(self.world, position, axis, yaw, q0) if goal_ok(g)]
+        if prefer is not None:
+            goals.sort(key=prefer)
         last = PlanResult(False, reason=PlanFailure.NO_IK)
         checks = 0
         for goal in goals[:max_goals]:

@@ -130,3 +130,12 @@ def test_an_unregistered_part_is_picked_nearest_its_outline_centre():
     box = ModelPose("box", False, "does not fit", centre=np.array([0.0, 0.0]))
     first = max(_model_picks([boss_middle, inner_edge], {1: box}), key=lambda p: p.score)
     assert np.allclose(first.xy, boss_middle.xy)
+
+
+def test_each_object_gets_its_best_point_tried_before_any_second_one():
+    a1, a2, a3 = (_cand(1, 0.05, s, xy=(0.0, 0.01 * k)) for k, s in enumerate((0.9, 0.85, 0.8)))
+    b1 = _cand(2, 0.05, 0.6, xy=(0.1, 0.0))  # the same layer, a worse point
+    for order in ("highest_first", "random"):
+        got = ordered([a1, a2, a3, b1], order, seed=1)
+        assert {got[0].blob.label, got[1].blob.label} == {1, 2}
+        assert [c.pick.score for c in got if c.blob.label == 1] == [0.9, 0.85, 0.8]
