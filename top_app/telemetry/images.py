@@ -19,21 +19,10 @@ import cv2
 import numpy as np
 import rerun as rr
 
-#: the detector's classes in its order (``top_app.perception.detector.model.CLASSES``, which is
-#: not imported here because it loads torch); class id 0 is the background
-KNOWN_CLASSES = (
-    "card",
-    "box",
-    "coin",
-    "sauce_ketchup",
-    "sauce_egg",
-    "sauce_pepper",
-    "cracker_saltine",
-    "cracker_cheese",
-    "cracker_wheat",
-    "workpiece",
-    "pushpin",
-)
+from top_app.robot.object_classes import DETECTOR_CLASSES
+
+#: the detector's classes in its order; class id 0 is the background
+KNOWN_CLASSES = DETECTOR_CLASSES
 _COLOURS = ((66, 135, 245), (245, 166, 35), (230, 57, 70), (46, 196, 182), (155, 93, 229))
 
 

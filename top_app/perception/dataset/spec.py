@@ -9,24 +9,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from top_app.robot.object_classes import DETECTOR_CLASSES
+
 Vec3 = tuple[float, float, float]
 Quat = tuple[float, float, float, float]
 RGBA = tuple[float, float, float, float]
 
 #: the detector classes, in category-id order: TOP's three, then seed 001's bin objects
-TARGET_KINDS = (
-    "card",
-    "box",
-    "coin",
-    "sauce_ketchup",
-    "sauce_egg",
-    "sauce_pepper",
-    "cracker_saltine",
-    "cracker_cheese",
-    "cracker_wheat",
-    "workpiece",
-    "pushpin",
-)
+TARGET_KINDS = DETECTOR_CLASSES
 CATALOG_KINDS = (*TARGET_KINDS, "spam", "mustard")
 
 
