@@ -28,7 +28,7 @@ from top_app.perception.bin.detector_split import instances, split_by_detections
 from top_app.perception.bin.height_map import BinView, HeightMap, height_map
 from top_app.perception.bin.model_grasp import model_pick
 from top_app.perception.bin.model_pose import BinCloud, ModelPose, model_pose, shaped_boxes
-from top_app.perception.bin.pick_points import PickPoint, pick_points
+from top_app.perception.bin.pick_points import PickPoint, pick_points, seen_flat
 from top_app.perception.bin.slices import slice_segments
 from top_app.perception.localize import MASS_KG, THICKNESS
 from top_app.perception.obstacles import ExcludeBox
@@ -157,8 +157,11 @@ def ordered(
     """``highest_first``: by layer from the top, then by score; ``random``: objects in a
     seeded random order. Either way each object's best point before any object's second
     (a look's points are tried ``Bounds.bin_candidates`` at most: six points of one object out
-    of reach left the others untried three looks in a row, random bin_c try 5), narrow tops
-    last, and before them the objects whose picks missed (their centres in ``avoid``)."""
+    of reach left the others untried three looks in a row, random bin_c try 5); last the
+    points whose seal the object's weight would load past the hold (tried where nothing else
+    is left: a look of nothing but those ended the task, random bin_d try 5), before them
+    narrow tops, and before those the objects whose picks missed (their centres in
+    ``avoid``)."""
     if not cands:
         return []
     missed = np.asarray(avoid, float).reshape(-1, 3)
@@ -177,12 +180,15 @@ def ordered(
         labels = sorted({c.blob.label for c in cands})
         random.Random(seed).shuffle(labels)
         at = {label: k for k, label in enumerate(labels)}
-        return sorted(cands, key=lambda c: (narrow(c), tried(c), nth[id(c)], at[c.blob.label]))
+        return sorted(
+            cands,
+            key=lambda c: (not c.holds(), narrow(c), tried(c), nth[id(c)], at[c.blob.label]),
+        )
     top = max(c.blob.top_m for c in cands)
 
     def rank(c: Candidate) -> tuple:
         layer = math.floor((top - c.blob.top_m) / LAYER_M)
-        return (narrow(c), tried(c), layer, nth[id(c)], -c.pick.score)
+        return (not c.holds(), narrow(c), tried(c), layer, nth[id(c)], -c.pick.score)
 
     return sorted(cands, key=rank)
 
@@ -234,11 +240,14 @@ def _candidate(
     return Candidate(point, normal, centre, yaw, size, pp, blob, model, com)
 
 
-def _model_picks(points: list[PickPoint], models: dict[int, ModelPose]) -> list[PickPoint]:
+def _model_picks(
+    points: list[PickPoint], models: dict[int, ModelPose], heights: HeightMap
+) -> list[PickPoint]:
     """Each accepted part made of several boxes is picked where its model says (the face
-    nearest its centre of mass), not where the slices' region lay; an unregistered one of
-    those classes on its region's point nearest its mask's outline's centre (the boss's
-    inner edge rather than its middle); the rest as they were."""
+    nearest its centre of mass) where the depth sees that face under the whole lip, not
+    where the slices' region lay; an unregistered one of those classes (or one whose model's
+    face the depth does not confirm) on its region's point nearest its mask's outline's
+    centre (the boss's inner edge rather than its middle); the rest as they were."""
     picks: dict[int, PickPoint] = {}
     nearer: dict[int, np.ndarray] = {}  # unregistered parts: their outline's centre
     for label, m in models.items():
@@ -247,10 +256,11 @@ def _model_picks(points: list[PickPoint], models: dict[int, ModelPose]) -> list[
             continue
         if m.accepted and m.pose is not None:
             got = model_pick(m.pose, boxes)
-            if got is not None:
+            if got is not None and seen_flat(heights, got[0][:2], float(got[0][2]), got[1]):
                 xy, z = got[0][:2], float(got[0][2])
                 picks[label] = PickPoint(label, xy, z, got[1], 1.0, 1.0, 1.0, math.inf)
-        elif m.centre is not None:
+                continue
+        if m.centre is not None:
             nearer[label] = m.centre
     kept = []
     for pp in points:
@@ -362,14 +372,13 @@ class BinLookWorker(MovingWorker):
         points = pick_points(labels, heights, found)
         charge_perception(robot, Thought.BIN)
         models = self._model_poses(frame, heights, labels, found, seen, points)
-        points = _model_picks(points, models)
+        points = _model_picks(points, models, heights)
         result.heights, result.labels, result.objects = heights, labels, found
         by_label = {b.label: b for b in found}
         cands = [
             _candidate(pp, by_label[pp.label], models.get(pp.label), heights, pose) for pp in points
         ]
-        holding = [c for c in cands if c.holds()]
-        result.candidates = ordered(holding, goal.order, goal.seed, goal.avoid)
+        result.candidates = ordered(cands, goal.order, goal.seed, goal.avoid)
         if found:
             result.outcome = BinLookOutcome.SEEN
             if not cands:

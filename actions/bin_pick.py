@@ -4,8 +4,10 @@ The look (:mod:`actions.bin_look`) chose the point and its object; this worker p
 cup onto it with the bin's walls and the rest of the pile in the planning scene, the target
 left out. Seed 001 tilts its tool in 5-degree steps away from a wall that a straight approach
 would touch; here the straight approach comes first with the hand turned all round, then the
-tilted ones (the hand leaning in from the bin's middle), up to ``TILT_LIMIT_DEG`` (the seal's
-own tolerance, 20 degrees, less a margin for the face's fit). The collision test is the
+tilted ones (the hand leaning in from the bin's middle), up to ``TILT_LIMIT_DEG``: the most
+the HSR's flat 18 mm cup seals at, pressed onto a flat face tilted to its axis (at 15 degrees
+the far side of its lip stands 4.7 mm off the face when the near side touches, and nothing
+seals: three of seed 41's random bin_d picks). The collision test is the
 planner's own model of the arm's links, not the seed's two spheres: on the HSR the wrist sits
 19 cm up the cup's axis, above the rim wherever the cup can be (docs/bin-picking.md).
 
@@ -42,7 +44,7 @@ HOVER_M = 0.08  # the pre-grasp above the pick point, along the approach, at lea
 #: way down between the walls the descent's straight line (checked), not the planner's search
 HOVER_OVER_RIM_M = 0.03
 TILT_STEP_DEG = 5.0  # seed 001's step
-TILT_LIMIT_DEG = 15.0
+TILT_LIMIT_DEG = 10.0  # tests/sim/test_suction_physics.py: sealed at 10, not at 12 or 15
 HAND_TURNS_DEG = (0.0, 90.0, 45.0, 135.0)  # the hand's long side from the object's major axis
 RIM_CLEAR_M = 0.04  # the held object's bottom this far over the rim at the end of the lift
 SEARCH_PLANS = 8  # the search's bounded work, in plans' worth of collision checks
@@ -80,6 +82,10 @@ class BinPickResult:
     planning_wall_s: float = 0.0
     cup_yaw: float = 0.0  # the hand's long side when it sealed (map yaw)
     held_kg: float | None = None  # the held object's mass, weighed by the wrist after the lift
+    #: with no plan: a base pose (x, y, yaw) beyond ``MAX_BASE_SHIFT_M`` from which the IK
+    #: reaches the point, descends and lifts (the bench's far side, for a far corner): a
+    #: stand the drive can take the robot to, round the bench
+    far_base: tuple[float, float, float] | None = None
 
     @property
     def planned(self) -> bool:
@@ -96,13 +102,20 @@ class BinPickResult:
             "attempts": self.attempts,
             "planning_wall_s": round(self.planning_wall_s, 4),
             "held_kg": None if self.held_kg is None else round(self.held_kg, 4),
+            "far_base": None if self.far_base is None else [round(v, 3) for v in self.far_base],
         }
 
 
 def target_region(c: Candidate) -> ExcludeBox:
-    """The chosen object as the voxels leave it out: its blob from its top to the floor."""
-    major, minor, top = c.size
-    centre = np.asarray(c.point, float) - np.array([0.0, 0.0, top / 2])
+    """The chosen object as the voxels leave it out: its top's rectangle round its centre,
+    from the floor to its top. Not round the pick point, nor up to it: a point part way to
+    an end left the rest of a box in the scene, and a top tilted 21 degrees rose 11 mm over
+    its point; the cup met its own target's voxels 1 cm above it (seed 41's random bin_box
+    try 2, from both sides of the bench)."""
+    major, minor, _ = c.size
+    top = max(float(c.blob.top_m), float(c.pick.z))  # over the floor (``size``: a model's own)
+    floor_z = float(c.point[2]) - float(c.pick.z)  # the pick point's height over the floor
+    centre = np.array([c.centre[0], c.centre[1], floor_z + top / 2])
     return ExcludeBox(centre, np.array([major / 2, minor / 2, top / 2 + 0.01]), c.yaw, 0.012)
 
 
@@ -174,12 +187,17 @@ class BinPickWorker(MovingWorker):
         def shift(q: np.ndarray) -> float:
             return float(np.hypot(*(q[:2] - base)))
 
-        def goal_ok(q: np.ndarray) -> bool:
-            if shift(q) > MAX_BASE_SHIFT_M:
-                return False
+        def pickable(q: np.ndarray) -> bool:
             with self._onto_floor():
                 down = descent_path(self.mover.world, q, self.hover_m)
             return down.ok and self._liftable(down.configurations[-1], clear_z)
+
+        def goal_ok(q: np.ndarray) -> bool:
+            if shift(q) <= MAX_BASE_SHIFT_M:
+                return pickable(q)
+            if result.far_base is None and pickable(q):
+                result.far_base = (float(q[0]), float(q[1]), float(q[2]))
+            return False
 
         for k, (grasp, tilt) in enumerate(tries):
             ctx.check_cancel()

@@ -3,11 +3,13 @@
 MOVE_TO_BIN -> LOOK_INTO_BIN -> PICK_FROM_BIN -> CHECK_BIN_PICK -> GO_TO_NEUTRAL ->
 MOVE_TO_PLACE -> PLACE_ON_TABLE -> NEXT_OBJECT, and round again until the count is met, the
 grid is full or the bin is empty. The error paths: a pick point with no plan gives way to the
-next of the same look; a stop, a lost seal, a fold with no plan (the object put back into the
-bin), an object lost on the way to the table or a look's points all tried lead to a new look
-(the pile may have moved), which tries the objects of those misses last;
-``Bounds.bin_misses`` such misses in a row end the task. It runs
-inside the mission's TASK machine beside TOP (:mod:`states.top_machine`), wired the same way.
+next of the same look, and where none of a look's points has a plan from near the stand but
+one has from farther (the bench's far side), STEP_ROUND drives there and looks again; a stop,
+a lost seal, a fold with no plan (the object put back into the bin), an object lost on the way
+to the table or a look's points all tried lead to a new look (the pile may have moved), which
+tries the objects of those misses last; ``Bounds.bin_misses`` such misses in a row end the
+task. It runs inside the mission's TASK machine beside TOP (:mod:`states.top_machine`), wired
+the same way.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from states.bin_states import (
     MoveToStand,
     PickFromBin,
     PlaceOnTable,
+    StepRound,
     empty_bin,
     more_to_do,
 )
@@ -51,10 +54,16 @@ def build_bin_machine(ctx: TopContext) -> StateMachine:
         {
             "picked": "CHECK_BIN_PICK",
             "next": "PICK_FROM_BIN",
+            "step_round": "STEP_ROUND",
             "look_again": "LOOK_INTO_BIN",
             "failed": "failed",
             **ab,
         },
+    )
+    sm.add(
+        "STEP_ROUND",
+        StepRound(ctx),
+        {"reached": "LOOK_INTO_BIN", "blocked": "LOOK_INTO_BIN", **ab},
     )
     sm.add(
         "CHECK_BIN_PICK",

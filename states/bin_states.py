@@ -69,7 +69,7 @@ class LookIntoBin(TopState):
     found, or objects with no top the cup can seal)."""
 
     def __init__(self, ctx: TopContext) -> None:
-        keys = ("looks", "tried")
+        keys = ("looks", "tried", "far_stand")
         super().__init__(
             ctx,
             ("seen", "empty", "failed"),
@@ -83,7 +83,7 @@ class LookIntoBin(TopState):
         gaze = self.ctx.map.waypoints[ud.stand_at].gaze_in_map()
         goal = BinLookGoal(ud.bin, model, gaze, ud.order, ud.looks, ud.avoid)
         look: BinLookResult = self.call(self.ctx.tools.bin_look, goal)
-        ud.look, ud.looks, ud.tried = look, ud.looks + 1, 0
+        ud.look, ud.looks, ud.tried, ud.far_stand = look, ud.looks + 1, 0, None
         self.ctx.note(self.label, look.summary(), look)
         if look.outcome == BinLookOutcome.EMPTY:
             return "empty"
@@ -95,14 +95,16 @@ class LookIntoBin(TopState):
 
 
 class PickFromBin(TopState):
-    """picked | next (no plan for this pick point: the next one) | look_again (every point
-    of this look tried, or a stop: look again) | failed (too many missed in a row)."""
+    """picked | next (no plan for this pick point: the next one) | step_round (no plan for
+    any point of this look, but one from a base pose beyond the pick's reach: drive there) |
+    look_again (every point of this look tried, or a stop: look again) | failed (too many
+    missed in a row)."""
 
     def __init__(self, ctx: TopContext) -> None:
-        keys = ("tried", "picks", "missed", "planning_wall_s", "avoid")
+        keys = ("tried", "picks", "missed", "planning_wall_s", "avoid", "far_stand")
         super().__init__(
             ctx,
-            ("picked", "next", "look_again", "failed"),
+            ("picked", "next", "step_round", "look_again", "failed"),
             reads=("bin", "look", "held_at", *keys),
             writes=("pick", "held_turn", "held_class", "held_at", *keys),
         )
@@ -111,8 +113,16 @@ class PickFromBin(TopState):
         look = ud.look
         bounds = self.ctx.bounds
         if ud.tried >= min(len(look.candidates), bounds.bin_candidates):
+            why = f"no_plan for any of {ud.tried} pick points"
+            if ud.far_stand is not None:
+                # a miss, but of the stand, not of the objects: they are tried first from there
+                ud.missed += 1
+                if ud.missed >= bounds.bin_misses:
+                    return self.fail(ud, f"{why} ({ud.missed} missed in a row)")
+                ud.failure = why
+                return "step_round"
             ud.held_at = tuple(float(v) for v in look.candidates[0].centre)  # the first choice
-            return missed(self, ud, f"no_plan for any of {ud.tried} pick points")
+            return missed(self, ud, why)
         cand = look.candidates[ud.tried]
         ud.tried += 1
         rim = float(look.pose.position[2] + self.ctx.bins[ud.bin].size[2] / 2)
@@ -120,6 +130,8 @@ class PickFromBin(TopState):
         ud.pick, ud.planning_wall_s = result, ud.planning_wall_s + result.planning_wall_s
         self.ctx.note(self.label, result.summary(), result)
         if result.outcome == PickOutcome.NO_PLAN:
+            if ud.far_stand is None and result.far_base is not None:
+                ud.far_stand = result.far_base
             return "next"
         ud.picks += 1
         ud.held_at = tuple(float(v) for v in cand.centre)
@@ -128,6 +140,35 @@ class PickFromBin(TopState):
         ud.held_turn = float(math.remainder(cand.yaw - result.cup_yaw, math.pi))
         ud.held_class = None if cand.model is None else cand.model.label
         return "picked"
+
+
+class StepRound(DrivingState):
+    """To the base pose from which the last look's points were reached (``far_stand``: the
+    bench's far side, round its end), looking at the bin: the far half of a bin on a bench is
+    out of the arm's reach from its front, and a plan that drives round the bench with the
+    arm out is not found within a pick's budget (seed 41's random bin_box tries: the IK's
+    poses behind the bench, 1.2 m away). reached | blocked (look again from where the robot
+    is)."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        super().__init__(ctx, ("reached", "blocked"), reads=("far_stand", "bin"),
+                         writes=("far_stand", "failure"))  # fmt: skip
+
+    def step(self, ud: Any) -> str:
+        x, y, yaw = ud.far_stand
+        ud.far_stand = None
+        pose = Pose2D(x, y, yaw)
+        known = self.ctx.tools.scene.bins.get(ud.bin)
+        gaze = None
+        if known is not None:  # the bin's middle, in the new pose's frame
+            centre = known[1].position
+            c, s = math.cos(yaw), math.sin(yaw)
+            dx, dy = centre[0] - x, centre[1] - y
+            gaze = (c * dx + s * dy, -s * dx + c * dy, float(centre[2]))
+        if self.drive(Waypoint(f"{ud.bin}_far_side", pose, gaze)) == MoveOutcome.SUCCEEDED:
+            return "reached"
+        ud.failure = f"could not step round the bin ({self.why})"
+        return "blocked"
 
 
 def missed(state: TopState, ud: Any, why: str, outcome: str = "look_again") -> str:

@@ -43,6 +43,9 @@ class BinRecord:
     #: the objects (their tops' centres, map frame) of the picks that missed: a new look
     #: tries every other object before these again
     avoid: tuple[tuple[float, float, float], ...] = ()
+    #: a base pose (x, y, yaw) beyond the pick's reach from the stand from which the last
+    #: look's points are reached (the bench's far side): where STEP_ROUND drives
+    far_stand: tuple[float, float, float] | None = None
     placed: tuple[dict, ...] = ()  # per object put down: its cell, the yaw, how it went
     next_cell: int = 0  # the first cell not yet filled nor passed over
     planning_wall_s: float = 0.0

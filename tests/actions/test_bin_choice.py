@@ -48,7 +48,7 @@ def test_the_tilts_step_by_5_degrees_and_lean_in_from_the_middle():
     centre = np.array([0.6, 0.0, 0.0])  # the bin's middle lies at -x of the point
     tries = grasps(cand, centre)
     tilts = sorted({t for _, t in tries})
-    assert tilts == [0.0, 5.0, 10.0, 15.0] and max(tilts) == TILT_LIMIT_DEG
+    assert tilts == [0.0, 5.0, 10.0] and max(tilts) == TILT_LIMIT_DEG
     for grasp, tilt in tries:
         hover = grasp.hover(0.1)
         angle = math.degrees(math.acos(-grasp.axis[2]))
@@ -112,6 +112,11 @@ def test_a_pick_point_whose_seal_would_carry_the_model_far_off_centre_is_left_ou
         assert c.holds() is holds, (off, c.seal_load())
     unmodelled = _cand(2, 0.014, 0.9)
     assert unmodelled.seal_load() is None and unmodelled.holds()
+    # such a point is tried last, in either order, but tried: nothing else may be left
+    by_boss = replace(centred, point=centred.centre + np.array([0.018, 0.0, 0.0]))
+    lower = _cand(3, 0.006, 0.5)
+    for order in ("highest_first", "random"):
+        assert [c.blob.label for c in ordered([by_boss, lower], order)] == [3, 1]
 
 
 def test_an_unregistered_part_is_picked_nearest_its_outline_centre():
@@ -124,12 +129,55 @@ def test_an_unregistered_part_is_picked_nearest_its_outline_centre():
     boss_middle = PickPoint(1, np.array([0.02, 0.0]), 0.02, up, 0.95, 1, 1, math.inf)
     inner_edge = PickPoint(1, np.array([0.006, 0.0]), 0.02, up, 0.6, 0.5, 1, math.inf)
     rejected = ModelPose("workpiece", False, "does not fit", centre=np.array([0.0, 0.0]))
-    first = max(_model_picks([boss_middle, inner_edge], {1: rejected}), key=lambda p: p.score)
-    assert np.allclose(first.xy, inner_edge.xy)
+    heights = _level_map(lambda x, y: np.full(x.shape, 0.02))
+    picks = _model_picks([boss_middle, inner_edge], {1: rejected}, heights)
+    assert np.allclose(max(picks, key=lambda p: p.score).xy, inner_edge.xy)
     # a class of one box keeps the slices' scores
     box = ModelPose("box", False, "does not fit", centre=np.array([0.0, 0.0]))
-    first = max(_model_picks([boss_middle, inner_edge], {1: box}), key=lambda p: p.score)
-    assert np.allclose(first.xy, boss_middle.xy)
+    picks = _model_picks([boss_middle, inner_edge], {1: box}, heights)
+    assert np.allclose(max(picks, key=lambda p: p.score).xy, boss_middle.xy)
+
+
+def _level_map(top):
+    """A 0.3 x 0.2 m bin's height map, level, with heights ``top(x, y)`` (bin frame)."""
+    from top_app.perception.bin.height_map import CELL_M, BinView, HeightMap
+    from top_app.robot.types import Pose
+
+    inner = (0.3, 0.2, 0.15)
+    rows, cols = np.indices((round(inner[1] / CELL_M), round(inner[0] / CELL_M)))
+    x, y = -inner[0] / 2 + (cols + 0.5) * CELL_M, -inner[1] / 2 + (rows + 0.5) * CELL_M
+    view = BinView(Pose(np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0])), inner)
+    return HeightMap(top(x, y), CELL_M, view)
+
+
+def test_a_registered_part_is_picked_where_its_model_says_only_if_the_depth_sees_that_face():
+    """The workpiece registered flat, front up: its model's pick is on the plate beside the
+    boss. With the plate seen there, that point; with a packet lying across it (6 mm higher),
+    the region's points again, nearest the part's centre."""
+    from actions.bin_look import _model_picks
+    from top_app.perception.bin.model_pose import ModelPose
+
+    pose = np.eye(4)
+    pose[2, 3] = 0.003  # the plate's centre: its back on the floor
+    model = ModelPose("workpiece", True, "ok", np.zeros(2), 0.0, (0.08, 0.05), 0.014, 0.014,
+                      0.97, True, pose)  # fmt: skip
+    up = np.array([0.0, 0.0, 1.0])
+    on_boss = PickPoint(1, np.array([0.018, 0.0]), 0.014, up, 0.95, 1, 1, math.inf)
+
+    def plate(x, y):
+        inside = (np.abs(x) < 0.04) & (np.abs(y) < 0.025)
+        boss = (np.abs(x - 0.018) < 0.015) & (np.abs(y) < 0.015)
+        return np.where(boss, 0.014, np.where(inside, 0.006, 0.0))
+
+    (seen,) = (p for p in _model_picks([on_boss], {1: model}, _level_map(plate)) if p.score == 1)
+    assert seen.z == pytest.approx(0.006) and abs(seen.xy[0] - 0.018) > 0.015  # beside the boss
+
+    def covered(x, y):
+        packet = (np.abs(x - seen.xy[0]) < 0.02) & (np.abs(y - seen.xy[1]) < 0.03)
+        return np.where(packet, 0.012, plate(x, y))
+
+    picks = _model_picks([on_boss], {1: model}, _level_map(covered))
+    assert [p.xy.tolist() for p in picks] == [on_boss.xy.tolist()]
 
 
 def test_each_object_gets_its_best_point_tried_before_any_second_one():
@@ -139,3 +187,25 @@ def test_each_object_gets_its_best_point_tried_before_any_second_one():
         got = ordered([a1, a2, a3, b1], order, seed=1)
         assert {got[0].blob.label, got[1].blob.label} == {1, 2}
         assert [c.pick.score for c in got if c.blob.label == 1] == [0.9, 0.85, 0.8]
+
+
+def test_the_target_s_region_covers_its_whole_top_whatever_the_pick_point():
+    """Voxels of the target itself left in the scene stop the cup above it: the region is
+    its top's rectangle round its centre, from the floor up to its top, also for a point
+    part way to an end of a tilted top lying on another object."""
+    from dataclasses import replace
+
+    from actions.bin_pick import target_region
+
+    cand = _cand(1, 0.06, 0.9)  # a box's top 60 mm over the floor, its centre at (0, 0)
+    end = replace(
+        cand,
+        point=np.array([0.03, 0.0, 0.05]),  # 7 of 10 to the end, 10 mm under the top's highest
+        pick=replace(cand.pick, xy=np.array([0.03, 0.0]), z=0.05),
+    )
+    region = target_region(end)
+    floor_z = 0.0
+    corners = np.array([[sx * 0.0425, sy * 0.0365, z] for sx in (-1, 1) for sy in (-1, 1)
+                        for z in (floor_z + 0.002, 0.06)])  # fmt: skip
+    assert region.contains(corners).all()
+    assert not region.contains(np.array([[0.0, 0.0, 0.085], [0.07, 0.0, 0.03]])).any()

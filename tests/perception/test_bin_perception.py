@@ -13,7 +13,7 @@ from scipy.spatial.transform import Rotation
 from top_app.perception.bin.blobs import blobs
 from top_app.perception.bin.height_map import CELL_M, BinView, HeightMap, height_map
 from top_app.perception.bin.highest_first import highest_first
-from top_app.perception.bin.pick_points import MAX_TILT_DEG, gap_score, pick_points
+from top_app.perception.bin.pick_points import CUP_RADIUS_M, MAX_TILT_DEG, gap_score, pick_points
 from top_app.perception.bin.slices import slice_segments
 from top_app.robot.types import CameraFrame, CameraInfo, Pose
 
@@ -105,6 +105,19 @@ def test_the_pick_point_keeps_clear_of_a_taller_neighbour_and_a_steep_top_has_no
     steep = np.where(box > 0, 0.01 + np.tan(math.radians(MAX_TILT_DEG + 10)) * (x + 0.05), 0.0)
     steep_labels = slice_segments(steep, depth_m=0.2)
     assert pick_points(steep_labels, _map(steep), blobs(steep_labels, _map(steep))) == []
+
+
+def test_no_pick_point_puts_the_lip_over_the_top_s_edge():
+    """A workpiece-narrow top (30 mm): the points part way to its side pivots would hang the
+    18 mm lip over the edge (a third of its rim sealed nothing in random bin_d tries); the
+    centroid and the points along its length remain."""
+    x, y = _grid()
+    h = _slab(x, y, (0.0, 0.0), (0.06, 0.03), 0, 0.02)
+    labels = slice_segments(h)
+    points = pick_points(labels, _map(h), blobs(labels, _map(h)))
+    assert any(np.linalg.norm(p.xy) < 0.002 for p in points)
+    assert all(abs(p.xy[1]) + CUP_RADIUS_M <= 0.015 + CELL_M for p in points)
+    assert any(abs(p.xy[0]) > 0.01 for p in points)
 
 
 def _looking_down(scene) -> CameraFrame:

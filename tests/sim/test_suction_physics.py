@@ -12,6 +12,7 @@ import pybullet as p
 import pytest
 from worlds import UNDER_CUP, descend, lift_for, over, smooth_move
 
+from actions.bin_pick import TILT_LIMIT_DEG
 from top_app.robot.types import Stop, StopCause
 
 TOP = 0.72  # desk height
@@ -201,3 +202,18 @@ def test_a_cup_tilted_by_a_degree_draws_a_flat_face_in_for_a_full_seal(world):
     s.robot.wait(0.5)
     assert s.robot.cup.attachment is not None
     assert s.robot.cup.attachment.quality == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("tilt_deg, seals", [(TILT_LIMIT_DEG, True), (15.0, False)])
+def test_the_bin_pick_s_tool_tilt_limit_is_what_the_cup_seals_at(world, tilt_deg, seals):
+    """The bin pick tilts the cup away from a wall up to ``TILT_LIMIT_DEG`` from a face's
+    normal: pressed onto a gelatin box's flat top that tilted, the cup seals and holds; at 15
+    degrees the far side of the lip stands off the face and nothing seals."""
+    s = world([{"type": "box", "on": "desk", "at": UNDER_CUP, "yaw_deg": 0}])
+    over(s.robot, 0.80)
+    s.robot.move_joints({"wrist_flex_joint": -math.pi / 2 + math.radians(tilt_deg)})
+    s.robot.set_suction(True)
+    descend(s.robot, TOP - 0.008)
+    s.robot.wait(0.5)
+    assert s.robot.suction().sucked is seals
+    assert (s.robot.cup.attachment is not None) is seals

@@ -13,7 +13,14 @@ from scripted import Scripted, StubRobot, context, drives, outcome
 
 from actions.bin_look import BinLookResult, Candidate, ordered
 from states.bin_machine import build_bin_machine
-from states.bin_states import FoldHolding, MoveToStand, PickFromBin, PlaceOnTable, stands_at
+from states.bin_states import (
+    FoldHolding,
+    MoveToStand,
+    PickFromBin,
+    PlaceOnTable,
+    StepRound,
+    stands_at,
+)
 from states.bin_task import BinRecord
 from top_app.engine import UserData
 from top_app.menu.runs import one_state_machine
@@ -155,3 +162,34 @@ def test_an_occupied_stand_gives_way_to_one_beside_it():
     assert second.x == pytest.approx(home.pose.x - 0.12)
     # it looks at the same point from there
     assert gaze.goals[0].point == pytest.approx(home.gaze_in_map())
+
+
+def test_points_out_of_reach_from_the_stand_but_not_from_beyond_the_bench_step_round():
+    """No plan for any point of a look, one of them reachable from a base pose 1.2 m away (the
+    bench's far side): the robot drives there, looking at the bin, and looks again; a miss of
+    the stand, not of the object (the object is tried first from there)."""
+    first, other = cand(1, 0.06, 0.9, xy=(0.0, 0.0)), cand(2, 0.03, 0.5, xy=(0.1, 0.0))
+    look = BinLookResult("seen", candidates=[first, other], pose=BIN_POSE)
+    far = (1.2, 0.1, 3.1)
+    bin_pick = Scripted(
+        "bin_pick", outcome("no_plan", reason="no_ik", far_base=None),
+        outcome("no_plan", reason="no_ik", far_base=far),
+    )  # fmt: skip
+    robot = BinRobot()
+    base = Scripted("base", drives(robot))
+    gaze = Scripted("gaze", outcome("succeeded"))
+    neutral = Scripted("neutral", outcome("succeeded"))
+    ctx = _ctx(robot, bin_pick=bin_pick, base=base, gaze=gaze, neutral=neutral)
+    ud = _ud(look=look, held_at=None)
+    for expected in ("next", "next", "step_round"):
+        assert _execute(PickFromBin(ctx), ud) == expected
+    assert ud.far_stand == far and ud.missed == 1 and ud.avoid == ()
+    assert _execute(StepRound(ctx), ud) == "reached"
+    assert base.goals[0].pose == Pose2D(*far) and ud.far_stand is None
+    assert gaze.goals[0].point == pytest.approx(BIN_POSE.position)
+    # with no such pose, all points without a plan are a miss of the object, as before
+    bin_pick = Scripted("bin_pick", *(outcome("no_plan", reason="no_ik", far_base=None),) * 2)
+    ud = _ud(look=look, held_at=None)
+    ctx = _ctx(BinRobot(), bin_pick=bin_pick)
+    outcomes = [_execute(PickFromBin(ctx), ud) for _ in range(3)]
+    assert outcomes == ["next", "next", "look_again"] and ud.avoid == (tuple(first.centre),)

@@ -2,7 +2,9 @@
 
 Seed 003's thumb goes into the gap beside a fruit; TOP's cup comes down onto an object's top,
 so its candidates lie on the top: the centroid and points along both axes towards the pivots.
-A candidate needs a flat, not too steep patch under the cup (else no seal). Its two scores,
+A candidate needs a flat, not too steep patch under the cup that covers the whole lip (else no
+seal: a cup with a third of its rim over an edge touched the workpiece and sealed nothing,
+random bin_d tries on seed 41's piles). Its two scores,
 each between 0 and 1, follow the seed's forms:
 
 - centre: ``exp(-SIGMA * d / r)``, d the distance to the centroid and r the half extent along
@@ -30,6 +32,9 @@ from top_app.robot.seal_loads import CUP_RIM_RADIUS_M
 
 CUP_RADIUS_M = CUP_RIM_RADIUS_M  # the seal's patch (the cup is 18 mm wide)
 FLAT_M = 0.004  # the patch may stray this much from its plane and still seal
+#: the lip's disc, a cell wider than the lip (the height map's edges blur by one), is this much
+#: the object's own seen top; the rest may be holes in the depth
+COVER = 0.9
 MAX_TILT_DEG = 35.0  # steeper than this from the floor's normal, no approach is planned
 SIGMA = math.log(5.0)
 RHO, ALPHA, BETA = 0.035, 1.0, 300.0  # m, -, 1/m: the hand is 70 mm across at the cup
@@ -78,7 +83,7 @@ def pick_points(labels: np.ndarray, heights: HeightMap, found: list[Blob]) -> li
     out = []
     for blob in found:
         for xy, d, r in _candidates(blob):
-            patch = _patch(xy_all, h, labels, blob.label, xy, CUP_RADIUS_M)
+            patch = _patch(xy_all, h, labels, blob.label, xy, CUP_RADIUS_M + heights.cell_m)
             if patch is None:
                 continue
             z, normal = patch
@@ -105,9 +110,11 @@ def _candidates(blob: Blob):
 
 def _patch(xy_all, h, labels, label, xy, radius):
     """(height, normal) of the plane through the blob's cells within ``radius`` of ``xy``;
-    None where they are too few (the candidate is off the blob or on a hole) or not flat."""
-    inside = (np.linalg.norm(xy_all - xy, axis=2) < radius) & (labels == label) & np.isfinite(h)
-    if inside.sum() < 12:
+    None where they cover less than ``COVER`` of that disc (the candidate is near the blob's
+    edge or on a hole) or are not flat."""
+    disc = np.linalg.norm(xy_all - xy, axis=2) < radius
+    inside = disc & (labels == label) & np.isfinite(h)
+    if inside.sum() < max(12, COVER * disc.sum() / 2):
         return None
     pts = np.column_stack([xy_all[inside], h[inside]])
     centre = pts.mean(axis=0)
@@ -116,4 +123,29 @@ def _patch(xy_all, h, labels, label, xy, radius):
     if np.abs((pts - centre) @ normal).max() > FLAT_M:
         return None
     z = float(centre[2] + (normal[:2] @ (centre[:2] - xy)) / normal[2])
+    # the disc's other cells: the slices leave a top's creases and steps unlabelled, and a
+    # cell there on the plane is the top; another object's, the floor, or off the plane is not
+    seen = disc & np.isfinite(h) & (h > 0) & ((labels == label) | (labels == 0))
+    seen[seen] = np.abs((np.column_stack([xy_all[seen], h[seen]]) - centre) @ normal) <= FLAT_M
+    if seen.sum() < COVER * disc.sum():
+        return None
     return z, normal
+
+
+def seen_flat(heights: HeightMap, xy: np.ndarray, z: float, normal: np.ndarray) -> bool:
+    """Whether the seen top confirms a face through (``xy``, ``z``) with ``normal`` under the
+    whole lip: ``COVER`` of the lip's disc seen, and within ``FLAT_M`` of that plane (a
+    registered model's pick is where its face is; a neighbour lying across the face, or the
+    face's edge misplaced by the fit, shows in the depth)."""
+    h = heights.heights
+    rows, cols = np.indices(h.shape)
+    cells = heights.to_bin(rows.ravel(), cols.ravel())
+    d = cells - np.asarray(xy, float)[:2]
+    disc = np.linalg.norm(d, axis=1) < CUP_RADIUS_M + heights.cell_m
+    if not disc.any():
+        return False
+    n = np.asarray(normal, float)
+    plane = z - (d[disc] @ n[:2]) / n[2]
+    seen = h.ravel()[disc]
+    on = np.isfinite(seen) & (np.abs(np.nan_to_num(seen) - plane) <= FLAT_M)
+    return bool(on.sum() >= COVER * disc.sum())
