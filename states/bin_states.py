@@ -8,12 +8,14 @@ points per look, the grid's cells), so no pile can keep the robot forever.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
 from actions.bin_look import BinLookGoal, BinLookResult
 from actions.bin_pick import BinPickGoal, BinPickResult
+from actions.bin_stand import nearer_stand
 from actions.neutral import NeutralGoal
 from actions.outcomes import BinLookOutcome, MoveOutcome, PickOutcome, PlaceOutcome
 from actions.place import PlaceGoal, PlaceResult, let_go
@@ -32,13 +34,19 @@ class MoveToStand(DrivingState):
     the planning scene has something on it, to a pose beside it (``STAND_SHIFTS_M``).
     reached | blocked."""
 
-    def __init__(self, ctx: TopContext, key: str) -> None:
-        super().__init__(ctx, ("reached", "blocked"), reads=(key,))
-        self.key = key
+    def __init__(self, ctx: TopContext, key: str, nearer: str | None = None) -> None:
+        reads = (key,) if nearer is None else (key, nearer)
+        super().__init__(ctx, ("reached", "blocked"), reads=reads)
+        self.key, self.nearer = key, nearer
 
     def step(self, ud: Any) -> str:
         name = ud[self.key]
-        for stand in stands_at(self.ctx.map.waypoints[name]):
+        wp = self.ctx.map.waypoints[name]
+        stands = stands_at(wp)
+        if self.nearer is not None and ud[self.nearer] is not None:
+            # where an earlier look of this task went nearer the bin to see behind its wall
+            stands.insert(0, looking_at(name, Pose2D(*ud[self.nearer]), wp.gaze_in_map()))
+        for stand in stands:
             if self.drive(stand) == MoveOutcome.SUCCEEDED:
                 return "reached"
             if "occupied" not in self.why:
@@ -53,6 +61,15 @@ class MoveToStand(DrivingState):
 STAND_SHIFTS_M = ((-0.12, 0.0), (-0.24, 0.0), (0.0, 0.15), (0.0, -0.15))
 
 
+def looking_at(name: str, pose: Pose2D, point: Sequence[float] | None) -> Waypoint:
+    """A waypoint at ``pose`` whose gaze is the map point ``point`` (None: no gaze)."""
+    if point is None:
+        return Waypoint(name, pose)
+    c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+    dx, dy = point[0] - pose.x, point[1] - pose.y
+    return Waypoint(name, pose, (c * dx + s * dy, -s * dx + c * dy, float(point[2])))
+
+
 def stands_at(wp: Waypoint) -> list[Waypoint]:
     """``wp`` and the poses beside it, facing the same way, looking at the same point."""
     c, s = math.cos(wp.pose.yaw), math.sin(wp.pose.yaw)
@@ -64,12 +81,14 @@ def stands_at(wp: Waypoint) -> list[Waypoint]:
     return out
 
 
-class LookIntoBin(TopState):
+class LookIntoBin(DrivingState):
     """seen (pick points to try) | empty (nothing above the floor) | failed (the bin not
-    found, or objects with no top the cup can seal)."""
+    found, or objects with no top the cup can seal). A look that left the floor behind the
+    near wall unseen is taken again from nearer the bin, and the task's later looks start
+    there (``look_stand``)."""
 
     def __init__(self, ctx: TopContext) -> None:
-        keys = ("looks", "tried", "far_stand")
+        keys = ("looks", "tried", "far_stand", "look_stand")
         super().__init__(
             ctx,
             ("seen", "empty", "failed"),
@@ -83,6 +102,12 @@ class LookIntoBin(TopState):
         gaze = self.ctx.map.waypoints[ud.stand_at].gaze_in_map()
         goal = BinLookGoal(ud.bin, model, gaze, ud.order, ud.looks, ud.avoid)
         look: BinLookResult = self.call(self.ctx.tools.bin_look, goal)
+        nearer = self._nearer(look, ud.bin)
+        if nearer is not None:
+            self.ctx.note(self.label, {"hidden_near_wall_m": self._hidden, "nearer": nearer.pose})
+            if self.drive(nearer) == MoveOutcome.SUCCEEDED:
+                ud.look_stand = (nearer.pose.x, nearer.pose.y, nearer.pose.yaw)
+                look = self.call(self.ctx.tools.bin_look, goal)
         ud.look, ud.looks, ud.tried, ud.far_stand = look, ud.looks + 1, 0, None
         self.ctx.note(self.label, look.summary(), look)
         if look.outcome == BinLookOutcome.EMPTY:
@@ -92,6 +117,18 @@ class LookIntoBin(TopState):
         if not look.candidates:
             return self.fail(ud, f"no_pick_point: {look.reason}")
         return "seen"
+
+    _hidden = 0.0
+
+    def _nearer(self, look: BinLookResult, name: str) -> Waypoint | None:
+        """A stand nearer the bin where the look left the floor behind its near wall unseen
+        (:func:`actions.bin_stand.nearer_stand`), looking at the bin."""
+        here = self.ctx.tools.robot.base_pose()
+        tables = self.ctx.tools.scene.tables
+        self._hidden, pose = nearer_stand(look, here, tables, self.ctx.bins[name].size[:2])
+        if pose is None or look.pose is None:
+            return None
+        return looking_at("nearer_the_bin", pose, look.pose.position)
 
 
 class PickFromBin(TopState):
@@ -157,15 +194,10 @@ class StepRound(DrivingState):
     def step(self, ud: Any) -> str:
         x, y, yaw = ud.far_stand
         ud.far_stand = None
-        pose = Pose2D(x, y, yaw)
         known = self.ctx.tools.scene.bins.get(ud.bin)
-        gaze = None
-        if known is not None:  # the bin's middle, in the new pose's frame
-            centre = known[1].position
-            c, s = math.cos(yaw), math.sin(yaw)
-            dx, dy = centre[0] - x, centre[1] - y
-            gaze = (c * dx + s * dy, -s * dx + c * dy, float(centre[2]))
-        if self.drive(Waypoint(f"{ud.bin}_far_side", pose, gaze)) == MoveOutcome.SUCCEEDED:
+        stand = looking_at(f"{ud.bin}_far_side", Pose2D(x, y, yaw),
+                           None if known is None else known[1].position)  # fmt: skip
+        if self.drive(stand) == MoveOutcome.SUCCEEDED:
             return "reached"
         ud.failure = f"could not step round the bin ({self.why})"
         return "blocked"

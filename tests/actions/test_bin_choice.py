@@ -209,3 +209,32 @@ def test_the_target_s_region_covers_its_whole_top_whatever_the_pick_point():
                         for z in (floor_z + 0.002, 0.06)])  # fmt: skip
     assert region.contains(corners).all()
     assert not region.contains(np.array([[0.0, 0.0, 0.085], [0.07, 0.0, 0.03]])).any()
+
+
+def test_a_look_that_left_the_floor_behind_the_near_wall_unseen_is_taken_nearer():
+    """5 cm of floor behind the wall nearest the robot unseen: a stand along its heading, its
+    front 3 cm from the bin (on the floor here); all seen, no step."""
+    from actions.bin_look import BinLookResult
+    from actions.bin_stand import CLOSE_GAP_M, nearer_stand
+    from actions.knee_look import BASE_FRONT_M
+    from top_app.perception.bin.height_map import CELL_M, BinView, HeightMap
+    from top_app.robot.types import Pose2D
+
+    inner, outer = (0.3, 0.36, 0.1), (0.32, 0.38)
+    pose = Pose(np.array([0.6, 0.0, 0.06]), np.array([0.0, 0.0, 0.0, 1.0]))
+    view = BinView(Pose(np.array([0.6, 0.0, 0.01]), pose.quaternion), inner)
+    rows, cols = round(inner[1] / CELL_M), round(inner[0] / CELL_M)
+    seen = np.zeros((rows, cols))
+    hidden = seen.copy()
+    hidden[:, : round(0.05 / CELL_M)] = np.nan  # the -x wall faces the robot at x = 0
+    here = Pose2D(0.0, 0.0, 0.0)
+    look = BinLookResult("empty", pose=pose, heights=HeightMap(hidden, CELL_M, view))
+    depth, stand = nearer_stand(look, here, [], outer)
+    assert depth == pytest.approx(0.05, abs=CELL_M)
+    assert stand is not None and stand.y == 0.0 and stand.yaw == 0.0
+    assert stand.x == pytest.approx(0.6 - outer[0] / 2 - BASE_FRONT_M - CLOSE_GAP_M)
+    look = BinLookResult("empty", pose=pose, heights=HeightMap(seen, CELL_M, view))
+    assert nearer_stand(look, here, [], outer) == (0.0, None)
+    # from the other side the hidden strip is behind the far wall, which hides nothing
+    look = BinLookResult("empty", pose=pose, heights=HeightMap(hidden, CELL_M, view))
+    assert nearer_stand(look, Pose2D(1.2, 0.0, math.pi), [], outer)[1] is None

@@ -111,3 +111,19 @@ def _fill_gaps(heights: np.ndarray, reach: float = FILL_CELLS) -> np.ndarray:
     fill = missing & (distance <= reach)
     out[fill] = heights[ri[fill], ci[fill]]
     return out
+
+
+def hidden_behind_near_wall(heights: HeightMap, eye_xy: np.ndarray) -> float:
+    """How deep (m) the floor behind the wall nearest ``eye_xy`` (map) went unseen: per line
+    of cells across that wall, the distance from the wall to the first cell seen, the median
+    of them. A wall hides what lies behind it from a head that looks over it from the side
+    (10 cm of floor from the bin's stand: a packet lying there was left in the bin)."""
+    local = heights.view.local(np.array([[eye_xy[0], eye_xy[1], 0.0]]))[0, :2]
+    length, width, _ = heights.view.inner
+    axis = int(np.argmax(np.abs(local) / (np.array([length, width]) / 2)))
+    seen = np.isfinite(heights.heights)  # rows along y, columns along x
+    lines = seen if axis == 0 else seen.T  # each line runs along ``axis``
+    if local[axis] > 0:
+        lines = lines[:, ::-1]  # from the near wall inwards
+    first = np.where(lines.any(axis=1), lines.argmax(axis=1), lines.shape[1])
+    return float(np.median(first) * heights.cell_m) if first.size else 0.0

@@ -1,0 +1,55 @@
+"""Where to stand to see into a bin: nearer it when its near wall hid the floor behind it.
+
+The head looks over the bin's near wall from the side; from the stand a mission gives (the
+robot 0.45 m from the bench), the wall hid 10 cm of floor, and a packet lying there was left
+in the bin as if it were empty (seed 41's random bin_a try 4). From nearer, the sight line
+over the wall comes down closer to it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from actions.bin_look import BinLookResult
+from actions.knee_look import BASE_FRONT_M
+from top_app.perception.bin.height_map import hidden_behind_near_wall
+from top_app.perception.table_plane import TablePlane
+from top_app.planning.table_model import footprint_distance
+from top_app.robot.types import Pose, Pose2D
+
+#: a look that left more than this of the floor behind the near wall unseen is taken again
+#: from as near the bin as the base can stand: its front this far from the bench's edge (or
+#: the bin's wall, on the floor), a step of at least ``MIN_STEP_M``
+HIDDEN_NEAR_M, CLOSE_GAP_M, MIN_STEP_M = 0.04, 0.03, 0.05
+
+
+def nearer_stand(
+    look: BinLookResult, here: Pose2D, tables: Sequence[TablePlane], bin_size: Sequence[float]
+) -> tuple[float, Pose2D | None]:
+    """(how deep the floor behind the near wall went unseen, the base pose along its heading
+    from which to look again, or None where the look saw enough or the base stands about as
+    near as it can)."""
+    if look.heights is None or look.pose is None:
+        return 0.0, None
+    base_xy = np.array([here.x, here.y])
+    hidden = hidden_behind_near_wall(look.heights, base_xy)
+    if hidden <= HIDDEN_NEAR_M:
+        return hidden, None
+    bin_xy = look.pose.position[:2]
+    gaps = [footprint_distance(t, base_xy) for t in tables if footprint_distance(t, bin_xy) < 0]
+    gaps.append(box_distance(look.pose, bin_size, base_xy))
+    step = min(gaps) - BASE_FRONT_M - CLOSE_GAP_M
+    if step < MIN_STEP_M:
+        return hidden, None
+    c, s = math.cos(here.yaw), math.sin(here.yaw)
+    return hidden, Pose2D(here.x + step * c, here.y + step * s, here.yaw)
+
+
+def box_distance(pose: Pose, size_xy: Sequence[float], xy: np.ndarray) -> float:
+    """How far map point ``xy`` lies outside the rectangle ``size_xy`` centred at ``pose``."""
+    local = pose.rotation.inv().apply(np.array([xy[0], xy[1], pose.position[2]]) - pose.position)
+    d = np.abs(local[:2]) - np.asarray(size_xy, float) / 2
+    return float(np.linalg.norm(np.maximum(d, 0.0)) + min(float(d.max()), 0.0))
