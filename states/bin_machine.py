@@ -36,7 +36,7 @@ BIN_FIRST_STATE = "MOVE_TO_BIN"
 def build_bin_machine(ctx: TopContext) -> StateMachine:
     sm = StateMachine(BIN_OUTCOMES, input_keys=BIN_START_KEYS, output_keys=BIN_KEYS, name="BIN")
     ab = {"aborted": "aborted"}
-    to_bin = MoveToStand(ctx, "stand_at", nearer="look_stand")
+    to_bin = MoveToStand(ctx, "stand_at")
     sm.add(BIN_FIRST_STATE, to_bin, {"reached": "LOOK_INTO_BIN", "blocked": "failed", **ab})
     sm.add(
         "LOOK_INTO_BIN",

@@ -34,19 +34,13 @@ class MoveToStand(DrivingState):
     the planning scene has something on it, to a pose beside it (``STAND_SHIFTS_M``).
     reached | blocked."""
 
-    def __init__(self, ctx: TopContext, key: str, nearer: str | None = None) -> None:
-        reads = (key,) if nearer is None else (key, nearer)
-        super().__init__(ctx, ("reached", "blocked"), reads=reads)
-        self.key, self.nearer = key, nearer
+    def __init__(self, ctx: TopContext, key: str) -> None:
+        super().__init__(ctx, ("reached", "blocked"), reads=(key,))
+        self.key = key
 
     def step(self, ud: Any) -> str:
         name = ud[self.key]
-        wp = self.ctx.map.waypoints[name]
-        stands = stands_at(wp)
-        if self.nearer is not None and ud[self.nearer] is not None:
-            # where an earlier look of this task went nearer the bin to see behind its wall
-            stands.insert(0, looking_at(name, Pose2D(*ud[self.nearer]), wp.gaze_in_map()))
-        for stand in stands:
+        for stand in stands_at(self.ctx.map.waypoints[name]):
             if self.drive(stand) == MoveOutcome.SUCCEEDED:
                 return "reached"
             if "occupied" not in self.why:
@@ -84,11 +78,12 @@ def stands_at(wp: Waypoint) -> list[Waypoint]:
 class LookIntoBin(DrivingState):
     """seen (pick points to try) | empty (nothing above the floor) | failed (the bin not
     found, or objects with no top the cup can seal). A look that left the floor behind the
-    near wall unseen is taken again from nearer the bin, and the task's later looks start
-    there (``look_stand``)."""
+    near wall unseen is taken again from nearer the bin."""
+
+    _hidden = 0.0  # how deep the last look left the floor behind the near wall unseen (m)
 
     def __init__(self, ctx: TopContext) -> None:
-        keys = ("looks", "tried", "far_stand", "look_stand")
+        keys = ("looks", "tried", "far_stand")
         super().__init__(
             ctx,
             ("seen", "empty", "failed"),
@@ -102,12 +97,7 @@ class LookIntoBin(DrivingState):
         gaze = self.ctx.map.waypoints[ud.stand_at].gaze_in_map()
         goal = BinLookGoal(ud.bin, model, gaze, ud.order, ud.looks, ud.avoid)
         look: BinLookResult = self.call(self.ctx.tools.bin_look, goal)
-        nearer = self._nearer(look, ud.bin)
-        if nearer is not None:
-            self.ctx.note(self.label, {"hidden_near_wall_m": self._hidden, "nearer": nearer.pose})
-            if self.drive(nearer) == MoveOutcome.SUCCEEDED:
-                ud.look_stand = (nearer.pose.x, nearer.pose.y, nearer.pose.yaw)
-                look = self.call(self.ctx.tools.bin_look, goal)
+        look = self._behind_the_wall(look, goal, ud.bin)
         ud.look, ud.looks, ud.tried, ud.far_stand = look, ud.looks + 1, 0, None
         self.ctx.note(self.label, look.summary(), look)
         if look.outcome == BinLookOutcome.EMPTY:
@@ -118,7 +108,30 @@ class LookIntoBin(DrivingState):
             return self.fail(ud, f"no_pick_point: {look.reason}")
         return "seen"
 
-    _hidden = 0.0
+    def _behind_the_wall(self, look: BinLookResult, goal: BinLookGoal, name: str) -> BinLookResult:
+        """Where the look left the floor behind the near wall unseen, a look from nearer the
+        bin; it is the one the picks go by where it sees more objects (what lay behind the
+        wall), else the robot goes back to where the first was taken and that one stands.
+        From nearer, the head's view holds less of the bin (46 % of its floor against 70 %
+        from the stand): the far objects left out of it, taken alone, made an empty bin of
+        one with a workpiece in it (seed 41's random bin_d try 1)."""
+        nearer = self._nearer(look, name)
+        if nearer is None:
+            return look
+        robot = self.ctx.tools.robot
+        back = looking_at("where_it_looked", robot.base_pose(), goal.look_at)
+        at = [round(v, 3) for v in (nearer.pose.x, nearer.pose.y, nearer.pose.yaw)]
+        self.ctx.note(self.label, {"hidden_near_wall_m": round(self._hidden, 3), "nearer": at})
+        if self.drive(nearer) != MoveOutcome.SUCCEEDED:
+            return look
+        closer: BinLookResult = self.call(self.ctx.tools.bin_look, goal)
+        if closer.candidates and (not look.candidates or len(closer.objects) > len(look.objects)):
+            self.ctx.note(self.label, {"looked_from": "nearer", "objects": len(closer.objects)})
+            return closer
+        # the first look's frame is from there: the pick perceives its scene from it, at the
+        # configuration it was taken in
+        self.drive(back)
+        return look
 
     def _nearer(self, look: BinLookResult, name: str) -> Waypoint | None:
         """A stand nearer the bin where the look left the floor behind its near wall unseen

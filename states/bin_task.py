@@ -46,9 +46,6 @@ class BinRecord:
     #: a base pose (x, y, yaw) beyond the pick's reach from the stand from which the last
     #: look's points are reached (the bench's far side): where STEP_ROUND drives
     far_stand: tuple[float, float, float] | None = None
-    #: the base pose (x, y, yaw) nearer the bin that a look went to, to see behind its near
-    #: wall: the task's later looks start there
-    look_stand: tuple[float, float, float] | None = None
     placed: tuple[dict, ...] = ()  # per object put down: its cell, the yaw, how it went
     next_cell: int = 0  # the first cell not yet filled nor passed over
     planning_wall_s: float = 0.0

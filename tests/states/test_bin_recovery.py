@@ -193,3 +193,48 @@ def test_points_out_of_reach_from_the_stand_but_not_from_beyond_the_bench_step_r
     ctx = _ctx(BinRobot(), bin_pick=bin_pick)
     outcomes = [_execute(PickFromBin(ctx), ud) for _ in range(3)]
     assert outcomes == ["next", "next", "look_again"] and ud.avoid == (tuple(first.centre),)
+
+
+def _hidden_map(hidden_m: float):
+    """BIN's height map at BIN_POSE, level and empty, ``hidden_m`` of floor behind its -x
+    wall (the one facing a robot at x = 0) unseen."""
+    from actions.bin_look import bin_view
+    from top_app.perception.bin.height_map import CELL_M, HeightMap
+
+    view = bin_view(BIN, BIN_POSE)
+    rows, cols = round(view.inner[1] / CELL_M), round(view.inner[0] / CELL_M)
+    heights = np.zeros((rows, cols))
+    heights[:, : round(hidden_m / CELL_M)] = np.nan
+    return HeightMap(heights, CELL_M, view)
+
+
+@pytest.mark.parametrize("nearer_sees_more", [True, False])
+def test_a_look_that_left_the_floor_behind_the_near_wall_unseen_looks_from_nearer(
+    nearer_sees_more,
+):
+    """The first look left 8 cm behind the near wall unseen: the robot steps towards the bin
+    and looks again. That look is the one the picks go by where it saw more objects; else the
+    robot goes back to where the first look was taken (its frame is the pick's scene)."""
+    from states.bin_states import LookIntoBin
+
+    one = cand(1, 0.03, 0.9)
+    first = BinLookResult("seen", candidates=[one], pose=BIN_POSE, heights=_hidden_map(0.08))
+    first.objects = [one.blob]
+    found = [one, cand(2, 0.01, 0.8, xy=(-0.12, 0.0))] if nearer_sees_more else [one]
+    closer = BinLookResult("seen", candidates=found, pose=BIN_POSE, heights=_hidden_map(0.02))
+    closer.objects = [c.blob for c in found]
+    robot = BinRobot()
+    bin_look = Scripted("bin_look", first, closer)
+    base = Scripted("base", drives(robot), drives(robot))
+    gaze = Scripted("gaze", outcome("succeeded"), outcome("succeeded"))
+    ctx = _ctx(robot, bin_look=bin_look, base=base, gaze=gaze,
+               neutral=Scripted("neutral", *[outcome("succeeded")] * 3))  # fmt: skip
+    ctx.tools.scene.tables = []
+    ud = _ud()
+    assert _execute(LookIntoBin(ctx), ud) == "seen"
+    nearer = base.goals[0].pose
+    assert nearer.x > 0.1 and nearer.y == 0.0  # along the heading, towards the bin
+    if nearer_sees_more:
+        assert ud.look is closer and len(base.goals) == 1
+    else:
+        assert ud.look is first and base.goals[1].pose == Pose2D(0.0, 0.0, 0.0)
