@@ -17,8 +17,8 @@ from actions.bin_look import BinLookResult
 from actions.knee_look import BASE_FRONT_M
 from top_app.perception.bin.height_map import hidden_behind_near_wall
 from top_app.perception.table_plane import TablePlane
-from top_app.planning.table_model import footprint_distance
-from top_app.robot.types import Pose, Pose2D
+from top_app.planning.table_model import footprint_distance, rectangle_distance
+from top_app.robot.types import Pose2D
 
 #: a look that left more than this of the floor behind the near wall unseen is taken again
 #: from as near the bin as the base can stand: its front this far from the bench's edge (or
@@ -40,16 +40,10 @@ def nearer_stand(
         return hidden, None
     bin_xy = look.pose.position[:2]
     gaps = [footprint_distance(t, base_xy) for t in tables if footprint_distance(t, bin_xy) < 0]
-    gaps.append(box_distance(look.pose, bin_size, base_xy))
+    half = np.asarray(bin_size, float) / 2
+    gaps.append(rectangle_distance(look.pose.position, half, look.pose.heading, base_xy))
     step = min(gaps) - BASE_FRONT_M - CLOSE_GAP_M
     if step < MIN_STEP_M:
         return hidden, None
     c, s = math.cos(here.yaw), math.sin(here.yaw)
     return hidden, Pose2D(here.x + step * c, here.y + step * s, here.yaw)
-
-
-def box_distance(pose: Pose, size_xy: Sequence[float], xy: np.ndarray) -> float:
-    """How far map point ``xy`` lies outside the rectangle ``size_xy`` centred at ``pose``."""
-    local = pose.rotation.inv().apply(np.array([xy[0], xy[1], pose.position[2]]) - pose.position)
-    d = np.abs(local[:2]) - np.asarray(size_xy, float) / 2
-    return float(np.linalg.norm(np.maximum(d, 0.0)) + min(float(d.max()), 0.0))

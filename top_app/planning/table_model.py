@@ -58,9 +58,14 @@ def _footprint(table: TablePlane) -> tuple[np.ndarray, np.ndarray, float]:
 
 def footprint_distance(table: TablePlane, xy: np.ndarray) -> float:
     """How far map point ``xy`` lies outside the top's rectangle seen from above (< 0 inside)."""
-    centre, half, yaw = _footprint(table)
+    return rectangle_distance(*_footprint(table), xy)
+
+
+def rectangle_distance(centre: np.ndarray, half: np.ndarray, yaw: float, xy: np.ndarray) -> float:
+    """How far map point ``xy`` lies outside the rectangle of ``half`` extents at ``centre``
+    (x, y), turned ``yaw`` (< 0 inside: minus the distance to its nearest side)."""
     c, s = math.cos(yaw), math.sin(yaw)
-    rel = np.asarray(xy, dtype=float)[:2] - centre
+    rel = np.asarray(xy, dtype=float)[:2] - np.asarray(centre, dtype=float)[:2]
     local = np.abs(np.array([c * rel[0] + s * rel[1], -s * rel[0] + c * rel[1]])) - half
     return float(np.linalg.norm(np.maximum(local, 0.0)) + min(float(local.max()), 0.0))
 

@@ -78,8 +78,7 @@ def gap_score(x: float) -> float:
 def pick_points(labels: np.ndarray, heights: HeightMap, found: list[Blob]) -> list[PickPoint]:
     """Every candidate that can seal, best first."""
     h = heights.heights
-    rows, cols = np.indices(h.shape)
-    xy_all = heights.to_bin(rows.ravel(), cols.ravel()).reshape(*h.shape, 2)
+    xy_all = _cells_xy(heights)
     out = []
     for blob in found:
         for xy, d, r in _candidates(blob):
@@ -125,9 +124,8 @@ def _patch(xy_all, h, labels, label, xy, radius):
     z = float(centre[2] + (normal[:2] @ (centre[:2] - xy)) / normal[2])
     # the disc's other cells: the slices leave a top's creases and steps unlabelled, and a
     # cell there on the plane is the top; another object's, the floor, or off the plane is not
-    seen = disc & np.isfinite(h) & (h > 0) & ((labels == label) | (labels == 0))
-    seen[seen] = np.abs((np.column_stack([xy_all[seen], h[seen]]) - centre) @ normal) <= FLAT_M
-    if seen.sum() < COVER * disc.sum():
+    own = (h > 0) & ((labels == label) | (labels == 0))
+    if not _covered(xy_all, h, disc & own, disc.sum(), centre, normal):
         return None
     return z, normal
 
@@ -137,15 +135,23 @@ def seen_flat(heights: HeightMap, xy: np.ndarray, z: float, normal: np.ndarray) 
     whole lip: ``COVER`` of the lip's disc seen, and within ``FLAT_M`` of that plane (a
     registered model's pick is where its face is; a neighbour lying across the face, or the
     face's edge misplaced by the fit, shows in the depth)."""
-    h = heights.heights
-    rows, cols = np.indices(h.shape)
-    cells = heights.to_bin(rows.ravel(), cols.ravel())
-    d = cells - np.asarray(xy, float)[:2]
-    disc = np.linalg.norm(d, axis=1) < CUP_RADIUS_M + heights.cell_m
-    if not disc.any():
-        return False
-    n = np.asarray(normal, float)
-    plane = z - (d[disc] @ n[:2]) / n[2]
-    seen = h.ravel()[disc]
-    on = np.isfinite(seen) & (np.abs(np.nan_to_num(seen) - plane) <= FLAT_M)
-    return bool(on.sum() >= COVER * disc.sum())
+    xy_all = _cells_xy(heights)
+    reach = CUP_RADIUS_M + heights.cell_m
+    disc = np.linalg.norm(xy_all - np.asarray(xy, float)[:2], axis=2) < reach
+    point = np.array([xy[0], xy[1], z])
+    return bool(disc.any()) and _covered(xy_all, heights.heights, disc, disc.sum(), point, normal)
+
+
+def _cells_xy(heights: HeightMap) -> np.ndarray:
+    """(rows, cols, 2) bin-frame x, y of every cell's centre."""
+    rows, cols = np.indices(heights.shape)
+    return heights.to_bin(rows.ravel(), cols.ravel()).reshape(*heights.shape, 2)
+
+
+def _covered(xy_all, h, cells, of: int, point, normal) -> bool:
+    """Whether ``COVER`` of ``of`` cells are among ``cells`` seen within ``FLAT_M`` of the plane
+    through ``point`` with ``normal``: the lip's disc on one flat face."""
+    cells = cells & np.isfinite(h)
+    rel = np.column_stack([xy_all[cells], h[cells]]) - np.asarray(point, float)
+    on = np.abs(rel @ np.asarray(normal, float)) <= FLAT_M
+    return bool(on.sum() >= COVER * of)
