@@ -11,12 +11,11 @@ scores) first; ``random`` is the baseline the experiments compare it with.
 from __future__ import annotations
 
 import math
-import random
-from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from actions.bin_candidates import Candidate, ordered
 from actions.box_search import locate_box
 from actions.find import LIFT_MAX_M, DetectorLike
 from actions.motion import MovingWorker
@@ -25,35 +24,28 @@ from actions.thinking import charge_perception
 from actions.worker import GoalContext
 from top_app.perception.bin.blobs import Blob, blobs
 from top_app.perception.bin.detector_split import instances, split_by_detections
-from top_app.perception.bin.height_map import BinView, HeightMap, height_map
+from top_app.perception.bin.height_map import BinView, HeightMap, cut_by_near_wall, height_map
 from top_app.perception.bin.model_grasp import model_pick
 from top_app.perception.bin.model_pose import BinCloud, ModelPose, model_pose, shaped_boxes
 from top_app.perception.bin.pick_points import PickPoint, pick_points, seen_flat
 from top_app.perception.bin.slices import slice_segments
-from top_app.perception.localize import MASS_KG, THICKNESS
+from top_app.perception.localize import THICKNESS
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
 from top_app.planning.scene import StorageBoxModel
 from top_app.robot.description import ARM_LIFT
-from top_app.robot.seal_loads import CUP_HOLD_N, static_loads
 from top_app.robot.thinking import Thought
 from top_app.robot.types import CameraFrame, Pose
 
-#: objects whose tops lie within this of each other are one layer (highest first sorts layers)
-LAYER_M = 0.012
 #: what is smaller than this seen from above is a fragment (a sliver under another object)
 MIN_BLOB_M2 = 4e-4
 SUPPORT_LOOK_M = 0.12  # the looks at the bin's support aim this far in front of its near wall
 SUPPORT_SIDE_M = 0.15  # and this far beyond its side walls
-NARROW_M = 0.045  # a top narrower than this is an object's side (a box's is 28 mm)
 WALL_MARGIN_M = 0.012  # depth this near a wall is the wall (modelled), not an obstacle
-ORDERS = ("highest_first", "random")
-#: the most of the cup's rated hold a pick point's static load may take: the lift's and the
-#: fold's accelerations come on top (a gelatin box held at its centre takes a third)
-MAX_SEAL_LOAD = 0.8
-#: a candidate whose object's top centre lies this near one whose pick missed is that object
-AVOID_M = 0.03
 NEAR_CENTRE_M = 0.01  # an unregistered part's points score 1/2 this far from its centre
+#: a look that left more than this of the floor behind the near wall unseen may have cut the
+#: objects at the shadow's edge (their tops seen in part)
+HIDDEN_NEAR_M = 0.04
 
 
 @dataclass(frozen=True)
@@ -65,49 +57,6 @@ class BinLookGoal:
     seed: int = 0  # the random order's
     #: the top centres (map frame) of objects whose picks missed: tried after all others
     avoid: tuple[tuple[float, float, float], ...] = ()
-
-
-@dataclass(frozen=True)
-class Candidate:
-    """A pick point of the pile in the map frame, with the object (blob) it lies on."""
-
-    point: np.ndarray  # on the object's top
-    normal: np.ndarray  # the top's normal there, up
-    centre: np.ndarray  # the object's top centre (the blob's centroid at its top's height)
-    yaw: float  # the object's major axis, map frame
-    #: major, minor, and its thickness: the model's where registered, else its top's height
-    #: above the bin's floor (it may lie on the floor: the most it can be)
-    size: tuple[float, float, float]
-    pick: PickPoint
-    blob: Blob
-    model: ModelPose | None = None  # its pose from its model, where it was registered
-    #: where its weight hangs (map frame): the registered model's centre, or a masked part's
-    #: outline's centre under its top; None where neither is known
-    com: np.ndarray | None = None
-
-    def seal_load(self) -> float | None:
-        """The seal's static load at this pick point as a share of the cup's rated hold: the
-        class's mass hanging at ``com`` (None where the class or ``com`` is unknown)."""
-        m = self.model
-        if m is None or self.com is None or m.label not in MASS_KG:
-            return None
-        return static_loads(MASS_KG[m.label], self.com - self.point, -self.normal).ratio(CUP_HOLD_N)
-
-    def holds(self) -> bool:
-        """Whether the cup can carry the object from here: a workpiece held by its boss, 18
-        mm beside its centre, peeled off on every lift (random bin_d try 1)."""
-        load = self.seal_load()
-        return load is None or load <= MAX_SEAL_LOAD
-
-    def summary(self) -> dict:
-        load = self.seal_load()
-        return {
-            **self.pick.summary(),
-            "seal_load": None if load is None else round(load, 2),
-            "at": [round(float(v), 4) for v in self.point],
-            "object": self.blob.summary(),
-            "model": None if self.model is None else self.model.summary(),
-        }
 
 
 @dataclass
@@ -122,6 +71,8 @@ class BinLookResult:
     objects: list[Blob] = field(default_factory=list)
     candidates: list[Candidate] = field(default_factory=list)  # in the order to try
     exclude: list[ExcludeBox] = field(default_factory=list)  # the walls, for the scene
+    #: the objects (``labels``) whose tops the near wall's shadow may have cut
+    cut: frozenset[int] = frozenset()
 
     def summary(self) -> dict:
         return {
@@ -151,55 +102,6 @@ def wall_regions(model: StorageBoxModel, pose: Pose) -> list[ExcludeBox]:
     ]
 
 
-def ordered(
-    cands: list[Candidate], order: str, seed: int = 0, avoid: Sequence[Sequence[float]] = ()
-) -> list[Candidate]:
-    """``highest_first``: by layer from the top, then by score; ``random``: objects in a
-    seeded random order. Either way each object's best point before any object's second
-    (a look's points are tried ``Bounds.bin_candidates`` at most: six points of one object out
-    of reach left the others untried three looks in a row, random bin_c try 5); last the
-    points whose seal the object's weight would load past the hold (tried where nothing else
-    is left: a look of nothing but those ended the task, random bin_d try 5), before them
-    narrow tops, and before those the objects whose picks missed (their centres in
-    ``avoid``)."""
-    if not cands:
-        return []
-    missed = np.asarray(avoid, float).reshape(-1, 3)
-    nth: dict[int, int] = {}  # each candidate's place among its object's points, by score
-    seen: dict[int, int] = {}
-    for c in sorted(cands, key=lambda c: -c.pick.score):
-        nth[id(c)] = seen.get(c.blob.label, 0)
-        seen[c.blob.label] = nth[id(c)] + 1
-
-    def tried(c: Candidate) -> bool:
-        if not len(missed):
-            return False
-        return bool(np.linalg.norm(missed - np.asarray(c.centre), axis=1).min() < AVOID_M)
-
-    if order == "random":
-        labels = sorted({c.blob.label for c in cands})
-        random.Random(seed).shuffle(labels)
-        at = {label: k for k, label in enumerate(labels)}
-        return sorted(
-            cands,
-            key=lambda c: (not c.holds(), narrow(c), tried(c), nth[id(c)], at[c.blob.label]),
-        )
-    top = max(c.blob.top_m for c in cands)
-
-    def rank(c: Candidate) -> tuple:
-        layer = math.floor((top - c.blob.top_m) / LAYER_M)
-        return (not c.holds(), narrow(c), tried(c), layer, nth[id(c)], -c.pick.score)
-
-    return sorted(cands, key=rank)
-
-
-def narrow(c: Candidate) -> bool:
-    """A top narrower than ``NARROW_M`` (a box standing on its side): the cup seals on it, but
-    the object hangs from it by its long side and peels off in the fold (random bin tries);
-    such points come last, whatever the order, when nothing else is left."""
-    return min(c.size[:2]) < NARROW_M
-
-
 def support_points(model: StorageBoxModel, pose: Pose) -> list[np.ndarray]:
     """Where the bin's support (a bench, the floor) shows in front of its near (-x) wall:
     beyond either side wall, where the arm folds past the bin, then in the middle (the head
@@ -220,10 +122,20 @@ def _size(blob: Blob) -> tuple[float, float, float]:
 
 
 def _candidate(
-    pp: PickPoint, blob: Blob, model: ModelPose | None, heights: HeightMap, pose: Pose
+    pp: PickPoint,
+    blob: Blob,
+    model: ModelPose | None,
+    heights: HeightMap,
+    pose: Pose,
+    cut: bool = False,
 ) -> Candidate:
     """A pick point with its object's centre, yaw and size in the map frame: from its
-    registered model where the fit was accepted, else from its blob."""
+    registered model where the fit was accepted, else from its blob. Where its weight hangs:
+    under the model's centre, else under a masked part's outline's centre, else, for an
+    object the detector named whose top the near wall's shadow did not ``cut``, under its
+    top's centroid (a gelatin box whose fit was ambiguous, picked 24 mm off its centre where
+    the gap to its neighbours was widest, peeled off three lifts in a row: fresh random
+    bin_box try 3 of seed 53)."""
     point = heights.to_map(pp.xy, pp.z)[0]
     normal = heights.view.floor.rotation.apply(pp.normal)
     com = None
@@ -234,8 +146,10 @@ def _candidate(
         com = centre - normal * model.height_m / 2  # ``centre`` is its top's centre
     else:
         centre, yaw, size = heights.to_map(blob.centroid, blob.top_m)[0], blob.angle, _size(blob)
-        if model is not None and model.centre is not None and model.label in THICKNESS:
-            com = heights.to_map(model.centre, pp.z - THICKNESS[model.label] / 2)[0]
+        if model is not None and model.label in THICKNESS:
+            under = model.centre if model.centre is not None else None if cut else blob.centroid
+            if under is not None:
+                com = heights.to_map(under, pp.z - THICKNESS[model.label] / 2)[0]
     yaw = float(math.remainder(pose.heading + yaw, math.pi))
     return Candidate(point, normal, centre, yaw, size, pp, blob, model, com)
 
@@ -374,9 +288,13 @@ class BinLookWorker(MovingWorker):
         models = self._model_poses(frame, heights, labels, found, seen, points)
         points = _model_picks(points, models, heights)
         result.heights, result.labels, result.objects = heights, labels, found
+        eye = robot.base_pose()
+        cut = cut_by_near_wall(heights, labels, np.array([eye.x, eye.y]), HIDDEN_NEAR_M)
+        result.cut = frozenset(cut)
         by_label = {b.label: b for b in found}
         cands = [
-            _candidate(pp, by_label[pp.label], models.get(pp.label), heights, pose) for pp in points
+            _candidate(pp, by_label[pp.label], models.get(pp.label), heights, pose, pp.label in cut)
+            for pp in points
         ]
         result.candidates = ordered(cands, goal.order, goal.seed, goal.avoid)
         if found:

@@ -22,18 +22,21 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from actions.bin_look import BinLookResult, Candidate
+from actions.bin_candidates import Candidate
+from actions.bin_look import BinLookResult
+from actions.bin_slide import MIN_SLIDE_M
 from actions.descent import descend_to_seal, descent_path
 from actions.grasps import Grasp, tilted_axis
 from actions.motion import Motion, MovingWorker, ended_by
 from actions.outcomes import MotionOutcome, PickOutcome
 from actions.pick import PEEL_M, held_object
+from actions.place import let_go
 from actions.thinking import charge_perception
 from actions.worker import GoalContext
-from top_app.perception.localize import ObjectEstimate
+from top_app.perception.localize import MASS_KG, ObjectEstimate
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
-from top_app.planning.cartesian import lift
+from top_app.planning.cartesian import lift, move_cup
 from top_app.planning.planner import CHECKS_PER_S, PlanFailure
 from top_app.planning.scene import BIN_PREFIX, HIDDEN, TABLE, VOXELS
 from top_app.robot.description import CUP_LINK, HAND_LINKS
@@ -60,6 +63,8 @@ MAX_BASE_SHIFT_M = 1.0
 MAX_THICKNESS_M = 0.15
 WEIGH_S = 0.3  # the arm rests this long before the wrist's force is read for a weight
 GRAVITY_M_S2 = 9.81
+SLIDE_SPEED = 0.03  # m/s of the cup in a slide: slow, the object dragged over what it lies on
+SLIDE_RISE_M = 0.03  # the cup raised this far off a slid object once it let go
 MAX_MASS_KG = 1.2  # the HSR's payload
 
 
@@ -68,6 +73,9 @@ class BinPickGoal:
     look: BinLookResult
     candidate: Candidate
     rim_z: float  # the bin's rim, map frame
+    #: where sealed, slide the object by this (map x, y) and let it go rather than lift it
+    #: (:func:`actions.bin_slide.slide_for`)
+    slide: tuple[float, float] | None = None
 
 
 @dataclass
@@ -82,6 +90,7 @@ class BinPickResult:
     planning_wall_s: float = 0.0
     cup_yaw: float = 0.0  # the hand's long side when it sealed (map yaw)
     held_kg: float | None = None  # the held object's mass, weighed by the wrist after the lift
+    slid_m: float = 0.0  # how far the object was slid (outcome ``slid``)
     #: with no plan: a base pose (x, y, yaw) beyond ``MAX_BASE_SHIFT_M`` from which the IK
     #: reaches the point, descends and lifts (the bench's far side, for a far corner): a
     #: stand the drive can take the robot to, round the bench
@@ -102,6 +111,7 @@ class BinPickResult:
             "attempts": self.attempts,
             "planning_wall_s": round(self.planning_wall_s, 4),
             "held_kg": None if self.held_kg is None else round(self.held_kg, 4),
+            "slid_m": round(self.slid_m, 3),
             "far_base": None if self.far_base is None else [round(v, 3) for v in self.far_base],
         }
 
@@ -262,6 +272,8 @@ class BinPickWorker(MovingWorker):
         if failed is not None:
             return self._failed(result, failed, ctx)
         result.sucked = robot.suction().sucked
+        if result.sucked and goal.slide is not None and self._slide(goal, result, ctx):
+            return result
         if result.sucked:
             reached = robot.link_pose(CUP_LINK).rotation.as_matrix()
             held = held_object(estimate_of(goal.candidate), grasp, reached)
@@ -276,6 +288,31 @@ class BinPickWorker(MovingWorker):
             result.held_kg = self._weigh(empty)
         result.outcome = PickOutcome.PICKED
         return result
+
+    def _slide(self, goal: BinPickGoal, result: BinPickResult, ctx: GoalContext) -> bool:
+        """Slide the sealed object along ``goal.slide`` (the base may move, the cup keeps its
+        height and turn; the hand checked against the walls and the rest of the pile, the
+        floor under the cup allowed), let it go and raise the cup clear of it: the outcome
+        ``slid``. False (nothing done) where no slide of ``MIN_SLIDE_M`` is free."""
+        mover = self.mover
+        vector = np.array([*goal.slide, 0.0])
+        distance = float(np.linalg.norm(vector))
+        with self._onto_floor():
+            path = move_cup(mover.world, mover.q_now(), vector, distance, speed=SLIDE_SPEED)
+        if path.fraction * distance < MIN_SLIDE_M:
+            return False
+        motion = mover.straight(path, cancel=ctx.cancel_event)
+        if not motion.ok:
+            self._failed(result, motion, ctx)
+            return True
+        model = goal.candidate.model
+        let_go(self.robot, MASS_KG.get(model.label, 0.0) if model is not None else 0.0)
+        bins = [n for name in self.scene.bins for n in self.scene.names(f"{BIN_PREFIX}{name}")]
+        up = lift(mover.world, mover.q_now(), SLIDE_RISE_M, ignore=(VOXELS, HIDDEN, *bins),
+                  move_base=False)  # fmt: skip
+        mover.straight(up, cancel=ctx.cancel_event)
+        result.outcome, result.slid_m = PickOutcome.SLID, path.fraction * distance
+        return True
 
     def _weigh(self, empty: np.ndarray) -> float:
         """The held object's mass from the wrist: its force over the lift, the hand turned as

@@ -60,6 +60,7 @@ class PickOutcome(StrEnum):
     PICKED = "picked"  # the motion completed; the seal is Check_Pick's to judge
     NO_PLAN = "no_plan"  # no grasp had a plan
     NOT_THERE = "not_there"  # the hand camera saw no such object under the hover
+    SLID = "slid"  # the bin pick slid its object towards the bin's middle and let it go
     COLLISION = "collision"
     ABORTED = "aborted"
 

@@ -4,7 +4,9 @@ MOVE_TO_BIN -> LOOK_INTO_BIN -> PICK_FROM_BIN -> CHECK_BIN_PICK -> GO_TO_NEUTRAL
 MOVE_TO_PLACE -> PLACE_ON_TABLE -> NEXT_OBJECT, and round again until the count is met, the
 grid is full or the bin is empty. The error paths: a pick point with no plan gives way to the
 next of the same look, and where none of a look's points has a plan from near the stand but
-one has from farther (the bench's far side), STEP_ROUND drives there and looks again; a stop,
+one has from farther (the bench's far side), STEP_ROUND drives there and looks again; an
+object the cup can seal only off its centre (or whose top the near wall's shadow cut) is slid
+towards the bin's middle, let go and looked at again (``Bounds.bin_slides`` in a row); a stop,
 a lost seal, a fold with no plan (the object put back into the bin), an object lost on the way
 to the table or a look's points all tried lead to a new look (the pile may have moved), which
 tries the objects of those misses last; ``Bounds.bin_misses`` such misses in a row end the
@@ -55,6 +57,7 @@ def build_bin_machine(ctx: TopContext) -> StateMachine:
             "picked": "CHECK_BIN_PICK",
             "next": "PICK_FROM_BIN",
             "step_round": "STEP_ROUND",
+            "slid": "LOOK_INTO_BIN",
             "look_again": "LOOK_INTO_BIN",
             "failed": "failed",
             **ab,

@@ -15,7 +15,8 @@ import numpy as np
 
 from actions.bin_look import BinLookGoal, BinLookResult
 from actions.bin_pick import BinPickGoal, BinPickResult
-from actions.bin_stand import nearer_stand
+from actions.bin_slide import slide_for
+from actions.bin_stand import nearer_stand, sees_more, wants_a_nearer_look
 from actions.neutral import NeutralGoal
 from actions.outcomes import BinLookOutcome, MoveOutcome, PickOutcome, PlaceOutcome
 from actions.place import PlaceGoal, PlaceResult, let_go
@@ -109,23 +110,24 @@ class LookIntoBin(DrivingState):
         return "seen"
 
     def _behind_the_wall(self, look: BinLookResult, goal: BinLookGoal, name: str) -> BinLookResult:
-        """Where the look left the floor behind the near wall unseen, a look from nearer the
-        bin; it is the one the picks go by where it sees more objects (what lay behind the
-        wall), else the robot goes back to where the first was taken and that one stands.
-        From nearer, the head's view holds less of the bin (46 % of its floor against 70 %
-        from the stand): the far objects left out of it, taken alone, made an empty bin of
-        one with a workpiece in it (seed 41's random bin_d try 1)."""
+        """Where the look left the floor behind the near wall unseen and that matters to the
+        next pick (:func:`actions.bin_stand.wants_a_nearer_look`), a look from nearer the
+        bin; it is the one the picks go by where it sees more (what lay behind the wall,
+        :func:`actions.bin_stand.sees_more`), else the robot goes back to where the first was
+        taken and that one stands."""
+        robot = self.ctx.tools.robot
+        if not wants_a_nearer_look(look, goal.avoid):
+            return look
         nearer = self._nearer(look, name)
         if nearer is None:
             return look
-        robot = self.ctx.tools.robot
         back = looking_at("where_it_looked", robot.base_pose(), goal.look_at)
         at = [round(v, 3) for v in (nearer.pose.x, nearer.pose.y, nearer.pose.yaw)]
         self.ctx.note(self.label, {"hidden_near_wall_m": round(self._hidden, 3), "nearer": at})
         if self.drive(nearer) != MoveOutcome.SUCCEEDED:
             return look
         closer: BinLookResult = self.call(self.ctx.tools.bin_look, goal)
-        if closer.candidates and (not look.candidates or len(closer.objects) > len(look.objects)):
+        if sees_more(closer, look):
             self.ctx.note(self.label, {"looked_from": "nearer", "objects": len(closer.objects)})
             return closer
         # the first look's frame is from there: the pick perceives its scene from it, at the
@@ -147,14 +149,15 @@ class LookIntoBin(DrivingState):
 class PickFromBin(TopState):
     """picked | next (no plan for this pick point: the next one) | step_round (no plan for
     any point of this look, but one from a base pose beyond the pick's reach: drive there) |
-    look_again (every point of this look tried, or a stop: look again) | failed (too many
-    missed in a row)."""
+    slid (the object slid towards the bin's middle, where the cup can take it at its centre,
+    and let go: look again; ``Bounds.bin_slides`` in a row at most) | look_again (every point
+    of this look tried, or a stop: look again) | failed (too many missed in a row)."""
 
     def __init__(self, ctx: TopContext) -> None:
-        keys = ("tried", "picks", "missed", "planning_wall_s", "avoid", "far_stand")
+        keys = ("tried", "picks", "missed", "planning_wall_s", "avoid", "far_stand", "slides")
         super().__init__(
             ctx,
-            ("picked", "next", "step_round", "look_again", "failed"),
+            ("picked", "next", "step_round", "slid", "look_again", "failed"),
             reads=("bin", "look", "held_at", *keys),
             writes=("pick", "held_turn", "held_class", "held_at", *keys),
         )
@@ -176,13 +179,18 @@ class PickFromBin(TopState):
         cand = look.candidates[ud.tried]
         ud.tried += 1
         rim = float(look.pose.position[2] + self.ctx.bins[ud.bin].size[2] / 2)
-        result: BinPickResult = self.call(self.ctx.tools.bin_pick, BinPickGoal(look, cand, rim))
+        slide = slide_for(cand, look) if ud.slides < bounds.bin_slides else None
+        goal = BinPickGoal(look, cand, rim, None if slide is None else tuple(map(float, slide)))
+        result: BinPickResult = self.call(self.ctx.tools.bin_pick, goal)
         ud.pick, ud.planning_wall_s = result, ud.planning_wall_s + result.planning_wall_s
         self.ctx.note(self.label, result.summary(), result)
         if result.outcome == PickOutcome.NO_PLAN:
             if ud.far_stand is None and result.far_base is not None:
                 ud.far_stand = result.far_base
             return "next"
+        if result.outcome == PickOutcome.SLID:
+            ud.slides += 1
+            return "slid"
         ud.picks += 1
         ud.held_at = tuple(float(v) for v in cand.centre)
         if result.outcome != PickOutcome.PICKED:
@@ -305,7 +313,7 @@ class PlaceOnTable(TopState):
                 "cells", "next_cell", "placed", "grid_yaw", "orientation", "held_turn",
                 "place_stand", "held_class", "held_at", "missed", "dropped", "avoid",
             ),
-            writes=("placed", "next_cell", "missed", "dropped", "avoid"),
+            writes=("placed", "next_cell", "missed", "dropped", "avoid", "slides"),
         )  # fmt: skip
 
     def step(self, ud: Any) -> str:
@@ -340,7 +348,7 @@ class PlaceOnTable(TopState):
             entry = {"cell": k, "at": list(ud.cells[k]), "yaw": wanted, "class": ud.held_class,
                      **result.summary()}  # fmt: skip
             ud.placed = (*ud.placed, entry)
-            ud.missed = 0
+            ud.missed = ud.slides = 0
             return "placed"
         return self.fail(ud, f"place no_plan: no cell left ({', '.join(passed)})")
 

@@ -40,6 +40,7 @@ class BinRecord:
     picks: int = 0
     missed: int = 0  # picks in a row that did not hold or had no plan
     dropped: int = 0  # objects the seal let go of in the fold (back into the bin or not)
+    slides: int = 0  # objects slid towards the bin's middle since the last one was placed
     #: the objects (their tops' centres, map frame) of the picks that missed: a new look
     #: tries every other object before these again
     avoid: tuple[tuple[float, float, float], ...] = ()

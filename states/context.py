@@ -55,6 +55,7 @@ class Bounds:
     handover_timeout_s: float = 20.0
     bin_misses: int = 3  # picks from a bin in a row that did not hold, had no plan or stopped
     bin_candidates: int = 6  # pick points of one look tried before the bin is looked into again
+    bin_slides: int = 2  # objects slid towards the bin's middle before one is placed
 
 
 @dataclass

@@ -5,11 +5,13 @@ gets a tilted grasp whose descent is collision-free where the straight one is no
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from actions.bin_look import Candidate, bin_view, ordered, wall_regions
+from actions.bin_candidates import Candidate, ordered
+from actions.bin_look import bin_view, wall_regions
 from actions.bin_pick import TILT_LIMIT_DEG, grasps
 from actions.descent import descent_path
 from top_app.perception.bin.blobs import Blob
@@ -99,7 +101,6 @@ def test_a_pick_point_at_a_wall_gets_a_tilted_grasp_with_a_free_descent(bin_scen
 def test_a_pick_point_whose_seal_would_carry_the_model_far_off_centre_is_left_out():
     """A workpiece (84 g) held 18 mm beside its centre of mass loads the seal past the share
     of the cup's hold the lift leaves; held 5 mm beside it, well within."""
-    from dataclasses import replace
 
     from top_app.perception.bin.model_pose import ModelPose
 
@@ -193,7 +194,6 @@ def test_the_target_s_region_covers_its_whole_top_whatever_the_pick_point():
     """Voxels of the target itself left in the scene stop the cup above it: the region is
     its top's rectangle round its centre, from the floor up to its top, also for a point
     part way to an end of a tilted top lying on another object."""
-    from dataclasses import replace
 
     from actions.bin_pick import target_region
 
@@ -238,3 +238,42 @@ def test_a_look_that_left_the_floor_behind_the_near_wall_unseen_is_taken_nearer(
     # from the other side the hidden strip is behind the far wall, which hides nothing
     look = BinLookResult("empty", pose=pose, heights=HeightMap(hidden, CELL_M, view))
     assert nearer_stand(look, Pose2D(1.2, 0.0, math.pi), [], outer)[1] is None
+
+
+def _slide_case(label: str | None, com_off: float | None, at=(0.0, 0.0), cut=False):
+    """A pick point at ``at`` in a bin whose middle is at (0.1, 0); its object of class
+    ``label``, registered with its centre of mass ``com_off`` beside the point (None: not
+    known); the look's shadow cut its top where ``cut``."""
+    from actions.bin_look import BinLookResult
+    from top_app.perception.bin.model_pose import ModelPose
+
+    c = _cand(1, 0.03, 0.9, xy=at)
+    if label is not None:
+        fit = ModelPose(label, com_off is not None, "", np.zeros(2))
+        com = None if com_off is None else c.point + np.array([com_off, 0.0, -0.013])
+        c = replace(c, model=fit, com=com)
+    middle = Pose(np.array([0.1, 0.0, 0.06]), np.array([0.0, 0.0, 0.0, 1.0]))
+    look = BinLookResult("seen", pose=middle, cut=frozenset({1} if cut else ()))
+    return c, look
+
+
+def test_an_object_sealed_where_its_weight_would_peel_it_off_is_slid_to_the_bins_middle():
+    from actions.bin_slide import MIN_SLIDE_M, SLIDE_M, slide_for
+
+    c, look = _slide_case("cracker_saltine", -0.03)  # 3 cm off a 100 g box's centre
+    assert not c.holds()
+    slide = slide_for(c, look)
+    # the object's centre (at x = -0.03) towards the middle (x = 0.1), at most SLIDE_M
+    assert slide == pytest.approx([SLIDE_M, 0.0])
+    assert slide_for(*_slide_case("cracker_saltine", -0.005)) is None  # it holds: lifted
+    assert slide_for(*_slide_case("sauce_ketchup", -0.03)) is None  # light: held off-centre
+    # its centre not known: off the top's centre (the blob's centroid at the origin) it slides
+    off_top, look = _slide_case(None, None, at=(0.02, 0.0))
+    off_top = replace(off_top, centre=np.array([0.0, 0.0, 0.03]))
+    assert slide_for(off_top, look) == pytest.approx([SLIDE_M, 0.0])
+    assert slide_for(*_slide_case(None, None)) is None
+    # a top the near wall's shadow cut: its centre is not known even where the point is
+    assert slide_for(*_slide_case(None, None, cut=True)) == pytest.approx([SLIDE_M, 0.0])
+    # an object at the middle already is off-centre for another reason
+    near, look = _slide_case(None, None, at=(0.1 - MIN_SLIDE_M / 2, 0.0), cut=True)
+    assert slide_for(replace(near, centre=near.point.copy()), look) is None

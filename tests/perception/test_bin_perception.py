@@ -218,3 +218,22 @@ def test_no_depth_no_heights(dropped):
     frame = CameraFrame(np.zeros((4, 4, 3), np.uint8), None, INFO, LEVEL.floor, 0.0, dropped)
     hm = height_map(frame, LEVEL)
     assert np.isnan(hm.heights).all() and slice_segments(hm.heights).max() == 0
+
+
+@pytest.mark.parametrize("begins_m, cut", [(0.07, True), (0.1, False)])
+def test_a_top_is_cut_by_the_near_wall_only_where_the_sight_line_over_it_grazes_it(begins_m, cut):
+    """The head looks over the -x wall (15 cm) from beyond it: 10 cm of floor behind it hidden.
+    A 4.5 cm top seen from 7 cm in begins where the sight line over the wall meets that height
+    (its near part may lie in the shadow); one seen from 10 cm in begins there."""
+    from top_app.perception.bin.height_map import cut_by_near_wall
+
+    x, y = _grid()
+    heights = np.zeros_like(x)
+    into = x + INNER[0] / 2  # from the -x wall inwards
+    heights[into < 0.1] = np.nan
+    box = (into >= begins_m) & (into < begins_m + 0.1) & (np.abs(y) < 0.03)
+    heights[box] = 0.045  # the shadow at 4.5 cm: 10 cm x (1 - 4.5 / 15) = 7 cm
+    labels = box.astype(int)
+    assert cut_by_near_wall(_map(heights), labels, np.array([-1.0, 0.0]), 0.04) == (
+        {1} if cut else set()
+    )

@@ -13,6 +13,7 @@ import pytest
 from worlds import UNDER_CUP, descend, lift_for, over, smooth_move
 
 from actions.bin_pick import TILT_LIMIT_DEG
+from actions.place import let_go
 from top_app.robot.types import Stop, StopCause
 
 TOP = 0.72  # desk height
@@ -217,3 +218,32 @@ def test_the_bin_pick_s_tool_tilt_limit_is_what_the_cup_seals_at(world, tilt_deg
     s.robot.wait(0.5)
     assert s.robot.suction().sucked is seals
     assert (s.robot.cup.attachment is not None) is seals
+
+
+@pytest.mark.parametrize("then", ["lift", "slide"])
+def test_a_box_sealed_off_its_centre_peels_off_a_lift_but_slides_with_the_cup(world, then):
+    """The bin pick's slide (actions/bin_slide.py) rests on this: a 100 g cracker box sealed
+    35 mm from its centre of mass peels off when lifted, but dragged 5 cm over the top it lies
+    on it stays on the cup (the top bears its weight, the seal only the friction), and let go
+    it lies where it was slid to, for a pick at its centre."""
+    off = 0.035
+    s = world([{"type": "cracker_saltine", "on": "desk", "yaw_deg": 0,
+                "at": [UNDER_CUP[0] + off, UNDER_CUP[1]]}])  # fmt: skip
+    r = s.robot
+    start = s.truth.pose("cracker_saltine")[0].copy()
+    over(r, TOP + 0.06)
+    r.set_suction(True)
+    result = descend(r, TOP + 0.026 - 0.008)
+    r.wait(0.5)
+    assert result.stop == Stop(StopCause.SEALED) and r.suction().sucked
+    if then == "lift":
+        smooth_move(r, {"arm_lift_joint": lift_for(TOP + 0.15)}, 2.0)
+        assert s.truth.location("cracker_saltine").kind != "on_cup"
+        return
+    smooth_move(r, {"base_x_joint": -0.05}, 2.0)
+    assert r.suction().sucked and s.truth.location("cracker_saltine").kind == "on_cup"
+    let_go(r, 0.1)
+    smooth_move(r, {"arm_lift_joint": lift_for(TOP + 0.1)}, 1.0)
+    moved = s.truth.pose("cracker_saltine")[0] - start
+    assert s.truth.location("cracker_saltine").kind == "on_table"
+    assert moved[0] == pytest.approx(-0.05, abs=0.005) and abs(moved[1]) < 0.005

@@ -4,14 +4,15 @@ the next look tries the missed object last."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from scripted import Scripted, StubRobot, context, drives, outcome
 
-from actions.bin_look import BinLookResult, Candidate, ordered
+from actions.bin_candidates import Candidate, ordered
+from actions.bin_look import HIDDEN_NEAR_M, BinLookResult
 from states.bin_machine import build_bin_machine
 from states.bin_states import (
     FoldHolding,
@@ -25,6 +26,8 @@ from states.bin_task import BinRecord
 from top_app.engine import UserData
 from top_app.menu.runs import one_state_machine
 from top_app.perception.bin.blobs import Blob
+from top_app.perception.bin.height_map import cut_by_near_wall
+from top_app.perception.bin.model_pose import ModelPose
 from top_app.perception.bin.pick_points import PickPoint
 from top_app.planning.scene import StorageBoxModel
 from top_app.robot.types import Pose, Pose2D
@@ -195,9 +198,10 @@ def test_points_out_of_reach_from_the_stand_but_not_from_beyond_the_bench_step_r
     assert outcomes == ["next", "next", "look_again"] and ud.avoid == (tuple(first.centre),)
 
 
-def _hidden_map(hidden_m: float):
-    """BIN's height map at BIN_POSE, level and empty, ``hidden_m`` of floor behind its -x
-    wall (the one facing a robot at x = 0) unseen."""
+def _hidden_map(hidden_m: float, top_from_m: float | None = None):
+    """BIN's height map at BIN_POSE, level, ``hidden_m`` of floor behind its -x wall (the one
+    facing a robot at x = 0) unseen; and its labels: where ``top_from_m`` is given, object 1's
+    top seen from that far behind the wall, 10 cm along it, else nothing."""
     from actions.bin_look import bin_view
     from top_app.perception.bin.height_map import CELL_M, HeightMap
 
@@ -205,26 +209,27 @@ def _hidden_map(hidden_m: float):
     rows, cols = round(view.inner[1] / CELL_M), round(view.inner[0] / CELL_M)
     heights = np.zeros((rows, cols))
     heights[:, : round(hidden_m / CELL_M)] = np.nan
-    return HeightMap(heights, CELL_M, view)
+    labels = np.zeros((rows, cols), int)
+    if top_from_m is not None:
+        start = round(top_from_m / CELL_M)
+        labels[rows // 2 - 25 : rows // 2 + 25, start : start + 30] = 1
+        heights[labels == 1] = 0.03
+    return HeightMap(heights, CELL_M, view), labels
 
 
-@pytest.mark.parametrize("nearer_sees_more", [True, False])
-def test_a_look_that_left_the_floor_behind_the_near_wall_unseen_looks_from_nearer(
-    nearer_sees_more,
-):
-    """The first look left 8 cm behind the near wall unseen: the robot steps towards the bin
-    and looks again. That look is the one the picks go by where it saw more objects; else the
-    robot goes back to where the first look was taken (its frame is the pick's scene)."""
+def _look(hidden_m, found, top_from_m=None, area_m2=0.006):
+    heights, labels = _hidden_map(hidden_m, top_from_m)
+    look = BinLookResult("seen", candidates=found, pose=BIN_POSE, heights=heights)
+    look.labels, look.objects = labels, [replace(c.blob, area_m2=area_m2) for c in found]
+    look.cut = frozenset(cut_by_near_wall(heights, labels, np.zeros(2), HIDDEN_NEAR_M))
+    return look
+
+
+def _looks_into_the_bin(first: BinLookResult, closer: BinLookResult | None):
     from states.bin_states import LookIntoBin
 
-    one = cand(1, 0.03, 0.9)
-    first = BinLookResult("seen", candidates=[one], pose=BIN_POSE, heights=_hidden_map(0.08))
-    first.objects = [one.blob]
-    found = [one, cand(2, 0.01, 0.8, xy=(-0.12, 0.0))] if nearer_sees_more else [one]
-    closer = BinLookResult("seen", candidates=found, pose=BIN_POSE, heights=_hidden_map(0.02))
-    closer.objects = [c.blob for c in found]
     robot = BinRobot()
-    bin_look = Scripted("bin_look", first, closer)
+    bin_look = Scripted("bin_look", first, *([closer] if closer else []))
     base = Scripted("base", drives(robot), drives(robot))
     gaze = Scripted("gaze", outcome("succeeded"), outcome("succeeded"))
     ctx = _ctx(robot, bin_look=bin_look, base=base, gaze=gaze,
@@ -232,9 +237,62 @@ def test_a_look_that_left_the_floor_behind_the_near_wall_unseen_looks_from_neare
     ctx.tools.scene.tables = []
     ud = _ud()
     assert _execute(LookIntoBin(ctx), ud) == "seen"
-    nearer = base.goals[0].pose
+    return ud, base.goals
+
+
+@pytest.mark.parametrize("closer_sees", ["another object", "more of it", "as much"])
+def test_a_look_whose_first_object_the_near_wall_cut_is_taken_again_from_nearer(closer_sees):
+    """The first look left 8 cm behind the near wall unseen, and its first object's top begins
+    where that shadow ends: the robot steps towards the bin and looks again. That look is the
+    one the picks go by where it saw more objects, or more of the same; else the robot goes
+    back to where the first look was taken (its frame is the pick's scene)."""
+    one = cand(1, 0.03, 0.9)
+    # its top, 3 cm over the floor, seen from where the sight line over the 11 cm wall meets it
+    first = _look(0.08, [one], top_from_m=0.08 * (1 - 0.03 / 0.11))
+    found = [one, cand(2, 0.01, 0.8, xy=(-0.12, 0.0))] if closer_sees == "another object" else [one]
+    closer = _look(0.02, found, area_m2=0.009 if closer_sees == "more of it" else 0.006)
+    ud, goals = _looks_into_the_bin(first, closer)
+    nearer = goals[0].pose
     assert nearer.x > 0.1 and nearer.y == 0.0  # along the heading, towards the bin
-    if nearer_sees_more:
-        assert ud.look is closer and len(base.goals) == 1
+    if closer_sees == "as much":
+        assert ud.look is first and goals[1].pose == Pose2D(0.0, 0.0, 0.0)
     else:
-        assert ud.look is first and base.goals[1].pose == Pose2D(0.0, 0.0, 0.0)
+        assert ud.look is closer and len(goals) == 1
+
+
+@pytest.mark.parametrize("first_point", ["clear of the shadow", "a fallback"])
+def test_a_nearer_look_is_taken_only_where_the_next_pick_needs_it(first_point):
+    """The same shadow, but the first point's object lies clear of it: picked from here (a
+    nearer look costs robot time); where the look has nothing but fallbacks (here a point
+    whose seal would not hold), something may lie in the shadow: the robot looks from nearer."""
+    one = cand(1, 0.03, 0.9)
+    if first_point == "a fallback":
+        fit = ModelPose("cracker_saltine", True, "", np.zeros(2))
+        one = replace(one, model=fit, com=one.point + np.array([0.08, 0.0, -0.01]))
+        assert not one.holds()
+    first = _look(0.08, [one], top_from_m=0.16)
+    closer = _look(0.02, [one, cand(2, 0.01, 0.8, xy=(-0.12, 0.0))])
+    ud, goals = _looks_into_the_bin(first, closer)
+    if first_point == "a fallback":
+        assert ud.look is closer and len(goals) == 1
+    else:
+        assert ud.look is first and goals == []
+
+
+def test_an_object_the_cup_can_seal_only_off_its_centre_is_slid_and_looked_at_again():
+    """A box whose seal at the point would not hold its weight: the pick is asked to slide it
+    towards the bin's middle; slid, the machine looks again (not a miss, the object not put
+    last); ``Bounds.bin_slides`` slides in a row at most, then the pick lifts as before."""
+    one = cand(1, 0.03, 0.9)
+    fit = ModelPose("cracker_saltine", True, "", np.zeros(2))
+    one = replace(one, model=fit, com=one.point + np.array([0.03, 0.0, -0.013]))
+    look = BinLookResult("seen", candidates=[one], pose=BIN_POSE)
+    bin_pick = Scripted("bin_pick", *[outcome("slid", slid_m=0.06)] * 2)
+    ctx = _ctx(BinRobot(), bin_pick=bin_pick)
+    ud = _ud(look=look, held_at=None)
+    assert _execute(PickFromBin(ctx), ud) == "slid"
+    assert ud.slides == 1 and ud.missed == 0 and ud.avoid == ()
+    assert bin_pick.goals[0].slide == pytest.approx((0.06, 0.0))  # towards the bin's middle
+    ud = _ud(look=look, held_at=None, slides=ctx.bounds.bin_slides)
+    _execute(PickFromBin(ctx), ud)
+    assert bin_pick.goals[1].slide is None

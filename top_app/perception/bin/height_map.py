@@ -21,6 +21,7 @@ CELL_M = 0.002  # fine enough for a coin's 23 mm (11 cells across), coarse enoug
 WALL_MARGIN_M = 0.008  # points this near the walls are the walls' (depth noise), not the pile's
 FILL_CELLS = 2.0  # gaps this narrow between depth points are closed (see _fill_gaps)
 FLOOR_MARGIN_M = 0.003  # points this little above the floor are the floor (a card is 0.8 mm)
+EDGE_CELLS = 2  # an object's region may begin this many cells in from its top's seen edge
 
 
 @dataclass(frozen=True)
@@ -113,17 +114,54 @@ def _fill_gaps(heights: np.ndarray, reach: float = FILL_CELLS) -> np.ndarray:
     return out
 
 
+def _from_near_wall(heights: HeightMap, eye_xy: np.ndarray, grid: np.ndarray) -> np.ndarray:
+    """``grid`` (one value per cell) as lines of cells across the wall nearest ``eye_xy``
+    (map), each running from that wall inwards."""
+    local = heights.view.local(np.array([[eye_xy[0], eye_xy[1], 0.0]]))[0, :2]
+    length, width, _ = heights.view.inner
+    axis = int(np.argmax(np.abs(local) / (np.array([length, width]) / 2)))
+    lines = grid if axis == 0 else grid.T  # rows along y, columns along x: each along ``axis``
+    return lines[:, ::-1] if local[axis] > 0 else lines
+
+
+def _first_seen(heights: HeightMap, eye_xy: np.ndarray) -> np.ndarray:
+    """Per line from the near wall inwards, the index of its first cell seen (the line's
+    length where none is)."""
+    lines = _from_near_wall(heights, eye_xy, np.isfinite(heights.heights))
+    return np.where(lines.any(axis=1), lines.argmax(axis=1), lines.shape[1])
+
+
 def hidden_behind_near_wall(heights: HeightMap, eye_xy: np.ndarray) -> float:
     """How deep (m) the floor behind the wall nearest ``eye_xy`` (map) went unseen: per line
     of cells across that wall, the distance from the wall to the first cell seen, the median
     of them. A wall hides what lies behind it from a head that looks over it from the side
     (10 cm of floor from the bin's stand: a packet lying there was left in the bin)."""
-    local = heights.view.local(np.array([[eye_xy[0], eye_xy[1], 0.0]]))[0, :2]
-    length, width, _ = heights.view.inner
-    axis = int(np.argmax(np.abs(local) / (np.array([length, width]) / 2)))
-    seen = np.isfinite(heights.heights)  # rows along y, columns along x
-    lines = seen if axis == 0 else seen.T  # each line runs along ``axis``
-    if local[axis] > 0:
-        lines = lines[:, ::-1]  # from the near wall inwards
-    first = np.where(lines.any(axis=1), lines.argmax(axis=1), lines.shape[1])
+    first = _first_seen(heights, eye_xy)
     return float(np.median(first) * heights.cell_m) if first.size else 0.0
+
+
+def cut_by_near_wall(
+    heights: HeightMap, labels: np.ndarray, eye_xy: np.ndarray, hidden_m: float
+) -> set[int]:
+    """The objects (``labels``' regions) whose seen top begins where the near wall's shadow
+    ends at that top's height, on lines whose floor the shadow hid more than ``hidden_m`` of:
+    the rest of each may lie in the shadow (a cracker box seen 69 x 35 mm of its 100 x 62,
+    picked at the seen part's centre, peeled off on every lift: fresh random bin_c try 4 of
+    seed 53). The sight line over the wall comes down towards the floor, so at a top ``h``
+    over the floor of a wall ``H`` high the shadow is ``(1 - h / H)`` of the floor's; a top
+    that begins beyond that begins there (a box lying 10 cm in, seen whole, is not cut)."""
+    first = _first_seen(heights, eye_xy)
+    lines = _from_near_wall(heights, eye_xy, labels)
+    tops = _from_near_wall(heights, eye_xy, heights.heights)
+    rows = np.flatnonzero((first * heights.cell_m > hidden_m) & (first < lines.shape[1]))
+    if not len(rows):
+        return set()
+    on_floor = tops[rows, first[rows]] <= FLOOR_MARGIN_M
+    floor_shadow = np.median(first[rows][on_floor] if on_floor.any() else first[rows])
+    wall = heights.view.inner[2]
+    h = np.clip(tops[rows, first[rows]], 0.0, wall)
+    grazed = first[rows] <= floor_shadow * (1.0 - h / wall) + EDGE_CELLS
+    rows = rows[grazed]
+    # the slices' regions may begin a cell or two in from a top's seen edge
+    cols = np.minimum(first[rows, None] + np.arange(EDGE_CELLS + 1), lines.shape[1] - 1)
+    return {int(v) for v in lines[rows[:, None], cols].ravel() if v > 0}

@@ -1,0 +1,56 @@
+"""Whether a pick should slide its object towards the bin's middle before lifting it.
+
+The HSR's arm comes in over the bin's near wall, and the cup cannot reach a point much
+closer than 9 cm to it at a pile's floor (docs/bin-picking.md): a cracker box lying there was
+sealed 16-39 mm off its centre of mass, where the cup could reach, and peeled off on every
+lift (fresh random bin_c try 4 of seed 53); the look had seen only the part of its top the
+wall's shadow left (69 x 35 mm of 100 x 62), so even its centre was not known. A person
+would slide it out first. Sealed where the cup reaches, the object's weight rests on what it
+lies on, and a slide loads the seal with the friction alone (about half its weight against a
+lip that holds 2.4 N sideways); let go in the middle, it is looked at again whole and picked
+at its centre.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from actions.bin_candidates import Candidate
+from actions.bin_look import BinLookResult
+from top_app.perception.localize import MASS_KG
+
+#: a pick point this far from its object's top's centre, where its centre of mass is not
+#: known, may hold a heavy object off the cup's axis (a 100 g box at 12 mm takes 3/4 of the
+#: hold; the lift's accelerations come on top)
+OFF_CENTRE_M = 0.012
+#: lighter objects hold off their centre (a 12 g packet at its end takes a tenth of the hold)
+LIGHT_KG = 0.03
+SLIDE_M = 0.06  # the longest slide: about what the cup cannot reach at the near wall
+#: a slide shorter than this is not worth the let-go and the look after it; an object this
+#: near the bin's middle is off-centre for another reason (a neighbour)
+MIN_SLIDE_M = 0.02
+
+
+def slide_for(c: Candidate, look: BinLookResult) -> np.ndarray | None:
+    """The map-frame (x, y) slide that takes ``c``'s object towards the bin's middle before
+    it is lifted, or None. Slid are objects not known to be light: where the seal at ``c``
+    would not hold the weight at the object's known centre of mass (``Candidate.holds``), or,
+    that not known, where ``c`` lies off the top's centre; and where the near wall's shadow
+    cut the object's top (its centre is not known either)."""
+    if look.pose is None:
+        return None
+    mass = MASS_KG.get(c.model.label) if c.model is not None else None
+    if mass is not None and mass < LIGHT_KG:
+        return None
+    centre = np.asarray(c.com if c.com is not None else c.centre, float)
+    if c.com is not None:
+        off_centre = not c.holds()
+    else:
+        off_centre = float(np.linalg.norm(np.asarray(c.point)[:2] - centre[:2])) > OFF_CENTRE_M
+    if not off_centre and c.blob.label not in look.cut:
+        return None
+    towards = np.asarray(look.pose.position, float)[:2] - centre[:2]
+    distance = float(np.linalg.norm(towards))
+    if distance < MIN_SLIDE_M:
+        return None
+    return towards / distance * min(SLIDE_M, distance)
