@@ -111,6 +111,22 @@ def let_go(robot: Robot, mass_kg: float) -> float:
     return robot.now() - t0
 
 
+def after_the_rise(mass_kg: float, came_off: bool, sucked: bool) -> str:
+    """What the pressure sensor and the wrist say once the cup has risen off the placed object
+    of ``mass_kg`` (as weighed): ``placed``; ``unfelt`` (too light for the wrist to weigh
+    coming off: the wait is all there is); ``still_attached`` (the sensor still reads true); or
+    ``weighed_wrong``: the sensor reads false, yet what the wrist weighed did not come off. At
+    the sensor's false the residual vacuum holds a tenth of the cup's rating, less than
+    anything the wrist can weigh: the object is lighter than it was weighed (an 11 g packet
+    weighed 175 g after a lift and failed its task, seed 61's random bin_a try 2), and the
+    residual may still hold it."""
+    if sucked:
+        return "still_attached"
+    if mass_kg * -GRAVITY[2] <= 2 * LET_GO_N:
+        return "unfelt"
+    return "placed" if came_off else "weighed_wrong"
+
+
 class PlaceWorker(MovingWorker):
     action = "place"
 
@@ -179,21 +195,34 @@ class PlaceWorker(MovingWorker):
         result.steps.append("raised" if motion.ok else f"rise {motion.status}")
         # the object's weight came off the wrist as the cup rose: it stayed on the table
         came_off = float(np.linalg.norm(robot.wrist_wrench().force - before)) > LET_GO_N
-        felt = mass * -GRAVITY[2] > 2 * LET_GO_N  # lighter: the wrist cannot weigh it coming off
-        if not felt and not robot.suction().sucked:
+        verdict = after_the_rise(mass, came_off, robot.suction().sucked)
+        if verdict == "weighed_wrong":
+            result.steps.append(self._let_go_again(ctx))
+            verdict = "still_attached" if robot.suction().sucked else "unfelt"
+        if verdict == "unfelt":
             result.steps.append("unfelt")  # too light to weigh: the wait is all there is
-        elif robot.suction().sucked or not came_off:
+        elif verdict == "still_attached":
             if held is not None:
                 self.scene.attach(held)
             result.outcome = PlaceOutcome.STILL_ATTACHED
-            result.reason = (
-                "the pressure sensor still reads true"
-                if robot.suction().sucked
-                else f"the wrist felt no weight come off (under {LET_GO_N} N)"
-            )
+            result.reason = "the pressure sensor still reads true"
             return result
         result.outcome = PlaceOutcome.PLACED
         return result
+
+    def _let_go_again(self, ctx: GoalContext) -> str:
+        """Down along the cup's axis until the wrist feels the top (the object on it, or on
+        the cup), the residual vacuum's longest hold waited out, and up again: the step."""
+        robot, mover = self.robot, self.mover
+        down = descend(mover.world, mover.q_now(), RISE_M + OVERSHOOT_M, speed=LOWER_SPEED,
+                       ignore=(TABLE,))  # fmt: skip
+        motion = mover.straight(down, monitor=touch_monitor(robot, MEET_N, 0.2, axial=True),
+                                cancel=ctx.cancel_event)  # fmt: skip
+        robot.wait(MAX_RESIDUAL_HOLD_S)
+        ctx.check_cancel()
+        rise = back_off(mover.world, mover.q_now(), RISE_M, speed=RISE_SPEED, ignore=(TABLE,))
+        up = mover.straight(rise, cancel=ctx.cancel_event)
+        return f"pressed again ({motion.reason or motion.status}, rise {up.status})"
 
     def _lowering_free(self, q: np.ndarray) -> bool:
         return descend(self.mover.world, q, HOVER_M, ignore=(TABLE,)).ok
