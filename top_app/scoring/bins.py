@@ -31,7 +31,9 @@ WITHIN_DEG = (5.0, 15.0)  # seed 001's two pose tolerances
 class BinScore:
     wanted: int | None
     objects: int = 0  # in the bin at the task's start
-    picked: int = 0  # picks that took an object out of the bin (on the cup after the lift)
+    #: objects a pick took out of the bin (on the cup after the lift), each once: one dropped
+    #: back in the fold and picked again is one object (seed 001 scores per object)
+    picked: int = 0
     placed: int = 0  # objects on the table within PLACED_WITHIN_M of their cells
     within_5_deg: int = 0
     within_15_deg: int = 0
@@ -124,7 +126,7 @@ class BinTaskScorer:
     def finish(self, run: Any, interrupted: bool = False) -> BinScore:
         if not self._contacts:
             self.close()
-        score = BinScore(self.wanted, len(self.fill), picked=len(self.picked))
+        score = BinScore(self.wanted, len(self.fill), picked=len(set(self.picked)))
         score.touched = [t for t in self._contacts if t.peak_n > CONTACT_N and self.rated(t)]
         score.collision = int(not score.touched)
         intended = [p["cell"] for p in run.placed] if run is not None else []
