@@ -25,7 +25,7 @@ import numpy as np
 from actions.bin_candidates import Candidate
 from actions.bin_look import BinLookResult
 from actions.bin_slide import MIN_SLIDE_M
-from actions.descent import descend_to_seal, descent_path
+from actions.descent import descend_to_seal, descent_reaches
 from actions.grasps import Grasp, tilted_axis
 from actions.motion import Motion, MovingWorker, ended_by
 from actions.outcomes import MotionOutcome, PickOutcome
@@ -199,8 +199,8 @@ class BinPickWorker(MovingWorker):
 
         def pickable(q: np.ndarray) -> bool:
             with self._onto_floor():
-                down = descent_path(self.mover.world, q, self.hover_m)
-            return down.ok and self._liftable(down.configurations[-1], clear_z)
+                down = descent_reaches(self.mover.world, q, self.hover_m)
+            return down is not None and self._liftable(down, clear_z)
 
         def goal_ok(q: np.ndarray) -> bool:
             if shift(q) <= MAX_BASE_SHIFT_M:

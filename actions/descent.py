@@ -8,6 +8,7 @@ the whole body's.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from contextlib import AbstractContextManager, nullcontext
 
@@ -39,6 +40,31 @@ def descent_path(
     coin (wild seed 233 try 15)."""
     path = descend(world, q, distance, move_base=False, **kwargs)
     return path if path.ok else descend(world, q, distance, **kwargs)
+
+
+def descent_reaches(world: CollisionWorld, q: np.ndarray, hover_m: float) -> np.ndarray | None:
+    """The configuration at the expected surface where the descent from the hover ``q`` gets
+    there as :func:`descend_to_seal` makes it (the fast line, then the slow one, overshoot
+    and all, from where the fast one ends), else None. Checked as one line, the slow part may
+    differ: a bin pick whose whole line was free stopped half way down its slow part with the
+    arm on the bin's wall and sealed nothing (fresh random bin_d try 2 of seed 61)."""
+    fast = max(0.0, hover_m - SLOW_ZONE_M)
+    if fast > 0.005:
+        first = descent_path(world, q, fast)
+        if not first.ok or not first.configurations:
+            return None
+        q = first.configurations[-1]
+    else:
+        fast = 0.0
+    rest = hover_m - fast
+    slow = descent_path(world, q, rest + DESCENT_OVERSHOOT_M)
+    # the line's steps are even, each its share of the way: the first at or past the surface
+    need = rest / (rest + DESCENT_OVERSHOOT_M)
+    done = len(slow.configurations) - 1
+    if slow.fraction + 1e-9 < need or done < 1:
+        return None
+    steps = round(done / slow.fraction)
+    return slow.configurations[min(done, math.ceil(need * steps - 1e-9))]
 
 
 def descend_to_seal(

@@ -277,3 +277,26 @@ def test_an_object_sealed_where_its_weight_would_peel_it_off_is_slid_to_the_bins
     # an object at the middle already is off-centre for another reason
     near, look = _slide_case(None, None, at=(0.1 - MIN_SLIDE_M / 2, 0.0), cut=True)
     assert slide_for(replace(near, centre=near.point.copy()), look) is None
+
+
+def test_the_descent_is_checked_as_it_is_made_down_to_the_surface(bin_scene):
+    """The descent check follows the two lines the descent makes (fast, then slow from where
+    the fast one ends) and gives the configuration where the cup meets the expected surface;
+    where the hand would meet something on the way there, none."""
+    from actions.descent import descent_reaches
+    from top_app.robot.description import CUP_LINK
+
+    scene, model, pose = bin_scene
+    view = bin_view(model, pose)
+    middle = view.floor.position + np.array([0.0, 0.0, 0.028])
+    cand = _cand(1, float(middle[2]), 0.9, xy=(float(middle[0]), float(middle[1])))
+    grasp = next(g for g, _ in grasps(cand, pose.position) if _free_descents(scene, g))
+    q = _free_descents(scene, grasp)[0]
+    at = descent_reaches(scene.world, q, 0.08)
+    assert at is not None
+    scene.world.set_configuration(at)
+    cup = np.asarray(scene.world.link_pose(CUP_LINK)[0])
+    assert np.linalg.norm(cup - middle) < 0.006  # a step of the line at most
+    # a surface expected 15 cm under the hover lies under the bin's floor: the way down
+    # meets the floor first
+    assert descent_reaches(scene.world, q, 0.15) is None
