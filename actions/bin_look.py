@@ -23,7 +23,7 @@ from actions.outcomes import BinLookOutcome
 from actions.thinking import charge_perception
 from actions.worker import GoalContext
 from top_app.perception.bin.blobs import Blob, blobs
-from top_app.perception.bin.detector_split import instances, split_by_detections
+from top_app.perception.bin.detector_split import instances, split_by_detections, thin_objects
 from top_app.perception.bin.height_map import BinView, HeightMap, cut_by_near_wall, height_map
 from top_app.perception.bin.model_grasp import model_pick
 from top_app.perception.bin.model_pose import BinCloud, ModelPose, model_pose, shaped_boxes
@@ -195,17 +195,21 @@ class BinLookWorker(MovingWorker):
         #: splits the slices' regions that hold several objects (None: the slices alone)
         self.detector = detector
 
-    def _segment(self, frame: CameraFrame, heights: HeightMap) -> tuple[np.ndarray, dict]:
+    def _segment(
+        self, frame: CameraFrame, heights: HeightMap
+    ) -> tuple[np.ndarray, HeightMap, dict]:
         """The top layer's labels (the slices, split where the detector sees several
-        objects in one region: flat tops side by side at one height) and each region's
-        detector instance where the detector saw one."""
+        objects in one region: flat tops side by side at one height; and a region for each
+        thin object the detector sees where the slices saw none), the heights with those
+        thin objects' tops, and each region's detector instance where the detector saw one."""
         labels = slice_segments(heights.heights)
-        if self.detector is None or frame.rgb is None or not labels.any():
-            return labels, {}
+        if self.detector is None or frame.rgb is None:
+            return labels, heights, {}
         detections = self.detector.detect(frame.rgb, threshold=self.settings.detection_threshold)
         charge_perception(self.robot, Thought.DETECTION)
         labels = split_by_detections(labels, heights, frame, detections)
-        return labels, instances(labels, heights, frame, detections)
+        labels, heights = thin_objects(labels, heights, frame, detections, THICKNESS)
+        return labels, heights, instances(labels, heights, frame, detections)
 
     def _model_poses(self, frame, heights, labels, found, seen, points) -> dict[int, ModelPose]:
         """Each classified blob's pose from its model (seed 001), accepted or not: a part
@@ -281,7 +285,7 @@ class BinLookWorker(MovingWorker):
         self.scene.update(perceive_scene(frame, exclude=walls, find_table=False), seen_at)
         charge_perception(robot, Thought.SCENE)
         heights = height_map(frame, view)
-        labels, seen = self._segment(frame, heights)
+        labels, heights, seen = self._segment(frame, heights)
         found = blobs(labels, heights, MIN_BLOB_M2)
         points = pick_points(labels, heights, found)
         charge_perception(robot, Thought.BIN)

@@ -237,3 +237,36 @@ def test_a_top_is_cut_by_the_near_wall_only_where_the_sight_line_over_it_grazes_
     assert cut_by_near_wall(_map(heights), labels, np.array([-1.0, 0.0]), 0.04) == (
         {1} if cut else set()
     )
+
+
+def test_a_thin_object_the_depth_cannot_tell_from_the_floor_is_one_where_the_detector_sees_it():
+    """A packet lying flat, its top within the depth's noise of the floor: no slice region.
+    The detector's instance there makes one, at the class's thickness, with a pick point; an
+    instance of a thick class, or one on a region already, makes none."""
+    from top_app.perception.bin.detector_split import thin_objects
+    from top_app.perception.detector.infer import Detection
+    from top_app.perception.localize import THICKNESS
+
+    def footprint(x, y):
+        return (np.abs(x - 0.05) < 0.03) & (np.abs(y) < 0.02)
+
+    frame = _looking_down({"tops": [(0.002, footprint)]})
+    hm = height_map(frame, LEVEL)
+    labels = slice_segments(hm.heights)
+    assert not labels.any()  # the slices see nothing
+    v, u = np.indices((INFO.height, INFO.width), dtype=float)
+    z = 0.8 - 0.002
+    mask = footprint((u - INFO.cx) / INFO.fx * z, -(v - INFO.cy) / INFO.fy * z)
+    rows, cols = np.nonzero(mask)
+    box = (float(cols.min()), float(rows.min()), float(cols.max()), float(rows.max()))
+    packet = Detection("sauce_pepper", 0.9, box, mask)
+    out, raised = thin_objects(labels, hm, frame, [packet], THICKNESS)
+    assert set(np.unique(out)) == {0, 1}
+    x, y = _grid()
+    assert (out[footprint(x, y)] == 1).mean() > 0.9
+    assert np.allclose(raised.heights[out == 1], THICKNESS["sauce_pepper"])
+    found = blobs(out, raised, 4e-4)
+    assert len(found) == 1 and pick_points(out, raised, found)
+    # a thick class's instance there is a box the slices would see: none made
+    box_there = Detection("cracker_saltine", 0.9, box, mask)
+    assert not thin_objects(labels, hm, frame, [box_there], THICKNESS)[0].any()

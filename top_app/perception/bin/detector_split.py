@@ -135,3 +135,46 @@ def classes(
 ) -> dict[int, str]:
     """The detector's class of each region an instance's centre lies on."""
     return {k: d.label for k, d in instances(labels, heights, frame, detections).items()}
+
+
+#: a class this thin lies within the depth's noise of what it lies on: the slices do not see it
+THIN_M = 0.006
+MIN_THIN_M2 = 4e-4  # a thin instance's mask covers at least this of the floor (the blobs')
+
+
+def thin_objects(
+    labels: np.ndarray,
+    heights: HeightMap,
+    frame: CameraFrame,
+    detections: Sequence[Detection],
+    thickness: dict[str, float],
+) -> tuple[np.ndarray, HeightMap]:
+    """``labels`` and ``heights`` with a region of its own for each instance of a class
+    thinner than ``THIN_M`` (``thickness``, the robot's object models) whose centre lies on
+    no region: the cells under its mask that no region holds, at the class's thickness over
+    the floor (or the highest of them, where the depth saw more). A sauce packet 4 mm thick
+    lying flat on the floor was no region of the slices, and the bin was taken for empty
+    with it in it (fresh random bin_a try 2 of seed 61); the table find leans on the
+    detector for a card so, too."""
+    if frame.depth is None:
+        return labels, heights
+    out, raised = labels.copy(), heights.heights.copy()
+    next_label = int(labels.max()) + 1
+    for det in wholes(detections):
+        thin = thickness.get(det.label)
+        cell = seed_cell(det, frame, heights)
+        if thin is None or thin > THIN_M or cell is None or out[cell] != 0 or det.mask is None:
+            continue
+        points = depth_to_points(frame, det.mask)
+        if len(points) == 0:
+            continue
+        rows, cols, inside = heights.cells(heights.view.local(points))
+        cells = np.zeros(labels.shape, bool)
+        cells[rows[inside], cols[inside]] = True
+        cells &= (out == 0) & np.isfinite(raised)
+        if not cells[cell] or cells.sum() * heights.cell_m**2 < MIN_THIN_M2:
+            continue
+        out[cells] = next_label
+        raised[cells] = max(float(np.nanmax(raised[cells])), thin)
+        next_label += 1
+    return out, HeightMap(raised, heights.cell_m, heights.view)
