@@ -48,13 +48,19 @@ class Candidate:
     #: outline's centre under its top; None where neither is known
     com: np.ndarray | None = None
 
+    @property
+    def mass_kg(self) -> float | None:
+        """The mass of the class the detector named its object (None: no class, or one the
+        robot has no model of)."""
+        return None if self.model is None else MASS_KG.get(self.model.label)
+
     def seal_load(self) -> float | None:
         """The seal's static load at this pick point as a share of the cup's rated hold: the
         class's mass hanging at ``com`` (None where the class or ``com`` is unknown)."""
-        m = self.model
-        if m is None or self.com is None or m.label not in MASS_KG:
+        mass = self.mass_kg
+        if mass is None or self.com is None:
             return None
-        return static_loads(MASS_KG[m.label], self.com - self.point, -self.normal).ratio(CUP_HOLD_N)
+        return static_loads(mass, self.com - self.point, -self.normal).ratio(CUP_HOLD_N)
 
     def holds(self) -> bool:
         """Whether the cup can carry the object from here: a workpiece held by its boss, 18

@@ -147,7 +147,9 @@ def _candidate(
     else:
         centre, yaw, size = heights.to_map(blob.centroid, blob.top_m)[0], blob.angle, _size(blob)
         if model is not None and model.label in THICKNESS:
-            under = model.centre if model.centre is not None else None if cut else blob.centroid
+            under = model.centre  # a masked part's outline's centre
+            if under is None and not cut:
+                under = blob.centroid
             if under is not None:
                 com = heights.to_map(under, pp.z - THICKNESS[model.label] / 2)[0]
     yaw = float(math.remainder(pose.heading + yaw, math.pi))

@@ -33,7 +33,7 @@ from actions.pick import PEEL_M, held_object
 from actions.place import let_go
 from actions.thinking import charge_perception
 from actions.worker import GoalContext
-from top_app.perception.localize import MASS_KG, ObjectEstimate
+from top_app.perception.localize import ObjectEstimate
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
 from top_app.planning.cartesian import lift, move_cup
@@ -248,6 +248,10 @@ class BinPickWorker(MovingWorker):
             return True
         return lift(world, q, height, check_collisions=False, move_base=False).ok
 
+    def _bin_parts(self) -> list[str]:
+        """The planning scene's names of every bin's floor and walls."""
+        return [n for name in self.scene.bins for n in self.scene.names(f"{BIN_PREFIX}{name}")]
+
     def _onto_floor(self):
         """The descent's checks let the hand touch the bins' floors: a packet 5 mm thick lies
         within the scene's padding of the floor, and the straight line down stopped 1 cm
@@ -305,11 +309,9 @@ class BinPickWorker(MovingWorker):
         if not motion.ok:
             self._failed(result, motion, ctx)
             return True
-        model = goal.candidate.model
-        let_go(self.robot, MASS_KG.get(model.label, 0.0) if model is not None else 0.0)
-        bins = [n for name in self.scene.bins for n in self.scene.names(f"{BIN_PREFIX}{name}")]
-        up = lift(mover.world, mover.q_now(), SLIDE_RISE_M, ignore=(VOXELS, HIDDEN, *bins),
-                  move_base=False)  # fmt: skip
+        let_go(self.robot, goal.candidate.mass_kg or 0.0)
+        up = lift(mover.world, mover.q_now(), SLIDE_RISE_M,
+                  ignore=(VOXELS, HIDDEN, *self._bin_parts()), move_base=False)  # fmt: skip
         mover.straight(up, cancel=ctx.cancel_event)
         result.outcome, result.slid_m = PickOutcome.SLID, path.fraction * distance
         return True
@@ -338,8 +340,7 @@ class BinPickWorker(MovingWorker):
         cup_z = float(self.robot.link_pose(CUP_LINK).position[2])
         thickness = self.scene.held.thickness if self.scene.held is not None else 0.0
         height = max(PEEL_M, goal.rim_z + RIM_CLEAR_M + thickness - cup_z)
-        bins = [n for name in self.scene.bins for n in self.scene.names(f"{BIN_PREFIX}{name}")]
-        ignore = (VOXELS, HIDDEN, *self.scene.table_parts(), *bins)
+        ignore = (VOXELS, HIDDEN, *self.scene.table_parts(), *self._bin_parts())
         # the base stays: the lift ignores the tables, and a base let drift (the straight move
         # may use it) drove into the bench the bin stands on (missions/bin_pick.yaml)
         up = lift(mover.world, mover.q_now(), height, ignore=ignore, speed=0.08, move_base=False)

@@ -17,7 +17,6 @@ import numpy as np
 
 from actions.bin_candidates import Candidate
 from actions.bin_look import BinLookResult
-from top_app.perception.localize import MASS_KG
 
 #: a pick point this far from its object's top's centre, where its centre of mass is not
 #: known, may hold a heavy object off the cup's axis (a 100 g box at 12 mm takes 3/4 of the
@@ -39,8 +38,7 @@ def slide_for(c: Candidate, look: BinLookResult) -> np.ndarray | None:
     cut the object's top (its centre is not known either)."""
     if look.pose is None:
         return None
-    mass = MASS_KG.get(c.model.label) if c.model is not None else None
-    if mass is not None and mass < LIGHT_KG:
+    if c.mass_kg is not None and c.mass_kg < LIGHT_KG:
         return None
     centre = np.asarray(c.com if c.com is not None else c.centre, float)
     if c.com is not None:

@@ -23,6 +23,7 @@ DESCENT_OVERSHOOT_M = 0.015  # how far past the expected surface the descent may
 DESCENT_SPEED = 0.05  # m/s along the cup axis, down to SLOW_ZONE_M above the surface
 SLOW_ZONE_M = 0.02
 SLOW_SPEED = 0.01  # the last part: contact comes gently
+FAST_MIN_M = 0.005  # a fast part shorter than this is not made: the slow one starts at once
 TOUCH_N = 5.0  # wrist force change that means the cup touches the surface
 SETTLE_S = 0.25  # the hand rests before the descent, for a clean force baseline
 SEAL_WAIT_S = 0.6  # after touching without a seal, how long the vacuum may take to build
@@ -42,21 +43,24 @@ def descent_path(
     return path if path.ok else descend(world, q, distance, **kwargs)
 
 
+def _fast_m(hover_m: float) -> float:
+    """How far of the way down from ``hover_m`` the descent goes quickly."""
+    return max(0.0, hover_m - SLOW_ZONE_M)
+
+
 def descent_reaches(world: CollisionWorld, q: np.ndarray, hover_m: float) -> np.ndarray | None:
     """The configuration at the expected surface where the descent from the hover ``q`` gets
     there as :func:`descend_to_seal` makes it (the fast line, then the slow one, overshoot
     and all, from where the fast one ends), else None. Checked as one line, the slow part may
     differ: a bin pick whose whole line was free stopped half way down its slow part with the
     arm on the bin's wall and sealed nothing (fresh random bin_d try 2 of seed 61)."""
-    fast = max(0.0, hover_m - SLOW_ZONE_M)
-    if fast > 0.005:
+    fast = _fast_m(hover_m)
+    if fast > FAST_MIN_M:
         first = descent_path(world, q, fast)
         if not first.ok or not first.configurations:
             return None
         q = first.configurations[-1]
-    else:
-        fast = 0.0
-    rest = hover_m - fast
+    rest = hover_m - fast  # as the slow line is made, whether the fast one was or not
     slow = descent_path(world, q, rest + DESCENT_OVERSHOOT_M)
     # the line's steps are even, each its share of the way: the first at or past the surface
     need = rest / (rest + DESCENT_OVERSHOOT_M)
@@ -81,9 +85,9 @@ def descend_to_seal(
     the contacts the descent's checks allow (the table pick's hand on the top). (the failed
     motion, suction off again, or None; how the descent ended)."""
     robot.set_suction(True)
-    fast = max(0.0, hover_m - SLOW_ZONE_M)
+    fast = _fast_m(hover_m)
     start = mover.q_now()
-    if fast > 0.005:
+    if fast > FAST_MIN_M:
         with allowed():
             path = descent_path(mover.world, start, fast, speed=DESCENT_SPEED)
         motion = mover.straight(path, cancel=cancel)

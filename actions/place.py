@@ -178,9 +178,7 @@ class PlaceWorker(MovingWorker):
         before = robot.wrist_wrench().force.copy()
         # the table is left out: the object meets it, and the lowering stops at the touch
         reach = HOVER_M + max(0.0, goal.thickness_m - MIN_THICKNESS_M) + OVERSHOOT_M
-        path = descend(mover.world, mover.q_now(), reach, speed=LOWER_SPEED, ignore=(TABLE,))
-        meets = touch_monitor(robot, MEET_N, 0.2, axial=True)
-        motion = mover.straight(path, monitor=meets, cancel=ctx.cancel_event)
+        motion = self._lower(reach, ctx)
         if motion.status in (MotionOutcome.COLLISION, MotionOutcome.ABORTED):
             return self._failed(result, motion, ctx)
         result.steps.append("lowered")
@@ -190,8 +188,7 @@ class PlaceWorker(MovingWorker):
         result.waited_s = let_go(robot, mass)
         ctx.check_cancel()
         self.scene.detach()
-        rise = back_off(mover.world, mover.q_now(), RISE_M, speed=RISE_SPEED, ignore=(TABLE,))
-        motion = mover.straight(rise, cancel=ctx.cancel_event)
+        motion = self._rise(ctx)
         result.steps.append("raised" if motion.ok else f"rise {motion.status}")
         # the object's weight came off the wrist as the cup rose: it stayed on the table
         came_off = float(np.linalg.norm(robot.wrist_wrench().force - before)) > LET_GO_N
@@ -213,16 +210,24 @@ class PlaceWorker(MovingWorker):
     def _let_go_again(self, ctx: GoalContext) -> str:
         """Down along the cup's axis until the wrist feels the top (the object on it, or on
         the cup), the residual vacuum's longest hold waited out, and up again: the step."""
-        robot, mover = self.robot, self.mover
-        down = descend(mover.world, mover.q_now(), RISE_M + OVERSHOOT_M, speed=LOWER_SPEED,
-                       ignore=(TABLE,))  # fmt: skip
-        motion = mover.straight(down, monitor=touch_monitor(robot, MEET_N, 0.2, axial=True),
-                                cancel=ctx.cancel_event)  # fmt: skip
-        robot.wait(MAX_RESIDUAL_HOLD_S)
+        motion = self._lower(RISE_M + OVERSHOOT_M, ctx)
+        self.robot.wait(MAX_RESIDUAL_HOLD_S)
         ctx.check_cancel()
-        rise = back_off(mover.world, mover.q_now(), RISE_M, speed=RISE_SPEED, ignore=(TABLE,))
-        up = mover.straight(rise, cancel=ctx.cancel_event)
+        up = self._rise(ctx)
         return f"pressed again ({motion.reason or motion.status}, rise {up.status})"
+
+    def _lower(self, distance: float, ctx: GoalContext) -> Motion:
+        """Slowly down along the cup's axis, at most ``distance``, until the wrist feels the
+        top (the table is left out of the checks: the object meets it)."""
+        mover = self.mover
+        path = descend(mover.world, mover.q_now(), distance, speed=LOWER_SPEED, ignore=(TABLE,))
+        meets = touch_monitor(self.robot, MEET_N, 0.2, axial=True)
+        return mover.straight(path, monitor=meets, cancel=ctx.cancel_event)
+
+    def _rise(self, ctx: GoalContext) -> Motion:
+        mover = self.mover
+        rise = back_off(mover.world, mover.q_now(), RISE_M, speed=RISE_SPEED, ignore=(TABLE,))
+        return mover.straight(rise, cancel=ctx.cancel_event)
 
     def _lowering_free(self, q: np.ndarray) -> bool:
         return descend(self.mover.world, q, HOVER_M, ignore=(TABLE,)).ok
