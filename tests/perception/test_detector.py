@@ -20,7 +20,7 @@ from top_app.perception.detector.model import CLASSES, STRIDE, TinyTOP
 from top_app.perception.detector.targets import IGNORE, Instance, make_targets
 from top_app.perception.detector.train import TrainConfig, train
 
-H, W = 256, 320
+H, W = 128, 192
 
 
 def shapes_image(rng: np.random.Generator):
@@ -86,11 +86,11 @@ def test_targets_put_a_peak_at_each_centre_and_ignore_crowds():
     card = np.zeros((H, W), bool)
     card[40:68, 100:144] = True
     faint = np.zeros((H, W), bool)
-    faint[200:204, 20:24] = True
+    faint[100:104, 20:24] = True
     t = make_targets(
         [
             Instance(0, np.array([100.0, 40, 144, 68]), card, False),
-            Instance(2, np.array([20.0, 200, 24, 204]), faint, True),
+            Instance(2, np.array([20.0, 100, 24, 104]), faint, True),
         ],
         H,
         W,
@@ -100,8 +100,8 @@ def test_targets_put_a_peak_at_each_centre_and_ignore_crowds():
     assert t.heatmap[0, cy, cx] == 1.0 and t.heatmap[0].max() == 1.0
     assert t.heatmap[2].max() == 0.0
     assert t.sizes[0].tolist() == pytest.approx([np.log(44), np.log(28)])
-    assert t.heat_weight[50, 5] == 0.0 and t.heat_weight[cy, cx] == 1.0
-    assert t.semantic[cy, cx] == 1 and t.semantic[50, 5] == IGNORE
+    assert t.heat_weight[25, 5] == 0.0 and t.heat_weight[cy, cx] == 1.0
+    assert t.semantic[cy, cx] == 1 and t.semantic[25, 5] == IGNORE
 
 
 def test_decode_turns_peaks_into_boxes_and_suppresses_duplicates():
