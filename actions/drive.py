@@ -36,7 +36,6 @@ from top_app.perception.scene import perceive_scene
 from top_app.planning.planner import motion_free, plan
 from top_app.planning.robot_model import wrap_near
 from top_app.planning.scene import HIDDEN
-from top_app.planning.timing import time_path
 from top_app.robot.description import BASE_LINKS, MOVING
 from top_app.robot.thinking import Thought
 from top_app.robot.types import Pose2D
@@ -196,7 +195,7 @@ class BaseMoveWorker(MovingWorker):
             return
         back = q.copy()
         back[:2] += d / np.linalg.norm(d) * min(BACK_OFF_M, float(np.linalg.norm(d)))
-        trajectory = time_path([q, back], self.mover.world.limits, self.mover.speed_scale())
+        trajectory = self.mover.timed([q, back])
         self.mover.follow(trajectory, watch=False, contact=False, cancel=ctx.cancel_event)
 
     # -- looking along the way ---------------------------------------------------------------
@@ -274,7 +273,7 @@ class BaseMoveWorker(MovingWorker):
         turn[2] = q[2] + off - math.copysign(HEAD_PAN_REACH_RAD * 0.5, off)
         if not motion_free(self.mover.world, q, turn, resolution=RESOLUTION_M):
             return  # the turn would touch something: look as far as the head turns
-        trajectory = time_path([q, turn], self.mover.world.limits, self.mover.speed_scale())
+        trajectory = self.mover.timed([q, turn])
         self.mover.follow(trajectory, watch=False, cancel=ctx.cancel_event)
 
     # -- driving -----------------------------------------------------------------------------
@@ -307,7 +306,7 @@ class BaseMoveWorker(MovingWorker):
         whole = True
         if in_legs:
             path, whole = first_leg(path, LEG_M)
-        trajectory = time_path(path, mover.world.limits, speed_scale=mover.speed_scale())
+        trajectory = mover.timed(path)
         ctx.feedback({"phase": "drive", "to": goal.name, "waypoints": len(path),
                       "duration_s": trajectory.duration, "whole": whole})  # fmt: skip
         return move_ended(ctx, mover.follow(trajectory, watch=True, cancel=ctx.cancel_event)), whole
@@ -405,7 +404,7 @@ class BaseMoveWorker(MovingWorker):
     def _straight(self, goal: BaseGoal, ctx: GoalContext, watch: bool) -> MoveResult:
         mover = self.mover
         start, target = mover.q_now(), self._target(goal)
-        trajectory = time_path([start, target], mover.world.limits, mover.speed_scale())
+        trajectory = mover.timed([start, target])
         ctx.feedback({"phase": "drive", "to": goal.name, "duration_s": trajectory.duration})
         return move_ended(ctx, mover.follow(trajectory, watch=watch, cancel=ctx.cancel_event))
 

@@ -27,7 +27,7 @@ from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
 from top_app.planning.cartesian import CartesianResult
 from top_app.planning.kinematics import solve_cup_pose
-from top_app.planning.planner import PlanFailure, PlanResult, plan, plan_to_cup_pose
+from top_app.planning.planner import Keep, PlanFailure, PlanResult, plan, plan_to_cup_pose
 from top_app.planning.scene import PlanningScene
 from top_app.planning.timing import resumed, time_path
 from top_app.robot.description import CONTROLLED, MOVING
@@ -155,9 +155,14 @@ class Mover:
         """Charge the planning work done since the last charge to the robot's time."""
         return charge_planning(self.robot, self.world)
 
-    def plan_to(self, q_goal: np.ndarray, ignore: Sequence[str] = ()) -> PlanResult:
+    def plan_to(
+        self, q_goal: np.ndarray, ignore: Sequence[str] = (), keep: Keep | None = None
+    ) -> PlanResult:
+        """A plan from where the arm is to ``q_goal``; ``keep``: a test every configuration
+        of it must pass besides the collisions (:func:`~top_app.planning.planner.plan`)."""
         q0 = self.q_now()
-        result = plan(self.world, q0, q_goal, ignore=ignore, **self.settings.plan_kwargs())
+        kwargs = self.settings.plan_kwargs()
+        result = plan(self.world, q0, q_goal, ignore=ignore, keep=keep, **kwargs)
         self.charge_thinking()
         return result
 
@@ -200,6 +205,10 @@ class Mover:
                 break
         self.charge_thinking()
         return dataclasses.replace(last, planning_wall_s=time.perf_counter() - t0, checks=checks)
+
+    def timed(self, path: Sequence[np.ndarray]) -> JointTrajectory:
+        """``path`` timed with ruckig at the joints' limits and :meth:`speed_scale`."""
+        return time_path(path, self.world.limits, speed_scale=self.speed_scale())
 
     def speed_scale(self) -> float:
         """Full speed, or ``CARRY_SPEED_SCALE`` of it with an object on the cup: the suction
@@ -279,7 +288,7 @@ class Mover:
         if not planned.ok:
             wall_s = planned.planning_wall_s
             return Motion(MotionOutcome.NO_PLAN, planned.reason, planning_wall_s=wall_s)
-        trajectory = time_path(planned.path, self.world.limits, speed_scale=self.speed_scale())
+        trajectory = self.timed(planned.path)
         motion = self.follow(trajectory, watch=watch, cancel=cancel)
         motion.planning_wall_s, motion.path = planned.planning_wall_s, planned.path
         return motion

@@ -22,10 +22,15 @@ import numpy as np
 from actions.motion import Motion, MovingWorker
 from actions.outcomes import MotionOutcome, MoveOutcome, passed_on
 from actions.worker import GoalContext
-from top_app.planning.carry import needs_transport, transport_configuration, with_arm
+from top_app.planning.carry import (
+    keeps_hold,
+    needs_transport,
+    path_keeps,
+    transport_configuration,
+    with_arm,
+)
 from top_app.planning.cartesian import back_off, lift
-from top_app.planning.planner import PlanFailure, PlanResult, motion_free
-from top_app.planning.timing import time_path
+from top_app.planning.planner import Keep, PlanFailure, PlanResult, motion_free
 from top_app.robot.description import ARM_JOINTS, BASE_JOINTS, BASE_LINK, CUP_LINK, NEUTRAL_ARM
 
 UNSTICK_M = 0.03  # after a collision stop, back the cup off this far before planning
@@ -169,13 +174,13 @@ class NeutralWorker(MovingWorker):
         room for one: in place, with the base backing away at the same time, or backing away
         first. Its ends both face the cup down, so the hand keeps its face down all the way
         (a planned path wanders: one swung a held box 45 cm sideways, tilted, into a can)."""
-        world = self.mover.world
+        world, keep = self.mover.world, self._keep(q)
         for back in (0.0, *BACK_AWAY_M):
             base = backed(q, back)
             goal = self._folded(base)
             ways = [[q, goal]] if back == 0.0 else [[q, goal], [q, base, goal]]
             for way in ways:
-                if all(motion_free(world, a, b) for a, b in itertools.pairwise(way)):
+                if all(motion_free(world, a, b, keep=keep) for a, b in itertools.pairwise(way)):
                     return PlanResult(True, way, planner="straight")
         return None
 
@@ -212,7 +217,25 @@ class NeutralWorker(MovingWorker):
             if planned.ok or planned.reason is not PlanFailure.GOAL_IN_COLLISION:
                 break
             planned = mover.plan_to(self._folded(backed(q, back)))
-        return planned
+        return self._kept(planned, ctx)
+
+    def _keep(self, q: np.ndarray) -> Keep | None:
+        """Carrying, the seal's test of the fold's configurations (:func:`keeps_hold`)."""
+        if not self._carrying() or self.scene.held is None:
+            return None
+        return keeps_hold(self.mover.world, self.scene.held, [q, self._folded(q)])
+
+    def _kept(self, planned: PlanResult, ctx: GoalContext) -> PlanResult:
+        """``planned``, or where it would load the seal past its limit on the way (a path
+        that wanders tilts the cup: a box held by its end, its weight 4 cm under the cup,
+        peeled off at 31 degrees and fell into the bin), planned again under that limit to
+        the same goal; the first one stays where no such path is found."""
+        keep = self._keep(self.mover.q_now())
+        if not planned.ok or keep is None or path_keeps(planned.path, keep):
+            return planned
+        kept = self.mover.plan_to(planned.path[-1], keep=keep)
+        ctx.feedback({"phase": "replanned for the seal", "planned": kept.ok})
+        return kept if kept.ok else planned
 
     def _drive(self, path: list[np.ndarray]):
-        return time_path(path, self.mover.world.limits, speed_scale=self.mover.speed_scale())
+        return self.mover.timed(path)

@@ -39,7 +39,6 @@ from top_app.planning.cartesian import CartesianFailure, back_off
 from top_app.planning.kinematics import target_rotation
 from top_app.planning.planner import CHECKS_PER_S, PlanFailure, motion_free
 from top_app.planning.scene import HIDDEN, TABLE, VOXELS, HeldObject
-from top_app.planning.timing import time_path
 from top_app.robot.description import CUP_LINK, HAND_LINKS, HEAD_CAMERA_LINK
 from top_app.robot.thinking import Thought
 from top_app.robot.types import CameraFrame, Pose2D
@@ -326,7 +325,7 @@ class PickWorker(MovingWorker):
         target = backed(q, distance)
         if distance <= 0 or not motion_free(self.mover.world, q, target):
             return 0.0
-        trajectory = time_path([q, target], self.mover.world.limits, self.mover.speed_scale())
+        trajectory = self.mover.timed([q, target])
         motion = self.mover.follow(trajectory, watch=False, cancel=ctx.cancel_event)
         return float(np.linalg.norm(self.mover.q_now()[:2] - q[:2])) if motion.ok else 0.0
 

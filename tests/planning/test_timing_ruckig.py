@@ -7,7 +7,7 @@ import pytest
 from planning_scenes import NEUTRAL_Q
 
 from top_app.planning.collision import CollisionWorld
-from top_app.planning.timing import TimingError, time_path, time_segments
+from top_app.planning.timing import SAMPLE_HZ, TimingError, time_path, time_segments
 from top_app.robot.description import MOVING
 
 
@@ -64,3 +64,17 @@ def test_limits_and_degenerate_paths(limits):
     assert np.allclose(still.positions, NEUTRAL_Q[:8])
     slow = time_path(waypoints(), limits, speed_scale=0.5)
     assert slow.duration > 1.8 * time_path(waypoints(), limits).duration
+
+
+def test_a_slowed_turn_is_sampled_finely_and_starts_from_rest(limits):
+    """The options are keywords: a speed scale passed where the sample rate stood sampled a
+    base turn once a second, and the line between samples jumped to full speed at once."""
+    a = NEUTRAL_Q.copy()
+    b = a.copy()
+    b[2] += 1.0  # the base turns a radian on the spot
+    with pytest.raises(TypeError):
+        time_path([a, b], limits, 0.5)
+    turn = time_path([a, b], limits, speed_scale=0.5)
+    assert np.diff(turn.times).max() <= 1 / SAMPLE_HZ + 1e-9
+    first = (turn.positions[1, 2] - turn.positions[0, 2]) / (turn.times[1] - turn.times[0])
+    assert abs(first) < 0.01  # rad/s over the first sample: the turn ramps up from rest

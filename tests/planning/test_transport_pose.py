@@ -9,15 +9,23 @@ lip friction), the loads the formula its physics uses.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from top_app.planning.carry import needs_transport, transport_configuration
+from top_app.planning.carry import (
+    CARRY_SHARE_MAX,
+    carry_share,
+    keeps_hold,
+    needs_transport,
+    path_keeps,
+    transport_configuration,
+)
 from top_app.planning.collision import CollisionWorld
 from top_app.planning.scene import HeldObject
-from top_app.robot.description import CONTROLLED, CUP_LINK, NEUTRAL_ARM
+from top_app.robot.description import CONTROLLED, CUP_LINK, NEUTRAL_ARM, WRIST_FLEX
 from top_app.robot.seal_loads import CUP_RIM_RADIUS_M, SealLoads, static_loads
 from top_app.sim.object_catalog import CATALOG
 from top_app.sim.suction import SuctionParams
@@ -144,3 +152,22 @@ def test_light_loads_are_carried_at_neutral_the_box_in_the_transport_pose(world)
     # a card held at its corner still hangs light enough
     card = HeldObject(0.086, 0.054, 0.0008, (0.02, 0.015), mass_kg=MASS_KG["card"])
     assert not needs_transport(world, neutral, card)
+
+
+def test_a_carry_that_tilts_a_box_held_by_its_end_fails_the_seal_s_test(world):
+    """A box held at its end hangs its weight 4 cm under the cup: the transport pose keeps
+    it within the carry's limit, a path through a cup tilted by 30 degrees does not (a planned
+    fold did that and the box fell into the bin), and a start already above the limit (a load
+    held off its centre) bounds the test instead of failing every configuration."""
+    on_end = HeldObject(0.028, 0.06, 0.085, mass_kg=0.097)
+    q = np.zeros(len(CONTROLLED))
+    down = transport_configuration(world, q, on_end)
+    tilted = down.copy()
+    tilted[CONTROLLED.index(WRIST_FLEX)] += math.radians(30.0)
+    assert carry_share(world, down, on_end) < CARRY_SHARE_MAX < carry_share(world, tilted, on_end)
+    keep = keeps_hold(world, on_end, [down, down])
+    assert path_keeps([down, down], keep) and not path_keeps([down, tilted, down], keep)
+    heavy = replace(on_end, mass_kg=0.3)
+    start = carry_share(world, down, heavy)
+    assert start > CARRY_SHARE_MAX and keeps_hold(world, heavy, [down, down])(down)
+    assert not keeps_hold(world, heavy, [down, down])(tilted)

@@ -16,13 +16,16 @@ estimate, from its grasp and the object's localisation.
 
 from __future__ import annotations
 
+import itertools
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
 from top_app.planning.collision import CollisionWorld
+from top_app.planning.planner import MIN_RESOLUTION, N
+from top_app.planning.robot_model import weighted_distance
 from top_app.planning.scene import HeldObject
 from top_app.robot.description import (
     CONTROLLED,
@@ -45,6 +48,10 @@ LOAD_TIE = 0.02
 #: 2-3 %; the gelatin box (97 g), levered through its 28 mm, about 47 %, and the fold's swings
 #: add to that (it fell off in exp4), so it goes to the transport pose
 NEUTRAL_SHARE_MAX = 0.2
+#: the most of the cup's rated hold the load may take, hanging still, anywhere along a carry
+#: (a planned fold tilted a box held at its top by its end, its weight 4 cm under the cup, by
+#: 31 degrees: 1.07 of the hold, and it fell into the bin; the fold's swings come on top)
+CARRY_SHARE_MAX = 0.8
 _FLEX, _ROLL = CONTROLLED.index(WRIST_FLEX), CONTROLLED.index(WRIST_ROLL)
 
 
@@ -74,14 +81,37 @@ def load_share(world: CollisionWorld, q: np.ndarray, held: HeldObject) -> float:
     return loads.ratio(1.0, SIZING_FRICTION)
 
 
+def carry_share(world: CollisionWorld, q: np.ndarray, held: HeldObject) -> float:
+    """The share of the cup's rated hold ``held``'s still weight takes at ``q``."""
+    weight = held.mass_kg * float(np.linalg.norm(GRAVITY))
+    return weight * load_share(world, q, held) / CUP_HOLD_N
+
+
+def keeps_hold(
+    world: CollisionWorld, held: HeldObject, ends: Sequence[np.ndarray]
+) -> Callable[[np.ndarray], bool]:
+    """A planner's test of a carry's configurations: the load within ``CARRY_SHARE_MAX`` of
+    the hold, or within what it takes at the carry's ``ends`` where that is more (a load held
+    off its centre may start above it; the carry must not make it worse)."""
+    limit = max(CARRY_SHARE_MAX, *(carry_share(world, q, held) for q in ends)) + 1e-3
+    return lambda q: carry_share(world, q, held) <= limit
+
+
+def path_keeps(path: Sequence[np.ndarray], keep: Callable[[np.ndarray], bool]) -> bool:
+    """Whether every checking step along ``path`` passes ``keep`` (collisions aside)."""
+    for a, b in itertools.pairwise(np.asarray(q, dtype=float) for q in path):
+        n = max(1, math.ceil(weighted_distance(a[:N], b[:N]) / MIN_RESOLUTION))
+        if not all(keep(a + (b - a) * (k / n)) for k in range(n + 1)):
+            return False
+    return True
+
+
 def needs_transport(world: CollisionWorld, q: np.ndarray, held: HeldObject | None) -> bool:
     """Whether ``held`` must be carried in the transport pose: its still weight would take
     more than ``NEUTRAL_SHARE_MAX`` of the seal's limits with the arm at neutral (``q``'s base)."""
     if held is None:
         return False
-    weight = held.mass_kg * float(np.linalg.norm(GRAVITY))
-    share = weight * load_share(world, with_arm(q, NEUTRAL_ARM), held) / CUP_HOLD_N
-    return share > NEUTRAL_SHARE_MAX
+    return carry_share(world, with_arm(q, NEUTRAL_ARM), held) > NEUTRAL_SHARE_MAX
 
 
 def _reach(world: CollisionWorld, q: np.ndarray, held: HeldObject) -> float:

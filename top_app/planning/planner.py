@@ -47,7 +47,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Collection, Sequence
+from collections.abc import Callable, Collection, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 
@@ -67,6 +67,7 @@ from top_app.planning.work import CHECKS_PER_S  # the check budget per second of
 from top_app.robot.description import CONTROLLED, MOVING
 
 N = len(MOVING)
+Keep = Callable[[np.ndarray], bool]  # a test of a full configuration beside the collisions
 #: the thesis's MoveIt configuration: RRT*, 10 s each, 5 attempts, no early stop
 THESIS = {"planner": "RRTstar", "time_s": 10.0, "attempts": 5, "cost_threshold": 0.0}
 #: weighted joint distance between two checked states: the padding, at most 1 cm, at least 5 mm
@@ -135,12 +136,19 @@ def motion_free(
     b: np.ndarray,
     resolution: float = MIN_RESOLUTION,
     ignore: Collection[str] = (),
+    keep: Keep | None = None,
 ) -> bool:
     """Whether the straight joint-space move from ``a`` to ``b`` (full configurations) is
-    collision-free at every ``resolution`` step of weighted distance, ends included."""
+    collision-free at every ``resolution`` step of weighted distance, ends included (and
+    passes ``keep`` there, where given)."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     n = max(1, math.ceil(weighted_distance(a[:N], b[:N]) / resolution))
-    return not any(world.in_collision(a + (b - a) * (k / n), ignore) for k in range(n + 1))
+    steps = (a + (b - a) * (k / n) for k in range(n + 1))
+    return not any(world.in_collision(q, ignore) or not _kept(keep, q) for q in steps)
+
+
+def _kept(keep: Keep | None, q: np.ndarray) -> bool:
+    return keep is None or bool(keep(q))
 
 
 def _bounds(
@@ -187,6 +195,7 @@ def _solve(
     reverse: bool = False,
     base_margin: float = BASE_MARGIN,
     base_only: bool = False,
+    keep: Keep | None = None,
 ) -> list[list[float]] | None:
     """One OMPL run in the scaled space; the path as plain lists of moving joints, or None.
     Shortcutting stops early once the path is no longer than ``enough``. ``params`` replace
@@ -208,8 +217,8 @@ def _solve(
 
     def valid(state) -> bool:
         budget.count()
-        x = np.array(state[0:N]) / weights
-        return not world.in_collision(np.concatenate([x, head]), ignored, check_limits=False)
+        q = np.concatenate([np.array(state[0:N]) / weights, head])
+        return not world.in_collision(q, ignored, check_limits=False) and _kept(keep, q)
 
     ss.setStateValidityChecker(valid)
     si = ss.getSpaceInformation()
@@ -286,6 +295,7 @@ def plan(
     ignore: Collection[str] = (),
     try_straight: bool = True,
     base_only: bool = False,
+    keep: Keep | None = None,
 ) -> PlanResult:
     """A collision-free path from ``q_start`` to ``q_goal`` (full configurations, CONTROLLED
     order; the head is held at its start value, the goal yaw taken the short way round).
@@ -305,7 +315,8 @@ def plan(
     limit is moved onto the limit. ``base_only`` plans a drive: the arm held as it starts (the
     goal's arm is taken to be the start's), the base free within ``DRIVE_MARGIN`` of the box
     round start and goal, so that it can go round a whole table. ``path[0]`` may differ from
-    ``q_start`` by that much.
+    ``q_start`` by that much. ``keep``: a test every configuration of the path must pass
+    besides the collision checks (a carry's load on the seal); the ends must pass it.
     """
     t0 = time.perf_counter()
     if resolution is None:
@@ -350,13 +361,13 @@ def plan(
     if bad:
         return result(False, reason=PlanFailure.GOAL_IN_COLLISION, contacts=bad)
     straight = weighted_distance(q_start[:N], q_goal[:N])
-    if try_straight and motion_free(world, q_start, q_goal, resolution, ignore):
+    if try_straight and motion_free(world, q_start, q_goal, resolution, ignore, keep):
         return result(True, [q_start.copy(), q_goal], cost=straight)
     threshold = _threshold(name, cost_threshold, straight)
     start, goal = q_start[:N].copy(), q_goal[:N].copy()
 
     common = {"world": world, "start": start, "goal": goal, "head": head, "simplify": simplify}
-    common |= {"resolution": resolution, "ignore": ignore, "base_only": base_only}
+    common |= {"resolution": resolution, "ignore": ignore, "base_only": base_only, "keep": keep}
     common["base_margin"] = DRIVE_MARGIN if base_only else BASE_MARGIN
     restarting = name in informed.SCHEMES  # its runs stop at their first solution
     common["enough"] = threshold if restarting else 0.0  # the others shortcut to the end
@@ -404,7 +415,7 @@ def plan(
         if (
             not candidates
             and name == "AORRTC"
-            and motion_free(world, q_start, q_goal, resolution, ignore)
+            and motion_free(world, q_start, q_goal, resolution, ignore, keep)
         ):
             candidates.append([q_start.copy(), q_goal])  # what AORRTC's broken path stood for
     if any(b.capped for b in budgets):  # a broken solve: its outcome is the clock's, say so

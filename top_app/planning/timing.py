@@ -103,12 +103,16 @@ def time_segments(
 def time_path(
     path: Sequence[np.ndarray],
     limits: Limits,
-    sample_hz: float = SAMPLE_HZ,
+    *,
     speed_scale: float = 1.0,
+    sample_hz: float = SAMPLE_HZ,
     acceleration: np.ndarray | None = None,
 ) -> JointTrajectory:
     """The path as a :class:`JointTrajectory` of the moving joints (CONTROLLED order), sampled
-    at ``sample_hz`` and at every waypoint, so it passes through each one exactly."""
+    at ``sample_hz`` and at every waypoint, so it passes through each one exactly. The options
+    are keywords: a speed scale passed where the sample rate stood sampled turns and drives
+    once a second, and the straight line between samples started them with a jump to full
+    speed (a turn with a box hanging 4 cm under the cup tore it off)."""
     if len(path) == 0:
         raise TimingError("an empty path")
     segments = time_segments(path, limits, speed_scale, acceleration)
