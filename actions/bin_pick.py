@@ -24,7 +24,7 @@ import numpy as np
 
 from actions.bin_candidates import Candidate
 from actions.bin_look import BinLookResult
-from actions.bin_slide import MIN_SLIDE_M
+from actions.bin_slide import MIN_SLIDE_M, Tip
 from actions.descent import descend_to_seal, descent_reaches
 from actions.grasps import Grasp, tilted_axis
 from actions.motion import Motion, MovingWorker, ended_by
@@ -36,7 +36,7 @@ from actions.worker import GoalContext
 from top_app.perception.localize import ObjectEstimate
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
-from top_app.planning.cartesian import lift, move_cup
+from top_app.planning.cartesian import CartesianResult, lift, move_cup, tip_cup
 from top_app.planning.planner import CHECKS_PER_S, PlanFailure
 from top_app.planning.scene import BIN_PREFIX, HIDDEN, TABLE, VOXELS
 from top_app.robot.description import CUP_LINK, HAND_LINKS
@@ -63,6 +63,7 @@ MAX_BASE_SHIFT_M = 1.0
 MAX_THICKNESS_M = 0.15
 WEIGH_S = 0.3  # the arm rests this long before the wrist's force is read for a weight
 GRAVITY_M_S2 = 9.81
+MIN_TIP = 0.5  # the share of a tip's turn that must be free for it to be made
 SLIDE_SPEED = 0.03  # m/s of the cup in a slide: slow, the object dragged over what it lies on
 SLIDE_RISE_M = 0.03  # the cup raised this far off a slid object once it let go
 MAX_MASS_KG = 1.2  # the HSR's payload
@@ -76,6 +77,9 @@ class BinPickGoal:
     #: where sealed, slide the object by this (map x, y) and let it go rather than lift it
     #: (:func:`actions.bin_slide.slide_for`)
     slide: tuple[float, float] | None = None
+    #: where sealed, tip the standing object over by the first of these with room, and let it
+    #: go (:func:`~actions.bin_slide.tip_for`)
+    tips: tuple[Tip, ...] = ()
 
 
 @dataclass
@@ -91,6 +95,7 @@ class BinPickResult:
     cup_yaw: float = 0.0  # the hand's long side when it sealed (map yaw)
     held_kg: float | None = None  # the held object's mass, weighed by the wrist after the lift
     slid_m: float = 0.0  # how far the object was slid (outcome ``slid``)
+    tipped_deg: float = 0.0  # how far its top was turned to tip it over (outcome ``slid``)
     #: with no plan: a base pose (x, y, yaw) beyond ``MAX_BASE_SHIFT_M`` from which the IK
     #: reaches the point, descends and lifts (the bench's far side, for a far corner): a
     #: stand the drive can take the robot to, round the bench
@@ -112,6 +117,7 @@ class BinPickResult:
             "planning_wall_s": round(self.planning_wall_s, 4),
             "held_kg": None if self.held_kg is None else round(self.held_kg, 4),
             "slid_m": round(self.slid_m, 3),
+            "tipped_deg": self.tipped_deg,
             "far_base": None if self.far_base is None else [round(v, 3) for v in self.far_base],
         }
 
@@ -276,6 +282,8 @@ class BinPickWorker(MovingWorker):
         if failed is not None:
             return self._failed(result, failed, ctx)
         result.sucked = robot.suction().sucked
+        if result.sucked and goal.tips and self._tip(goal, result, ctx):
+            return result
         if result.sucked and goal.slide is not None and self._slide(goal, result, ctx):
             return result
         if result.sucked:
@@ -298,6 +306,7 @@ class BinPickWorker(MovingWorker):
         height and turn; the hand checked against the walls and the rest of the pile, the
         floor under the cup allowed), let it go and raise the cup clear of it: the outcome
         ``slid``. False (nothing done) where no slide of ``MIN_SLIDE_M`` is free."""
+        assert goal.slide is not None
         mover = self.mover
         vector = np.array([*goal.slide, 0.0])
         distance = float(np.linalg.norm(vector))
@@ -305,6 +314,34 @@ class BinPickWorker(MovingWorker):
             path = move_cup(mover.world, mover.q_now(), vector, distance, speed=SLIDE_SPEED)
         if path.fraction * distance < MIN_SLIDE_M:
             return False
+        return self._move_and_let_go(path, goal, result, ctx, path.fraction * distance)
+
+    def _tip(self, goal: BinPickGoal, result: BinPickResult, ctx: GoalContext) -> bool:
+        """Tip the standing object over (the first of ``goal.tips`` with room): the sealed top
+        turned about its foot's edge, checked as the slide is, let go to fall the rest of the
+        way and looked at again (the outcome ``slid``). False (nothing done) where no tip has
+        ``MIN_TIP`` of its turn free."""
+        mover = self.mover
+        for tip in goal.tips:
+            with self._onto_floor():
+                path = tip_cup(mover.world, mover.q_now(), tip.pivot, tip.axis, tip.angle,
+                               speed=SLIDE_SPEED)  # fmt: skip
+            ctx.feedback({"phase": "tip", "free": round(path.fraction, 2), "why": path.reason,
+                          "touching": list(path.details)})  # fmt: skip
+            if path.fraction >= MIN_TIP:
+                result.tipped_deg = round(math.degrees(path.fraction * tip.angle), 1)
+                return self._move_and_let_go(path, goal, result, ctx, 0.0)
+        return False
+
+    def _move_and_let_go(
+        self,
+        path: CartesianResult,
+        goal: BinPickGoal,
+        result: BinPickResult,
+        ctx: GoalContext,
+        slid_m: float,
+    ) -> bool:
+        mover = self.mover
         motion = mover.straight(path, cancel=ctx.cancel_event)
         if not motion.ok:
             self._failed(result, motion, ctx)
@@ -313,7 +350,7 @@ class BinPickWorker(MovingWorker):
         up = lift(mover.world, mover.q_now(), SLIDE_RISE_M,
                   ignore=(VOXELS, HIDDEN, *self._bin_parts()), move_base=False)  # fmt: skip
         mover.straight(up, cancel=ctx.cancel_event)
-        result.outcome, result.slid_m = PickOutcome.SLID, path.fraction * distance
+        result.outcome, result.slid_m = PickOutcome.SLID, slid_m
         return True
 
     def _weigh(self, empty: np.ndarray) -> float:

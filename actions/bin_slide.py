@@ -1,4 +1,5 @@
-"""Whether a pick should slide its object towards the bin's middle before lifting it.
+"""Whether a pick should slide its object towards the bin's middle, or tip it over, before
+lifting it.
 
 The HSR's arm comes in over the bin's near wall, and the cup cannot reach a point much
 closer than 9 cm to it at a pile's floor (docs/bin-picking.md): a cracker box lying there was
@@ -8,14 +9,18 @@ wall's shadow left (69 x 35 mm of 100 x 62), so even its centre was not known. A
 would slide it out first. Sealed where the cup reaches, the object's weight rests on what it
 lies on, and a slide loads the seal with the friction alone (about half its weight against a
 lip that holds 2.4 N sideways); let go in the middle, it is looked at again whole and picked
-at its centre.
+at its centre. An object standing on its end or side is tipped over the same way: sealed at
+its narrow top, the top turned about its foot's edge until it falls, let go, picked lying flat.
 """
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
+
 import numpy as np
 
-from actions.bin_candidates import Candidate
+from actions.bin_candidates import Candidate, narrow
 from actions.bin_look import BinLookResult
 
 #: a pick point this far from its object's top's centre, where its centre of mass is not
@@ -28,6 +33,46 @@ SLIDE_M = 0.06  # the longest slide: about what the cup cannot reach at the near
 #: a slide shorter than this is not worth the let-go and the look after it; an object this
 #: near the bin's middle is off-centre for another reason (a neighbour)
 MIN_SLIDE_M = 0.02
+#: an object whose narrow top stands at least this many times its width above the bin's floor
+#: stands on its end or side: held at that top, its weight hangs centimetres under the cup, a
+#: lift that drags its foot or a lean against the wall peels it off (a cracker box, 100 mm on
+#: end, failed three lifts in a row, seed 73's random bin_c try 1); tipped over, it lies flat
+TALL_RATIO = 1.5
+#: how far the sealed top is turned about the foot's edge: past where the weight tips it over
+#: (a 26 mm foot under a 100 mm box tips beyond 15 degrees), short of the arm's reach
+TIP_RAD = math.radians(35.0)
+
+
+@dataclass(frozen=True)
+class Tip:
+    """Tip a standing object over: the sealed top turned by ``angle`` about the line through
+    ``pivot`` (its foot's edge, map frame) along ``axis``, then let go."""
+
+    pivot: tuple[float, float, float]
+    axis: tuple[float, float, float]
+    angle: float
+
+
+def tip_for(c: Candidate, look: BinLookResult) -> tuple[Tip, ...]:
+    """How to tip ``c``'s object over across its narrow side, where it stands (a narrow top
+    ``TALL_RATIO`` times its width above the floor) and is not known to be light: towards the
+    bin's middle first, then the other way (the arm may have room for one only); none for
+    any other object. Its foot is taken to stand on the bin's floor under the top."""
+    if look.pose is None or not narrow(c) or (c.mass_kg is not None and c.mass_kg < LIGHT_KG):
+        return ()
+    width, height = min(c.size[:2]), float(c.size[2])
+    if height < TALL_RATIO * width:
+        return ()
+    across = np.array([-math.sin(c.yaw), math.cos(c.yaw), 0.0])  # the top's minor axis
+    centre = np.asarray(c.centre, float)
+    if across[:2] @ (np.asarray(look.pose.position, float)[:2] - centre[:2]) < 0:
+        across = -across
+    tips = []
+    for way in (across, -across):
+        pivot = centre + way * width / 2 - np.array([0.0, 0.0, height])
+        axis = np.cross([0.0, 0.0, 1.0], way)
+        tips.append(Tip(tuple(map(float, pivot)), tuple(map(float, axis)), TIP_RAD))
+    return tuple(tips)
 
 
 def slide_for(c: Candidate, look: BinLookResult) -> np.ndarray | None:

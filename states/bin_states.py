@@ -15,7 +15,7 @@ import numpy as np
 
 from actions.bin_look import BinLookGoal, BinLookResult
 from actions.bin_pick import BinPickGoal, BinPickResult
-from actions.bin_slide import slide_for
+from actions.bin_slide import slide_for, tip_for
 from actions.bin_stand import nearer_stand, sees_more, wants_a_nearer_look
 from actions.neutral import NeutralGoal
 from actions.outcomes import BinLookOutcome, MoveOutcome, PickOutcome, PlaceOutcome
@@ -179,8 +179,11 @@ class PickFromBin(TopState):
         cand = look.candidates[ud.tried]
         ud.tried += 1
         rim = float(look.pose.position[2] + self.ctx.bins[ud.bin].size[2] / 2)
-        slide = slide_for(cand, look) if ud.slides < bounds.bin_slides else None
-        goal = BinPickGoal(look, cand, rim, None if slide is None else tuple(map(float, slide)))
+        slide, tips = None, ()
+        if ud.slides < bounds.bin_slides:
+            slide, tips = slide_for(cand, look), tip_for(cand, look)
+        along = None if slide is None else (float(slide[0]), float(slide[1]))
+        goal = BinPickGoal(look, cand, rim, along, tips)
         result: BinPickResult = self.call(self.ctx.tools.bin_pick, goal)
         ud.pick, ud.planning_wall_s = result, ud.planning_wall_s + result.planning_wall_s
         self.ctx.note(self.label, result.summary(), result)

@@ -9,12 +9,14 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from actions.bin_candidates import Candidate, ordered
 from actions.bin_look import bin_view, wall_regions
 from actions.bin_pick import TILT_LIMIT_DEG, grasps
 from actions.descent import descent_path
 from top_app.perception.bin.blobs import Blob
+from top_app.perception.bin.model_pose import ModelPose
 from top_app.perception.bin.pick_points import PickPoint
 from top_app.planning.kinematics import solve_cup_pose
 from top_app.planning.scene import PlanningScene, StorageBoxModel
@@ -300,3 +302,27 @@ def test_the_descent_is_checked_as_it_is_made_down_to_the_surface(bin_scene):
     # a surface expected 15 cm under the hover lies under the bin's floor: the way down
     # meets the floor first
     assert descent_reaches(scene.world, q, 0.15) is None
+
+
+def test_an_object_standing_on_a_narrow_top_is_tipped_over_across_it_towards_the_middle():
+    """A box on its end (its 60 x 28 mm top 10 cm above the floor) is tipped across the top's
+    narrow side: towards the bin's middle first, about its foot's edge on that side, then the
+    other way; a box lying flat, a low narrow top and a light packet are not."""
+    from actions.bin_slide import TIP_RAD, tip_for
+
+    c, look = _slide_case(None, None)
+    top = np.array([0.0, 0.0, 0.10])
+    standing = replace(c, centre=top, size=(0.06, 0.028, 0.10), yaw=math.pi / 2)  # long side: y
+    first, second = tip_for(standing, look)
+    # the top's narrow side is along x; the middle lies at +x
+    assert first.pivot == pytest.approx((0.014, 0.0, 0.0), abs=1e-9)
+    assert second.pivot == pytest.approx((-0.014, 0.0, 0.0), abs=1e-9)
+    assert first.angle == TIP_RAD
+    # turning about the axis by a positive angle takes the top towards the middle
+    arm = np.asarray(standing.centre) - np.asarray(first.pivot)
+    turned = Rotation.from_rotvec(np.asarray(first.axis) * first.angle).apply(arm)
+    assert turned[0] > arm[0] + 0.05 and abs(turned[1] - arm[1]) < 1e-9
+    assert tip_for(c, look) == ()  # a 85 x 73 mm top: lying flat
+    assert tip_for(replace(standing, size=(0.06, 0.028, 0.035)), look) == ()  # low: on its side
+    light = replace(standing, model=ModelPose("sauce_ketchup", True, "", np.zeros(2)))
+    assert tip_for(light, look) == ()

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from planning_scenes import DESK_TOP
 
-from top_app.planning.cartesian import back_off, descend, lift
+from top_app.planning.cartesian import back_off, descend, lift, tip_cup
 from top_app.planning.kinematics import cup_pose
 from top_app.robot.description import MOVING
 
@@ -58,3 +58,24 @@ def test_back_off_and_lift_return_along_the_same_line(world, pregrasp):
     assert cup_pose(world, raised.configurations[-1]).position[2] == pytest.approx(
         z0 + 0.08, abs=0.002
     )
+
+
+def test_a_tip_turns_the_cup_about_a_line_as_if_fixed_to_a_body_turning_there(world, pregrasp):
+    """The cup turned 20 degrees about a horizontal line 10 cm under it and 1.4 cm aside (a
+    standing box's foot): every step keeps its distance to the line, and the axis turns with
+    it, so what the cup holds turns about its foot's edge."""
+    start = cup_pose(world, pregrasp)
+    pivot = start.position + np.array([0.014, 0.0, -0.10])
+    axis = np.array([0.0, 1.0, 0.0])
+    result = tip_cup(world, pregrasp, pivot, axis, math.radians(20.0), ignore=("table",))
+    assert result.ok, result
+    radius = np.linalg.norm((start.position - pivot)[[0, 2]])
+    for q in result.configurations:
+        pose = cup_pose(world, q)
+        assert np.linalg.norm((pose.position - pivot)[[0, 2]]) == pytest.approx(radius, abs=0.002)
+    end = cup_pose(world, result.configurations[-1])
+    turn = math.degrees(
+        math.acos(end.rotation.as_matrix()[:, 2] @ start.rotation.as_matrix()[:, 2])
+    )
+    assert turn == pytest.approx(20.0, abs=1.0)
+    assert end.position[0] > start.position[0] + 0.03  # the top went over towards +x

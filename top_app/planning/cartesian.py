@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from top_app.planning.collision import CollisionWorld
 from top_app.planning.kinematics import CupJacobian, cup_pose, solve_dls
@@ -92,21 +93,66 @@ def move_cup(
     direction: Sequence[float],
     distance: float,
     *,
-    speed: float = 0.05,
-    acceleration: float = 0.25,
     step: float = STEP,
-    ignore: Collection[str] = (),
-    check_collisions: bool = True,
-    move_base: bool = True,
+    **kwargs,
 ) -> CartesianResult:
     """Move the cup ``distance`` metres along the map-frame ``direction`` in a straight line,
-    its orientation fixed, from ``q_start`` (full configuration). ``move_base=False`` keeps the
-    base still (then only moves the arm can make exactly are possible, e.g. vertical ones)."""
+    its orientation fixed, from ``q_start`` (full configuration). Keywords: ``speed`` and
+    ``acceleration`` (m/s, m/s^2), ``ignore``, ``check_collisions``, and ``move_base=False``,
+    which keeps the base still (then only moves the arm can make exactly are possible, e.g.
+    vertical ones)."""
     q_start = np.asarray(q_start, dtype=float)
     d = np.asarray(direction, dtype=float)
     d = d / np.linalg.norm(d)
     start = cup_pose(world, q_start)
     rotation = start.rotation.as_matrix()
+    n = max(1, math.ceil(abs(distance) / step))
+    targets = [(start.position + d * (distance * k / n), rotation) for k in range(1, n + 1)]
+    return _follow(world, q_start, targets, abs(distance), **kwargs)
+
+
+def tip_cup(
+    world: CollisionWorld,
+    q_start: Sequence[float] | np.ndarray,
+    pivot: Sequence[float],
+    axis: Sequence[float],
+    angle: float,
+    *,
+    step: float = STEP,
+    **kwargs,
+) -> CartesianResult:
+    """Turn the cup by ``angle`` (rad) about the map-frame line through ``pivot`` along
+    ``axis``, as if it were fixed to a body turning about that line (what it holds tips over
+    an edge there), from ``q_start``. Keywords as for :func:`move_cup`."""
+    q_start = np.asarray(q_start, dtype=float)
+    start = cup_pose(world, q_start)
+    pivot = np.asarray(pivot, dtype=float)
+    u = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+    arm = start.position - pivot
+    length = abs(angle) * float(np.linalg.norm(arm - (arm @ u) * u))
+    n = max(1, math.ceil(length / step))
+    targets = []
+    for k in range(1, n + 1):
+        turn = Rotation.from_rotvec(u * angle * k / n)
+        position = pivot + turn.apply(arm)
+        targets.append((position, (turn * start.rotation).as_matrix()))
+    return _follow(world, q_start, targets, length, **kwargs)
+
+
+def _follow(
+    world: CollisionWorld,
+    q_start: np.ndarray,
+    targets: list[tuple[np.ndarray, np.ndarray]],
+    length: float,
+    *,
+    speed: float = 0.05,
+    acceleration: float = 0.25,
+    ignore: Collection[str] = (),
+    check_collisions: bool = True,
+    move_base: bool = True,
+) -> CartesianResult:
+    """The cup through ``targets`` (position, rotation matrix), ``length`` metres of cup
+    travel in all, as a chain of IK solutions each from the previous one."""
     head = q_start[N:].copy()
     kin = CupJacobian(world, head)
     lim = world.limits
@@ -117,7 +163,7 @@ def move_cup(
         lower[:3], upper[:3] = x0[:3], x0[:3]
     else:
         lower[:2], upper[:2] = x0[:2] - 0.5, x0[:2] + 0.5
-    n = max(1, math.ceil(abs(distance) / step))
+    n = len(targets)
     qs = [q_start.copy()]
     reason, details = CartesianFailure.NONE, ()
     if check_collisions:
@@ -125,9 +171,8 @@ def move_cup(
         if bad:
             return CartesianResult(False, None, qs, 0.0, CartesianFailure.COLLISION, tuple(bad))
     x = x0.copy()
-    for k in range(1, n + 1):
-        target = start.position + d * (distance * k / n)
-        nxt = solve_dls(kin, x, target, rotation, lower, upper, 30, 2e-4, 1e-3)
+    for position, rotation in targets:
+        nxt = solve_dls(kin, x, position, rotation, lower, upper, 30, 2e-4, 1e-3)
         if nxt is None:
             reason = CartesianFailure.IK_FAILED
             break
@@ -143,7 +188,7 @@ def move_cup(
     fraction = (len(qs) - 1) / n
     trajectory = None
     if len(qs) > 1:
-        s = np.abs(distance) * np.arange(len(qs)) / n
+        s = length * np.arange(len(qs)) / n
         times = _times(s, qs, lim, speed, acceleration)
         trajectory = JointTrajectory(MOVING, times, np.array([q[:N] for q in qs]))
     ok = reason is CartesianFailure.NONE
