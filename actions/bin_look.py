@@ -46,6 +46,8 @@ NEAR_CENTRE_M = 0.01  # an unregistered part's points score 1/2 this far from it
 #: a look that left more than this of the floor behind the near wall unseen may have cut the
 #: objects at the shadow's edge (their tops seen in part)
 HIDDEN_NEAR_M = 0.04
+#: a look whose optical axis misses the bin's floor centre by more than this was blocked
+GAZE_MISS_RAD = math.radians(10.0)
 
 
 @dataclass(frozen=True)
@@ -83,6 +85,13 @@ class BinLookResult:
             "objects": len(self.objects),
             "candidates": [c.summary() for c in self.candidates[:5]],
         }
+
+
+def off_axis(frame: CameraFrame, point: np.ndarray) -> float:
+    """The angle (rad) between ``frame``'s optical axis and the ray to ``point`` (map frame)."""
+    ray = np.asarray(point, float) - np.asarray(frame.pose.position, float)
+    axis = frame.pose.rotation.as_matrix()[:, 2]
+    return float(np.arccos(np.clip(axis @ ray / max(float(np.linalg.norm(ray)), 1e-9), -1, 1)))
 
 
 def bin_view(model: StorageBoxModel, pose: Pose) -> BinView:
@@ -281,6 +290,12 @@ class BinLookWorker(MovingWorker):
         # and down again: raised, the folded hand meets the head tilted into the bin, and a
         # pick cannot start in collision
         robot.move_joints({ARM_LIFT: 0.0}, cancel=ctx.cancel_event)
+        if off_axis(frame, view.floor.position) > GAZE_MISS_RAD:
+            # close to the bin the raised head tilted into the folded hand and stopped short:
+            # the frame saw the bench beyond the bin, and the bin was taken for empty with
+            # two packets in it (fresh seed 79's random bin_a try 1); from the torso's rest
+            robot.gaze_at(view.floor.position, cancel=ctx.cancel_event)
+            frame, seen_at = robot.head_rgbd(), self.mover.q_now()
         result = BinLookResult(BinLookOutcome.EMPTY, pose=pose, located_by=how, frame=frame)
         result.exclude = walls
         # the pile's voxels; no table from this frame (a box's top would pass for one)
