@@ -16,11 +16,12 @@ its narrow top, the top turned about its foot's edge until it falls, let go, pic
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from actions.bin_candidates import Candidate, narrow
+from actions.bin_candidates import Candidate, missed_before, narrow
 from actions.bin_look import BinLookResult
 
 #: a pick point this far from its object's top's centre, where its centre of mass is not
@@ -53,12 +54,20 @@ class Tip:
     angle: float
 
 
-def tip_for(c: Candidate, look: BinLookResult) -> tuple[Tip, ...]:
+def tip_for(
+    c: Candidate, look: BinLookResult, avoid: Sequence[Sequence[float]] = ()
+) -> tuple[Tip, ...]:
     """How to tip ``c``'s object over across its narrow side, where it stands (a narrow top
-    ``TALL_RATIO`` times its width above the floor) and is not known to be light: towards the
-    bin's middle first, then the other way (the arm may have room for one only); none for
-    any other object. Its foot is taken to stand on the bin's floor under the top."""
+    ``TALL_RATIO`` times its width above the floor), is not known to be light and a pick of
+    it missed before (its top's centre in ``avoid``): towards the bin's middle first, then
+    the other way (the arm may have room for one only); none for any other object. Its foot
+    is taken to stand on the bin's floor under the top. A standing box that lifts cleanly is
+    picked as it stands: tipped first in a crowded pile, a box fell against its neighbours
+    and every pick after it missed (fresh seed 83's random bin_box try 2: none placed, four
+    of five without the tip)."""
     if look.pose is None or not narrow(c) or (c.mass_kg is not None and c.mass_kg < LIGHT_KG):
+        return ()
+    if not missed_before(c, avoid):
         return ()
     width, height = min(c.size[:2]), float(c.size[2])
     if height < TALL_RATIO * width:

@@ -181,7 +181,7 @@ class PickFromBin(TopState):
         rim = float(look.pose.position[2] + self.ctx.bins[ud.bin].size[2] / 2)
         slide, tips = None, ()
         if ud.slides < bounds.bin_slides:
-            slide, tips = slide_for(cand, look), tip_for(cand, look)
+            slide, tips = slide_for(cand, look), tip_for(cand, look, ud.avoid)
         along = None if slide is None else (float(slide[0]), float(slide[1]))
         goal = BinPickGoal(look, cand, rim, along, tips)
         result: BinPickResult = self.call(self.ctx.tools.bin_pick, goal)

@@ -305,15 +305,18 @@ def test_the_descent_is_checked_as_it_is_made_down_to_the_surface(bin_scene):
 
 
 def test_an_object_standing_on_a_narrow_top_is_tipped_over_across_it_towards_the_middle():
-    """A box on its end (its 60 x 28 mm top 10 cm above the floor) is tipped across the top's
-    narrow side: towards the bin's middle first, about its foot's edge on that side, then the
-    other way; a box lying flat, a low narrow top and a light packet are not."""
+    """A box on its end (its 60 x 28 mm top 10 cm above the floor) whose pick missed is tipped
+    across the top's narrow side: towards the bin's middle first, about its foot's edge on
+    that side, then the other way; before a miss it is picked as it stands, and a box lying
+    flat, a low narrow top and a light packet are not tipped."""
     from actions.bin_slide import TIP_RAD, tip_for
 
     c, look = _slide_case(None, None)
     top = np.array([0.0, 0.0, 0.10])
     standing = replace(c, centre=top, size=(0.06, 0.028, 0.10), yaw=math.pi / 2)  # long side: y
-    first, second = tip_for(standing, look)
+    missed = [tuple(standing.centre)]  # its pick missed before: a lift peeled it off
+    assert tip_for(standing, look) == ()  # first it is picked as it stands
+    first, second = tip_for(standing, look, missed)
     # the top's narrow side is along x; the middle lies at +x
     assert first.pivot == pytest.approx((0.014, 0.0, 0.0), abs=1e-9)
     assert second.pivot == pytest.approx((-0.014, 0.0, 0.0), abs=1e-9)
@@ -322,7 +325,8 @@ def test_an_object_standing_on_a_narrow_top_is_tipped_over_across_it_towards_the
     arm = np.asarray(standing.centre) - np.asarray(first.pivot)
     turned = Rotation.from_rotvec(np.asarray(first.axis) * first.angle).apply(arm)
     assert turned[0] > arm[0] + 0.05 and abs(turned[1] - arm[1]) < 1e-9
-    assert tip_for(c, look) == ()  # a 85 x 73 mm top: lying flat
-    assert tip_for(replace(standing, size=(0.06, 0.028, 0.035)), look) == ()  # low: on its side
+    assert tip_for(c, look, [tuple(c.centre)]) == ()  # a 85 x 73 mm top: lying flat
+    low = replace(standing, size=(0.06, 0.028, 0.035))  # on its side, not standing
+    assert tip_for(low, look, missed) == ()
     light = replace(standing, model=ModelPose("sauce_ketchup", True, "", np.zeros(2)))
-    assert tip_for(light, look) == ()
+    assert tip_for(light, look, missed) == ()
