@@ -6,9 +6,9 @@ grid is full or the bin is empty. The error paths: a pick point with no plan giv
 next of the same look, and where none of a look's points has a plan from near the stand but
 one has from farther (the bench's far side), STEP_ROUND drives there and looks again; an
 object the cup can seal only off its centre (or whose top the near wall's shadow cut) is slid
-towards the bin's middle, and one standing on a narrow top is tipped over about its foot, let
-go and looked at again (``Bounds.bin_slides`` in a row); a stop,
-a lost seal, a fold with no plan (the object put back into the bin), an object lost on the way
+towards the bin's middle, and one standing on a narrow top whose pick missed is tipped over
+about its foot, let go and looked at again (``Bounds.bin_slides`` in a row); a stop, a lost
+seal, a fold with no plan (the object put back into the bin), an object lost on the way
 to the table or a look's points all tried lead to a new look (the pile may have moved), which
 tries the objects of those misses last; ``Bounds.bin_misses`` such misses in a row end the
 task. It runs inside the mission's TASK machine beside TOP (:mod:`states.top_machine`), wired
