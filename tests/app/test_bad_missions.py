@@ -29,6 +29,14 @@ CASES = [
         "stapler",
     ),
     (
+        "a back side a box does not have",
+        lambda m: m["world"]["objects"].append(
+            {"type": "box", "side": "back", "on": "desk", "at": [0, 0]}
+        ),
+        "world.objects[1].side",
+        "card",
+    ),
+    (
         "a coin surface there is not",
         lambda m: m["world"]["objects"].append(
             {"type": "coin", "surface": "shiny", "on": "desk", "at": [0, 0]}

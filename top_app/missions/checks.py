@@ -87,6 +87,13 @@ def check_mission(spec: MissionSpec, path: Path) -> None:
     for i, obj in enumerate(world.objects):
         key = f"world.objects[{i}]"
         kind = _kind(obj.type, obj.surface, key, path)
+        if obj.side == "back" and "back" not in dict(kind.textures):
+            raise MissionError(
+                path,
+                f"a {obj.type} has no back side to show: 'side: back' applies to "
+                f"{', '.join(_two_sided())} only",
+                f"{key}.side",
+            )
         sizes.append(kind.size_m)
         if obj.on not in tables and obj.on not in by_name:
             raise MissionError(
@@ -103,6 +110,13 @@ def check_mission(spec: MissionSpec, path: Path) -> None:
     _check_fit(spec, names, sizes, tables, path)
     _check_bins(spec, set(names) | set(tables), tables, path)
     _check_people_and_tasks(spec, names, path)
+
+
+def _two_sided() -> list[str]:
+    """The object types whose back is drawn apart from their front (``side: back``)."""
+    from top_app.sim.object_catalog import CATALOG
+
+    return [name for name, kind in CATALOG.items() if "back" in dict(kind.textures)]
 
 
 def _kind(type_name: str, surface: str | None, key: str, path: Path):
