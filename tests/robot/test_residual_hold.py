@@ -25,3 +25,17 @@ def test_after_the_hold_the_simulated_cup_holds_less_than_the_weight(mass):
     hold = residual_hold_s(mass)
     vacuum = sim.sensor_threshold * math.exp(-hold / sim.residual_time_constant_s)
     assert sim.max_force_n * vacuum < mass * 9.81
+
+
+def test_the_nozzle_lets_a_pushpin_go_sooner_than_the_cup_would_and_after_its_hold_it_has():
+    """The small nozzle's residual vacuum pulls over a smaller area: a 0.6 g pin is let go
+    sooner than the cup would let it go, and the simulated nozzle, from its sensor's trip,
+    holds less than the pin's weight when the robot's wait ends."""
+    from top_app.robot.tools import NOZZLE
+
+    pin = 0.0006
+    nozzle = residual_hold_s(pin, hold_n=NOZZLE.hold_n)
+    assert 0.0 < nozzle < residual_hold_s(pin)
+    sim = SuctionParams.for_tool(NOZZLE)
+    vacuum = sim.sensor_threshold * math.exp(-nozzle / sim.residual_time_constant_s)
+    assert sim.max_force_n * vacuum < pin * 9.81

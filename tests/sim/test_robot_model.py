@@ -19,6 +19,8 @@ import numpy as np
 import pybullet as p
 import pytest
 
+from top_app.robot.tools import NOZZLE
+
 ROBOT_DIR = Path(__file__).resolve().parents[2] / "models" / "robot"
 URDF = ROBOT_DIR / "hsr_like.urdf"
 LOAD_FLAGS = p.URDF_USE_SELF_COLLISION | p.URDF_USE_INERTIA_FROM_FILE | p.URDF_USE_IMPLICIT_CYLINDER
@@ -134,6 +136,26 @@ def _load_generator() -> ModuleType:
 def test_committed_urdf_matches_generator() -> None:
     """The committed URDF is exactly what build_urdf.py writes (no hand edits, no stale file)."""
     assert URDF.read_text() == _load_generator().build_urdf()
+
+
+def test_the_nozzle_urdf_is_the_generator_s_and_the_tool_s_dimensions() -> None:
+    """The robot with seed 001's small nozzle: generated like the other, the same robot but
+    for the hand's tool, whose lip and bore are the ones the seal and the look assume."""
+    generator = _load_generator()
+    nozzle = NOZZLE.urdf.read_text()
+    assert nozzle == generator.build_urdf("nozzle")
+    assert (
+        NOZZLE.rim_radius_m,
+        NOZZLE.bore_radius_m,
+    ) == (generator.NOZZLE_OUTER, generator.NOZZLE_BORE)
+
+    def parts(text: str) -> dict[str, bytes]:
+        root = ET.fromstring(text)
+        return {f"{e.tag} {e.get('name')}": ET.tostring(e) for e in root}
+
+    cup, other = parts(URDF.read_text()), parts(nozzle)
+    assert cup.keys() == other.keys()
+    assert [k for k in cup if cup[k] != other[k]] == ["link hand_suction_link"]
 
 
 def test_urdf_uses_primitives_only_and_declares_mimic() -> None:

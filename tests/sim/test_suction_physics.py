@@ -10,7 +10,7 @@ import math
 
 import pybullet as p
 import pytest
-from worlds import UNDER_CUP, descend, lift_for, over, smooth_move
+from worlds import CUP_XY, UNDER_CUP, descend, lift_for, over, smooth_move
 
 from actions.bin_pick import TILT_LIMIT_DEG
 from actions.place import let_go
@@ -247,3 +247,32 @@ def test_a_box_sealed_off_its_centre_peels_off_a_lift_but_slides_with_the_cup(wo
     moved = s.truth.pose("cracker_saltine")[0] - start
     assert s.truth.location("cracker_saltine").kind == "on_table"
     assert moved[0] == pytest.approx(-0.05, abs=0.005) and abs(moved[1]) < 0.005
+
+
+def pin_head_down(s) -> int:
+    """A pushpin lying head down, needle up, right under the cup (the way most land)."""
+    sim = s.sim
+    body = sim.bodies["pushpin"].id
+    head_half = 0.0015  # the head is 3 mm thick; the pin's origin is its head's centre
+    p.resetBasePositionAndOrientation(
+        body, [CUP_XY[0], CUP_XY[1], TOP + head_half], [1, 0, 0, 0], physicsClientId=sim.client
+    )
+    sim.settle(0.5)
+    return body
+
+
+@pytest.mark.parametrize("tool, lifted", [("nozzle", True), ("suction", False)])
+def test_the_nozzle_takes_a_pin_s_needle_and_lifts_it_the_cup_cannot(world, tool, lifted):
+    """Seed 001's small nozzle: its bore slips over a pushpin's needle and its lip seals on
+    the 10 mm head's underside; the HSR's 18 mm cup overhangs the head, seals on the desk
+    around it (the pressure sensor reads a seal) and lifts nothing."""
+    s = world([{"type": "pushpin", "on": "desk", "at": UNDER_CUP}], tool=tool)
+    pin_head_down(s)
+    over(s.robot, 0.76)
+    s.robot.set_suction(True)
+    result = descend(s.robot, TOP - 0.004)
+    assert result.stop == Stop(StopCause.SEALED)
+    s.robot.wait(0.5)
+    smooth_move(s.robot, {"arm_lift_joint": lift_for(0.82)}, 2.0)
+    assert (s.truth.location("pushpin").kind == "on_cup") is lifted
+    assert s.robot.suction().sucked is lifted  # off the desk, the cup leaks

@@ -117,8 +117,10 @@ def _run_once(mission, args: argparse.Namespace, report: Path, record: Path) -> 
     recorder = None
     if not args.no_record:
         from top_app.mission_run.telemetry import RunRecorder
+        from top_app.robot.tools import tool
 
-        recorder = RunRecorder(mission.spec.name, record, args.viewer, args.connect)
+        urdf = tool(mission.spec.tool).urdf
+        recorder = RunRecorder(mission.spec.name, record, args.viewer, args.connect, urdf)
     options = RunOptions(
         args.seed,
         report,

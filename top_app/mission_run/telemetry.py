@@ -40,9 +40,16 @@ class RunRecorder:
     """Owns one recorder for one run; safe to call from the machine's and workers' threads."""
 
     def __init__(
-        self, app_id: str, path: Path | None, viewer: bool = False, connect: str | None = None
+        self,
+        app_id: str,
+        path: Path | None,
+        viewer: bool = False,
+        connect: str | None = None,
+        urdf: Path | None = None,
     ) -> None:
-        self.rec = open_recorder(app_id, path=path, spawn_viewer=viewer, connect=connect)
+        """``urdf``: the robot's model as the recording draws it (the mission's tool on it)."""
+        options = {} if urdf is None else {"urdf": urdf}
+        self.rec = open_recorder(app_id, path=path, spawn_viewer=viewer, connect=connect, **options)
         self._lock = threading.Lock()
         self._next_tick = 0.0
         self._structure: dict[str, Any] | None = None

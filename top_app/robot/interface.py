@@ -21,6 +21,7 @@ import numpy as np
 from top_app.engine.clock import Clock
 from top_app.robot.description import ARM_JOINTS, BASE_JOINTS, BASE_X, BASE_Y, BASE_YAW, HEAD_JOINTS
 from top_app.robot.thinking import ThinkingLog, Thought
+from top_app.robot.tools import SUCTION, Tool
 from top_app.robot.types import (
     CameraFrame,
     JointState,
@@ -111,6 +112,12 @@ class Robot(ABC):
     @abstractmethod
     def suction(self) -> SuctionReading:
         """The suction command and the pressure sensor."""
+
+    @property
+    def tool(self) -> Tool:
+        """The vacuum tool on the hand (its lip and holding force): the HSR's cup unless the
+        robot was built with another."""
+        return SUCTION
 
     # -- commands --------------------------------------------------------------------------------
     @abstractmethod

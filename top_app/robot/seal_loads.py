@@ -68,9 +68,12 @@ def static_loads(mass_kg: float, lever: np.ndarray, axis: np.ndarray) -> SealLoa
     return seal_loads(-mass_kg * GRAVITY, np.zeros(3), lever, axis)
 
 
-def residual_hold_s(mass_kg: float, share_of_weight: float = 0.5) -> float:
-    """How long after the pressure sensor reads false the residual vacuum still holds more
-    than ``share_of_weight`` of an object of ``mass_kg`` (0 for one heavier than that)."""
+def residual_hold_s(
+    mass_kg: float, share_of_weight: float = 0.5, hold_n: float = CUP_HOLD_N
+) -> float:
+    """How long after the pressure sensor reads false the residual vacuum of a tool rated at
+    ``hold_n`` still holds more than ``share_of_weight`` of an object of ``mass_kg`` (0 for
+    one heavier than that)."""
     weight = max(mass_kg, 1e-6) * -GRAVITY[2]
-    at_trip = CUP_SENSOR_SHARE * CUP_HOLD_N
+    at_trip = CUP_SENSOR_SHARE * hold_n
     return max(0.0, CUP_RESIDUAL_S * float(np.log(at_trip / (share_of_weight * weight))))

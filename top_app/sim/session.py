@@ -10,6 +10,7 @@ import numpy as np
 
 from top_app.missions.loader import Mission
 from top_app.robot.description import BASE_X, BASE_Y, BASE_YAW, NEUTRAL
+from top_app.robot.tools import tool
 from top_app.sim.ground_truth import GroundTruth
 from top_app.sim.person import CrossingPerson, HandoverPerson
 from top_app.sim.sim_robot import SimRobot
@@ -37,7 +38,7 @@ def start_session(
 ) -> SimSession:
     spec = mission.spec
     seed = spec.seed if seed is None else seed
-    sim = Simulation(physics_hz=spec.sim.physics_hz, seed=seed, gui=gui)
+    sim = Simulation(physics_hz=spec.sim.physics_hz, seed=seed, gui=gui, tool=tool(spec.tool))
     build_world(sim, spec, mission.path, texture_dir)
     start = spec.map.waypoints[spec.map.start]
     pose = {

@@ -27,6 +27,7 @@ from top_app.robot.description import (
     HEAD_TILT,
 )
 from top_app.robot.interface import Monitor, Robot
+from top_app.robot.tools import SUCTION, Tool
 from top_app.robot.types import (
     CameraFrame,
     JointState,
@@ -61,9 +62,9 @@ class SimRobot(Robot):
         self.sim = sim
         self.body = sim.robot
         spec = sim_spec or SimSpec()
-        self.cup = SuctionCup(
-            self.body, self._surface_of, SuctionParams(max_force_n=spec.suction_max_force_n)
-        )
+        # the mission's holding force is the cup's; another tool's scales with it
+        scale = spec.suction_max_force_n / SUCTION.hold_n
+        self.cup = SuctionCup(self.body, self._surface_of, SuctionParams.for_tool(sim.tool, scale))
         sim.on_post_step(self.cup.update)
         self.head_info = HEAD_CAMERA.scaled(*spec.head_camera)
         self.hand_info = HAND_CAMERA
@@ -72,6 +73,10 @@ class SimRobot(Robot):
         self._seed = seed
         self._frames = 0
         self._substeps = max(1, round(sim.physics_hz / CONTROL_HZ))
+
+    @property
+    def tool(self) -> Tool:
+        return self.sim.tool
 
     def _surface_of(self, body_id: int) -> str:
         body = self.sim.body_by_id(body_id)

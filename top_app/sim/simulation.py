@@ -16,6 +16,7 @@ import numpy as np
 import pybullet as p
 
 from top_app.engine.clock import ManualClock
+from top_app.robot.tools import SUCTION, Tool
 from top_app.sim.robot_body import RobotBody
 
 StepCallback = Callable[[float], None]
@@ -45,9 +46,12 @@ class Body:
 class Simulation:
     """Owns the pybullet client; everything that touches physics goes through it."""
 
-    def __init__(self, physics_hz: int = 240, seed: int = 0, gui: bool = False) -> None:
+    def __init__(
+        self, physics_hz: int = 240, seed: int = 0, gui: bool = False, tool: Tool = SUCTION
+    ) -> None:
         """``gui`` opens pybullet's own window (it needs a display) to watch the world; the
-        cameras still render with TinyRenderer, so what the robot sees is the same."""
+        cameras still render with TinyRenderer, so what the robot sees is the same. The robot
+        carries ``tool`` on its hand."""
         self.client = p.connect(p.GUI if gui else p.DIRECT)
         if self.client < 0:
             raise RuntimeError("pybullet could not open its window (is there a display?)")
@@ -66,7 +70,8 @@ class Simulation:
         floor = p.createMultiBody(0, floor_shape, physicsClientId=self.client)
         p.changeVisualShape(floor, -1, rgbaColor=[0.82, 0.8, 0.76, 1], physicsClientId=self.client)
         self.add_body(Body("floor", floor, BodyKind.FLOOR))
-        self.robot = RobotBody(self.client)
+        self.tool = tool
+        self.robot = RobotBody(self.client, tool.urdf)
         self.clock = ManualClock()
         self.step_count = 0
         self._pre: list[StepCallback] = []

@@ -30,6 +30,7 @@ from scipy.spatial.transform import Rotation
 
 from top_app.robot.description import CUP_LINK
 from top_app.robot.seal_loads import CUP_RIM_RADIUS_M, seal_loads
+from top_app.robot.tools import Tool
 from top_app.sim.robot_body import RAY_MASK_WORLD, RobotBody
 
 
@@ -37,6 +38,8 @@ from top_app.sim.robot_body import RAY_MASK_WORLD, RobotBody
 class SuctionParams:
     max_force_n: float = 3.0  # the thesis's figure for the HSR's suction pad
     cup_radius_m: float = CUP_RIM_RADIUS_M
+    #: a nozzle's open bore (0: a cup, closed to its centre): its lip is the ring between
+    bore_radius_m: float = 0.0
     rim_samples: int = 16
     angle_tolerance_deg: float = 20.0
     seal_gap_m: float = 0.002
@@ -56,6 +59,16 @@ class SuctionParams:
     #: (rubber on a dry, smooth card or box; gripper makers size with 0.5, for a margin)
     friction: float = 0.8
 
+    @classmethod
+    def for_tool(cls, tool: Tool, force_scale: float = 1.0) -> SuctionParams:
+        """The seal of ``tool``, its holding force scaled by ``force_scale`` (a mission's
+        ``sim.suction_max_force_n`` over the cup's rating)."""
+        return cls(
+            max_force_n=tool.hold_n * force_scale,
+            cup_radius_m=tool.rim_radius_m,
+            bore_radius_m=tool.bore_radius_m,
+        )
+
 
 @dataclass
 class Attachment:
@@ -67,6 +80,20 @@ class Attachment:
     load: float = 0.0  # the pull as the seal feels it: low-passed over the cup's response
     shear: float = 0.0  # last shear load (N) along the lip
     shear_load: float = 0.0  # low-passed likewise
+
+
+def lip_samples(params: SuctionParams) -> np.ndarray:
+    """(n, 2) points of the lip in the cup's frame where the seal is tested: the rim and the
+    centre of a cup; the rim and the bore's edge of a nozzle (its centre is open: a pin's
+    needle stands there)."""
+    n = params.rim_samples
+    angles = np.linspace(0, 2 * math.pi, n, endpoint=False)
+    ring = np.c_[np.cos(angles), np.sin(angles)]
+    rim = params.cup_radius_m * ring
+    if params.bore_radius_m <= 0.0:
+        return np.vstack([[0.0, 0.0], rim])
+    inner = ring[::2] * (params.bore_radius_m + 0.0002)  # just inside the tube's wall
+    return np.vstack([inner, rim])
 
 
 SurfaceOf = Callable[[int], str]  # body id -> "flat" | "embossed" | "curved" | "static"
@@ -89,10 +116,7 @@ class SuctionCup:
         self.attachment: Attachment | None = None
         self._broken: tuple[int, float] | None = None  # (body, seconds left) after a pull-off
         self._cup_link = robot.link_index[CUP_LINK]
-        n = self.params.rim_samples
-        angles = np.linspace(0, 2 * math.pi, n, endpoint=False)
-        r = self.params.cup_radius_m
-        self._samples = np.vstack([[0.0, 0.0], np.c_[r * np.cos(angles), r * np.sin(angles)]])
+        self._samples = lip_samples(self.params)
 
     # -- sensors ---------------------------------------------------------------------------------
     @property
