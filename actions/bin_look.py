@@ -29,16 +29,34 @@ from top_app.perception.bin.model_grasp import model_pick
 from top_app.perception.bin.model_pose import BinCloud, ModelPose, model_pose, shaped_boxes
 from top_app.perception.bin.pick_points import PickPoint, pick_points, seen_flat
 from top_app.perception.bin.slices import slice_segments
-from top_app.perception.localize import THICKNESS
+from top_app.perception.localize import FOOTPRINT_M2, THICKNESS
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
 from top_app.planning.scene import StorageBoxModel
 from top_app.robot.description import ARM_LIFT
 from top_app.robot.thinking import Thought
+from top_app.robot.tools import SUCTION, Tool
 from top_app.robot.types import CameraFrame, Pose
 
 #: what is smaller than this seen from above is a fragment (a sliver under another object)
 MIN_BLOB_M2 = 4e-4
+#: or, for a tool with a smaller lip, this many times its lip's area (the nozzle: 62 mm2,
+#: four fifths of a pushpin's head; the cup's 1.6 lips are more than ``MIN_BLOB_M2``)
+MIN_BLOB_LIPS = 1.6
+
+
+def min_blob_m2(tool: Tool) -> float:
+    """The least area of an object the look keeps, for ``tool``: what its lip can seal."""
+    return min(MIN_BLOB_M2, MIN_BLOB_LIPS * tool.lip_area_m2)
+
+
+def sealable_footprints(tool: Tool) -> dict[str, float]:
+    """The classes' footprints (m2) whose round equivalent is wider than ``tool``'s lip: the
+    detector's instances of those alone are made objects where the slices see none (a
+    pushpin's 10 mm head for the nozzle; none of them for the 18 mm cup)."""
+    return {k: a for k, a in FOOTPRINT_M2.items() if math.sqrt(a / math.pi) > tool.rim_radius_m}
+
+
 SUPPORT_LOOK_M = 0.12  # the looks at the bin's support aim this far in front of its near wall
 SUPPORT_SIDE_M = 0.15  # and this far beyond its side walls
 WALL_MARGIN_M = 0.012  # depth this near a wall is the wall (modelled), not an obstacle
@@ -166,7 +184,10 @@ def _candidate(
 
 
 def _model_picks(
-    points: list[PickPoint], models: dict[int, ModelPose], heights: HeightMap
+    points: list[PickPoint],
+    models: dict[int, ModelPose],
+    heights: HeightMap,
+    tool: Tool = SUCTION,
 ) -> list[PickPoint]:
     """Each accepted part made of several boxes is picked where its model says (the face
     nearest its centre of mass) where the depth sees that face under the whole lip, not
@@ -181,7 +202,7 @@ def _model_picks(
             continue
         if m.accepted and m.pose is not None:
             got = model_pick(m.pose, boxes)
-            if got is not None and seen_flat(heights, got[0][:2], float(got[0][2]), got[1]):
+            if got is not None and seen_flat(heights, got[0][:2], float(got[0][2]), got[1], tool):
                 xy, z = got[0][:2], float(got[0][2])
                 picks[label] = PickPoint(label, xy, z, got[1], 1.0, 1.0, 1.0, math.inf)
                 continue
@@ -219,7 +240,8 @@ class BinLookWorker(MovingWorker):
         detections = self.detector.detect(frame.rgb, threshold=self.settings.detection_threshold)
         charge_perception(self.robot, Thought.DETECTION)
         labels = split_by_detections(labels, heights, frame, detections)
-        labels, heights = thin_objects(labels, heights, frame, detections, THICKNESS)
+        small = sealable_footprints(self.robot.tool)
+        labels, heights = thin_objects(labels, heights, frame, detections, THICKNESS, small)
         return labels, heights, instances(labels, heights, frame, detections)
 
     def _model_poses(self, frame, heights, labels, found, seen, points) -> dict[int, ModelPose]:
@@ -303,11 +325,12 @@ class BinLookWorker(MovingWorker):
         charge_perception(robot, Thought.SCENE)
         heights = height_map(frame, view)
         labels, heights, seen = self._segment(frame, heights)
-        found = blobs(labels, heights, MIN_BLOB_M2)
-        points = pick_points(labels, heights, found)
+        tool = robot.tool
+        found = blobs(labels, heights, min_blob_m2(tool))
+        points = pick_points(labels, heights, found, tool)
         charge_perception(robot, Thought.BIN)
         models = self._model_poses(frame, heights, labels, found, seen, points)
-        points = _model_picks(points, models, heights)
+        points = _model_picks(points, models, heights, tool)
         result.heights, result.labels, result.objects = heights, labels, found
         eye = robot.base_pose()
         cut = cut_by_near_wall(heights, labels, np.array([eye.x, eye.y]), HIDDEN_NEAR_M)

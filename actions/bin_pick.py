@@ -23,6 +23,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from actions.bin_candidates import Candidate
+from actions.bin_close_look import centre_over
 from actions.bin_look import BinLookResult
 from actions.bin_slide import MIN_SLIDE_M, Tip
 from actions.descent import descend_to_seal, descent_reaches
@@ -96,6 +97,7 @@ class BinPickResult:
     held_kg: float | None = None  # the held object's mass, weighed by the wrist after the lift
     slid_m: float = 0.0  # how far the object was slid (outcome ``slid``)
     tipped_deg: float = 0.0  # how far its top was turned to tip it over (outcome ``slid``)
+    close_look: dict | None = None  # the hand camera's centring over a round object
     #: with no plan: a base pose (x, y, yaw) beyond ``MAX_BASE_SHIFT_M`` from which the IK
     #: reaches the point, descends and lifts (the bench's far side, for a far corner): a
     #: stand the drive can take the robot to, round the bench
@@ -118,6 +120,7 @@ class BinPickResult:
             "held_kg": None if self.held_kg is None else round(self.held_kg, 4),
             "slid_m": round(self.slid_m, 3),
             "tipped_deg": self.tipped_deg,
+            "close_look": self.close_look,
             "far_base": None if self.far_base is None else [round(v, 3) for v in self.far_base],
         }
 
@@ -190,6 +193,14 @@ class BinPickWorker(MovingWorker):
             return result
         if not motion.ok:
             return self._failed(result, motion, ctx)
+        centred = centre_over(self.robot, self.mover, cand, ctx)
+        if centred is not None:
+            result.close_look = centred.look.summary()
+            if not centred.look.ok:
+                return self._failed(result, centred.look.motion, ctx)
+            if centred.look.absent:  # no round top there: a pushpin on its side, or nothing
+                result.outcome, result.reason = PickOutcome.NOT_THERE, centred.look.reason
+                return result
         return self._descend_and_lift(goal, grasp, result, ctx)
 
     def _approach(self, tries, result: BinPickResult, ctx: GoalContext, clear_z: float):

@@ -42,6 +42,11 @@ OVERSHOOT_M = 0.02  # the lowering may go this far past the expected top
 MIN_THICKNESS_M = 0.005
 LOWER_SPEED = 0.02
 MEET_N = 0.8  # the wrist's change that says the object rests on the top
+#: a tool holding less than twice that passes too little of a meeting to the wrist (it gives
+#: way first): its lowering ends this far past the expected top, by position alone (a pin on
+#: the 0.45 N nozzle gave way, and the nozzle met the bench at 147 N; another, let go at a
+#: jolt the threshold under its hold took for the touch, dropped from 4 cm)
+BLIND_OVERSHOOT_M = 0.002
 RELEASE_WAIT_S = 40.0  # the longest wait for the seal to let go, pressed on the top
 RISE_M = 0.05
 RISE_SPEED = 0.01
@@ -105,7 +110,8 @@ def let_go(robot: Robot, mass_kg: float) -> float:
     robot.set_suction(False)
     t0 = robot.now()
     robot.wait(RELEASE_WAIT_S, monitor=_released)
-    hold = min(residual_hold_s(mass_kg), MAX_RESIDUAL_HOLD_S) if mass_kg > 0 else 0.0
+    residual = residual_hold_s(mass_kg, hold_n=robot.tool.hold_n)
+    hold = min(residual, MAX_RESIDUAL_HOLD_S) if mass_kg > 0 else 0.0
     if not robot.suction().sucked and hold > 0:
         robot.wait(hold)
     return robot.now() - t0
@@ -177,7 +183,10 @@ class PlaceWorker(MovingWorker):
         result.steps.append("above_cell")
         before = robot.wrist_wrench().force.copy()
         # the table is left out: the object meets it, and the lowering stops at the touch
-        reach = HOVER_M + max(0.0, goal.thickness_m - MIN_THICKNESS_M) + OVERSHOOT_M
+        if self._feels_the_meeting():
+            reach = HOVER_M + max(0.0, goal.thickness_m - MIN_THICKNESS_M) + OVERSHOOT_M
+        else:
+            reach = HOVER_M + BLIND_OVERSHOOT_M
         motion = self._lower(reach, ctx)
         if motion.status in (MotionOutcome.COLLISION, MotionOutcome.ABORTED):
             return self._failed(result, motion, ctx)
@@ -210,7 +219,8 @@ class PlaceWorker(MovingWorker):
     def _let_go_again(self, ctx: GoalContext) -> str:
         """Down along the cup's axis until the wrist feels the top (the object on it, or on
         the cup), the residual vacuum's longest hold waited out, and up again: the step."""
-        motion = self._lower(RISE_M + OVERSHOOT_M, ctx)
+        past = OVERSHOOT_M if self._feels_the_meeting() else BLIND_OVERSHOOT_M
+        motion = self._lower(RISE_M + past, ctx)
         self.robot.wait(MAX_RESIDUAL_HOLD_S)
         ctx.check_cancel()
         up = self._rise(ctx)
@@ -218,11 +228,18 @@ class PlaceWorker(MovingWorker):
 
     def _lower(self, distance: float, ctx: GoalContext) -> Motion:
         """Slowly down along the cup's axis, at most ``distance``, until the wrist feels the
-        top (the table is left out of the checks: the object meets it)."""
+        top (the table is left out of the checks: the object meets it); with a tool too weak
+        for the wrist to feel that, the whole ``distance``."""
         mover = self.mover
         path = descend(mover.world, mover.q_now(), distance, speed=LOWER_SPEED, ignore=(TABLE,))
+        if not self._feels_the_meeting():
+            return mover.straight(path, cancel=ctx.cancel_event)
         meets = touch_monitor(self.robot, MEET_N, 0.2, axial=True)
         return mover.straight(path, monitor=meets, cancel=ctx.cancel_event)
+
+    def _feels_the_meeting(self) -> bool:
+        """Whether the tool's seal passes a meeting's ``MEET_N`` to the wrist before it gives."""
+        return self.robot.tool.hold_n >= 2 * MEET_N
 
     def _rise(self, ctx: GoalContext) -> Motion:
         mover = self.mover

@@ -270,3 +270,57 @@ def test_a_thin_object_the_depth_cannot_tell_from_the_floor_is_one_where_the_det
     # a thick class's instance there is a box the slices would see: none made
     box_there = Detection("cracker_saltine", 0.9, box, mask)
     assert not thin_objects(labels, hm, frame, [box_there], THICKNESS)[0].any()
+
+
+def _mask_of(footprint, z: float) -> tuple[tuple[float, float, float, float], np.ndarray]:
+    """The image box and mask of a footprint seen by ``_looking_down`` at depth ``z``, grown
+    by a pixel (a detector's mask spills onto the floor round a small object)."""
+    from scipy import ndimage
+
+    v, u = np.indices((INFO.height, INFO.width), dtype=float)
+    mask = ndimage.binary_dilation(
+        footprint((u - INFO.cx) / INFO.fx * z, -(v - INFO.cy) / INFO.fy * z)
+    )
+    rows, cols = np.nonzero(mask)
+    return (float(cols.min()), float(rows.min()), float(cols.max()), float(rows.max())), mask
+
+
+def test_a_pushpin_lying_head_down_is_an_object_the_nozzle_seals_one_on_its_side_is_not():
+    """Pushpins are smaller than any blob the slices keep (a 10 mm head): the detector's
+    instances make them. A pin head down shows one flat head 3 mm over the floor with its
+    needle's spike in the middle: one level, a pick point for seed 001's nozzle at its centre
+    (its bore takes the needle), none for the 18 mm cup. A pin on its side shows its head
+    tilted from 4 to 10 mm: no flat top for either."""
+    from top_app.perception.bin.detector_split import thin_objects
+    from top_app.perception.detector.infer import Detection
+    from top_app.perception.localize import FOOTPRINT_M2, THICKNESS
+    from top_app.robot.tools import NOZZLE, SUCTION
+
+    def disc(cx, r):
+        return lambda x, y: (x - cx) ** 2 + y**2 < r * r
+
+    def strip(x0, x1):
+        return lambda x, y: (x >= x0) & (x < x1) & (np.abs(y) < 0.0025)
+
+    down, side = 0.05, -0.05
+    tilted = [(0.004 + 0.002 * k, strip(side - 0.005 + 0.0025 * k, side - 0.0025 + 0.0025 * k))
+              for k in range(4)]  # fmt: skip
+    frame = _looking_down({"tops": [(0.003, disc(down, 0.005)), (0.011, disc(down, 0.0005)),
+                                    *tilted]})  # fmt: skip
+    hm = height_map(frame, LEVEL)
+    labels = slice_segments(hm.heights)
+    assert not labels.any()  # too small for the slices
+    pins = []
+    for footprint in (disc(down, 0.005), strip(side - 0.005, side + 0.005)):
+        box, mask = _mask_of(footprint, 0.797)
+        pins.append(Detection("pushpin", 0.8, box, mask))
+    out, raised = thin_objects(labels, hm, frame, pins, THICKNESS, FOOTPRINT_M2)
+    x, y = _grid()
+    head = (x - down) ** 2 + y**2 < 0.004**2
+    assert set(np.unique(out[head])) == {1} and out.max() == 2  # and the pin on its side
+    assert np.allclose(raised.heights[out == 1], 0.003, atol=0.001)  # the needle's spike too
+    found = blobs(out, raised, 1.5 * NOZZLE.lip_area_m2)
+    by_nozzle = pick_points(out, raised, found, NOZZLE)
+    assert by_nozzle and {p.label for p in by_nozzle} == {1}
+    assert np.linalg.norm(by_nozzle[0].xy - [down, 0.0]) < 0.0015
+    assert not pick_points(out, raised, found, SUCTION)

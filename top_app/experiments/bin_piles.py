@@ -49,12 +49,13 @@ class PileKind:
     columns: int = 2
     rows: int = 3
     spacing_m: float = 0.15
+    tool: str = "suction"  # the hand's tool (seed 001 built a small nozzle for its pushpins)
 
 
 PILES = {
     "a": PileKind("packets", ("sauce_ketchup", "sauce_egg", "sauce_pepper"), (3, 6), "free",
                   3, 3, 0.11),
-    "b": PileKind("pushpins", ("pushpin",), (4, 9), "free", 3, 3, 0.08),
+    "b": PileKind("pushpins", ("pushpin",), (4, 9), "free", 3, 3, 0.08, "nozzle"),
     "c": PileKind("cracker boxes", ("cracker_saltine", "cracker_cheese", "cracker_wheat"),
                   (2, 5), "required", 2, 3, 0.16),
     "d": PileKind("workpieces", ("workpiece",), (2, 6), "required", 2, 3, 0.13),
@@ -128,6 +129,8 @@ def random_bin_pile(rng: np.random.Generator, pile: str = "box") -> Layout:
         "map": {"waypoints": waypoints, "start": "at_bin", "viewpoints": ["at_bin"]},
         "tasks": [task],
     }
+    if kind.tool != "suction":
+        extra["tool"] = kind.tool
     return Layout(label, world, "pile", extra)
 
 

@@ -99,7 +99,8 @@ NOTES = {
     "sauce packets of three kinds, emptied into a 3 x 3 grid beside it, any yaw; randomised "
     "tries only (--random N), and only when named with --only. So are all the bin "
     "experiments below.",
-    "bin_b": "Piles as bin_a's of 4 to 9 pushpins (10 mm heads), into a 3 x 3 grid, any yaw.",
+    "bin_b": "Piles as bin_a's of 4 to 9 pushpins (10 mm heads), into a 3 x 3 grid, any yaw, "
+    "picked with seed 001's small nozzle (tool: nozzle).",
     "bin_c": "Piles as bin_a's of 2 to 5 cracker boxes of three kinds, into a 2 x 3 grid, "
     "long sides along the columns.",
     "bin_d": "Piles as bin_a's of 2 to 6 flat metal workpieces (a plate with a boss on its "
@@ -301,6 +302,8 @@ def mission(exp: Experiment, layout: Layout, series: str, index: int, seed: int)
     would write shared parts as anchors, and a change to one would change the other)."""
     faults = {"controller_failure_rate": 0.0, **layout.extra.get("faults", {})}
     tasks = layout.extra.get("tasks") or [{"pick": layout.target, "then": exp.then}]
+    # the hand's tool only where a layout names one: every other try's mission as it was
+    tool = {"tool": layout.extra["tool"]} if "tool" in layout.extra else {}
     return copy.deepcopy(
         {
             "name": f"{exp.name}-{series}-{index + 1:03d}",
@@ -309,6 +312,7 @@ def mission(exp: Experiment, layout: Layout, series: str, index: int, seed: int)
             "world": layout.world,
             "faults": faults,
             "settings": {**settings(), **exp.settings},
+            **tool,
             "tasks": tasks,
         }
     )

@@ -44,6 +44,11 @@ MASS_KG = {k: v[3] for k, v in _MODELS.items()}
 DIAMETER = {"coin": 0.0232, "pushpin": 0.010}
 #: the rectangular top faces (long, short side): what its rectangle locator looks for
 FOOTPRINT = {k: v[:2] for k, v in _MODELS.items() if k not in DIAMETER}
+#: the area each class covers lying flat (m2)
+FOOTPRINT_M2 = {
+    **{k: a * b for k, (a, b) in FOOTPRINT.items()},
+    **{k: math.pi * d * d / 4 for k, d in DIAMETER.items()},
+}
 MIN_DEPTH_POINTS = 25
 FLAT_PRIOR_DEG = 6.0
 SLICED_DEG = 20.0

@@ -140,6 +140,38 @@ def classes(
 #: a class this thin lies within the depth's noise of what it lies on: the slices do not see it
 THIN_M = 0.006
 MIN_THIN_M2 = 4e-4  # a thin instance's mask covers at least this of the floor (the blobs')
+#: or, of a class smaller than that (a pushpin's 10 mm head), this share of its footprint
+MIN_FOOTPRINT_SHARE = 0.4
+
+
+#: a small object's cells stand this far over the floor (the depth's noise on it is 1 mm)
+SMALL_OVER_FLOOR_M = 0.0015
+#: and are one flat top where this share of them lies within ``SMALL_FLAT_M`` of their median
+SMALL_FLAT_SHARE, SMALL_FLAT_M = 0.6, 0.002
+
+
+def _small_top(
+    raised: np.ndarray, cells: np.ndarray, area_m2: float, cell_m: float, free: np.ndarray
+) -> np.ndarray | None:
+    """The cells of a small object under a mask (those over the floor); where most of them
+    lie at one height, its top: the disc of its footprint's area round their centre, set to
+    that height in ``raised``. A pushpin lying head down shows its head 3 mm over the floor,
+    its edge mixed with the floor (a mask's cells are ragged at 2 mm), and its needle as a
+    spike or two of 11 mm, which a nozzle's bore takes. One on its side shows its head
+    tilted, 4 to 11 mm: left as seen, no flat top."""
+    head = cells & (raised > SMALL_OVER_FLOOR_M)
+    if not head.any():
+        return None
+    level = float(np.median(raised[head]))
+    if np.mean(np.abs(raised[head] - level) > SMALL_FLAT_M) > 1.0 - SMALL_FLAT_SHARE:
+        return head
+    rows, cols = np.nonzero(head)
+    r, c = np.indices(raised.shape)
+    radius = np.sqrt(area_m2 / np.pi) / cell_m
+    disc = (r - rows.mean()) ** 2 + (c - cols.mean()) ** 2 <= radius**2
+    head = disc & free & np.isfinite(raised)  # no other region's cells
+    raised[head] = level
+    return head
 
 
 def thin_objects(
@@ -148,6 +180,7 @@ def thin_objects(
     frame: CameraFrame,
     detections: Sequence[Detection],
     thickness: dict[str, float],
+    footprint_m2: dict[str, float] | None = None,
 ) -> tuple[np.ndarray, HeightMap]:
     """``labels`` and ``heights`` with a region of its own for each instance of a class
     thinner than ``THIN_M`` (``thickness``, the robot's object models) whose centre lies on
@@ -155,7 +188,9 @@ def thin_objects(
     the floor (or the highest of them, where the depth saw more). A sauce packet 4 mm thick
     lying flat on the floor was no region of the slices, and the bin was taken for empty
     with it in it (fresh random bin_a try 2 of seed 61); the table find leans on the
-    detector for a card so, too."""
+    detector for a card so, too. A class smaller than the blobs' least area
+    (``footprint_m2``: a pushpin's head) needs a share of its own footprint: the slices see
+    no pins at all."""
     if frame.depth is None:
         return labels, heights
     out, raised = labels.copy(), heights.heights.copy()
@@ -172,6 +207,14 @@ def thin_objects(
         cells = np.zeros(labels.shape, bool)
         cells[rows[inside], cols[inside]] = True
         cells &= (out == 0) & np.isfinite(raised)
+        area = None if footprint_m2 is None else footprint_m2.get(det.label)
+        if area is not None and area < MIN_THIN_M2:
+            head = _small_top(raised, cells, area, heights.cell_m, out == 0)
+            if head is None or head.sum() * heights.cell_m**2 < MIN_FOOTPRINT_SHARE * area:
+                continue
+            out[head] = next_label  # its heights as seen, or one flat top (``_small_top``)
+            next_label += 1
+            continue
         if not cells[cell] or cells.sum() * heights.cell_m**2 < MIN_THIN_M2:
             continue
         out[cells] = next_label

@@ -29,12 +29,15 @@ import numpy as np
 from top_app.perception.bin.blobs import Blob
 from top_app.perception.bin.height_map import HeightMap
 from top_app.robot.seal_loads import CUP_RIM_RADIUS_M
+from top_app.robot.tools import SUCTION, Tool
 
 CUP_RADIUS_M = CUP_RIM_RADIUS_M  # the seal's patch (the cup is 18 mm wide)
 FLAT_M = 0.004  # the patch may stray this much from its plane and still seal
 #: the lip's disc, a cell wider than the lip (the height map's edges blur by one), is this much
 #: the object's own seen top; the rest may be holes in the depth
 COVER = 0.9
+#: a plane needs this many cells (a nozzle's lip over a pushpin's head: 20 of 2 mm)
+MIN_PATCH_CELLS = 8
 MAX_TILT_DEG = 35.0  # steeper than this from the floor's normal, no approach is planned
 SIGMA = math.log(5.0)
 RHO, ALPHA, BETA = 0.035, 1.0, 300.0  # m, -, 1/m: the hand is 70 mm across at the cup
@@ -75,14 +78,17 @@ def gap_score(x: float) -> float:
     return 1.0 / (1.0 + ALPHA * math.exp(min(50.0, (RHO - x) * BETA)))
 
 
-def pick_points(labels: np.ndarray, heights: HeightMap, found: list[Blob]) -> list[PickPoint]:
-    """Every candidate that can seal, best first."""
+def pick_points(
+    labels: np.ndarray, heights: HeightMap, found: list[Blob], tool: Tool = SUCTION
+) -> list[PickPoint]:
+    """Every candidate that can seal with ``tool``'s lip, best first."""
     h = heights.heights
     xy_all = _cells_xy(heights)
+    lip = _Lip.of(tool, heights)
     out = []
     for blob in found:
         for xy, d, r in _candidates(blob):
-            patch = _patch(xy_all, h, labels, blob.label, xy, CUP_RADIUS_M + heights.cell_m)
+            patch = _patch(xy_all, h, labels, blob.label, xy, lip)
             if patch is None:
                 continue
             z, normal = patch
@@ -107,13 +113,34 @@ def _candidates(blob: Blob):
             yield blob.centroid + f * (pivot - blob.centroid), f * half, half
 
 
-def _patch(xy_all, h, labels, label, xy, radius):
-    """(height, normal) of the plane through the blob's cells within ``radius`` of ``xy``;
-    None where they cover less than ``COVER`` of that disc (the candidate is near the blob's
+@dataclass(frozen=True)
+class _Lip:
+    """The cells a tool's lip needs seen flat: a disc a cell wider than the cup's lip (the
+    height map's edges blur by one), half a cell wider than a nozzle's (a pushpin's head is
+    only 1.5 mm wider than it all round), less the nozzle's bore (a pin's needle stands in
+    it)."""
+
+    outer_m: float
+    bore_m: float
+
+    @classmethod
+    def of(cls, tool: Tool, heights: HeightMap) -> _Lip:
+        if tool.bore_radius_m <= 0.0:
+            return cls(tool.rim_radius_m + heights.cell_m, 0.0)
+        return cls(tool.rim_radius_m + heights.cell_m / 2, tool.bore_radius_m - heights.cell_m / 2)
+
+    def cells(self, xy_all: np.ndarray, xy: np.ndarray) -> np.ndarray:
+        r = np.linalg.norm(xy_all - np.asarray(xy, float)[:2], axis=2)
+        return (r < self.outer_m) & (r >= self.bore_m)
+
+
+def _patch(xy_all, h, labels, label, xy, lip: _Lip):
+    """(height, normal) of the plane through the blob's cells under the ``lip`` at ``xy``;
+    None where they cover less than ``COVER`` of its cells (the candidate is near the blob's
     edge or on a hole) or are not flat."""
-    disc = np.linalg.norm(xy_all - xy, axis=2) < radius
+    disc = lip.cells(xy_all, xy)
     inside = disc & (labels == label) & np.isfinite(h)
-    if inside.sum() < max(12, COVER * disc.sum() / 2):
+    if inside.sum() < max(MIN_PATCH_CELLS, COVER * disc.sum() / 2):
         return None
     pts = np.column_stack([xy_all[inside], h[inside]])
     centre = pts.mean(axis=0)
@@ -130,14 +157,15 @@ def _patch(xy_all, h, labels, label, xy, radius):
     return z, normal
 
 
-def seen_flat(heights: HeightMap, xy: np.ndarray, z: float, normal: np.ndarray) -> bool:
+def seen_flat(
+    heights: HeightMap, xy: np.ndarray, z: float, normal: np.ndarray, tool: Tool = SUCTION
+) -> bool:
     """Whether the seen top confirms a face through (``xy``, ``z``) with ``normal`` under the
     whole lip: ``COVER`` of the lip's disc seen, and within ``FLAT_M`` of that plane (a
     registered model's pick is where its face is; a neighbour lying across the face, or the
     face's edge misplaced by the fit, shows in the depth)."""
     xy_all = _cells_xy(heights)
-    reach = CUP_RADIUS_M + heights.cell_m
-    disc = np.linalg.norm(xy_all - np.asarray(xy, float)[:2], axis=2) < reach
+    disc = _Lip.of(tool, heights).cells(xy_all, xy)
     point = np.array([xy[0], xy[1], z])
     return bool(disc.any()) and _covered(xy_all, heights.heights, disc, disc.sum(), point, normal)
 
