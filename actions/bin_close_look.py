@@ -29,15 +29,18 @@ class Centred:
     point: np.ndarray  # the pick point, corrected
 
 
+def close_looked(label: str) -> bool:
+    """Whether the bin pick centres the tool over a ``label`` with the hand camera: one of the
+    round classes too small for the slices (its object is the detector's instance alone: a
+    pushpin). A coin is a blob of the slices, picked where they put it: a packet the detector
+    took for a coin would be ruled out by a disc locator that finds no disc on it."""
+    return label in DIAMETER and FOOTPRINT_M2[label] < MIN_THIN_M2
+
+
 def round_class(c: Candidate) -> str | None:
-    """The candidate's class where the detector named it one of the round ones too small for
-    the slices (its object is the detector's instance alone: a pushpin). A coin is a blob of
-    the slices, picked where they put it: a packet the detector took for a coin would be
-    ruled out by a disc locator that finds no disc on it."""
+    """The candidate's class where the hand camera centres the tool over it."""
     label = None if c.model is None else c.model.label
-    if label not in DIAMETER or FOOTPRINT_M2[label] >= MIN_THIN_M2:
-        return None
-    return label
+    return label if label is not None and close_looked(label) else None
 
 
 def centre_over(robot: Robot, mover: Mover, c: Candidate, ctx: GoalContext) -> Centred | None:

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from actions.bin_candidates import Candidate, ordered
+from actions.bin_close_look import close_looked
 from actions.box_search import locate_box
 from actions.find import LIFT_MAX_M, DetectorLike
 from actions.motion import MovingWorker
@@ -237,12 +238,23 @@ class BinLookWorker(MovingWorker):
         labels = slice_segments(heights.heights)
         if self.detector is None or frame.rgb is None:
             return labels, heights, {}
-        detections = self.detector.detect(frame.rgb, threshold=self.settings.detection_threshold)
+        small = sealable_footprints(self.robot.tool)
+        detections = self._detect(frame, [k for k in small if close_looked(k)])
         charge_perception(self.robot, Thought.DETECTION)
         labels = split_by_detections(labels, heights, frame, detections)
-        small = sealable_footprints(self.robot.tool)
         labels, heights = thin_objects(labels, heights, frame, detections, THICKNESS, small)
         return labels, heights, instances(labels, heights, frame, detections)
+
+    def _detect(self, frame: CameraFrame, verified: list[str]) -> list:
+        """The detector's instances over the settings' threshold, and those of the
+        ``verified`` classes (the hand camera centres the tool over them and finds a phantom
+        not there) over the verified threshold, as the table find takes a coin's."""
+        s = self.settings
+        low = s.detection_threshold
+        if verified:
+            low = min(low, s.verified_detection_threshold)
+        found = self.detector.detect(frame.rgb, threshold=low)
+        return [d for d in found if d.score >= s.detection_threshold or d.label in verified]
 
     def _model_poses(self, frame, heights, labels, found, seen, points) -> dict[int, ModelPose]:
         """Each classified blob's pose from its model (seed 001), accepted or not: a part
