@@ -43,10 +43,12 @@ MIN_THICKNESS_M = 0.005
 LOWER_SPEED = 0.02
 MEET_N = 0.8  # the wrist's change that says the object rests on the top
 #: a tool holding less than twice that passes too little of a meeting to the wrist (it gives
-#: way first): its lowering ends this far past the expected top, by position alone (a pin on
-#: the 0.45 N nozzle gave way, and the nozzle met the bench at 147 N; another, let go at a
-#: jolt the threshold under its hold took for the touch, dropped from 4 cm)
-BLIND_OVERSHOOT_M = 0.002
+#: way first): its lowering ends by position alone, this far short of where the held object
+#: should meet the top seen (a pin on the 0.45 N nozzle gave way, and the nozzle met the bench
+#: at 147 N; lowered to 2 mm past the top seen, which the head camera puts a few millimetres
+#: off, it met the bench at 145 N once in eight tries; let go at a jolt that a threshold under
+#: its hold took for the touch, another dropped from 4 cm)
+BLIND_SHORT_M = 0.001
 RELEASE_WAIT_S = 40.0  # the longest wait for the seal to let go, pressed on the top
 RISE_M = 0.05
 RISE_SPEED = 0.01
@@ -186,7 +188,7 @@ class PlaceWorker(MovingWorker):
         if self._feels_the_meeting():
             reach = HOVER_M + max(0.0, goal.thickness_m - MIN_THICKNESS_M) + OVERSHOOT_M
         else:
-            reach = HOVER_M + BLIND_OVERSHOOT_M
+            reach = HOVER_M - BLIND_SHORT_M
         motion = self._lower(reach, ctx)
         if motion.status in (MotionOutcome.COLLISION, MotionOutcome.ABORTED):
             return self._failed(result, motion, ctx)
@@ -219,7 +221,7 @@ class PlaceWorker(MovingWorker):
     def _let_go_again(self, ctx: GoalContext) -> str:
         """Down along the cup's axis until the wrist feels the top (the object on it, or on
         the cup), the residual vacuum's longest hold waited out, and up again: the step."""
-        past = OVERSHOOT_M if self._feels_the_meeting() else BLIND_OVERSHOOT_M
+        past = OVERSHOOT_M if self._feels_the_meeting() else -BLIND_SHORT_M
         motion = self._lower(RISE_M + past, ctx)
         self.robot.wait(MAX_RESIDUAL_HOLD_S)
         ctx.check_cancel()
