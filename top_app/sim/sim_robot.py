@@ -27,7 +27,7 @@ from top_app.robot.description import (
     HEAD_TILT,
 )
 from top_app.robot.interface import Monitor, Robot
-from top_app.robot.tools import SUCTION, Tool
+from top_app.robot.tools import Tool
 from top_app.robot.types import (
     CameraFrame,
     JointState,
@@ -63,8 +63,8 @@ class SimRobot(Robot):
         self.body = sim.robot
         spec = sim_spec or SimSpec()
         # the mission's holding force is the cup's; another tool's scales with it
-        scale = spec.suction_max_force_n / SUCTION.hold_n
-        self.cup = SuctionCup(self.body, self._surface_of, SuctionParams.for_tool(sim.tool, scale))
+        params = SuctionParams.for_tool(sim.tool, spec.suction_max_force_n)
+        self.cup = SuctionCup(self.body, self._surface_of, params)
         sim.on_post_step(self.cup.update)
         self.head_info = HEAD_CAMERA.scaled(*spec.head_camera)
         self.hand_info = HAND_CAMERA

@@ -29,7 +29,7 @@ import pybullet as p
 from scipy.spatial.transform import Rotation
 
 from top_app.robot.description import CUP_LINK
-from top_app.robot.seal_loads import CUP_RIM_RADIUS_M, seal_loads
+from top_app.robot.seal_loads import CUP_HOLD_N, CUP_RIM_RADIUS_M, seal_loads
 from top_app.robot.tools import Tool
 from top_app.sim.robot_body import RAY_MASK_WORLD, RobotBody
 
@@ -60,11 +60,11 @@ class SuctionParams:
     friction: float = 0.8
 
     @classmethod
-    def for_tool(cls, tool: Tool, force_scale: float = 1.0) -> SuctionParams:
-        """The seal of ``tool``, its holding force scaled by ``force_scale`` (a mission's
-        ``sim.suction_max_force_n`` over the cup's rating)."""
+    def for_tool(cls, tool: Tool, cup_force_n: float = CUP_HOLD_N) -> SuctionParams:
+        """The seal of ``tool`` where the cup holds ``cup_force_n`` (a mission's
+        ``sim.suction_max_force_n``): another tool's force in the same proportion as rated."""
         return cls(
-            max_force_n=tool.hold_n * force_scale,
+            max_force_n=cup_force_n * (tool.hold_n / CUP_HOLD_N),
             cup_radius_m=tool.rim_radius_m,
             bore_radius_m=tool.bore_radius_m,
         )
