@@ -86,6 +86,15 @@ def test_a_bad_bin_task_is_named_and_exits_2(tmp_path, capsys, what, change, key
     assert "Traceback" not in err
 
 
+def test_a_mission_may_name_every_tool_the_robot_has_and_no_other():
+    from typing import get_args
+
+    from top_app.missions.schema import MissionSpec
+    from top_app.robot.tools import TOOL_NAMES
+
+    assert get_args(MissionSpec.model_fields["tool"].annotation) == TOOL_NAMES
+
+
 def test_a_turned_grid_turns_its_cells(tmp_path):
     data = copy.deepcopy(load_yaml(MISSION))
     _task(data)["place_at"]["grid"].update(origin=[0.6, -0.3], yaw_deg=90, rows=1, columns=3)

@@ -17,6 +17,7 @@ from states.task import TaskRecord
 from states.top_machine import build_top_machine
 from top_app.engine import UserData
 from top_app.menu.runs import one_state_machine
+from top_app.robot.tools import SUCTION, Tool
 from top_app.robot.types import Pose2D, SuctionReading
 from top_app.settings import Settings
 
@@ -44,6 +45,7 @@ class StubRobot:
 
     sucked: bool = False
     pose: Pose2D = field(default_factory=lambda: Pose2D(0.0, 0.0, 0.0))
+    tool: Tool = SUCTION  # what a let-go's wait is reckoned for
 
     def suction(self) -> SuctionReading:
         return SuctionReading(self.sucked, self.sucked, float(self.sucked), 0.0)

@@ -12,7 +12,6 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from top_app.planning import planners
-from top_app.robot.tools import ToolName
 from top_app.settings import DEFAULTS, Settings
 
 #: the world's extent: every position lies within this many metres of the map's origin
@@ -334,9 +333,9 @@ class MissionSpec(Spec):
     faults: FaultSpec = Field(default_factory=FaultSpec)
     sim: SimSpec = Field(default_factory=SimSpec)
     settings: SettingsSpec = Field(default_factory=SettingsSpec)
-    #: the vacuum tool on the hand (``top_app/robot/tools.py``): the HSR's 18 mm cup, or seed
-    #: 001's small nozzle for pushpins
-    tool: ToolName = "suction"
+    #: the vacuum tool on the hand (``top_app/robot/tools.py``'s ``TOOLS``, which a test keeps
+    #: these names): the HSR's 18 mm cup, or seed 001's small nozzle for pushpins
+    tool: Literal["suction", "nozzle"] = "suction"
     #: none is a valid mission: a world for ``top menu`` and ``top scene``; ``top run`` has
     #: nothing to do in it and says so (outcome succeeded, no tasks)
     tasks: list[TaskSpec] = Field(default_factory=list)

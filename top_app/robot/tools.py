@@ -16,12 +16,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal
 
 from top_app.robot.description import URDF
 from top_app.robot.seal_loads import CUP_HOLD_N, CUP_RIM_RADIUS_M
-
-ToolName = Literal["suction", "nozzle"]
 
 
 @dataclass(frozen=True)
