@@ -9,8 +9,6 @@ the descent.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from actions.bin_candidates import Candidate
@@ -21,12 +19,6 @@ from actions.worker import GoalContext
 from top_app.perception.bin.detector_split import MIN_THIN_M2
 from top_app.perception.localize import DIAMETER, FOOTPRINT_M2, ObjectEstimate
 from top_app.robot.interface import Robot
-
-
-@dataclass(frozen=True)
-class Centred:
-    look: CloseLook
-    point: np.ndarray  # the pick point, corrected
 
 
 def close_looked(label: str) -> bool:
@@ -43,7 +35,7 @@ def round_class(c: Candidate) -> str | None:
     return label if label is not None and close_looked(label) else None
 
 
-def centre_over(robot: Robot, mover: Mover, c: Candidate, ctx: GoalContext) -> Centred | None:
+def centre_over(robot: Robot, mover: Mover, c: Candidate, ctx: GoalContext) -> CloseLook | None:
     """Look down from the hover and move the tool over the round object's centre (None: not
     a round object). No replanning: a correction no straight line makes descends from where
     the tool is, and the check after the lift judges."""
@@ -57,5 +49,4 @@ def centre_over(robot: Robot, mover: Mover, c: Candidate, ctx: GoalContext) -> C
     def no_replan(_centre: np.ndarray) -> Motion:
         return Motion(MotionOutcome.NO_PLAN, "no straight correction")
 
-    look = take_close_look(robot, mover, estimate, no_replan, ctx)
-    return Centred(look, np.asarray(c.point, float) + look.correction)
+    return take_close_look(robot, mover, estimate, no_replan, ctx)

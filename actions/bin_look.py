@@ -30,6 +30,7 @@ from top_app.perception.bin.model_grasp import model_pick
 from top_app.perception.bin.model_pose import BinCloud, ModelPose, model_pose, shaped_boxes
 from top_app.perception.bin.pick_points import PickPoint, pick_points, seen_flat
 from top_app.perception.bin.slices import slice_segments
+from top_app.perception.detector.infer import Detection
 from top_app.perception.localize import FOOTPRINT_M2, THICKNESS
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
@@ -245,7 +246,7 @@ class BinLookWorker(MovingWorker):
         labels, heights = thin_objects(labels, heights, frame, detections, THICKNESS, small)
         return labels, heights, instances(labels, heights, frame, detections)
 
-    def _detect(self, frame: CameraFrame, verified: list[str]) -> list:
+    def _detect(self, frame: CameraFrame, verified: list[str]) -> list[Detection]:
         """The detector's instances over the settings' threshold, and those of the
         ``verified`` classes (the hand camera centres the tool over them and finds a phantom
         not there) over the verified threshold, as the table find takes a coin's."""

@@ -193,13 +193,13 @@ class BinPickWorker(MovingWorker):
             return result
         if not motion.ok:
             return self._failed(result, motion, ctx)
-        centred = centre_over(self.robot, self.mover, cand, ctx)
-        if centred is not None:
-            result.close_look = centred.look.summary()
-            if not centred.look.ok:
-                return self._failed(result, centred.look.motion, ctx)
-            if centred.look.absent:  # no round top there: a pushpin on its side, or nothing
-                result.outcome, result.reason = PickOutcome.NOT_THERE, centred.look.reason
+        look = centre_over(self.robot, self.mover, cand, ctx)
+        if look is not None:
+            result.close_look = look.summary()
+            if not look.ok:
+                return self._failed(result, look.motion, ctx)
+            if look.absent:  # no round top there: a pushpin on its side, or nothing
+                result.outcome, result.reason = PickOutcome.NOT_THERE, look.reason
                 return result
         return self._descend_and_lift(goal, grasp, result, ctx)
 
