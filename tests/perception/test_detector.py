@@ -264,3 +264,15 @@ def test_tinytop_output_shapes_and_size():
     n = len(CLASSES)
     assert out["heatmap"].shape == (1, n, 120, 160) and out["mask"].shape == (1, n + 1, 120, 160)
     assert sum(p.numel() for p in model.parameters()) * 4 / 1e6 < 20
+
+
+def test_inference_runs_on_two_threads_unless_the_user_set_openmp_s_count(monkeypatch):
+    """Two threads whatever the machine (a seed's detections must not depend on its cores);
+    a user's OMP_NUM_THREADS wins (the suite's two workers on two cores use one each)."""
+    from top_app.perception.detector.infer import THREADS, inference_threads
+
+    monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
+    assert inference_threads() == THREADS == 2
+    for value, threads in (("1", 1), ("3", 3), ("0", 2), ("many", 2), ("", 2)):
+        monkeypatch.setenv("OMP_NUM_THREADS", value)
+        assert inference_threads() == threads

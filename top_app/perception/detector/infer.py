@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -20,6 +21,15 @@ MODEL_DIR = Path(__file__).resolve().parents[3] / "models" / "detector"
 BIN_MODEL_DIR = MODEL_DIR.parent / "detector_bins"
 WEIGHTS = "tinytop.pt"
 CONFIG = "config.json"
+#: torch's threads for inference: fixed, not the machine's core count, because the last bits
+#: of a convolution's sums depend on how it is split and a seed must give the same detections
+#: on any machine; a user's ``OMP_NUM_THREADS`` wins (the test suite's workers set it to 1)
+THREADS = 2
+
+
+def inference_threads() -> int:
+    value = os.environ.get("OMP_NUM_THREADS", "")
+    return int(value) if value.isdigit() and int(value) > 0 else THREADS
 
 
 @dataclass(frozen=True)
@@ -57,7 +67,7 @@ def fold_batch_norms(module: nn.Module) -> None:
 class Detector:
     """Loads ``models/detector/`` (or another folder) and detects cards, boxes and coins."""
 
-    def __init__(self, model_dir: Path = MODEL_DIR, threads: int | None = 2) -> None:
+    def __init__(self, model_dir: Path = MODEL_DIR, threads: int | None = None) -> None:
         config_path, weights_path = model_dir / CONFIG, model_dir / WEIGHTS
         if not weights_path.is_file():
             raise FileNotFoundError(
@@ -72,8 +82,7 @@ class Detector:
         self.model.eval()
         # Folding each batch norm into its convolution is exact in eval mode and saves ~10 %.
         fold_batch_norms(self.model)
-        if threads:
-            torch.set_num_threads(threads)
+        torch.set_num_threads(threads or inference_threads())
 
     @torch.inference_mode()
     def raw(self, rgb: np.ndarray) -> dict[str, torch.Tensor]:
