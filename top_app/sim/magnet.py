@@ -1,0 +1,258 @@
+"""Electromagnet physics: seed 002's gripper (25 mm face, 50 N at most, its force set per
+stage by pulse-width modulation) with seed 000's reach (parts move about 5 cm from the tip).
+
+What the two-stage method needs from it, and how each follows from one set force:
+- **Several at once, or one**: the face's flux is shared by the steel parts on it. A part on
+  the face is held with the share of the force its contact covers (``ferrous_share``: a bolt's
+  8.5 mm head covers an eighth of the 25 mm face); a part clinging to a held part gets
+  ``through_share`` of that one's hold, and so on down a chain. At full force a blind grab
+  into a pile comes up with a cluster; at a force just above one part's weight only the part
+  touching the face stays.
+- **Pulled in from near**: a free part within ``reach_m`` is drawn towards the face centre
+  with its share of the force falling off as ``(1 + d / d0) ** -3`` (a dipole's near field):
+  a bolt 5 cm off is dragged over a table at full force, one 2 cm off jumps on.
+- **Residual magnetisation** (seed 002's failure): switched off, a part that was on the face
+  keeps ``residual_n``, more than a bolt weighs, so a straight rise out of a fixture's hole
+  takes it along; the face holds sideways only by friction, so a move away at an angle, the
+  hole's wall holding the bolt, shears it off.
+
+A held part is a fixed constraint to the tool's link whose force is capped at its hold; the
+part comes off when the constraint's pull-off exceeds the hold, its shear the face's
+friction times the hold, or it drifts (the solver could not keep it).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import pybullet as p
+from scipy.spatial.transform import Rotation
+
+FerrousShare = Callable[[int], float]  # body id -> share of the face it covers (0: not steel)
+
+
+@dataclass(frozen=True)
+class MagnetParams:
+    max_force_n: float = 50.0  # seed 002: the retention on steel covering the whole face
+    face_radius_m: float = 0.0125  # seed 002: 25 mm in diameter
+    reach_m: float = 0.05  # seed 000: the field acts about 5 cm from the tip
+    near_field_m: float = 0.010  # d0 of the fall-off (a bolt 5 cm off at full force: 27 mN)
+    contact_m: float = 0.0015  # a part this near the face, or a held part, is held
+    through_share: float = 0.25  # what a part passes on to one clinging to it
+    residual_n: float = 0.08  # switched off: a 4.4 g bolt (43 mN) stays on
+    friction: float = 0.4  # steel on the face: the sideways hold over the normal one
+    coil_time_constant_s: float = 0.02
+    #: the loads a part comes off under are smoothed over this: a part flying onto the face
+    #: gives the solver's constraint a one-step spike, a pull that lasts opens the contact
+    response_s: float = 0.03
+    detach_distance_m: float = 0.004
+
+
+@dataclass
+class Held:
+    body: int
+    constraint: int
+    depth: int  # 0: on the face; n: through n held parts
+    through: int | None  # the held part it clings to (None: the face)
+    hold_n: float = 0.0
+    pull_n: float = 0.0  # the smoothed pull-off and shear on it
+    shear_n: float = 0.0
+    in_tool: np.ndarray = field(default_factory=lambda: np.zeros(3))  # its origin, tool frame
+
+
+class Electromagnet:
+    """The magnet on a link of ``body`` (its face ``face_offset`` along the link's +z, facing
+    +z); :meth:`update` runs after every physics step."""
+
+    def __init__(
+        self,
+        client: int,
+        body: int,
+        link: int,
+        ferrous_share: FerrousShare,
+        candidates: Callable[[], list[int]],
+        params: MagnetParams | None = None,
+        face_offset: float = 0.0,
+    ) -> None:
+        self.client, self.body, self.link = client, body, link
+        self.params = params or MagnetParams()
+        self.ferrous_share = ferrous_share
+        self.candidates = candidates  # the bodies that might be steel (the world's objects)
+        self.face_offset = face_offset
+        self.commanded_n = 0.0  # the set force (0: off)
+        self.force_n = 0.0  # the coil's force now (it follows the set one)
+        self.remanent = False  # off with parts on the face: they hold ``residual_n`` each
+        self.held: dict[int, Held] = {}
+
+    # -- commands and readings -------------------------------------------------------------------
+    def set_force(self, newtons: float) -> None:
+        """The force the coil is driven to (0 switches it off), at most ``max_force_n``."""
+        self.commanded_n = float(np.clip(newtons, 0.0, self.params.max_force_n))
+
+    @property
+    def held_bodies(self) -> tuple[int, ...]:
+        return tuple(sorted(self.held))
+
+    def face_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """The face's centre and its rotation matrix (its +z points away from the tool)."""
+        if self.link < 0:
+            pos, quat = p.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
+        else:
+            state = p.getLinkState(self.body, self.link, physicsClientId=self.client)
+            pos, quat = state[4], state[5]
+        rot = Rotation.from_quat(quat).as_matrix()
+        return np.asarray(pos) + rot[:, 2] * self.face_offset, rot
+
+    # -- dynamics --------------------------------------------------------------------------------
+    def update(self, dt: float) -> None:
+        prm = self.params
+        self.force_n += (self.commanded_n - self.force_n) * (
+            1.0 - math.exp(-dt / prm.coil_time_constant_s)
+        )
+        # switched off with parts on the face, the steel stays magnetised while they touch
+        self.remanent = self.commanded_n == 0.0 and bool(self.held)
+        if self.commanded_n > 0.0 and self.force_n > 1e-3:
+            self._pull_free_parts()
+            self._attach_touching()
+        self._update_holds(dt)
+
+    def _share(self, body: int) -> float:
+        return float(np.clip(self.ferrous_share(body), 0.0, 1.0))
+
+    def _face_holds(self) -> dict[int, float]:
+        """Each face part's hold: its share of the force, the shares scaled to the whole face
+        where together they cover more than it (and ``residual_n`` each while remanent)."""
+        face = [h.body for h in self.held.values() if h.depth == 0]
+        total = max(1.0, sum(self._share(b) for b in face))
+        holds = {b: self.force_n * self._share(b) / total for b in face}
+        if self.remanent:  # the coil's field dies away; the remanence stays
+            return {b: max(hold, self.params.residual_n) for b, hold in holds.items()}
+        return holds
+
+    def _pull_free_parts(self) -> None:
+        prm = self.params
+        centre, rot = self.face_pose()
+        for body in self.candidates():
+            if body in self.held or body == self.body:
+                continue
+            share = self._share(body)
+            if share <= 0.0:
+                continue
+            pos, _ = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
+            gap = self._gap(body, centre, rot)
+            if gap is None or gap > prm.reach_m:
+                continue
+            towards = centre - np.asarray(pos)
+            length = float(np.linalg.norm(towards))
+            if length < 1e-9:
+                continue
+            pull = self.force_n * share * (1.0 + max(gap, 0.0) / prm.near_field_m) ** -3
+            p.applyExternalForce(body, -1, (towards / length * pull).tolist(), list(pos),
+                                 p.WORLD_FRAME, physicsClientId=self.client)  # fmt: skip
+
+    def _gap(self, body: int, centre: np.ndarray, rot: np.ndarray) -> float | None:
+        """How far ``body`` is from the face's disc (None: farther than the reach)."""
+        reach = self.params.reach_m + self.params.face_radius_m
+        points = p.getClosestPoints(self.body, body, reach, linkIndexA=self.link,
+                                    physicsClientId=self.client)  # fmt: skip
+        best = None
+        for pt in points:
+            on_body = np.asarray(pt[6])  # the point on ``body``
+            local = rot.T @ (on_body - centre)
+            radial = max(0.0, math.hypot(local[0], local[1]) - self.params.face_radius_m)
+            gap = math.hypot(radial, max(local[2], 0.0))
+            best = gap if best is None else min(best, gap)
+        return best
+
+    def _attach_touching(self) -> None:
+        """Free steel parts within ``contact_m`` of the face, or of a held part, are held."""
+        prm = self.params
+        centre, rot = self.face_pose()
+        changed = True
+        while changed:
+            changed = False
+            for body in self.candidates():
+                if body in self.held or body == self.body or self._share(body) <= 0.0:
+                    continue
+                gap = self._gap(body, centre, rot)
+                if gap is not None and gap <= prm.contact_m:
+                    self._attach(body, 0, None)
+                    changed = True
+                    continue
+                for held in list(self.held.values()):
+                    near = p.getClosestPoints(held.body, body, prm.contact_m,
+                                              physicsClientId=self.client)  # fmt: skip
+                    if near:
+                        self._attach(body, held.depth + 1, held.body)
+                        changed = True
+                        break
+
+    def _attach(self, body: int, depth: int, through: int | None) -> None:
+        if self.link < 0:
+            tool_pos, tool_quat = p.getBasePositionAndOrientation(
+                self.body, physicsClientId=self.client
+            )
+        else:
+            state = p.getLinkState(self.body, self.link, physicsClientId=self.client)
+            tool_pos, tool_quat = state[0], state[1]  # the link's centre of mass frame
+        obj_pos, obj_quat = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
+        inv_pos, inv_quat = p.invertTransform(tool_pos, tool_quat)
+        rel_pos, rel_quat = p.multiplyTransforms(inv_pos, inv_quat, obj_pos, obj_quat)
+        constraint = p.createConstraint(
+            self.body, self.link, body, -1, p.JOINT_FIXED, [0, 0, 0],
+            parentFramePosition=rel_pos, childFramePosition=[0, 0, 0],
+            parentFrameOrientation=rel_quat, physicsClientId=self.client,
+        )  # fmt: skip
+        self.held[body] = Held(body, constraint, depth, through, in_tool=np.asarray(rel_pos))
+
+    def _update_holds(self, dt: float) -> None:
+        prm = self.params
+        holds = self._face_holds()
+        for held in sorted(self.held.values(), key=lambda h: h.depth):
+            if held.depth == 0:
+                held.hold_n = holds.get(held.body, 0.0)
+            else:
+                parent = self.held.get(held.through) if held.through is not None else None
+                held.hold_n = 0.0 if parent is None else parent.hold_n * prm.through_share
+        _, rot = self.face_pose()
+        axis = rot[:, 2]
+        smooth = 1.0 - math.exp(-dt / prm.response_s)
+        for held in sorted(self.held.values(), key=lambda h: h.depth):
+            if held.body not in self.held:
+                continue
+            if held.hold_n < 1e-4:
+                self._release(held.body)
+                continue
+            p.changeConstraint(held.constraint, maxForce=held.hold_n, physicsClientId=self.client)
+            applied = p.getConstraintState(held.constraint, physicsClientId=self.client)
+            force = -np.asarray(applied[:3])  # on the part
+            along = float(force @ axis)  # < 0: the face pulls the part towards it
+            shear = float(np.linalg.norm(force - along * axis))
+            held.pull_n += (max(0.0, -along) - held.pull_n) * smooth
+            held.shear_n += (shear - held.shear_n) * smooth
+            pulled_off = held.pull_n > 0.98 * held.hold_n
+            sheared_off = held.shear_n > prm.friction * held.hold_n
+            if pulled_off or sheared_off or self._drift(held) > prm.detach_distance_m:
+                self._release(held.body)
+
+    def _drift(self, held: Held) -> float:
+        if self.link < 0:
+            pos, quat = p.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
+        else:
+            state = p.getLinkState(self.body, self.link, physicsClientId=self.client)
+            pos, quat = state[0], state[1]
+        obj, _ = p.getBasePositionAndOrientation(held.body, physicsClientId=self.client)
+        local = Rotation.from_quat(quat).inv().apply(np.asarray(obj) - np.asarray(pos))
+        return float(np.linalg.norm(local - held.in_tool))
+
+    def _release(self, body: int) -> None:
+        """``body`` comes off, and every part that clung to it."""
+        held = self.held.pop(body, None)
+        if held is None:
+            return
+        p.removeConstraint(held.constraint, physicsClientId=self.client)
+        for other in [h.body for h in self.held.values() if h.through == body]:
+            self._release(other)
