@@ -47,6 +47,8 @@ class Candidate:
     #: where its weight hangs (map frame): the registered model's centre, or a masked part's
     #: outline's centre under its top; None where neither is known
     com: np.ndarray | None = None
+    #: the labels of the higher objects its object touches (``perception.bin.cover``)
+    covered_by: tuple[int, ...] = ()
 
     @property
     def mass_kg(self) -> float | None:
@@ -73,6 +75,7 @@ class Candidate:
         return {
             **self.pick.summary(),
             "seal_load": None if load is None else round(load, 2),
+            "covered_by": list(self.covered_by),
             "at": [round(float(v), 4) for v in self.point],
             "object": self.blob.summary(),
             "model": None if self.model is None else self.model.summary(),
@@ -87,9 +90,10 @@ def ordered(
     (a look's points are tried ``Bounds.bin_candidates`` at most: six points of one object out
     of reach left the others untried three looks in a row, random bin_c try 5); last the
     points whose seal the object's weight would load past the hold (tried where nothing else
-    is left: a look of nothing but those ended the task, random bin_d try 5), before them
-    narrow tops, and before those the objects whose picks missed (their centres in
-    ``avoid``)."""
+    is left: a look of nothing but those ended the task, random bin_d try 5), before them the
+    objects a higher one touches (seed 001's least covered first: lifted first, they carry
+    their neighbour), then narrow tops, and before those the objects whose picks missed
+    (their centres in ``avoid``)."""
     if not cands:
         return []
     nth: dict[int, int] = {}  # each candidate's place among its object's points, by score
@@ -107,13 +111,28 @@ def ordered(
         at = {label: k for k, label in enumerate(labels)}
         return sorted(
             cands,
-            key=lambda c: (not c.holds(), narrow(c), tried(c), nth[id(c)], at[c.blob.label]),
+            key=lambda c: (
+                not c.holds(),
+                bool(c.covered_by),
+                narrow(c),
+                tried(c),
+                nth[id(c)],
+                at[c.blob.label],
+            ),
         )
     top = max(c.blob.top_m for c in cands)
 
     def rank(c: Candidate) -> tuple:
         layer = math.floor((top - c.blob.top_m) / LAYER_M)
-        return (not c.holds(), narrow(c), tried(c), layer, nth[id(c)], -c.pick.score)
+        return (
+            not c.holds(),
+            bool(c.covered_by),
+            narrow(c),
+            tried(c),
+            layer,
+            nth[id(c)],
+            -c.pick.score,
+        )
 
     return sorted(cands, key=rank)
 

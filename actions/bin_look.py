@@ -24,6 +24,7 @@ from actions.outcomes import BinLookOutcome
 from actions.thinking import charge_perception
 from actions.worker import GoalContext
 from top_app.perception.bin.blobs import Blob, blobs
+from top_app.perception.bin.cover import covered_by
 from top_app.perception.bin.detector_split import instances, split_by_detections, thin_objects
 from top_app.perception.bin.height_map import BinView, HeightMap, cut_by_near_wall, height_map
 from top_app.perception.bin.model_grasp import model_pick
@@ -157,6 +158,7 @@ def _candidate(
     heights: HeightMap,
     pose: Pose,
     cut: bool = False,
+    covered_by: tuple[int, ...] = (),
 ) -> Candidate:
     """A pick point with its object's centre, yaw and size in the map frame: from its
     registered model where the fit was accepted, else from its blob. Where its weight hangs:
@@ -182,7 +184,7 @@ def _candidate(
             if under is not None:
                 com = heights.to_map(under, pp.z - THICKNESS[model.label] / 2)[0]
     yaw = float(math.remainder(pose.heading + yaw, math.pi))
-    return Candidate(point, normal, centre, yaw, size, pp, blob, model, com)
+    return Candidate(point, normal, centre, yaw, size, pp, blob, model, com, covered_by)
 
 
 def _model_picks(
@@ -349,8 +351,17 @@ class BinLookWorker(MovingWorker):
         cut = cut_by_near_wall(heights, labels, np.array([eye.x, eye.y]), HIDDEN_NEAR_M)
         result.cut = frozenset(cut)
         by_label = {b.label: b for b in found}
+        under = covered_by(found, heights.heights.shape, heights.cell_m)
         cands = [
-            _candidate(pp, by_label[pp.label], models.get(pp.label), heights, pose, pp.label in cut)
+            _candidate(
+                pp,
+                by_label[pp.label],
+                models.get(pp.label),
+                heights,
+                pose,
+                cut=pp.label in cut,
+                covered_by=under.get(pp.label, ()),
+            )
             for pp in points
         ]
         result.candidates = ordered(cands, goal.order, goal.seed, goal.avoid)

@@ -16,6 +16,7 @@ from actions.bin_look import bin_view, wall_regions
 from actions.bin_pick import TILT_LIMIT_DEG, grasps
 from actions.descent import descent_path
 from top_app.perception.bin.blobs import Blob
+from top_app.perception.bin.cover import covered_by
 from top_app.perception.bin.model_pose import ModelPose
 from top_app.perception.bin.pick_points import PickPoint
 from top_app.planning.kinematics import solve_cup_pose
@@ -37,6 +38,34 @@ def test_highest_first_takes_the_top_layer_first_and_the_best_point_within_it():
     top_a, top_b = _cand(2, 0.058, 0.6), _cand(3, 0.052, 0.9)  # one layer (within 12 mm)
     order = ordered([low_best, top_a, top_b], "highest_first")
     assert [c.blob.label for c in order] == [3, 2, 1]
+
+
+def _drawn(label: int, top: float, rows: slice, cols: slice) -> Blob:
+    mask = np.zeros((60, 80), bool)
+    mask[rows, cols] = True
+    cells = np.column_stack(np.nonzero(mask))
+    return Blob(label, 0.0, cells.mean(0), 0.0, 0.1, 0.05, np.zeros((4, 2)), top, 1.0, cells)
+
+
+def test_an_object_a_higher_one_touches_is_covered_and_tried_after_it():
+    """Seed 001's least covered first: two boxes lying flat (26 mm) with a box standing on its
+    side (64 mm) against the first; the second lies a cell's gap from the first, at its
+    height, and 2 cm from the standing box. Only the first is covered, and the standing box's
+    narrow top comes before it (fresh seed 103's bin_c try 0: both flat boxes carried the
+    standing one's weight and peeled off, three lifts in a row)."""
+    flat = _drawn(1, 0.028, slice(10, 30), slice(10, 40))
+    beside = _drawn(2, 0.030, slice(31, 50), slice(10, 40))  # one cell apart, one layer
+    standing = _drawn(3, 0.064, slice(10, 26), slice(42, 50))  # 2 cells (4 mm) from flat
+    apart = _drawn(4, 0.062, slice(40, 58), slice(52, 60))  # 12 cells (24 mm) from beside
+    under = covered_by([flat, beside, standing, apart], (60, 80), 0.002)
+    assert under == {1: (3,), 2: (), 3: (), 4: ()}
+    touched = replace(_cand(1, 0.028, 0.99), covered_by=under[1])
+    narrow_top = replace(_cand(3, 0.064, 0.5), size=(0.1, 0.03, 0.064))
+    assert [c.blob.label for c in ordered([touched, narrow_top], "highest_first")] == [3, 1]
+    free = _cand(2, 0.030, 0.4)  # not covered: before the narrow top, as before
+    order = ordered([touched, narrow_top, free], "highest_first")
+    assert [c.blob.label for c in order] == [2, 3, 1]
+    assert [c.blob.label for c in ordered([touched, free], "random", seed=1)] == [2, 1]
 
 
 def test_the_random_order_is_seeded():
