@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from planning_scenes import DESK_TOP
 
-from top_app.planning.cartesian import back_off, descend, lift, tip_cup
+from top_app.planning.cartesian import back_off, descend, lift, move_cup, tip_cup
 from top_app.planning.kinematics import cup_pose
 from top_app.robot.description import MOVING
 
@@ -79,3 +79,23 @@ def test_a_tip_turns_the_cup_about_a_line_as_if_fixed_to_a_body_turning_there(wo
     )
     assert turn == pytest.approx(20.0, abs=1.0)
     assert end.position[0] > start.position[0] + 0.03  # the top went over towards +x
+
+
+def test_a_lift_the_ik_steps_cannot_follow_is_made_by_the_arm_s_lift_joint_alone(bare):
+    """The cup pointing down low over a bin's floor, the wrist's roll at its limit (a pick
+    configuration of fresh seed 103's random bin_d try 1): the damped IK steps failed 76 %
+    up; the arm's lift joint raises the cup the whole 12.3 cm exactly, axis held, base
+    still. Above the lift joint's travel there is no such move."""
+    q = np.zeros(len(bare.limits.lower))
+    q[:8] = [0.223, 0.596, -0.553, 0.273, -1.526, -0.046, -1.503, 3.669]
+    steps = move_cup(bare, q, (0.0, 0.0, 1.0), 0.123, check_collisions=False, move_base=False)
+    assert not steps.ok and steps.reason == "ik_failed"
+    up = lift(bare, q, 0.123, check_collisions=False, move_base=False)
+    assert up.ok and up.fraction == 1.0
+    start, end = cup_pose(bare, q), cup_pose(bare, up.configurations[-1])
+    assert np.allclose(end.position - start.position, [0.0, 0.0, 0.123], atol=1e-6)
+    assert (end.rotation * start.rotation.inv()).magnitude() < 1e-6
+    assert np.array_equal(up.configurations[-1][:3], q[:3])
+    assert up.trajectory is not None and up.trajectory.times[-1] > 0
+    q[3] = 0.6  # 9 cm of travel left
+    assert not lift(bare, q, 0.123, check_collisions=False, move_base=False).ok

@@ -25,6 +25,7 @@ from top_app.robot.description import MOVING
 from top_app.robot.types import JointTrajectory
 
 N = len(MOVING)
+ARM_LIFT = MOVING.index("arm_lift_joint")
 STEP = 0.005  # m of cup travel between IK solutions
 MAX_JUMP = 0.05  # weighted joint distance allowed per step (a 5 mm step needs about 5 mm)
 
@@ -185,14 +186,27 @@ def _follow(
             break
         x = nxt
         qs.append(q)
-    fraction = (len(qs) - 1) / n
+    return _result(qs, n, length, lim, (speed, acceleration), reason, details)
+
+
+def _result(
+    qs: list[np.ndarray],
+    n: int,
+    length: float,
+    lim: Limits,
+    profile: tuple[float, float],
+    reason: CartesianFailure = CartesianFailure.NONE,
+    details: tuple[str, ...] = (),
+) -> CartesianResult:
+    """The move through ``qs``, the first ``len(qs) - 1`` of ``n`` even steps over ``length``
+    m of cup travel, timed with ``profile`` (speed, acceleration)."""
     trajectory = None
     if len(qs) > 1:
         s = length * np.arange(len(qs)) / n
-        times = _times(s, qs, lim, speed, acceleration)
+        times = _times(s, qs, lim, *profile)
         trajectory = JointTrajectory(MOVING, times, np.array([q[:N] for q in qs]))
     ok = reason is CartesianFailure.NONE
-    return CartesianResult(ok, trajectory, qs, fraction, reason, details)
+    return CartesianResult(ok, trajectory, qs, (len(qs) - 1) / n, reason, details)
 
 
 def move_along_axis(
@@ -221,5 +235,35 @@ def back_off(
 def lift(
     world: CollisionWorld, q_start: Sequence[float] | np.ndarray, height: float, **kwargs
 ) -> CartesianResult:
-    """Raise the cup straight up (map z) by ``height`` m, orientation held."""
-    return move_cup(world, q_start, (0.0, 0.0, 1.0), abs(height), **kwargs)
+    """Raise the cup straight up (map z) by ``height`` m, orientation held. Where the chain of
+    IK steps fails, the arm's lift joint alone makes the move: it is vertical, so it raises
+    the cup exactly (the damped steps share the rise with the arm's flex and the wrist, and
+    over 5 cm drove the wrist's roll into its limit: a workpiece on the floor of a bin on a
+    0.41 m bench had no pick that could be lifted, fresh seed 103's random bin_d try 1)."""
+    result = move_cup(world, q_start, (0.0, 0.0, 1.0), abs(height), **kwargs)
+    if result.ok or result.reason is not CartesianFailure.IK_FAILED:
+        return result
+    by_lift = _by_arm_lift(world, np.asarray(q_start, float), abs(height), **kwargs)
+    return by_lift if by_lift.ok else result
+
+
+def _by_arm_lift(
+    world: CollisionWorld, q_start: np.ndarray, height: float, **kwargs
+) -> CartesianResult:
+    """``height`` m up by the arm's lift joint alone, every other joint still; the keywords
+    are :func:`move_cup`'s (``move_base`` is moot: the base does not move)."""
+    lim = world.limits
+    ignore, check = kwargs.get("ignore", ()), kwargs.get("check_collisions", True)
+    profile = (kwargs.get("speed", 0.05), kwargs.get("acceleration", 0.25))
+    if q_start[ARM_LIFT] + height > lim.upper[ARM_LIFT] + 1e-9:
+        return CartesianResult(False, None, [q_start.copy()], 0.0, CartesianFailure.IK_FAILED)
+    n = max(1, math.ceil(height / kwargs.get("step", STEP)))
+    qs = [q_start.copy()]
+    for k in range(1, n + 1):
+        q = q_start.copy()
+        q[ARM_LIFT] += height * k / n
+        if check and world.in_collision(q, ignore):
+            bad = tuple(world.collisions(q, ignore))
+            return _result(qs, n, height, lim, profile, CartesianFailure.COLLISION, bad)
+        qs.append(q)
+    return _result(qs, n, height, lim, profile)
