@@ -65,7 +65,7 @@ def test_object_loads_with_catalog_mass_inertia_friction_and_size(
     body = load_object(client, name, (0, 0, 0.5), (0, 0, 0, 1), texture_dir=tex_dir)
     info = p.getDynamicsInfo(body, -1, physicsClientId=client)
     assert info[0] == pytest.approx(ot.mass_kg)
-    assert info[1] == pytest.approx(0.5)
+    assert info[1] == pytest.approx(ot.lateral_friction)
     assert np.allclose(info[2], ot.inertia_diagonal(), rtol=1e-4)
     yaw90 = p.getQuaternionFromEuler([0, 0, np.pi / 2])
     tilted = p.getQuaternionFromEuler([0.4, -0.3, 1.1])
@@ -77,7 +77,9 @@ def test_object_loads_with_catalog_mass_inertia_friction_and_size(
         rot = np.abs(np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3))
         # a compound shape's AABB is its bounding box's, padded by its 1 mm margin each side
         # (its contacts are not: the rest heights are exact)
-        expected = rot @ (np.array(ot.size_m) + (0.002 if ot.parts else 0.0))
+        # a hex part's convex mesh, inset by its margin, is padded twice more (the AABB's 4 mm)
+        pad = 0.004 if any(q.shape == "hex" for q in ot.parts) else 0.002 if ot.parts else 0.0
+        expected = rot @ (np.array(ot.size_m) + pad)
         assert np.allclose(np.subtract(hi, lo), expected, atol=1e-3), (name, quat)
 
 

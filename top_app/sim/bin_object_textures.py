@@ -8,7 +8,8 @@ and no registry that depends on who was imported first.
 
 Front and back prints differ (+z the front, -z a nutrition or ingredients block), so a
 detector or a scorer can tell which side is up; the workpiece and the pushpin are
-texture-less: the same grained grey on every face, front and back alike in an image.
+texture-less: the same grained grey on every face, front and back alike in an image; so
+are the two-stage picking's nut and bolt.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ Face = tuple[RGB, list[Prim]]
 Size = tuple[float, float, float]
 WHITE, BLACK, CREAM = (255, 255, 255), (20, 20, 20), (250, 244, 228)
 ALUMINIUM, STEEL = (178, 181, 186), (150, 153, 160)
+ZINC, BRIGHT_STEEL = (196, 200, 206), (168, 171, 176)
 METAL_PX = (768, 512)  # the whole 3 x 2 atlas: every cell shows the same brushed grain
 
 
@@ -205,4 +207,7 @@ def brushed_metal(base: RGB, seed: int, size_px: tuple[int, int] = METAL_PX) -> 
 METAL: dict[str, Callable[[], np.ndarray]] = {
     "workpiece": lambda: brushed_metal(ALUMINIUM, 107),
     "pushpin": lambda: brushed_metal(STEEL, 108),
+    # the two-stage picking's parts (top_app/sim/steel_parts.py): zinc-plated, and bright
+    "nut": lambda: brushed_metal(ZINC, 109),
+    "bolt": lambda: brushed_metal(BRIGHT_STEEL, 110),
 }

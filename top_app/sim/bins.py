@@ -125,7 +125,8 @@ def fill_bins(sim: Simulation, spec: MissionSpec, texture_dir: Path | None) -> l
         )
         object_dynamics(sim, body, kind)
         # a coin dropped on its rim rolls on the bin's smooth floor for ever without it
-        p.changeDynamics(body, -1, rollingFriction=ROLLING_FRICTION, physicsClientId=sim.client)
+        rolling = max(ROLLING_FRICTION, kind.rolling_friction)  # a bolt's own, where higher
+        p.changeDynamics(body, -1, rollingFriction=rolling, physicsClientId=sim.client)
         info = {"suction_surface": kind.suction_surface, "bin": bin_name, "side": side}
         bodies.append(sim.add_body(Body(name, body, BodyKind.OBJECT, kind.name, fill, info)))
         sim.settle(RELEASE_S)

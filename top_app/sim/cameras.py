@@ -4,7 +4,10 @@ Images are rendered with pybullet's TinyRenderer from the camera's optical frame
 x right, y down) with pinhole intrinsics, principal point included. Depth realism, switchable
 off, follows what Xtion-class structured-light sensors do: no depth outside 0.2-5 m, axial noise
 growing with the square of distance (Nguyen et al., 2012), disparity quantisation in 1/8 pixel
-steps, lost pixels at depth edges, and no return from shiny surfaces such as coins.
+steps, lost pixels at depth edges, and no return from shiny surfaces such as coins. Bare steel
+parts (nuts, bolts: facets, threads, bores) are worse: most of their pixels return nothing
+and many of the rest a wrong depth, the sensor's light reaching it over a second reflection
+and so too far (what seeds 000 and 002 show of piled shiny parts).
 """
 
 from __future__ import annotations
@@ -59,6 +62,9 @@ class DepthRealism:
     edge_jump_m: float = 0.04
     edge_dropout: float = 0.5
     shiny_dropout: float = 0.9
+    steel_dropout: float = 0.6
+    steel_wrong: float = 0.5  # of the steel pixels that return: a wrong depth
+    steel_wrong_m: tuple[float, float] = (0.01, 0.08)  # how much too far (multipath)
 
 
 @dataclass
@@ -103,8 +109,10 @@ def realistic_depth(
     realism: DepthRealism,
     shiny_mask: np.ndarray | None = None,
     baseline_m: float = HEAD_BASELINE_M,
+    steel_mask: np.ndarray | None = None,
 ) -> np.ndarray:
-    """What the sensor reports for an exact depth image: NaN where it returns nothing."""
+    """What the sensor reports for an exact depth image: NaN where it returns nothing.
+    ``shiny_mask``: smooth specular pixels (a coin); ``steel_mask``: bare steel parts."""
     z = depth.astype(np.float64).copy()
     valid = (z >= info.near) & (z <= info.far)
     if realism.enabled:
@@ -121,5 +129,9 @@ def realistic_depth(
         valid &= ~(jump & (rng.random(z.shape) < realism.edge_dropout))
         if shiny_mask is not None:
             valid &= ~(shiny_mask & (rng.random(z.shape) < realism.shiny_dropout))
+        if steel_mask is not None and steel_mask.any():
+            valid &= ~(steel_mask & (rng.random(z.shape) < realism.steel_dropout))
+            wrong = steel_mask & valid & (rng.random(z.shape) < realism.steel_wrong)
+            z = np.where(wrong, z + rng.uniform(*realism.steel_wrong_m, z.shape), z)
     out = np.where(valid, z, np.nan)
     return out.astype(np.float32)

@@ -2,166 +2,34 @@
 
 Why a catalog: sizes, masses and suction properties (from ``shared/notes/hsr-facts.md``) live in
 one place; ``models/objects/build_models.py`` writes the URDF and OBJ files from these entries and
-a test checks the committed files still match, so physics, rendering and planning agree.
-
-Body frames: origin at the geometric centre (also the centre of mass), ``size_m`` is the full
-extent along the body x, y, z axes, +z is the face that is up when loaded with identity rotation.
-Compound types (``parts``: the workpiece, the pushpin) keep their own frame, named in their
-notes; ``size_m`` is then the bounding extent and ``bounds_centre_m`` the bounding box's centre.
+a test checks the committed files still match, so physics, rendering and planning agree. What a
+type is (frames, compounds, inertia) is in ``object_type.py``; the steel parts of the two-stage
+picking (seeds 000 and 002) in ``steel_parts.py``.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
-from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Literal
 
-import numpy as np
 import pybullet as p
 
 from top_app.sim import textures
+from top_app.sim.object_type import (
+    MODELS_DIR,
+    ObjectType,
+    Part,
+    SuctionSurface,
+    Vec3,
+    _entry,
+    _extent_mm,
+    _part,
+)
+from top_app.sim.steel_parts import STEEL_PARTS
 
-MODELS_DIR = Path(__file__).resolve().parents[2] / "models" / "objects"
+__all__ = ["CATALOG", "MODELS_DIR", "ObjectType", "Part", "load_object", "object_type"]
 LOAD_FLAGS = p.URDF_USE_INERTIA_FROM_FILE | p.URDF_USE_IMPLICIT_CYLINDER
-Shape = Literal["box", "cylinder"]
-SuctionSurface = Literal["flat", "embossed", "curved"]
-Vec3 = tuple[float, float, float]
-
-
-@dataclass(frozen=True)
-class Part:
-    """One primitive of a compound type: full ``size_m`` (a cylinder's is d, d, length, its
-    axis along z) with its centre at ``offset_m`` in the body frame."""
-
-    shape: Shape
-    size_m: Vec3
-    offset_m: Vec3 = (0.0, 0.0, 0.0)
-
-    @property
-    def volume(self) -> float:
-        x, y, z = self.size_m
-        return math.pi * x * x * z / 4 if self.shape == "cylinder" else x * y * z
-
-
-def _primitive_inertia(shape: Shape, size: Vec3, m: float) -> Vec3:
-    """Principal moments of a solid box or z-axis cylinder about its centre."""
-    x, y, z = size
-    if shape == "cylinder":
-        r = x / 2
-        side = m * (3 * r * r + z * z) / 12
-        return (side, side, m * r * r / 2)
-    return (m * (y * y + z * z) / 12, m * (x * x + z * z) / 12, m * (x * x + y * y) / 12)
-
-
-def _vec(a: Iterable[float]) -> Vec3:
-    x, y, z = (float(v) for v in a)
-    return (x, y, z)
-
-
-def _bounds(parts: Sequence[Part]) -> tuple[np.ndarray, np.ndarray]:
-    """Lowest and highest corner of the parts' bounding box in the body frame."""
-    lo = np.min([np.subtract(q.offset_m, np.divide(q.size_m, 2)) for q in parts], axis=0)
-    hi = np.max([np.add(q.offset_m, np.divide(q.size_m, 2)) for q in parts], axis=0)
-    return lo, hi
-
-
-@dataclass(frozen=True)
-class ObjectType:
-    """One kind of object; ``textures`` maps a visual variant (side or surface) to a texture key.
-
-    ``surface`` is the chosen visual surface variant where the type has several (the coin:
-    ``"embossed"`` or ``"smooth"``); ``suction_surface`` follows it, so suction physics can look
-    at the ``ObjectType`` it loaded with and refuse to seal an embossed coin.
-    """
-
-    name: str
-    size_m: tuple[float, float, float]
-    mass_kg: float
-    shape: Shape
-    urdf: Path
-    suction_surface: SuctionSurface
-    sealable_faces: str
-    textures: tuple[tuple[str, str], ...]
-    is_target_class: bool
-    detector_class: str | None
-    lateral_friction: float = 0.5
-    surface: str | None = None
-    notes: str = ""
-    #: primitives of a compound type (collision shapes, merged mesh); empty: one ``shape``
-    #: of ``size_m`` centred at the origin
-    parts: tuple[Part, ...] = ()
-
-    @property
-    def texture_keys(self) -> tuple[str, ...]:
-        """Every texture key this type may use."""
-        return tuple(key for _, key in self.textures)
-
-    def texture_key(self, variant: str | None = None) -> str:
-        """Texture key for a variant (``front``/``back`` for the card); the first by default."""
-        table = dict(self.textures)
-        if variant is None:
-            return self.textures[0][1]
-        if variant not in table:
-            raise ValueError(f"{self.name} has no texture variant {variant!r}: {list(table)}")
-        return table[variant]
-
-    @property
-    def bounds_centre_m(self) -> Vec3:
-        """Centre of the bounding box in the body frame: the origin unless a compound's frame
-        is elsewhere (its lowest point in the body frame is ``bounds_centre_m - size_m / 2``)."""
-        if not self.parts:
-            return (0.0, 0.0, 0.0)
-        lo, hi = _bounds(self.parts)
-        return _vec(np.round((lo + hi) / 2, 9))
-
-    def centre_of_mass_m(self) -> Vec3:
-        """The solid's centre of mass (uniform density) in the body frame.
-
-        The simulator puts the centre of mass at the body origin regardless (see ``urdf`` in
-        build_models.py): for the workpiece that is 4.2 mm off along x and 1.6 mm along z.
-        """
-        if not self.parts:
-            return (0.0, 0.0, 0.0)
-        vols = np.array([q.volume for q in self.parts])
-        centre = vols @ np.array([q.offset_m for q in self.parts]) / vols.sum()
-        return _vec(centre)
-
-    def inertia_diagonal(self) -> Vec3:
-        """Principal moments about the centre for a solid of this shape and mass.
-
-        A compound's: each part's moments about the compound's centre of mass (mass split by
-        volume, parallel-axis theorem); the products of inertia the boss's offset makes (the
-        workpiece's ixz is 4.5 % of its iyy) are dropped, since pybullet would turn the body's
-        inertial frame, and with it the base pose, onto the principal axes.
-        """
-        if not self.parts:
-            return _primitive_inertia(self.shape, self.size_m, self.mass_kg)
-        vols = np.array([q.volume for q in self.parts])
-        masses = self.mass_kg * vols / vols.sum()
-        com = np.array(self.centre_of_mass_m())
-        total = np.zeros(3)
-        for q, m in zip(self.parts, masses, strict=True):
-            d = np.subtract(q.offset_m, com)
-            total += np.array(_primitive_inertia(q.shape, q.size_m, float(m)))
-            total += m * (d @ d - d * d)  # parallel axes: m (|d|^2 - d_k^2) about axis k
-        return _vec(total)
-
-
-def _metres(mm: Sequence[float]) -> Vec3:
-    return _vec(round(v / 1000.0, 7) for v in mm)
-
-
-def _part(shape: Shape, size_mm: Vec3, offset_mm: Vec3 = (0.0, 0.0, 0.0)) -> Part:
-    return Part(shape, _metres(size_mm), _metres(offset_mm))
-
-
-def _extent_mm(parts: Sequence[Part]) -> Vec3:
-    """A compound's bounding extent (mm), for ``_entry``."""
-    lo, hi = _bounds(parts)
-    return _vec(round(float(v) * 1000.0, 4) for v in hi - lo)
 
 
 def _printed(name: str, size_mm: Vec3, mass: float, faces: str, notes: str) -> ObjectType:
@@ -198,34 +66,6 @@ PUSHPIN_PARTS = (
     _part("cylinder", (10.0, 10.0, 3.0)),  # the head, centred at the origin
     _part("cylinder", (1.0, 1.0, 8.0), (0.0, 0.0, -5.5)),  # the needle below it (-z)
 )
-
-
-def _entry(
-    name: str,
-    size_mm: tuple[float, float, float],
-    mass: float,
-    shape: Shape,
-    urdf: str,
-    suction: SuctionSurface,
-    faces: str,
-    tex: tuple[tuple[str, str], ...],
-    detector: str | None,
-    **kw: Any,
-) -> ObjectType:
-    x, y, z = _metres(size_mm)
-    return ObjectType(
-        name,
-        (x, y, z),
-        mass,
-        shape,
-        MODELS_DIR / urdf,
-        suction,
-        faces,
-        tex,
-        detector is not None,
-        detector,
-        **kw,
-    )
 
 
 CATALOG: dict[str, ObjectType] = {
@@ -268,6 +108,7 @@ CATALOG: dict[str, ObjectType] = {
             (("embossed", "coin_embossed"), ("smooth", "coin_smooth")),
             "coin",
             surface="embossed",
+            shiny=True,
             notes="axis along z; the thesis could not hold a euro coin",
         ),
         _entry(
@@ -327,6 +168,7 @@ CATALOG: dict[str, ObjectType] = {
             "origin at the HEAD's centre (the bounding box's is 4 mm below it); two collision "
             "cylinders, so it rolls on its side",
         ),
+        *STEEL_PARTS,
     )
 }
 ALIASES = {"gelatin_box": "box"}

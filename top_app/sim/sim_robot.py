@@ -42,6 +42,8 @@ from top_app.robot.types import (
 )
 from top_app.sim.cameras import HAND_CAMERA, HEAD_CAMERA, DepthRealism, realistic_depth, render
 from top_app.sim.faults import FaultInjector
+from top_app.sim.magnet import Electromagnet, MagnetParams
+from top_app.sim.object_catalog import object_type
 from top_app.sim.simulation import BodyKind, Simulation
 from top_app.sim.suction import SuctionCup, SuctionParams
 
@@ -49,6 +51,8 @@ CONTROL_HZ = 60
 SAFETY_STOP_N = 40.0  # contact force at which the HSR's motor controllers stop the motion
 SETTLE_TOLERANCE = 0.002  # rad or m: about 1 mm at the cup
 SETTLE_LIMIT_S = 1.0
+#: the magnet's link and its face along the link's +z (the cup body's half length: the rim's)
+MAGNET_LINK, MAGNET_FACE_OFFSET_M = "hand_suction_link", 0.010
 
 
 class SimRobot(Robot):
@@ -66,6 +70,21 @@ class SimRobot(Robot):
         params = SuctionParams.for_tool(sim.tool, spec.suction_max_force_n)
         self.cup = SuctionCup(self.body, self._surface_of, params)
         sim.on_post_step(self.cup.update)
+        #: seed 002's electromagnet where the mission's tool is one (the cup then never seals:
+        #: nothing commands it), its face where the cup's rim would be
+        self.magnet: Electromagnet | None = None
+        if sim.tool.is_magnet:
+            self.magnet = Electromagnet(
+                sim.client,
+                self.body.id,
+                self.body.link_index[MAGNET_LINK],
+                self._magnet_share,
+                lambda: [b.id for b in sim.objects()],
+                MagnetParams(max_force_n=sim.tool.hold_n, face_radius_m=sim.tool.rim_radius_m),
+                face_offset=MAGNET_FACE_OFFSET_M,
+            )
+            sim.on_post_step(self.magnet.update)
+        self._shares: dict[int, float] = {}
         self.head_info = HEAD_CAMERA.scaled(*spec.head_camera)
         self.hand_info = HAND_CAMERA
         self.realism = DepthRealism(enabled=spec.depth_realism)
@@ -77,6 +96,14 @@ class SimRobot(Robot):
     @property
     def tool(self) -> Tool:
         return self.sim.tool
+
+    def _magnet_share(self, body_id: int) -> float:
+        """The share of the magnet's face a steel object covers (0: not steel)."""
+        if body_id not in self._shares:
+            body = self.sim.body_by_id(body_id)
+            steel = body is not None and body.kind == BodyKind.OBJECT
+            self._shares[body_id] = object_type(body.type).magnet_share if steel else 0.0
+        return self._shares[body_id]
 
     def _surface_of(self, body_id: int) -> str:
         body = self.sim.body_by_id(body_id)
@@ -105,8 +132,14 @@ class SimRobot(Robot):
         self._frames += 1
         return np.random.default_rng([self._seed, 303, self._frames])
 
-    def _shiny_ids(self) -> list[int]:
-        return [b.id for b in self.sim.objects() if b.type == "coin"]
+    def _specular_ids(self) -> tuple[list[int], list[int]]:
+        """The objects the depth camera fails on: smooth shiny ones (a coin) and bare steel."""
+        shiny, steel = [], []
+        for b in self.sim.objects():
+            kind = object_type(b.type)
+            if kind.shiny:
+                (steel if kind.magnet_share > 0.0 else shiny).append(b.id)
+        return shiny, steel
 
     def head_rgbd(self, resolution: tuple[int, int] | None = None) -> CameraFrame:
         pose = self.link_pose(HEAD_OPTICAL_FRAME)
@@ -121,13 +154,18 @@ class SimRobot(Robot):
                 self.now(),
                 dropped=True,
             )
-        shiny = self._shiny_ids() if self.realism.enabled else []
+        shiny, steel = self._specular_ids() if self.realism.enabled else ([], [])
         with self.sim.lock:
             r = render(
-                self.sim.client, info, pose.position, pose.quaternion, segmentation=bool(shiny)
+                self.sim.client,
+                info,
+                pose.position,
+                pose.quaternion,
+                segmentation=bool(shiny or steel),
             )
         mask = np.isin(r.segmentation, shiny) if shiny else None
-        depth = realistic_depth(r.depth, info, rng, self.realism, mask)
+        steel_mask = np.isin(r.segmentation, steel) if steel else None
+        depth = realistic_depth(r.depth, info, rng, self.realism, mask, steel_mask=steel_mask)
         return CameraFrame(r.rgb, depth, info, pose, self.now())
 
     def hand_camera(self) -> CameraFrame:
@@ -159,14 +197,24 @@ class SimRobot(Robot):
 
     # -- commands ----------------------------------------------------------------------------------
     def set_suction(self, on: bool) -> None:
+        if self.magnet is not None:
+            raise ValueError(f"the {self.tool.name} has no suction (set_magnet_force)")
         self.cup.commanded = bool(on)
 
+    def set_magnet_force(self, newtons: float) -> None:
+        if self.magnet is None:
+            super().set_magnet_force(newtons)
+        elif not (math.isfinite(newtons) and 0.0 <= newtons <= self.tool.hold_n):
+            raise ValueError(f"magnet force must be 0 to {self.tool.hold_n} N, got {newtons}")
+        else:
+            self.magnet.set_force(newtons)
+
     def _contact_forces(self) -> dict[int, float]:
-        held = self.cup.attached_body
+        held = {self.cup.attached_body, *(self.magnet.held if self.magnet else ())}
         forces: dict[int, float] = {}
         for c in p.getContactPoints(bodyA=self.body.id, physicsClientId=self.sim.client):
             other = c[2]
-            if other not in (self.body.id, held):
+            if other != self.body.id and other not in held:
                 forces[other] = forces.get(other, 0.0) + c[9]
         return forces
 
