@@ -46,7 +46,7 @@ class Toolbox:
 
     def __post_init__(self) -> None:
         robot, settings = self.robot, self.settings
-        self.scene = PlanningScene(settings.padding_m)
+        self.scene = PlanningScene(settings.padding_m, robot.tool.urdf)
         self.find = FindWorker(robot, self.detector, table_from_frame)
         self.pick = PickWorker(robot, self.scene, settings)
         self.neutral = NeutralWorker(robot, self.scene, settings)

@@ -21,6 +21,8 @@ URDF_PATH = Path(__file__).with_name("hsr_like.urdf")
 #: the same robot with seed 001's small nozzle on the hand in place of the cup
 #: (``top_app/robot/tools.py``: a mission's ``tool: nozzle``)
 NOZZLE_URDF_PATH = Path(__file__).with_name("hsr_like_nozzle.urdf")
+#: and with seed 002's electromagnet (``tool: magnet``)
+MAGNET_URDF_PATH = Path(__file__).with_name("hsr_like_magnet.urdf")
 
 Vec3 = tuple[float, float, float]
 HALF_PI = math.pi / 2
@@ -143,6 +145,10 @@ CUP_RIM_Z = FINGER_SIZE[2] + 0.010  # the rim stands 1 cm beyond the fingertips
 # the cup's body behind it. Its bore is deeper than a pushpin's 8 mm needle, which it takes.
 NOZZLE_OUTER, NOZZLE_BORE, NOZZLE_LENGTH = 0.0035, 0.002, 0.012
 NOZZLE_WALLS = 8  # the tube's wall as flat boards around the bore (primitive shapes only)
+# The electromagnet of seed 002 (25 mm across, 20 mm long) in the cup's place, its face where
+# the cup's rim is: its axis stays the cup's (the same kinematics), so it reaches 3.5 mm into
+# the finger beside it, the two one rigid hand that nothing checks against each other.
+MAGNET_RADIUS = 0.0125
 HEAD_CAMERA = (0.026, 0.0, 0.215)  # head_rgbd_sensor_link from head_tilt_link
 
 # Optical frame from a body frame (x forward, z up): z forward, x right, y down.
@@ -197,6 +203,9 @@ def _tool_shapes(tool: str) -> tuple[tuple[Shape, ...], str]:
     if tool == "suction":
         cup = Cylinder(CUP_RADIUS, CUP_LENGTH)
         return (cup,), "suction cup body on the outside of the left finger"
+    if tool == "magnet":
+        magnet = Cylinder(MAGNET_RADIUS, CUP_LENGTH)
+        return (magnet,), "electromagnet (seed 002) on the outside of the left finger"
     if tool != "nozzle":
         raise ValueError(f"unknown tool {tool!r}")
     body = CUP_LENGTH - NOZZLE_LENGTH
@@ -214,7 +223,8 @@ def _tool_shapes(tool: str) -> tuple[tuple[Shape, ...], str]:
 
 
 def build_robot(tool: str = "suction") -> Robot:
-    """The HSR-like robot: virtual holonomic base, lift, 5-DOF arm, hand with cup (or nozzle),
+    """The HSR-like robot: virtual holonomic base, lift, 5-DOF arm, hand with cup (or nozzle,
+    or magnet),
     pan-tilt head."""
     tool_shapes, tool_comment = _tool_shapes(tool)
     y_axis_cyl = (HALF_PI, 0.0, 0.0)  # rotates a cylinder's axis onto the link's y axis
@@ -613,7 +623,8 @@ def build_urdf(tool: str = "suction") -> str:
 
 def main() -> None:
     """Regenerate the committed URDFs."""
-    for tool, path in (("suction", URDF_PATH), ("nozzle", NOZZLE_URDF_PATH)):
+    tools = (("suction", URDF_PATH), ("nozzle", NOZZLE_URDF_PATH), ("magnet", MAGNET_URDF_PATH))
+    for tool, path in tools:
         path.write_text(build_urdf(tool))
         print(f"wrote {path}")
 

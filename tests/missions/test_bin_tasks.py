@@ -64,7 +64,7 @@ CASES = [
         "tasks[0].place_at.orientation",
         "sideways",
     ),
-    ("an unknown tool", lambda m: m.update(tool="magnet"), "tool", "magnet"),
+    ("an unknown tool", lambda m: m.update(tool="gripper"), "tool", "gripper"),
     (
         "a count on a pick task",
         lambda m: m["tasks"].append({"pick": "box", "count": 2}),

@@ -19,7 +19,7 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from top_app.robot.tools import NOZZLE
+from top_app.robot.tools import MAGNET, NOZZLE, Tool
 
 ROBOT_DIR = Path(__file__).resolve().parents[2] / "models" / "robot"
 URDF = ROBOT_DIR / "hsr_like.urdf"
@@ -138,22 +138,25 @@ def test_committed_urdf_matches_generator() -> None:
     assert URDF.read_text() == _load_generator().build_urdf()
 
 
-def test_the_nozzle_urdf_is_the_generator_s_and_the_tool_s_dimensions() -> None:
-    """The robot with seed 001's small nozzle: generated like the other, the same robot but
-    for the hand's tool, whose lip and bore are the ones the seal and the look assume."""
+@pytest.mark.parametrize("tool", [NOZZLE, MAGNET], ids=lambda t: t.name)
+def test_a_tool_s_urdf_is_the_generator_s_and_the_tool_s_dimensions(tool: Tool) -> None:
+    """The robot with seed 001's small nozzle or seed 002's magnet: generated like the other,
+    the same robot but for the hand's tool, whose lip (face) and bore are the ones the seal,
+    the magnet and the look assume."""
     generator = _load_generator()
-    nozzle = NOZZLE.urdf.read_text()
-    assert nozzle == generator.build_urdf("nozzle")
-    assert (
-        NOZZLE.rim_radius_m,
-        NOZZLE.bore_radius_m,
-    ) == (generator.NOZZLE_OUTER, generator.NOZZLE_BORE)
+    text = tool.urdf.read_text()
+    assert text == generator.build_urdf(tool.name)
+    expected = {
+        "nozzle": (generator.NOZZLE_OUTER, generator.NOZZLE_BORE),
+        "magnet": (generator.MAGNET_RADIUS, 0.0),
+    }[tool.name]
+    assert (tool.rim_radius_m, tool.bore_radius_m) == expected
 
     def parts(text: str) -> dict[str, bytes]:
         root = ET.fromstring(text)
         return {f"{e.tag} {e.get('name')}": ET.tostring(e) for e in root}
 
-    cup, other = parts(URDF.read_text()), parts(nozzle)
+    cup, other = parts(URDF.read_text()), parts(text)
     assert cup.keys() == other.keys()
     assert [k for k in cup if cup[k] != other[k]] == ["link hand_suction_link"]
 

@@ -334,8 +334,9 @@ class MissionSpec(Spec):
     sim: SimSpec = Field(default_factory=SimSpec)
     settings: SettingsSpec = Field(default_factory=SettingsSpec)
     #: the vacuum tool on the hand (``top_app/robot/tools.py``'s ``TOOLS``, which a test keeps
-    #: these names): the HSR's 18 mm cup, or seed 001's small nozzle for pushpins
-    tool: Literal["suction", "nozzle"] = "suction"
+    #: these names): the HSR's 18 mm cup, seed 001's small nozzle for pushpins, or seed 002's
+    #: electromagnet for steel parts
+    tool: Literal["suction", "nozzle", "magnet"] = "suction"
     #: none is a valid mission: a world for ``top menu`` and ``top scene``; ``top run`` has
     #: nothing to do in it and says so (outcome succeeded, no tasks)
     tasks: list[TaskSpec] = Field(default_factory=list)

@@ -12,6 +12,7 @@ import math
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -122,8 +123,9 @@ class PlanningScene:
     descent onto it leaves out; the others are ``table_2``, ``table_3``, ... Voxels are those
     of the last look, or of several looks gathered with ``accumulate``."""
 
-    def __init__(self, padding: float = 0.01) -> None:
-        self.world = CollisionWorld(padding=padding)
+    def __init__(self, padding: float = 0.01, urdf: Path | None = None) -> None:
+        # the robot as it is, with the tool on its hand (``urdf``; the cup's by default)
+        self.world = CollisionWorld(padding=padding, urdf=None if urdf is None else str(urdf))
         self.world.add_floor()
         self.box_pose: Pose | None = None
         #: the bins located so far, by name: their model and pose (from the marker)

@@ -124,6 +124,12 @@ class Robot(ABC):
     def set_suction(self, on: bool) -> None:
         """Switch the suction pump on or off."""
 
+    def set_magnet_force(self, newtons: float) -> None:
+        """Drive the electromagnet on the hand to ``newtons`` (0 switches it off; at most its
+        ``tool.hold_n``). Set per stage (seed 002): high for a blind grab into a pile, just
+        above one part's weight to take one. Only a robot whose tool is a magnet has one."""
+        raise NotImplementedError(f"the robot's {self.tool.name} is not a magnet")
+
     @abstractmethod
     def follow_trajectory(
         self,

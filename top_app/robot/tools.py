@@ -1,4 +1,5 @@
-"""The tools the hand can carry: the HSR's own suction cup and seed 001's small nozzle.
+"""The tools the hand can carry: the HSR's own suction cup, seed 001's small nozzle and seed
+002's electromagnet.
 
 A mission names its tool (``tool: suction | nozzle``); the simulator loads the hand with that
 tool's geometry (its URDF) and seal, and the robot's software plans its seals with the same
@@ -9,6 +10,11 @@ The nozzle is seed 001's answer to pushpins (their 10 mm heads are narrower than
 18 mm cup): a tube of 7 mm outer diameter whose 4 mm bore takes a pin's 1 mm needle, so a pin
 lying head down, needle up, is sealed on the underside of its head around the needle. Its
 smaller area holds less (the seed: the small nozzle weakens the airflow).
+
+The electromagnet (seeds 000 and 002: 25 mm across, 50 N at most, its force set per stage)
+holds steel by its face instead of a seal: ``kind`` says which the robot commands (suction on
+and off, or a force), and what it holds it tells by the wrist's weighing, not by a pressure
+sensor.
 """
 
 from __future__ import annotations
@@ -16,6 +22,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
 
 from top_app.robot.description import URDF
 from top_app.robot.seal_loads import CUP_HOLD_N, CUP_RIM_RADIUS_M
@@ -23,13 +30,19 @@ from top_app.robot.seal_loads import CUP_HOLD_N, CUP_RIM_RADIUS_M
 
 @dataclass(frozen=True)
 class Tool:
-    """A vacuum tool's lip (its seal) and the force it holds with at full vacuum."""
+    """A vacuum tool's lip (its seal) and the force it holds with at full vacuum; a magnet's
+    face and its force at most."""
 
     name: str
-    rim_radius_m: float  # the lip's outer radius: the patch a seal needs
+    rim_radius_m: float  # the lip's outer radius: the patch a seal needs (a magnet's face)
     bore_radius_m: float  # the open bore inside the lip (0: a cup, closed to the centre)
-    hold_n: float  # the holding force at full vacuum, on a full seal
+    hold_n: float  # the holding force at full vacuum, on a full seal (a magnet: at most)
     urdf: Path  # the robot's model with this tool on the hand
+    kind: Literal["vacuum", "magnet"] = "vacuum"
+
+    @property
+    def is_magnet(self) -> bool:
+        return self.kind == "magnet"
 
     @property
     def lip_area_m2(self) -> float:
@@ -49,7 +62,17 @@ NOZZLE = Tool(
     CUP_HOLD_N * (NOZZLE_RIM_RADIUS_M / CUP_RIM_RADIUS_M) ** 2,
     URDF.with_name("hsr_like_nozzle.urdf"),
 )
-TOOLS: dict[str, Tool] = {t.name: t for t in (SUCTION, NOZZLE)}
+#: seed 002's magnet, as ``models/robot/build_urdf.py`` builds it (its face the cup's rim)
+MAGNET_FACE_RADIUS_M = 0.0125
+MAGNET = Tool(
+    "magnet",
+    MAGNET_FACE_RADIUS_M,
+    0.0,
+    50.0,  # seed 002: the maximal retention
+    URDF.with_name("hsr_like_magnet.urdf"),
+    kind="magnet",
+)
+TOOLS: dict[str, Tool] = {t.name: t for t in (SUCTION, NOZZLE, MAGNET)}
 TOOL_NAMES: tuple[str, ...] = tuple(TOOLS)
 
 

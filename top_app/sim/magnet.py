@@ -3,14 +3,16 @@ stage by pulse-width modulation) with seed 000's reach (parts move about 5 cm fr
 
 What the two-stage method needs from it, and how each follows from one set force:
 - **Several at once, or one**: the face's flux is shared by the steel parts on it. A part on
-  the face is held with the share of the force its contact covers (``ferrous_share``: a bolt's
-  8.5 mm head covers an eighth of the 25 mm face); a part clinging to a held part gets
-  ``through_share`` of that one's hold, and so on down a chain. At full force a blind grab
-  into a pile comes up with a cluster; at a force just above one part's weight only the part
-  touching the face stays.
+  the face is held with the share of the face its contact covers, measured by rays out of a
+  grid of points on the face (a bolt's 8.5 mm head an eighth of the 25 mm face, a nut's ring
+  more than half; a neighbour that only reaches under the face's edge, a sliver); a part
+  clinging to a held part gets ``through_share`` of that one's hold, and so on down a chain.
+  At full force a blind grab into a pile comes up with a cluster; at a force just above one
+  part's weight only the part touching the face stays.
 - **Pulled in from near**: a free part within ``reach_m`` is drawn towards the face centre
-  with its share of the force falling off as ``(1 + d / d0) ** -3`` (a dipole's near field):
-  a bolt 5 cm off is dragged over a table at full force, one 2 cm off jumps on.
+  with its nominal share (``ferrous_share``: its flattest side's) of the force falling off
+  as ``(1 + d / d0) ** -3`` (a dipole's near field): a bolt 5 cm off is dragged over a table
+  at full force, one 2 cm off jumps on.
 - **Residual magnetisation** (seed 002's failure): switched off, a part that was on the face
   keeps ``residual_n``, more than a bolt weighs, so a straight rise out of a fixture's hole
   takes it along; the face holds sideways only by friction, so a move away at an angle, the
@@ -31,7 +33,16 @@ import numpy as np
 import pybullet as p
 from scipy.spatial.transform import Rotation
 
-FerrousShare = Callable[[int], float]  # body id -> share of the face it covers (0: not steel)
+from top_app.sim.robot_body import RAY_MASK_WORLD, ROBOT_COLLISION_GROUP
+
+#: body id -> the share of the face its flattest side covers (0: not steel): what draws a free
+#: part in; on the face, the share it does cover holds it
+FerrousShare = Callable[[int], float]
+#: points of the face where its cover is measured: a square grid 1.5 mm apart within the disc
+#: (unit radius), about 220 of them
+_GRID = np.arange(-1.0, 1.0 + 1e-9, 0.12)
+FACE_GRID = np.array([(x, y) for x in _GRID for y in _GRID if x * x + y * y <= 1.0])
+RAY_BACK_M = 0.002  # the rays start inside the magnet: a part pressed into the face is hit
 
 
 @dataclass(frozen=True)
@@ -86,6 +97,11 @@ class Electromagnet:
         self.force_n = 0.0  # the coil's force now (it follows the set one)
         self.remanent = False  # off with parts on the face: they hold ``residual_n`` each
         self.held: dict[int, Held] = {}
+        self._gaps: dict[int, float] = {}  # how far each covering body was off the face
+        # the face's rays pass through the tool (and the robot) as the cup's do
+        p.setCollisionFilterGroupMask(
+            body, link, ROBOT_COLLISION_GROUP, 0xFFFF, physicsClientId=client
+        )
 
     # -- commands and readings -------------------------------------------------------------------
     def set_force(self, newtons: float) -> None:
@@ -114,22 +130,52 @@ class Electromagnet:
         )
         # switched off with parts on the face, the steel stays magnetised while they touch
         self.remanent = self.commanded_n == 0.0 and bool(self.held)
+        if not self.held and (self.commanded_n == 0.0 or self.force_n <= 1e-3):
+            return  # off and holding nothing: no field, nothing to measure
+        cover = self.coverage()
         if self.commanded_n > 0.0 and self.force_n > 1e-3:
             self._pull_free_parts()
-            self._attach_touching()
-        self._update_holds(dt)
+            self._attach_touching(cover)
+        self._update_holds(dt, cover)
 
     def _share(self, body: int) -> float:
         return float(np.clip(self.ferrous_share(body), 0.0, 1.0))
 
-    def _face_holds(self) -> dict[int, float]:
-        """Each face part's hold: its share of the force, the shares scaled to the whole face
-        where together they cover more than it (and ``residual_n`` each while remanent)."""
+    def coverage(self) -> dict[int, float]:
+        """The share of the face each body covers: the face's grid points whose ray, out of
+        the face along its axis, meets that body first within ``contact_m`` of the face."""
+        centre, rot = self.face_pose()
+        axis = rot[:, 2]
+        points = centre + (self.params.face_radius_m * FACE_GRID) @ rot[:, :2].T
+        starts = points - axis * RAY_BACK_M
+        ends = points + axis * self.params.contact_m
+        hits = p.rayTestBatch(
+            starts.tolist(),
+            ends.tolist(),
+            collisionFilterMask=RAY_MASK_WORLD,  # through the magnet they start in
+            physicsClientId=self.client,
+        )
+        counts: dict[int, int] = {}
+        self._gaps = {}
+        length = RAY_BACK_M + self.params.contact_m
+        for hit in hits:
+            body = hit[0]
+            if body >= 0 and body != self.body:
+                counts[body] = counts.get(body, 0) + 1
+                gap = max(0.0, hit[2] * length - RAY_BACK_M)
+                self._gaps[body] = min(gap, self._gaps.get(body, gap))
+        return {b: n / len(FACE_GRID) for b, n in counts.items()}
+
+    def _face_holds(self, cover: dict[int, float]) -> dict[int, float]:
+        """Each face part's hold: the force over the share of the face it covers (and
+        ``residual_n`` each while remanent, for as long as it touches the face)."""
         face = [h.body for h in self.held.values() if h.depth == 0]
-        total = max(1.0, sum(self._share(b) for b in face))
-        holds = {b: self.force_n * self._share(b) / total for b in face}
+        holds = {b: self.force_n * cover.get(b, 0.0) for b in face}
         if self.remanent:  # the coil's field dies away; the remanence stays
-            return {b: max(hold, self.params.residual_n) for b, hold in holds.items()}
+            return {
+                b: max(hold, self.params.residual_n if cover.get(b, 0.0) > 0 else 0.0)
+                for b, hold in holds.items()
+            }
         return holds
 
     def _pull_free_parts(self) -> None:
@@ -167,19 +213,17 @@ class Electromagnet:
             best = gap if best is None else min(best, gap)
         return best
 
-    def _attach_touching(self) -> None:
-        """Free steel parts within ``contact_m`` of the face, or of a held part, are held."""
+    def _attach_touching(self, cover: dict[int, float]) -> None:
+        """Free steel parts that cover some of the face, or touch a held part, are held."""
         prm = self.params
-        centre, rot = self.face_pose()
         changed = True
         while changed:
             changed = False
             for body in self.candidates():
                 if body in self.held or body == self.body or self._share(body) <= 0.0:
                     continue
-                gap = self._gap(body, centre, rot)
-                if gap is not None and gap <= prm.contact_m:
-                    self._attach(body, 0, None)
+                if cover.get(body, 0.0) > 0.0:
+                    self._attach(body, 0, None, self._gaps.get(body, 0.0))
                     changed = True
                     continue
                 for held in list(self.held.values()):
@@ -190,7 +234,8 @@ class Electromagnet:
                         changed = True
                         break
 
-    def _attach(self, body: int, depth: int, through: int | None) -> None:
+    def _attach(self, body: int, depth: int, through: int | None, gap: float = 0.0) -> None:
+        """Hold ``body`` where it is, or, ``gap`` off the face, where it jumps to: on it."""
         if self.link < 0:
             tool_pos, tool_quat = p.getBasePositionAndOrientation(
                 self.body, physicsClientId=self.client
@@ -199,6 +244,8 @@ class Electromagnet:
             state = p.getLinkState(self.body, self.link, physicsClientId=self.client)
             tool_pos, tool_quat = state[0], state[1]  # the link's centre of mass frame
         obj_pos, obj_quat = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
+        if gap > 0.0:
+            obj_pos = tuple(np.asarray(obj_pos) - self.face_pose()[1][:, 2] * gap)
         inv_pos, inv_quat = p.invertTransform(tool_pos, tool_quat)
         rel_pos, rel_quat = p.multiplyTransforms(inv_pos, inv_quat, obj_pos, obj_quat)
         constraint = p.createConstraint(
@@ -208,9 +255,9 @@ class Electromagnet:
         )  # fmt: skip
         self.held[body] = Held(body, constraint, depth, through, in_tool=np.asarray(rel_pos))
 
-    def _update_holds(self, dt: float) -> None:
+    def _update_holds(self, dt: float, cover: dict[int, float]) -> None:
         prm = self.params
-        holds = self._face_holds()
+        holds = self._face_holds(cover)
         for held in sorted(self.held.values(), key=lambda h: h.depth):
             if held.depth == 0:
                 held.hold_n = holds.get(held.body, 0.0)
