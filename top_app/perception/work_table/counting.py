@@ -1,0 +1,130 @@
+"""How many parts a region holds, from its area over a single part's (seed 000, section 3.4).
+
+Before picking, single parts are laid on the table in several poses and each one's region area
+is measured the way ``regions`` measures a released pile; their mean is the single part's
+area. A region then holds ``max(1, round(area / mean))`` parts. The samples' histogram is kept
+for the report (the seed's Fig. 8): a wide one warns that a part projects onto the table in
+more than one shape, and then counts of several-part regions are unreliable (insight 3).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from top_app.perception.work_table.regions import Region, table_regions
+
+#: the histogram's bins when ``from_samples`` is not told
+HISTOGRAM_BINS = 10
+
+
+@dataclass(frozen=True)
+class SingleAreaModel:
+    """A single part's area (px) learnt from samples: mean, spread and their histogram."""
+
+    mean_px: float
+    std_px: float  # population standard deviation (0 for one sample)
+    n_samples: int
+    histogram_edges: tuple[float, ...]  # numpy.histogram's bin edges, len(counts) + 1
+    histogram_counts: tuple[int, ...]
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.mean_px) and self.mean_px > 0):
+            raise ValueError(f"single-part mean area must be finite and > 0, got {self.mean_px}")
+        if not (math.isfinite(self.std_px) and self.std_px >= 0):
+            raise ValueError(f"single-part area std must be finite and >= 0, got {self.std_px}")
+        if self.n_samples < 1:
+            raise ValueError(f"n_samples must be >= 1, got {self.n_samples}")
+        if len(self.histogram_edges) != len(self.histogram_counts) + 1:
+            raise ValueError(
+                f"histogram has {len(self.histogram_edges)} edges for "
+                f"{len(self.histogram_counts)} counts; expected one edge more than counts"
+            )
+
+    @classmethod
+    def from_samples(
+        cls, areas_px: Iterable[float], *, bins: int = HISTOGRAM_BINS
+    ) -> SingleAreaModel:
+        """Learn from single-part areas (px); ValueError on none, or on a NaN, infinite or
+        non-positive one (a lost part or a failed segmentation, not an area)."""
+        a = np.asarray(list(areas_px), dtype=float)
+        if a.ndim != 1 or a.size == 0:
+            raise ValueError("need at least one single-part area sample (a flat list of px)")
+        bad = ~np.isfinite(a) | (a <= 0)
+        if bad.any():
+            raise ValueError(
+                "single-part areas must be finite and > 0; bad samples at "
+                f"{np.flatnonzero(bad).tolist()}: {a[bad].tolist()}"
+            )
+        counts, edges = np.histogram(a, bins=bins)
+        return cls(
+            mean_px=float(a.mean()),
+            std_px=float(a.std()),
+            n_samples=int(a.size),
+            histogram_edges=tuple(float(e) for e in edges),
+            histogram_counts=tuple(int(c) for c in counts),
+        )
+
+    def ratio(self, area_px: float) -> float:
+        """The area in single parts, unrounded: far from a whole number, the count is doubtful."""
+        if not (math.isfinite(area_px) and area_px >= 0):
+            raise ValueError(f"region area must be finite and >= 0, got {area_px}")
+        return area_px / self.mean_px
+
+    def count(self, area_px: float) -> int:
+        """Parts in a region of ``area_px``: the seed's rounding, at least one (a region is
+        there because something is); halves round up, not to even."""
+        return max(1, math.floor(self.ratio(area_px) + 0.5))
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain numbers, for YAML or JSON."""
+        return {
+            "mean_px": self.mean_px,
+            "std_px": self.std_px,
+            "n_samples": self.n_samples,
+            "histogram": {
+                "edges": list(self.histogram_edges),
+                "counts": list(self.histogram_counts),
+            },
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> SingleAreaModel:
+        """The model ``to_dict`` wrote; ValueError naming the missing or bad key."""
+        try:
+            hist = data["histogram"]
+            return cls(
+                mean_px=float(data["mean_px"]),
+                std_px=float(data["std_px"]),
+                n_samples=int(data["n_samples"]),
+                histogram_edges=tuple(float(e) for e in hist["edges"]),
+                histogram_counts=tuple(int(c) for c in hist["counts"]),
+            )
+        except KeyError as e:
+            raise ValueError(f"single-area model is missing key {e}") from None
+        except (TypeError, ValueError) as e:
+            raise ValueError(f"bad single-area model: {e}") from None
+
+
+def estimate_counts(regions: Sequence[Region], model: SingleAreaModel) -> list[int]:
+    """Each region's part count, in the regions' order."""
+    return [model.count(r.area_px) for r in regions]
+
+
+def single_part_areas(
+    pairs: Iterable[tuple[np.ndarray, np.ndarray]], **region_options: Any
+) -> list[float]:
+    """The area of the one part in each (before, after) pair, measured by ``table_regions``
+    with ``region_options``; ValueError naming the pair that does not show exactly one region
+    (a speck or a split part would teach a wrong area)."""
+    areas: list[float] = []
+    for i, (before, after) in enumerate(pairs):
+        found = table_regions(before, after, **region_options)
+        if len(found) != 1:
+            raise ValueError(f"single-part pair {i} shows {len(found)} regions, not 1")
+        areas.append(float(found[0].area_px))
+    return areas
