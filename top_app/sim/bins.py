@@ -135,4 +135,11 @@ def fill_bins(sim: Simulation, spec: MissionSpec, texture_dir: Path | None) -> l
         if _at_rest(sim, ids):
             break
         sim.settle(REST_CHECK_S)
+    if _at_rest(sim, ids):
+        # settled, every part asleep (Bullet wakes what a touch reaches): sixty nuts' hulls in
+        # a pile kept each other jittering under a millimetre a second, never asleep, and each
+        # physics step took 6 ms, not 0.3
+        for body in ids:
+            p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_SLEEP,
+                             physicsClientId=sim.client)  # fmt: skip
     return bodies

@@ -42,6 +42,11 @@ FerrousShare = Callable[[int], float]
 #: (unit radius), about 220 of them
 _GRID = np.arange(-1.0, 1.0 + 1e-9, 0.12)
 FACE_GRID = np.array([(x, y) for x in _GRID for y in _GRID if x * x + y * y <= 1.0])
+#: body id -> half its thickness where its +-z faces are flat ones that lie flat on the face
+#: (a nut), None where no side of it does (a bolt's round shank)
+FlatHalf = Callable[[int], "float | None"]
+FLAT_WITHIN_DEG = 80.0  # a flat side this near square to the face is drawn flat onto it
+SETTLE_S = 0.1  # the time it is given to get there before its drift counts
 RAY_BACK_M = 0.002  # the rays start inside the magnet: a part pressed into the face is hit
 
 
@@ -72,6 +77,7 @@ class Held:
     pull_n: float = 0.0  # the smoothed pull-off and shear on it
     shear_n: float = 0.0
     in_tool: np.ndarray = field(default_factory=lambda: np.zeros(3))  # its origin, tool frame
+    settling_s: float = 0.0  # a part pulled flat onto the face: how long it may take to get there
 
 
 class Electromagnet:
@@ -87,8 +93,10 @@ class Electromagnet:
         candidates: Callable[[], list[int]],
         params: MagnetParams | None = None,
         face_offset: float = 0.0,
+        flat_half: FlatHalf | None = None,
     ) -> None:
         self.client, self.body, self.link = client, body, link
+        self.flat_half = flat_half or (lambda body: None)
         self.params = params or MagnetParams()
         self.ferrous_share = ferrous_share
         self.candidates = candidates  # the bodies that might be steel (the world's objects)
@@ -98,6 +106,7 @@ class Electromagnet:
         self.remanent = False  # off with parts on the face: they hold ``residual_n`` each
         self.held: dict[int, Held] = {}
         self._gaps: dict[int, float] = {}  # how far each covering body was off the face
+        self._weights: dict[int, float] = {}
         # the face's rays pass through the tool (and the robot) as the cup's do
         p.setCollisionFilterGroupMask(
             body, link, ROBOT_COLLISION_GROUP, 0xFFFF, physicsClientId=client
@@ -179,25 +188,66 @@ class Electromagnet:
         return holds
 
     def _pull_free_parts(self) -> None:
+        """Free steel parts in reach are drawn in: towards the face with its force over their
+        nominal share, and towards each held part with what that one passes on (its hold
+        times ``through_share``: the held steel is magnetised too, so a cluster grows as the
+        face dwells in a pile); each by the strongest of these, falling off with the gap."""
         prm = self.params
         centre, rot = self.face_pose()
-        for body in self.candidates():
+        falloff = lambda gap: (1.0 + max(gap, 0.0) / prm.near_field_m) ** -3  # noqa: E731
+        for body in self._near():
             if body in self.held or body == self.body:
                 continue
             share = self._share(body)
             if share <= 0.0:
                 continue
-            pos, _ = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
+            pos = np.asarray(p.getBasePositionAndOrientation(body, physicsClientId=self.client)[0])
+            best, towards = 0.0, None
             gap = self._gap(body, centre, rot)
-            if gap is None or gap > prm.reach_m:
+            if gap is not None and gap <= prm.reach_m:
+                best, towards = self.force_n * share * falloff(gap), centre - pos
+            for held in self.held.values():
+                source = held.hold_n * prm.through_share * share
+                if source <= best:
+                    continue
+                points = p.getClosestPoints(held.body, body, prm.reach_m,
+                                            physicsClientId=self.client)  # fmt: skip
+                if not points:
+                    continue
+                near = min(points, key=lambda q: q[8])
+                pull = source * falloff(near[8])
+                if pull > best:
+                    best, towards = pull, np.asarray(near[5]) - np.asarray(near[6])
+            if towards is None or best <= 0.0:
                 continue
-            towards = centre - np.asarray(pos)
             length = float(np.linalg.norm(towards))
             if length < 1e-9:
                 continue
-            pull = self.force_n * share * (1.0 + max(gap, 0.0) / prm.near_field_m) ** -3
-            p.applyExternalForce(body, -1, (towards / length * pull).tolist(), list(pos),
+            if best > self._weight(body):  # a part asleep in a pile wakes only if it will move
+                p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_WAKE_UP,
+                                 physicsClientId=self.client)  # fmt: skip
+            p.applyExternalForce(body, -1, (towards / length * best).tolist(), pos.tolist(),
                                  p.WORLD_FRAME, physicsClientId=self.client)  # fmt: skip
+
+    def _weight(self, body: int) -> float:
+        if body not in self._weights:
+            mass = p.getDynamicsInfo(body, -1, physicsClientId=self.client)[0]
+            self._weights[body] = mass * 9.81
+        return self._weights[body]
+
+    def _near(self) -> list[int]:
+        """The candidates whose bounding boxes reach into the field's (the face's reach round
+        it, and round what it holds): one broadphase query, not a distance test per part of
+        a bin of sixty at every step."""
+        centre, _ = self.face_pose()
+        reach = self.params.reach_m + self.params.face_radius_m
+        lo, hi = centre - reach, centre + reach
+        for held in self.held:
+            a, b = p.getAABB(held, physicsClientId=self.client)
+            lo, hi = np.minimum(lo, np.asarray(a) - reach), np.maximum(hi, np.asarray(b) + reach)
+        found = p.getOverlappingObjects(lo.tolist(), hi.tolist(), physicsClientId=self.client)
+        inside = {body for body, _ in found or ()}
+        return [b for b in self.candidates() if b in inside]
 
     def _gap(self, body: int, centre: np.ndarray, rot: np.ndarray) -> float | None:
         """How far ``body`` is from the face's disc (None: farther than the reach)."""
@@ -219,7 +269,7 @@ class Electromagnet:
         changed = True
         while changed:
             changed = False
-            for body in self.candidates():
+            for body in self._near():
                 if body in self.held or body == self.body or self._share(body) <= 0.0:
                     continue
                 if cover.get(body, 0.0) > 0.0:
@@ -235,7 +285,8 @@ class Electromagnet:
                         break
 
     def _attach(self, body: int, depth: int, through: int | None, gap: float = 0.0) -> None:
-        """Hold ``body`` where it is, or, ``gap`` off the face, where it jumps to: on it."""
+        """Hold ``body`` where it is, or, ``gap`` off the face, where it jumps to: on it; a
+        flat part on the face is drawn flat onto it (the field's torque turns it flush)."""
         if self.link < 0:
             tool_pos, tool_quat = p.getBasePositionAndOrientation(
                 self.body, physicsClientId=self.client
@@ -244,7 +295,12 @@ class Electromagnet:
             state = p.getLinkState(self.body, self.link, physicsClientId=self.client)
             tool_pos, tool_quat = state[0], state[1]  # the link's centre of mass frame
         obj_pos, obj_quat = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
-        if gap > 0.0:
+        settling = 0.0
+        flat = self._flat_pose(body, obj_pos, obj_quat) if depth == 0 else None
+        if flat is not None:
+            obj_pos, obj_quat = flat
+            settling = SETTLE_S
+        elif gap > 0.0:
             obj_pos = tuple(np.asarray(obj_pos) - self.face_pose()[1][:, 2] * gap)
         inv_pos, inv_quat = p.invertTransform(tool_pos, tool_quat)
         rel_pos, rel_quat = p.multiplyTransforms(inv_pos, inv_quat, obj_pos, obj_quat)
@@ -253,7 +309,27 @@ class Electromagnet:
             parentFramePosition=rel_pos, childFramePosition=[0, 0, 0],
             parentFrameOrientation=rel_quat, physicsClientId=self.client,
         )  # fmt: skip
-        self.held[body] = Held(body, constraint, depth, through, in_tool=np.asarray(rel_pos))
+        self.held[body] = Held(body, constraint, depth, through, in_tool=np.asarray(rel_pos),
+                               settling_s=settling)  # fmt: skip
+
+    def _flat_pose(self, body: int, pos, quat) -> tuple[tuple, tuple] | None:
+        """Where a flat part lies flush on the face: turned the least way that puts one of its
+        flat sides on it, its centre that side's half thickness off the face, where it was
+        across the face; None for a part with no flat side or one standing on its edge."""
+        half = self.flat_half(body)
+        if half is None:
+            return None
+        centre, rot = self.face_pose()
+        axis = rot[:, 2]
+        r = Rotation.from_quat(quat)
+        z = r.as_matrix()[:, 2]
+        cos = float(z @ axis)
+        if abs(cos) < math.cos(math.radians(FLAT_WITHIN_DEG)):
+            return None
+        target = axis if cos > 0 else -axis  # the side towards the face turned onto it
+        turn, _ = Rotation.align_vectors([target], [z])
+        at = np.asarray(pos) - axis * float((np.asarray(pos) - centre) @ axis) + axis * half
+        return tuple(at.tolist()), tuple((turn * r).as_quat().tolist())
 
     def _update_holds(self, dt: float, cover: dict[int, float]) -> None:
         prm = self.params
@@ -282,6 +358,9 @@ class Electromagnet:
             held.shear_n += (shear - held.shear_n) * smooth
             pulled_off = held.pull_n > 0.98 * held.hold_n
             sheared_off = held.shear_n > prm.friction * held.hold_n
+            if held.settling_s > 0.0:  # being drawn flat: the pull that turns it is the field's
+                held.settling_s = max(0.0, held.settling_s - dt)
+                continue
             if pulled_off or sheared_off or self._drift(held) > prm.detach_distance_m:
                 self._release(held.body)
 

@@ -106,6 +106,9 @@ class ObjectType:
     #: steel a magnet holds: the share of the 25 mm face that its flattest side covers (a
     #: bolt's 8.5 mm head an eighth, a nut's ring most of it); 0: not ferromagnetic
     magnet_share: float = 0.0
+    #: its +-z faces are flat and lie flush on a magnet's face when the field draws it there
+    #: (a nut's; a bolt's round shank has no such side)
+    flat_on_magnet: bool = False
     #: a specular surface the depth camera mostly fails on (dropouts and wrong depth)
     shiny: bool = False
     #: rolling and spinning friction (m): what keeps a round part on its side from rolling

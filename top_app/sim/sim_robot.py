@@ -82,6 +82,7 @@ class SimRobot(Robot):
                 lambda: [b.id for b in sim.objects()],
                 MagnetParams(max_force_n=sim.tool.hold_n, face_radius_m=sim.tool.rim_radius_m),
                 face_offset=MAGNET_FACE_OFFSET_M,
+                flat_half=self._flat_half,
             )
             sim.on_post_step(self.magnet.update)
         self._shares: dict[int, float] = {}
@@ -104,6 +105,14 @@ class SimRobot(Robot):
             steel = body is not None and body.kind == BodyKind.OBJECT
             self._shares[body_id] = object_type(body.type).magnet_share if steel else 0.0
         return self._shares[body_id]
+
+    def _flat_half(self, body_id: int) -> float | None:
+        """Half the thickness of a part whose flat sides lie flush on the magnet (a nut)."""
+        body = self.sim.body_by_id(body_id)
+        if body is None or body.kind != BodyKind.OBJECT:
+            return None
+        kind = object_type(body.type)
+        return kind.size_m[2] / 2 if kind.flat_on_magnet else None
 
     def _surface_of(self, body_id: int) -> str:
         body = self.sim.body_by_id(body_id)

@@ -48,6 +48,7 @@ STEEL_PARTS: tuple[ObjectType, ...] = (
         None,
         parts=NUT_PARTS,
         magnet_share=round(NUT_RING_MM2 / MAGNET_FACE_AREA_MM2, 4),
+        flat_on_magnet=True,
         shiny=True,
         lateral_friction=0.4,
         rolling_friction=0.001,
