@@ -243,27 +243,28 @@ def lift(
     result = move_cup(world, q_start, (0.0, 0.0, 1.0), abs(height), **kwargs)
     if result.ok or result.reason is not CartesianFailure.IK_FAILED:
         return result
-    by_lift = _by_arm_lift(world, np.asarray(q_start, float), abs(height), **kwargs)
+    by_lift = by_arm_lift(world, np.asarray(q_start, float), abs(height), **kwargs)
     return by_lift if by_lift.ok else result
 
 
-def _by_arm_lift(
+def by_arm_lift(
     world: CollisionWorld, q_start: np.ndarray, height: float, **kwargs
 ) -> CartesianResult:
-    """``height`` m up by the arm's lift joint alone, every other joint still; the keywords
-    are :func:`move_cup`'s (``move_base`` is moot: the base does not move)."""
+    """``height`` m up (down where negative) by the arm's lift joint alone, every other joint
+    still: an exactly vertical move of the whole hand. The keywords are :func:`move_cup`'s
+    (``move_base`` is moot: the base does not move)."""
     lim = world.limits
     ignore, check = kwargs.get("ignore", ()), kwargs.get("check_collisions", True)
     profile = (kwargs.get("speed", 0.05), kwargs.get("acceleration", 0.25))
-    if q_start[ARM_LIFT] + height > lim.upper[ARM_LIFT] + 1e-9:
+    if not lim.lower[ARM_LIFT] - 1e-9 <= q_start[ARM_LIFT] + height <= lim.upper[ARM_LIFT] + 1e-9:
         return CartesianResult(False, None, [q_start.copy()], 0.0, CartesianFailure.IK_FAILED)
-    n = max(1, math.ceil(height / kwargs.get("step", STEP)))
+    n = max(1, math.ceil(abs(height) / kwargs.get("step", STEP)))
     qs = [q_start.copy()]
     for k in range(1, n + 1):
         q = q_start.copy()
         q[ARM_LIFT] += height * k / n
         if check and world.in_collision(q, ignore):
             bad = tuple(world.collisions(q, ignore))
-            return _result(qs, n, height, lim, profile, CartesianFailure.COLLISION, bad)
+            return _result(qs, n, abs(height), lim, profile, CartesianFailure.COLLISION, bad)
         qs.append(q)
-    return _result(qs, n, height, lim, profile)
+    return _result(qs, n, abs(height), lim, profile)
