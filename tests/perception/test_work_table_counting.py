@@ -133,8 +133,8 @@ def test_closing_bridges_a_glare_streak_that_cuts_a_nut_in_two():
 def test_the_model_learns_a_single_nuts_area_over_rotations(model):
     assert model.n_samples == 12
     drawn = np.mean([drawn_area(160.0, 120.0, a) for a in range(0, 60, 5)])
-    assert model.mean_px == pytest.approx(drawn, rel=0.02)
-    assert model.std_px < 0.03 * model.mean_px
+    assert model.mean == pytest.approx(drawn, rel=0.02)
+    assert model.std < 0.03 * model.mean
     assert sum(model.histogram_counts) == 12
     assert len(model.histogram_edges) == len(model.histogram_counts) + 1
 
@@ -185,13 +185,13 @@ def test_the_model_rejects_bad_samples(bad):
 
 def test_the_model_counts_by_rounding_and_survives_a_round_trip(model):
     m = SingleAreaModel.from_samples([500.0, 520.0, 480.0])
-    assert m.mean_px == 500.0
+    assert m.mean == 500.0
     assert [m.count(a) for a in (0, 100, 249, 250, 749, 750, 1500)] == [1, 1, 1, 1, 1, 2, 3]
     with pytest.raises(ValueError):
         m.count(float("nan"))
     text = json.dumps(model.to_dict())
     assert SingleAreaModel.from_dict(json.loads(text)) == model
     with pytest.raises(ValueError, match="missing key"):
-        SingleAreaModel.from_dict({"mean_px": 500.0})
+        SingleAreaModel.from_dict({"mean": 500.0})
     with pytest.raises(ValueError):
-        SingleAreaModel.from_dict({**m.to_dict(), "mean_px": -1.0})
+        SingleAreaModel.from_dict({**m.to_dict(), "mean": -1.0})

@@ -24,19 +24,22 @@ HISTOGRAM_BINS = 10
 
 @dataclass(frozen=True)
 class SingleAreaModel:
-    """A single part's area (px) learnt from samples: mean, spread and their histogram."""
+    """A single part's area learnt from samples: mean, spread and their histogram, in
+    ``unit`` (``px`` for a fixed camera's picture, ``m2`` on the table: what the robot keeps,
+    so one model serves every scan height)."""
 
-    mean_px: float
-    std_px: float  # population standard deviation (0 for one sample)
+    mean: float
+    std: float  # population standard deviation (0 for one sample)
     n_samples: int
     histogram_edges: tuple[float, ...]  # numpy.histogram's bin edges, len(counts) + 1
     histogram_counts: tuple[int, ...]
+    unit: str = "px"
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.mean_px) and self.mean_px > 0):
-            raise ValueError(f"single-part mean area must be finite and > 0, got {self.mean_px}")
-        if not (math.isfinite(self.std_px) and self.std_px >= 0):
-            raise ValueError(f"single-part area std must be finite and >= 0, got {self.std_px}")
+        if not (math.isfinite(self.mean) and self.mean > 0):
+            raise ValueError(f"single-part mean area must be finite and > 0, got {self.mean}")
+        if not (math.isfinite(self.std) and self.std >= 0):
+            raise ValueError(f"single-part area std must be finite and >= 0, got {self.std}")
         if self.n_samples < 1:
             raise ValueError(f"n_samples must be >= 1, got {self.n_samples}")
         if len(self.histogram_edges) != len(self.histogram_counts) + 1:
@@ -47,11 +50,11 @@ class SingleAreaModel:
 
     @classmethod
     def from_samples(
-        cls, areas_px: Iterable[float], *, bins: int = HISTOGRAM_BINS
+        cls, areas: Iterable[float], *, bins: int = HISTOGRAM_BINS, unit: str = "px"
     ) -> SingleAreaModel:
         """Learn from single-part areas (px); ValueError on none, or on a NaN, infinite or
         non-positive one (a lost part or a failed segmentation, not an area)."""
-        a = np.asarray(list(areas_px), dtype=float)
+        a = np.asarray(list(areas), dtype=float)
         if a.ndim != 1 or a.size == 0:
             raise ValueError("need at least one single-part area sample (a flat list of px)")
         bad = ~np.isfinite(a) | (a <= 0)
@@ -62,30 +65,32 @@ class SingleAreaModel:
             )
         counts, edges = np.histogram(a, bins=bins)
         return cls(
-            mean_px=float(a.mean()),
-            std_px=float(a.std()),
+            mean=float(a.mean()),
+            std=float(a.std()),
             n_samples=int(a.size),
             histogram_edges=tuple(float(e) for e in edges),
             histogram_counts=tuple(int(c) for c in counts),
+            unit=unit,
         )
 
-    def ratio(self, area_px: float) -> float:
+    def ratio(self, area: float) -> float:
         """The area in single parts, unrounded: far from a whole number, the count is doubtful."""
-        if not (math.isfinite(area_px) and area_px >= 0):
-            raise ValueError(f"region area must be finite and >= 0, got {area_px}")
-        return area_px / self.mean_px
+        if not (math.isfinite(area) and area >= 0):
+            raise ValueError(f"region area must be finite and >= 0, got {area}")
+        return area / self.mean
 
-    def count(self, area_px: float) -> int:
-        """Parts in a region of ``area_px``: the seed's rounding, at least one (a region is
+    def count(self, area: float) -> int:
+        """Parts in a region of ``area``: the seed's rounding, at least one (a region is
         there because something is); halves round up, not to even."""
-        return max(1, math.floor(self.ratio(area_px) + 0.5))
+        return max(1, math.floor(self.ratio(area) + 0.5))
 
     def to_dict(self) -> dict[str, Any]:
         """Plain numbers, for YAML or JSON."""
         return {
-            "mean_px": self.mean_px,
-            "std_px": self.std_px,
+            "mean": self.mean,
+            "std": self.std,
             "n_samples": self.n_samples,
+            "unit": self.unit,
             "histogram": {
                 "edges": list(self.histogram_edges),
                 "counts": list(self.histogram_counts),
@@ -98,11 +103,12 @@ class SingleAreaModel:
         try:
             hist = data["histogram"]
             return cls(
-                mean_px=float(data["mean_px"]),
-                std_px=float(data["std_px"]),
+                mean=float(data["mean"]),
+                std=float(data["std"]),
                 n_samples=int(data["n_samples"]),
                 histogram_edges=tuple(float(e) for e in hist["edges"]),
                 histogram_counts=tuple(int(c) for c in hist["counts"]),
+                unit=str(data.get("unit", "px")),
             )
         except KeyError as e:
             raise ValueError(f"single-area model is missing key {e}") from None
