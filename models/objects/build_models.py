@@ -241,6 +241,8 @@ def _collisions(ot: ObjectType) -> str:
 def _contact(ot: ObjectType) -> str:
     """The contact element: lateral friction, and rolling and spinning friction where set."""
     rows = [f'<lateral_friction value="{_f(ot.lateral_friction)}"/>']
+    if ot.restitution:
+        rows.append(f'<restitution value="{_f(ot.restitution)}"/>')
     if ot.rolling_friction:
         rows += [f'<rolling_friction value="{_f(ot.rolling_friction)}"/>',
                  f'<spinning_friction value="{_f(ot.rolling_friction)}"/>']  # fmt: skip

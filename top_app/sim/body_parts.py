@@ -117,6 +117,8 @@ def object_dynamics(sim: Simulation, body: int, kind: ObjectType) -> None:
         activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING,
         physicsClientId=sim.client,
     )
+    if kind.sleep_threshold is not None:
+        p.changeDynamics(body, -1, sleepThreshold=kind.sleep_threshold, physicsClientId=sim.client)
     # a compound is never "thin" here: the pushpin's 3 mm head is, but with the stiff spring the
     # 0.6 g pin dropped on a plane was still turning at up to 1.7 rad/s after 4 s (default
     # contacts: under 0.4), and the 18 mm cup cannot seal its 10 mm head anyway

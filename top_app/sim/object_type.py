@@ -109,6 +109,12 @@ class ObjectType:
     #: its +-z faces are flat and lie flush on a magnet's face when the field draws it there
     #: (a nut's; a bolt's round shank has no such side)
     flat_on_magnet: bool = False
+    #: how much it bounces (Bullet multiplies it by the surface's: a table's is 0.5, a
+    #: bin's 0); 0 for the paper, card and printed objects, which do not
+    restitution: float = 0.0
+    #: Bullet's sleep threshold for it (its squared speeds summed, held for 2 s), where its
+    #: contacts keep it jittering over the default (hex hulls in a pile); None: the default
+    sleep_threshold: float | None = None
     #: a specular surface the depth camera mostly fails on (dropouts and wrong depth)
     shiny: bool = False
     #: rolling and spinning friction (m): what keeps a round part on its side from rolling

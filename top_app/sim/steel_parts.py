@@ -14,6 +14,12 @@ import math
 from top_app.sim.object_type import ObjectType, _entry, _extent_mm, _part
 
 MAGNET_FACE_AREA_MM2 = math.pi * 12.5**2
+#: a nut's sleep threshold: in a pile of sixty the hulls' contacts kept them jittering over
+#: the default 0.05 for good, each physics step 6 ms
+NUT_SLEEP = 0.3
+#: steel on a hard top bounces: dropped 10 cm in a cluster, nuts with none landed in one
+#: heap (seed 000's released nuts lie apart); 0.6 of it times a table's 0.5
+STEEL_RESTITUTION = 0.6
 NUT_ACROSS_FLATS_MM, NUT_HEIGHT_MM, NUT_BORE_MM = 24.0, 14.8, 16.0
 NUT_PARTS = (
     _part(
@@ -49,9 +55,11 @@ STEEL_PARTS: tuple[ObjectType, ...] = (
         parts=NUT_PARTS,
         magnet_share=round(NUT_RING_MM2 / MAGNET_FACE_AREA_MM2, 4),
         flat_on_magnet=True,
+        sleep_threshold=NUT_SLEEP,
         shiny=True,
         lateral_friction=0.4,
         rolling_friction=0.001,
+        restitution=STEEL_RESTITUTION,
         notes="ISO 4032 M16 steel hex nut (seed 000's 35-40 g wheel nuts): 24 mm across "
         "flats, 14.8 mm high, corners on the body x axis, its bore along z; collision is the "
         "solid hexagonal prism",
@@ -71,6 +79,7 @@ STEEL_PARTS: tuple[ObjectType, ...] = (
         shiny=True,
         lateral_friction=0.4,
         rolling_friction=0.002,
+        restitution=STEEL_RESTITUTION,
         notes="ISO 4762 M5 x 20 steel cylinder-head bolt (seed 002): an 8.5 x 5 mm head and a "
         "5 x 20 mm shank along -z; origin at the HEAD's centre (the bounding box's is 10 mm "
         "below it); on its side it rests on head and shank end and rolls in a circle",

@@ -87,6 +87,9 @@ def table_parts(t: TableSpec) -> Parts:
     return [top, *legs]
 
 
+TABLE_RESTITUTION = 0.5
+
+
 def build_table(sim: Simulation, t: TableSpec, texture_dir: Path | None) -> Body:
     frame = table_top_frame(t)
     body = static_compound(sim, table_parts(t), frame, [0.72, 0.56, 0.38, 1])
@@ -96,7 +99,10 @@ def build_table(sim: Simulation, t: TableSpec, texture_dir: Path | None) -> Body
     p.changeVisualShape(
         body, -1, textureUniqueId=tex, rgbaColor=[1, 1, 1, 1], physicsClientId=sim.client
     )
-    p.changeDynamics(body, -1, lateralFriction=0.6, physicsClientId=sim.client)
+    # a hard top: what has some bounce of its own (steel parts) bounces off it; Bullet takes
+    # the product of the two, so the paper and printed objects, with none, land as before
+    p.changeDynamics(body, -1, lateralFriction=0.6, restitution=TABLE_RESTITUTION,
+                     physicsClientId=sim.client)  # fmt: skip
     return sim.add_body(Body(t.name, body, BodyKind.TABLE, "table", t, {"top_frame": frame}))
 
 
