@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 from actions.bin_look import BinLookWorker
 from actions.bin_pick import BinPickWorker
+from actions.blind_grab import BlindGrabWorker, ReleaseWorker
 from actions.drive import BaseMoveWorker
 from actions.find import DetectorLike, FindWorker, table_from_frame
 from actions.gaze import GazeWorker
@@ -20,6 +21,7 @@ from actions.motion import Listener
 from actions.neutral import NeutralWorker
 from actions.pick import PickWorker
 from actions.place import PlaceWorker
+from actions.work_table import MagnetPathWorker, TableScanWorker
 from top_app.planning.scene import PlanningScene
 from top_app.robot.interface import Robot
 from top_app.settings import Settings
@@ -43,6 +45,10 @@ class Toolbox:
     bin_look: BinLookWorker = field(init=False)
     bin_pick: BinPickWorker = field(init=False)
     place: PlaceWorker = field(init=False)
+    blind_grab: BlindGrabWorker = field(init=False)
+    release: ReleaseWorker = field(init=False)
+    table_scan: TableScanWorker = field(init=False)
+    magnet_path: MagnetPathWorker = field(init=False)
 
     def __post_init__(self) -> None:
         robot, settings = self.robot, self.settings
@@ -58,10 +64,15 @@ class Toolbox:
         self.bin_look = BinLookWorker(robot, self.scene, settings, bins)
         self.bin_pick = BinPickWorker(robot, self.scene, settings)
         self.place = PlaceWorker(robot, self.scene, settings)
+        self.blind_grab = BlindGrabWorker(robot, self.scene, settings)
+        self.release = ReleaseWorker(robot, self.scene, settings)
+        self.table_scan = TableScanWorker(robot, self.scene, settings)
+        self.magnet_path = MagnetPathWorker(robot, self.scene, settings)
 
     def movers(self):
         workers = (self.pick, self.neutral, self.base, self.lay_down, self.handover)
-        return [w.mover for w in (*workers, self.bin_look, self.bin_pick, self.place)]
+        two_stage = (self.blind_grab, self.release, self.table_scan, self.magnet_path)
+        return [w.mover for w in (*workers, self.bin_look, self.bin_pick, self.place, *two_stage)]
 
     def configure(self, settings: Settings) -> None:
         """New settings for every moving worker (the menu's SETTINGS)."""

@@ -1,0 +1,324 @@
+"""Stage one of the two-stage picking (seeds 000 and 002): a blind grab into a bin of steel
+parts with the magnet, and their release onto a work table.
+
+Neither seed looks at the pile: its depth is chipped and wrong on shiny parts. The bin is
+located by its marker (its walls join the planning scene); the magnet, set to the grab's
+force, goes down the bin's middle (a seeded offset, so grabs spread over the pile) until the
+wrist senses contact (seed 000), dwells while the field draws parts on, and rises over the rim.
+What it holds is weighed by the wrist: the grab's count is its weight over one part's (the
+magnet has no pressure sensor; the wrist is its counterpart).
+
+The release: the hand over the work table at a height (seed 000 releases 0.1 m above it; the
+height sets how far the parts scatter), the magnet off; parts held only by remanence (a bolt's
+43 mN is less than the 80 mN the steel keeps) are shed as seed 002 sheds them: down onto the
+table, and away at an angle, the table holding them back.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from actions.box_search import locate_box
+from actions.motion import Motion, MovingWorker, ended_by, touch_monitor
+from actions.outcomes import MotionOutcome, PickOutcome
+from actions.worker import GoalContext
+from top_app.planning.cartesian import CartesianFailure, by_arm_lift, descend, lift, move_cup
+from top_app.planning.scene import (
+    BIN_PREFIX,
+    HIDDEN,
+    TABLE,
+    VOXELS,
+    HeldObject,
+    StorageBoxModel,
+)
+from top_app.robot.description import CUP_LINK, HAND_LINKS
+
+GRAVITY_M_S2 = 9.81
+DOWN = np.array([0.0, 0.0, -1.0])
+HOVER_OVER_RIM_M = 0.04  # the face over the rim before the blind descent
+FLOOR_MARGIN_M = 0.01  # the descent may end this far above the bin's floor at the most
+DESCENT_SPEED = 0.03  # m/s: into a pile, slowly, for the wrist to feel it
+TOUCH_N = 4.0  # the wrist's change that is the pile's touch
+DWELL_S = 0.4  # the face rests on the pile for the field to draw parts on
+CLUSTER_M = (0.07, 0.07, 0.05)  # what hangs under the face, as the planner sees it
+RIM_CLEAR_M = 0.06  # the face this far over the rim when it has risen (a cluster hangs below)
+WEIGH_S = 0.4
+#: the aim's spread over the bin's floor (a share of its inner half size): grabs go where
+#: the pile is, not at the walls
+AIM_SHARE = 0.5
+OFF_WAIT_S = 0.5  # after switching off, for the coil's field to die and the parts to fall
+SHED_ANGLE_DEG = 45.0  # seed 002: away at an angle sheds what the remanence holds
+SHED_M = 0.04
+SWEEP_SPEED = 0.15  # m/s of the hand along a sweep release
+SWEEP_END_N = 0.2  # the force at a sweep's end: under what holds one nut on the face
+SHAKE_M, SHAKES = 0.015, 2  # over the bin, the hand shaken sideways: what only lies on the
+#: cluster, held by nothing, falls back into the bin and not off it on the way
+#: the hand's goals keep the base this near where it stands (the stand the mission chose):
+#: free to go anywhere, a plan drove the base 40 cm aside, under the part of the bench the head
+#: had not seen, and into it
+MAX_BASE_SHIFT_M = 0.25
+
+
+def near_the_stand(mover) -> dict:
+    """``plan_to_cup``'s screening for goals that keep the base near where it stands, the
+    nearest first."""
+    base = mover.q_now()[:2]
+
+    def shift(q: np.ndarray) -> float:
+        return float(np.hypot(*(q[:2] - base)))
+
+    return {"goal_ok": lambda q: shift(q) <= MAX_BASE_SHIFT_M, "prefer": shift}
+
+
+@dataclass(frozen=True)
+class BlindGrabGoal:
+    bin: str
+    model: StorageBoxModel
+    look_at: np.ndarray  # where the bin is expected (the head looks there for its marker)
+    force_n: float  # the grab's magnet force (seed 002: set per stage)
+    part_kg: float  # one part's mass, the weighing's unit
+    aim: tuple[float, float] = (0.0, 0.0)  # in [-1, 1]^2 of the floor's spread, bin frame
+
+
+@dataclass
+class BlindGrabResult:
+    outcome: PickOutcome
+    reason: str = ""
+    held_kg: float = 0.0  # weighed by the wrist over the rim
+    empty_force: tuple[float, float, float] = (0.0, 0.0, 0.0)  # the empty hand's, face down
+    descent_stop: str = ""
+    bin_pose: tuple[float, float, float, float] | None = None  # x, y, z, yaw of the bin
+    attempts: list[dict] = field(default_factory=list)
+
+    def count(self, part_kg: float) -> int:
+        """The grab's parts by weight."""
+        return max(0, round(self.held_kg / part_kg))
+
+    def summary(self) -> dict:
+        return {
+            "outcome": self.outcome,
+            "reason": self.reason,
+            "held_kg": round(self.held_kg, 4),
+            "descent_stop": self.descent_stop,
+            "bin_pose": None if self.bin_pose is None else [round(v, 3) for v in self.bin_pose],
+        }
+
+
+def weigh(robot, empty: np.ndarray) -> float:
+    """What hangs on the hand (kg): the wrist's force at rest less the empty hand's."""
+    robot.wait(WEIGH_S)
+    return float(np.linalg.norm(robot.wrist_wrench().force - empty)) / GRAVITY_M_S2
+
+
+class BlindGrabWorker(MovingWorker):
+    action = "blind_grab"
+
+    def run(self, goal: BlindGrabGoal, ctx: GoalContext) -> BlindGrabResult:
+        robot, scene = self.robot, self.scene
+        result = BlindGrabResult(PickOutcome.NO_PLAN)
+        located = locate_box(robot, goal.model, goal.look_at, cancel=ctx.cancel_event)
+        ctx.check_cancel()
+        known = scene.bins.get(goal.bin)
+        if located is None and known is None:
+            result.reason = f"bin {goal.bin}: marker {goal.model.marker_id} not seen"
+            return result
+        pose = located[0] if located is not None else known[1]
+        scene.set_bin(goal.bin, goal.model, pose)
+        scene.detach()
+        yaw = float(pose.rotation.as_euler("xyz")[2])
+        result.bin_pose = (*(float(v) for v in pose.position), yaw)
+        model = goal.model
+        inner = np.asarray(model.size[:2], float) - 2 * model.wall_m
+        floor_z = float(pose.position[2]) - model.size[2] / 2 + model.wall_m
+        rim_z = model.rim_height(pose)
+        offset = np.clip(goal.aim, -1.0, 1.0) * AIM_SHARE * inner / 2
+        at = pose.position[:2] + pose.rotation.as_matrix()[:2, :2] @ offset
+        hover = np.array([at[0], at[1], rim_z + HOVER_OVER_RIM_M])
+        blind = (VOXELS, HIDDEN)  # the pile's depth is not to be trusted, nor needed
+        planned = self.mover.plan_to_cup(
+            hover, DOWN, yaw + math.pi / 2, ignore=blind, **near_the_stand(self.mover)
+        )
+        result.attempts.append({"hover": [round(v, 3) for v in hover], "ok": planned.ok})
+        if not planned.ok:
+            result.reason = f"no plan over the bin: {planned.reason}"
+            return result
+        motion = self.mover.execute(planned, cancel=ctx.cancel_event)
+        if not motion.ok:
+            return ended_by(result, motion, ctx, PickOutcome.COLLISION, PickOutcome.ABORTED)
+        robot.wait(WEIGH_S)
+        empty = robot.wrist_wrench().force.copy()
+        result.empty_force = (float(empty[0]), float(empty[1]), float(empty[2]))
+        robot.set_magnet_force(goal.force_n)
+        stop = self._descend(hover[2] - floor_z - FLOOR_MARGIN_M, blind, goal.bin, ctx)
+        if isinstance(stop, Motion):
+            robot.set_magnet_force(0.0)
+            return ended_by(result, stop, ctx, PickOutcome.COLLISION, PickOutcome.ABORTED)
+        result.descent_stop = stop
+        robot.wait(DWELL_S)
+        scene.attach(HeldObject(*CLUSTER_M, mass_kg=0.0))
+        # up the way the face came down, the cluster (modelled larger than it is) let through
+        # the pile, the bin and the bench it stands on, as a real one is
+        cup_z = float(robot.link_pose(CUP_LINK).position[2])
+        bins = tuple(scene.names(f"{BIN_PREFIX}{goal.bin}"))
+        up = lift(self.mover.world, self.mover.q_now(), rim_z + RIM_CLEAR_M - cup_z,
+                  ignore=(*blind, *bins, TABLE, *scene.table_parts()), speed=0.06,
+                  move_base=False)  # fmt: skip
+        motion = self.mover.straight(up, cancel=ctx.cancel_event)
+        if not motion.ok:
+            return ended_by(result, motion, ctx, PickOutcome.COLLISION, PickOutcome.ABORTED)
+        self._shake(yaw, ctx)
+        result.held_kg = weigh(robot, empty)
+        result.outcome = PickOutcome.PICKED
+        return result
+
+    def _shake(self, yaw: float, ctx: GoalContext) -> None:
+        """Sideways and back over the bin, ``SHAKES`` times."""
+        side = np.array([-math.sin(yaw), math.cos(yaw), 0.0])
+        for k in range(2 * SHAKES):
+            sign = 1.0 if k % 2 == 0 else -1.0
+            path = move_cup(self.mover.world, self.mover.q_now(), sign * side,
+                            SHAKE_M if k in (0, 2 * SHAKES - 1) else 2 * SHAKE_M, speed=0.2,
+                            check_collisions=False, move_base=False)  # fmt: skip
+            self.mover.straight(path, cancel=ctx.cancel_event)
+
+    def _descend(self, distance: float, blind, bin_name: str, ctx: GoalContext) -> Motion | str:
+        """Down the bin's middle until the wrist feels the pile (or near the floor): how it
+        ended, or the motion that failed."""
+        world = self.mover.world
+        floor = [f"{BIN_PREFIX}{bin_name}#0", TABLE, *self.scene.table_parts()]
+        q = self.mover.q_now()
+        with world.touching(floor, HAND_LINKS):
+            path = descend(world, q, distance, ignore=blind, speed=DESCENT_SPEED,
+                           move_base=False)  # fmt: skip
+            if path.reason is CartesianFailure.IK_FAILED:  # face down: the lift alone, exactly
+                path = by_arm_lift(world, q, -distance, ignore=blind, speed=DESCENT_SPEED)
+        touching = touch_monitor(self.robot, TOUCH_N)
+        motion = self.mover.straight(path, monitor=touching, cancel=ctx.cancel_event)
+        if motion.status in (MotionOutcome.COLLISION, MotionOutcome.ABORTED):
+            return motion
+        ctx.check_cancel()
+        if motion.reason:
+            return motion.reason
+        return "end_of_descent" if path.ok else f"{path.reason} at {path.fraction:.0%}"
+
+
+@dataclass(frozen=True)
+class ReleaseGoal:
+    point: np.ndarray  # the release's point on the table top (map frame)
+    height_m: float  # the face's height over it when the magnet is switched off
+    #: the empty hand's wrist force, face down (the grab's ``empty_force``): what is left on
+    #: the hand is weighed against it (face down, the hand's turn does not change it)
+    empty_force: tuple[float, float, float]
+    yaw: float = 0.0  # the hand's long side (map yaw)
+    #: a sweep: the hand moves this far along ``yaw`` through the point while the force
+    #: (``force_n``, the grab's) ramps down to nothing, so the parts the chain holds least
+    #: fall first and farthest back (0: switched off at the point, all at once)
+    sweep_m: float = 0.0
+    force_n: float = 0.0
+    #: a box to release into instead, located by its marker (its name, model and where it is
+    #: expected): the point is then its floor's centre and the height over its rim
+    into: tuple[str, StorageBoxModel, np.ndarray] | None = None
+
+
+@dataclass
+class ReleaseResult:
+    outcome: MotionOutcome
+    reason: str = ""
+    released_kg: float = 0.0  # the weight the hand lost
+    left_kg: float = 0.0  # what still hung on after the shedding
+    shed: bool = False  # the remanence held some: down onto the table and away at an angle
+
+    def summary(self) -> dict:
+        return {
+            "outcome": self.outcome,
+            "reason": self.reason,
+            "released_kg": round(self.released_kg, 4),
+            "left_kg": round(self.left_kg, 4),
+            "shed": self.shed,
+        }
+
+
+#: what is left on the hand after a release, below which it is taken for nothing (a third of
+#: a bolt: the sensor's rest after a move)
+LEFT_KG = 0.0015
+
+
+class ReleaseWorker(MovingWorker):
+    """What the magnet holds over a point of a table, released from a height."""
+
+    action = "release"
+
+    def run(self, goal: ReleaseGoal, ctx: GoalContext) -> ReleaseResult:
+        robot, mover = self.robot, self.mover
+        empty = np.asarray(goal.empty_force, float)
+        along = np.array([math.cos(goal.yaw), math.sin(goal.yaw), 0.0])
+        point = np.asarray(goal.point, float)
+        if goal.into is not None:
+            name, model, look_at = goal.into
+            known = self.scene.bins.get(name)  # a box stays where its marker put it
+            located = None if known else locate_box(robot, model, look_at, cancel=ctx.cancel_event)
+            if located is None and known is None:
+                return ReleaseResult(MotionOutcome.NO_PLAN, f"{name}: marker not seen")
+            pose = located[0] if located is not None else known[1]
+            self.scene.set_bin(name, model, pose)
+            point = np.array([*pose.position[:2], model.rim_height(pose)])
+        at = point + np.array([0.0, 0.0, goal.height_m])
+        at = at - along * goal.sweep_m / 2
+        planned = mover.plan_to_cup(
+            at, DOWN, goal.yaw, ignore=(VOXELS, HIDDEN), **near_the_stand(mover)
+        )
+        if not planned.ok:
+            return ReleaseResult(MotionOutcome.NO_PLAN, f"no plan over the table: {planned.reason}")
+        motion = mover.execute(planned, cancel=ctx.cancel_event)
+        if not motion.ok:
+            return ReleaseResult(motion.status, motion.reason)
+        held = weigh(robot, empty)
+        if goal.sweep_m > 0.0 and goal.force_n > 0.0:
+            self._sweep(goal, along, ctx)
+        robot.set_magnet_force(0.0)
+        robot.wait(OFF_WAIT_S)
+        self.scene.detach()
+        result = ReleaseResult(MotionOutcome.SUCCEEDED)
+        result.left_kg = weigh(robot, empty)
+        if result.left_kg > LEFT_KG:
+            result.shed = True
+            self._shed(goal, ctx)
+            result.left_kg = weigh(robot, empty)
+        result.released_kg = max(0.0, held - result.left_kg)
+        return result
+
+    def _sweep(self, goal: ReleaseGoal, along: np.ndarray, ctx: GoalContext) -> None:
+        """Along the sweep, the force falls exponentially to ``SWEEP_END_N``: a part ``d``
+        links down the chain lets go where the force is its weight over ``through_share ** d``,
+        so each link of the chain lands an even share of the way along."""
+        mover = self.mover
+        path = move_cup(mover.world, mover.q_now(), along, goal.sweep_m, speed=SWEEP_SPEED,
+                        ignore=(VOXELS, HIDDEN))  # fmt: skip
+        if path.trajectory is None:
+            return
+        start, duration = self.robot.now(), max(path.trajectory.duration, 1e-3)
+
+        def ramp(robot) -> None:
+            done = min(1.0, (robot.now() - start) / duration)
+            robot.set_magnet_force(goal.force_n * (SWEEP_END_N / goal.force_n) ** done)
+
+        mover.straight(path, monitor=lambda r: ramp(r), cancel=ctx.cancel_event)
+
+    def _shed(self, goal: ReleaseGoal, ctx: GoalContext) -> None:
+        """Down until the table holds what hangs on, then away at an angle (seed 002)."""
+        mover, world = self.mover, self.mover.world
+        tables = [TABLE, *self.scene.table_parts()]
+        with world.touching(tables, HAND_LINKS):
+            down = descend(world, mover.q_now(), goal.height_m, speed=DESCENT_SPEED,
+                           ignore=(VOXELS, HIDDEN), move_base=False)  # fmt: skip
+        mover.straight(down, monitor=touch_monitor(self.robot, TOUCH_N), cancel=ctx.cancel_event)
+        a = math.radians(SHED_ANGLE_DEG)
+        away = np.array([math.cos(goal.yaw) * math.cos(a), math.sin(goal.yaw) * math.cos(a),
+                         math.sin(a)])  # fmt: skip
+        with world.touching(tables, HAND_LINKS):
+            path = move_cup(world, mover.q_now(), away, SHED_M, speed=0.05,
+                            ignore=(VOXELS, HIDDEN))  # fmt: skip
+        mover.straight(path, cancel=ctx.cancel_event)

@@ -1,0 +1,208 @@
+"""Stage two of seed 000 on the work table: the scan before and after a release, and the
+magnet's path through the regions whose counts add up to the number wanted.
+
+The scan: the hand camera square to the table over the release point (the seed's camera
+looks down from a fixed height; here the arm holds the hand there). Every scan of a round is
+taken from the same joint configuration, the first one's, so the pictures before and after
+differ only where parts now lie: the difference of two views 1 px apart is the table's
+grain everywhere.
+
+The path: the magnet over each region in turn, down until the wrist feels the parts (or to
+their height over the table), a dwell, and up; the force stays on between regions, so the
+parts of the ones before ride along (the path's edges keep clear of the other regions, so the
+field draws nothing else in on the way).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from actions.blind_grab import DESCENT_SPEED, DOWN, DWELL_S, TOUCH_N, near_the_stand, weigh
+from actions.box_search import locate_box
+from actions.motion import MovingWorker, touch_monitor
+from actions.outcomes import MotionOutcome
+from actions.worker import GoalContext
+from top_app.perception.work_table.counting import SingleAreaModel
+from top_app.perception.work_table.on_table import on_table
+from top_app.perception.work_table.regions import table_regions
+from top_app.planning.cartesian import CartesianFailure, by_arm_lift, descend, lift
+from top_app.planning.region_path import RegionGraph, plan_path
+from top_app.planning.scene import HIDDEN, TABLE, VOXELS, StorageBoxModel
+from top_app.robot.description import CUP_LINK, HAND_LINKS, NEUTRAL
+from top_app.robot.types import CameraFrame
+
+BLIND = (VOXELS, HIDDEN)  # the parts' depth is not to be trusted: the table's scene only
+PATH_HOVER_M = 0.05  # the face over the table between regions: the seed's reach, no less
+GAZE_Z_M = 0.6  # the head looks this high over the point for the table (tops 0.4 to 0.8 m)
+SPECK_SHARE = 0.5  # a region under half a part's area is a speck, not a part
+WORK_RADIUS_M = 0.15  # the work area round the release point: a sweep spreads parts 10 cm
+
+
+def counted_regions(
+    frame: CameraFrame,
+    bare_rgb: np.ndarray,
+    table_z: float,
+    single_area_m2: float,
+    around: tuple[float, float],
+) -> tuple[dict, ...]:
+    """What lies on the table in ``frame`` against the bare table's picture: each region's
+    centre (map), area and count (its area over the single part's); specks and whatever lies
+    beyond ``WORK_RADIUS_M`` of the release point ``around`` left out (the camera sees into
+    the bins beside the work area, where the pile has moved since the bare scan)."""
+    model = SingleAreaModel.from_samples([single_area_m2], unit="m2")
+    found = on_table(frame, table_regions(bare_rgb, frame.rgb), table_z)
+    near = [t for t in found if np.hypot(*np.subtract(t.centre, around)) <= WORK_RADIUS_M]
+    parts = [t for t in near if model.ratio(t.area_m2) >= SPECK_SHARE]
+    return tuple({**t.summary(), "count": model.count(t.area_m2)} for t in parts)
+
+
+def path_through(regions: tuple[dict, ...], wanted: int, seed: int) -> dict | None:
+    """The magnet's path through regions whose counts add up to ``wanted`` (the regions'
+    order, their centres), or None where no set of them does."""
+    if not regions:
+        return None
+    centres = np.array([r["centre"] for r in regions], float)
+    path = plan_path(RegionGraph(centres, [r["count"] for r in regions]), wanted, seed=seed)
+    if path is None:
+        return None
+    return {**path.summary(), "stops": [regions[i]["centre"] for i in path.indices]}
+
+
+@dataclass(frozen=True)
+class ScanGoal:
+    point: tuple[float, float]  # on the table (map x, y), the scan's centre
+    height_m: float  # the magnet's face over the table (the camera is a little higher)
+    yaw: float = 0.0
+    #: the round's first scan's configuration and the table's height it found, to scan from
+    #: again: the pictures of a round must be taken from one pose
+    q: np.ndarray | None = None
+    table_z: float | None = None
+    #: boxes to locate by their markers while the arm is folded (name, model), before the
+    #: first scan: where the load goes later, when the arm over the table hides them
+    locate: tuple[tuple[str, StorageBoxModel], ...] = ()
+
+
+@dataclass
+class ScanResult:
+    outcome: MotionOutcome
+    reason: str = ""
+    frame: CameraFrame | None = None
+    q: np.ndarray | None = None  # where it was taken from
+    table_z: float | None = None  # the table's top under the point, as the head saw it
+
+
+class TableScanWorker(MovingWorker):
+    action = "table_scan"
+
+    def run(self, goal: ScanGoal, ctx: GoalContext) -> ScanResult:
+        mover = self.mover
+        table_z = goal.table_z
+        if table_z is None:
+            table_z = self._table_under(goal.point)
+            if table_z is None:
+                return ScanResult(MotionOutcome.NO_PLAN, f"no table seen under {goal.point}")
+        for name, model in goal.locate:
+            located = locate_box(self.robot, model, None, cancel=ctx.cancel_event)
+            if located is None:
+                return ScanResult(MotionOutcome.NO_PLAN, f"{name}: marker not seen")
+            self.scene.set_bin(name, model, located[0])
+        if goal.q is not None:
+            planned = mover.plan_to(goal.q, ignore=BLIND)
+        else:
+            at = np.array([*goal.point, table_z + goal.height_m])
+            planned = mover.plan_to_cup(at, DOWN, goal.yaw, ignore=BLIND, **near_the_stand(mover))
+        if not planned.ok:
+            return ScanResult(MotionOutcome.NO_PLAN, f"no scan pose: {planned.reason}")
+        motion = mover.execute(planned, cancel=ctx.cancel_event)
+        if not motion.ok:
+            return ScanResult(motion.status, motion.reason)
+        self.robot.wait(0.3)  # the arm at rest: a sharp, repeatable picture
+        q = goal.q if goal.q is not None else mover.q_now()
+        frame = self.robot.hand_camera()
+        return ScanResult(MotionOutcome.SUCCEEDED, frame=frame, q=q, table_z=table_z)
+
+    def _table_under(self, xy: tuple[float, float]) -> float | None:
+        """The height of the table top the head sees under ``xy`` (a look from where the
+        robot stands, the arm folded out of the view first)."""
+        self.robot.move_joints(dict(NEUTRAL))
+        self.robot.gaze_at(np.array([xy[0], xy[1], GAZE_Z_M]))
+        self.look()
+        point = np.array([[xy[0], xy[1], 0.0]])
+        for table in self.scene.tables:
+            if table.inside(point, margin=0.02)[0]:
+                return float(table.height_at(np.asarray(xy, float)))
+        return None
+
+
+@dataclass(frozen=True)
+class PathGoal:
+    stops: tuple[tuple[float, float], ...]  # the regions' centres in the path's order (map)
+    table_z: float
+    part_height_m: float  # a part lying on the table: how low the face may go
+    force_n: float
+    empty_force: tuple[float, float, float]  # the empty hand's wrist force, face down
+    yaw: float = 0.0
+
+
+@dataclass
+class PathResult:
+    outcome: MotionOutcome
+    reason: str = ""
+    held_kg: float = 0.0
+    stops: list[dict] = field(default_factory=list)
+
+    def summary(self) -> dict:
+        return {
+            "outcome": self.outcome,
+            "reason": self.reason,
+            "held_kg": round(self.held_kg, 4),
+            "stops": self.stops,
+        }
+
+
+class MagnetPathWorker(MovingWorker):
+    action = "magnet_path"
+
+    def run(self, goal: PathGoal, ctx: GoalContext) -> PathResult:
+        robot, mover = self.robot, self.mover
+        empty = np.asarray(goal.empty_force, float)
+        result = PathResult(MotionOutcome.SUCCEEDED)
+        hover_z = goal.table_z + goal.part_height_m + PATH_HOVER_M
+        for k, (x, y) in enumerate(goal.stops):
+            ctx.check_cancel()
+            planned = mover.plan_to_cup(np.array([x, y, hover_z]), DOWN, goal.yaw, ignore=BLIND,
+                                        **near_the_stand(mover))  # fmt: skip
+            if not planned.ok:
+                result.outcome, result.reason = MotionOutcome.NO_PLAN, f"stop {k}: no plan"
+                break
+            motion = mover.execute(planned, cancel=ctx.cancel_event)
+            if not motion.ok:
+                result.outcome, result.reason = motion.status, f"stop {k}: {motion.reason}"
+                break
+            robot.set_magnet_force(goal.force_n)
+            stop = self._down_and_up(goal, hover_z, ctx)
+            result.stops.append({"at": [round(x, 4), round(y, 4)], "descent": stop})
+        result.held_kg = weigh(robot, empty)
+        return result
+
+    def _down_and_up(self, goal: PathGoal, hover_z: float, ctx: GoalContext) -> str:
+        """Down onto the region's parts until the wrist feels them, a dwell, and back up."""
+        mover, world = self.mover, self.mover.world
+        tables = [TABLE, *self.scene.table_parts()]
+        depth = hover_z - (goal.table_z + goal.part_height_m / 2)
+        q = mover.q_now()
+        with world.touching(tables, HAND_LINKS):
+            path = descend(world, q, depth, ignore=BLIND, speed=DESCENT_SPEED, move_base=False)
+            if path.reason is CartesianFailure.IK_FAILED:
+                path = by_arm_lift(world, q, -depth, ignore=BLIND, speed=DESCENT_SPEED)
+        motion = mover.straight(path, monitor=touch_monitor(self.robot, TOUCH_N),
+                                cancel=ctx.cancel_event)  # fmt: skip
+        self.robot.wait(DWELL_S)
+        rise = hover_z - float(self.robot.link_pose(CUP_LINK).position[2])
+        with world.touching(tables, HAND_LINKS):
+            up = lift(world, mover.q_now(), max(rise, 0.0), ignore=(*BLIND, *tables),
+                      speed=0.06, move_base=False)  # fmt: skip
+        mover.straight(up, cancel=ctx.cancel_event)
+        return motion.reason or ("end_of_descent" if path.ok else str(path.reason))
