@@ -56,6 +56,8 @@ class Bounds:
     bin_misses: int = 3  # picks from a bin in a row that did not hold, had no plan or stopped
     bin_candidates: int = 6  # pick points of one look tried before the bin is looked into again
     bin_slides: int = 2  # objects slid towards the bin's middle before one is placed
+    two_stage_grabs: int = 6  # blind grabs from the bin in one two-stage task
+    two_stage_paths: int = 6  # magnet paths over the work table in one two-stage task
 
 
 @dataclass

@@ -23,6 +23,8 @@ from states.neutral import GoToNeutral
 from states.pick import CheckPick, PickObject
 from states.place import Handover, LayDown
 from states.task import START_KEYS, TASK_KEYS, TaskRecord
+from states.two_stage_machine import TWO_STAGE_OUTCOMES, build_two_stage_machine
+from states.two_stage_task import TWO_STAGE_KEYS, TwoStageRecord
 from states.viewpoints import MoveToDropPoint, MoveToLastViewpoint, MoveToNextViewpoint
 from top_app.engine import CBState, Iterator, StateMachine
 
@@ -32,8 +34,11 @@ TOP_OUTCOMES = ("succeeded", "failed", "aborted")
 TASK_PATH = "MISSION/EACH_TASK/TASK"
 TOP_PATH = f"{TASK_PATH}/TOP"
 BIN_PATH = f"{TASK_PATH}/BIN"
+TWO_STAGE_PATH = f"{TASK_PATH}/TWO_STAGE"
 FILE_STATES = frozenset(
-    f"FILE_{kind}{outcome.upper()}" for kind in ("", "BIN_") for outcome in TOP_OUTCOMES
+    f"FILE_{kind}{outcome.upper()}"
+    for kind in ("", "BIN_", "TWO_STAGE_")
+    for outcome in TOP_OUTCOMES
 )
 TOP_FIRST_STATE = "MOVE_TO_NEXT_VIEWPOINT"
 
@@ -108,10 +113,13 @@ def build_top_machine(ctx: TopContext) -> StateMachine:
 
 
 def _prepare(ud: Any) -> str:
-    """The task's start values: a bin task's (``kind: bin``) for BIN, else TOP's."""
+    """The task's start values: a bin task's (``kind: bin``) for BIN, a two-stage task's
+    (``kind: two_stage``) for TWO_STAGE, else TOP's."""
     task = ud.task
     if task.get("kind") == "bin":
         start, kind = BinRecord.start(task), "bin"
+    elif task.get("kind") == "two_stage":
+        start, kind = TwoStageRecord.start(task), "two_stage"
     else:
         start, kind = TaskRecord.start(task["target"], task["then"]), "top"
     for key, value in start.items():
@@ -134,6 +142,8 @@ def _file_preempted(local: Any) -> None:
         record = TaskRecord.of(local)
     elif "cells" in local:
         record = BinRecord.of(local)
+    elif "release_at" in local:
+        record = TwoStageRecord.of(local)
     else:
         return
     local["results"] = [*local["results"], {"outcome": "preempted", "record": record}]
@@ -150,9 +160,12 @@ def build_task_machine(ctx: TopContext) -> StateMachine:
     task.add(
         "PREPARE",
         CBState(
-            _prepare, ["top", "bin"], ["task"], tuple(dict.fromkeys(START_KEYS + BIN_START_KEYS))
+            _prepare,
+            ["top", "bin", "two_stage"],
+            ["task"],
+            tuple(dict.fromkeys(START_KEYS + BIN_START_KEYS + TWO_STAGE_KEYS)),
         ),
-        {"top": "TOP", "bin": "BIN"},
+        {"top": "TOP", "bin": "BIN", "two_stage": "TWO_STAGE"},
     )
     task.add(
         "TOP",
@@ -160,6 +173,11 @@ def build_task_machine(ctx: TopContext) -> StateMachine:
         {"succeeded": "FILE_SUCCEEDED", "failed": "FILE_FAILED", "aborted": "FILE_ABORTED"},
     )
     task.add("BIN", build_bin_machine(ctx), {o: f"FILE_BIN_{o.upper()}" for o in BIN_OUTCOMES})
+    task.add(
+        "TWO_STAGE",
+        build_two_stage_machine(ctx),
+        {o: f"FILE_TWO_STAGE_{o.upper()}" for o in TWO_STAGE_OUTCOMES},
+    )
     for outcome in TOP_OUTCOMES:
         ends = "aborted" if outcome == "aborted" else "filed"
         task.add(
@@ -170,6 +188,16 @@ def build_task_machine(ctx: TopContext) -> StateMachine:
         task.add(
             f"FILE_BIN_{outcome.upper()}",
             CBState(_filer(outcome, BinRecord.of), [ends], [*BIN_KEYS, "results"], ["results"]),
+            {ends: ends},
+        )
+        task.add(
+            f"FILE_TWO_STAGE_{outcome.upper()}",
+            CBState(
+                _filer(outcome, TwoStageRecord.of),
+                [ends],
+                [*TWO_STAGE_KEYS, "results"],
+                ["results"],
+            ),
             {ends: ends},
         )
     return task

@@ -15,9 +15,13 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 
 def plain(value: Any, digits: int = 4) -> Any:
     """``value`` as JSON holds it: floats rounded to ``digits``, non-finite ones as None."""
+    if isinstance(value, np.generic):  # a numpy scalar (a count summed from bools, an index)
+        value = value.item()
     if isinstance(value, float):
         return round(value, digits) if math.isfinite(value) else None
     if isinstance(value, dict):

@@ -46,6 +46,12 @@ def _bin() -> StateMachine:
     return build_bin_machine(_top_context())
 
 
+def _two_stage() -> StateMachine:
+    from states.two_stage_machine import build_two_stage_machine
+
+    return build_two_stage_machine(_top_context())
+
+
 def _mission() -> StateMachine:
     from states.top_machine import build_mission_machine
 
@@ -56,5 +62,6 @@ MACHINES: dict[str, Callable[[], StateMachine]] = {
     "mission": _mission,
     "top": _top,
     "bin": _bin,
+    "two_stage": _two_stage,
     "tour": _tour,
 }

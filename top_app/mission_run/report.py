@@ -87,5 +87,22 @@ def bin_task_entry(plan, outcome: str, run, score, t0: float = 0.0) -> dict[str,
     return entry
 
 
+def two_stage_task_entry(plan, outcome: str, run, score, t0: float = 0.0) -> dict[str, Any]:
+    """A two-stage task's report entry: ``run`` the robot's TwoStageRecord (or None),
+    ``score`` its TwoStageScore (or None)."""
+    failure = None if outcome == "succeeded" else (run.failure if run else plan.problem)
+    return {
+        "task": plan.spec,
+        "kind": "two_stage",
+        "outcome": "succeeded" if outcome == "succeeded" else "failed",
+        "score": score.as_dict() if score is not None else None,
+        "failure": failure or (None if outcome == "succeeded" else outcome),
+        "sim_time_s": 0.0,
+        "planning_wall_s": run.planning_wall_s if run else 0.0,
+        "detection_wall_s": 0.0,
+        "robot": run.summary() if run is not None else None,
+    }
+
+
 def write_report(path: Path, report: dict[str, Any]) -> None:
     write_json(path, report, digits=4)

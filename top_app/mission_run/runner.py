@@ -24,13 +24,21 @@ from states.top_machine import (
     TASK_PATH,
     TOP_FIRST_STATE,
     TOP_PATH,
+    TWO_STAGE_PATH,
     build_mission_machine,
 )
+from states.two_stage_machine import TWO_STAGE_FIRST_STATE
 from top_app import interrupts
 from top_app.engine import UserData
 from top_app.engine.events import MachineEvent
 from top_app.mission_run.app import build_app
-from top_app.mission_run.report import bin_task_entry, task_entry, transition_row, write_report
+from top_app.mission_run.report import (
+    bin_task_entry,
+    task_entry,
+    transition_row,
+    two_stage_task_entry,
+    write_report,
+)
 from top_app.mission_run.setup import TaskPlan, task_plans
 from top_app.mission_run.timing import (
     StateTimes,
@@ -40,7 +48,7 @@ from top_app.mission_run.timing import (
     thinking_rates,
 )
 from top_app.missions.loader import Mission
-from top_app.scoring import BinTaskScorer, TaskScorer
+from top_app.scoring import BinTaskScorer, TaskScorer, TwoStageScorer
 from top_app.sim.session import SimSession
 
 Printer = Callable[[str], None]
@@ -66,7 +74,7 @@ class _Book:
 
     t0: float
     transitions: list[dict[str, Any]] = field(default_factory=list)
-    scorers: list[TaskScorer | BinTaskScorer] = field(default_factory=list)
+    scorers: list[TaskScorer | BinTaskScorer | TwoStageScorer] = field(default_factory=list)
     task_times: list[list[float]] = field(default_factory=list)
     watch: Stopwatch | None = None
     #: per task: the thinking (total, by kind) at its start and end, and its TOP states
@@ -75,8 +83,13 @@ class _Book:
     run_states: StateTimes = field(default_factory=StateTimes)
 
 
-def _scorer(truth, plan: TaskPlan, mission: Mission) -> TaskScorer | BinTaskScorer:
-    """The task's scorer: a bin task's follows the pile's objects into the grid."""
+def _scorer(truth, plan: TaskPlan, mission: Mission) -> TaskScorer | BinTaskScorer | TwoStageScorer:
+    """The task's scorer: a bin task's follows the pile's objects into the grid, a two-stage
+    task's counts what lies in the returnable box and on the work table."""
+    if plan.two_stage_task is not None:
+        start = plan.two_stage_task
+        return TwoStageScorer(truth, list(plan.candidates), start["into"], start["table"],
+                              start["wanted"], TWO_STAGE_FIRST_STATE)  # fmt: skip
     if not plan.is_bin:
         return TaskScorer(truth, list(plan.candidates), plan.then, TOP_FIRST_STATE)
     start = plan.bin_task
@@ -122,7 +135,7 @@ class MissionRun:
                 return
             book.transitions.append(transition_row(event, book.t0, split))
             task = event.machine == TASK_PATH
-            top = event.machine in (TOP_PATH, BIN_PATH)
+            top = event.machine in (TOP_PATH, BIN_PATH, TWO_STAGE_PATH)
             mark = book.watch.mark() if book.watch is not None else (0.0, {})
             if task and event.state == "PREPARE" and truth is not None:
                 plan = runnable[len(book.scorers)]
@@ -246,7 +259,13 @@ class MissionRun:
             score = None
             if scorer is not None and record is not None:
                 score = scorer.finish(record, interrupted=outcome_k == "preempted")
-            make_entry = bin_task_entry if plan.is_bin else task_entry
+            make_entry = (
+                two_stage_task_entry
+                if plan.is_two_stage
+                else bin_task_entry
+                if plan.is_bin
+                else task_entry
+            )
             entry = make_entry(plan, outcome_k, record, score, book.t0)
             if k < len(book.task_times):
                 start, end = book.task_times[k]

@@ -16,6 +16,7 @@ from top_app.missions.checks import fill_names, object_names
 from top_app.missions.loader import Mission
 from top_app.missions.schema import MissionSpec
 from top_app.planning.scene import StorageBoxModel
+from top_app.robot.part_models import part_model
 from top_app.robot.types import AfterPick, Pose2D
 from top_app.settings import Settings
 from top_app.sim.object_catalog import object_type
@@ -33,14 +34,22 @@ class TaskPlan:
     problem: str | None = None  # why the robot cannot do it (no detector class for the type)
     #: a bin task's start for the BIN machine (:class:`states.bin_task.BinRecord`)
     bin_task: dict | None = None
+    #: a two-stage task's for TWO_STAGE (:class:`states.two_stage_task.TwoStageRecord`)
+    two_stage_task: dict | None = None
 
     @property
     def is_bin(self) -> bool:
         return self.bin_task is not None
 
+    @property
+    def is_two_stage(self) -> bool:
+        return self.two_stage_task is not None
+
     def for_machine(self) -> dict:
         if self.bin_task is not None:
             return {"kind": "bin", **self.bin_task}
+        if self.two_stage_task is not None:
+            return {"kind": "two_stage", **self.two_stage_task}
         return {"target": self.target, "then": self.then}
 
 
@@ -95,6 +104,34 @@ def bin_plan(spec: MissionSpec, task) -> TaskPlan:
     return TaskPlan(spec_dict, "pile", AfterPick.LAY_DOWN, fill, bin_task=start)
 
 
+def two_stage_plan(spec: MissionSpec, task) -> TaskPlan:
+    """A two-stage task as the TWO_STAGE machine gets it: the stands, the release point, the
+    returnable box, and what the robot knows of the part (its model, learnt area); for scoring
+    only, the names of the bin's parts."""
+    two = task.two_stage
+    (part,) = {f.type for b in spec.world.bins if b.name == task.pick_from for f in b.fill}
+    model = part_model(part)
+    start = {
+        "bin": task.pick_from,
+        "stand_at": task.stand_at,
+        "table_stand": two.stand_at,
+        "table": two.table,
+        "release_at": (float(two.release_at[0]), float(two.release_at[1])),
+        "into": two.into,
+        "part": part,
+        "part_kg": model.mass_kg,
+        "part_height_m": model.lying_height_m,
+        "single_area_m2": model.single_area_m2,
+        "wanted": int(task.count),
+        "grab_force_n": two.grab_force_n,
+        "release_height_m": two.release_height_m,
+        "sweep_m": two.sweep_m,
+    }
+    fill = tuple(name for bin_name, _, name in fill_names(spec) if bin_name == task.pick_from)
+    spec_dict = task.model_dump(exclude_none=True, exclude_unset=True)
+    return TaskPlan(spec_dict, part, AfterPick.LAY_DOWN, fill, two_stage_task=start)
+
+
 def motion_settings(spec: MissionSpec, seed: int) -> Settings:
     return spec.settings.settings(seed)
 
@@ -106,7 +143,7 @@ def task_plans(mission: Mission) -> list[TaskPlan]:
     plans = []
     for task in spec.tasks:
         if task.pick_from is not None:
-            plans.append(bin_plan(spec, task))
+            plans.append((two_stage_plan if task.two_stage else bin_plan)(spec, task))
             continue
         wanted = task.pick or task.find
         assert wanted is not None

@@ -17,7 +17,13 @@ CELL_INSIDE_M = 0.05
 
 def check_bin_task(spec: MissionSpec, task: TaskSpec, key: str, path: Path) -> None:
     """The bin, both waypoints and the table exist, the count fits the grid, and every cell
-    of the grid lies on the table's top (``CELL_INSIDE_M`` in from its edges)."""
+    of the grid lies on the table's top (``CELL_INSIDE_M`` in from its edges); a two-stage
+    task's own checks where it is one."""
+    if task.two_stage is not None:
+        from top_app.missions.two_stage_checks import check_two_stage_task
+
+        check_two_stage_task(spec, task, key, path)
+        return
     bins = {b.name for b in spec.world.bins}
     if task.pick_from not in bins:
         raise MissionError(

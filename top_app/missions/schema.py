@@ -285,6 +285,21 @@ class PlaceAtSpec(Spec):
     orientation: Literal["required", "free"] = "free"
 
 
+class TwoStageSpec(Spec):
+    """How a two-stage task (seeds 000 and 002) goes through its work table: the blind grab's
+    magnet force, the release point on ``table`` (map x, y), its height and sweep, and the
+    returnable box (a bin of the world, ``into``) the exact count goes into, all from the
+    waypoint ``stand_at`` (the bin's own stand may differ: the task's ``stand_at``)."""
+
+    table: Name
+    stand_at: Name
+    release_at: XY
+    release_height_m: Annotated[float, Field(ge=0.02, le=0.3, allow_inf_nan=False)] = 0.1
+    sweep_m: Annotated[float, Field(ge=0.0, le=0.3, allow_inf_nan=False)] = 0.15
+    grab_force_n: Annotated[float, Field(gt=0.0, le=50.0, allow_inf_nan=False)] = 50.0
+    into: Name
+
+
 class TaskSpec(Spec):
     """``{pick: OBJECT, then: ...}``, ``{find: OBJECT}`` or a bin task, ``{pick_from: BIN,
     stand_at: WAYPOINT, count: all | N, place_at: {...}}`` (seeds 001 and 003: the pile's
@@ -296,6 +311,9 @@ class TaskSpec(Spec):
     stand_at: Name | None = None  # a bin task's waypoint, from which the robot sees into the bin
     count: Annotated[int, Field(ge=1, le=400)] | Literal["all"] | None = None
     place_at: PlaceAtSpec | None = None
+    #: instead of ``place_at``: the two-stage picking of steel parts (``tool: magnet``), an
+    #: exact ``count`` of them into a returnable box through a work table
+    two_stage: TwoStageSpec | None = None
     then: Literal["lay_down", "handover", "hold"] = "hold"
 
     @model_validator(mode="after")
@@ -308,11 +326,16 @@ class TaskSpec(Spec):
             )
         if self.pick is None and "then" in self.model_fields_set:
             raise ValueError("'then' applies only to pick tasks")
-        bin_keys = ("stand_at", "count", "place_at")
+        bin_keys = ("stand_at", "count", "place_at", "two_stage")
         if self.pick_from is None:
             given = [k for k in bin_keys if k in self.model_fields_set]
             if given:
                 raise ValueError(f"{', '.join(given)} apply only to bin tasks (pick_from)")
+        elif self.two_stage is not None:
+            if self.place_at is not None:
+                raise ValueError("a two-stage task fills its box: place_at does not apply")
+            if self.stand_at is None or not isinstance(self.count, int):
+                raise ValueError("a two-stage task needs stand_at and a count (a number)")
         else:
             missing = [k for k in ("stand_at", "place_at") if getattr(self, k) is None]
             if missing:

@@ -1,0 +1,104 @@
+"""The TWO_STAGE machine (seeds 000 and 002's first stage): shiny parts from a bin into a
+returnable box, an exact number of them, through a work table.
+
+MOVE_TO_TABLE -> SCAN_TABLE (the bare table, the background) -> MOVE_TO_BIN -> GRAB_FROM_BIN
+-> MOVE_TO_RELEASE -> RELEASE_ON_TABLE -> SCAN_TABLE (regions and counts) -> PLAN_PICK_PATH ->
+PICK_ALONG_PATH -> CHECK_LOAD -> DROP_INTO_BOX -> DELIVERED, and round again until the box
+holds what was asked. The error paths: a grab that came up empty grabs again; too few parts on
+the table, or none whose counts add up, is another grab; a load heavier than still wanted goes
+back onto the table (PUT_BACK) and is counted again; a load of fewer is dropped and the rest
+picked after a new scan (the seed's own remedy). It runs inside the mission's TASK machine
+beside TOP and BIN (:mod:`states.top_machine`), wired the same way.
+"""
+
+from __future__ import annotations
+
+from states.bin_states import MoveToStand
+from states.context import TopContext
+from states.two_stage_states import (
+    DropIntoBox,
+    GrabFromBin,
+    PickAlongPath,
+    PlanPickPath,
+    ReleaseOnTable,
+    ScanTable,
+    check_load,
+    count_return,
+    delivered_all,
+)
+from states.two_stage_task import TASK_FIELDS, TWO_STAGE_KEYS
+from top_app.engine import CBState, StateMachine
+
+TWO_STAGE_OUTCOMES = ("succeeded", "failed", "aborted")
+TWO_STAGE_FIRST_STATE = "MOVE_TO_TABLE"
+
+
+def build_two_stage_machine(ctx: TopContext) -> StateMachine:
+    sm = StateMachine(TWO_STAGE_OUTCOMES, input_keys=TWO_STAGE_KEYS, output_keys=TWO_STAGE_KEYS,
+                      name="TWO_STAGE")  # fmt: skip
+    ab = {"aborted": "aborted"}
+    sm.add(
+        TWO_STAGE_FIRST_STATE,
+        MoveToStand(ctx, "table_stand"),
+        {"reached": "SCAN_TABLE", "blocked": "failed", **ab},
+    )
+    sm.add(
+        "SCAN_TABLE",
+        ScanTable(ctx),
+        {"bare": "MOVE_TO_BIN", "counted": "PLAN_PICK_PATH", "failed": "failed", **ab},
+    )
+    sm.add(
+        "MOVE_TO_BIN",
+        MoveToStand(ctx, "stand_at"),
+        {"reached": "GRAB_FROM_BIN", "blocked": "failed", **ab},
+    )
+    sm.add(
+        "GRAB_FROM_BIN",
+        GrabFromBin(ctx),
+        {"grabbed": "MOVE_TO_RELEASE", "missed": "GRAB_FROM_BIN", "failed": "failed", **ab},
+    )
+    sm.add(
+        "MOVE_TO_RELEASE",
+        MoveToStand(ctx, "table_stand"),
+        {"reached": "RELEASE_ON_TABLE", "blocked": "failed", **ab},
+    )
+    sm.add(
+        "RELEASE_ON_TABLE",
+        ReleaseOnTable(ctx),
+        {"released": "SCAN_TABLE", "failed": "failed", **ab},
+    )
+    sm.add(
+        "PLAN_PICK_PATH",
+        PlanPickPath(ctx),
+        {"path": "PICK_ALONG_PATH", "more_parts": "MOVE_TO_BIN", "failed": "failed", **ab},
+    )
+    sm.add(
+        "PICK_ALONG_PATH",
+        PickAlongPath(ctx),
+        {"picked": "CHECK_LOAD", "failed": "failed", **ab},
+    )
+    sm.add(
+        "CHECK_LOAD",
+        CBState(check_load, ["drop", "put_back", "rescan"], ["held", "wanted", "delivered"]),
+        {"drop": "DROP_INTO_BOX", "put_back": "PUT_BACK", "rescan": "SCAN_TABLE"},
+    )
+    sm.add("PUT_BACK", ReleaseOnTable(ctx), {"released": "COUNT_RETURN", "failed": "failed", **ab})
+    sm.add(
+        "COUNT_RETURN",
+        CBState(count_return, ["ok"], ["returned"], ["returned"]),
+        {"ok": "SCAN_TABLE"},
+    )
+    sm.add(
+        "DROP_INTO_BOX",
+        DropIntoBox(ctx),
+        {"dropped": "DELIVERED", "failed": "failed", **ab},
+    )
+    sm.add(
+        "DELIVERED",
+        CBState(delivered_all, ["done", "more", "over"], ["delivered", "wanted"], ["failure"]),
+        {"done": "succeeded", "more": "SCAN_TABLE", "over": "failed"},
+    )
+    return sm
+
+
+__all__ = ["TASK_FIELDS", "TWO_STAGE_FIRST_STATE", "TWO_STAGE_OUTCOMES", "build_two_stage_machine"]

@@ -1,0 +1,220 @@
+"""The TWO_STAGE machine's states (seed 000): scan the bare table, grab blind from the bin,
+release onto the table, scan and count, plan the magnet's path, pick along it, weigh, drop
+into the returnable box, and round again until the box holds what was asked.
+
+Each calls the workers through the action client like the other machines' states; every loop
+is bounded (``Bounds.two_stage_grabs`` grabs, ``two_stage_paths`` paths, ``bin_misses`` empty
+grabs in a row), so no pile keeps the robot forever. The counts the states go by are the
+robot's own: the regions' areas over the learnt single part's, and the wrist's weighing.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from actions.blind_grab import BlindGrabGoal, BlindGrabResult, ReleaseGoal, ReleaseResult
+from actions.outcomes import MotionOutcome, PickOutcome
+from actions.work_table import (
+    PathGoal,
+    PathResult,
+    ScanGoal,
+    ScanResult,
+    counted_regions,
+    path_through,
+)
+from states.base import TopState
+from states.context import TopContext
+from states.viewpoints import DrivingState
+
+SCAN_HEIGHT_M = 0.3  # the magnet's face over the table when the hand camera scans it
+#: the grabs' aims over the bin's floor in turn (shares of its spread, bin frame): the middle
+#: first, then round it, so a grab does not go where the last one left a hollow
+AIMS = ((0.0, 0.0), (0.5, 0.5), (-0.5, -0.5), (0.5, -0.5), (-0.5, 0.5), (0.0, 0.6), (0.0, -0.6))
+BOX_OVER_RIM_M = 0.05  # the magnet's face over the box's rim when it lets go
+
+
+def _count(weight_kg: float, part_kg: float) -> int:
+    return max(0, round(weight_kg / part_kg))
+
+
+class GrabFromBin(DrivingState):
+    """grabbed | missed (nothing came up: grab again) | failed (no plan, a stop, or
+    ``Bounds.bin_misses`` empty grabs in a row)."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        keys = ("grabs", "missed_grabs", "grabbed", "held", "empty_force")
+        super().__init__(ctx, ("grabbed", "missed", "failed"),
+                         reads=("bin", "stand_at", "grab_force_n", "part_kg", *keys),
+                         writes=keys)  # fmt: skip
+
+    def step(self, ud: Any) -> str:
+        model = self.ctx.bins[ud.bin]
+        gaze = self.ctx.map.waypoints[ud.stand_at].gaze_in_map()
+        look_at = np.asarray(gaze if gaze is not None else (0.0, 0.0, 0.0), float)
+        aim = AIMS[ud.grabs % len(AIMS)]
+        goal = BlindGrabGoal(ud.bin, model, look_at, ud.grab_force_n, ud.part_kg, aim)
+        grab: BlindGrabResult = self.call(self.ctx.tools.blind_grab, goal)
+        self.ctx.note(self.label, grab.summary(), grab)
+        ud.grabs = ud.grabs + 1
+        if grab.outcome != PickOutcome.PICKED:
+            return self.fail(ud, f"grab {ud.grabs}: {grab.outcome}: {grab.reason}")
+        ud.empty_force = grab.empty_force
+        count = grab.count(ud.part_kg)
+        ud.grabbed, ud.held = (*ud.grabbed, count), count
+        if count == 0:
+            ud.missed_grabs = ud.missed_grabs + 1
+            if ud.missed_grabs >= self.ctx.bounds.bin_misses:
+                return self.fail(ud, f"{ud.missed_grabs} grabs in a row came up empty")
+            self.ctx.tools.robot.set_magnet_force(0.0)
+            return "missed"
+        ud.missed_grabs = 0
+        return "grabbed"
+
+
+class ReleaseOnTable(DrivingState):
+    """released | failed: what the magnet holds, swept off over the release point."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        super().__init__(ctx, ("released", "failed"),
+                         reads=("release_at", "table_z", "release_height_m", "sweep_m",
+                                "grab_force_n", "empty_force", "part_kg", "released", "held",
+                                "returned"),
+                         writes=("released", "held"))  # fmt: skip
+
+    def step(self, ud: Any) -> str:
+        point = np.array([*ud.release_at, ud.table_z])
+        goal = ReleaseGoal(point, ud.release_height_m, ud.empty_force, sweep_m=ud.sweep_m,
+                           force_n=ud.grab_force_n)  # fmt: skip
+        result: ReleaseResult = self.call(self.ctx.tools.release, goal)
+        self.ctx.note(self.label, result.summary(), result)
+        if result.outcome != MotionOutcome.SUCCEEDED:
+            return self.fail(ud, f"release: {result.outcome}: {result.reason}")
+        ud.released = (*ud.released, _count(result.released_kg, ud.part_kg))
+        ud.held = _count(result.left_kg, ud.part_kg)
+        return "released"
+
+
+class ScanTable(DrivingState):
+    """bare (the first scan: the background, before anything was released) | counted (the
+    regions of what lies on the table now, and their counts) | failed."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        keys = ("bare_q", "table_z", "bare_rgb", "scans", "on_table", "regions")
+        super().__init__(ctx, ("bare", "counted", "failed"),
+                         reads=("release_at", "single_area_m2", "into", *keys),
+                         writes=keys)  # fmt: skip
+
+    def step(self, ud: Any) -> str:
+        q = None if ud.bare_q is None else np.asarray(ud.bare_q, float)
+        first = ud.bare_q is None  # the returnable box located while the arm is folded
+        locate = ((ud.into, self.ctx.bins[ud.into]),) if first else ()
+        goal = ScanGoal(tuple(ud.release_at), SCAN_HEIGHT_M, q=q, table_z=ud.table_z,
+                        locate=locate)  # fmt: skip
+        scan: ScanResult = self.call(self.ctx.tools.table_scan, goal)
+        if scan.outcome != MotionOutcome.SUCCEEDED or scan.frame is None:
+            return self.fail(ud, f"scan: {scan.outcome}: {scan.reason}")
+        if ud.bare_q is None:
+            ud.bare_q, ud.bare_rgb = tuple(float(v) for v in scan.q), scan.frame.rgb
+            ud.table_z = scan.table_z
+            self.ctx.note(self.label, {"bare": True}, scan)
+            return "bare"
+        regions = counted_regions(scan.frame, ud.bare_rgb, ud.table_z, ud.single_area_m2,
+                                  tuple(ud.release_at))  # fmt: skip
+        ud.regions, ud.on_table = regions, sum(r["count"] for r in regions)
+        ud.scans = (*ud.scans, {"regions": len(regions), "parts": ud.on_table})
+        self.ctx.note(self.label, {"regions": list(regions), "parts": ud.on_table}, scan)
+        return "counted"
+
+
+class PlanPickPath(TopState):
+    """path (regions whose counts add up to what is still wanted) | more_parts (too few on
+    the table, or no set of regions that adds up: another grab) | failed (the bounds)."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        super().__init__(ctx, ("path", "more_parts", "failed"),
+                         reads=("regions", "on_table", "wanted", "delivered", "grabs", "paths"),
+                         writes=("path", "paths"))  # fmt: skip
+
+    def step(self, ud: Any) -> str:
+        bounds = self.ctx.bounds
+        wanted = ud.wanted - ud.delivered
+        if ud.paths >= bounds.two_stage_paths:
+            return self.fail(ud, f"{ud.paths} paths planned, {ud.delivered}/{ud.wanted} delivered")
+        path = path_through(ud.regions, wanted, ud.paths) if ud.on_table >= wanted else None
+        if path is None:
+            if ud.grabs >= bounds.two_stage_grabs:
+                why = f"{ud.on_table} parts on the table in {len(ud.regions)} regions"
+                return self.fail(ud, f"no path of {wanted} parts ({why}) after {ud.grabs} grabs")
+            return "more_parts"
+        ud.path = path
+        ud.paths = ud.paths + 1
+        return "path"
+
+
+class PickAlongPath(DrivingState):
+    """picked (what the magnet holds now, weighed) | failed."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        super().__init__(ctx, ("picked", "failed"),
+                         reads=("path", "table_z", "part_height_m", "grab_force_n",
+                                "empty_force", "part_kg"),
+                         writes=("held",))  # fmt: skip
+
+    def step(self, ud: Any) -> str:
+        stops = tuple((float(x), float(y)) for x, y in ud.path["stops"])
+        goal = PathGoal(stops, ud.table_z, ud.part_height_m, ud.grab_force_n, ud.empty_force)
+        result: PathResult = self.call(self.ctx.tools.magnet_path, goal)
+        self.ctx.note(self.label, result.summary(), result)
+        if result.outcome != MotionOutcome.SUCCEEDED:
+            return self.fail(ud, f"path: {result.outcome}: {result.reason}")
+        ud.held = _count(result.held_kg, ud.part_kg)
+        return "picked"
+
+
+def check_load(ud: Any) -> str:
+    """drop (no more than still wanted on the magnet) | put_back (more: back onto the table,
+    counted again) | rescan (nothing came up)."""
+    if ud.held == 0:
+        return "rescan"
+    return "drop" if ud.held <= ud.wanted - ud.delivered else "put_back"
+
+
+class DropIntoBox(DrivingState):
+    """dropped | failed: the load over the returnable box (located by its marker), let go."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        super().__init__(ctx, ("dropped", "failed"),
+                         reads=("into", "table_stand", "empty_force", "part_kg", "delivered",
+                                "held"),
+                         writes=("delivered", "held"))  # fmt: skip
+
+    def step(self, ud: Any) -> str:
+        model = self.ctx.bins[ud.into]
+        gaze = self.ctx.map.waypoints[ud.table_stand].gaze_in_map()
+        look_at = np.asarray(gaze if gaze is not None else (0.0, 0.0, 0.0), float)
+        goal = ReleaseGoal(np.zeros(3), BOX_OVER_RIM_M, ud.empty_force,
+                           into=(ud.into, model, look_at))  # fmt: skip
+        result: ReleaseResult = self.call(self.ctx.tools.release, goal)
+        self.ctx.note(self.label, result.summary(), result)
+        if result.outcome != MotionOutcome.SUCCEEDED:
+            return self.fail(ud, f"drop: {result.outcome}: {result.reason}")
+        ud.delivered = ud.delivered + _count(result.released_kg, ud.part_kg)
+        ud.held = _count(result.left_kg, ud.part_kg)
+        return "dropped"
+
+
+def delivered_all(ud: Any) -> str:
+    """done (the box holds what was wanted) | more (pick again) | over (more went in)."""
+    if ud.delivered == ud.wanted:
+        return "done"
+    if ud.delivered > ud.wanted:
+        ud.failure = f"{ud.delivered} parts went into the box, {ud.wanted} wanted"
+        return "over"
+    return "more"
+
+
+def count_return(ud: Any) -> str:
+    ud.returned = ud.returned + 1
+    return "ok"

@@ -1,0 +1,85 @@
+"""One two-stage task's userdata (seed 000): the keys the TWO_STAGE states read and write,
+their start values, and the record a finished task files for the report.
+
+A two-stage task is rounds of a blind grab from the bin released onto the work table, a scan
+and a count of what lies there, and paths of the magnet through regions whose counts add up to
+what is still wanted, each load dropped into the returnable box, until the box holds the
+number asked for (by the wrist's weighing) or the bounds are spent. Like the BIN task's, the
+values are immutable and the machine's ``validate()`` checks the wiring before it runs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import Any
+
+
+@dataclass(frozen=True)
+class TwoStageRecord:
+    bin: str  # the bin of parts (its model is the robot's: TopContext.bins)
+    stand_at: str  # the waypoint the robot grabs from
+    table_stand: str  # the waypoint it releases, scans, picks and drops from
+    table: str  # the work table's name
+    release_at: tuple[float, float]  # map x, y on the work table
+    into: str  # the returnable box (a bin the robot knows)
+    part: str  # the parts' type: its mass, height and single-part area the robot knows
+    part_kg: float
+    part_height_m: float
+    single_area_m2: float  # the learnt single-part area (models/two_stage/)
+    wanted: int
+    grab_force_n: float
+    release_height_m: float
+    sweep_m: float
+    # -- written during the task
+    bare_q: tuple[float, ...] | None = None  # the scan pose, from the first scan
+    table_z: float | None = None  # the work table's top, as the head saw it at the first scan
+    bare_rgb: Any = None  # the bare table's picture (the background)
+    empty_force: tuple[float, float, float] | None = None  # the empty hand's, face down
+    grabs: int = 0
+    missed_grabs: int = 0  # grabs in a row that came up with nothing
+    grabbed: tuple[int, ...] = ()  # parts each grab came up with (by weight)
+    released: tuple[int, ...] = ()  # parts each release left on the table (by weight)
+    scans: tuple[dict, ...] = ()  # each scan's regions, their estimated counts
+    on_table: int = 0  # the last scan's estimated parts on the table
+    regions: tuple[dict, ...] = ()  # the last scan's regions (centre, area, count)
+    path: dict | None = None  # the last path planned
+    paths: int = 0
+    held: int = 0  # parts on the magnet now (by weight)
+    delivered: int = 0  # parts dropped into the box (by weight)
+    returned: int = 0  # loads put back onto the table (more on the magnet than wanted)
+    failure: str | None = None
+    planning_wall_s: float = 0.0
+
+    @property
+    def still_wanted(self) -> int:
+        return self.wanted - self.delivered
+
+    @classmethod
+    def start(cls, task: dict[str, Any]) -> dict[str, Any]:
+        record = cls(**{k: task[k] for k in TASK_FIELDS})
+        return {f.name: getattr(record, f.name) for f in fields(cls)}
+
+    @classmethod
+    def of(cls, ud: Any) -> TwoStageRecord:
+        return cls(**{f.name: ud.get(f.name, f.default) for f in fields(cls)})
+
+    def summary(self) -> dict[str, Any]:
+        return {
+            "bin": self.bin,
+            "into": self.into,
+            "wanted": self.wanted,
+            "delivered": self.delivered,
+            "grabs": self.grabs,
+            "grabbed": list(self.grabbed),
+            "released": list(self.released),
+            "scans": list(self.scans),
+            "paths": self.paths,
+            "returned": self.returned,
+            "last_path": self.path,
+        }
+
+
+TWO_STAGE_KEYS = tuple(f.name for f in fields(TwoStageRecord))
+#: what a two-stage task is given (its plan's ``for_machine``): the fields before the first
+#: one its states write
+TASK_FIELDS = TWO_STAGE_KEYS[: TWO_STAGE_KEYS.index("bare_q")]

@@ -1,0 +1,125 @@
+"""Scoring a two-stage task (seed 000's two rates): how many parts lie in the returnable box
+at the end against the number asked (the picking task's success: exactly that many), and, at
+each scan of the work table, the robot's estimate of the parts lying there against the true
+number (the number estimation's success).
+
+Ground truth only: where each of the bin's parts is, from the simulator. The robot's own
+counts come from its record (the regions' areas, the wrist's weighing).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from top_app.engine.events import MachineEvent
+from top_app.scoring.tasks import CONTACT_N
+from top_app.sim.ground_truth import GroundTruth, Touch, Where
+
+SCAN_STATE = "SCAN_TABLE"
+
+
+@dataclass
+class TwoStageScore:
+    wanted: int
+    objects: int = 0  # in the bin at the task's start
+    in_box: int = 0  # in the returnable box at the end
+    on_table: int = 0  # on the work table at the end
+    lost: int = 0  # on the floor at the end
+    #: per counting scan: (the robot's estimate, the parts truly on the table)
+    counts: list[tuple[int, int]] = field(default_factory=list)
+    collision: int = 1
+    touched: list[Touch] = field(default_factory=list)
+
+    @property
+    def exact(self) -> int:
+        """1 where the box holds exactly the number asked: seed 000's picking success."""
+        return int(self.in_box == self.wanted)
+
+    @property
+    def counts_right(self) -> int:
+        return sum(int(est == true) for est, true in self.counts)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "objects": self.objects,
+            "wanted": self.wanted,
+            "in_box": self.in_box,
+            "exact": self.exact,
+            "on_table": self.on_table,
+            "lost": self.lost,
+            "counts": [list(c) for c in self.counts],
+            "counts_right": self.counts_right,
+            "collision": self.collision,
+        }
+
+
+class TwoStageScorer:
+    """Scores one two-stage task: :meth:`hook` on its machine's events (each counting scan's
+    truth is taken as the scan ends), :meth:`close` when it files, :meth:`finish` with the
+    robot's record."""
+
+    def __init__(
+        self, truth: GroundTruth, fill: list[str], into: str, table: str, wanted: int,
+        state: str | None = None,
+    ) -> None:  # fmt: skip
+        self.truth, self.fill, self.into, self.table, self.wanted = truth, fill, into, table, wanted
+        truth.state = state
+        truth.contacts.clear()
+        self.on_table_at_scans: list[int] = []
+        self._contacts: list[Touch] = []
+
+    def _inside(self, name: str) -> bool:
+        """Whether a part lies in the returnable box's inside (its walls' footprint, below its
+        rim): one resting on others there is in it too."""
+        body = self.truth.sim.bodies[self.into]
+        frame = body.info["frame"]
+        local = frame.rotation.inv().apply(self.truth.pose(name)[0] - frame.position)
+        lx, ly, h = body.spec.inner_size
+        return bool(
+            abs(local[0]) < lx / 2 and abs(local[1]) < ly / 2 and local[2] < h + body.spec.wall_m
+        )
+
+    def _on_table(self, name: str) -> bool:
+        """Whether a part lies on the work table's top (on it, or on a part on it), not in a
+        bin there: over its footprint, within 5 cm above it."""
+        spec = self.truth.sim.bodies[self.table].spec
+        x, y, z = self.truth.pose(name)[0]
+        yaw = math.radians(spec.yaw_deg)
+        dx, dy = x - spec.x, y - spec.y
+        u = math.cos(yaw) * dx + math.sin(yaw) * dy
+        v = -math.sin(yaw) * dx + math.cos(yaw) * dy
+        over = abs(u) < spec.size[0] / 2 and abs(v) < spec.size[1] / 2
+        top = spec.size[2]
+        return over and top < z < top + 0.05 and not self._in_a_bin(name)
+
+    def _in_a_bin(self, name: str) -> bool:
+        return self._inside(name) or self.truth.location(name).kind == Where.IN_BIN
+
+    def hook(self, event: MachineEvent) -> None:
+        if event.kind != "transition":
+            return
+        self.truth.state = event.target
+        if event.state == SCAN_STATE and event.outcome == "counted":
+            self.on_table_at_scans.append(sum(int(self._on_table(n)) for n in self.fill))
+
+    def close(self) -> None:
+        self._contacts = list(self.truth.contacts.values())
+
+    def finish(self, run: Any, interrupted: bool = False) -> TwoStageScore:
+        if not self._contacts:
+            self.close()
+        score = TwoStageScore(self.wanted, len(self.fill))
+        score.in_box = sum(int(self._inside(n)) for n in self.fill)
+        score.on_table = sum(int(self._on_table(n)) for n in self.fill)
+        score.lost = sum(self.truth.location(n).kind == Where.ON_FLOOR for n in self.fill)
+        estimates = [s["parts"] for s in run.scans] if run is not None else []
+        score.counts = list(zip(estimates, self.on_table_at_scans, strict=False))
+        # the magnet among the parts is its work; the arm or the hand on a table or a wall is not
+        score.touched = [
+            t for t in self._contacts
+            if t.peak_n > CONTACT_N and t.pair.other not in self.fill and not t.pair.held
+        ]  # fmt: skip
+        score.collision = int(not score.touched)
+        return score
