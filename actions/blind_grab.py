@@ -265,19 +265,25 @@ class ReleaseWorker(MovingWorker):
             pose = located[0] if located is not None else known[1]
             self.scene.set_bin(name, model, pose)
             point = np.array([*pose.position[:2], model.rim_height(pose)])
-        at = point + np.array([0.0, 0.0, goal.height_m])
-        at = at - along * goal.sweep_m / 2
-        planned = mover.plan_to_cup(
-            at, DOWN, goal.yaw, ignore=(VOXELS, HIDDEN), **near_the_stand(mover)
-        )
+        over = point + np.array([0.0, 0.0, goal.height_m])
+        # the sweep's start, or, where the arm cannot hold the hand there, the point itself
+        starts = [(over - along * goal.sweep_m / 2, goal.sweep_m)] if goal.sweep_m else []
+        sweep_m = 0.0
+        for at, length in [*starts, (over, 0.0)]:
+            planned = mover.plan_to_cup(
+                at, DOWN, goal.yaw, ignore=(VOXELS, HIDDEN), **near_the_stand(mover)
+            )
+            if planned.ok:
+                sweep_m = length
+                break
         if not planned.ok:
             return ReleaseResult(MotionOutcome.NO_PLAN, f"no plan over the table: {planned.reason}")
         motion = mover.execute(planned, cancel=ctx.cancel_event)
         if not motion.ok:
             return ReleaseResult(motion.status, motion.reason)
         held = weigh(robot, empty)
-        if goal.sweep_m > 0.0 and goal.force_n > 0.0:
-            self._sweep(goal, along, ctx)
+        if sweep_m > 0.0 and goal.force_n > 0.0:
+            self._sweep(goal, along, sweep_m, ctx)
         robot.set_magnet_force(0.0)
         robot.wait(OFF_WAIT_S)
         self.scene.detach()
@@ -290,12 +296,12 @@ class ReleaseWorker(MovingWorker):
         result.released_kg = max(0.0, held - result.left_kg)
         return result
 
-    def _sweep(self, goal: ReleaseGoal, along: np.ndarray, ctx: GoalContext) -> None:
+    def _sweep(self, goal: ReleaseGoal, along: np.ndarray, length: float, ctx: GoalContext) -> None:
         """Along the sweep, the force falls exponentially to ``SWEEP_END_N``: a part ``d``
         links down the chain lets go where the force is its weight over ``through_share ** d``,
         so each link of the chain lands an even share of the way along."""
         mover = self.mover
-        path = move_cup(mover.world, mover.q_now(), along, goal.sweep_m, speed=SWEEP_SPEED,
+        path = move_cup(mover.world, mover.q_now(), along, length, speed=SWEEP_SPEED,
                         ignore=(VOXELS, HIDDEN))  # fmt: skip
         if path.trajectory is None:
             return

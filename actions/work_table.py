@@ -28,9 +28,10 @@ from top_app.perception.work_table.counting import SingleAreaModel
 from top_app.perception.work_table.on_table import on_table
 from top_app.perception.work_table.regions import table_regions
 from top_app.planning.cartesian import CartesianFailure, by_arm_lift, descend, lift
+from top_app.planning.kinematics import solve_cup_pose
 from top_app.planning.region_path import RegionGraph, plan_path
 from top_app.planning.scene import HIDDEN, TABLE, VOXELS, StorageBoxModel
-from top_app.robot.description import CUP_LINK, HAND_LINKS, NEUTRAL
+from top_app.robot.description import CUP_LINK, HAND_CAMERA_FRAME, HAND_LINKS, NEUTRAL
 from top_app.robot.types import CameraFrame
 
 BLIND = (VOXELS, HIDDEN)  # the parts' depth is not to be trusted: the table's scene only
@@ -111,7 +112,13 @@ class TableScanWorker(MovingWorker):
         if goal.q is not None:
             planned = mover.plan_to(goal.q, ignore=BLIND)
         else:
+            # the camera, not the magnet, over the point: the camera's offset from the face in
+            # the map is the model's at the configuration the IK finds for the face there
             at = np.array([*goal.point, table_z + goal.height_m])
+            for q in solve_cup_pose(mover.world, at, DOWN, goal.yaw, mover.q_now())[:1]:
+                mover.world.set_configuration(q)
+                camera = mover.world.link_pose(HAND_CAMERA_FRAME)[0]
+                at[:2] += np.asarray(goal.point) - np.asarray(camera[:2])
             planned = mover.plan_to_cup(at, DOWN, goal.yaw, ignore=BLIND, **near_the_stand(mover))
         if not planned.ok:
             return ScanResult(MotionOutcome.NO_PLAN, f"no scan pose: {planned.reason}")

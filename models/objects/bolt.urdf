@@ -5,7 +5,7 @@
   <link name="bolt">
     <contact>
       <lateral_friction value="0.4"/>
-      <restitution value="0.6"/>
+      <restitution value="0.4"/>
       <rolling_friction value="0.002"/>
       <spinning_friction value="0.002"/>
     </contact>

@@ -121,5 +121,7 @@ def test_the_paths_a_mission_hook_tells_tasks_by_are_the_machines() -> None:
     assert task.path == states.top_machine.TASK_PATH
     assert task.children["TOP"].path == states.top_machine.TOP_PATH
     assert task.children["BIN"].path == states.top_machine.BIN_PATH
-    files = {label for label in task.children if label not in ("PREPARE", "TOP", "BIN")}
+    assert task.children["TWO_STAGE"].path == states.top_machine.TWO_STAGE_PATH
+    machines = ("PREPARE", "TOP", "BIN", "TWO_STAGE")
+    files = {label for label in task.children if label not in machines}
     assert files == states.top_machine.FILE_STATES

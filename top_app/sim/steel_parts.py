@@ -18,8 +18,9 @@ MAGNET_FACE_AREA_MM2 = math.pi * 12.5**2
 #: the default 0.05 for good, each physics step 6 ms
 NUT_SLEEP = 0.3
 #: steel on a hard top bounces: dropped 10 cm in a cluster, nuts with none landed in one
-#: heap (seed 000's released nuts lie apart); 0.6 of it times a table's 0.5
-STEEL_RESTITUTION = 0.6
+#: heap (seed 000's released nuts lie apart); 0.4 of it times a table's 0.5 (at 0.6 they
+#: bounced out of the work area)
+STEEL_RESTITUTION = 0.4
 NUT_ACROSS_FLATS_MM, NUT_HEIGHT_MM, NUT_BORE_MM = 24.0, 14.8, 16.0
 NUT_PARTS = (
     _part(
