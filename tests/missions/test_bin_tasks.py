@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from tests.missions.refused import assert_refused
 from top_app.cli import main
 from top_app.mission_run.setup import task_plans
 from top_app.missions.loader import load_mission, load_yaml
@@ -76,14 +77,7 @@ CASES = [
 
 @pytest.mark.parametrize(("what", "change", "key", "value"), CASES, ids=[c[0] for c in CASES])
 def test_a_bad_bin_task_is_named_and_exits_2(tmp_path, capsys, what, change, key, value):
-    data = copy.deepcopy(load_yaml(MISSION))
-    change(data)
-    path = tmp_path / "bad.yaml"
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
-    assert main(["validate", str(path)]) == 2
-    err = capsys.readouterr().err
-    assert str(path) in err and key in err and value.lower() in err.lower(), err
-    assert "Traceback" not in err
+    assert_refused(tmp_path, capsys, MISSION, change, key, value)
 
 
 def test_a_mission_may_name_every_tool_the_robot_has_and_no_other():

@@ -4,15 +4,14 @@ the learnt single-part area); every bad one is refused with exit 2 naming its ke
 
 from __future__ import annotations
 
-import copy
 from pathlib import Path
 
 import pytest
-import yaml
 
+from tests.missions.refused import assert_refused
 from top_app.cli import main
 from top_app.mission_run.setup import task_plans
-from top_app.missions.loader import load_mission, load_yaml
+from top_app.missions.loader import load_mission
 from top_app.robot.part_models import part_model
 
 MISSION = Path(__file__).resolve().parents[2] / "missions" / "two_stage_nuts.yaml"
@@ -81,14 +80,7 @@ CASES = [
 
 @pytest.mark.parametrize(("what", "change", "key", "value"), CASES, ids=[c[0] for c in CASES])
 def test_a_bad_two_stage_task_is_named_and_exits_2(tmp_path, capsys, what, change, key, value):
-    data = copy.deepcopy(load_yaml(MISSION))
-    change(data)
-    path = tmp_path / "bad.yaml"
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
-    assert main(["validate", str(path)]) == 2
-    err = capsys.readouterr().err
-    assert str(path) in err and key in err and value.lower() in err.lower(), err
-    assert "Traceback" not in err
+    assert_refused(tmp_path, capsys, MISSION, change, key, value)
 
 
 def test_the_two_stage_machine_is_wired_and_drawn(capsys):

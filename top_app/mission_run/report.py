@@ -64,13 +64,13 @@ def task_entry(plan, outcome: str, run, score, t0: float = 0.0) -> dict[str, Any
     return entry
 
 
-def bin_task_entry(plan, outcome: str, run, score, t0: float = 0.0) -> dict[str, Any]:
-    """A bin task's report entry: ``run`` the robot's BinRecord (or None), ``score`` its
-    BinScore (or None)."""
+def _machine_task_entry(kind: str, plan, outcome: str, run, score) -> dict[str, Any]:
+    """The entry of a task a machine of its own ran (BIN, TWO_STAGE): ``run`` the robot's
+    record (or None), ``score`` its score (or None)."""
     failure = None if outcome == "succeeded" else (run.failure if run else plan.problem)
-    entry: dict[str, Any] = {
+    return {
         "task": plan.spec,
-        "kind": "bin",
+        "kind": kind,
         "outcome": "succeeded" if outcome == "succeeded" else "failed",
         "score": score.as_dict() if score is not None else None,
         "failure": failure or (None if outcome == "succeeded" else outcome),
@@ -79,6 +79,12 @@ def bin_task_entry(plan, outcome: str, run, score, t0: float = 0.0) -> dict[str,
         "detection_wall_s": 0.0,
         "robot": run.summary() if run is not None else None,
     }
+
+
+def bin_task_entry(plan, outcome: str, run, score, t0: float = 0.0) -> dict[str, Any]:
+    """A bin task's report entry: ``run`` the robot's BinRecord (or None), ``score`` its
+    BinScore (or None), with where each object ended up."""
+    entry = _machine_task_entry("bin", plan, outcome, run, score)
     if score is not None:
         entry["truth"] = {
             "placements": score.placements,
@@ -89,19 +95,11 @@ def bin_task_entry(plan, outcome: str, run, score, t0: float = 0.0) -> dict[str,
 
 def two_stage_task_entry(plan, outcome: str, run, score, t0: float = 0.0) -> dict[str, Any]:
     """A two-stage task's report entry: ``run`` the robot's TwoStageRecord (or None),
-    ``score`` its TwoStageScore (or None)."""
-    failure = None if outcome == "succeeded" else (run.failure if run else plan.problem)
-    return {
-        "task": plan.spec,
-        "kind": "two_stage",
-        "outcome": "succeeded" if outcome == "succeeded" else "failed",
-        "score": score.as_dict() if score is not None else None,
-        "failure": failure or (None if outcome == "succeeded" else outcome),
-        "sim_time_s": 0.0,
-        "planning_wall_s": run.planning_wall_s if run else 0.0,
-        "detection_wall_s": 0.0,
-        "robot": run.summary() if run is not None else None,
-    }
+    ``score`` its TwoStageScore (or None), with what it touched."""
+    entry = _machine_task_entry("two_stage", plan, outcome, run, score)
+    if score is not None:
+        entry["truth"] = {"touched": [t.as_dict(t0) for t in score.touched]}
+    return entry
 
 
 def write_report(path: Path, report: dict[str, Any]) -> None:
