@@ -106,6 +106,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ev.set_defaults(func=commands.eval_detector)
 
+    cal = sub.add_parser(
+        "calibrate-parts",
+        help="learn the steel parts' single areas on the work table (models/two_stage/)",
+    )
+    cal.add_argument("--trials", type=int, default=20, help="drops per part (default 20)")
+    cal.set_defaults(func=commands.calibrate_parts)
+
     graph = sub.add_parser("graph", help="export a state machine as Mermaid or Graphviz DOT")
     graph.add_argument(
         "--machine",

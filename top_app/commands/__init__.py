@@ -2,6 +2,7 @@
 ``top --help`` stays instant."""
 
 from top_app.commands.bench import bench
+from top_app.commands.calibrate import calibrate_parts
 from top_app.commands.common import MACHINES, BadInput
 from top_app.commands.demo import demo
 from top_app.commands.detector import dataset, eval_detector, train_detector
@@ -16,6 +17,7 @@ __all__ = [
     "MACHINES",
     "BadInput",
     "bench",
+    "calibrate_parts",
     "dataset",
     "demo",
     "eval_detector",
