@@ -62,15 +62,25 @@ SHAKE_M, SHAKES = 0.015, 2  # over the bin, the hand shaken sideways: what only 
 MAX_BASE_SHIFT_M = 0.25
 
 
-def near_the_stand(mover) -> dict:
-    """``plan_to_cup``'s screening for goals that keep the base near where it stands, the
-    nearest first."""
-    base = mover.q_now()[:2]
+def near_the_stand(mover, stand: tuple[float, float] | None = None) -> dict:
+    """``plan_to_cup``'s screening for goals that keep the base near the ``stand`` (the
+    mission's waypoint; where it stands now if not given), the nearest first: the base drifts
+    a little with every whole-body plan, and measured from where it stood last, the drift of
+    a task's many moves added up (a drop into the box 0.4 m aside had no IK left)."""
+    here = mover.q_now()[:2]
+    base = here if stand is None else np.asarray(stand, float)
 
     def shift(q: np.ndarray) -> float:
         return float(np.hypot(*(q[:2] - base)))
 
-    return {"goal_ok": lambda q: shift(q) <= MAX_BASE_SHIFT_M, "prefer": shift}
+    drift = float(np.hypot(*(here - base)))
+    return {
+        "goal_ok": lambda q: shift(q) <= MAX_BASE_SHIFT_M,
+        "prefer": shift,
+        # the IK's base bounded there too: its first few solutions, free to go anywhere, had
+        # all gone farther (a release over the table had none left, the third time round)
+        "max_base_travel": MAX_BASE_SHIFT_M + drift,
+    }
 
 
 @dataclass(frozen=True)
@@ -81,6 +91,7 @@ class BlindGrabGoal:
     force_n: float  # the grab's magnet force (seed 002: set per stage)
     part_kg: float  # one part's mass, the weighing's unit
     aim: tuple[float, float] = (0.0, 0.0)  # in [-1, 1]^2 of the floor's spread, bin frame
+    stand: tuple[float, float] | None = None  # the waypoint the base keeps near (map x, y)
 
 
 @dataclass
@@ -139,7 +150,7 @@ class BlindGrabWorker(MovingWorker):
         hover = np.array([at[0], at[1], rim_z + HOVER_OVER_RIM_M])
         blind = (VOXELS, HIDDEN)  # the pile's depth is not to be trusted, nor needed
         planned = self.mover.plan_to_cup(
-            hover, DOWN, yaw + math.pi / 2, ignore=blind, **near_the_stand(self.mover)
+            hover, DOWN, yaw + math.pi / 2, ignore=blind, **near_the_stand(self.mover, goal.stand)
         )
         result.attempts.append({"hover": [round(v, 3) for v in hover], "ok": planned.ok})
         if not planned.ok:
@@ -221,6 +232,7 @@ class ReleaseGoal:
     #: a box to release into instead, located by its marker (its name, model and where it is
     #: expected): the point is then its floor's centre and the height over its rim
     into: tuple[str, StorageBoxModel, np.ndarray] | None = None
+    stand: tuple[float, float] | None = None  # the waypoint the base keeps near (map x, y)
 
 
 @dataclass
@@ -271,7 +283,7 @@ class ReleaseWorker(MovingWorker):
         sweep_m = 0.0
         for at, length in [*starts, (over, 0.0)]:
             planned = mover.plan_to_cup(
-                at, DOWN, goal.yaw, ignore=(VOXELS, HIDDEN), **near_the_stand(mover)
+                at, DOWN, goal.yaw, ignore=(VOXELS, HIDDEN), **near_the_stand(mover, goal.stand)
             )
             if planned.ok:
                 sweep_m = length

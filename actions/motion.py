@@ -175,10 +175,12 @@ class Mover:
         goal_ok: Callable[[np.ndarray], bool] | None = None,
         max_goals: int = 3,
         prefer: Callable[[np.ndarray], float] | None = None,
+        max_base_travel: float | None = None,
     ) -> PlanResult:
         """Plan to a cup pose. ``goal_ok`` screens the IK solutions first (the pick keeps only
         those from which the straight descent is free); ``no_ik`` says none was left.
-        ``prefer``: the solutions are planned to in its ascending order (else the IK's)."""
+        ``prefer``: the solutions are planned to in its ascending order (else the IK's).
+        ``max_base_travel``: the IK's base stays this near where it stands (with ``goal_ok``)."""
         if goal_ok is None:
             result = plan_to_cup_pose(
                 self.world,
@@ -193,7 +195,9 @@ class Mover:
             return result
         t0 = time.perf_counter()
         q0 = self.q_now()
-        goals = [g for g in solve_cup_pose(self.world, position, axis, yaw, q0) if goal_ok(g)]
+        travel = {} if max_base_travel is None else {"max_base_travel": max_base_travel}
+        solutions = solve_cup_pose(self.world, position, axis, yaw, q0, **travel)
+        goals = [g for g in solutions if goal_ok(g)]
         if prefer is not None:
             goals.sort(key=prefer)
         last = PlanResult(False, reason=PlanFailure.NO_IK)

@@ -83,6 +83,7 @@ class ScanGoal:
     #: boxes to locate by their markers while the arm is folded (name, model), before the
     #: first scan: where the load goes later, when the arm over the table hides them
     locate: tuple[tuple[str, StorageBoxModel], ...] = ()
+    stand: tuple[float, float] | None = None  # the waypoint the base keeps near (map x, y)
 
 
 @dataclass
@@ -119,7 +120,8 @@ class TableScanWorker(MovingWorker):
                 mover.world.set_configuration(q)
                 camera = mover.world.link_pose(HAND_CAMERA_FRAME)[0]
                 at[:2] += np.asarray(goal.point) - np.asarray(camera[:2])
-            planned = mover.plan_to_cup(at, DOWN, goal.yaw, ignore=BLIND, **near_the_stand(mover))
+            planned = mover.plan_to_cup(at, DOWN, goal.yaw, ignore=BLIND,
+                                        **near_the_stand(mover, goal.stand))  # fmt: skip
         if not planned.ok:
             return ScanResult(MotionOutcome.NO_PLAN, f"no scan pose: {planned.reason}")
         motion = mover.execute(planned, cancel=ctx.cancel_event)
@@ -151,6 +153,7 @@ class PathGoal:
     force_n: float
     empty_force: tuple[float, float, float]  # the empty hand's wrist force, face down
     yaw: float = 0.0
+    stand: tuple[float, float] | None = None  # the waypoint the base keeps near (map x, y)
 
 
 @dataclass
@@ -180,7 +183,7 @@ class MagnetPathWorker(MovingWorker):
         for k, (x, y) in enumerate(goal.stops):
             ctx.check_cancel()
             planned = mover.plan_to_cup(np.array([x, y, hover_z]), DOWN, goal.yaw, ignore=BLIND,
-                                        **near_the_stand(mover))  # fmt: skip
+                                        **near_the_stand(mover, goal.stand))  # fmt: skip
             if not planned.ok:
                 result.outcome, result.reason = MotionOutcome.NO_PLAN, f"stop {k}: no plan"
                 break

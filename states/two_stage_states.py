@@ -39,6 +39,12 @@ def _count(weight_kg: float, part_kg: float) -> int:
     return max(0, round(weight_kg / part_kg))
 
 
+def _stand(ctx: TopContext, name: str) -> tuple[float, float]:
+    """The waypoint's base position (map x, y): where the workers keep the base near."""
+    pose = ctx.map.waypoints[name].pose
+    return (pose.x, pose.y)
+
+
 class GrabFromBin(DrivingState):
     """grabbed | missed (nothing came up: grab again) | failed (no plan, a stop, or
     ``Bounds.bin_misses`` empty grabs in a row)."""
@@ -54,7 +60,8 @@ class GrabFromBin(DrivingState):
         gaze = self.ctx.map.waypoints[ud.stand_at].gaze_in_map()
         look_at = np.asarray(gaze if gaze is not None else (0.0, 0.0, 0.0), float)
         aim = AIMS[ud.grabs % len(AIMS)]
-        goal = BlindGrabGoal(ud.bin, model, look_at, ud.grab_force_n, ud.part_kg, aim)
+        goal = BlindGrabGoal(ud.bin, model, look_at, ud.grab_force_n, ud.part_kg, aim,
+                             stand=_stand(self.ctx, ud.stand_at))  # fmt: skip
         grab: BlindGrabResult = self.call(self.ctx.tools.blind_grab, goal)
         self.ctx.note(self.label, grab.summary(), grab)
         ud.grabs = ud.grabs + 1
@@ -80,13 +87,14 @@ class ReleaseOnTable(DrivingState):
         super().__init__(ctx, ("released", "failed"),
                          reads=("release_at", "table_z", "release_height_m", "sweep_m",
                                 "grab_force_n", "empty_force", "part_kg", "released", "held",
-                                "returned"),
+                                "table_stand"),
                          writes=("released", "held"))  # fmt: skip
 
     def step(self, ud: Any) -> str:
         point = np.array([*ud.release_at, ud.table_z])
+        stand = _stand(self.ctx, ud.table_stand)
         goal = ReleaseGoal(point, ud.release_height_m, ud.empty_force, sweep_m=ud.sweep_m,
-                           force_n=ud.grab_force_n)  # fmt: skip
+                           force_n=ud.grab_force_n, stand=stand)  # fmt: skip
         result: ReleaseResult = self.call(self.ctx.tools.release, goal)
         self.ctx.note(self.label, result.summary(), result)
         if result.outcome != MotionOutcome.SUCCEEDED:
@@ -103,7 +111,7 @@ class ScanTable(DrivingState):
     def __init__(self, ctx: TopContext) -> None:
         keys = ("bare_q", "table_z", "bare_rgb", "scans", "on_table", "regions")
         super().__init__(ctx, ("bare", "counted", "failed"),
-                         reads=("release_at", "single_area_m2", "into", *keys),
+                         reads=("release_at", "single_area_m2", "into", "table_stand", *keys),
                          writes=keys)  # fmt: skip
 
     def step(self, ud: Any) -> str:
@@ -111,7 +119,7 @@ class ScanTable(DrivingState):
         first = ud.bare_q is None  # the returnable box located while the arm is folded
         locate = ((ud.into, self.ctx.bins[ud.into]),) if first else ()
         goal = ScanGoal(tuple(ud.release_at), SCAN_HEIGHT_M, q=q, table_z=ud.table_z,
-                        locate=locate)  # fmt: skip
+                        locate=locate, stand=_stand(self.ctx, ud.table_stand))  # fmt: skip
         scan: ScanResult = self.call(self.ctx.tools.table_scan, goal)
         if scan.outcome != MotionOutcome.SUCCEEDED or scan.frame is None:
             return self.fail(ud, f"scan: {scan.outcome}: {scan.reason}")
@@ -154,23 +162,42 @@ class PlanPickPath(TopState):
 
 
 class PickAlongPath(DrivingState):
-    """picked (what the magnet holds now, weighed) | failed."""
+    """picked (what the magnet holds now, weighed) | failed.
+
+    One region a trip, the path's first: the HSR's 25 mm face holds one nut, and a second
+    region's parts would only cling to it (a quarter of its hold, a sixteenth for a third
+    region's), so a load of several regions fell apart on the way or, at the force that held
+    it, drew in the neighbours of every stop. A lone part is taken at a force a few times its
+    weight (seed 002's force set for exactly one), whose field reaches about a centimetre; a
+    cluster at the grab's force. The rest of the path is planned again from the next scan."""
 
     def __init__(self, ctx: TopContext) -> None:
         super().__init__(ctx, ("picked", "failed"),
                          reads=("path", "table_z", "part_height_m", "grab_force_n",
-                                "empty_force", "part_kg"),
+                                "empty_force", "part_kg", "table_stand"),
                          writes=("held",))  # fmt: skip
 
     def step(self, ud: Any) -> str:
-        stops = tuple((float(x), float(y)) for x, y in ud.path["stops"])
-        goal = PathGoal(stops, ud.table_z, ud.part_height_m, ud.grab_force_n, ud.empty_force)
+        (x, y), count = ud.path["stops"][0], ud.path["counts"][0]
+        force = ud.grab_force_n if count > 1 else min(ud.grab_force_n, single_force(ud.part_kg))
+        goal = PathGoal(((float(x), float(y)),), ud.table_z, ud.part_height_m, force,
+                        ud.empty_force, stand=_stand(self.ctx, ud.table_stand))  # fmt: skip
         result: PathResult = self.call(self.ctx.tools.magnet_path, goal)
-        self.ctx.note(self.label, result.summary(), result)
+        self.ctx.note(self.label, {**result.summary(), "force_n": round(force, 2)}, result)
         if result.outcome != MotionOutcome.SUCCEEDED:
             return self.fail(ud, f"path: {result.outcome}: {result.reason}")
         ud.held = _count(result.held_kg, ud.part_kg)
         return "picked"
+
+
+#: a lone part's force: this many times its weight over the face it covers lying flat (a
+#: nut's 0.6), so it holds through the moves and reaches no neighbour a centimetre off
+SINGLE_HOLD_FACTOR = 4.0
+SINGLE_SHARE = 0.6
+
+
+def single_force(part_kg: float) -> float:
+    return SINGLE_HOLD_FACTOR * part_kg * 9.81 / SINGLE_SHARE
 
 
 def check_load(ud: Any) -> str:
@@ -195,7 +222,8 @@ class DropIntoBox(DrivingState):
         gaze = self.ctx.map.waypoints[ud.table_stand].gaze_in_map()
         look_at = np.asarray(gaze if gaze is not None else (0.0, 0.0, 0.0), float)
         goal = ReleaseGoal(np.zeros(3), BOX_OVER_RIM_M, ud.empty_force,
-                           into=(ud.into, model, look_at))  # fmt: skip
+                           into=(ud.into, model, look_at),
+                           stand=_stand(self.ctx, ud.table_stand))  # fmt: skip
         result: ReleaseResult = self.call(self.ctx.tools.release, goal)
         self.ctx.note(self.label, result.summary(), result)
         if result.outcome != MotionOutcome.SUCCEEDED:

@@ -16,6 +16,7 @@ from typing import Any
 from top_app.engine.events import MachineEvent
 from top_app.scoring.tasks import CONTACT_N
 from top_app.sim.ground_truth import GroundTruth, Touch, Where
+from top_app.sim.simulation import BodyKind
 
 SCAN_STATE = "SCAN_TABLE"
 
@@ -25,7 +26,8 @@ class TwoStageScore:
     wanted: int
     objects: int = 0  # in the bin at the task's start
     in_box: int = 0  # in the returnable box at the end
-    on_table: int = 0  # on the work table at the end
+    on_table: int = 0  # on the work table at the end (the strays not counted)
+    strays: int = 0  # on the table before the task began (out of the bin as it was filled)
     lost: int = 0  # on the floor at the end
     #: per counting scan: (the robot's estimate, the parts truly on the table)
     counts: list[tuple[int, int]] = field(default_factory=list)
@@ -48,6 +50,7 @@ class TwoStageScore:
             "in_box": self.in_box,
             "exact": self.exact,
             "on_table": self.on_table,
+            "strays": self.strays,
             "lost": self.lost,
             "counts": [list(c) for c in self.counts],
             "counts_right": self.counts_right,
@@ -69,17 +72,19 @@ class TwoStageScorer:
         truth.contacts.clear()
         self.on_table_at_scans: list[int] = []
         self._contacts: list[Touch] = []
+        #: parts that lay on the table before the robot began (bounced out of the bin as it
+        #: was filled): the bare scan's background, not parts it released, not counted
+        self.strays = {n for n in fill if self._on_table(n)}
 
-    def _inside(self, name: str) -> bool:
-        """Whether a part lies in the returnable box's inside (its walls' footprint, below its
-        rim): one resting on others there is in it too."""
-        body = self.truth.sim.bodies[self.into]
+    def _inside(self, name: str, bin_name: str | None = None) -> bool:
+        """Whether a part lies in a bin's inside (the returnable box's by default: its walls'
+        footprint, below its rim): one resting on others there is in it too."""
+        body = self.truth.sim.bodies[bin_name or self.into]
         frame = body.info["frame"]
         local = frame.rotation.inv().apply(self.truth.pose(name)[0] - frame.position)
         lx, ly, h = body.spec.inner_size
-        return bool(
-            abs(local[0]) < lx / 2 and abs(local[1]) < ly / 2 and local[2] < h + body.spec.wall_m
-        )
+        inside = abs(local[0]) < lx / 2 and abs(local[1]) < ly / 2
+        return bool(inside and local[2] < h + body.spec.wall_m)
 
     def _on_table(self, name: str) -> bool:
         """Whether a part lies on the work table's top (on it, or on a part on it), not in a
@@ -95,14 +100,18 @@ class TwoStageScorer:
         return over and top < z < top + 0.05 and not self._in_a_bin(name)
 
     def _in_a_bin(self, name: str) -> bool:
-        return self._inside(name) or self.truth.location(name).kind == Where.IN_BIN
+        bins = [b.name for b in self.truth.sim.bodies.values() if b.kind == BodyKind.BIN]
+        return any(self._inside(name, b) for b in bins)
+
+    def _released_on_table(self) -> int:
+        return sum(int(self._on_table(n)) for n in self.fill if n not in self.strays)
 
     def hook(self, event: MachineEvent) -> None:
         if event.kind != "transition":
             return
         self.truth.state = event.target
         if event.state == SCAN_STATE and event.outcome == "counted":
-            self.on_table_at_scans.append(sum(int(self._on_table(n)) for n in self.fill))
+            self.on_table_at_scans.append(self._released_on_table())
 
     def close(self) -> None:
         self._contacts = list(self.truth.contacts.values())
@@ -112,7 +121,8 @@ class TwoStageScorer:
             self.close()
         score = TwoStageScore(self.wanted, len(self.fill))
         score.in_box = sum(int(self._inside(n)) for n in self.fill)
-        score.on_table = sum(int(self._on_table(n)) for n in self.fill)
+        score.on_table = self._released_on_table()
+        score.strays = len(self.strays)
         score.lost = sum(self.truth.location(n).kind == Where.ON_FLOOR for n in self.fill)
         estimates = [s["parts"] for s in run.scans] if run is not None else []
         score.counts = list(zip(estimates, self.on_table_at_scans, strict=False))
