@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 from actions.bin_look import BinLookWorker
 from actions.bin_pick import BinPickWorker
-from actions.blind_grab import BlindGrabWorker, ReleaseWorker
+from actions.blind_grab import BlindGrabWorker
 from actions.drive import BaseMoveWorker
 from actions.find import DetectorLike, FindWorker, table_from_frame
 from actions.gaze import GazeWorker
@@ -21,6 +21,7 @@ from actions.motion import Listener
 from actions.neutral import NeutralWorker
 from actions.pick import PickWorker
 from actions.place import PlaceWorker
+from actions.release import ReleaseWorker
 from actions.work_table import MagnetPathWorker, TableScanWorker
 from top_app.planning.scene import PlanningScene
 from top_app.robot.interface import Robot

@@ -26,7 +26,7 @@ from states.two_stage_states import (
     count_return,
     delivered_all,
 )
-from states.two_stage_task import TASK_FIELDS, TWO_STAGE_KEYS
+from states.two_stage_task import TWO_STAGE_KEYS
 from top_app.engine import CBState, StateMachine
 
 TWO_STAGE_OUTCOMES = ("succeeded", "failed", "aborted")
@@ -101,4 +101,4 @@ def build_two_stage_machine(ctx: TopContext) -> StateMachine:
     return sm
 
 
-__all__ = ["TASK_FIELDS", "TWO_STAGE_FIRST_STATE", "TWO_STAGE_OUTCOMES", "build_two_stage_machine"]
+__all__ = ["TWO_STAGE_FIRST_STATE", "TWO_STAGE_OUTCOMES", "build_two_stage_machine"]

@@ -14,8 +14,9 @@ from typing import Any
 
 import numpy as np
 
-from actions.blind_grab import BlindGrabGoal, BlindGrabResult, ReleaseGoal, ReleaseResult
+from actions.blind_grab import BlindGrabGoal, BlindGrabResult
 from actions.outcomes import MotionOutcome, PickOutcome
+from actions.release import ReleaseGoal, ReleaseResult
 from actions.work_table import (
     PathGoal,
     PathResult,

@@ -11,9 +11,10 @@ import numpy as np
 import pybullet as p
 import yaml
 
-from actions.blind_grab import BlindGrabGoal, BlindGrabWorker, ReleaseGoal, ReleaseWorker
+from actions.blind_grab import BlindGrabGoal, BlindGrabWorker
 from actions.client import run_worker
 from actions.outcomes import MotionOutcome, PickOutcome
+from actions.release import ReleaseGoal, ReleaseWorker
 from top_app.mission_run.setup import bin_models
 from top_app.missions.loader import load_mission
 from top_app.planning.scene import PlanningScene
