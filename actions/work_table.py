@@ -39,6 +39,14 @@ PATH_HOVER_M = 0.05  # the face over the table between regions: the seed's reach
 GAZE_Z_M = 0.6  # the head looks this high over the point for the table (tops 0.4 to 0.8 m)
 SPECK_SHARE = 0.5  # a region under half a part's area is a speck, not a part
 WORK_RADIUS_M = 0.15  # the work area round the release point: a sweep spreads parts 10 cm
+#: an edge of the path passing this near a third region's centre is blocked. The seed's 5 cm
+#: is its magnet's reach on a path along the table with the magnet on; here the magnet takes
+#: one region a trip and rises between regions (``PATH_HOVER_M``), so what an edge must keep
+#: clear of is only what the face's weak field draws in as it comes down onto a region: a nut
+#: whose edge is a centimetre beyond the face's. At 5 cm, seven single nuts strewn 4 to 8 cm
+#: apart (a random pile's first release) had no path at all, and every later grab crowded
+#: the table more.
+TRIP_REACH_M = 0.03
 
 
 def counted_regions(
@@ -61,14 +69,28 @@ def counted_regions(
 
 def path_through(regions: tuple[dict, ...], wanted: int, seed: int) -> dict | None:
     """The magnet's path through regions whose counts add up to ``wanted`` (the regions'
-    order, their centres), or None where no set of them does."""
+    order, their centres), single-part regions first (the seed's insight: a several-part
+    region's count is the one to doubt), or None where no set of them does."""
     if not regions:
         return None
-    centres = np.array([r["centre"] for r in regions], float)
-    path = plan_path(RegionGraph(centres, [r["count"] for r in regions]), wanted, seed=seed)
+    path = plan_path(region_graph(regions), wanted, seed=seed, prefer_singles=True)
     if path is None:
         return None
     return {**path.summary(), "stops": [regions[i]["centre"] for i in path.indices]}
+
+
+def region_graph(regions: tuple[dict, ...]) -> RegionGraph:
+    """The graph over a scan's regions the path is planned in (and the recording draws)."""
+    centres = np.array([r["centre"] for r in regions], float).reshape(-1, 2)
+    return RegionGraph(centres, [r["count"] for r in regions], reach_m=TRIP_REACH_M)
+
+
+@dataclass(frozen=True)
+class PlannedPath:
+    """A path through a scan's regions (:func:`path_through`'s), as the recording draws it."""
+
+    regions: tuple[dict, ...]
+    path: dict
 
 
 @dataclass(frozen=True)

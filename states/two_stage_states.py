@@ -20,6 +20,7 @@ from actions.release import ReleaseGoal, ReleaseResult
 from actions.work_table import (
     PathGoal,
     PathResult,
+    PlannedPath,
     ScanGoal,
     ScanResult,
     counted_regions,
@@ -132,7 +133,11 @@ class ScanTable(DrivingState):
         regions = counted_regions(scan.frame, ud.bare_rgb, ud.table_z, ud.single_area_m2,
                                   tuple(ud.release_at))  # fmt: skip
         ud.regions, ud.on_table = regions, sum(r["count"] for r in regions)
-        ud.scans = (*ud.scans, {"regions": len(regions), "parts": ud.on_table})
+        # each region's centre and count: what the scoring sets the parts truly there against
+        counts = [[*r["centre"], r["count"]] for r in regions]
+        outlines = [r["outline"] for r in regions]
+        ud.scans = (*ud.scans, {"regions": len(regions), "parts": ud.on_table, "counts": counts,
+                                "outlines": outlines})  # fmt: skip
         self.ctx.note(self.label, {"regions": list(regions), "parts": ud.on_table}, scan)
         return "counted"
 
@@ -159,6 +164,7 @@ class PlanPickPath(TopState):
             return "more_parts"
         ud.path = path
         ud.paths = ud.paths + 1
+        self.ctx.note(self.label, path, PlannedPath(tuple(ud.regions), path))
         return "path"
 
 
@@ -170,24 +176,32 @@ class PickAlongPath(DrivingState):
     region's), so a load of several regions fell apart on the way or, at the force that held
     it, drew in the neighbours of every stop. A lone part is taken at a force a few times its
     weight (seed 002's force set for exactly one), whose field reaches about a centimetre; a
-    cluster at the grab's force. The rest of the path is planned again from the next scan."""
+    cluster at the grab's force. The rest of the path is planned again from the next scan.
+
+    The lone force's first guess takes the face a nut covers lying flat; a part that covers
+    less of it (a bolt on its side touches the face along a strip) comes up with nothing, and
+    the force is doubled for the next lone pick, as the wrist's weighing says (seed 002 set
+    its force for one bolt by trial)."""
 
     def __init__(self, ctx: TopContext) -> None:
         super().__init__(ctx, ("picked", "failed"),
                          reads=("path", "table_z", "part_height_m", "grab_force_n",
-                                "empty_force", "part_kg", "table_stand"),
-                         writes=("held",))  # fmt: skip
+                                "empty_force", "part_kg", "table_stand", "single_force_n"),
+                         writes=("held", "single_force_n"))  # fmt: skip
 
     def step(self, ud: Any) -> str:
         (x, y), count = ud.path["stops"][0], ud.path["counts"][0]
-        force = ud.grab_force_n if count > 1 else min(ud.grab_force_n, single_force(ud.part_kg))
+        lone = ud.single_force_n or single_force(ud.part_kg)
+        force = ud.grab_force_n if count > 1 else min(ud.grab_force_n, lone)
         goal = PathGoal(((float(x), float(y)),), ud.table_z, ud.part_height_m, force,
                         ud.empty_force, stand=_stand(self.ctx, ud.table_stand))  # fmt: skip
         result: PathResult = self.call(self.ctx.tools.magnet_path, goal)
         self.ctx.note(self.label, {**result.summary(), "force_n": round(force, 2)}, result)
         if result.outcome != MotionOutcome.SUCCEEDED:
             return self.fail(ud, f"path: {result.outcome}: {result.reason}")
-        ud.held = _count(result.held_kg, ud.part_kg)
+        ud.held = held = _count(result.held_kg, ud.part_kg)
+        if count == 1 and held == 0:
+            ud.single_force_n = min(ud.grab_force_n, 2.0 * force)
         return "picked"
 
 

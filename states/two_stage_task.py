@@ -44,6 +44,9 @@ class TwoStageRecord:
     regions: tuple[dict, ...] = ()  # the last scan's regions (centre, area, count)
     path: dict | None = None  # the last path planned
     paths: int = 0
+    #: a lone part's force, once a lone pick came up empty (None: the part model's first
+    #: guess, ``single_force``): doubled after each such pick, up to the grab's force
+    single_force_n: float | None = None
     held: int = 0  # parts on the magnet now (by weight)
     delivered: int = 0  # parts dropped into the box (by weight)
     returned: int = 0  # loads put back onto the table (more on the magnet than wanted)

@@ -43,10 +43,12 @@ def load(tmp_path: Path, mission: dict):
 
 def test_the_experiment_names():
     bins = ["bin_a", "bin_b", "bin_c", "bin_c_random", "bin_c_straight", "bin_d", "bin_box"]
-    # the bin tries: tests/experiments/test_bin_tries.py
-    assert list(EXPERIMENTS) == [*THE_NAMES, "wild", *bins]  # wild: tests/experiments/test_wild.py
+    two_stage = ["two_stage_nuts", "two_stage_bolts", "two_stage_nuts_high"]
+    # the bin tries: tests/experiments/test_bin_tries.py; the two-stage ones: test_two_stage_tries
+    # wild: tests/experiments/test_wild.py
+    assert list(EXPERIMENTS) == [*THE_NAMES, "wild", *bins, *two_stage]
     assert [n for n, e in EXPERIMENTS.items() if e.thesis] == THE_NAMES[:5]
-    assert [n for n, e in EXPERIMENTS.items() if not e.default] == bins
+    assert [n for n, e in EXPERIMENTS.items() if not e.default] == [*bins, *two_stage]
 
 
 @pytest.mark.parametrize("name", THE_NAMES)

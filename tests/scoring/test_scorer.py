@@ -200,3 +200,31 @@ def test_what_the_person_puts_away_after_a_handover_is_no_disturbance():
     scorer.close()
     score = scorer.finish(run_record((1.1, 0.1, 0.73)))
     assert score.moved == {} and score.collision == 1
+
+
+def test_a_scan_s_regions_are_scored_against_the_parts_nearest_them():
+    import numpy as np
+
+    from top_app.scoring.two_stage import region_truth
+
+    regions = [[0.60, 0.00, 1], [0.65, 0.00, 2], [0.60, 0.08, 1]]
+    parts = np.array([[0.601, 0.002], [0.655, 0.01], [0.64, -0.01], [0.66, 0.0], [0.8, 0.2]])
+    # the second region holds three, not two; the third holds none; one part lies in none
+    assert region_truth(regions, parts) == ([(1, 1), (2, 3), (1, 0)], 1)
+    assert region_truth([], parts[:2]) == ([], 2)
+
+
+def test_a_long_cluster_s_parts_are_in_its_outline_not_in_the_nearest_small_region():
+    import numpy as np
+
+    from top_app.scoring.two_stage import region_truth
+
+    # a cluster 12 cm long whose centre is 6 cm from its ends, and a lone part beside its end
+    regions = [[0.60, 0.00, 5], [0.675, 0.03, 1]]
+    outlines = [[[0.54, -0.01], [0.66, -0.01], [0.66, 0.01], [0.54, 0.01]],
+                [[0.665, 0.02], [0.685, 0.02], [0.685, 0.04], [0.665, 0.04]]]  # fmt: skip
+    parts = np.array([[0.545, 0.0], [0.57, 0.0], [0.60, 0.0], [0.63, 0.0], [0.655, 0.0],
+                      [0.675, 0.03], [0.8, 0.2]])  # fmt: skip
+    assert region_truth(regions, parts, outlines) == ([(5, 5), (1, 1)], 1)
+    # by the nearest centre alone, the cluster's far end would go to the lone part's region
+    assert region_truth(regions, parts)[0] == [(5, 3), (1, 2)]

@@ -96,4 +96,11 @@ def _print_summary(out: Path, results: list[dict]) -> None:
         row = experiment_row(name, [r for r in bins if r["experiment"] == name])
         cells = "  ".join(f"{h}={v}" for h, v in zip(HEAD[2:], row[2:], strict=True))
         print(f"{name:18s} random {int(row[1]):3d} tries  {cells}")
+    from top_app.experiments import two_stage_report as ts
+
+    two = [r for r in results if ts.is_two_stage(r)]
+    for name in dict.fromkeys(r["experiment"] for r in two):
+        row = ts.experiment_row(name, [r for r in two if r["experiment"] == name])
+        cells = "  ".join(f"{h}={v}" for h, v in zip(ts.HEAD[2:], row[2:], strict=True))
+        print(f"{name:18s} random {int(row[1]):3d} tries  {cells}")
     print(f"report: {out / 'report.md'}\nresults: {out / 'results.json'}")

@@ -51,7 +51,7 @@ def _objects(r: Result) -> int:
     return int((r.get("score") or {}).get("objects") or 0)
 
 
-def _pct(t: Total) -> str:
+def percent(t: Total) -> str:
     if not t.maximum:
         return "-"
     lo, hi = t.interval() or (t.rate, t.rate)
@@ -67,12 +67,12 @@ def experiment_row(name: str, results: Sequence[Result]) -> list[str]:
         name,
         str(len(results)),
         str(objects),
-        _pct(Total(_sum(results, "picked"), objects)),
-        _pct(Total(_sum(results, "classified"), placed)),
-        _pct(Total(placed, objects)),
-        _pct(Total(_sum(results, "within_5_deg"), placed)),
-        _pct(Total(_sum(results, "within_15_deg"), placed)),
-        _pct(Total(_sum(results, "face_up"), placed)),
+        percent(Total(_sum(results, "picked"), objects)),
+        percent(Total(_sum(results, "classified"), placed)),
+        percent(Total(placed, objects)),
+        percent(Total(_sum(results, "within_5_deg"), placed)),
+        percent(Total(_sum(results, "within_15_deg"), placed)),
+        percent(Total(_sum(results, "face_up"), placed)),
         str(collisions),
         f"{placed / hours:.0f}" if hours > 0 else "-",
     ]
@@ -113,8 +113,8 @@ def type_lines(name: str, results: Sequence[Result]) -> list[str]:
                 right[t] = right.get(t, 0) + int(p.get("class") == t)
     if len(objects) < 2:
         return []
-    parts = [f"{t} placed {_pct(Total(placed.get(t, 0), n))}, class right "
-             f"{_pct(Total(right.get(t, 0), placed.get(t, 0)))}"
+    parts = [f"{t} placed {percent(Total(placed.get(t, 0), n))}, class right "
+             f"{percent(Total(right.get(t, 0), placed.get(t, 0)))}"
              for t, n in sorted(objects.items())]  # fmt: skip
     return [f"- {name} per type: " + "; ".join(parts) + "."]
 
@@ -142,7 +142,7 @@ def bin_section(results: Sequence[Result], twins: dict[str, str]) -> list[str]:
     names = list(dict.fromkeys(r["experiment"] for r in mine))
     rows = [experiment_row(n, [r for r in mine if r["experiment"] == n]) for n in names]
     lines = ["## Bin picking (seeds 001 and 003)", "", SEED_TABLE_3_ALL, ""]
-    lines += [_row(HEAD), _row(["---"] * len(HEAD)), *(_row(r) for r in rows), ""]
+    lines += [row(HEAD), row(["---"] * len(HEAD)), *(row(r) for r in rows), ""]
     for n in names:
         lines += type_lines(n, [r for r in mine if r["experiment"] == n])
         if n in SEED_TABLE_3:
@@ -157,5 +157,5 @@ def bin_section(results: Sequence[Result], twins: dict[str, str]) -> list[str]:
     return [*lines, ""]
 
 
-def _row(cells: Sequence[str]) -> str:
+def row(cells: Sequence[str]) -> str:
     return "| " + " | ".join(c.replace("|", "/") for c in cells) + " |"

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from top_app.experiments import bin_piles, wild
+from top_app.experiments import bin_piles, two_stage_piles, wild
 from top_app.experiments import layouts as L
 from top_app.experiments.layouts import Layout
 from top_app.experiments.tally import categories_for
@@ -108,6 +108,15 @@ NOTES = {
     "bin_box": "Piles as bin_a's of 2 to 5 gelatin boxes, into a 2 x 3 grid, long sides "
     "along the columns (the experiment called bin_c before seed 001's cracker boxes existed; "
     "its piles are drawn under its own name, so they are not bin_c's old ones).",
+    "two_stage_nuts": "Seed 000's picking task: exactly four M16 nuts into a returnable box, "
+    "from random piles of 45 to 70 in a bin (top_app/experiments/two_stage_piles.py: a bench "
+    "0.45 to 0.55 m high, the bin and the box about missions/two_stage_nuts.yaml's places), "
+    "grabbed blind with the magnet at 25 N and released from 10 cm; randomised tries only "
+    "(--random N), and only when named with --only. So are the two-stage experiments below.",
+    "two_stage_bolts": "As two_stage_nuts with 60 to 100 M5 x 20 bolts (seed 002's, and "
+    "seed 000's bolt), grabbed at 1.5 N (3 to 5 a grab, as seed 002's 2 to 5).",
+    "two_stage_nuts_high": "two_stage_nuts's piles and seeds released from 20 cm: how the "
+    "release height changes how crowded the parts land, and the count.",
     "controller_faults": "Controller failures are drawn per executed trajectory at 0.067 (3 in "
     "the thesis's 45 tries); a try executes several trajectories, so more tries meet one "
     "than the thesis's 3 in 45.",
@@ -267,6 +276,15 @@ EXPERIMENTS: dict[str, Experiment] = {
         Experiment("bin_box", "bin picking: TOP's gelatin boxes into a grid, orientation "
                    "required (the objects the bin work was first measured on)",
                    lambda n: [], bin_piles.random_bin_boxes, then="place", default=False),
+        Experiment("two_stage_nuts", "two-stage picking, seed 000: exactly four nuts from a "
+                   "pile into the returnable box", lambda n: [], two_stage_piles.random_nuts,
+                   then="two_stage", default=False),
+        Experiment("two_stage_bolts", "two-stage picking, seeds 000 and 002: exactly four M5 "
+                   "bolts into the returnable box", lambda n: [], two_stage_piles.random_bolts,
+                   then="two_stage", default=False),
+        Experiment("two_stage_nuts_high", "two_stage_nuts's piles released from 20 cm, not "
+                   "10 cm", lambda n: [], two_stage_piles.random_nuts_high, then="two_stage",
+                   default=False, twin="two_stage_nuts"),
     )
 }  # fmt: skip
 

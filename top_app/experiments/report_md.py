@@ -31,6 +31,7 @@ from top_app.experiments.tally import CATEGORIES, Total, categories_for, no_dedu
 from top_app.experiments.thesis_results import EXP1_POSITIONS, EXP5_REPEAT, THESIS
 from top_app.experiments.throughput import HEAD as THROUGHPUT_HEAD
 from top_app.experiments.throughput import throughput_rows, throughput_text
+from top_app.experiments.two_stage_report import two_stage_section
 from top_app.experiments.wild_report import wild_section
 from top_app.output_files import write_text_atomic
 from top_app.planning.planner import CHECKS_PER_S
@@ -230,6 +231,7 @@ def render(results: Sequence[Result], meta: dict[str, Any]) -> str:
         *twins_section(groups),
         *wild_section(results),
         *bin_section(results, {n: e.twin for n, e in EXPERIMENTS.items()}),
+        *two_stage_section(results, {n: e.twin for n, e in EXPERIMENTS.items()}),
     ]
     for name, exp in EXPERIMENTS.items():
         mine = [g for g in groups if g.experiment == name]

@@ -14,6 +14,7 @@ from top_app.experiments.bin_report import is_bin
 from top_app.experiments.catalog import EXPERIMENTS, SERIES
 from top_app.experiments.tally import Total, categories_for, merge, no_deduction, tally
 from top_app.experiments.thesis_results import THESIS, ThesisTable, figure_5_5_tables
+from top_app.experiments.two_stage_report import is_two_stage
 
 Result = dict[str, Any]
 
@@ -68,7 +69,7 @@ def group(results: Iterable[Result]) -> list[Series]:
     """The series that have finished tries, in catalog order (fixed before random)."""
     by: dict[tuple[str, str], list[Result]] = {}
     for r in sorted(results, key=lambda r: r["id"]):
-        if is_bin(r):  # scored per object, in their own section (bin_report)
+        if is_bin(r) or is_two_stage(r):  # scored apart, in their own sections
             continue
         by.setdefault((r["experiment"], r["series"]), []).append(r)
     return [

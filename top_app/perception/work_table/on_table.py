@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+import cv2
 import numpy as np
 
 from top_app.perception.work_table.regions import Region
@@ -27,12 +28,15 @@ class TableRegion:
     centre: tuple[float, float]
     area_m2: float
     region: Region
+    #: its pixels' convex hull on the table (map x, y), for whoever checks what lies in it
+    outline: tuple[tuple[float, float], ...] = ()
 
     def summary(self) -> dict[str, Any]:
         return {
             "centre": [round(v, 4) for v in self.centre],
             "area_cm2": round(1e4 * self.area_m2, 2),
             "area_px": self.region.area_px,
+            "outline": [[round(x, 4), round(y, 4)] for x, y in self.outline],
         }
 
 
@@ -69,5 +73,8 @@ def on_table(frame: CameraFrame, regions: list[Region], table_z: float) -> list[
         if not np.isfinite(centre).all():
             continue
         area = region.area_px * pixel_footprint_m2(frame, region.centroid_px, table_z)
-        out.append(TableRegion((float(centre[0]), float(centre[1])), area, region))
+        hull = cv2.convexHull(region.pixels().astype(np.float32)).reshape(-1, 2)
+        ring = pixel_to_table(frame, hull, table_z)[:, :2]
+        outline = tuple((float(x), float(y)) for x, y in ring[np.isfinite(ring).all(axis=1)])
+        out.append(TableRegion((float(centre[0]), float(centre[1])), area, region, outline))
     return out

@@ -1,0 +1,108 @@
+"""The two-stage experiments in report.md, beside seed 000's rates.
+
+Seed 000 scores two rates: the number estimation (the parts of each region on the table,
+counted right) and the picking task (exactly the number asked in the returnable box). TOP's
+two-stage tries are scored from ground truth by ``top_app/scoring/two_stage.py``: a scan's
+total and each scanned region's count against the parts truly there, and the box's content at
+the end. Parts per hour count the parts in the box per hour of robot time, thinking included.
+How crowded the parts land (the release height's question) is the true parts per region and
+the share of the released parts lying alone in theirs.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from top_app.experiments.bin_report import percent as _pct
+from top_app.experiments.bin_report import row as _row
+from top_app.experiments.tally import Total
+
+Result = dict[str, Any]
+PREFIX = "two_stage"
+SEED_000 = (
+    "Seed 000 (its section V): number estimation 25/25 for the simple nut (object 1), 13/20 "
+    "for the nut with several projected shapes (object 2, not built here), 25/25 for the "
+    "black bolt (object 5, not shiny); picking task, exactly four into the box, 8/10 (object "
+    "1) and 6/10 (object 2). Seed 002 (M5 bolts, its first stage): 70 % grasped."
+)
+
+
+def is_two_stage(result: Result) -> bool:
+    return str(result.get("experiment", "")).startswith(PREFIX)
+
+
+def _score(r: Result) -> dict[str, Any]:
+    return r.get("score") or {}
+
+
+def _pairs(results: Sequence[Result], key: str) -> list[tuple[int, int]]:
+    return [(int(e), int(t)) for r in results for e, t in _score(r).get(key) or []]
+
+
+def experiment_row(name: str, results: Sequence[Result]) -> list[str]:
+    exact = sum(int(_score(r).get("exact") or 0) for r in results)
+    scans, regions = _pairs(results, "counts"), _pairs(results, "regions")
+    in_box = sum(int(_score(r).get("in_box") or 0) for r in results)
+    hours = sum(float(r.get("sim_time_s", 0.0)) for r in results) / 3600.0
+    truly = [t for _, t in regions]
+    parts = sum(truly)
+    alone = sum(1 for t in truly if t == 1)
+    collisions = sum(1 for r in results if _score(r).get("collision") == 0)
+    return [
+        name,
+        str(len(results)),
+        _pct(Total(exact, len(results))),
+        _pct(Total(sum(int(e == t) for e, t in scans), len(scans))),
+        _pct(Total(sum(int(e == t) for e, t in regions), len(regions))),
+        f"{parts / len(truly):.2f}" if truly else "-",
+        _pct(Total(alone, parts)),
+        str(sum(int(_score(r).get("unseen") or 0) for r in results)),
+        f"{in_box / hours:.0f}" if hours > 0 else "-",
+        str(collisions),
+    ]
+
+
+HEAD = [
+    "experiment", "tries", "exactly the number in the box (picking task)",
+    "scans counted right", "regions counted right (number estimation)",
+    "parts per region", "parts lying alone", "parts in no region", "parts per robot hour",
+    "tries with a collision",
+]  # fmt: skip
+
+
+def paired_lines(results: Sequence[Result], base: str, twin: str) -> list[str]:
+    """Pile by pile: the twin's picking success and regions counted right against the base's."""
+    mine = {r["index"]: r for r in results if r["experiment"] == base}
+    theirs = {r["index"]: r for r in results if r["experiment"] == twin}
+    both = sorted(set(mine) & set(theirs))
+    if not both:
+        return []
+    made = {i: (bool(_score(mine[i]).get("exact")), bool(_score(theirs[i]).get("exact")))
+            for i in both}  # fmt: skip
+    won = sum(1 for base_made, twin_made in made.values() if twin_made and not base_made)
+    lost = sum(1 for base_made, twin_made in made.values() if base_made and not twin_made)
+    return [
+        f"- {twin} against {base} on the same {len(both)} piles: the exact number in the box "
+        f"on {won} piles where {base} missed it, missed on {lost} where {base} made it."
+    ]
+
+
+def two_stage_section(results: Sequence[Result], twins: dict[str, str]) -> list[str]:
+    """The two-stage experiments' table, seed 000's figures and the twins' comparison."""
+    mine = [r for r in results if is_two_stage(r)]
+    if not mine:
+        return []
+    names = list(dict.fromkeys(r["experiment"] for r in mine))
+    rows = [experiment_row(n, [r for r in mine if r["experiment"] == n]) for n in names]
+    lines = ["## Two-stage picking of piled shiny parts (seeds 000 and 002)", "", SEED_000, ""]
+    lines += [_row(HEAD), _row(["---"] * len(HEAD)), *(_row(r) for r in rows), ""]
+    for n in names:
+        if twins.get(n):
+            lines += paired_lines(mine, twins[n], n)
+    failures = [(r["key"], r.get("failure"), _score(r)) for r in mine if not _score(r).get("exact")]
+    if failures:
+        lines += ["", "Tries that did not end with exactly the number asked in the box:", ""]
+        lines += [f"- {key}: {s.get('in_box', '?')} in the box; {why or 'the task succeeded'}"
+                  for key, why, s in failures]  # fmt: skip
+    return [*lines, ""]
