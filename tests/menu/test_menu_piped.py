@@ -84,3 +84,15 @@ def test_the_bin_commands_look_into_the_bin_and_say_when_a_mission_has_none():
     assert re.search(r"pick point 1: \[[-\d., ]+\] score \d\.\d\d", done.stdout)
     none = run_piped("b\nq\n", "menu", "--mission", "missions/demo.yaml")
     assert none.returncode == 0 and "the mission has no bin task" in none.stdout
+
+
+def test_the_work_table_scan_takes_the_background_then_counts_against_it():
+    done = run_piped("w\nw\nq\n", "menu", "--mission", "missions/two_stage_nuts.yaml")
+    assert done.returncode == 0, done.stderr[-3000:]
+    out = done.stdout
+    assert "w  SCAN_WORK_TABLE" in out and "t  TWO_STAGE_TASK" in out
+    assert "SCAN_WORK_TABLE: bare: the background for the next scans" in out
+    # nothing released yet: the second picture differs from the first nowhere
+    assert "SCAN_WORK_TABLE: counted: 0 parts in 0 regions" in out, out[-2000:]
+    none = run_piped("t\nq\n", "menu", "--mission", "missions/demo.yaml")
+    assert none.returncode == 0 and "the mission has no two-stage task" in none.stdout

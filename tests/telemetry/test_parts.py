@@ -228,3 +228,37 @@ def test_the_recording_carries_a_default_blueprint(tmp_path):
         rec.log_text("x")
     reader = rr.chunk.RrdReader(path)
     assert len(reader.blueprints()) == 1 and len(reader.recordings()) == 1
+
+
+def test_a_work_table_scan_its_regions_counts_and_path_graph(tmp_path):
+    from top_app.telemetry.paths import (
+        WORK_TABLE_AFTER,
+        WORK_TABLE_BEFORE,
+        WORK_TABLE_DIFFERENCE,
+        WORK_TABLE_GRAPH,
+        WORK_TABLE_PATH,
+        WORK_TABLE_REGIONS,
+    )
+
+    path = tmp_path / "table.rrd"
+    bare = np.full((48, 64, 3), 200, np.uint8)
+    after = bare.copy()
+    after[10:20, 10:20] = 40
+    labels = np.zeros((48, 64), np.uint16)
+    labels[10:20, 10:20] = 1
+    centres = np.array([[0.6, 0.0, 0.5], [0.65, 0.0, 0.5], [0.7, 0.0, 0.5]])
+    cost = np.full((3, 3), np.inf)
+    cost[0, 1] = cost[1, 0] = cost[1, 2] = cost[2, 1] = 0.05  # 0-2 blocked by region 1
+    with Recorder("top_test", path=path) as rec:
+        rec.set_time(1.0)
+        rec.log_table_scan(bare, after, labels)
+        rec.log_table_regions(centres, [1, 2, 1], [0.013, 0.02, 0.013], cost)
+        rec.log_table_path(centres[:2])
+    paths = inputs.entity_paths(path)
+    for p in (WORK_TABLE_BEFORE, WORK_TABLE_AFTER, WORK_TABLE_DIFFERENCE, WORK_TABLE_REGIONS,
+              WORK_TABLE_GRAPH, WORK_TABLE_PATH):  # fmt: skip
+        assert p in paths, p
+    (names,) = inputs.column(path, WORK_TABLE_REGIONS, "Points3D:labels")
+    assert list(names) == ["1 part", "2 parts", "1 part"]
+    (edges,) = inputs.column(path, WORK_TABLE_GRAPH, "LineStrips3D:strips")
+    assert len(edges) == 2  # the open edges, each once

@@ -31,6 +31,7 @@ from top_app.menu.runs import (
 )
 from top_app.menu.session import MenuSession
 from top_app.menu.settings import settings_menu
+from top_app.menu.two_stage_commands import scan_work_table, two_stage_task
 
 Command = Callable[[MenuSession], None]
 
@@ -178,4 +179,6 @@ COMMANDS: dict[str, tuple[str, Command]] = {
     "i": ("INFO", info),
     "o": ("LOOK_INTO_BIN", look_into_bin),
     "b": ("BIN_TASK", bin_task),
+    "w": ("SCAN_WORK_TABLE", scan_work_table),
+    "t": ("TWO_STAGE_TASK", two_stage_task),
 }

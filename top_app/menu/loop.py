@@ -25,6 +25,7 @@ MENU = """TOP menu (times are robot time, in simulated seconds; Ctrl-C stops a r
   a  ACTIVATE_SUCTION     d  DEACTIVATE_SUCTION
   m  MAP_SETTINGS         c  SETTINGS             i  INFO
   o  LOOK_INTO_BIN        b  BIN_TASK             (a mission's first bin task)
+  w  SCAN_WORK_TABLE      t  TWO_STAGE_TASK       (a mission's first two-stage task)
   q  QUIT"""
 
 

@@ -30,6 +30,8 @@ class MenuSession:
     last_outcome: str | None = None
     #: what the find worker saw at each look of the last find (its feedback)
     last_looks: list[dict[str, Any]] = field(default_factory=list)
+    #: the two-stage commands' userdata (a TwoStageRecord's), started at their first use
+    two_stage: UserData | None = None
 
     def __post_init__(self) -> None:
         self.task = self.new_task()

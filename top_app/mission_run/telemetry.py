@@ -20,6 +20,8 @@ from scipy.spatial.transform import Rotation
 from actions.bin_look import BinLookResult
 from actions.find import FindResult
 from actions.pick import PickResult
+from actions.work_table import PlannedPath, ScanResult, region_graph
+from top_app.perception.work_table.regions import table_regions
 from top_app.planning.kinematics import cup_pose
 from top_app.robot.description import (
     ARM_LIFT,
@@ -56,6 +58,8 @@ class RunRecorder:
         self._robot: Robot | None = None
         self._tools = None
         self._closed = False
+        self._bare: np.ndarray | None = None  # a work table's bare picture (its background)
+        self._table_z = 0.0
 
     # -- wiring ------------------------------------------------------------------------------
     def attach(self, ctx, tools) -> None:
@@ -120,6 +124,37 @@ class RunRecorder:
                 self._log_pick(payload)
             if isinstance(payload, BinLookResult) and payload.heights is not None:
                 self._log_bin(payload)
+            if isinstance(payload, ScanResult) and payload.frame is not None:
+                self._log_scan(data, payload)
+            if isinstance(payload, PlannedPath):
+                self._log_planned(payload)
+
+    def _log_scan(self, data: dict[str, Any], scan: ScanResult) -> None:
+        """The work table's pictures and regions; the first scan's is the background."""
+        assert scan.frame is not None
+        rgb = np.asarray(scan.frame.rgb)
+        self._table_z = float(scan.table_z or self._table_z)
+        if data.get("bare") or self._bare is None:
+            self._bare = rgb
+        labels = np.zeros(rgb.shape[:2], np.uint16)
+        for k, region in enumerate(table_regions(self._bare, rgb)):
+            labels[region.full_mask(labels.shape)] = k + 1
+        self.rec.log_table_scan(self._bare, rgb, labels)
+        regions = data.get("regions") or []
+        if regions:
+            centres = np.array([r["centre"] for r in regions], float)
+            counts = [int(r["count"]) for r in regions]
+            radii = np.sqrt(np.array([r["area_cm2"] for r in regions], float) * 1e-4 / np.pi)
+            cost = region_graph(tuple(regions)).cost
+            self.rec.log_table_regions(self._on_table(centres), counts, radii, cost)
+
+    def _log_planned(self, planned: PlannedPath) -> None:
+        stops = np.array(planned.path.get("stops") or [], float).reshape(-1, 2)
+        self.rec.log_table_path(self._on_table(stops))
+
+    def _on_table(self, xy: np.ndarray) -> np.ndarray:
+        """Map points (N, 2) just over the work table's top, where the recording draws them."""
+        return np.column_stack([xy, np.full(len(xy), self._table_z + 0.003)])
 
     def _log_bin(self, look: BinLookResult) -> None:
         if look.frame is not None:

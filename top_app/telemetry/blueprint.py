@@ -14,12 +14,14 @@ from top_app.telemetry.paths import (
     MACHINE_ACTIVE,
     MACHINE_STRUCTURE,
     ROBOT,
+    WORK_TABLE_AFTER,
     WORLD,
 )
 
 
 def default_blueprint(robot_name: str | None) -> rrb.Blueprint:
-    """3D world, head camera, suction plots, the state timeline, the machine and the logs."""
+    """3D world, head camera (and a work table's scans), suction plots, the state timeline,
+    the machine and the logs."""
     overrides = {}
     if robot_name:
         overrides[f"{ROBOT}/{robot_name}/collision_geometries"] = rrb.EntityBehavior(visible=False)
@@ -27,7 +29,12 @@ def default_blueprint(robot_name: str | None) -> rrb.Blueprint:
         rrb.Horizontal(
             rrb.Spatial3DView(origin=WORLD, name="world", overrides=overrides),
             rrb.Vertical(
-                rrb.Spatial2DView(origin=HEAD_CAMERA, name="head camera"),
+                rrb.Tabs(
+                    rrb.Spatial2DView(origin=HEAD_CAMERA, name="head camera"),
+                    # a two-stage task's scans: the picture after a release, and (in the
+                    # entity tree) the one before and their difference
+                    rrb.Spatial2DView(origin=WORK_TABLE_AFTER.rsplit("/", 1)[0], name="work table"),
+                ),
                 rrb.TimeSeriesView(origin="suction", name="suction"),
                 rrb.StateTimelineView(origin=MACHINE_ACTIVE, name="active state"),
             ),

@@ -27,6 +27,9 @@ class Telemetry(Protocol):
     def log_bin(
         self, pile: Any, segments: Any, picks: Any, labels: list[str], models: Any = None
     ) -> None: ...
+    def log_table_scan(self, before: Any, after: Any, labels: Any) -> None: ...
+    def log_table_regions(self, centres: Any, counts: Any, radii: Any, cost: Any) -> None: ...
+    def log_table_path(self, points: Any) -> None: ...
     def log_path(self, name: str, points: Any) -> None: ...
     def log_cup(self, position: Any) -> None: ...
     def log_suction(self, commanded: bool, sucked: bool, vacuum: float) -> None: ...
@@ -70,6 +73,15 @@ class NullRecorder:
     def log_bin(
         self, pile: Any, segments: Any, picks: Any, labels: list[str], models: Any = None
     ) -> None:
+        pass
+
+    def log_table_scan(self, before: Any, after: Any, labels: Any) -> None:
+        pass
+
+    def log_table_regions(self, centres: Any, counts: Any, radii: Any, cost: Any) -> None:
+        pass
+
+    def log_table_path(self, points: Any) -> None:
         pass
 
     def log_path(self, name: str, points: Any) -> None:

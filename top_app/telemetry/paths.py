@@ -28,6 +28,15 @@ VOXELS = "world/voxels"
 BIN_PILE = "world/bin/pile"  # the pile's height map as points, coloured by segment
 BIN_PICKS = "world/bin/pick_points"  # the pick points in the order they are tried
 BIN_MODELS = "world/bin/models"  # the objects' registered models, as boxes
+#: the work table of a two-stage task (seed 000): the pictures before and after a release
+#: and their difference as flat images, the regions with their counts and the magnet's path
+#: graph (the edges that keep clear of other regions) in the world
+WORK_TABLE_BEFORE = "work_table/before"
+WORK_TABLE_AFTER = "work_table/after"
+WORK_TABLE_DIFFERENCE = "work_table/difference"
+WORK_TABLE_REGIONS = "world/work_table/regions"
+WORK_TABLE_GRAPH = "world/work_table/graph"
+WORK_TABLE_PATH = "world/work_table/path"
 PLAN = "world/plan"
 CUP_TRACE = "world/cup_trace"
 SUCTION_VACUUM = "suction/vacuum"

@@ -19,9 +19,10 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any, Self
 
+import numpy as np
 import rerun as rr
 
-from top_app.telemetry import images, machine, scene
+from top_app.telemetry import images, machine, scene, work_table
 from top_app.telemetry.blueprint import default_blueprint
 from top_app.telemetry.paths import (
     BIN_MODELS,
@@ -38,6 +39,12 @@ from top_app.telemetry.paths import (
     TABLE,
     TIMELINE,
     VOXELS,
+    WORK_TABLE_AFTER,
+    WORK_TABLE_BEFORE,
+    WORK_TABLE_DIFFERENCE,
+    WORK_TABLE_GRAPH,
+    WORK_TABLE_PATH,
+    WORK_TABLE_REGIONS,
     WORLD,
     camera,
     camera_depth,
@@ -276,6 +283,29 @@ class Recorder:
                 rec.log(BIN_PILE, scene.segment_points(pile, segments))
                 rec.log(BIN_PICKS, scene.pick_points(picks, labels))
                 rec.log(BIN_MODELS, scene.model_boxes(*(models or ([], [], [], []))))
+
+    def log_table_scan(self, before: Any, after: Any, labels: Any) -> None:
+        """A work table's scan: the bare table's picture, this one, and their difference as
+        a segmentation image (0: background, k: the k-th region)."""
+        with self._lock:
+            if (rec := self._begin()) is not None:
+                rec.log(WORK_TABLE_BEFORE, rr.Image(np.asarray(before)[..., :3]))
+                rec.log(WORK_TABLE_AFTER, rr.Image(np.asarray(after)[..., :3]))
+                rec.log(WORK_TABLE_DIFFERENCE, rr.SegmentationImage(np.asarray(labels)))
+
+    def log_table_regions(self, centres: Any, counts: Any, radii: Any, cost: Any) -> None:
+        """The scanned regions (centres (N, 3), their counts and radii) and the path graph
+        over them (``cost`` (N, N), inf where an edge is blocked)."""
+        with self._lock:
+            if (rec := self._begin()) is not None:
+                rec.log(WORK_TABLE_REGIONS, work_table.region_points(centres, counts, radii))
+                rec.log(WORK_TABLE_GRAPH, work_table.graph_edges(centres, cost))
+
+    def log_table_path(self, points: Any) -> None:
+        """The magnet's path through the regions (M, 3), in its order."""
+        with self._lock:
+            if (rec := self._begin()) is not None:
+                rec.log(WORK_TABLE_PATH, work_table.path_strip(points))
 
     def log_path(self, name: str, points: Any) -> None:
         """A planned path of cup positions (N, 3) at ``world/plan/<name>``."""
