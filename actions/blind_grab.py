@@ -41,6 +41,7 @@ DWELL_S = 0.4  # the face rests on the pile for the field to draw parts on
 CLUSTER_M = (0.07, 0.07, 0.05)  # what hangs under the face, as the planner sees it
 RIM_CLEAR_M = 0.06  # the face this far over the rim when it has risen (a cluster hangs below)
 WEIGH_S = 0.4
+TARGET_BELOW_M = 0.01  # a targeted descent ends this far under the point the depth gave
 #: the aim's spread over the bin's floor (a share of its inner half size): grabs go where
 #: the pile is, not at the walls
 AIM_SHARE = 0.5
@@ -82,6 +83,9 @@ class BlindGrabGoal:
     part_kg: float  # one part's mass, the weighing's unit
     aim: tuple[float, float] = (0.0, 0.0)  # in [-1, 1]^2 of the floor's spread, bin frame
     stand: tuple[float, float] | None = None  # the waypoint the base keeps near (map x, y)
+    #: a pick point of the pile seen in its depth (map frame): down onto it instead of the
+    #: aim, no deeper than ``TARGET_BELOW_M`` under it (the single-stage baseline's pick)
+    target: tuple[float, float, float] | None = None
 
 
 @dataclass
@@ -137,6 +141,10 @@ class BlindGrabWorker(MovingWorker):
         rim_z = model.rim_height(pose)
         offset = np.clip(goal.aim, -1.0, 1.0) * AIM_SHARE * inner / 2
         at = pose.position[:2] + pose.rotation.as_matrix()[:2, :2] @ offset
+        deepest = floor_z + FLOOR_MARGIN_M
+        if goal.target is not None:
+            at = np.asarray(goal.target[:2], float)
+            deepest = max(deepest, float(goal.target[2]) - TARGET_BELOW_M)
         hover = np.array([at[0], at[1], rim_z + HOVER_OVER_RIM_M])
         blind = (VOXELS, HIDDEN)  # the pile's depth is not to be trusted, nor needed
         planned = self.mover.plan_to_cup(
@@ -153,7 +161,7 @@ class BlindGrabWorker(MovingWorker):
         empty = robot.wrist_wrench().force.copy()
         result.empty_force = (float(empty[0]), float(empty[1]), float(empty[2]))
         robot.set_magnet_force(goal.force_n)
-        stop = self._descend(hover[2] - floor_z - FLOOR_MARGIN_M, blind, goal.bin, ctx)
+        stop = self._descend(hover[2] - deepest, blind, goal.bin, ctx)
         if isinstance(stop, Motion):
             robot.set_magnet_force(0.0)
             return ended_by(result, stop, ctx, PickOutcome.COLLISION, PickOutcome.ABORTED)

@@ -15,9 +15,11 @@ from __future__ import annotations
 
 from states.bin_states import MoveToStand
 from states.context import TopContext
+from states.two_stage_baseline import FROM_PILE, PickFromPile
 from states.two_stage_states import (
     DropIntoBox,
     GrabFromBin,
+    NearStand,
     PickAlongPath,
     PlanPickPath,
     ReleaseOnTable,
@@ -34,9 +36,15 @@ TWO_STAGE_FIRST_STATE = "MOVE_TO_TABLE"
 
 
 def build_two_stage_machine(ctx: TopContext) -> StateMachine:
+    """The machine; with ``two_stage_pick: from_pile`` (the baseline) GRAB_FROM_BIN picks one
+    part from the pile's depth and the work table is never used."""
     sm = StateMachine(TWO_STAGE_OUTCOMES, input_keys=TWO_STAGE_KEYS, output_keys=TWO_STAGE_KEYS,
                       name="TWO_STAGE")  # fmt: skip
     ab = {"aborted": "aborted"}
+    settings = getattr(ctx.tools, "settings", None)  # none where only drawn (top graph)
+    if getattr(settings, "two_stage_pick", "") == FROM_PILE:
+        _single_stage(sm, ctx)
+        return sm
     sm.add(
         TWO_STAGE_FIRST_STATE,
         MoveToStand(ctx, "table_stand"),
@@ -59,7 +67,7 @@ def build_two_stage_machine(ctx: TopContext) -> StateMachine:
     )
     sm.add(
         "MOVE_TO_RELEASE",
-        MoveToStand(ctx, "table_stand"),
+        NearStand(ctx, "table_stand"),
         {"reached": "RELEASE_ON_TABLE", "blocked": "failed", **ab},
     )
     sm.add(
@@ -75,7 +83,7 @@ def build_two_stage_machine(ctx: TopContext) -> StateMachine:
     sm.add(
         "PICK_ALONG_PATH",
         PickAlongPath(ctx),
-        {"picked": "CHECK_LOAD", "failed": "failed", **ab},
+        {"picked": "CHECK_LOAD", "unreachable": "PLAN_PICK_PATH", "failed": "failed", **ab},
     )
     sm.add(
         "CHECK_LOAD",
@@ -99,6 +107,24 @@ def build_two_stage_machine(ctx: TopContext) -> StateMachine:
         {"done": "succeeded", "more": "SCAN_TABLE", "over": "failed"},
     )
     return sm
+
+
+def _single_stage(sm: StateMachine, ctx: TopContext) -> None:
+    """The baseline's states: to the bin, a pick from the pile, the load weighed and dropped
+    into the box, round again."""
+    ab = {"aborted": "aborted"}
+    sm.add(TWO_STAGE_FIRST_STATE, MoveToStand(ctx, "stand_at"),
+           {"reached": "GRAB_FROM_BIN", "blocked": "failed", **ab})  # fmt: skip
+    picked = {"picked": "MOVE_TO_BOX", "missed": "GRAB_FROM_BIN", "failed": "failed"}
+    sm.add("GRAB_FROM_BIN", PickFromPile(ctx), {**picked, **ab})
+    sm.add("MOVE_TO_BOX", NearStand(ctx, "table_stand"),
+           {"reached": "DROP_INTO_BOX", "blocked": "failed", **ab})  # fmt: skip
+    sm.add("DROP_INTO_BOX", DropIntoBox(ctx), {"dropped": "DELIVERED", "failed": "failed", **ab})
+    sm.add(
+        "DELIVERED",
+        CBState(delivered_all, ["done", "more", "over"], ["delivered", "wanted"], ["failure"]),
+        {"done": "succeeded", "more": TWO_STAGE_FIRST_STATE, "over": "failed"},
+    )
 
 
 __all__ = ["TWO_STAGE_FIRST_STATE", "TWO_STAGE_OUTCOMES", "build_two_stage_machine"]

@@ -10,11 +10,13 @@ robot's own: the regions' areas over the learnt single part's, and the wrist's w
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 
-from actions.blind_grab import BlindGrabGoal, BlindGrabResult
+from actions.blind_grab import MAX_BASE_SHIFT_M, BlindGrabGoal, BlindGrabResult
+from actions.gaze import GazeGoal
 from actions.outcomes import MotionOutcome, PickOutcome
 from actions.release import ReleaseGoal, ReleaseResult
 from actions.work_table import (
@@ -27,6 +29,7 @@ from actions.work_table import (
     path_through,
 )
 from states.base import TopState
+from states.bin_states import MoveToStand
 from states.context import TopContext
 from states.viewpoints import DrivingState
 
@@ -37,14 +40,40 @@ AIMS = ((0.0, 0.0), (0.5, 0.5), (-0.5, -0.5), (0.5, -0.5), (-0.5, 0.5), (0.0, 0.
 BOX_OVER_RIM_M = 0.05  # the magnet's face over the box's rim when it lets go
 
 
-def _count(weight_kg: float, part_kg: float) -> int:
+def parts_by_weight(weight_kg: float, part_kg: float) -> int:
     return max(0, round(weight_kg / part_kg))
 
 
-def _stand(ctx: TopContext, name: str) -> tuple[float, float]:
+def stand_of(ctx: TopContext, name: str) -> tuple[float, float]:
     """The waypoint's base position (map x, y): where the workers keep the base near."""
     pose = ctx.map.waypoints[name].pose
     return (pose.x, pose.y)
+
+
+#: a base turned this far or less from its stand's heading stays (see :class:`NearStand`)
+NEAR_STAND_RAD = math.radians(30.0)
+
+
+class NearStand(MoveToStand):
+    """reached | blocked: :class:`MoveToStand` for a loaded magnet: a base already near the
+    stand stays where it is. Every two-stage worker plans its moves with the base kept within
+    ``MAX_BASE_SHIFT_M`` of the stand, so the drive back would only re-centre it, and with a
+    cluster hanging on the magnet over the bin the fold before the drive had no plan and the
+    drive, with the arm still out, no way (a random pile's bench at 0.55 m). Staying, the head
+    looks at the stand's gaze point as after a drive. The empty magnet's moves (to the bin,
+    to the table at the start) drive back as before: the fold is free, and the grab's hover
+    over the bin wants the base where the stand puts it."""
+
+    def step(self, ud: Any) -> str:
+        wp = self.ctx.map.waypoints[ud[self.key]]
+        here = self.ctx.tools.robot.base_pose()
+        turn = abs(math.remainder(here.yaw - wp.pose.yaw, 2 * math.pi))
+        if here.distance_to(wp.pose) > MAX_BASE_SHIFT_M or turn > NEAR_STAND_RAD:
+            return super().step(ud)
+        gaze = wp.gaze_in_map()
+        if gaze is not None:
+            self.call(self.ctx.tools.gaze, GazeGoal(gaze))
+        return "reached"
 
 
 class GrabFromBin(DrivingState):
@@ -63,7 +92,7 @@ class GrabFromBin(DrivingState):
         look_at = np.asarray(gaze if gaze is not None else (0.0, 0.0, 0.0), float)
         aim = AIMS[ud.grabs % len(AIMS)]
         goal = BlindGrabGoal(ud.bin, model, look_at, ud.grab_force_n, ud.part_kg, aim,
-                             stand=_stand(self.ctx, ud.stand_at))  # fmt: skip
+                             stand=stand_of(self.ctx, ud.stand_at))  # fmt: skip
         grab: BlindGrabResult = self.call(self.ctx.tools.blind_grab, goal)
         self.ctx.note(self.label, grab.summary(), grab)
         ud.grabs = ud.grabs + 1
@@ -94,15 +123,15 @@ class ReleaseOnTable(DrivingState):
 
     def step(self, ud: Any) -> str:
         point = np.array([*ud.release_at, ud.table_z])
-        stand = _stand(self.ctx, ud.table_stand)
+        stand = stand_of(self.ctx, ud.table_stand)
         goal = ReleaseGoal(point, ud.release_height_m, ud.empty_force, sweep_m=ud.sweep_m,
                            force_n=ud.grab_force_n, stand=stand)  # fmt: skip
         result: ReleaseResult = self.call(self.ctx.tools.release, goal)
         self.ctx.note(self.label, result.summary(), result)
         if result.outcome != MotionOutcome.SUCCEEDED:
             return self.fail(ud, f"release: {result.outcome}: {result.reason}")
-        ud.released = (*ud.released, _count(result.released_kg, ud.part_kg))
-        ud.held = _count(result.left_kg, ud.part_kg)
+        ud.released = (*ud.released, parts_by_weight(result.released_kg, ud.part_kg))
+        ud.held = parts_by_weight(result.left_kg, ud.part_kg)
         return "released"
 
 
@@ -121,7 +150,7 @@ class ScanTable(DrivingState):
         first = ud.bare_q is None  # the returnable box located while the arm is folded
         locate = ((ud.into, self.ctx.bins[ud.into]),) if first else ()
         goal = ScanGoal(tuple(ud.release_at), SCAN_HEIGHT_M, q=q, table_z=ud.table_z,
-                        locate=locate, stand=_stand(self.ctx, ud.table_stand))  # fmt: skip
+                        locate=locate, stand=stand_of(self.ctx, ud.table_stand))  # fmt: skip
         scan: ScanResult = self.call(self.ctx.tools.table_scan, goal)
         if scan.outcome != MotionOutcome.SUCCEEDED or scan.frame is None:
             return self.fail(ud, f"scan: {scan.outcome}: {scan.reason}")
@@ -148,7 +177,8 @@ class PlanPickPath(TopState):
 
     def __init__(self, ctx: TopContext) -> None:
         super().__init__(ctx, ("path", "more_parts", "failed"),
-                         reads=("regions", "on_table", "wanted", "delivered", "grabs", "paths"),
+                         reads=("regions", "on_table", "wanted", "delivered", "grabs", "paths",
+                                "unreachable"),
                          writes=("path", "paths"))  # fmt: skip
 
     def step(self, ud: Any) -> str:
@@ -156,7 +186,9 @@ class PlanPickPath(TopState):
         wanted = ud.wanted - ud.delivered
         if ud.paths >= bounds.two_stage_paths:
             return self.fail(ud, f"{ud.paths} paths planned, {ud.delivered}/{ud.wanted} delivered")
-        path = path_through(ud.regions, wanted, ud.paths) if ud.on_table >= wanted else None
+        regions = reachable(ud.regions, ud.unreachable)
+        on_table = sum(r["count"] for r in regions)
+        path = path_through(regions, wanted, ud.paths) if on_table >= wanted else None
         if path is None:
             if ud.grabs >= bounds.two_stage_grabs:
                 why = f"{ud.on_table} parts on the table in {len(ud.regions)} regions"
@@ -168,8 +200,25 @@ class PlanPickPath(TopState):
         return "path"
 
 
+#: a region whose centre lies this near one the arm could not reach is left out of paths
+UNREACHABLE_NEAR_M = 0.02
+
+
+def reachable(regions: tuple[dict, ...], unreachable: tuple[tuple[float, float], ...]):
+    """The regions not at a place the magnet's path found no plan to."""
+    if not unreachable:
+        return tuple(regions)
+    far = np.asarray(unreachable, float).reshape(-1, 2)
+
+    def clear(r: dict) -> bool:
+        return np.hypot(*(far - np.asarray(r["centre"], float)).T).min() > UNREACHABLE_NEAR_M
+
+    return tuple(r for r in regions if clear(r))
+
+
 class PickAlongPath(DrivingState):
-    """picked (what the magnet holds now, weighed) | failed.
+    """picked (what the magnet holds now, weighed) | unreachable (no plan to the region: it
+    is left out of the next paths) | failed.
 
     One region a trip, the path's first: the HSR's 25 mm face holds one nut, and a second
     region's parts would only cling to it (a quarter of its hold, a sixteenth for a third
@@ -184,22 +233,28 @@ class PickAlongPath(DrivingState):
     its force for one bolt by trial)."""
 
     def __init__(self, ctx: TopContext) -> None:
-        super().__init__(ctx, ("picked", "failed"),
+        super().__init__(ctx, ("picked", "unreachable", "failed"),
                          reads=("path", "table_z", "part_height_m", "grab_force_n",
-                                "empty_force", "part_kg", "table_stand", "single_force_n"),
-                         writes=("held", "single_force_n"))  # fmt: skip
+                                "empty_force", "part_kg", "table_stand", "single_force_n",
+                                "unreachable"),
+                         writes=("held", "single_force_n", "unreachable"))  # fmt: skip
 
     def step(self, ud: Any) -> str:
         (x, y), count = ud.path["stops"][0], ud.path["counts"][0]
         lone = ud.single_force_n or single_force(ud.part_kg)
         force = ud.grab_force_n if count > 1 else min(ud.grab_force_n, lone)
         goal = PathGoal(((float(x), float(y)),), ud.table_z, ud.part_height_m, force,
-                        ud.empty_force, stand=_stand(self.ctx, ud.table_stand))  # fmt: skip
+                        ud.empty_force, stand=stand_of(self.ctx, ud.table_stand))  # fmt: skip
         result: PathResult = self.call(self.ctx.tools.magnet_path, goal)
         self.ctx.note(self.label, {**result.summary(), "force_n": round(force, 2)}, result)
+        if result.outcome == MotionOutcome.NO_PLAN and not parts_by_weight(
+            result.held_kg, ud.part_kg
+        ):
+            ud.unreachable = (*ud.unreachable, (float(x), float(y)))
+            return "unreachable"
         if result.outcome != MotionOutcome.SUCCEEDED:
             return self.fail(ud, f"path: {result.outcome}: {result.reason}")
-        ud.held = held = _count(result.held_kg, ud.part_kg)
+        ud.held = held = parts_by_weight(result.held_kg, ud.part_kg)
         if count == 1 and held == 0:
             ud.single_force_n = min(ud.grab_force_n, 2.0 * force)
         return "picked"
@@ -238,13 +293,13 @@ class DropIntoBox(DrivingState):
         look_at = np.asarray(gaze if gaze is not None else (0.0, 0.0, 0.0), float)
         goal = ReleaseGoal(np.zeros(3), BOX_OVER_RIM_M, ud.empty_force,
                            into=(ud.into, model, look_at),
-                           stand=_stand(self.ctx, ud.table_stand))  # fmt: skip
+                           stand=stand_of(self.ctx, ud.table_stand))  # fmt: skip
         result: ReleaseResult = self.call(self.ctx.tools.release, goal)
         self.ctx.note(self.label, result.summary(), result)
         if result.outcome != MotionOutcome.SUCCEEDED:
             return self.fail(ud, f"drop: {result.outcome}: {result.reason}")
-        ud.delivered = ud.delivered + _count(result.released_kg, ud.part_kg)
-        ud.held = _count(result.left_kg, ud.part_kg)
+        ud.delivered = ud.delivered + parts_by_weight(result.released_kg, ud.part_kg)
+        ud.held = parts_by_weight(result.left_kg, ud.part_kg)
         return "dropped"
 
 

@@ -47,6 +47,8 @@ class TwoStageRecord:
     #: a lone part's force, once a lone pick came up empty (None: the part model's first
     #: guess, ``single_force``): doubled after each such pick, up to the grab's force
     single_force_n: float | None = None
+    #: regions' centres the magnet's path found no plan to (map x, y): left out of paths
+    unreachable: tuple[tuple[float, float], ...] = ()
     held: int = 0  # parts on the magnet now (by weight)
     delivered: int = 0  # parts dropped into the box (by weight)
     returned: int = 0  # loads put back onto the table (more on the magnet than wanted)

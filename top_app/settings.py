@@ -40,6 +40,10 @@ class Settings:
     #: a bin pick may tilt the cup (seed 001's 5-degree steps) where no straight approach
     #: plans; False: straight approaches only (the baseline the experiments compare with)
     bin_tilts: bool = True
+    #: how a two-stage task takes its parts: ``two_stage`` (seed 000: grab blind, release on
+    #: the work table, count, pick) or ``from_pile`` (the baseline: one at a time from the
+    #: pile's depth, no work table)
+    two_stage_pick: str = "two_stage"
 
     def plan_kwargs(self) -> dict:
         return {

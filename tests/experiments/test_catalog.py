@@ -43,7 +43,12 @@ def load(tmp_path: Path, mission: dict):
 
 def test_the_experiment_names():
     bins = ["bin_a", "bin_b", "bin_c", "bin_c_random", "bin_c_straight", "bin_d", "bin_box"]
-    two_stage = ["two_stage_nuts", "two_stage_bolts", "two_stage_nuts_high"]
+    two_stage = [
+        "two_stage_nuts",
+        "two_stage_bolts",
+        "two_stage_nuts_high",
+        "two_stage_nuts_single",
+    ]
     # the bin tries: tests/experiments/test_bin_tries.py; the two-stage ones: test_two_stage_tries
     # wild: tests/experiments/test_wild.py
     assert list(EXPERIMENTS) == [*THE_NAMES, "wild", *bins, *two_stage]

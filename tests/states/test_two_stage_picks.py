@@ -4,6 +4,8 @@ doubles the lone force for the next (a bolt on its side covers less of the face 
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 from scripted import Scripted, StubRobot, context
 
 from actions.outcomes import MotionOutcome
@@ -54,3 +56,47 @@ def test_a_cluster_is_taken_at_the_grab_s_force_and_leaves_the_lone_force_alone(
     ud = _ud(3)
     assert _pick(ud, 0) == [3.0]
     assert ud.single_force_n is None
+
+
+def test_the_single_stage_baseline_is_its_own_wiring_and_comes_down_on_the_pile():
+    from dataclasses import replace
+
+    import numpy as np
+
+    from actions.bin_look import BinLookResult
+    from actions.outcomes import BinLookOutcome
+    from states.two_stage_baseline import pile_target
+    from states.two_stage_machine import build_two_stage_machine
+
+    ctx = context(StubRobot())
+    ctx.tools.settings = replace(ctx.tools.settings, two_stage_pick="from_pile")
+    sm = build_two_stage_machine(ctx)
+    sm.validate()
+    children = sm.structure()["children"]
+    assert children["GRAB_FROM_BIN"]["transitions"]["picked"] == "MOVE_TO_BOX"
+    assert "SCAN_TABLE" not in children  # no work table between
+    # no pick point a seal could take: the highest object's top centre
+    low = SimpleNamespace(top_m=0.02, centroid=np.array([0.0, 0.0]))
+    high = SimpleNamespace(top_m=0.05, centroid=np.array([0.03, -0.01]))
+
+    def to_map(xy, z):  # the bin's floor 0.5 m up, its centre at (0.6, 0.2)
+        return np.column_stack([xy + np.array([0.6, 0.2]), np.full(len(xy), 0.5 + z)])
+
+    heights = SimpleNamespace(to_map=to_map)
+    look = BinLookResult(BinLookOutcome.SEEN, objects=[low, high], heights=heights)
+    assert np.allclose(pile_target(look), (0.63, 0.19, 0.55))
+    assert pile_target(replace(look, outcome=BinLookOutcome.EMPTY)) is None
+
+
+def test_a_region_the_magnet_cannot_reach_is_left_out_of_the_next_paths():
+    from states.two_stage_states import reachable
+
+    ud = _ud(1)
+    magnet = Scripted("magnet_path", PathResult(MotionOutcome.NO_PLAN, "stop 0: no plan"))
+    ctx = context(StubRobot(), magnet_path=magnet)
+    sm = one_state_machine("PICK_ALONG_PATH", PickAlongPath(ctx), None)
+    assert sm.execute(ud) == "unreachable"
+    assert ud.unreachable == ((0.6, 0.0),) and ud.single_force_n is None
+    regions = ({"centre": [0.605, 0.005], "count": 1}, {"centre": [0.62, 0.03], "count": 2})
+    assert reachable(regions, ud.unreachable) == regions[1:]
+    assert reachable(regions, ()) == regions

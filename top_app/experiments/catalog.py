@@ -115,6 +115,9 @@ NOTES = {
     "(--random N), and only when named with --only. So are the two-stage experiments below.",
     "two_stage_bolts": "As two_stage_nuts with 60 to 100 M5 x 20 bolts (seed 002's, and "
     "seed 000's bolt), grabbed at 1.5 N (3 to 5 a grab, as seed 002's 2 to 5).",
+    "two_stage_nuts_single": "The single-stage baseline on two_stage_nuts's piles and seeds "
+    "(settings two_stage_pick: from_pile): a nut at a time from the pile's depth, where the "
+    "bin look's pick points say (states/two_stage_baseline.py), no work table.",
     "two_stage_nuts_high": "two_stage_nuts's piles and seeds released from 20 cm: how the "
     "release height changes how crowded the parts land, and the count.",
     "controller_faults": "Controller failures are drawn per executed trajectory at 0.067 (3 in "
@@ -285,6 +288,10 @@ EXPERIMENTS: dict[str, Experiment] = {
         Experiment("two_stage_nuts_high", "two_stage_nuts's piles released from 20 cm, not "
                    "10 cm", lambda n: [], two_stage_piles.random_nuts_high, then="two_stage",
                    default=False, twin="two_stage_nuts"),
+        Experiment("two_stage_nuts_single", "two_stage_nuts's piles picked from the pile's "
+                   "depth, one at a time (the single-stage baseline)", lambda n: [],
+                   two_stage_piles.random_nuts, then="two_stage", default=False,
+                   settings={"two_stage_pick": "from_pile"}, twin="two_stage_nuts"),
     )
 }  # fmt: skip
 

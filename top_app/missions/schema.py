@@ -252,6 +252,8 @@ class SettingsSpec(Spec):
     bin_order: Literal["highest_first", "random"] = "highest_first"
     #: a bin pick may tilt the cup where no straight approach plans
     bin_tilts: bool = True
+    #: how a two-stage task takes its parts (from_pile: the single-stage baseline)
+    two_stage_pick: Literal["two_stage", "from_pile"] = "two_stage"
 
     def settings(self, seed: int) -> Settings:
         """The robot's settings: these, the rest at their defaults."""
