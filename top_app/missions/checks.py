@@ -109,6 +109,9 @@ def check_mission(spec: MissionSpec, path: Path) -> None:
     _check_support_chains(spec, names, path)
     _check_fit(spec, names, sizes, tables, path)
     _check_bins(spec, set(names) | set(tables), tables, path)
+    from top_app.missions.fixture_checks import check_fixtures
+
+    check_fixtures(spec, set(names) | set(tables), path)
     _check_people_and_tasks(spec, names, path)
 
 
@@ -192,7 +195,7 @@ def _check_fit(spec, names, sizes, tables, path) -> None:
         placed.setdefault(obj.on, []).append((i, corners))
 
 
-def _bin_corners(b: BinSpec) -> np.ndarray:
+def bin_corners(b: BinSpec) -> np.ndarray:
     """The bin's outer footprint in its support's top frame."""
     ox, oy, _ = b.outer_size()
     yaw = math.radians(b.yaw_deg)
@@ -219,7 +222,7 @@ def _check_bins(spec: MissionSpec, taken: set[str], tables: dict, path: Path) ->
                 f"(tables: {', '.join(tables) or 'none'})",
                 f"{key}.on",
             )
-        outline = _bin_corners(b)
+        outline = bin_corners(b)
         if b.on in tables:
             half = np.array(tables[b.on].size[:2]) / 2
             if (np.abs(outline) > half + _EPS).any():

@@ -182,6 +182,37 @@ class BinSpec(Spec):
         return 0.6 * min(self.outer_size()[1], self.outer_size()[2])
 
 
+class FixtureSpec(Spec):
+    """Seed 002's fixture: a block with a grid of holes (16, 4 x 4) that each take a bolt
+    hanging from its head, standing on a table, with an ArUco marker on a post beside it.
+
+    ``at`` is [x, y] of the block's centre in its table's top frame; the holes are square
+    (``hole_m`` a side: an M5 shank in a 7 mm hole, its 8.5 mm head resting on the edges),
+    ``pitch_m`` apart, through a block ``depth_m`` high (deeper than the shank is long, so a
+    bolt hangs from its head)."""
+
+    name: Name
+    on: Name
+    at: XY
+    yaw_deg: Finite = 0.0
+    holes: tuple[Annotated[int, Field(ge=1, le=8)], Annotated[int, Field(ge=1, le=8)]] = (4, 4)
+    pitch_m: Annotated[float, Field(ge=0.01, le=0.1, allow_inf_nan=False)] = 0.02
+    hole_m: Annotated[float, Field(ge=0.002, le=0.05, allow_inf_nan=False)] = 0.007
+    depth_m: Annotated[float, Field(ge=0.005, le=0.1, allow_inf_nan=False)] = 0.03
+    marker_id: Annotated[int, Field(ge=0, le=49)] = 5
+
+    def block_size(self) -> tuple[float, float, float]:
+        """The block's length (along its x: the rows), width (the columns) and height."""
+        rows, cols = self.holes
+        return rows * self.pitch_m, cols * self.pitch_m, self.depth_m
+
+    def hole_centres(self) -> list[tuple[float, float]]:
+        """Each hole's centre in the block's frame, row by row from the near (-x) side."""
+        rows, cols = self.holes
+        return [((r - (rows - 1) / 2) * self.pitch_m, (c - (cols - 1) / 2) * self.pitch_m)
+                for r in range(rows) for c in range(cols)]  # fmt: skip
+
+
 class PersonSpec(Spec):
     """A person who takes what is held out to them, after ``take_delay_s``."""
 
@@ -206,6 +237,7 @@ class WorldSpec(Spec):
     storage_box: StorageBoxSpec | None = None
     objects: list[ObjectSpec] = Field(default_factory=list)
     bins: list[BinSpec] = Field(default_factory=list)
+    fixtures: list[FixtureSpec] = Field(default_factory=list)
     person: PersonSpec | None = None
     events: list[PersonCrossing] = Field(default_factory=list)
 

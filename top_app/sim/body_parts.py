@@ -35,8 +35,11 @@ class Frame:
 Parts = list[tuple[np.ndarray, np.ndarray, Rotation]]
 
 
-def static_compound(sim: Simulation, boxes: Parts, frame: Frame, rgba: list[float]) -> int:
-    """A static body made of boxes given as (centre, half extents, orientation) in ``frame``."""
+#: pybullet keeps only the first 16 shapes of a shape array
+SHAPES_PER_ARRAY = 16
+
+
+def _shape_arrays(sim: Simulation, boxes: Parts, rgba: list[float]) -> tuple[int, int]:
     c = sim.client
     centres = [b[0].tolist() for b in boxes]
     halves = [b[1].tolist() for b in boxes]
@@ -56,9 +59,27 @@ def static_compound(sim: Simulation, boxes: Parts, frame: Frame, rgba: list[floa
         rgbaColors=[rgba] * len(boxes),
         physicsClientId=c,
     )
+    return col, vis
+
+
+def static_compound(sim: Simulation, boxes: Parts, frame: Frame, rgba: list[float]) -> int:
+    """A static body made of boxes given as (centre, half extents, orientation) in ``frame``;
+    past ``SHAPES_PER_ARRAY`` boxes the rest go on fixed links of the same body (one body
+    id, so what rests on any of its boxes rests on it)."""
+    n = SHAPES_PER_ARRAY
+    chunks = [boxes[k : k + n] for k in range(0, len(boxes), n)]
+    base_col, base_vis = _shape_arrays(sim, chunks[0], rgba)
+    links = [_shape_arrays(sim, chunk, rgba) for chunk in chunks[1:]]
+    k = len(links)
     return p.createMultiBody(
-        0, col, vis, frame.position.tolist(), frame.rotation.as_quat().tolist(), physicsClientId=c
-    )
+        0, base_col, base_vis, frame.position.tolist(), frame.rotation.as_quat().tolist(),
+        linkMasses=[0.0] * k, linkCollisionShapeIndices=[col for col, _ in links],
+        linkVisualShapeIndices=[vis for _, vis in links], linkPositions=[[0, 0, 0]] * k,
+        linkOrientations=[[0, 0, 0, 1]] * k, linkInertialFramePositions=[[0, 0, 0]] * k,
+        linkInertialFrameOrientations=[[0, 0, 0, 1]] * k, linkParentIndices=[0] * k,
+        linkJointTypes=[p.JOINT_FIXED] * k, linkJointAxis=[[0, 0, 1]] * k,
+        physicsClientId=sim.client,
+    )  # fmt: skip
 
 
 def support_frame(sim: Simulation, on: str) -> Frame:

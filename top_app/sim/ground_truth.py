@@ -28,6 +28,7 @@ class Where(StrEnum):
     ON_OBJECT = "on_object"
     ON_FLOOR = "on_floor"
     IN_BIN = "in_bin"
+    IN_FIXTURE = "in_fixture"
     ELSEWHERE = "elsewhere"
 
 
@@ -37,6 +38,7 @@ RESTS_ON = {
     BodyKind.OBJECT: Where.ON_OBJECT,
     BodyKind.FLOOR: Where.ON_FLOOR,
     BodyKind.BIN: Where.IN_BIN,
+    BodyKind.FIXTURE: Where.IN_FIXTURE,
 }
 
 

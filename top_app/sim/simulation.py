@@ -27,6 +27,7 @@ class BodyKind(StrEnum):
     OBJECT = "object"
     STORAGE_BOX = "storage_box"
     BIN = "bin"
+    FIXTURE = "fixture"
     PERSON = "person"
     FLOOR = "floor"
 

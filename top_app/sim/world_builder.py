@@ -28,6 +28,7 @@ from top_app.sim.body_parts import (
     static_compound,
     support_frame,
 )
+from top_app.sim.fixtures import build_fixture
 from top_app.sim.object_catalog import load_object, object_type
 from top_app.sim.simulation import Body, BodyKind, Simulation
 
@@ -282,6 +283,8 @@ def build_world(
         build_storage_box(sim, spec.world.storage_box, texture_dir)
     for b in spec.world.bins:
         build_bin(sim, b, texture_dir)
+    for f in spec.world.fixtures:
+        build_fixture(sim, f, texture_dir)
     names = object_names(spec)
     placed: dict[str, list[np.ndarray]] = {}
     for i in _support_order(spec, names):
