@@ -25,7 +25,13 @@ from actions.blind_grab import BlindGrabGoal, BlindGrabResult
 from actions.outcomes import BinLookOutcome, MotionOutcome, PickOutcome
 from actions.release import ReleaseGoal, ReleaseResult
 from states.context import TopContext
-from states.two_stage_states import BOX_OVER_RIM_M, parts_by_weight, single_force, stand_of
+from states.two_stage_states import (
+    BOX_OVER_RIM_M,
+    parts_by_weight,
+    single_force,
+    stand_of,
+    weighed,
+)
 from states.viewpoints import DrivingState
 
 FROM_PILE = "from_pile"
@@ -83,9 +89,7 @@ class PickFromPile(DrivingState):
         self.ctx.note(self.label, {**grab.summary(), "target": point}, grab)
         if grab.outcome != PickOutcome.PICKED:
             return self.fail(ud, f"pick {ud.grabs}: {grab.outcome}: {grab.reason}")
-        ud.empty_force = grab.empty_force
-        count = grab.count(ud.part_kg)
-        ud.grabbed, ud.held = (*ud.grabbed, count), count
+        count = weighed(ud, grab)
         if count == 0:
             ud.single_force_n = min(ud.grab_force_n, 2.0 * force)
             return self._missed(ud, "nothing came up")

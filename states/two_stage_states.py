@@ -76,6 +76,14 @@ class NearStand(MoveToStand):
         return "reached"
 
 
+def weighed(ud: Any, grab: BlindGrabResult) -> int:
+    """What a grab came up with, by the wrist's weighing, into the record; its count."""
+    ud.empty_force = grab.empty_force
+    count = grab.count(ud.part_kg)
+    ud.grabbed, ud.held = (*ud.grabbed, count), count
+    return count
+
+
 class GrabFromBin(DrivingState):
     """grabbed | missed (nothing came up: grab again) | failed (no plan, a stop, or
     ``Bounds.bin_misses`` empty grabs in a row)."""
@@ -98,9 +106,7 @@ class GrabFromBin(DrivingState):
         ud.grabs = ud.grabs + 1
         if grab.outcome != PickOutcome.PICKED:
             return self.fail(ud, f"grab {ud.grabs}: {grab.outcome}: {grab.reason}")
-        ud.empty_force = grab.empty_force
-        count = grab.count(ud.part_kg)
-        ud.grabbed, ud.held = (*ud.grabbed, count), count
+        count = weighed(ud, grab)
         if count == 0:
             ud.missed_grabs = ud.missed_grabs + 1
             if ud.missed_grabs >= self.ctx.bounds.bin_misses:

@@ -121,13 +121,11 @@ def type_lines(name: str, results: Sequence[Result]) -> list[str]:
 
 def paired_lines(results: Sequence[Result], base: str, twin: str) -> list[str]:
     """Pile by pile: objects placed by ``twin`` against ``base`` on the same piles."""
-    mine = {r["index"]: r for r in results if r["experiment"] == base}
-    theirs = {r["index"]: r for r in results if r["experiment"] == twin}
-    both = sorted(set(mine) & set(theirs))
+    both = pairs(results, base, twin)
     if not both:
         return []
-    more = sum(1 for i in both if _sum([theirs[i]], "placed") > _sum([mine[i]], "placed"))
-    fewer = sum(1 for i in both if _sum([theirs[i]], "placed") < _sum([mine[i]], "placed"))
+    more = sum(1 for b, t in both if _sum([t], "placed") > _sum([b], "placed"))
+    fewer = sum(1 for b, t in both if _sum([t], "placed") < _sum([b], "placed"))
     return [
         f"- {twin} against {base} on the same {len(both)} piles: more objects placed on "
         f"{more}, fewer on {fewer}, as many on {len(both) - more - fewer}."
@@ -139,10 +137,8 @@ def bin_section(results: Sequence[Result], twins: dict[str, str]) -> list[str]:
     mine = [r for r in results if is_bin(r)]
     if not mine:
         return []
-    names = list(dict.fromkeys(r["experiment"] for r in mine))
-    rows = [experiment_row(n, [r for r in mine if r["experiment"] == n]) for n in names]
-    lines = ["## Bin picking (seeds 001 and 003)", "", SEED_TABLE_3_ALL, ""]
-    lines += [row(HEAD), row(["---"] * len(HEAD)), *(row(r) for r in rows), ""]
+    names, rows = per_experiment(mine, experiment_row)
+    lines = ["## Bin picking (seeds 001 and 003)", "", SEED_TABLE_3_ALL, "", *table(HEAD, rows)]
     for n in names:
         lines += type_lines(n, [r for r in mine if r["experiment"] == n])
         if n in SEED_TABLE_3:
@@ -159,3 +155,21 @@ def bin_section(results: Sequence[Result], twins: dict[str, str]) -> list[str]:
 
 def row(cells: Sequence[str]) -> str:
     return "| " + " | ".join(c.replace("|", "/") for c in cells) + " |"
+
+
+def table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
+    """A markdown table's lines, a blank line after it."""
+    return [row(head), row(["---"] * len(head)), *(row(r) for r in rows), ""]
+
+
+def per_experiment(results: Sequence[Result], row_of) -> tuple[list[str], list[list[str]]]:
+    """The experiments of ``results`` in their order, and each one's row (``row_of``)."""
+    names = list(dict.fromkeys(r["experiment"] for r in results))
+    return names, [row_of(n, [r for r in results if r["experiment"] == n]) for n in names]
+
+
+def pairs(results: Sequence[Result], base: str, twin: str) -> list[tuple[Result, Result]]:
+    """The tries of ``base`` and of its ``twin`` on the same piles (the same index), paired."""
+    mine = {r["index"]: r for r in results if r["experiment"] == base}
+    theirs = {r["index"]: r for r in results if r["experiment"] == twin}
+    return [(mine[i], theirs[i]) for i in sorted(set(mine) & set(theirs))]

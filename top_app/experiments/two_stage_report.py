@@ -14,8 +14,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+from top_app.experiments.bin_report import pairs, per_experiment, table
 from top_app.experiments.bin_report import percent as _pct
-from top_app.experiments.bin_report import row as _row
 from top_app.experiments.tally import Total
 
 Result = dict[str, Any]
@@ -73,15 +73,12 @@ HEAD = [
 
 def paired_lines(results: Sequence[Result], base: str, twin: str) -> list[str]:
     """Pile by pile: the twin's picking success and regions counted right against the base's."""
-    mine = {r["index"]: r for r in results if r["experiment"] == base}
-    theirs = {r["index"]: r for r in results if r["experiment"] == twin}
-    both = sorted(set(mine) & set(theirs))
+    both = pairs(results, base, twin)
     if not both:
         return []
-    made = {i: (bool(_score(mine[i]).get("exact")), bool(_score(theirs[i]).get("exact")))
-            for i in both}  # fmt: skip
-    won = sum(1 for base_made, twin_made in made.values() if twin_made and not base_made)
-    lost = sum(1 for base_made, twin_made in made.values() if base_made and not twin_made)
+    made = [(bool(_score(b).get("exact")), bool(_score(t).get("exact"))) for b, t in both]
+    won = sum(1 for base_made, twin_made in made if twin_made and not base_made)
+    lost = sum(1 for base_made, twin_made in made if base_made and not twin_made)
     return [
         f"- {twin} against {base} on the same {len(both)} piles: the exact number in the box "
         f"on {won} piles where {base} missed it, missed on {lost} where {base} made it."
@@ -93,10 +90,9 @@ def two_stage_section(results: Sequence[Result], twins: dict[str, str]) -> list[
     mine = [r for r in results if is_two_stage(r)]
     if not mine:
         return []
-    names = list(dict.fromkeys(r["experiment"] for r in mine))
-    rows = [experiment_row(n, [r for r in mine if r["experiment"] == n]) for n in names]
-    lines = ["## Two-stage picking of piled shiny parts (seeds 000 and 002)", "", SEED_000, ""]
-    lines += [_row(HEAD), _row(["---"] * len(HEAD)), *(_row(r) for r in rows), ""]
+    names, rows = per_experiment(mine, experiment_row)
+    title = "## Two-stage picking of piled shiny parts (seeds 000 and 002)"
+    lines = [title, "", SEED_000, "", *table(HEAD, rows)]
     for n in names:
         if twins.get(n):
             lines += paired_lines(mine, twins[n], n)
