@@ -163,6 +163,7 @@ def test_ground_truth_is_read_only_where_outcomes_are_scored():
         "top_app/scoring/tasks.py",
         "top_app/scoring/bins.py",
         "top_app/scoring/two_stage.py",
+        "top_app/scoring/fixture.py",
     }
     files = [
         p
