@@ -2,8 +2,10 @@
 picked one at a time straight from the pile, where its depth says they are, with no work
 table between.
 
-The robot looks into the bin as the BIN machine does (the pile's height map, its slices and
-pick points, highest first: seed 001's and 003's methods), takes the first pick point, and
+After the same bare scan of the work table as the two-stage task (where the returnable box
+is located while the arm is folded), the robot looks into the bin as the BIN machine does
+(the pile's height map, its slices and pick points, highest first: seed 001's and 003's
+methods), takes the first pick point, and
 comes down onto it with the magnet at a lone part's force (a depth-guided descent, stopped by
 the wrist's touch as every descent is); the wrist weighs what came up. One part, or no more
 than still wanted, goes on to the box; nothing is another look; more than wanted is put back

@@ -110,10 +110,15 @@ def build_two_stage_machine(ctx: TopContext) -> StateMachine:
 
 
 def _single_stage(sm: StateMachine, ctx: TopContext) -> None:
-    """The baseline's states: to the bin, a pick from the pile, the load weighed and dropped
-    into the box, round again."""
+    """The baseline's states: the bare scan (where the returnable box is located, the arm
+    folded, as in the two-stage task), then to the bin, a pick from the pile, the load
+    weighed and dropped into the box, round again; the work table is never used."""
     ab = {"aborted": "aborted"}
-    sm.add(TWO_STAGE_FIRST_STATE, MoveToStand(ctx, "stand_at"),
+    sm.add(TWO_STAGE_FIRST_STATE, MoveToStand(ctx, "table_stand"),
+           {"reached": "SCAN_TABLE", "blocked": "failed", **ab})  # fmt: skip
+    sm.add("SCAN_TABLE", ScanTable(ctx),
+           {"bare": "MOVE_TO_BIN", "counted": "MOVE_TO_BIN", "failed": "failed", **ab})  # fmt: skip
+    sm.add("MOVE_TO_BIN", MoveToStand(ctx, "stand_at"),
            {"reached": "GRAB_FROM_BIN", "blocked": "failed", **ab})  # fmt: skip
     picked = {"picked": "MOVE_TO_BOX", "missed": "GRAB_FROM_BIN", "failed": "failed"}
     sm.add("GRAB_FROM_BIN", PickFromPile(ctx), {**picked, **ab})
@@ -123,7 +128,7 @@ def _single_stage(sm: StateMachine, ctx: TopContext) -> None:
     sm.add(
         "DELIVERED",
         CBState(delivered_all, ["done", "more", "over"], ["delivered", "wanted"], ["failure"]),
-        {"done": "succeeded", "more": TWO_STAGE_FIRST_STATE, "over": "failed"},
+        {"done": "succeeded", "more": "MOVE_TO_BIN", "over": "failed"},
     )
 
 

@@ -74,7 +74,8 @@ def test_the_single_stage_baseline_is_its_own_wiring_and_comes_down_on_the_pile(
     sm.validate()
     children = sm.structure()["children"]
     assert children["GRAB_FROM_BIN"]["transitions"]["picked"] == "MOVE_TO_BOX"
-    assert "SCAN_TABLE" not in children  # no work table between
+    assert children["SCAN_TABLE"]["transitions"]["bare"] == "MOVE_TO_BIN"  # the box located
+    assert "RELEASE_ON_TABLE" not in children and "PICK_ALONG_PATH" not in children
     # no pick point a seal could take: the highest object's top centre
     low = SimpleNamespace(top_m=0.02, centroid=np.array([0.0, 0.0]))
     high = SimpleNamespace(top_m=0.05, centroid=np.array([0.03, -0.01]))
