@@ -18,6 +18,7 @@ from states.context import TopContext
 from states.two_stage_baseline import FROM_PILE, PickFromPile
 from states.two_stage_states import (
     DropIntoBox,
+    FoldedToStand,
     GrabFromBin,
     NearStand,
     PickAlongPath,
@@ -57,7 +58,7 @@ def build_two_stage_machine(ctx: TopContext) -> StateMachine:
     )
     sm.add(
         "MOVE_TO_BIN",
-        MoveToStand(ctx, "stand_at"),
+        FoldedToStand(ctx, "stand_at"),
         {"reached": "GRAB_FROM_BIN", "blocked": "failed", **ab},
     )
     sm.add(
@@ -118,7 +119,7 @@ def _single_stage(sm: StateMachine, ctx: TopContext) -> None:
            {"reached": "SCAN_TABLE", "blocked": "failed", **ab})  # fmt: skip
     sm.add("SCAN_TABLE", ScanTable(ctx),
            {"bare": "MOVE_TO_BIN", "counted": "MOVE_TO_BIN", "failed": "failed", **ab})  # fmt: skip
-    sm.add("MOVE_TO_BIN", MoveToStand(ctx, "stand_at"),
+    sm.add("MOVE_TO_BIN", FoldedToStand(ctx, "stand_at"),
            {"reached": "GRAB_FROM_BIN", "blocked": "failed", **ab})  # fmt: skip
     picked = {"picked": "MOVE_TO_BOX", "missed": "GRAB_FROM_BIN", "failed": "failed"}
     sm.add("GRAB_FROM_BIN", PickFromPile(ctx), {**picked, **ab})

@@ -17,7 +17,7 @@ import numpy as np
 
 from actions.blind_grab import MAX_BASE_SHIFT_M, BlindGrabGoal, BlindGrabResult
 from actions.gaze import GazeGoal
-from actions.outcomes import MotionOutcome, PickOutcome
+from actions.outcomes import MotionOutcome, MoveOutcome, PickOutcome
 from actions.release import ReleaseGoal, ReleaseResult
 from actions.work_table import (
     PathGoal,
@@ -84,6 +84,17 @@ def weighed(ud: Any, grab: BlindGrabResult) -> int:
     return count
 
 
+class FoldedToStand(MoveToStand):
+    """reached | blocked: :class:`MoveToStand` with the empty arm folded first, even where
+    the base is already there: the grab finds the bin by its marker, and the arm left out
+    over the work table by the scan hid it from the head (two random piles on low benches,
+    the base not moved, no fold: the marker not seen)."""
+
+    def step(self, ud: Any) -> str:
+        self.fold_arm()
+        return super().step(ud)
+
+
 class GrabFromBin(DrivingState):
     """grabbed | missed (nothing came up: grab again) | failed (no plan, a stop, or
     ``Bounds.bin_misses`` empty grabs in a row)."""
@@ -118,7 +129,9 @@ class GrabFromBin(DrivingState):
 
 
 class ReleaseOnTable(DrivingState):
-    """released | failed: what the magnet holds, swept off over the release point."""
+    """released | failed: what the magnet holds, swept off over the release point. Where the
+    arm has no way there from where the base stayed (:class:`NearStand`), the base drives
+    back to the stand and the release is planned again from there."""
 
     def __init__(self, ctx: TopContext) -> None:
         super().__init__(ctx, ("released", "failed"),
@@ -134,6 +147,11 @@ class ReleaseOnTable(DrivingState):
                            force_n=ud.grab_force_n, stand=stand)  # fmt: skip
         result: ReleaseResult = self.call(self.ctx.tools.release, goal)
         self.ctx.note(self.label, result.summary(), result)
+        if result.outcome == MotionOutcome.NO_PLAN:
+            wp = self.ctx.map.waypoints[ud.table_stand]
+            if self.drive(wp) == MoveOutcome.SUCCEEDED:
+                result = self.call(self.ctx.tools.release, goal)
+                self.ctx.note(self.label, {"from_the_stand": result.summary()}, result)
         if result.outcome != MotionOutcome.SUCCEEDED:
             return self.fail(ud, f"release: {result.outcome}: {result.reason}")
         ud.released = (*ud.released, parts_by_weight(result.released_kg, ud.part_kg))

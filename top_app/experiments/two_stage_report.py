@@ -24,7 +24,8 @@ SEED_000 = (
     "Seed 000 (its section V): number estimation 25/25 for the simple nut (object 1), 13/20 "
     "for the nut with several projected shapes (object 2, not built here), 25/25 for the "
     "black bolt (object 5, not shiny); picking task, exactly four into the box, 8/10 (object "
-    "1) and 6/10 (object 2). Seed 002 (M5 bolts, its first stage): 70 % grasped."
+    "1) and 6/10 (object 2). Seed 002 (M5 bolts): 2 to 5 bolts a blind grab; of the bolts "
+    "on the table 70 % grasped and 60 % placed in its fixture (not built here)."
 )
 
 
