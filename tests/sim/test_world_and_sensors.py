@@ -250,6 +250,20 @@ def test_gaze_at_puts_the_point_on_the_optical_axis(world, point):
     assert angle < 0.2
 
 
+def test_the_head_pans_while_it_looks_steeply_down(world):
+    """Over a low bench the head tilts to about -1 rad; a marker search still pans it (the
+    model's head boxes met the torso's there and stopped the pan at 0.165 rad)."""
+    from top_app.robot.description import HEAD_PAN, HEAD_TILT, NEUTRAL
+
+    s = world([])
+    s.robot.move_joints(dict(NEUTRAL))
+    for pan in (0.45, -0.45, 0.9):
+        s.robot.move_joints({HEAD_PAN: 0.0, HEAD_TILT: -0.99})  # looking down first
+        s.robot.move_joints({HEAD_PAN: pan, HEAD_TILT: -0.99})
+        state = s.robot.joint_state()
+        assert abs(state[HEAD_PAN] - pan) < 0.01 and abs(state[HEAD_TILT] + 0.99) < 0.01
+
+
 def test_region_placement_follows_the_seed(world):
     """Objects placed at random in a region land in the same place for the same seed, and
     elsewhere for another; they never overlap and stay on the desk."""

@@ -17,6 +17,7 @@ from top_app.robot.description import CONTROLLED, MIMIC_OF, MIMIC_RATIO, TORSO, 
 
 ROBOT_COLLISION_GROUP = 1 << 5  # rays that must ignore the robot use RAY_MASK_WORLD
 RAY_MASK_WORLD = 0xFFFF & ~ROBOT_COLLISION_GROUP
+HEAD_OVER_TORSO = (("head_tilt_link", "torso_lift_link"), ("head_pan_link", "torso_lift_link"))
 LOAD_FLAGS = p.URDF_USE_SELF_COLLISION | p.URDF_USE_INERTIA_FROM_FILE | p.URDF_USE_IMPLICIT_CYLINDER
 
 
@@ -62,6 +63,13 @@ class RobotBody:
             p.setCollisionFilterGroupMask(
                 self.id, link, ROBOT_COLLISION_GROUP, 0xFFFF, physicsClientId=client
             )
+        # the head turns over the torso: the model's boxes of the two met where the head looks
+        # steeply down and pans (tilted to -0.99 rad the pan stopped at 0.165 rad at 106 N,
+        # and the marker search over a low bench never turned the head), which the real
+        # HSR's head, its shell clear of the torso, does not
+        for a, b in HEAD_OVER_TORSO:
+            p.setCollisionFilterPair(self.id, self.id, self.link_index[a], self.link_index[b],
+                                     0, physicsClientId=client)  # fmt: skip
         wrist = self.link_index["hand_palm_link"]
         p.enableJointForceTorqueSensor(self.id, wrist, True, physicsClientId=client)
         self.targets = np.zeros(len(CONTROLLED))
