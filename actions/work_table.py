@@ -87,7 +87,8 @@ def region_graph(regions: tuple[dict, ...]) -> RegionGraph:
 
 @dataclass(frozen=True)
 class PlannedPath:
-    """A path through a scan's regions (:func:`path_through`'s), as the recording draws it."""
+    """A path through a scan's regions (:func:`path_through`'s: its indices are into
+    ``regions``), as the recording draws it."""
 
     regions: tuple[dict, ...]
     path: dict

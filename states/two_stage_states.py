@@ -220,7 +220,7 @@ class PlanPickPath(TopState):
             return "more_parts"
         ud.path = path
         ud.paths = ud.paths + 1
-        self.ctx.note(self.label, path, PlannedPath(tuple(ud.regions), path))
+        self.ctx.note(self.label, path, PlannedPath(regions, path))
         return "path"
 
 
