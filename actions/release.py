@@ -148,10 +148,16 @@ class ReleaseWorker(MovingWorker):
             down = descend(world, mover.q_now(), goal.height_m, speed=DESCENT_SPEED,
                            ignore=(VOXELS, HIDDEN), move_base=False)  # fmt: skip
         mover.straight(down, monitor=touch_monitor(self.robot, TOUCH_N), cancel=ctx.cancel_event)
-        a = math.radians(SHED_ANGLE_DEG)
-        away = np.array([math.cos(goal.yaw) * math.cos(a), math.sin(goal.yaw) * math.cos(a),
-                         math.sin(a)])  # fmt: skip
-        with world.touching(tables, HAND_LINKS):
-            path = move_cup(world, mover.q_now(), away, SHED_M, speed=0.05,
-                            ignore=(VOXELS, HIDDEN))  # fmt: skip
-        mover.straight(path, cancel=ctx.cancel_event)
+        away_at_angle(mover, tables, goal.yaw, ctx)
+
+
+def away_at_angle(mover, holding: list[str], yaw: float, ctx: GoalContext) -> None:
+    """The hand up and away at ``SHED_ANGLE_DEG`` along ``yaw`` (seed 002): what holds a part
+    back (the table under it, a hole's wall round it; ``holding``, which the hand may touch
+    on the way) shears it off the face, where a straight rise would take it along."""
+    world = mover.world
+    a = math.radians(SHED_ANGLE_DEG)
+    away = np.array([math.cos(yaw) * math.cos(a), math.sin(yaw) * math.cos(a), math.sin(a)])
+    with world.touching(holding, HAND_LINKS):
+        path = move_cup(world, mover.q_now(), away, SHED_M, speed=0.05, ignore=(VOXELS, HIDDEN))
+    mover.straight(path, cancel=ctx.cancel_event)

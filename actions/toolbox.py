@@ -16,6 +16,7 @@ from actions.drive import BaseMoveWorker
 from actions.find import DetectorLike, FindWorker, table_from_frame
 from actions.gaze import GazeWorker
 from actions.handover import HandoverWorker
+from actions.insert import InsertWorker
 from actions.lay_down import LayDownWorker
 from actions.motion import Listener
 from actions.neutral import NeutralWorker
@@ -50,6 +51,7 @@ class Toolbox:
     release: ReleaseWorker = field(init=False)
     table_scan: TableScanWorker = field(init=False)
     magnet_path: MagnetPathWorker = field(init=False)
+    insert_bolt: InsertWorker = field(init=False)
 
     def __post_init__(self) -> None:
         robot, settings = self.robot, self.settings
@@ -69,10 +71,12 @@ class Toolbox:
         self.release = ReleaseWorker(robot, self.scene, settings)
         self.table_scan = TableScanWorker(robot, self.scene, settings)
         self.magnet_path = MagnetPathWorker(robot, self.scene, settings)
+        self.insert_bolt = InsertWorker(robot, self.scene, settings)
 
     def movers(self):
         workers = (self.pick, self.neutral, self.base, self.lay_down, self.handover)
-        two_stage = (self.blind_grab, self.release, self.table_scan, self.magnet_path)
+        two_stage = (self.blind_grab, self.release, self.table_scan, self.magnet_path,
+                     self.insert_bolt)  # fmt: skip
         return [w.mover for w in (*workers, self.bin_look, self.bin_pick, self.place, *two_stage)]
 
     def configure(self, settings: Settings) -> None:

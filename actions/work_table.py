@@ -20,14 +20,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from actions.blind_grab import DESCENT_SPEED, DOWN, DWELL_S, TOUCH_N, near_the_stand, weigh
-from actions.box_search import locate_box
+from actions.box_search import locate_marked
 from actions.motion import MovingWorker, touch_monitor
 from actions.outcomes import MotionOutcome
 from actions.worker import GoalContext
 from top_app.perception.work_table.counting import SingleAreaModel
-from top_app.perception.work_table.on_table import on_table
+from top_app.perception.work_table.on_table import TableRegion, on_table
 from top_app.perception.work_table.regions import table_regions
 from top_app.planning.cartesian import CartesianFailure, by_arm_lift, descend, lift
+from top_app.planning.fixture_model import FixtureModel
 from top_app.planning.kinematics import solve_cup_pose
 from top_app.planning.region_path import RegionGraph, plan_path
 from top_app.planning.scene import HIDDEN, TABLE, VOXELS, StorageBoxModel
@@ -60,10 +61,28 @@ def counted_regions(
     centre (map), area and count (its area over the single part's); specks and whatever lies
     beyond ``WORK_RADIUS_M`` of the release point ``around`` left out (the camera sees into
     the bins beside the work area, where the pile has moved since the bare scan)."""
-    model = SingleAreaModel.from_samples([single_area_m2], unit="m2")
+    return counted(regions_near(frame, bare_rgb, table_z, around), single_area_m2)
+
+
+def regions_near(
+    frame: CameraFrame, bare_rgb: np.ndarray, table_z: float, around: tuple[float, float]
+) -> list[TableRegion]:
+    """What lies on the table in ``frame`` against the bare table's picture, within
+    ``WORK_RADIUS_M`` of the release point ``around``."""
     found = on_table(frame, table_regions(bare_rgb, frame.rgb), table_z)
-    near = [t for t in found if np.hypot(*np.subtract(t.centre, around)) <= WORK_RADIUS_M]
-    parts = [t for t in near if model.ratio(t.area_m2) >= SPECK_SHARE]
+    return [t for t in found if np.hypot(*np.subtract(t.centre, around)) <= WORK_RADIUS_M]
+
+
+def not_specks(near: list[TableRegion], single_area_m2: float) -> list[TableRegion]:
+    """The regions of at least ``SPECK_SHARE`` of a single part's area."""
+    model = SingleAreaModel.from_samples([single_area_m2], unit="m2")
+    return [t for t in near if model.ratio(t.area_m2) >= SPECK_SHARE]
+
+
+def counted(near: list[TableRegion], single_area_m2: float) -> tuple[dict, ...]:
+    """The regions' summaries with their counts, specks left out."""
+    model = SingleAreaModel.from_samples([single_area_m2], unit="m2")
+    parts = not_specks(near, single_area_m2)
     return tuple({**t.summary(), "count": model.count(t.area_m2)} for t in parts)
 
 
@@ -103,9 +122,9 @@ class ScanGoal:
     #: again: the pictures of a round must be taken from one pose
     q: np.ndarray | None = None
     table_z: float | None = None
-    #: boxes to locate by their markers while the arm is folded (name, model), before the
-    #: first scan: where the load goes later, when the arm over the table hides them
-    locate: tuple[tuple[str, StorageBoxModel], ...] = ()
+    #: boxes (or fixtures) to locate by their markers while the arm is folded (name, model),
+    #: before the first scan: where the load goes later, when the arm over the table hides them
+    locate: tuple[tuple[str, StorageBoxModel | FixtureModel], ...] = ()
     stand: tuple[float, float] | None = None  # the waypoint the base keeps near (map x, y)
 
 
@@ -129,10 +148,10 @@ class TableScanWorker(MovingWorker):
             if table_z is None:
                 return ScanResult(MotionOutcome.NO_PLAN, f"no table seen under {goal.point}")
         for name, model in goal.locate:
-            located = locate_box(self.robot, model, None, cancel=ctx.cancel_event)
+            located = locate_marked(self.robot, model, None, cancel=ctx.cancel_event)
             if located is None:
                 return ScanResult(MotionOutcome.NO_PLAN, f"{name}: marker not seen")
-            self.scene.set_bin(name, model, located[0])
+            self.scene.set_bin(name, model, located)
         if goal.q is not None:
             planned = mover.plan_to(goal.q, ignore=BLIND)
         else:

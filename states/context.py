@@ -14,6 +14,7 @@ from typing import Any
 
 from actions.close_look import gets_close_look
 from actions.toolbox import Toolbox
+from top_app.planning.fixture_model import FixtureModel
 from top_app.planning.scene import StorageBoxModel
 from top_app.robot.types import Pose2D
 
@@ -58,6 +59,11 @@ class Bounds:
     bin_slides: int = 2  # objects slid towards the bin's middle before one is placed
     two_stage_grabs: int = 6  # blind grabs from the bin in one two-stage task
     two_stage_paths: int = 6  # magnet paths over the work table in one two-stage task
+    #: a fixture's task (seed 002: 16 bolts, two to five a grab): its blind grabs, and its
+    #: picks of a single bolt off the table
+    fixture_grabs: int = 12
+    fixture_picks: int = 40
+    fixture_spreads: int = 12  # regions of bolts lying together swept off again
 
 
 @dataclass
@@ -70,6 +76,8 @@ class TopContext:
     #: the bins the robot knows (like its storage box), by name: what a bin task names
     bins: dict[str, StorageBoxModel] = field(default_factory=dict)
     bounds: Bounds = field(default_factory=Bounds)
+    #: the fixtures the robot knows (seed 002's block of holes), by name
+    fixtures: dict[str, FixtureModel] = field(default_factory=dict)
     #: every worker's feedback and every state's note, for the report and the recording
     on_note: Callable[[str, dict[str, Any], Any], None] | None = None
 

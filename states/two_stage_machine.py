@@ -1,5 +1,5 @@
-"""The TWO_STAGE machine (seeds 000 and 002's first stage): shiny parts from a bin into a
-returnable box, an exact number of them, through a work table.
+"""The TWO_STAGE machine (seeds 000 and 002): shiny parts from a bin into a returnable box,
+an exact number of them, through a work table; or bolts, a bolt a hole, into a fixture.
 
 MOVE_TO_TABLE -> SCAN_TABLE (the bare table, the background) -> MOVE_TO_BIN -> GRAB_FROM_BIN
 -> MOVE_TO_RELEASE -> RELEASE_ON_TABLE -> SCAN_TABLE (regions and counts) -> PLAN_PICK_PATH ->
@@ -7,7 +7,9 @@ PICK_ALONG_PATH -> CHECK_LOAD -> DROP_INTO_BOX -> DELIVERED, and round again unt
 holds what was asked. The error paths: a grab that came up empty grabs again; too few parts on
 the table, or none whose counts add up, is another grab; a load heavier than still wanted goes
 back onto the table (PUT_BACK) and is counted again; a load of fewer is dropped and the rest
-picked after a new scan (the seed's own remedy). It runs inside the mission's TASK machine
+picked after a new scan (the seed's own remedy). A fixture's task (seed 002) goes from the
+scan (ROUTE) to FIND_BOLT -> PICK_BOLT -> INSERT_BOLT -> FILLED instead, a scan between bolts
+(:mod:`states.fixture_states`). It runs inside the mission's TASK machine
 beside TOP and BIN (:mod:`states.top_machine`), wired the same way.
 """
 
@@ -15,6 +17,14 @@ from __future__ import annotations
 
 from states.bin_states import MoveToStand
 from states.context import TopContext
+from states.fixture_states import (
+    FindBolt,
+    InsertBolt,
+    PickBolt,
+    SpreadBolts,
+    fixture_filled,
+    route_scan,
+)
 from states.two_stage_baseline import FROM_PILE, PickFromPile
 from states.two_stage_states import (
     DropIntoBox,
@@ -54,8 +64,11 @@ def build_two_stage_machine(ctx: TopContext) -> StateMachine:
     sm.add(
         "SCAN_TABLE",
         ScanTable(ctx),
-        {"bare": "MOVE_TO_BIN", "counted": "PLAN_PICK_PATH", "failed": "failed", **ab},
+        {"bare": "MOVE_TO_BIN", "counted": "ROUTE", "failed": "failed", **ab},
     )
+    sm.add("ROUTE", CBState(route_scan, ["box", "fixture"], ["fills"]),
+           {"box": "PLAN_PICK_PATH", "fixture": "FIND_BOLT"})  # fmt: skip
+    _fixture_stage(sm, ctx)
     sm.add(
         "MOVE_TO_BIN",
         FoldedToStand(ctx, "stand_at"),
@@ -108,6 +121,27 @@ def build_two_stage_machine(ctx: TopContext) -> StateMachine:
         {"done": "succeeded", "more": "SCAN_TABLE", "over": "failed"},
     )
     return sm
+
+
+def _fixture_stage(sm: StateMachine, ctx: TopContext) -> None:
+    """Seed 002's second stage (:mod:`states.fixture_states`): a bolt at a time off the table
+    into the fixture's next free hole; a bolt that found no hole goes back onto the table."""
+    ab = {"aborted": "aborted"}
+    found = {"bolt": "PICK_BOLT", "spread": "SPREAD", "more_parts": "MOVE_TO_BIN"}
+    sm.add("FIND_BOLT", FindBolt(ctx), {**found, "failed": "failed", **ab})
+    sm.add("SPREAD", SpreadBolts(ctx),
+           {"picked": "PUT_BACK", "missed": "SCAN_TABLE", "unreachable": "FIND_BOLT",
+            "failed": "failed", **ab})  # fmt: skip
+    sm.add(
+        "PICK_BOLT",
+        PickBolt(ctx),
+        {"picked": "INSERT_BOLT", "missed": "SCAN_TABLE", "several": "PUT_BACK",
+         "unreachable": "FIND_BOLT", "failed": "failed", **ab},
+    )  # fmt: skip
+    sm.add("INSERT_BOLT", InsertBolt(ctx),
+           {"inserted": "FILLED", "missed_hole": "PUT_BACK", "failed": "failed", **ab})  # fmt: skip
+    sm.add("FILLED", CBState(fixture_filled, ["done", "more"], ["delivered", "wanted"]),
+           {"done": "succeeded", "more": "SCAN_TABLE"})  # fmt: skip
 
 
 def _single_stage(sm: StateMachine, ctx: TopContext) -> None:

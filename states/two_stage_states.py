@@ -25,8 +25,10 @@ from actions.work_table import (
     PlannedPath,
     ScanGoal,
     ScanResult,
-    counted_regions,
+    counted,
+    not_specks,
     path_through,
+    regions_near,
 )
 from states.base import TopState
 from states.bin_states import MoveToStand
@@ -164,15 +166,18 @@ class ScanTable(DrivingState):
     regions of what lies on the table now, and their counts) | failed."""
 
     def __init__(self, ctx: TopContext) -> None:
-        keys = ("bare_q", "table_z", "bare_rgb", "scans", "on_table", "regions")
+        keys = ("bare_q", "table_z", "bare_rgb", "scans", "on_table", "regions", "bolts",
+                "not_one_bolt")  # fmt: skip
         super().__init__(ctx, ("bare", "counted", "failed"),
-                         reads=("release_at", "single_area_m2", "into", "table_stand", *keys),
+                         reads=("release_at", "single_area_m2", "into", "table_stand", "fills",
+                                "part_length_m", "head_h_m", *keys),
                          writes=keys)  # fmt: skip
 
     def step(self, ud: Any) -> str:
         q = None if ud.bare_q is None else np.asarray(ud.bare_q, float)
         first = ud.bare_q is None  # the returnable box located while the arm is folded
-        locate = ((ud.into, self.ctx.bins[ud.into]),) if first else ()
+        target = self.ctx.bins.get(ud.into) or self.ctx.fixtures[ud.into]
+        locate = ((ud.into, target),) if first else ()
         goal = ScanGoal(tuple(ud.release_at), SCAN_HEIGHT_M, q=q, table_z=ud.table_z,
                         locate=locate, stand=stand_of(self.ctx, ud.table_stand))  # fmt: skip
         scan: ScanResult = self.call(self.ctx.tools.table_scan, goal)
@@ -183,9 +188,11 @@ class ScanTable(DrivingState):
             ud.table_z = scan.table_z
             self.ctx.note(self.label, {"bare": True}, scan)
             return "bare"
-        regions = counted_regions(scan.frame, ud.bare_rgb, ud.table_z, ud.single_area_m2,
-                                  tuple(ud.release_at))  # fmt: skip
+        near = regions_near(scan.frame, ud.bare_rgb, ud.table_z, tuple(ud.release_at))
+        regions = counted(near, ud.single_area_m2)
         ud.regions, ud.on_table = regions, sum(r["count"] for r in regions)
+        if ud.fills == "fixture":
+            ud.bolts, ud.not_one_bolt = single_bolts(scan.frame, near, ud)
         # each region's centre and count: what the scoring sets the parts truly there against
         counts = [[*r["centre"], r["count"]] for r in regions]
         outlines = [r["outline"] for r in regions]
@@ -193,6 +200,18 @@ class ScanTable(DrivingState):
                                 "outlines": outlines})  # fmt: skip
         self.ctx.note(self.label, {"regions": list(regions), "parts": ud.on_table}, scan)
         return "counted"
+
+
+def single_bolts(frame, near, ud: Any) -> tuple[tuple[dict, ...], int]:
+    """Seed 002's detection on the scan: each region that is one bolt lying on the table (its
+    head's centre and angle, map frame), and how many regions were not one bolt."""
+    from top_app.perception.work_table.bolts import bolt_on_table
+
+    parts = not_specks(near, ud.single_area_m2)
+    found = [bolt_on_table(frame, t.region, ud.table_z, ud.part_length_m, ud.head_h_m)
+             for t in parts]  # fmt: skip
+    bolts = tuple(b.summary() for b in found if b is not None)
+    return bolts, len(found) - len(bolts)
 
 
 class PlanPickPath(TopState):

@@ -30,6 +30,10 @@ class TwoStageRecord:
     grab_force_n: float
     release_height_m: float
     sweep_m: float
+    #: what ``into`` is: a returnable box (seed 000) or a fixture a bolt a hole (seed 002)
+    fills: str = "box"
+    part_length_m: float = 0.0  # a bolt's, head's top to tip: how high it hangs
+    head_h_m: float = 0.0  # its head's height: the face's over the block when seated
     # -- written during the task
     bare_q: tuple[float, ...] | None = None  # the scan pose, from the first scan
     table_z: float | None = None  # the work table's top, as the head saw it at the first scan
@@ -53,6 +57,15 @@ class TwoStageRecord:
     delivered: int = 0  # parts dropped into the box (by weight)
     returned: int = 0  # loads put back onto the table (more on the magnet than wanted)
     failure: str | None = None
+    # -- a fixture's task (seed 002)
+    bolts: tuple[dict, ...] = ()  # the last scan's single bolts (head, yaw), as found
+    not_one_bolt: int = 0  # the last scan's regions that were not one bolt
+    bolt: dict | None = None  # the bolt being picked
+    picks: int = 0  # single-bolt picks off the table
+    grasped: int = 0  # of them, those that came up with exactly one (by weight)
+    spreads: int = 0  # regions of bolts lying together taken up and swept off again
+    holes_done: tuple[int, ...] = ()  # the holes the robot let a bolt into, seated
+    inserts: tuple[dict, ...] = ()  # each insertion: its hole, seated, descents, released
     planning_wall_s: float = 0.0
 
     @property
@@ -61,7 +74,7 @@ class TwoStageRecord:
 
     @classmethod
     def start(cls, task: dict[str, Any]) -> dict[str, Any]:
-        record = cls(**{k: task[k] for k in TASK_FIELDS})
+        record = cls(**{k: task[k] for k in TASK_FIELDS if k in task or k not in TASK_DEFAULTS})
         return {f.name: getattr(record, f.name) for f in fields(cls)}
 
     @classmethod
@@ -81,10 +94,17 @@ class TwoStageRecord:
             "paths": self.paths,
             "returned": self.returned,
             "last_path": self.path,
-        }
+            **(
+                {"picks": self.picks, "grasped": self.grasped, "spreads": self.spreads,
+                 "holes": list(self.holes_done), "inserts": list(self.inserts)}
+                if self.fills == "fixture" else {}
+            ),
+        }  # fmt: skip
 
 
 TWO_STAGE_KEYS = tuple(f.name for f in fields(TwoStageRecord))
 #: what a two-stage task is given (its plan's ``for_machine``): the fields before the first
 #: one its states write
 TASK_FIELDS = TWO_STAGE_KEYS[: TWO_STAGE_KEYS.index("bare_q")]
+#: the fields a box's task may leave out (a fixture's task gives them)
+TASK_DEFAULTS = ("fills", "part_length_m", "head_h_m")

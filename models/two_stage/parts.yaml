@@ -2,6 +2,8 @@
 nut:
   mass_kg: 0.034
   lying_height_m: 0.0148
+  length_m: 0.0148
+  head_h_m: 0.0
   single_area:
     mean: 0.000533611111111111
     std: 6.229844042199073e-05
@@ -34,6 +36,8 @@ nut:
 bolt:
   mass_kg: 0.0044
   lying_height_m: 0.0085
+  length_m: 0.025
+  head_h_m: 0.005
   single_area:
     mean: 0.00015434027777777766
     std: 6.362320208961238e-06

@@ -84,6 +84,8 @@ def parts_knowledge(names: tuple[str, ...] = ("nut", "bolt"), trials: int = 20) 
         out[name] = {
             "mass_kg": object_type(name).mass_kg,
             "lying_height_m": round(_lying_height(name), 5),
+            "length_m": round(object_type(name).size_m[2], 5),
+            "head_h_m": round(2 * (object_type(name).hang_top_m or 0.0), 5),
             "single_area": model.to_dict(),
         }
     return out

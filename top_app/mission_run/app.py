@@ -13,7 +13,13 @@ from dataclasses import dataclass
 
 from actions.toolbox import Toolbox
 from states.context import Bounds, TopContext
-from top_app.mission_run.setup import bin_models, box_model, motion_settings, robot_map
+from top_app.mission_run.setup import (
+    bin_models,
+    box_model,
+    fixture_models,
+    motion_settings,
+    robot_map,
+)
 from top_app.missions.loader import Mission
 from top_app.settings import Settings
 from top_app.sim.session import SimSession, start_session
@@ -53,6 +59,7 @@ def build_app(
     bins = Detector(BIN_MODEL_DIR) if spec.world.bins else None
     tools = Toolbox(session.robot, Detector(), motion_settings(spec, seed), bins)
     ctx = TopContext(
-        tools, robot_map(spec), box_model(spec), bins=bin_models(spec), bounds=bounds or Bounds()
+        tools, robot_map(spec), box_model(spec), bins=bin_models(spec),
+        fixtures=fixture_models(spec), bounds=bounds or Bounds(),
     )
     return RobotApp(mission, seed, session, tools, ctx)

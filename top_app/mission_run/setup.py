@@ -13,8 +13,10 @@ from dataclasses import dataclass
 from states.context import RobotMap, Waypoint
 from top_app.missions.bin_checks import grid_cells
 from top_app.missions.checks import fill_names, object_names
+from top_app.missions.fixture_geometry import POST_M, marker_centre, marker_side, post_centre_y
 from top_app.missions.loader import Mission
 from top_app.missions.schema import MissionSpec
+from top_app.planning.fixture_model import FixtureModel
 from top_app.planning.scene import StorageBoxModel
 from top_app.robot.part_models import part_model
 from top_app.robot.types import AfterPick, Pose2D
@@ -83,6 +85,19 @@ def bin_models(spec: MissionSpec) -> dict[str, StorageBoxModel]:
     }
 
 
+def fixture_models(spec: MissionSpec) -> dict[str, FixtureModel]:
+    """The robot's models of the fixtures (block, holes, the marker on the post), by name."""
+    out = {}
+    for f in spec.world.fixtures:
+        t, w, h = POST_M
+        post = ((0.0, post_centre_y(f), h / 2), (t / 2, w / 2, h / 2))
+        out[f.name] = FixtureModel(
+            f.block_size(), tuple(f.hole_centres()), f.hole_m, f.marker_id, marker_side(f),
+            tuple(float(v) for v in marker_centre(f)), post,
+        )  # fmt: skip
+    return out
+
+
 def bin_plan(spec: MissionSpec, task) -> TaskPlan:
     """A bin task as the BIN machine gets it: the grid's cells in the map frame (the robot's
     map), and, for scoring only, the names of what fills the bin."""
@@ -117,7 +132,7 @@ def two_stage_plan(spec: MissionSpec, task) -> TaskPlan:
         "table_stand": two.stand_at,
         "table": two.table,
         "release_at": (float(two.release_at[0]), float(two.release_at[1])),
-        "into": two.into,
+        "into": two.into or two.fixture,
         "part": part,
         "part_kg": model.mass_kg,
         "part_height_m": model.lying_height_m,
@@ -126,6 +141,9 @@ def two_stage_plan(spec: MissionSpec, task) -> TaskPlan:
         "grab_force_n": two.grab_force_n,
         "release_height_m": two.release_height_m,
         "sweep_m": two.sweep_m,
+        "fills": "box" if two.fixture is None else "fixture",
+        "part_length_m": model.length_m,
+        "head_h_m": model.head_h_m,
     }
     fill = tuple(name for bin_name, _, name in fill_names(spec) if bin_name == task.pick_from)
     spec_dict = task.model_dump(exclude_none=True, exclude_unset=True)

@@ -8,16 +8,15 @@ from pathlib import Path
 
 import numpy as np
 
+from top_app.missions.fixture_geometry import post_reach_m
 from top_app.missions.loader import MissionError
 from top_app.missions.schema import BinSpec, FixtureSpec, MissionSpec
-
-POST_REACH_M = 0.09  # the marker's post and its gap beside the block (sim/fixtures.py)
 
 
 def fixture_corners(f: FixtureSpec) -> np.ndarray:
     """The block's footprint with its post, in its table's top frame."""
     length, width, _ = f.block_size()
-    lo, hi = -width / 2, width / 2 + POST_REACH_M
+    lo, hi = -width / 2, width / 2 + post_reach_m()
     local = np.array([[length / 2, hi], [-length / 2, hi], [-length / 2, lo], [length / 2, lo]])
     yaw = math.radians(f.yaw_deg)
     c, s = math.cos(yaw), math.sin(yaw)

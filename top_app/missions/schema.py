@@ -331,7 +331,14 @@ class TwoStageSpec(Spec):
     release_height_m: Annotated[float, Field(ge=0.02, le=0.3, allow_inf_nan=False)] = 0.1
     sweep_m: Annotated[float, Field(ge=0.0, le=0.3, allow_inf_nan=False)] = 0.15
     grab_force_n: Annotated[float, Field(gt=0.0, le=50.0, allow_inf_nan=False)] = 50.0
-    into: Name
+    into: Name | None = None  # seed 000: a returnable box (a bin of the world) ...
+    fixture: Name | None = None  # ... or seed 002: a fixture of the world, a bolt a hole
+
+    @model_validator(mode="after")
+    def _one_target(self) -> TwoStageSpec:
+        if (self.into is None) == (self.fixture is None):
+            raise ValueError("a two-stage task fills either a box (into) or a fixture (fixture)")
+        return self
 
 
 class TaskSpec(Spec):

@@ -22,7 +22,8 @@ def check_two_stage_task(spec: MissionSpec, task: TaskSpec, key: str, path: Path
     assert two is not None
     bins = {b.name: b for b in spec.world.bins}
     names = ", ".join(sorted(bins)) or "none"
-    for bkey, name in ((f"{key}.pick_from", task.pick_from), (f"{key}.two_stage.into", two.into)):
+    targets = [] if two.into is None else [(f"{key}.two_stage.into", two.into)]
+    for bkey, name in ((f"{key}.pick_from", task.pick_from), *targets):
         if name not in bins:
             raise MissionError(path, f"no bin {name!r} in the world (bins: {names})", bkey)
     if two.into == task.pick_from:
@@ -44,6 +45,8 @@ def check_two_stage_task(spec: MissionSpec, task: TaskSpec, key: str, path: Path
     if object_type(part).magnet_share <= 0.0:
         raise MissionError(path, f"{part!r} is not steel: the magnet holds nothing of it",
                            f"{key}.pick_from")  # fmt: skip
+    if two.fixture is not None:
+        _check_fixture_target(spec, task, part, key, path)
     held = sum(f.count for f in bins[task.pick_from].fill)
     if isinstance(task.count, int) and task.count > held:
         raise MissionError(path, f"count {task.count}: the bin holds {held}", f"{key}.count")
@@ -63,3 +66,24 @@ def check_two_stage_task(spec: MissionSpec, task: TaskSpec, key: str, path: Path
             f"{RELEASE_INSIDE_M} m inside its edges)",
             f"{key}.two_stage.release_at",
         )
+
+
+def _check_fixture_target(spec: MissionSpec, task: TaskSpec, part: str, key: str, path: Path):
+    """Seed 002's target: a fixture of the world, on the work table, as many holes as the
+    count, and parts that hang from the magnet by a head (bolts) to go into them."""
+    two = task.two_stage
+    assert two is not None and two.fixture is not None
+    fixtures = {f.name: f for f in spec.world.fixtures}
+    fkey = f"{key}.two_stage.fixture"
+    fixture = fixtures.get(two.fixture)
+    if fixture is None:
+        known = ", ".join(sorted(fixtures)) or "none"
+        raise MissionError(path, f"no fixture {two.fixture!r} in the world (fixtures: {known})",
+                           fkey)  # fmt: skip
+    if object_type(part).hang_top_m is None:
+        raise MissionError(path, f"{part!r} has no head to hang from the magnet by: a fixture "
+                                 "takes bolts", f"{key}.pick_from")  # fmt: skip
+    holes = fixture.holes[0] * fixture.holes[1]
+    if isinstance(task.count, int) and task.count > holes:
+        raise MissionError(path, f"count {task.count}: the fixture has {holes} holes",
+                           f"{key}.count")  # fmt: skip

@@ -290,7 +290,9 @@ class PlanningScene:
 
     def set_bin(self, name: str, model: StorageBoxModel, pose: Pose) -> None:
         """A bin at ``pose`` (from its marker), floor and walls ``bin:NAME#k``: kept like the
-        storage box through every later update, so every motion plans round its walls."""
+        storage box through every later update, so every motion plans round its walls. A
+        fixture (:class:`~top_app.planning.fixture_model.FixtureModel`: its block and post
+        for walls) is kept the same way."""
         base = f"{BIN_PREFIX}{name}"
         self._remove(base)
         for k, (centre, half, quat) in enumerate(model.walls(pose)):

@@ -21,6 +21,8 @@ class PartModel:
     lying_height_m: float
     single_area_m2: float  # the learnt mean
     single_area: dict[str, Any]  # the learnt model as written (its spread and histogram)
+    length_m: float = 0.0  # along its axis (a bolt's, head's top to the shank's tip)
+    head_h_m: float = 0.0  # a head's height, by which it hangs from the magnet (0: none)
 
 
 @functools.cache
@@ -33,6 +35,8 @@ def part_models(path: Path = PARTS_FILE) -> dict[str, PartModel]:
             float(entry["lying_height_m"]),
             float(entry["single_area"]["mean"]),
             entry["single_area"],
+            float(entry.get("length_m", 0.0)),
+            float(entry.get("head_h_m", 0.0)),
         )
         for name, entry in data.items()
     }

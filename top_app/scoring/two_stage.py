@@ -1,5 +1,6 @@
 """Scoring a two-stage task (seed 000's two rates): how many parts lie in the returnable box
-at the end against the number asked (the picking task's success: exactly that many), and, at
+(or, seed 002, stand in the fixture's holes: :mod:`top_app.scoring.fixture`) at the end
+against the number asked (the picking task's success: exactly that many), and, at
 each scan of the work table, the robot's estimate of the parts lying there against the true
 number (the number estimation's success), as a whole and region by region (seed 000 counts the
 parts of each region: a part the robot released is in the region whose outline, as the robot
@@ -19,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from top_app.engine.events import MachineEvent
+from top_app.scoring.fixture import filled_holes
 from top_app.scoring.tasks import CONTACT_N
 from top_app.sim.ground_truth import GroundTruth, Touch, Where
 from top_app.sim.simulation import BodyKind
@@ -44,6 +46,9 @@ class TwoStageScore:
     unseen: int = 0  # parts on the table in no scanned region, over all scans
     collision: int = 1
     touched: list[Touch] = field(default_factory=list)
+    #: a fixture's task (seed 002): ``in_box`` is its filled holes, these their indices
+    fixture: bool = False
+    holes: list[int] = field(default_factory=list)
 
     @property
     def exact(self) -> int:
@@ -73,6 +78,7 @@ class TwoStageScore:
             "regions_right": self.regions_right,
             "unseen": self.unseen,
             "collision": self.collision,
+            **({"fixture": True, "holes": self.holes} if self.fixture else {}),
         }
 
 
@@ -115,7 +121,21 @@ class TwoStageScorer:
         v = -math.sin(yaw) * dx + math.cos(yaw) * dy
         over = abs(u) < spec.size[0] / 2 and abs(v) < spec.size[1] / 2
         top = spec.size[2]
-        return over and top < z < top + 0.05 and not self._in_a_bin(name)
+        return over and top < z < top + 0.05 and not self._in_a_bin(name) and not (
+            self._on_a_fixture(name)
+        )
+
+    def _on_a_fixture(self, name: str) -> bool:
+        """Whether a part is over a fixture's block (in a hole, or lying on it)."""
+        for body in self.truth.sim.bodies.values():
+            if body.kind != BodyKind.FIXTURE:
+                continue
+            frame = body.info["frame"]
+            local = frame.rotation.inv().apply(self.truth.pose(name)[0] - frame.position)
+            length, width, _ = body.spec.block_size()
+            if abs(local[0]) < length / 2 and abs(local[1]) < width / 2:
+                return True
+        return False
 
     def _in_a_bin(self, name: str) -> bool:
         bins = [b.name for b in self.truth.sim.bodies.values() if b.kind == BodyKind.BIN]
@@ -141,7 +161,13 @@ class TwoStageScorer:
         if not self._contacts:
             self.close()
         score = TwoStageScore(self.wanted, len(self.fill))
-        score.in_box = sum(int(self._inside(n)) for n in self.fill)
+        if self.truth.sim.bodies[self.into].kind == BodyKind.FIXTURE:
+            filled = filled_holes(self.truth, self.into, self.fill)
+            score.holes = sorted(filled)
+            score.in_box = len(filled)
+            score.fixture = True
+        else:
+            score.in_box = sum(int(self._inside(n)) for n in self.fill)
         score.on_table = len(self._released_on_table())
         score.strays = len(self.strays)
         score.lost = sum(self.truth.location(n).kind == Where.ON_FLOOR for n in self.fill)

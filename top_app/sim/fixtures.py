@@ -14,13 +14,12 @@ import numpy as np
 import pybullet as p
 from scipy.spatial.transform import Rotation
 
+from top_app.missions.fixture_geometry import POST_M, marker_face_centre, marker_side, post_centre_y
 from top_app.missions.schema import FixtureSpec
 from top_app.sim.body_parts import Frame, Parts, marker_plate, static_compound, support_frame
 from top_app.sim.simulation import Body, BodyKind, Simulation
 
 FIXTURE_RGBA = [0.3, 0.32, 0.36, 1.0]  # dark anodised aluminium
-POST_M = (0.01, 0.06, 0.07)  # the marker's post: thickness (x), width, height
-POST_GAP_M = 0.02  # between the block's side and the post
 
 
 def fixture_frame(sim: Simulation, f: FixtureSpec) -> Frame:
@@ -53,14 +52,9 @@ def fixture_parts(f: FixtureSpec) -> Parts:
             parts.append((np.array([x, (y0 + y1) / 2, z]),
                           np.array([f.hole_m / 2, (y1 - y0) / 2, hz]), level))  # fmt: skip
     t, w, h = POST_M
-    parts.append((np.array([0.0, width / 2 + POST_GAP_M + w / 2, h / 2]),
+    parts.append((np.array([0.0, post_centre_y(f), h / 2]),
                   np.array([t / 2, w / 2, h / 2]), level))  # fmt: skip
     return parts
-
-
-def marker_side(f: FixtureSpec) -> float:
-    """Side of the marker's black square on the post: known to the robot."""
-    return 0.6 * POST_M[1]
 
 
 def build_fixture(sim: Simulation, f: FixtureSpec, texture_dir: Path | None) -> Body:
@@ -68,9 +62,7 @@ def build_fixture(sim: Simulation, f: FixtureSpec, texture_dir: Path | None) -> 
     frame = fixture_frame(sim, f)
     body = static_compound(sim, fixture_parts(f), frame, FIXTURE_RGBA)
     p.changeDynamics(body, -1, lateralFriction=0.4, physicsClientId=sim.client)
-    _, width, _ = f.block_size()
-    t, w, h = POST_M
-    at = np.array([-t / 2, width / 2 + POST_GAP_M + w / 2, 0.6 * h])
-    plate = marker_plate(sim, frame, at, marker_side(f), f.marker_id, texture_dir)
+    plate = marker_plate(sim, frame, marker_face_centre(f), marker_side(f), f.marker_id,
+                         texture_dir)  # fmt: skip
     info = {"frame": frame, "marker_body": plate, "marker_side_m": marker_side(f)}
     return sim.add_body(Body(f.name, body, BodyKind.FIXTURE, "fixture", f, info))

@@ -33,6 +33,7 @@ import numpy as np
 import pybullet as p
 from scipy.spatial.transform import Rotation
 
+from top_app.sim.magnet_poses import Catch, HangOf, caught_by_head, flat_pose, hanging_pose
 from top_app.sim.robot_body import RAY_MASK_WORLD, ROBOT_COLLISION_GROUP
 
 #: body id -> the share of the face its flattest side covers (0: not steel): what draws a free
@@ -78,6 +79,7 @@ class Held:
     shear_n: float = 0.0
     in_tool: np.ndarray = field(default_factory=lambda: np.zeros(3))  # its origin, tool frame
     settling_s: float = 0.0  # a part pulled flat onto the face: how long it may take to get there
+    catch: Catch | None = None  # a bolt caught by its head, to hang once it is lifted clear
 
 
 class Electromagnet:
@@ -94,9 +96,11 @@ class Electromagnet:
         params: MagnetParams | None = None,
         face_offset: float = 0.0,
         flat_half: FlatHalf | None = None,
+        hang_of: HangOf | None = None,
     ) -> None:
         self.client, self.body, self.link = client, body, link
         self.flat_half = flat_half or (lambda body: None)
+        self.hang_of = hang_of or (lambda body: None)
         self.params = params or MagnetParams()
         self.ferrous_share = ferrous_share
         self.candidates = candidates  # the bodies that might be steel (the world's objects)
@@ -202,10 +206,12 @@ class Electromagnet:
             if share <= 0.0:
                 continue
             pos = np.asarray(p.getBasePositionAndOrientation(body, physicsClientId=self.client)[0])
-            best, towards = 0.0, None
-            gap = self._gap(body, centre, rot)
-            if gap is not None and gap <= prm.reach_m:
-                best, towards = self.force_n * share * falloff(gap), centre - pos
+            best, towards, at = 0.0, None, pos
+            nearest = self._nearest(body, centre, rot)
+            if nearest is not None and nearest[0] <= prm.reach_m:
+                best, towards = self.force_n * share * falloff(nearest[0]), centre - pos
+                if self.hang_of(body) is not None:  # a long part: pulled by its near end
+                    at = nearest[1]
             for held in self.held.values():
                 source = held.hold_n * prm.through_share * share
                 if source <= best:
@@ -218,6 +224,7 @@ class Electromagnet:
                 pull = source * falloff(near[8])
                 if pull > best:
                     best, towards = pull, np.asarray(near[5]) - np.asarray(near[6])
+                    at = pos
             if towards is None or best <= 0.0:
                 continue
             length = float(np.linalg.norm(towards))
@@ -226,8 +233,9 @@ class Electromagnet:
             if best > self._weight(body):  # a part asleep in a pile wakes only if it will move
                 p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_WAKE_UP,
                                  physicsClientId=self.client)  # fmt: skip
-            p.applyExternalForce(body, -1, (towards / length * best).tolist(), pos.tolist(),
-                                 p.WORLD_FRAME, physicsClientId=self.client)  # fmt: skip
+            p.applyExternalForce(body, -1, (towards / length * best).tolist(),
+                                 np.asarray(at).tolist(), p.WORLD_FRAME,
+                                 physicsClientId=self.client)  # fmt: skip
 
     def _weight(self, body: int) -> float:
         if body not in self._weights:
@@ -251,6 +259,11 @@ class Electromagnet:
 
     def _gap(self, body: int, centre: np.ndarray, rot: np.ndarray) -> float | None:
         """How far ``body`` is from the face's disc (None: farther than the reach)."""
+        nearest = self._nearest(body, centre, rot)
+        return None if nearest is None else nearest[0]
+
+    def _nearest(self, body: int, centre: np.ndarray, rot: np.ndarray):
+        """(gap, the point of ``body`` nearest the face's disc), or None beyond the reach."""
         reach = self.params.reach_m + self.params.face_radius_m
         points = p.getClosestPoints(self.body, body, reach, linkIndexA=self.link,
                                     physicsClientId=self.client)  # fmt: skip
@@ -260,7 +273,8 @@ class Electromagnet:
             local = rot.T @ (on_body - centre)
             radial = max(0.0, math.hypot(local[0], local[1]) - self.params.face_radius_m)
             gap = math.hypot(radial, max(local[2], 0.0))
-            best = gap if best is None else min(best, gap)
+            if best is None or gap < best[0]:
+                best = (gap, on_body)
         return best
 
     def _attach_touching(self, cover: dict[int, float]) -> None:
@@ -284,7 +298,9 @@ class Electromagnet:
                         changed = True
                         break
 
-    def _attach(self, body: int, depth: int, through: int | None, gap: float = 0.0) -> None:
+    def _attach(
+        self, body: int, depth: int, through: int | None, gap: float = 0.0, may_hang: bool = True
+    ) -> None:
         """Hold ``body`` where it is, or, ``gap`` off the face, where it jumps to: on it; a
         flat part on the face is drawn flat onto it (the field's torque turns it flush)."""
         if self.link < 0:
@@ -309,30 +325,43 @@ class Electromagnet:
             parentFramePosition=rel_pos, childFramePosition=[0, 0, 0],
             parentFrameOrientation=rel_quat, physicsClientId=self.client,
         )  # fmt: skip
+        catch = None
+        hang = self.hang_of(body) if depth == 0 and flat is None and may_hang else None
+        if hang is not None:
+            centre, rot = self.face_pose()
+            catch = caught_by_head(centre, rot, obj_pos, obj_quat, *hang)
         self.held[body] = Held(body, constraint, depth, through, in_tool=np.asarray(rel_pos),
-                               settling_s=settling)  # fmt: skip
+                               settling_s=settling, catch=catch)  # fmt: skip
 
     def _flat_pose(self, body: int, pos, quat) -> tuple[tuple, tuple] | None:
-        """Where a flat part lies flush on the face: turned the least way that puts one of its
-        flat sides on it, its centre that side's half thickness off the face, where it was
-        across the face; None for a part with no flat side or one standing on its edge."""
         half = self.flat_half(body)
         if half is None:
             return None
+        return flat_pose(*self.face_pose(), pos, quat, half, FLAT_WITHIN_DEG)
+
+    def _swing(self, held: Held) -> None:
+        """A lone bolt caught by its head, lifted clear of the table: put hanging from the face
+        (:mod:`top_app.sim.magnet_poses`). In a cluster the others hold it as it is."""
+        catch = held.catch
         centre, rot = self.face_pose()
-        axis = rot[:, 2]
-        r = Rotation.from_quat(quat)
-        z = r.as_matrix()[:, 2]
-        cos = float(z @ axis)
-        if abs(cos) < math.cos(math.radians(FLAT_WITHIN_DEG)):
-            return None
-        target = axis if cos > 0 else -axis  # the side towards the face turned onto it
-        turn, _ = Rotation.align_vectors([target], [z])
-        at = np.asarray(pos) - axis * float((np.asarray(pos) - centre) @ axis) + axis * half
-        return tuple(at.tolist()), tuple((turn * r).as_quat().tolist())
+        if catch is None or centre[2] - catch.face_z < catch.swing_rise_m:
+            return
+        held.catch = None
+        if len(self.held) > 1:
+            return
+        quat = p.getBasePositionAndOrientation(held.body, physicsClientId=self.client)[1]
+        at, turned = hanging_pose(catch, centre, rot, quat)
+        p.resetBasePositionAndOrientation(held.body, at, turned, physicsClientId=self.client)
+        p.resetBaseVelocity(held.body, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
+        p.removeConstraint(held.constraint, physicsClientId=self.client)
+        self.held.pop(held.body)
+        self._attach(held.body, 0, None, may_hang=False)
+        self.held[held.body].settling_s = SETTLE_S
 
     def _update_holds(self, dt: float, cover: dict[int, float]) -> None:
         prm = self.params
+        for held in [h for h in self.held.values() if h.catch is not None]:
+            self._swing(held)
         holds = self._face_holds(cover)
         for held in sorted(self.held.values(), key=lambda h: h.depth):
             if held.depth == 0:

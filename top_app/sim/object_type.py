@@ -109,6 +109,9 @@ class ObjectType:
     #: its +-z faces are flat and lie flush on a magnet's face when the field draws it there
     #: (a nut's; a bolt's round shank has no such side)
     flat_on_magnet: bool = False
+    #: a part that hangs from a magnet caught at its head (a bolt): its origin's distance
+    #: below the head's top along +z, the head spanning +-that about the origin
+    hang_top_m: float | None = None
     #: how much it bounces (Bullet multiplies it by the surface's: a table's is 0.5, a
     #: bin's 0); 0 for the paper, card and printed objects, which do not
     restitution: float = 0.0

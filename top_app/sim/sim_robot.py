@@ -83,6 +83,7 @@ class SimRobot(Robot):
                 MagnetParams(max_force_n=sim.tool.hold_n, face_radius_m=sim.tool.rim_radius_m),
                 face_offset=MAGNET_FACE_OFFSET_M,
                 flat_half=self._flat_half,
+                hang_of=self._hang_of,
             )
             sim.on_post_step(self.magnet.update)
         self._shares: dict[int, float] = {}
@@ -113,6 +114,15 @@ class SimRobot(Robot):
             return None
         kind = object_type(body.type)
         return kind.size_m[2] / 2 if kind.flat_on_magnet else None
+
+    def _hang_of(self, body_id: int) -> tuple[float, float] | None:
+        """A part that hangs from the magnet by its head (a bolt): its head's top over its
+        origin, and its length."""
+        body = self.sim.body_by_id(body_id)
+        if body is None or body.kind != BodyKind.OBJECT:
+            return None
+        kind = object_type(body.type)
+        return None if kind.hang_top_m is None else (kind.hang_top_m, kind.size_m[2])
 
     def _surface_of(self, body_id: int) -> str:
         body = self.sim.body_by_id(body_id)

@@ -77,6 +77,7 @@ STEEL_PARTS: tuple[ObjectType, ...] = (
         None,
         parts=BOLT_PARTS,
         magnet_share=round(BOLT_HEAD_SHARE, 4),
+        hang_top_m=BOLT_HEAD_H_MM / 2000,
         shiny=True,
         lateral_friction=0.4,
         rolling_friction=0.002,

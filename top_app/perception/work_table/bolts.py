@@ -96,3 +96,48 @@ def bolt_pose(
         head_width,
         shank_width,
     )
+
+
+@dataclass(frozen=True)
+class BoltOnTable:
+    """A bolt as the magnet goes for it (map frame): its head's centre, where seed 002 puts
+    the gripper's tip, the direction from head to shank's end, and its length as seen."""
+
+    head: tuple[float, float]
+    yaw: float
+    length_m: float
+    pose: BoltPose
+
+    def summary(self) -> dict[str, Any]:
+        return {
+            "head": [round(v, 4) for v in self.head],
+            "yaw_deg": round(math.degrees(self.yaw), 1),
+            "length_mm": round(1e3 * self.length_m, 1),
+        }
+
+
+def bolt_on_table(
+    frame, region: Region, table_z: float, length_m: float, head_h_m: float
+) -> BoltOnTable | None:
+    """A region of a scan as one bolt lying on the table, or None (not one bolt: see
+    :func:`bolt_pose`). The image's axis ends go to the table's plane; the head's centre lies
+    half the head's height in from the head's end (the model's, not the end's width)."""
+    from top_app.perception.work_table.on_table import pixel_footprint_m2, pixel_to_table
+
+    px_m = math.sqrt(pixel_footprint_m2(frame, region.centroid_px, table_z))
+    pose = bolt_pose(region, expected_length_px=length_m / px_m)
+    if pose is None:
+        return None
+    c = np.asarray(pose.centre_px)
+    d = np.array([math.cos(pose.angle), -math.sin(pose.angle)])  # head to tip, image x, y
+    ends = np.array([c - d * pose.length_px / 2, c + d * pose.length_px / 2])
+    head_end, tip_end = pixel_to_table(frame, ends, table_z)[:, :2]
+    if not (np.isfinite(head_end).all() and np.isfinite(tip_end).all()):
+        return None
+    along = tip_end - head_end
+    seen = float(np.linalg.norm(along))
+    if seen < 1e-6:
+        return None
+    head = head_end + along / seen * head_h_m / 2
+    yaw = math.atan2(along[1], along[0])
+    return BoltOnTable((float(head[0]), float(head[1])), yaw, seen, pose)

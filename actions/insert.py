@@ -1,0 +1,174 @@
+"""Seed 002's insertion: the bolt hanging from the magnet let down into a hole of the fixture,
+switched off, and the magnet moved away at an angle so the remanence lets the bolt go.
+
+The seed's placements failed where the bolt was not centred under the gripper: its tip came
+down next to the hole. Its outlook is a combined force and position control that finds the
+hole. So here: the face over the hole (the fixture located by its marker), down slowly until
+the wrist feels a touch. The head's underside meets the block's top a head's height under the
+face; a touch a shank's length higher is the tip on the block beside the hole. Then up a
+little, over to the next point of a square spiral round the hole (steps under the hole's
+clearance, so no place of a missed hole is skipped), and down again, a bounded number of
+times. Seated, the magnet is switched off and moves away at an angle (the hole's wall holds
+the shank, so the face's friction, not its pull, is what the remanence keeps), and the wrist
+weighs whether the bolt stayed behind.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from actions.blind_grab import DOWN, near_the_stand, weigh
+from actions.motion import MovingWorker, touch_monitor
+from actions.outcomes import MotionOutcome
+from actions.release import LEFT_KG, OFF_WAIT_S, away_at_angle
+from actions.worker import GoalContext
+from top_app.planning.cartesian import descend, lift, move_cup
+from top_app.planning.fixture_model import FixtureModel
+from top_app.planning.scene import BIN_PREFIX, HIDDEN, VOXELS
+from top_app.robot.description import CUP_LINK, HAND_LINKS
+
+BLIND = (VOXELS, HIDDEN)
+APPROACH_M = 0.015  # the bolt's tip this far over the block's top before the descent
+INSERT_SPEED = 0.02  # m/s: down onto the fixture, slowly, for the wrist to feel it
+INSERT_TOUCH_N = 2.0  # the axial push that is a touch (steel on the block, a bolt between)
+SEATED_WITHIN_M = 0.004  # a touch this near the seated face height is the head on the block
+RETRY_RISE_M = 0.005  # after a touch beside the hole: up this much, over, and down again
+#: the search's step: the shank has 1 mm of clearance each way in the 7 mm hole, so points
+#: 1.8 mm apart leave no place the hole could be unvisited; rings of them round the hole
+SEARCH_STEP_M = 0.0018
+SEARCH_RINGS = 3
+
+
+def search_offsets(step: float = SEARCH_STEP_M, rings: int = SEARCH_RINGS) -> list[np.ndarray]:
+    """The points of a square spiral round the hole (map x, y offsets), the hole first, then
+    ring by ring outwards, each ring's points nearest first."""
+    points = [np.zeros(2)]
+    for ring in range(1, rings + 1):
+        ring_points = [
+            np.array([i, j], float) * step
+            for i in range(-ring, ring + 1)
+            for j in range(-ring, ring + 1)
+            if max(abs(i), abs(j)) == ring
+        ]
+        points += sorted(ring_points, key=lambda v: (float(np.hypot(*v)), v[0], v[1]))
+    return points
+
+
+@dataclass(frozen=True)
+class InsertGoal:
+    fixture: str  # the fixture's name: its located pose is the planning scene's
+    model: FixtureModel
+    hole: int  # the hole's index in the model's order
+    empty_force: tuple[float, float, float]  # the empty hand's wrist force, face down
+    length_m: float  # the bolt's length, head's top to the shank's tip
+    head_h_m: float  # its head's height: the face's height over the block when seated
+    yaw: float = 0.0  # the hand's long side (map yaw); also the direction it moves away
+    stand: tuple[float, float] | None = None  # the waypoint the base keeps near (map x, y)
+
+
+@dataclass
+class InsertResult:
+    outcome: MotionOutcome
+    reason: str = ""
+    seated: bool = False  # the head came down onto the block's top
+    released_kg: float = 0.0  # what the hand lost after it moved away
+    left_kg: float = 0.0  # what still hung on it
+    #: each descent: its offset from the hole (mm) and the face's height over the block
+    #: where the touch stopped it (mm)
+    descents: list[dict] = field(default_factory=list)
+
+    def summary(self) -> dict:
+        return {
+            "outcome": self.outcome,
+            "reason": self.reason,
+            "seated": self.seated,
+            "released_kg": round(self.released_kg, 4),
+            "left_kg": round(self.left_kg, 4),
+            "descents": self.descents,
+        }
+
+
+class InsertWorker(MovingWorker):
+    action = "insert_bolt"
+
+    def run(self, goal: InsertGoal, ctx: GoalContext) -> InsertResult:
+        robot, mover = self.robot, self.mover
+        located = self.scene.bins.get(goal.fixture)
+        if located is None:
+            return InsertResult(MotionOutcome.NO_PLAN, f"{goal.fixture}: not located")
+        pose = located[1]
+        hole = goal.model.hole_tops(pose)[goal.hole]
+        top = float(hole[2])
+        seated_z = top + goal.head_h_m
+        over = hole + np.array([0.0, 0.0, goal.length_m + APPROACH_M])
+        planned = mover.plan_to_cup(over, DOWN, goal.yaw, ignore=BLIND,
+                                    **near_the_stand(mover, goal.stand))  # fmt: skip
+        if not planned.ok:
+            return InsertResult(MotionOutcome.NO_PLAN, f"no plan over hole {goal.hole}")
+        motion = mover.execute(planned, cancel=ctx.cancel_event)
+        if not motion.ok:
+            return InsertResult(motion.status, motion.reason)
+        empty = np.asarray(goal.empty_force, float)
+        held = weigh(robot, empty)
+        result = InsertResult(MotionOutcome.SUCCEEDED)
+        here = np.zeros(2)
+        for offset in search_offsets():
+            ctx.check_cancel()
+            self._shift(offset - here, ctx)
+            here = offset
+            face_z = self._down(max(self._face_z() - (seated_z - 0.003), 0.0), goal, ctx)
+            result.descents.append({"offset_mm": [round(1e3 * v, 1) for v in offset],
+                                    "stop_mm": round(1e3 * (face_z - top), 1)})  # fmt: skip
+            if face_z <= seated_z + SEATED_WITHIN_M:
+                result.seated = True
+                break
+            self._up(RETRY_RISE_M, goal, ctx)
+        if not result.seated:
+            result.outcome = MotionOutcome.NO_PLAN
+            result.reason = f"the tip met the block at all {len(result.descents)} points"
+            self._up(goal.length_m, goal, ctx)
+            return result
+        robot.set_magnet_force(0.0)
+        robot.wait(OFF_WAIT_S)
+        away_at_angle(mover, self._fixture_parts(goal), goal.yaw, ctx)
+        result.left_kg = weigh(robot, empty)
+        result.released_kg = max(0.0, held - result.left_kg)
+        if result.left_kg > LEFT_KG:
+            result.reason = "the bolt stayed on the magnet"
+        return result
+
+    def _fixture_parts(self, goal: InsertGoal) -> list[str]:
+        return list(self.scene.names(f"{BIN_PREFIX}{goal.fixture}"))
+
+    def _face_z(self) -> float:
+        return float(self.robot.link_pose(CUP_LINK).position[2])
+
+    def _down(self, depth: float, goal: InsertGoal, ctx: GoalContext) -> float:
+        """Down by at most ``depth`` until the wrist feels a push back; the face's height."""
+        mover, world = self.mover, self.mover.world
+        with world.touching(self._fixture_parts(goal), HAND_LINKS):
+            path = descend(world, mover.q_now(), depth, ignore=BLIND, speed=INSERT_SPEED,
+                           move_base=False)  # fmt: skip
+        mover.straight(path, monitor=touch_monitor(self.robot, INSERT_TOUCH_N, axial=True),
+                       cancel=ctx.cancel_event)  # fmt: skip
+        return self._face_z()
+
+    def _up(self, height: float, goal: InsertGoal, ctx: GoalContext) -> None:
+        mover, world = self.mover, self.mover.world
+        parts = self._fixture_parts(goal)
+        with world.touching(parts, HAND_LINKS):
+            up = lift(world, mover.q_now(), height, ignore=(*BLIND, *parts), speed=0.04,
+                      move_base=False)  # fmt: skip
+        mover.straight(up, cancel=ctx.cancel_event)
+
+    def _shift(self, delta: np.ndarray, ctx: GoalContext) -> None:
+        length = float(np.hypot(*delta))
+        if length < 1e-6:
+            return
+        mover = self.mover
+        direction = np.array([delta[0] / length, delta[1] / length, 0.0])
+        path = move_cup(mover.world, mover.q_now(), direction, length, speed=0.02,
+                        ignore=BLIND)  # fmt: skip
+        mover.straight(path, cancel=ctx.cancel_event)

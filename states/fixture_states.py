@@ -1,0 +1,185 @@
+"""Seed 002's second stage in the TWO_STAGE machine: a bolt at a time from the work table into
+the next free hole of the fixture, the table scanned again after each, and another blind grab
+from the bin once no single bolt lies there, until the fixture holds the number asked for or
+the bounds are spent.
+
+FIND_BOLT takes the scan's single bolts (:func:`states.two_stage_states.single_bolts`: a
+region that is one bolt, its head told from its shank), the one farthest from the other parts
+first (the field draws near neighbours along); PICK_BOLT puts the magnet's face on its head at
+a force for one bolt; the wrist's weighing says whether one came up; INSERT_BOLT lets it into
+the hole, searching round it by touch, and moves away at an angle.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from actions.insert import InsertGoal, InsertResult
+from actions.outcomes import MotionOutcome
+from actions.work_table import PathGoal, PathResult
+from states.base import TopState
+from states.context import TopContext
+from states.two_stage_states import SINGLE_HOLD_FACTOR, parts_by_weight, reachable, stand_of
+from states.viewpoints import DrivingState
+
+
+def bolt_force(part_kg: float, lying_height_m: float, head_h_m: float, face_r_m: float) -> float:
+    """A force for one bolt: ``SINGLE_HOLD_FACTOR`` times its weight over the share of the
+    face its head covers lying on its side (its diameter times its height, of the face's
+    disc): some 2 N for an M5 bolt, whose field does not reach a neighbour a centimetre off."""
+    share = lying_height_m * head_h_m / (math.pi * face_r_m**2)
+    return SINGLE_HOLD_FACTOR * part_kg * 9.81 / max(share, 1e-3)
+
+
+class FindBolt(TopState):
+    """bolt (the one to pick) | spread (no single bolt, but bolts lying together: the
+    smallest such region to take up and sweep off again) | more_parts (nothing on the table
+    to pick: another grab) | failed (the bounds).
+
+    Bolts lying together are seed 002's main failure: neither bolt nor head is told apart,
+    and its robot grasped from the box again, so the table filled with pairs. Here such a
+    region is taken up at the grab's force and released again with the sweep, which lays
+    the chain out along it, before another grab is spent."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        super().__init__(ctx, ("bolt", "spread", "more_parts", "failed"),
+                         reads=("bolts", "regions", "grabs", "picks", "spreads", "unreachable",
+                                "delivered", "wanted"),
+                         writes=("bolt",))  # fmt: skip
+
+    def step(self, ud: Any) -> str:
+        bounds = self.ctx.bounds
+        if ud.picks >= bounds.fixture_picks:
+            return self.fail(ud, f"{ud.picks} picks, {ud.delivered}/{ud.wanted} bolts in")
+        heads = [{**b, "centre": b["head"]} for b in ud.bolts]
+        bolts = reachable(tuple(heads), ud.unreachable)
+        if not bolts:
+            together = [r for r in reachable(ud.regions, ud.unreachable) if r["count"] >= 2]
+            if together and ud.spreads < bounds.fixture_spreads:
+                ud.bolt = min(together, key=lambda r: r["count"])
+                return "spread"
+            if ud.grabs >= bounds.fixture_grabs:
+                return self.fail(ud, f"no single bolt on the table after {ud.grabs} grabs")
+            return "more_parts"
+        ud.bolt = bolt = max(bolts, key=lambda b: clearance(b["head"], ud.regions))
+        self.ctx.note(self.label, {"bolt": bolt, "of": len(bolts)})
+        return "bolt"
+
+
+def clearance(head: list[float], regions: tuple[dict, ...]) -> float:
+    """How far the other regions' centres are from ``head`` (its own, nearest, left out)."""
+    d = sorted(float(np.hypot(*np.subtract(r["centre"], head))) for r in regions)
+    return d[1] if len(d) > 1 else math.inf
+
+
+class PickBolt(DrivingState):
+    """picked (one bolt on the magnet, by weight) | missed (none: scan again) | several (put
+    back) | unreachable (no plan to it: left out) | failed."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        super().__init__(ctx, ("picked", "missed", "several", "unreachable", "failed"),
+                         reads=("bolt", "table_z", "part_height_m", "head_h_m", "part_kg",
+                                "empty_force", "table_stand", "picks", "grasped",
+                                "unreachable"),
+                         writes=("held", "picks", "grasped", "unreachable"))  # fmt: skip
+
+    def step(self, ud: Any) -> str:
+        x, y = ud.bolt["head"]
+        robot = self.ctx.tools.robot
+        force = bolt_force(ud.part_kg, ud.part_height_m, ud.head_h_m, robot.tool.rim_radius_m)
+        goal = PathGoal(((float(x), float(y)),), ud.table_z, ud.part_height_m, force,
+                        ud.empty_force, stand=stand_of(self.ctx, ud.table_stand))  # fmt: skip
+        result: PathResult = self.call(self.ctx.tools.magnet_path, goal)
+        self.ctx.note(self.label, {**result.summary(), "force_n": round(force, 2)}, result)
+        held = parts_by_weight(result.held_kg, ud.part_kg)
+        if result.outcome == MotionOutcome.NO_PLAN and not held:
+            ud.unreachable = (*ud.unreachable, (float(x), float(y)))
+            return "unreachable"
+        if result.outcome != MotionOutcome.SUCCEEDED:
+            return self.fail(ud, f"bolt pick: {result.outcome}: {result.reason}")
+        ud.picks, ud.held = ud.picks + 1, held
+        if held == 1:
+            ud.grasped = ud.grasped + 1
+            return "picked"
+        if held == 0:
+            robot.set_magnet_force(0.0)
+            return "missed"
+        return "several"
+
+
+class InsertBolt(DrivingState):
+    """inserted (seated, and the magnet came away without it) | missed_hole (no hole found
+    by touch, or the bolt still on the magnet: it goes back onto the table) | failed."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        super().__init__(ctx, ("inserted", "missed_hole", "failed"),
+                         reads=("into", "holes_done", "inserts", "empty_force", "part_kg",
+                                "part_length_m", "head_h_m", "table_stand", "delivered",
+                                "held"),
+                         writes=("holes_done", "inserts", "delivered", "held"))  # fmt: skip
+
+    def step(self, ud: Any) -> str:
+        model = self.ctx.fixtures[ud.into]
+        free = [k for k in range(len(model.holes)) if k not in ud.holes_done]
+        if not free:
+            return self.fail(ud, f"{ud.into}: no free hole")
+        hole = free[0]
+        located = self.ctx.tools.scene.bins.get(ud.into)
+        yaw = located[1].heading if located is not None else 0.0
+        goal = InsertGoal(ud.into, model, hole, ud.empty_force, ud.part_length_m, ud.head_h_m,
+                          yaw=yaw, stand=stand_of(self.ctx, ud.table_stand))  # fmt: skip
+        result: InsertResult = self.call(self.ctx.tools.insert_bolt, goal)
+        self.ctx.note(self.label, {"hole": hole, **result.summary()}, result)
+        ud.inserts = (*ud.inserts, {"hole": hole, "seated": result.seated,
+                                    "descents": len(result.descents),
+                                    "released": result.released_kg > 0.5 * ud.part_kg})  # fmt: skip
+        if result.outcome not in (MotionOutcome.SUCCEEDED, MotionOutcome.NO_PLAN):
+            return self.fail(ud, f"insert: {result.outcome}: {result.reason}")
+        ud.held = parts_by_weight(result.left_kg, ud.part_kg) if result.seated else ud.held
+        if not result.seated or ud.held:
+            return "missed_hole"
+        ud.holes_done = (*ud.holes_done, hole)
+        ud.delivered = ud.delivered + 1
+        return "inserted"
+
+
+class SpreadBolts(DrivingState):
+    """picked (the region's bolts on the magnet, to be swept off again) | missed (none came
+    up: scan again) | unreachable | failed."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        super().__init__(ctx, ("picked", "missed", "unreachable", "failed"),
+                         reads=("bolt", "table_z", "part_height_m", "grab_force_n", "part_kg",
+                                "empty_force", "table_stand", "spreads", "unreachable"),
+                         writes=("held", "spreads", "unreachable"))  # fmt: skip
+
+    def step(self, ud: Any) -> str:
+        x, y = ud.bolt["centre"]
+        goal = PathGoal(((float(x), float(y)),), ud.table_z, ud.part_height_m, ud.grab_force_n,
+                        ud.empty_force, stand=stand_of(self.ctx, ud.table_stand))  # fmt: skip
+        result: PathResult = self.call(self.ctx.tools.magnet_path, goal)
+        self.ctx.note(self.label, result.summary(), result)
+        held = parts_by_weight(result.held_kg, ud.part_kg)
+        if result.outcome == MotionOutcome.NO_PLAN and not held:
+            ud.unreachable = (*ud.unreachable, (float(x), float(y)))
+            return "unreachable"
+        if result.outcome != MotionOutcome.SUCCEEDED:
+            return self.fail(ud, f"spread: {result.outcome}: {result.reason}")
+        ud.spreads, ud.held = ud.spreads + 1, held
+        if not held:
+            self.ctx.tools.robot.set_magnet_force(0.0)
+            return "missed"
+        return "picked"
+
+
+def fixture_filled(ud: Any) -> str:
+    """done (as many bolts in as wanted) | more (the next bolt)."""
+    return "done" if ud.delivered >= ud.wanted else "more"
+
+
+def route_scan(ud: Any) -> str:
+    """box (seed 000: a path through the regions) | fixture (seed 002: a bolt at a time)."""
+    return "fixture" if ud.fills == "fixture" else "box"
