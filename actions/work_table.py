@@ -24,6 +24,7 @@ from actions.box_search import locate_marked
 from actions.motion import MovingWorker, touch_monitor
 from actions.outcomes import MotionOutcome
 from actions.worker import GoalContext
+from top_app.perception.work_table.bolts import bolt_on_table
 from top_app.perception.work_table.counting import SingleAreaModel
 from top_app.perception.work_table.on_table import TableRegion, on_table
 from top_app.perception.work_table.regions import table_regions
@@ -84,6 +85,22 @@ def counted(near: list[TableRegion], single_area_m2: float) -> tuple[dict, ...]:
     model = SingleAreaModel.from_samples([single_area_m2], unit="m2")
     parts = not_specks(near, single_area_m2)
     return tuple({**t.summary(), "count": model.count(t.area_m2)} for t in parts)
+
+
+def single_bolts(
+    frame: CameraFrame,
+    near: list[TableRegion],
+    single_area_m2: float,
+    table_z: float,
+    length_m: float,
+    head_h_m: float,
+) -> tuple[tuple[dict, ...], int]:
+    """Seed 002's detection on a scan: each region that is one bolt lying on the table (its
+    head's centre and angle, map frame), and how many regions were not one bolt."""
+    found = [bolt_on_table(frame, t.region, table_z, length_m, head_h_m)
+             for t in not_specks(near, single_area_m2)]  # fmt: skip
+    bolts = tuple(b.summary() for b in found if b is not None)
+    return bolts, len(found) - len(bolts)
 
 
 def path_through(regions: tuple[dict, ...], wanted: int, seed: int) -> dict | None:

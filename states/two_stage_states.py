@@ -26,9 +26,9 @@ from actions.work_table import (
     ScanGoal,
     ScanResult,
     counted,
-    not_specks,
     path_through,
     regions_near,
+    single_bolts,
 )
 from states.base import TopState
 from states.bin_states import MoveToStand
@@ -192,7 +192,9 @@ class ScanTable(DrivingState):
         regions = counted(near, ud.single_area_m2)
         ud.regions, ud.on_table = regions, sum(r["count"] for r in regions)
         if ud.fills == "fixture":
-            ud.bolts, ud.not_one_bolt = single_bolts(scan.frame, near, ud)
+            ud.bolts, ud.not_one_bolt = single_bolts(
+                scan.frame, near, ud.single_area_m2, ud.table_z, ud.part_length_m, ud.head_h_m
+            )
         # each region's centre and count: what the scoring sets the parts truly there against
         counts = [[*r["centre"], r["count"]] for r in regions]
         outlines = [r["outline"] for r in regions]
@@ -200,18 +202,6 @@ class ScanTable(DrivingState):
                                 "outlines": outlines})  # fmt: skip
         self.ctx.note(self.label, {"regions": list(regions), "parts": ud.on_table}, scan)
         return "counted"
-
-
-def single_bolts(frame, near, ud: Any) -> tuple[tuple[dict, ...], int]:
-    """Seed 002's detection on the scan: each region that is one bolt lying on the table (its
-    head's centre and angle, map frame), and how many regions were not one bolt."""
-    from top_app.perception.work_table.bolts import bolt_on_table
-
-    parts = not_specks(near, ud.single_area_m2)
-    found = [bolt_on_table(frame, t.region, ud.table_z, ud.part_length_m, ud.head_h_m)
-             for t in parts]  # fmt: skip
-    bolts = tuple(b.summary() for b in found if b is not None)
-    return bolts, len(found) - len(bolts)
 
 
 class PlanPickPath(TopState):

@@ -55,9 +55,14 @@ PARTS = {
 
 
 def random_two_stage(
-    rng: np.random.Generator, parts: str = "nuts", release_height_m: float = RELEASE_HEIGHT_M
+    rng: np.random.Generator,
+    parts: str = "nuts",
+    release_height_m: float = RELEASE_HEIGHT_M,
+    fixture: bool = False,
 ) -> Layout:
-    """One try of a two-stage experiment (``PARTS``), released from ``release_height_m``."""
+    """One try of a two-stage experiment (``PARTS``), released from ``release_height_m``;
+    ``fixture``: seed 002's, a fixture of 16 holes where the returnable box would stand, all
+    of them to fill."""
     kind = PARTS[parts]
     height = round(float(rng.uniform(*HEIGHT_M)), 3)
     bin_x = round(float(rng.uniform(*BIN_AT_X)), 3)
@@ -75,16 +80,22 @@ def random_two_stage(
              "inner_size": list(BOX_INNER_M), "marker_id": 4},
         ],
     }  # fmt: skip
+    target = {"into": "returnable"}
+    if fixture:  # the block where the box stood, its marker's post towards the work area
+        world["bins"].pop()
+        world["fixtures"] = [{"name": "fixture", "on": "bench", "at": [bin_x, box_y],
+                              "holes": [4, 4], "marker_id": 5}]  # fmt: skip
+        target = {"fixture": "fixture"}
     gaze = [round(BENCH_X - BENCH_SIZE[0] / 2 + 0.02, 3), 0.0, height]
     waypoints = {"at_bench": {"x": STAND_X, "y": 0.0, "yaw_deg": 0, "gaze": gaze}}
     task = {
         "pick_from": "bin_a",
         "stand_at": "at_bench",
-        "count": WANTED,
+        "count": 16 if fixture else WANTED,
         "two_stage": {
             "table": "bench", "stand_at": "at_bench", "release_at": release,
             "release_height_m": release_height_m, "sweep_m": 0.15,
-            "grab_force_n": kind.grab_force_n, "into": "returnable",
+            "grab_force_n": kind.grab_force_n, **target,
         },
     }  # fmt: skip
     drop = f"released from {100 * release_height_m:.0f} cm"
@@ -99,5 +110,7 @@ def random_two_stage(
 
 random_nuts = partial(random_two_stage, parts="nuts")
 random_bolts = partial(random_two_stage, parts="bolts")
+#: seed 002's task on the same piles of bolts: the 16 holes of a fixture filled
+random_fixture = partial(random_two_stage, parts="bolts", fixture=True)
 #: the same piles released from higher: seed 000 chose its height by experiment
 random_nuts_high = partial(random_two_stage, parts="nuts", release_height_m=0.2)
