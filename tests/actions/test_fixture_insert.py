@@ -1,7 +1,8 @@
 """Seed 002's second stage on the robot: the magnet, at the force for one bolt, put on a lying
-bolt's head lifts it hanging head up under the face; the hanging bolt let down into a hole of
-the fixture (located by its marker) is seated by touch, and the angled move away leaves it
-standing in the hole, filling it, with nothing left on the magnet."""
+bolt's head lifts it hanging head up under the face (on its shank's end, it comes up lying
+across the face, as the seed's bolts that went next to the hole); the hanging bolt let down
+into a hole of the fixture (located by its marker) is seated by touch, and the angled move
+away leaves it standing in the hole, filling it, with nothing left on the magnet."""
 
 from __future__ import annotations
 
@@ -41,6 +42,7 @@ MISSION = {
         "tables": [{"name": "bench", "x": 0.7, "y": 0.0, "size": [0.5, 1.0, 0.5]}],
         "objects": [
             {"type": "bolt", "on": "bench", "at": [-0.08, -0.02], "yaw_deg": 30},
+            {"type": "bolt", "on": "bench", "at": [-0.08, 0.1], "yaw_deg": -60},
         ],
         "fixtures": [{"name": "fixture", "on": "bench", "at": [-0.1, -0.25], "holes": [2, 2]}],
     },
@@ -93,6 +95,14 @@ def test_a_bolt_picked_by_its_head_hangs_and_goes_into_the_fixture(tmp_path: Pat
         assert filled_holes(s.truth, "fixture", [b.name for b in s.sim.objects()]) == {
             2: s.sim.objects()[0].name
         }
+        # the second bolt by its shank's end: the field draws that end up, and the bolt comes
+        # up lying across the face (seed 002's bolts that went next to the hole)
+        head, axis = _head(bolts[1])
+        tip = head - axis * (BOLT.length_m - BOLT.head_h_m / 2 - 0.002)
+        goal = PathGoal(((tip[0], tip[1]),), table_z, BOLT.lying_height_m, force, empty)
+        picked = run_worker(path_worker, goal).value
+        assert robot.magnet.held_bodies == (bolts[1],), picked.summary()
+        assert abs(_head(bolts[1])[1][2]) < math.sin(math.radians(20))  # lying, not hanging
     finally:
         s.close()
 

@@ -212,6 +212,7 @@ class Electromagnet:
                 best, towards = self.force_n * share * falloff(nearest[0]), centre - pos
                 if self.hang_of(body) is not None:  # a long part: pulled by its near end
                     at = nearest[1]
+                    towards = centre - at
             for held in self.held.values():
                 source = held.hold_n * prm.through_share * share
                 if source <= best:
