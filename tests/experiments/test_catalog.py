@@ -46,7 +46,7 @@ def test_the_experiment_names():
     two_stage = [
         "two_stage_nuts",
         "two_stage_bolts",
-        "fixture_bolts",
+        "two_stage_fixture",
         "two_stage_nuts_high",
         "two_stage_nuts_single",
     ]

@@ -60,3 +60,33 @@ def test_the_two_stage_section_scores_counts_region_by_region_and_pairs_the_twin
     assert paired in text
     assert "number estimation 25/25 for the simple nut" in text
     assert "- two_stage_nuts/random/2: 5 in the box; x" in text
+
+
+def test_the_fixture_tries_get_seed_002_s_rates_grasped_and_placed_of_the_picks():
+    def fixture(index: int, filled: int, picks: int, grasped: int) -> dict:
+        score = {"objects": 70, "wanted": 16, "in_box": filled, "exact": int(filled == 16),
+                 "fixture": True, "holes": list(range(filled)), "picks": picks,
+                 "grasped": grasped, "counts": [], "regions": [], "unseen": 0,
+                 "collision": 1}  # fmt: skip
+        return {"id": index, "experiment": "two_stage_fixture", "series": "random",
+                "index": index, "key": f"two_stage_fixture/random/{index + 1}", "score": score,
+                "sim_time_s": 1800.0, "failure": None}  # fmt: skip
+
+    lines = two_stage_section([fixture(0, 16, 18, 17), fixture(1, 12, 20, 16)], {})
+    text = "\n".join(lines)
+    assert "Seed 002's fixture" in text
+    row = next(line for line in lines if line.startswith("| two_stage_fixture"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    # 28 of 32 holes, one fixture full, 38 picks, 33 grasped, 28 placed, 28 bolts in an hour
+    assert cells[1] == "2" and cells[2].startswith("28/32 (87.5 %)") and cells[3] == "1"
+    assert cells[4] == "38" and cells[7] == "28"
+    assert cells[5].startswith("33/38 (86.8 %)") and cells[6].startswith("28/38 (73.7 %)")
+
+
+def test_the_fixture_tries_are_valid_missions_with_a_16_hole_fixture(tmp_path):
+    for t in build_tries(["two_stage_fixture"], random=2):
+        path = tmp_path / f"{t.index}.yaml"
+        path.write_text(yaml.safe_dump(t.mission, sort_keys=False))
+        spec = load_mission(path).spec
+        assert spec.tasks[0].count == 16 and spec.tasks[0].two_stage.fixture == "fixture"
+        assert spec.world.fixtures[0].holes == (4, 4) and len(spec.world.bins) == 1

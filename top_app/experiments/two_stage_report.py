@@ -25,7 +25,7 @@ SEED_000 = (
     "for the nut with several projected shapes (object 2, not built here), 25/25 for the "
     "black bolt (object 5, not shiny); picking task, exactly four into the box, 8/10 (object "
     "1) and 6/10 (object 2). Seed 002 (M5 bolts): 2 to 5 bolts a blind grab; of the bolts "
-    "on the table 70 % grasped and 60 % placed in its fixture (not built here)."
+    "on the table 70 % grasped and 60 % placed in its fixture (the issue's target: 95 % placed)."
 )
 
 
@@ -72,6 +72,34 @@ HEAD = [
 ]  # fmt: skip
 
 
+FIXTURE_HEAD = [
+    "experiment", "tries", "holes filled (truth)", "fixtures full", "single-bolt picks",
+    "grasped (by weight; seed 002: 70 %)", "placed of the picks (seed 002: 60 %)",
+    "bolts per robot hour",
+]  # fmt: skip
+
+
+def fixture_row(name: str, results: Sequence[Result]) -> list[str]:
+    """Seed 002's rates over a fixture experiment's tries: of the single-bolt picks, those
+    that came up with one and those that ended in a hole (ground truth)."""
+    s = [_score(r) for r in results]
+    filled, wanted = (
+        sum(int(x.get("in_box") or 0) for x in s),
+        sum(int(x.get("wanted") or 0) for x in s),
+    )
+    picks, grasped = (
+        sum(int(x.get("picks") or 0) for x in s),
+        sum(int(x.get("grasped") or 0) for x in s),
+    )
+    hours = sum(float(r.get("sim_time_s", 0.0)) for r in results) / 3600.0
+    return [
+        name, str(len(results)), _pct(Total(filled, wanted)),
+        str(sum(int(x.get("exact") or 0) for x in s)), str(picks),
+        _pct(Total(grasped, picks)), _pct(Total(filled, picks)),
+        f"{filled / hours:.0f}" if hours > 0 else "-",
+    ]  # fmt: skip
+
+
 def paired_lines(results: Sequence[Result], base: str, twin: str) -> list[str]:
     """Pile by pile: the twin's picking success and regions counted right against the base's."""
     both = pairs(results, base, twin)
@@ -91,9 +119,17 @@ def two_stage_section(results: Sequence[Result], twins: dict[str, str]) -> list[
     mine = [r for r in results if is_two_stage(r)]
     if not mine:
         return []
-    names, rows = per_experiment(mine, experiment_row)
+    fixtures = [r for r in mine if _score(r).get("fixture")]
+    boxes = [r for r in mine if not _score(r).get("fixture")]
     title = "## Two-stage picking of piled shiny parts (seeds 000 and 002)"
-    lines = [title, "", SEED_000, "", *table(HEAD, rows)]
+    lines = [title, "", SEED_000, ""]
+    names: list[str] = []
+    if boxes:
+        names, rows = per_experiment(boxes, experiment_row)
+        lines += table(HEAD, rows)
+    if fixtures:
+        _, rows = per_experiment(fixtures, fixture_row)
+        lines += ["", "Seed 002's fixture (its 16 holes to fill):", "", *table(FIXTURE_HEAD, rows)]
     for n in names:
         if twins.get(n):
             lines += paired_lines(mine, twins[n], n)

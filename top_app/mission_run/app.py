@@ -59,7 +59,11 @@ def build_app(
     bins = Detector(BIN_MODEL_DIR) if spec.world.bins else None
     tools = Toolbox(session.robot, Detector(), motion_settings(spec, seed), bins)
     ctx = TopContext(
-        tools, robot_map(spec), box_model(spec), bins=bin_models(spec),
-        fixtures=fixture_models(spec), bounds=bounds or Bounds(),
+        tools,
+        robot_map(spec),
+        box_model(spec),
+        bins=bin_models(spec),
+        fixtures=fixture_models(spec),
+        bounds=bounds or Bounds(),
     )
     return RobotApp(mission, seed, session, tools, ctx)

@@ -49,6 +49,10 @@ class TwoStageScore:
     #: a fixture's task (seed 002): ``in_box`` is its filled holes, these their indices
     fixture: bool = False
     holes: list[int] = field(default_factory=list)
+    #: the robot's single-bolt picks off the table, and those that came up with one bolt by
+    #: the wrist's weighing (seed 002's "grasped"; placed is ``in_box`` of ``picks``)
+    picks: int = 0
+    grasped: int = 0
 
     @property
     def exact(self) -> int:
@@ -78,7 +82,11 @@ class TwoStageScore:
             "regions_right": self.regions_right,
             "unseen": self.unseen,
             "collision": self.collision,
-            **({"fixture": True, "holes": self.holes} if self.fixture else {}),
+            **(
+                {"fixture": True, "holes": self.holes, "picks": self.picks, "grasped": self.grasped}
+                if self.fixture
+                else {}
+            ),
         }
 
 
@@ -121,8 +129,11 @@ class TwoStageScorer:
         v = -math.sin(yaw) * dx + math.cos(yaw) * dy
         over = abs(u) < spec.size[0] / 2 and abs(v) < spec.size[1] / 2
         top = spec.size[2]
-        return over and top < z < top + 0.05 and not self._in_a_bin(name) and not (
-            self._on_a_fixture(name)
+        return (
+            over
+            and top < z < top + 0.05
+            and not self._in_a_bin(name)
+            and not (self._on_a_fixture(name))
         )
 
     def _on_a_fixture(self, name: str) -> bool:
@@ -166,6 +177,8 @@ class TwoStageScorer:
             score.holes = sorted(filled)
             score.in_box = len(filled)
             score.fixture = True
+            score.picks = int(getattr(run, "picks", 0) or 0)
+            score.grasped = int(getattr(run, "grasped", 0) or 0)
         else:
             score.in_box = sum(int(self._inside(n)) for n in self.fill)
         score.on_table = len(self._released_on_table())
