@@ -75,6 +75,24 @@ def clearance(head: list[float], regions: tuple[dict, ...]) -> float:
     return d[1] if len(d) > 1 else math.inf
 
 
+def take_up(state: DrivingState, ud: Any, xy, force: float, what: str) -> tuple[str | None, int]:
+    """The magnet down onto ``xy`` of the table at ``force`` and up again: the outcome to end
+    the state with (unreachable: no plan to it, left out of later picks; failed), or None,
+    and what the magnet holds by the wrist's weighing."""
+    x, y = float(xy[0]), float(xy[1])
+    goal = PathGoal(((x, y),), ud.table_z, ud.part_height_m, force, ud.empty_force,
+                    stand=stand_of(state.ctx, ud.table_stand))  # fmt: skip
+    result: PathResult = state.call(state.ctx.tools.magnet_path, goal)
+    state.ctx.note(state.label, {**result.summary(), "force_n": round(force, 2)}, result)
+    held = parts_by_weight(result.held_kg, ud.part_kg)
+    if result.outcome == MotionOutcome.NO_PLAN and not held:
+        ud.unreachable = (*ud.unreachable, (x, y))
+        return "unreachable", 0
+    if result.outcome != MotionOutcome.SUCCEEDED:
+        return state.fail(ud, f"{what}: {result.outcome}: {result.reason}"), held
+    return None, held
+
+
 class PickBolt(DrivingState):
     """picked (one bolt on the magnet, by weight) | missed (none: scan again) | several (put
     back) | unreachable (no plan to it: left out) | failed."""
@@ -87,19 +105,11 @@ class PickBolt(DrivingState):
                          writes=("held", "picks", "grasped", "unreachable"))  # fmt: skip
 
     def step(self, ud: Any) -> str:
-        x, y = ud.bolt["head"]
         robot = self.ctx.tools.robot
         force = bolt_force(ud.part_kg, ud.part_height_m, ud.head_h_m, robot.tool.rim_radius_m)
-        goal = PathGoal(((float(x), float(y)),), ud.table_z, ud.part_height_m, force,
-                        ud.empty_force, stand=stand_of(self.ctx, ud.table_stand))  # fmt: skip
-        result: PathResult = self.call(self.ctx.tools.magnet_path, goal)
-        self.ctx.note(self.label, {**result.summary(), "force_n": round(force, 2)}, result)
-        held = parts_by_weight(result.held_kg, ud.part_kg)
-        if result.outcome == MotionOutcome.NO_PLAN and not held:
-            ud.unreachable = (*ud.unreachable, (float(x), float(y)))
-            return "unreachable"
-        if result.outcome != MotionOutcome.SUCCEEDED:
-            return self.fail(ud, f"bolt pick: {result.outcome}: {result.reason}")
+        ended, held = take_up(self, ud, ud.bolt["head"], force, "bolt pick")
+        if ended:
+            return ended
         ud.picks, ud.held = ud.picks + 1, held
         if held == 1:
             ud.grasped = ud.grasped + 1
@@ -157,17 +167,9 @@ class SpreadBolts(DrivingState):
                          writes=("held", "spreads", "unreachable"))  # fmt: skip
 
     def step(self, ud: Any) -> str:
-        x, y = ud.bolt["centre"]
-        goal = PathGoal(((float(x), float(y)),), ud.table_z, ud.part_height_m, ud.grab_force_n,
-                        ud.empty_force, stand=stand_of(self.ctx, ud.table_stand))  # fmt: skip
-        result: PathResult = self.call(self.ctx.tools.magnet_path, goal)
-        self.ctx.note(self.label, result.summary(), result)
-        held = parts_by_weight(result.held_kg, ud.part_kg)
-        if result.outcome == MotionOutcome.NO_PLAN and not held:
-            ud.unreachable = (*ud.unreachable, (float(x), float(y)))
-            return "unreachable"
-        if result.outcome != MotionOutcome.SUCCEEDED:
-            return self.fail(ud, f"spread: {result.outcome}: {result.reason}")
+        ended, held = take_up(self, ud, ud.bolt["centre"], ud.grab_force_n, "spread")
+        if ended:
+            return ended
         ud.spreads, ud.held = ud.spreads + 1, held
         if not held:
             self.ctx.tools.robot.set_magnet_force(0.0)
