@@ -196,7 +196,9 @@ class Mover:
         t0 = time.perf_counter()
         q0 = self.q_now()
         travel = {} if max_base_travel is None else {"max_base_travel": max_base_travel}
-        solutions = solve_cup_pose(self.world, position, axis, yaw, q0, **travel)
+        # the IK leaves out what the plan leaves out: a magnet's release over parts whose
+        # voxels the head saw on the table had no IK at all (the shipped nut mission)
+        solutions = solve_cup_pose(self.world, position, axis, yaw, q0, ignore=ignore, **travel)
         goals = [g for g in solutions if goal_ok(g)]
         if prefer is not None:
             goals.sort(key=prefer)
