@@ -34,6 +34,8 @@ APPROACH_M = 0.015  # the bolt's tip this far over the block's top before the de
 INSERT_SPEED = 0.02  # m/s: down onto the fixture, slowly, for the wrist to feel it
 INSERT_TOUCH_N = 2.0  # the axial push that is a touch (steel on the block, a bolt between)
 SEATED_WITHIN_M = 0.004  # a touch this near the seated face height is the head on the block
+#: the face this far under the seated height has met the block itself: the bolt is gone
+HEAD_BETWEEN_M = 0.002
 RETRY_RISE_M = 0.005  # after a touch beside the hole: up this much, over, and down again
 #: the search's step: the shank has 1 mm of clearance each way in the 7 mm hole, so points
 #: 1.8 mm apart leave no place the hole could be unvisited; rings of them round the hole
@@ -121,6 +123,11 @@ class InsertWorker(MovingWorker):
             face_z = self._down(max(self._face_z() - (seated_z - 0.003), 0.0), goal, ctx)
             result.descents.append({"offset_mm": [round(1e3 * v, 1) for v in offset],
                                     "stop_mm": round(1e3 * (face_z - top), 1)})  # fmt: skip
+            if face_z < seated_z - HEAD_BETWEEN_M:  # the face met the block: no bolt between
+                result.outcome = MotionOutcome.NO_PLAN
+                result.reason = "the bolt came off the magnet during the search"
+                self._up(goal.length_m, goal, ctx)
+                return result
             if face_z <= seated_z + SEATED_WITHIN_M:
                 result.seated = True
                 break

@@ -22,7 +22,13 @@ from actions.outcomes import MotionOutcome
 from actions.work_table import PathGoal, PathResult
 from states.base import TopState
 from states.context import TopContext
-from states.two_stage_states import SINGLE_HOLD_FACTOR, parts_by_weight, reachable, stand_of
+from states.two_stage_states import (
+    SINGLE_HOLD_FACTOR,
+    UNREACHABLE_NEAR_M,
+    parts_by_weight,
+    reachable,
+    stand_of,
+)
 from states.viewpoints import DrivingState
 
 
@@ -101,8 +107,9 @@ class PickBolt(DrivingState):
         super().__init__(ctx, ("picked", "missed", "several", "unreachable", "failed"),
                          reads=("bolt", "table_z", "part_height_m", "head_h_m", "part_kg",
                                 "empty_force", "table_stand", "picks", "grasped",
-                                "unreachable"),
-                         writes=("held", "picks", "grasped", "unreachable"))  # fmt: skip
+                                "unreachable", "missed_at"),
+                         writes=("held", "picks", "grasped", "unreachable",
+                                 "missed_at"))  # fmt: skip
 
     def step(self, ud: Any) -> str:
         robot = self.ctx.tools.robot
@@ -116,8 +123,17 @@ class PickBolt(DrivingState):
             return "picked"
         if held == 0:
             robot.set_magnet_force(0.0)
+            if missed_before(ud.missed_at, ud.bolt["head"]):  # twice: left out of later picks
+                ud.unreachable = (*ud.unreachable, tuple(float(v) for v in ud.bolt["head"]))
+            ud.missed_at = (*ud.missed_at, tuple(float(v) for v in ud.bolt["head"]))
             return "missed"
         return "several"
+
+
+def missed_before(missed_at: tuple, head) -> bool:
+    """Whether a pick came up empty at this bolt's place before (a bolt the face does not
+    take, wedged or standing: seed 002's robot went on; here it is left out after two)."""
+    return any(math.dist(m, head) <= UNREACHABLE_NEAR_M for m in missed_at)
 
 
 class InsertBolt(DrivingState):

@@ -64,6 +64,7 @@ class TwoStageRecord:
     picks: int = 0  # single-bolt picks off the table
     grasped: int = 0  # of them, those that came up with exactly one (by weight)
     spreads: int = 0  # regions of bolts lying together taken up and swept off again
+    missed_at: tuple[tuple[float, float], ...] = ()  # where single-bolt picks came up empty
     holes_done: tuple[int, ...] = ()  # the holes the robot let a bolt into, seated
     inserts: tuple[dict, ...] = ()  # each insertion: its hole, seated, descents, released
     planning_wall_s: float = 0.0
