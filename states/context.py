@@ -59,9 +59,9 @@ class Bounds:
     bin_slides: int = 2  # objects slid towards the bin's middle before one is placed
     two_stage_grabs: int = 6  # blind grabs from the bin in one two-stage task
     two_stage_paths: int = 6  # magnet paths over the work table in one two-stage task
-    #: a fixture's task (seed 002: 16 bolts, two to five a grab): its blind grabs, and its
-    #: picks of a single bolt off the table
-    fixture_grabs: int = 12
+    #: a fixture's task (seed 002: 16 bolts, two to five a grab, of which about one lands
+    #: alone in the work area here): its blind grabs, and its picks of a single bolt
+    fixture_grabs: int = 24
     fixture_picks: int = 40
     fixture_spreads: int = 12  # regions of bolts lying together swept off again
 
