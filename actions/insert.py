@@ -68,6 +68,9 @@ class InsertGoal:
     head_h_m: float  # its head's height: the face's height over the block when seated
     yaw: float = 0.0  # the hand's long side (map yaw); also the direction it moves away
     stand: tuple[float, float] | None = None  # the waypoint the base keeps near (map x, y)
+    #: the force the hanging bolt is let down at (None: the pick's): just over what holds
+    #: it, so the face's field does not draw the bolts in the neighbouring holes up
+    hold_force_n: float | None = None
 
 
 @dataclass
@@ -113,6 +116,8 @@ class InsertWorker(MovingWorker):
         if not motion.ok:
             return InsertResult(motion.status, motion.reason)
         empty = np.asarray(goal.empty_force, float)
+        if goal.hold_force_n is not None:
+            robot.set_magnet_force(goal.hold_force_n)
         held = weigh(robot, empty)
         result = InsertResult(MotionOutcome.SUCCEEDED)
         here = np.zeros(2)

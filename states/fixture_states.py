@@ -31,6 +31,16 @@ from states.two_stage_states import (
 )
 from states.viewpoints import DrivingState
 
+#: the hanging bolt is let into its hole at this many times its weight over the face its head
+#: covers flush (0.7 N for an M5 bolt): at the pick's 2 N, the field over a hole drew the bolts
+#: in its neighbours up out of theirs (the shipped mission's robot let 11 in, 5 stayed)
+INSERT_HOLD_FACTOR = 1.8
+
+
+def insert_force(part_kg: float, head_d_m: float, face_r_m: float) -> float:
+    share = (head_d_m / 2) ** 2 / face_r_m**2
+    return INSERT_HOLD_FACTOR * part_kg * 9.81 / max(share, 1e-3)
+
 
 def bolt_force(part_kg: float, lying_height_m: float, head_h_m: float, face_r_m: float) -> float:
     """A force for one bolt: ``SINGLE_HOLD_FACTOR`` times its weight over the share of the
@@ -143,8 +153,8 @@ class InsertBolt(DrivingState):
     def __init__(self, ctx: TopContext) -> None:
         super().__init__(ctx, ("inserted", "missed_hole", "failed"),
                          reads=("into", "holes_done", "inserts", "empty_force", "part_kg",
-                                "part_length_m", "head_h_m", "table_stand", "delivered",
-                                "held"),
+                                "part_length_m", "head_h_m", "part_height_m", "table_stand",
+                                "delivered", "held"),
                          writes=("holes_done", "inserts", "delivered", "held"))  # fmt: skip
 
     def step(self, ud: Any) -> str:
@@ -155,8 +165,10 @@ class InsertBolt(DrivingState):
         hole = free[0]
         located = self.ctx.tools.scene.bins.get(ud.into)
         yaw = located[1].heading if located is not None else 0.0
+        hold = insert_force(ud.part_kg, ud.part_height_m, self.ctx.tools.robot.tool.rim_radius_m)
         goal = InsertGoal(ud.into, model, hole, ud.empty_force, ud.part_length_m, ud.head_h_m,
-                          yaw=yaw, stand=stand_of(self.ctx, ud.table_stand))  # fmt: skip
+                          yaw=yaw, stand=stand_of(self.ctx, ud.table_stand),
+                          hold_force_n=hold)  # fmt: skip
         result: InsertResult = self.call(self.ctx.tools.insert_bolt, goal)
         self.ctx.note(self.label, {"hole": hole, **result.summary()}, result)
         ud.inserts = (*ud.inserts, {"hole": hole, "seated": result.seated,
