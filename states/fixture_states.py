@@ -32,8 +32,10 @@ from states.two_stage_states import (
 from states.viewpoints import DrivingState
 
 #: the hanging bolt is let into its hole at this many times its weight over the face its head
-#: covers flush (0.7 N for an M5 bolt): at the pick's 2 N, the field over a hole drew the bolts
-#: in its neighbours up out of theirs (the shipped mission's robot let 11 in, 5 stayed)
+#: covers flush (0.7 N for an M5 bolt), not the pick's 2 N, whose field reaches the heads in
+#: the neighbouring holes (3 mm beyond the face's edge: 0.1 N on a 43 mN bolt). It did not
+#: change the shipped mission's gap between the holes the robot took as filled and those
+#: that are (11 and 5 at 2 N, 10 and 6 at 0.7 N): docs/two-stage-picking.md
 INSERT_HOLD_FACTOR = 1.8
 
 
