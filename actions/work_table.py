@@ -51,25 +51,12 @@ WORK_RADIUS_M = 0.15  # the work area round the release point: a sweep spreads p
 TRIP_REACH_M = 0.03
 
 
-def counted_regions(
-    frame: CameraFrame,
-    bare_rgb: np.ndarray,
-    table_z: float,
-    single_area_m2: float,
-    around: tuple[float, float],
-) -> tuple[dict, ...]:
-    """What lies on the table in ``frame`` against the bare table's picture: each region's
-    centre (map), area and count (its area over the single part's); specks and whatever lies
-    beyond ``WORK_RADIUS_M`` of the release point ``around`` left out (the camera sees into
-    the bins beside the work area, where the pile has moved since the bare scan)."""
-    return counted(regions_near(frame, bare_rgb, table_z, around), single_area_m2)
-
-
 def regions_near(
     frame: CameraFrame, bare_rgb: np.ndarray, table_z: float, around: tuple[float, float]
 ) -> list[TableRegion]:
     """What lies on the table in ``frame`` against the bare table's picture, within
-    ``WORK_RADIUS_M`` of the release point ``around``."""
+    ``WORK_RADIUS_M`` of the release point ``around`` (the camera sees into the bins beside
+    the work area, where the pile has moved since the bare scan)."""
     found = on_table(frame, table_regions(bare_rgb, frame.rgb), table_z)
     return [t for t in found if np.hypot(*np.subtract(t.centre, around)) <= WORK_RADIUS_M]
 

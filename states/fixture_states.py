@@ -19,7 +19,6 @@ import numpy as np
 
 from actions.insert import InsertGoal, InsertResult
 from actions.outcomes import MotionOutcome
-from actions.work_table import PathGoal, PathResult
 from states.base import TopState
 from states.context import TopContext
 from states.two_stage_states import (
@@ -28,6 +27,7 @@ from states.two_stage_states import (
     parts_by_weight,
     reachable,
     stand_of,
+    take_up,
 )
 from states.viewpoints import DrivingState
 
@@ -91,24 +91,6 @@ def clearance(head: list[float], regions: tuple[dict, ...]) -> float:
     """How far the other regions' centres are from ``head`` (its own, nearest, left out)."""
     d = sorted(float(np.hypot(*np.subtract(r["centre"], head))) for r in regions)
     return d[1] if len(d) > 1 else math.inf
-
-
-def take_up(state: DrivingState, ud: Any, xy, force: float, what: str) -> tuple[str | None, int]:
-    """The magnet down onto ``xy`` of the table at ``force`` and up again: the outcome to end
-    the state with (unreachable: no plan to it, left out of later picks; failed), or None,
-    and what the magnet holds by the wrist's weighing."""
-    x, y = float(xy[0]), float(xy[1])
-    goal = PathGoal(((x, y),), ud.table_z, ud.part_height_m, force, ud.empty_force,
-                    stand=stand_of(state.ctx, ud.table_stand))  # fmt: skip
-    result: PathResult = state.call(state.ctx.tools.magnet_path, goal)
-    state.ctx.note(state.label, {**result.summary(), "force_n": round(force, 2)}, result)
-    held = parts_by_weight(result.held_kg, ud.part_kg)
-    if result.outcome == MotionOutcome.NO_PLAN and not held:
-        ud.unreachable = (*ud.unreachable, (x, y))
-        return "unreachable", 0
-    if result.outcome != MotionOutcome.SUCCEEDED:
-        return state.fail(ud, f"{what}: {result.outcome}: {result.reason}"), held
-    return None, held
 
 
 class PickBolt(DrivingState):

@@ -273,24 +273,34 @@ class PickAlongPath(DrivingState):
                          writes=("held", "single_force_n", "unreachable"))  # fmt: skip
 
     def step(self, ud: Any) -> str:
-        (x, y), count = ud.path["stops"][0], ud.path["counts"][0]
+        stop, count = ud.path["stops"][0], ud.path["counts"][0]
         lone = ud.single_force_n or single_force(ud.part_kg)
         force = ud.grab_force_n if count > 1 else min(ud.grab_force_n, lone)
-        goal = PathGoal(((float(x), float(y)),), ud.table_z, ud.part_height_m, force,
-                        ud.empty_force, stand=stand_of(self.ctx, ud.table_stand))  # fmt: skip
-        result: PathResult = self.call(self.ctx.tools.magnet_path, goal)
-        self.ctx.note(self.label, {**result.summary(), "force_n": round(force, 2)}, result)
-        if result.outcome == MotionOutcome.NO_PLAN and not parts_by_weight(
-            result.held_kg, ud.part_kg
-        ):
-            ud.unreachable = (*ud.unreachable, (float(x), float(y)))
-            return "unreachable"
-        if result.outcome != MotionOutcome.SUCCEEDED:
-            return self.fail(ud, f"path: {result.outcome}: {result.reason}")
-        ud.held = held = parts_by_weight(result.held_kg, ud.part_kg)
+        ended, held = take_up(self, ud, stop, force, "path")
+        if ended:
+            return ended
+        ud.held = held
         if count == 1 and held == 0:
             ud.single_force_n = min(ud.grab_force_n, 2.0 * force)
         return "picked"
+
+
+def take_up(state: DrivingState, ud: Any, xy, force: float, what: str) -> tuple[str | None, int]:
+    """The magnet down onto ``xy`` of the table at ``force`` and up again: the outcome to end
+    the state with (unreachable: no plan to it, left out of later picks; failed), or None,
+    and what the magnet holds by the wrist's weighing."""
+    x, y = float(xy[0]), float(xy[1])
+    goal = PathGoal(((x, y),), ud.table_z, ud.part_height_m, force, ud.empty_force,
+                    stand=stand_of(state.ctx, ud.table_stand))  # fmt: skip
+    result: PathResult = state.call(state.ctx.tools.magnet_path, goal)
+    state.ctx.note(state.label, {**result.summary(), "force_n": round(force, 2)}, result)
+    held = parts_by_weight(result.held_kg, ud.part_kg)
+    if result.outcome == MotionOutcome.NO_PLAN and not held:
+        ud.unreachable = (*ud.unreachable, (x, y))
+        return "unreachable", 0
+    if result.outcome != MotionOutcome.SUCCEEDED:
+        return state.fail(ud, f"{what}: {result.outcome}: {result.reason}"), held
+    return None, held
 
 
 #: a lone part's force: this many times its weight over the face it covers lying flat (a

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from states.context import RobotMap, Waypoint
 from top_app.missions.bin_checks import grid_cells
 from top_app.missions.checks import fill_names, object_names
-from top_app.missions.fixture_geometry import POST_M, marker_centre, marker_side, post_centre_y
+from top_app.missions.fixture_geometry import marker_centre, marker_side, post_box
 from top_app.missions.loader import Mission
 from top_app.missions.schema import MissionSpec
 from top_app.planning.fixture_model import FixtureModel
@@ -89,8 +89,7 @@ def fixture_models(spec: MissionSpec) -> dict[str, FixtureModel]:
     """The robot's models of the fixtures (block, holes, the marker on the post), by name."""
     out = {}
     for f in spec.world.fixtures:
-        t, w, h = POST_M
-        post = ((0.0, post_centre_y(f), h / 2), (t / 2, w / 2, h / 2))
+        post = post_box(f)
         out[f.name] = FixtureModel(
             f.block_size(), tuple(f.hole_centres()), f.hole_m, f.marker_id, marker_side(f),
             tuple(float(v) for v in marker_centre(f)), post,

@@ -21,6 +21,12 @@ def post_centre_y(f: FixtureSpec) -> float:
     return f.block_size()[1] / 2 + POST_GAP_M + POST_M[1] / 2
 
 
+def post_box(f: FixtureSpec) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    """The post's centre and half extents in the block's frame."""
+    t, w, h = POST_M
+    return (0.0, post_centre_y(f), h / 2), (t / 2, w / 2, h / 2)
+
+
 def post_reach_m() -> float:
     """How far past the block's +y side the post reaches."""
     return POST_GAP_M + POST_M[1]

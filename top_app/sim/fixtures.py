@@ -14,7 +14,7 @@ import numpy as np
 import pybullet as p
 from scipy.spatial.transform import Rotation
 
-from top_app.missions.fixture_geometry import POST_M, marker_face_centre, marker_side, post_centre_y
+from top_app.missions.fixture_geometry import marker_face_centre, marker_side, post_box
 from top_app.missions.schema import FixtureSpec
 from top_app.sim.body_parts import Frame, Parts, marker_plate, static_compound, support_frame
 from top_app.sim.simulation import Body, BodyKind, Simulation
@@ -51,9 +51,8 @@ def fixture_parts(f: FixtureSpec) -> Parts:
         for y0, y1 in _spans(-width / 2, width / 2, cols, f.hole_m):
             parts.append((np.array([x, (y0 + y1) / 2, z]),
                           np.array([f.hole_m / 2, (y1 - y0) / 2, hz]), level))  # fmt: skip
-    t, w, h = POST_M
-    parts.append((np.array([0.0, post_centre_y(f), h / 2]),
-                  np.array([t / 2, w / 2, h / 2]), level))  # fmt: skip
+    centre, half = post_box(f)
+    parts.append((np.array(centre), np.array(half), level))
     return parts
 
 

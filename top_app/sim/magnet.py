@@ -258,11 +258,6 @@ class Electromagnet:
         inside = {body for body, _ in found or ()}
         return [b for b in self.candidates() if b in inside]
 
-    def _gap(self, body: int, centre: np.ndarray, rot: np.ndarray) -> float | None:
-        """How far ``body`` is from the face's disc (None: farther than the reach)."""
-        nearest = self._nearest(body, centre, rot)
-        return None if nearest is None else nearest[0]
-
     def _nearest(self, body: int, centre: np.ndarray, rot: np.ndarray):
         """(gap, the point of ``body`` nearest the face's disc), or None beyond the reach."""
         reach = self.params.reach_m + self.params.face_radius_m

@@ -87,6 +87,7 @@ class SimRobot(Robot):
             )
             sim.on_post_step(self.magnet.update)
         self._shares: dict[int, float] = {}
+        self._hangs: dict[int, tuple[float, float] | None] = {}
         self.head_info = HEAD_CAMERA.scaled(*spec.head_camera)
         self.hand_info = HAND_CAMERA
         self.realism = DepthRealism(enabled=spec.depth_realism)
@@ -117,12 +118,13 @@ class SimRobot(Robot):
 
     def _hang_of(self, body_id: int) -> tuple[float, float] | None:
         """A part that hangs from the magnet by its head (a bolt): its head's top over its
-        origin, and its length."""
-        body = self.sim.body_by_id(body_id)
-        if body is None or body.kind != BodyKind.OBJECT:
-            return None
-        kind = object_type(body.type)
-        return None if kind.hang_top_m is None else (kind.hang_top_m, kind.size_m[2])
+        origin, and its length (asked for every part in reach at every step: kept)."""
+        if body_id not in self._hangs:
+            body = self.sim.body_by_id(body_id)
+            kind = object_type(body.type) if body and body.kind == BodyKind.OBJECT else None
+            hang = None if kind is None or kind.hang_top_m is None else kind.hang_top_m
+            self._hangs[body_id] = None if hang is None else (hang, kind.size_m[2])
+        return self._hangs[body_id]
 
     def _surface_of(self, body_id: int) -> str:
         body = self.sim.body_by_id(body_id)

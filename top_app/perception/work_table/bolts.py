@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from top_app.perception.work_table.on_table import pixel_footprint_m2, pixel_to_table
 from top_app.perception.work_table.regions import Region
 
 #: the share of the length at each end whose width tells head from shank
@@ -122,8 +123,6 @@ def bolt_on_table(
     """A region of a scan as one bolt lying on the table, or None (not one bolt: see
     :func:`bolt_pose`). The image's axis ends go to the table's plane; the head's centre lies
     half the head's height in from the head's end (the model's, not the end's width)."""
-    from top_app.perception.work_table.on_table import pixel_footprint_m2, pixel_to_table
-
     px_m = math.sqrt(pixel_footprint_m2(frame, region.centroid_px, table_z))
     pose = bolt_pose(region, expected_length_px=length_m / px_m)
     if pose is None:
