@@ -15,6 +15,7 @@ weighs whether the bolt stayed behind.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -41,6 +42,7 @@ RETRY_RISE_M = 0.005  # after a touch beside the hole: up this much, over, and d
 #: 1.8 mm apart leave no place the hole could be unvisited; rings of them round the hole
 SEARCH_STEP_M = 0.0018
 SEARCH_RINGS = 3
+SEARCH_REACH_M = math.sqrt(2.0) * SEARCH_RINGS * SEARCH_STEP_M  # to the spiral's corners
 
 
 def search_offsets(step: float = SEARCH_STEP_M, rings: int = SEARCH_RINGS) -> list[np.ndarray]:
@@ -78,6 +80,7 @@ class InsertResult:
     outcome: MotionOutcome
     reason: str = ""
     seated: bool = False  # the head came down onto the block's top
+    lost: bool = False  # the bolt came off the magnet during the search
     released_kg: float = 0.0  # what the hand lost after it moved away
     left_kg: float = 0.0  # what still hung on it
     #: each descent: its offset from the hole (mm) and the face's height over the block
@@ -89,6 +92,7 @@ class InsertResult:
             "outcome": self.outcome,
             "reason": self.reason,
             "seated": self.seated,
+            "lost": self.lost,
             "released_kg": round(self.released_kg, 4),
             "left_kg": round(self.left_kg, 4),
             "descents": self.descents,
@@ -107,7 +111,13 @@ class InsertWorker(MovingWorker):
         hole = goal.model.hole_tops(pose)[goal.hole]
         top = float(hole[2])
         seated_z = top + goal.head_h_m
-        over = hole + np.array([0.0, 0.0, goal.length_m + APPROACH_M])
+        # the approach over the search's far side (away from the base): where the arm is
+        # stretched furthest, so each point of the search is a move of the arm alone back
+        # towards the base; planned over the hole, the base stands at the table's edge and
+        # the points beyond the hole need it to move into the table
+        away = hole[:2] - np.asarray(mover.q_now()[:2], float)
+        away *= SEARCH_REACH_M / max(float(np.linalg.norm(away)), 1e-6)
+        over = hole + np.array([*away, goal.length_m + APPROACH_M])
         planned = mover.plan_to_cup(over, DOWN, goal.yaw, ignore=BLIND,
                                     **near_the_stand(mover, goal.stand))  # fmt: skip
         if not planned.ok:
@@ -120,17 +130,22 @@ class InsertWorker(MovingWorker):
             robot.set_magnet_force(goal.hold_force_n)
         held = weigh(robot, empty)
         result = InsertResult(MotionOutcome.SUCCEEDED)
-        here = np.zeros(2)
         for offset in search_offsets():
             ctx.check_cancel()
-            self._shift(offset - here, ctx)
-            here = offset
+            # each point from where the face is, not from where the last one meant it to be:
+            # a touch can push the hand aside, and errors must not add up along the spiral
+            unmoved = self._shift(hole[:2] + offset - self._face_xy(), goal, ctx)
+            if unmoved:
+                result.descents.append({"offset_mm": [round(1e3 * v, 1) for v in offset],
+                                        "stop_mm": None, "unmoved": unmoved})  # fmt: skip
+                continue
             face_z = self._down(max(self._face_z() - (seated_z - 0.003), 0.0), goal, ctx)
             result.descents.append({"offset_mm": [round(1e3 * v, 1) for v in offset],
                                     "stop_mm": round(1e3 * (face_z - top), 1)})  # fmt: skip
             if face_z < seated_z - HEAD_BETWEEN_M:  # the face met the block: no bolt between
                 result.outcome = MotionOutcome.NO_PLAN
                 result.reason = "the bolt came off the magnet during the search"
+                result.lost = True
                 self._up(goal.length_m, goal, ctx)
                 return result
             if face_z <= seated_z + SEATED_WITHIN_M:
@@ -157,6 +172,9 @@ class InsertWorker(MovingWorker):
     def _face_z(self) -> float:
         return float(self.robot.link_pose(CUP_LINK).position[2])
 
+    def _face_xy(self) -> np.ndarray:
+        return np.asarray(self.robot.link_pose(CUP_LINK).position[:2], float)
+
     def _down(self, depth: float, goal: InsertGoal, ctx: GoalContext) -> float:
         """Down by at most ``depth`` until the wrist feels a push back; the face's height."""
         mover, world = self.mover, self.mover.world
@@ -175,12 +193,22 @@ class InsertWorker(MovingWorker):
                       move_base=False)  # fmt: skip
         mover.straight(up, cancel=ctx.cancel_event)
 
-    def _shift(self, delta: np.ndarray, ctx: GoalContext) -> None:
+    def _shift(self, delta: np.ndarray, goal: InsertGoal, ctx: GoalContext) -> str:
+        """The face moved level by ``delta`` (map x, y); why it did not ("": it did)."""
         length = float(np.hypot(*delta))
-        if length < 1e-6:
-            return
-        mover = self.mover
+        if length < 1e-4:
+            return ""
+        mover, world = self.mover, self.mover.world
         direction = np.array([delta[0] / length, delta[1] / length, 0.0])
-        path = move_cup(mover.world, mover.q_now(), direction, length, speed=0.02,
-                        ignore=BLIND)  # fmt: skip
-        mover.straight(path, cancel=ctx.cancel_event)
+        with world.touching(self._fixture_parts(goal), HAND_LINKS):
+            # the arm alone first: near the far side of its reach the base is at the table's
+            # edge, and a base that moves towards the hole touches it
+            for move_base in (False, True):
+                path = move_cup(world, mover.q_now(), direction, length, speed=0.02,
+                                ignore=BLIND, move_base=move_base)  # fmt: skip
+                if path.ok:
+                    break
+        if not path.ok:
+            return f"{path.reason} {' '.join(map(str, path.details))}".strip()
+        motion = mover.straight(path, cancel=ctx.cancel_event)
+        return "" if motion.ok else str(motion.reason or motion.status)
