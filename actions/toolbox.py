@@ -14,6 +14,7 @@ from actions.bin_pick import BinPickWorker
 from actions.blind_grab import BlindGrabWorker
 from actions.drive import BaseMoveWorker
 from actions.find import DetectorLike, FindWorker, table_from_frame
+from actions.fixture_look import FixtureLookWorker
 from actions.gaze import GazeWorker
 from actions.handover import HandoverWorker
 from actions.insert import InsertWorker
@@ -52,6 +53,7 @@ class Toolbox:
     table_scan: TableScanWorker = field(init=False)
     magnet_path: MagnetPathWorker = field(init=False)
     insert_bolt: InsertWorker = field(init=False)
+    fixture_look: FixtureLookWorker = field(init=False)
 
     def __post_init__(self) -> None:
         robot, settings = self.robot, self.settings
@@ -72,11 +74,12 @@ class Toolbox:
         self.table_scan = TableScanWorker(robot, self.scene, settings)
         self.magnet_path = MagnetPathWorker(robot, self.scene, settings)
         self.insert_bolt = InsertWorker(robot, self.scene, settings)
+        self.fixture_look = FixtureLookWorker(robot, self.scene, settings)
 
     def movers(self):
         workers = (self.pick, self.neutral, self.base, self.lay_down, self.handover)
         two_stage = (self.blind_grab, self.release, self.table_scan, self.magnet_path,
-                     self.insert_bolt)  # fmt: skip
+                     self.insert_bolt, self.fixture_look)  # fmt: skip
         return [w.mover for w in (*workers, self.bin_look, self.bin_pick, self.place, *two_stage)]
 
     def configure(self, settings: Settings) -> None:

@@ -18,10 +18,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from actions.blind_grab import DESCENT_SPEED, DOWN, DWELL_S, TOUCH_N, near_the_stand, weigh
 from actions.box_search import locate_marked
-from actions.motion import MovingWorker, touch_monitor
+from actions.motion import Motion, MovingWorker, touch_monitor
 from actions.outcomes import MotionOutcome
 from actions.worker import GoalContext
 from top_app.perception.work_table.bolts import bolt_on_table
@@ -49,6 +50,8 @@ WORK_RADIUS_M = 0.15  # the work area round the release point: a sweep spreads p
 #: apart (a random pile's first release) had no path at all, and every later grab crowded
 #: the table more.
 TRIP_REACH_M = 0.03
+CENTRE_TRIES = 2  # moves to put a centred view's optical axis on its point
+CENTRED_M = 0.003  # near enough
 
 
 def regions_near(
@@ -130,6 +133,9 @@ class ScanGoal:
     #: before the first scan: where the load goes later, when the arm over the table hides them
     locate: tuple[tuple[str, StorageBoxModel | FixtureModel], ...] = ()
     stand: tuple[float, float] | None = None  # the waypoint the base keeps near (map x, y)
+    #: the camera's optical axis through the point (the picture centred on it), not the
+    #: camera over it: the hand camera looks a little askew of the face's axis
+    centre_view: bool = False
 
 
 @dataclass
@@ -164,8 +170,7 @@ class TableScanWorker(MovingWorker):
             at = np.array([*goal.point, table_z + goal.height_m])
             for q in solve_cup_pose(mover.world, at, DOWN, goal.yaw, mover.q_now())[:1]:
                 mover.world.set_configuration(q)
-                camera = mover.world.link_pose(HAND_CAMERA_FRAME)[0]
-                at[:2] += np.asarray(goal.point) - np.asarray(camera[:2])
+                at[:2] += np.asarray(goal.point) - self._seen_at(table_z, False)
             planned = mover.plan_to_cup(at, DOWN, goal.yaw, ignore=BLIND,
                                         **near_the_stand(mover, goal.stand))  # fmt: skip
         if not planned.ok:
@@ -173,10 +178,45 @@ class TableScanWorker(MovingWorker):
         motion = mover.execute(planned, cancel=ctx.cancel_event)
         if not motion.ok:
             return ScanResult(motion.status, motion.reason)
+        if goal.centre_view and goal.q is None:
+            motion = self._centre_on(goal, at, table_z, ctx)
+            if not motion.ok:
+                return ScanResult(motion.status, motion.reason)
         self.robot.wait(0.3)  # the arm at rest: a sharp, repeatable picture
         q = goal.q if goal.q is not None else mover.q_now()
         frame = self.robot.hand_camera()
         return ScanResult(MotionOutcome.SUCCEEDED, frame=frame, q=q, table_z=table_z)
+
+    def _centre_on(self, goal: ScanGoal, at: np.ndarray, table_z: float, ctx: GoalContext):
+        """Moves that bring the optical axis onto the point, from where the arm is (its
+        joint states): the plan's configuration puts the camera where its IK guess did not."""
+        mover = self.mover
+        motion = None
+        for _ in range(CENTRE_TRIES):
+            mover.world.set_configuration(mover.q_now())
+            miss = np.asarray(goal.point) - self._seen_at(table_z, True)
+            if float(np.hypot(*miss)) <= CENTRED_M:
+                break
+            at = at + np.array([*miss, 0.0])
+            planned = mover.plan_to_cup(at, DOWN, goal.yaw, ignore=BLIND,
+                                        **near_the_stand(mover, goal.stand))  # fmt: skip
+            if not planned.ok:
+                break  # the first pose's picture will do
+            motion = mover.execute(planned, cancel=ctx.cancel_event)
+            if not motion.ok:
+                return motion
+        return motion or Motion(MotionOutcome.SUCCEEDED)
+
+    def _seen_at(self, table_z: float, on_axis: bool) -> np.ndarray:
+        """Where the camera is over the table (map x, y) at the planning world's
+        configuration, or where its optical axis (+z) meets the table's plane."""
+        position, quat = self.mover.world.link_pose(HAND_CAMERA_FRAME)
+        if not on_axis:
+            return np.asarray(position[:2], float)
+        axis = Rotation.from_quat(quat).as_matrix()[:, 2]
+        if axis[2] > -1e-3:
+            return np.asarray(position[:2], float)
+        return np.asarray(position[:2] + axis[:2] * (table_z - position[2]) / axis[2], float)
 
     def _table_under(self, xy: tuple[float, float]) -> float | None:
         """The height of the table top the head sees under ``xy`` (a look from where the

@@ -131,22 +131,23 @@ def missed_before(missed_at: tuple, head) -> bool:
 
 
 class InsertBolt(DrivingState):
-    """inserted (seated, and the magnet came away without it) | missed_hole (no hole found
-    by touch, or the bolt still on the magnet: it goes back onto the table) | failed."""
+    """inserted (seated, and the magnet came away without it: the look says whether it
+    stands in the hole) | lost (it came off during the search: the look says where it fell)
+    | missed_hole (no hole found by touch, or the bolt still on the magnet: it goes back
+    onto the table) | failed."""
 
     def __init__(self, ctx: TopContext) -> None:
-        super().__init__(ctx, ("inserted", "missed_hole", "failed"),
-                         reads=("into", "holes_done", "inserts", "empty_force", "part_kg",
+        super().__init__(ctx, ("inserted", "lost", "missed_hole", "failed"),
+                         reads=("into", "holes_open", "inserts", "empty_force", "part_kg",
                                 "part_length_m", "head_h_m", "part_height_m", "table_stand",
-                                "delivered", "held"),
-                         writes=("holes_done", "inserts", "delivered", "held"))  # fmt: skip
+                                "held"),
+                         writes=("inserts", "held"))  # fmt: skip
 
     def step(self, ud: Any) -> str:
         model = self.ctx.fixtures[ud.into]
-        free = [k for k in range(len(model.holes)) if k not in ud.holes_done]
-        if not free:
-            return self.fail(ud, f"{ud.into}: no free hole")
-        hole = free[0]
+        if not ud.holes_open:
+            return self.fail(ud, f"{ud.into}: no open hole")
+        hole = ud.holes_open[0]
         located = self.ctx.tools.scene.bins.get(ud.into)
         yaw = located[1].heading if located is not None else 0.0
         hold = insert_force(ud.part_kg, ud.part_height_m, self.ctx.tools.robot.tool.rim_radius_m)
@@ -160,11 +161,12 @@ class InsertBolt(DrivingState):
                                     "released": result.released_kg > 0.5 * ud.part_kg})  # fmt: skip
         if result.outcome not in (MotionOutcome.SUCCEEDED, MotionOutcome.NO_PLAN):
             return self.fail(ud, f"insert: {result.outcome}: {result.reason}")
+        if result.lost:
+            ud.held = 0
+            return "lost"
         ud.held = parts_by_weight(result.left_kg, ud.part_kg) if result.seated else ud.held
         if not result.seated or ud.held:
             return "missed_hole"
-        ud.holes_done = (*ud.holes_done, hole)
-        ud.delivered = ud.delivered + 1
         return "inserted"
 
 
@@ -190,8 +192,15 @@ class SpreadBolts(DrivingState):
 
 
 def fixture_filled(ud: Any) -> str:
-    """done (as many bolts in as wanted) | more (the next bolt)."""
-    return "done" if ud.delivered >= ud.wanted else "more"
+    """done (the look saw as many bolts seated as wanted) | more (the next bolt) | full (no
+    open hole left: the rest are covered)."""
+    if ud.delivered >= ud.wanted:
+        return "done"
+    if ud.holes_open:
+        return "more"
+    ud.failure = (f"{ud.delivered}/{ud.wanted} bolts seated, no open hole left "
+                  f"(covered: {list(ud.holes_covered)})")  # fmt: skip
+    return "full"
 
 
 def route_scan(ud: Any) -> str:

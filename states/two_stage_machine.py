@@ -8,8 +8,9 @@ holds what was asked. The error paths: a grab that came up empty grabs again; to
 the table, or none whose counts add up, is another grab; a load heavier than still wanted goes
 back onto the table (PUT_BACK) and is counted again; a load of fewer is dropped and the rest
 picked after a new scan (the seed's own remedy). A fixture's task (seed 002) goes from the
-scan (ROUTE) to FIND_BOLT -> PICK_BOLT -> INSERT_BOLT -> FILLED instead, a scan between bolts
-(:mod:`states.fixture_states`). It runs inside the mission's TASK machine
+scan (ROUTE) to FIND_BOLT -> PICK_BOLT -> INSERT_BOLT -> LOOK_AT_FIXTURE -> FILLED instead, a
+scan between bolts (:mod:`states.fixture_states`); its bare scan is followed by a first look at
+the fixture (:mod:`states.fixture_look`). It runs inside the mission's TASK machine
 beside TOP and BIN (:mod:`states.top_machine`), wired the same way.
 """
 
@@ -17,6 +18,7 @@ from __future__ import annotations
 
 from states.bin_states import MoveToStand
 from states.context import TopContext
+from states.fixture_look import LookAtFixture
 from states.fixture_states import (
     FindBolt,
     InsertBolt,
@@ -64,8 +66,10 @@ def build_two_stage_machine(ctx: TopContext) -> StateMachine:
     sm.add(
         "SCAN_TABLE",
         ScanTable(ctx),
-        {"bare": "MOVE_TO_BIN", "counted": "ROUTE", "failed": "failed", **ab},
+        {"bare": "ROUTE_BARE", "counted": "ROUTE", "failed": "failed", **ab},
     )
+    sm.add("ROUTE_BARE", CBState(route_scan, ["box", "fixture"], ["fills"]),
+           {"box": "MOVE_TO_BIN", "fixture": "LOOK_AT_FIXTURE"})  # fmt: skip
     sm.add("ROUTE", CBState(route_scan, ["box", "fixture"], ["fills"]),
            {"box": "PLAN_PICK_PATH", "fixture": "FIND_BOLT"})  # fmt: skip
     _fixture_stage(sm, ctx)
@@ -139,9 +143,14 @@ def _fixture_stage(sm: StateMachine, ctx: TopContext) -> None:
          "unreachable": "FIND_BOLT", "failed": "failed", **ab},
     )  # fmt: skip
     sm.add("INSERT_BOLT", InsertBolt(ctx),
-           {"inserted": "FILLED", "missed_hole": "PUT_BACK", "failed": "failed", **ab})  # fmt: skip
-    sm.add("FILLED", CBState(fixture_filled, ["done", "more"], ["delivered", "wanted"]),
-           {"done": "succeeded", "more": "SCAN_TABLE"})  # fmt: skip
+           {"inserted": "LOOK_AT_FIXTURE", "lost": "LOOK_AT_FIXTURE", "missed_hole": "PUT_BACK",
+            "failed": "failed", **ab})  # fmt: skip
+    sm.add("LOOK_AT_FIXTURE", LookAtFixture(ctx),
+           {"bare": "MOVE_TO_BIN", "checked": "FILLED", "failed": "failed", **ab})  # fmt: skip
+    sm.add("FILLED", CBState(fixture_filled, ["done", "more", "full"],
+                             ["delivered", "wanted", "holes_open", "holes_covered"],
+                             ["failure"]),
+           {"done": "succeeded", "more": "SCAN_TABLE", "full": "failed"})  # fmt: skip
 
 
 def _single_stage(sm: StateMachine, ctx: TopContext) -> None:

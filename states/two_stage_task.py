@@ -65,7 +65,12 @@ class TwoStageRecord:
     grasped: int = 0  # of them, those that came up with exactly one (by weight)
     spreads: int = 0  # regions of bolts lying together taken up and swept off again
     missed_at: tuple[tuple[float, float], ...] = ()  # where single-bolt picks came up empty
-    holes_done: tuple[int, ...] = ()  # the holes the robot let a bolt into, seated
+    fixture_q: tuple[float, ...] | None = None  # where the fixture's looks are taken from
+    fixture_rgb: Any = None  # the bare fixture's picture (the first look)
+    holes_unseen: tuple[int, ...] = ()  # holes the first look did not see open: never used
+    holes_done: tuple[int, ...] = ()  # the holes the last look saw a seated bolt in
+    holes_open: tuple[int, ...] = ()  # the holes the last look saw open
+    holes_covered: tuple[int, ...] = ()  # the holes something else covers, as last seen
     inserts: tuple[dict, ...] = ()  # each insertion: its hole, seated, descents, released
     planning_wall_s: float = 0.0
 
@@ -97,7 +102,8 @@ class TwoStageRecord:
             "last_path": self.path,
             **(
                 {"picks": self.picks, "grasped": self.grasped, "spreads": self.spreads,
-                 "holes": list(self.holes_done), "inserts": list(self.inserts)}
+                 "holes": list(self.holes_done), "holes_covered": list(self.holes_covered),
+                 "inserts": list(self.inserts)}
                 if self.fills == "fixture" else {}
             ),
         }  # fmt: skip

@@ -31,5 +31,12 @@ def test_a_bolt_goes_from_the_bin_into_the_fixture(tmp_path):
     assert score["fixture"] and score["holes"] == [0] and score["in_box"] == 1
     assert robot["holes"] == [0] and robot["grasped"] >= 1
     states = [t["state"].rsplit("/", 1)[-1] for t in report["transitions"]]
-    for state in ("GRAB_FROM_BIN", "RELEASE_ON_TABLE", "FIND_BOLT", "PICK_BOLT", "INSERT_BOLT"):
+    for state in (
+        "GRAB_FROM_BIN",
+        "RELEASE_ON_TABLE",
+        "FIND_BOLT",
+        "PICK_BOLT",
+        "INSERT_BOLT",
+        "LOOK_AT_FIXTURE",
+    ):
         assert state in states
