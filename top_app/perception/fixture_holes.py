@@ -9,11 +9,12 @@ A planar rigid fit of the seen centres to the model's corrects the located pose.
 
 After an insertion the picture is compared with the bare fixture's, taken from the same
 joint configuration (as the work table's scans are): a hole whose own pixels changed is not
-open any more. What changed round it tells a seated bolt (a head of 8.5 mm over the hole's
-7 mm: the change stays within the head's circle) from one lying across the block or standing
-on its shank (the change reaches past the head, or leaves the hole's middle open). The robot
-counts a hole as filled only when it sees the head there: its count is what it saw, not
-what its touch believed.
+open any more. A seated bolt's head (8.5 mm round over the hole's 7 mm) changes its whole
+circle round the hole's centre; a bolt lying across the hole changes a band of it (its
+shank's 5 mm, or its head's 5 mm side) and reaches out of the circle, one fallen in head
+first only its shank's end; what lies beside a seated head but clear of it does not matter.
+The robot counts a hole as filled only when it sees the head there: its count is what it
+saw, not what its touch believed.
 """
 
 from __future__ import annotations
@@ -37,14 +38,15 @@ THRESHOLD = 12
 #: the window searched round a hole's predicted centre: its half side plus this
 SEARCH_M = 0.004
 OPEN_SHARE = 0.6  # a hole showing this share of its area (of the bench under it) is open
-#: after an insertion, a hole is still open where less than this share of it changed, and
-#: a seated head (8.5 mm round, over the 7 mm square: all but its corners) changed this much
+#: after an insertion, a hole is still open where less than this share of it changed
 CHANGED_SHARE = 0.5
-SEATED_SHARE = 0.85
-#: a seated head's change stays within its radius and this margin (blur, a slight lean)
-SEATED_MARGIN_M = 0.0025
-#: of the change connected to a covered hole, at least this share inside that circle
-SEATED_INSIDE = 0.85
+#: a seated head changed this share of its circle (the head's, a little inside its edge)
+SEATED_SHARE = 0.9
+HEAD_CIRCLE_SHARE = 0.9
+#: and a ring round the head's circle (this far out of its edge) stayed as it was, but for
+#: this share: a bolt lying across the hole, its head over it, reaches out through the ring
+RING_M = (0.001, 0.003)
+RING_SHARE = 0.08
 
 
 @dataclass(frozen=True)
@@ -154,12 +156,11 @@ def hole_states(
     top_z: float,
 ) -> list[HoleView]:
     """Each hole after insertions, against the bare fixture's picture from the same pose:
-    open (less than ``CHANGED_SHARE`` of the hole changed), seated (``SEATED_SHARE`` of it
-    changed, and the change connected to it stays within the head's circle round the hole's
-    centre) or covered."""
+    open (less than ``CHANGED_SHARE`` of the hole changed), seated (``SEATED_SHARE`` of the
+    head's circle round the hole's centre changed: what lies beside it does not matter) or
+    covered."""
     now, before = frame.rgb.astype(np.int16), np.asarray(bare_rgb).astype(np.int16)
     changed = (np.abs(now - before).max(axis=2) > THRESHOLD).astype(np.uint8)
-    _, labels = cv2.connectedComponents(changed, connectivity=8)
     u, v, _ = project(np.asarray(holes_map, float), frame)
     h, w = changed.shape
     ys, xs = np.mgrid[0:h, 0:w]
@@ -175,11 +176,14 @@ def hole_states(
         if share < CHANGED_SHARE:
             views.append(HoleView(k, "open", None, 1.0 - share))
             continue
-        ids = np.unique(labels[hole & (changed > 0)])
-        blob = np.isin(labels, ids[ids > 0])
-        inside = float((blob & (d <= s * (head_d_m / 2 + SEATED_MARGIN_M))).sum())
-        # a bolt that fell in on its head shows its shank's 5 mm end in the hole: a ring of
-        # the hole round it is unchanged
-        seated = share >= SEATED_SHARE and inside >= SEATED_INSIDE * float(blob.sum())
+        # a seated head covers its whole circle and nothing round it; a bolt lying across the
+        # hole covers a band of the circle (its shank's 5 mm, or its head's 5 mm side) and
+        # reaches out through the ring, one fallen in on its head shows only its shank's end
+        r = s * head_d_m / 2
+        disc = d <= HEAD_CIRCLE_SHARE * r
+        ring = (d >= r + s * RING_M[0]) & (d <= r + s * RING_M[1])
+        head = float(changed[disc].mean()) if disc.any() else 0.0
+        round_it = float(changed[ring].mean()) if ring.any() else 1.0
+        seated = head >= SEATED_SHARE and round_it <= RING_SHARE
         views.append(HoleView(k, "seated" if seated else "covered", None, 1.0 - share))
     return views
