@@ -3,6 +3,7 @@ height twin differs in nothing else), and their tries scored as seed 000 scores 
 
 from __future__ import annotations
 
+import numpy as np
 import yaml
 
 from top_app.experiments.catalog import EXPERIMENTS, build_tries
@@ -83,10 +84,17 @@ def test_the_fixture_tries_get_seed_002_s_rates_grasped_and_placed_of_the_picks(
     assert cells[5].startswith("33/38 (86.8 %)") and cells[6].startswith("28/38 (73.7 %)")
 
 
-def test_the_fixture_tries_are_valid_missions_with_a_16_hole_fixture(tmp_path):
-    for t in build_tries(["two_stage_fixture"], random=2):
+def test_the_fixture_tries_are_valid_missions_each_to_fill_every_hole_of_its_fixture(tmp_path):
+    grids, yaws = set(), []
+    for t in build_tries(["two_stage_fixture"], random=8):
         path = tmp_path / f"{t.index}.yaml"
         path.write_text(yaml.safe_dump(t.mission, sort_keys=False))
         spec = load_mission(path).spec
-        assert spec.tasks[0].count == 16 and spec.tasks[0].two_stage.fixture == "fixture"
-        assert spec.world.fixtures[0].holes == (4, 4) and len(spec.world.bins) == 1
+        fixture = spec.world.fixtures[0]
+        rows, cols = fixture.holes
+        assert spec.tasks[0].count == rows * cols and spec.tasks[0].two_stage.fixture == "fixture"
+        assert 3 <= rows <= 4 and 3 <= cols <= 4 and len(spec.world.bins) == 1
+        assert abs(fixture.yaw_deg) <= 20
+        grids.add((rows, cols))
+        yaws.append(fixture.yaw_deg)
+    assert len(grids) >= 2 and np.ptp(yaws) > 10  # the layouts do vary

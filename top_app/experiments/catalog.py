@@ -115,9 +115,10 @@ NOTES = {
     "(--random N), and only when named with --only. So are the two-stage experiments below.",
     "two_stage_bolts": "As two_stage_nuts with 60 to 100 M5 x 20 bolts (seed 002's, and "
     "seed 000's bolt), grabbed at 1.5 N (3 to 5 a grab, as seed 002's 2 to 5).",
-    "two_stage_fixture": "two_stage_bolts's piles with seed 002's fixture (16 holes, its "
-    "marker on a post) where the box stood: each bolt found lying alone on the work table, "
-    "picked by its head at a force for one, let into the next free hole by touch.",
+    "two_stage_fixture": "two_stage_bolts's piles with seed 002's fixture (a grid of 3x3 to "
+    "4x4 holes, turned up to 20 degrees, its marker on a post) where the box stood, every hole "
+    "to fill: each bolt found lying alone on the work table, picked by its head at a force for "
+    "one, let into the next open hole by touch, each hole checked by the hand camera.",
     "two_stage_nuts_single": "The single-stage baseline on two_stage_nuts's piles and seeds "
     "(settings two_stage_pick: from_pile): a nut at a time from the pile's depth, where the "
     "bin look's pick points say (states/two_stage_baseline.py), no work table.",
@@ -288,8 +289,8 @@ EXPERIMENTS: dict[str, Experiment] = {
         Experiment("two_stage_bolts", "two-stage picking, seeds 000 and 002: exactly four M5 "
                    "bolts into the returnable box", lambda n: [], two_stage_piles.random_bolts,
                    then="two_stage", default=False),
-        Experiment("two_stage_fixture", "two-stage picking, seed 002: a fixture's 16 holes "
-                   "filled with M5 bolts", lambda n: [], two_stage_piles.random_fixture,
+        Experiment("two_stage_fixture", "two-stage picking, seed 002: every hole of a "
+                   "fixture filled with M5 bolts", lambda n: [], two_stage_piles.random_fixture,
                    then="two_stage", default=False),
         Experiment("two_stage_nuts_high", "two_stage_nuts's piles released from 20 cm, not "
                    "10 cm", lambda n: [], two_stage_piles.random_nuts_high, then="two_stage",

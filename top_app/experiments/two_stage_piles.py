@@ -35,6 +35,9 @@ RELEASE_X = (0.60, 0.64)  # map frame: the bench's middle, between the bin and t
 RELEASE_Y = (-0.05, -0.01)
 WANTED = 4  # seed 000's picking task: exactly four into the box
 RELEASE_HEIGHT_M = 0.10  # the shipped mission's (docs/two-stage-picking.md)
+#: a fixture's grids (rows, holes a row) and turn: every hole to fill
+FIXTURE_GRIDS = ((4, 4), (3, 4), (4, 3), (3, 3))
+FIXTURE_YAW_DEG = 20.0
 
 
 @dataclass(frozen=True)
@@ -81,17 +84,21 @@ def random_two_stage(
         ],
     }  # fmt: skip
     target = {"into": "returnable"}
+    wanted = WANTED
     if fixture:  # the block where the box stood, its marker's post towards the work area
         world["bins"].pop()
+        grid = [int(v) for v in FIXTURE_GRIDS[int(rng.integers(len(FIXTURE_GRIDS)))]]
+        yaw = round(float(rng.uniform(-FIXTURE_YAW_DEG, FIXTURE_YAW_DEG)), 1)
         world["fixtures"] = [{"name": "fixture", "on": "bench", "at": [bin_x, box_y],
-                              "holes": [4, 4], "marker_id": 5}]  # fmt: skip
+                              "yaw_deg": yaw, "holes": grid, "marker_id": 5}]  # fmt: skip
         target = {"fixture": "fixture"}
+        wanted = grid[0] * grid[1]
     gaze = [round(BENCH_X - BENCH_SIZE[0] / 2 + 0.02, 3), 0.0, height]
     waypoints = {"at_bench": {"x": STAND_X, "y": 0.0, "yaw_deg": 0, "gaze": gaze}}
     task = {
         "pick_from": "bin_a",
         "stand_at": "at_bench",
-        "count": 16 if fixture else WANTED,
+        "count": wanted,
         "two_stage": {
             "table": "bench", "stand_at": "at_bench", "release_at": release,
             "release_height_m": release_height_m, "sweep_m": 0.15,
@@ -100,6 +107,9 @@ def random_two_stage(
     }  # fmt: skip
     drop = f"released from {100 * release_height_m:.0f} cm"
     label = f"{count} {kind.what}, bench {height:.2f} m, {drop}"
+    if fixture:
+        grid = world["fixtures"][0]["holes"]
+        label += f", fixture {grid[0]}x{grid[1]} turned {world['fixtures'][0]['yaw_deg']} deg"
     extra = {
         "map": {"waypoints": waypoints, "start": "at_bench", "viewpoints": ["at_bench"]},
         "tasks": [task],
