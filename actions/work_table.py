@@ -84,10 +84,12 @@ def single_bolts(
     table_z: float,
     length_m: float,
     head_h_m: float,
+    axis_h_m: float = 0.0,
 ) -> tuple[tuple[dict, ...], int]:
     """Seed 002's detection on a scan: each region that is one bolt lying on the table (its
-    head's centre and angle, map frame), and how many regions were not one bolt."""
-    found = [bolt_on_table(frame, t.region, table_z, length_m, head_h_m)
+    head's centre and angle, map frame; its axis ``axis_h_m`` over the table), and how many
+    regions were not one bolt."""
+    found = [bolt_on_table(frame, t.region, table_z, length_m, head_h_m, axis_h_m)
              for t in not_specks(near, single_area_m2)]  # fmt: skip
     bolts = tuple(b.summary() for b in found if b is not None)
     return bolts, len(found) - len(bolts)

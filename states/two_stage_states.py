@@ -166,11 +166,11 @@ class ScanTable(DrivingState):
     regions of what lies on the table now, and their counts) | failed."""
 
     def __init__(self, ctx: TopContext) -> None:
-        keys = ("bare_q", "table_z", "bare_rgb", "scans", "on_table", "regions", "bolts",
-                "not_one_bolt")  # fmt: skip
+        keys = ("bare_q", "table_z", "bare_rgb", "bare_frame", "scans", "on_table", "regions",
+                "bolts", "not_one_bolt")  # fmt: skip
         super().__init__(ctx, ("bare", "counted", "failed"),
                          reads=("release_at", "single_area_m2", "into", "table_stand", "fills",
-                                "part_length_m", "head_h_m", *keys),
+                                "part_length_m", "head_h_m", "part_height_m", *keys),
                          writes=keys)  # fmt: skip
 
     def step(self, ud: Any) -> str:
@@ -185,6 +185,7 @@ class ScanTable(DrivingState):
             return self.fail(ud, f"scan: {scan.outcome}: {scan.reason}")
         if ud.bare_q is None:
             ud.bare_q, ud.bare_rgb = tuple(float(v) for v in scan.q), scan.frame.rgb
+            ud.bare_frame = scan.frame
             ud.table_z = scan.table_z
             self.ctx.note(self.label, {"bare": True}, scan)
             return "bare"
@@ -193,7 +194,13 @@ class ScanTable(DrivingState):
         ud.regions, ud.on_table = regions, sum(r["count"] for r in regions)
         if ud.fills == "fixture":
             ud.bolts, ud.not_one_bolt = single_bolts(
-                scan.frame, near, ud.single_area_m2, ud.table_z, ud.part_length_m, ud.head_h_m
+                scan.frame,
+                near,
+                ud.single_area_m2,
+                ud.table_z,
+                ud.part_length_m,
+                ud.head_h_m,
+                ud.part_height_m / 2,  # a lying bolt's axis, on its head's radius
             )
         # each region's centre and count: what the scoring sets the parts truly there against
         counts = [[*r["centre"], r["count"]] for r in regions]

@@ -38,6 +38,7 @@ class TwoStageRecord:
     bare_q: tuple[float, ...] | None = None  # the scan pose, from the first scan
     table_z: float | None = None  # the work table's top, as the head saw it at the first scan
     bare_rgb: Any = None  # the bare table's picture (the background)
+    bare_frame: Any = None  # its camera frame (a fixture's task looks closer at bolts)
     empty_force: tuple[float, float, float] | None = None  # the empty hand's, face down
     grabs: int = 0
     missed_grabs: int = 0  # grabs in a row that came up with nothing

@@ -118,11 +118,17 @@ class BoltOnTable:
 
 
 def bolt_on_table(
-    frame, region: Region, table_z: float, length_m: float, head_h_m: float
+    frame,
+    region: Region,
+    table_z: float,
+    length_m: float,
+    head_h_m: float,
+    axis_h_m: float = 0.0,
 ) -> BoltOnTable | None:
     """A region of a scan as one bolt lying on the table, or None (not one bolt: see
-    :func:`bolt_pose`). The image's axis ends go to the table's plane; the head's centre lies
-    half the head's height in from the head's end (the model's, not the end's width)."""
+    :func:`bolt_pose`). The image's axis ends go to the plane of its axis, ``axis_h_m`` over
+    the table; the head's centre lies half the model's length less half its head's height from
+    their middle, towards the head."""
     px_m = math.sqrt(pixel_footprint_m2(frame, region.centroid_px, table_z))
     pose = bolt_pose(region, expected_length_px=length_m / px_m)
     if pose is None:
@@ -130,13 +136,20 @@ def bolt_on_table(
     c = np.asarray(pose.centre_px)
     d = np.array([math.cos(pose.angle), -math.sin(pose.angle)])  # head to tip, image x, y
     ends = np.array([c - d * pose.length_px / 2, c + d * pose.length_px / 2])
-    head_end, tip_end = pixel_to_table(frame, ends, table_z)[:, :2]
+    # the axis's ends lie ``axis_h_m`` over the table (a lying bolt's axis, on its head's
+    # radius): taken on the table's plane, a point that high 15 cm from the camera's axis is
+    # some 2 mm too far out at the scan's height
+    head_end, tip_end = pixel_to_table(frame, ends, table_z + axis_h_m)[:, :2]
     if not (np.isfinite(head_end).all() and np.isfinite(tip_end).all()):
         return None
     along = tip_end - head_end
     seen = float(np.linalg.norm(along))
     if seen < 1e-6:
         return None
-    head = head_end + along / seen * head_h_m / 2
+    # from the middle of the region's length, not from its head's end: a region is longer
+    # than its bolt at both ends alike (the edge's blur, a shadow: some 2 mm over a 25 mm
+    # bolt at the scan's 1.4 mm pixels), which the middle does not see
+    middle = (head_end + tip_end) / 2
+    head = middle - along / seen * (length_m - head_h_m) / 2
     yaw = math.atan2(along[1], along[0])
     return BoltOnTable((float(head[0]), float(head[1])), yaw, seen, pose)
