@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from actions.bin_look import BinLookWorker
 from actions.bin_pick import BinPickWorker
 from actions.blind_grab import BlindGrabWorker
+from actions.bolt_look import BoltLookWorker
 from actions.drive import BaseMoveWorker
 from actions.find import DetectorLike, FindWorker, table_from_frame
 from actions.fixture_look import FixtureLookWorker
@@ -54,6 +55,7 @@ class Toolbox:
     magnet_path: MagnetPathWorker = field(init=False)
     insert_bolt: InsertWorker = field(init=False)
     fixture_look: FixtureLookWorker = field(init=False)
+    bolt_look: BoltLookWorker = field(init=False)
 
     def __post_init__(self) -> None:
         robot, settings = self.robot, self.settings
@@ -75,11 +77,12 @@ class Toolbox:
         self.magnet_path = MagnetPathWorker(robot, self.scene, settings)
         self.insert_bolt = InsertWorker(robot, self.scene, settings)
         self.fixture_look = FixtureLookWorker(robot, self.scene, settings)
+        self.bolt_look = BoltLookWorker(robot, self.scene, settings)
 
     def movers(self):
         workers = (self.pick, self.neutral, self.base, self.lay_down, self.handover)
         two_stage = (self.blind_grab, self.release, self.table_scan, self.magnet_path,
-                     self.insert_bolt, self.fixture_look)  # fmt: skip
+                     self.insert_bolt, self.fixture_look, self.bolt_look)  # fmt: skip
         return [w.mover for w in (*workers, self.bin_look, self.bin_pick, self.place, *two_stage)]
 
     def configure(self, settings: Settings) -> None:

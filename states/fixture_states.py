@@ -5,8 +5,9 @@ the bounds are spent.
 
 FIND_BOLT takes the scan's single bolts (:func:`states.two_stage_states.single_bolts`: a
 region that is one bolt, its head told from its shank), the one farthest from the other parts
-first (the field draws near neighbours along); PICK_BOLT puts the magnet's face on its head at
-a force for one bolt; the wrist's weighing says whether one came up; INSERT_BOLT lets it into
+first (the field draws near neighbours along); PICK_BOLT looks closer at it (the hand camera
+from a third of the scan's height) and puts the magnet's face on its head at a force for one
+bolt; the wrist's weighing says whether one came up; INSERT_BOLT lets it into
 the hole, searching round it by touch, and moves away at an angle.
 """
 
@@ -17,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from actions.bolt_look import BoltLookGoal, BoltLookResult
 from actions.insert import InsertGoal, InsertResult
 from actions.outcomes import MotionOutcome
 from states.base import TopState
@@ -100,15 +102,22 @@ class PickBolt(DrivingState):
     def __init__(self, ctx: TopContext) -> None:
         super().__init__(ctx, ("picked", "missed", "several", "unreachable", "failed"),
                          reads=("bolt", "table_z", "part_height_m", "head_h_m", "part_kg",
-                                "empty_force", "table_stand", "picks", "grasped",
-                                "unreachable", "missed_at"),
+                                "part_length_m", "bare_frame", "empty_force", "table_stand",
+                                "picks", "grasped", "unreachable", "missed_at"),
                          writes=("held", "picks", "grasped", "unreachable",
                                  "missed_at"))  # fmt: skip
 
     def step(self, ud: Any) -> str:
         robot = self.ctx.tools.robot
         force = bolt_force(ud.part_kg, ud.part_height_m, ud.head_h_m, robot.tool.rim_radius_m)
-        ended, held = take_up(self, ud, ud.bolt["head"], force, "bolt pick")
+        look = BoltLookGoal(tuple(ud.bolt["head"]), ud.table_z, ud.bare_frame, ud.part_length_m,
+                            ud.head_h_m, ud.part_height_m / 2,
+                            stand=stand_of(self.ctx, ud.table_stand))  # fmt: skip
+        closer: BoltLookResult = self.call(self.ctx.tools.bolt_look, look)
+        self.ctx.note(self.label, {"closer": closer.summary()}, closer)
+        # the closer look's head where it saw one bolt there; the scan's where it did not
+        head = closer.head if closer.head is not None else ud.bolt["head"]
+        ended, held = take_up(self, ud, head, force, "bolt pick")
         if ended:
             return ended
         ud.picks, ud.held = ud.picks + 1, held
