@@ -34,7 +34,10 @@ BLIND = (VOXELS, HIDDEN)
 APPROACH_M = 0.015  # the bolt's tip this far over the block's top before the descent
 INSERT_SPEED = 0.02  # m/s: down onto the fixture, slowly, for the wrist to feel it
 INSERT_TOUCH_N = 2.0  # the axial push that is a touch (steel on the block, a bolt between)
-SEATED_WITHIN_M = 0.004  # a touch this near the seated face height is the head on the block
+#: a touch this near the seated face height is the head on the block (seated ones stop 1 to
+#: 1.5 mm under it, the round head sinking into the square hole's mouth); one higher is a bolt
+#: jammed across the hole's mouth or lying under the face (a try's "seat" 2.3 mm over it)
+SEATED_WITHIN_M = 0.0015
 #: the face this far under the seated height has met the block itself: the bolt is gone
 HEAD_BETWEEN_M = 0.002
 RETRY_RISE_M = 0.005  # after a touch beside the hole: up this much, over, and down again
