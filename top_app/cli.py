@@ -64,9 +64,10 @@ def build_parser() -> argparse.ArgumentParser:
     ds.add_argument("--workers", type=int, default=2, help="parallel render processes")
     ds.add_argument(
         "--scenes",
-        choices=["tables", "piles"],
+        choices=["tables", "piles", "work_table"],
         default="tables",
-        help="objects on tables, or piles in bins settled by physics (3 views a pile)",
+        help="objects on tables, piles in bins settled by physics (3 views a pile), or M5 "
+        "bolts dropped on a work table under the hand camera (classes bolt, bolt_head)",
     )
     ds.set_defaults(func=commands.dataset)
 
@@ -86,6 +87,21 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--epochs", type=int, default=14)
     tr.add_argument("--batch", type=int, default=16)
     tr.add_argument("--seed", type=int, default=0)
+    tr.add_argument("--width", type=int, default=32, help="TinyTOP's width (default 32)")
+    tr.add_argument(
+        "--crop",
+        type=int,
+        nargs=2,
+        metavar=("H", "W"),
+        default=[256, 320],
+        help="training crops, multiples of 32 (default 256 320; 224 288 fits the hand camera)",
+    )
+    tr.add_argument(
+        "--threads",
+        type=int,
+        default=2,
+        help="torch threads (default 2; on a machine busy with other work 1 can be far faster)",
+    )
     tr.set_defaults(func=commands.train_detector)
 
     ev = sub.add_parser(

@@ -12,7 +12,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from top_app.bench import detector, engine, mission, planning, sim
+from top_app.bench import bolts, detector, engine, mission, planning, sim
 
 NOT_BUILT_YET: dict[str, str] = {}
 
@@ -25,6 +25,7 @@ def run_bench(out: Path, quick: bool) -> dict[str, Any]:
         "engine": engine.measure(quick),
         "sim": sim.measure(quick),
         "detector": detector.measure(quick),
+        "bolts": bolts.measure(quick),
         "planning": planning.measure(quick),
         "mission": mission.measure(quick),
         "missing": NOT_BUILT_YET,
@@ -81,6 +82,7 @@ def to_markdown(results: dict[str, Any]) -> str:
         "",
         f"{d['images']} held-out images.",
         "",
+        *bolts.markdown(results["bolts"]),
         *planning.markdown(results["planning"]),
         *mission.markdown(results["mission"]),
     ]

@@ -9,7 +9,7 @@ from pathlib import Path
 from top_app.commands.common import BadInput, check_seed
 from top_app.commands.paths import output_dir, output_file
 from top_app.output_files import write_text_atomic
-from top_app.perception.dataset.spec import TARGET_KINDS
+from top_app.perception.dataset.spec import TARGET_KINDS, WORK_TABLE_KINDS
 from top_app.perception.detector.heldout import (
     HELDOUT_IMAGES,
     HELDOUT_SEED,
@@ -70,6 +70,11 @@ def _check_model(path: str | None) -> Path | None:
     return folder
 
 
+def _classes(model_dir: Path) -> tuple[str, ...]:
+    config = json.loads((model_dir / "config.json").read_text(encoding="utf-8"))
+    return tuple(config.get("classes", TARGET_KINDS))
+
+
 def eval_detector(args: argparse.Namespace) -> int:
     from top_app.perception.detector.evaluate import write_json
 
@@ -78,6 +83,8 @@ def eval_detector(args: argparse.Namespace) -> int:
     if args.json:
         output_file(args.json, "--json")
     model_dir = _check_model(args.model)
+    if model_dir is not None and args.write_card and _classes(model_dir) == WORK_TABLE_KINDS:
+        return _bolts_card(model_dir)  # the bolt detector: its own held-out set and card
     data = _check_data(args.data) or default_heldout()
     ours, base = evaluate_both(data, model_dir)
     print(
@@ -141,6 +148,15 @@ def write_card(model_dir: Path | None, ours: dict, base: dict, piles: dict) -> P
     return folder
 
 
+def _bolts_card(out: Path) -> int:
+    """A work-table model: scored on the held-out work table, beside the classical method."""
+    from top_app.bench.bolts_card import score_and_write
+
+    score_and_write(out)
+    print(f"wrote {out / 'config.json'} and {out / 'MODEL_CARD.md'}")
+    return 0
+
+
 def train_detector(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
@@ -149,10 +165,19 @@ def train_detector(args: argparse.Namespace) -> int:
     for key in ("epochs", "batch"):
         if getattr(args, key) < 1:
             raise BadInput(f"--{key} must be at least 1, got {getattr(args, key)}")
+    width, crop = getattr(args, "width", 32), tuple(getattr(args, "crop", (256, 320)))
+    threads = getattr(args, "threads", 2)
+    if threads < 1:
+        raise BadInput(f"--threads must be at least 1, got {threads}")
+    if width < 4 or width % 4:
+        raise BadInput(f"--width must be a multiple of 4 of at least 4, got {width}")
+    if any(c < 32 or c % 32 for c in crop):
+        raise BadInput(f"--crop must be two multiples of 32, got {list(crop)}")
     check_seed(args.seed)
     data = [_check_data(d) for d in args.data]
     out = output_dir(args.out, "--out")
-    cfg = TrainConfig(epochs=args.epochs, seed=args.seed, batch=args.batch)
+    cfg = TrainConfig(epochs=args.epochs, seed=args.seed, batch=args.batch, width=width,
+                      crop=crop, threads=threads)  # fmt: skip
     bar = tqdm(total=None, unit="step", desc="training")
 
     def progress(step: int, total: int, losses: dict[str, float]) -> None:
@@ -165,6 +190,8 @@ def train_detector(args: argparse.Namespace) -> int:
     config["weights_mb"] = round((out / "tinytop.pt").stat().st_size / 1e6, 2)
     config["train"]["sets"] = [_set_of(d) for d in data]
     write_text_atomic(out / "config.json", json.dumps(config, indent=2) + "\n")
+    if tuple(config["classes"]) == WORK_TABLE_KINDS:
+        return _bolts_card(out)
     piles, _ = evaluate_both(default_pile_heldout(), out)
     write_card(out, *evaluate_both(default_heldout(), out), piles)
     print(f"wrote {out / 'tinytop.pt'}, config.json and MODEL_CARD.md")

@@ -13,7 +13,10 @@ import math
 from pathlib import Path
 from typing import Any
 
-from top_app.perception.dataset.spec import TARGET_KINDS
+from top_app.perception.dataset.spec import TARGET_KINDS, WORK_TABLE_KINDS
+
+#: every class some data set of TOP's labels: the detector's, the work table's bolt and head
+KNOWN_KINDS = (*TARGET_KINDS, *WORK_TABLE_KINDS)
 
 #: what training and evaluation read of each annotation
 ANNOTATION_KEYS = ("image_id", "category_id", "bbox", "segmentation", "iscrowd")
@@ -66,10 +69,10 @@ def check_data_set(folder: Path) -> dict[str, Any]:
     categories = {}
     for i, cat in enumerate(_list(doc, "categories", file)):
         cat = _record(cat, f"categories[{i}]", file, ("id", "name"))
-        if cat["name"] not in TARGET_KINDS:
+        if cat["name"] not in KNOWN_KINDS:
             raise DataSetError(
                 f"{file}: categories[{i}].name: unknown class {cat['name']!r} "
-                f"(known: {', '.join(TARGET_KINDS)})"
+                f"(known: {', '.join(KNOWN_KINDS)})"
             )
         categories[cat["id"]] = cat["name"]
     images = _list(doc, "images", file)

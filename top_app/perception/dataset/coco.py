@@ -30,12 +30,20 @@ def encode_mask(mask: np.ndarray) -> dict[str, Any]:
     return {"size": [int(s) for s in rle["size"]], "counts": rle["counts"].decode("ascii")}
 
 
-def mask_annotation(mask: np.ndarray, kind: str, iscrowd: bool, **extra: Any) -> dict[str, Any]:
-    """An annotation without ids: segmentation, bbox [x, y, w, h] enclosing it, area, class."""
+def mask_annotation(
+    mask: np.ndarray,
+    kind: str,
+    iscrowd: bool,
+    *,
+    category_ids: dict[str, int] | None = None,
+    **extra: Any,
+) -> dict[str, Any]:
+    """An annotation without ids: segmentation, bbox [x, y, w, h] enclosing it, area, class.
+    ``category_ids``: the data set's own (the work table's bolt and head), else TOP's."""
     rle = encode_mask(mask)
     x, y, w, h = (int(v) for v in mask_util.toBbox(_rle_bytes(rle)))
     return {
-        "category_id": CATEGORY_ID[kind],
+        "category_id": (category_ids or CATEGORY_ID)[kind],
         "segmentation": rle,
         "bbox": [x, y, w, h],
         "area": int(mask.sum()),
@@ -76,14 +84,19 @@ def image_annotations(coco: dict[str, Any]) -> dict[int, list[dict[str, Any]]]:
 
 
 def write_coco(
-    path: Path, info: dict[str, Any], images: list[dict], annotations: list[dict]
+    path: Path,
+    info: dict[str, Any],
+    images: list[dict],
+    annotations: list[dict],
+    categories: list[dict[str, Any]] | None = None,
 ) -> None:
-    """Write the file with ids assigned in image order (images from 1, annotations from 1)."""
+    """Write the file with ids assigned in image order (images from 1, annotations from 1);
+    ``categories`` the data set's own (default TOP's detector classes)."""
     numbered = [{"id": k + 1, **a} for k, a in enumerate(annotations)]
     doc = {
         "info": info,
         "licenses": [],
-        "categories": CATEGORIES,
+        "categories": categories or CATEGORIES,
         "images": images,
         "annotations": numbered,
     }

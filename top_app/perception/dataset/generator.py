@@ -17,7 +17,7 @@ import cv2
 import numpy as np
 from tqdm import tqdm
 
-from top_app.perception.dataset import annotate, coco, noise, piles
+from top_app.perception.dataset import annotate, coco, noise, piles, work_table
 from top_app.perception.dataset.layout import HARD_CASES, TABLE_TEXTURE_SEEDS
 from top_app.perception.dataset.renderer import SceneRenderer
 from top_app.perception.dataset.sampler import sample_scene
@@ -28,6 +28,7 @@ SPLITS = {"train": 0, "heldout": 1}
 STREAM_SALT = 0x544F50  # "TOP"
 MAX_ATTEMPTS = 4  # heldout: redraw a scene whose labels show no hard case
 FORMAT_VERSION = 1
+SCENES = ("tables", "piles", "work_table")
 
 
 def image_seed(seed: int, index: int, split: str) -> int:
@@ -152,6 +153,35 @@ def _write_pile(
     return out
 
 
+def _job_work_table(task: tuple) -> tuple[int, dict[str, Any], list[dict[str, Any]]]:
+    index, seed, split, width, height, out_dir = task
+    seed_value = image_seed(seed, index, split)
+    index, record, anns = work_table.write_work_table(
+        index, seed_value, width, height, out_dir, bare=split == "heldout"
+    )
+    return index, {"dataset_seed": seed, "index": index, "split": split, **record}, anns
+
+
+def _generate_work_table(
+    results: list, seed: int, split: str, width: int, height: int, out_dir: Path,
+    workers: int, bar: tqdm,
+) -> None:  # fmt: skip
+    """Fill ``results`` with work-table images (each in its own pybullet client)."""
+    tasks = [(i, seed, split, width, height, str(out_dir)) for i in range(len(results))]
+    n = len(tasks)
+    pool = mp.get_context("spawn").Pool(min(workers, n)) if workers > 1 and n > 1 else None
+    try:
+        jobs = _job_work_table
+        done = pool.imap_unordered(jobs, tasks, chunksize=4) if pool else map(jobs, tasks)
+        for res in done:
+            results[res[0]] = res
+            bar.update()
+    finally:
+        if pool is not None:
+            pool.close()
+            pool.join()
+
+
 def _prepare_textures() -> None:
     """Write every texture once here, so parallel workers only read them."""
     textures.ensure_textures()
@@ -186,8 +216,8 @@ def generate(
     seed: int,
     split: str = "train",
     workers: int = 1,
-    width: int = 640,
-    height: int = 480,
+    width: int | None = None,
+    height: int | None = None,
     progress: bool = True,
     scenes: str = "tables",
 ) -> Path:
@@ -196,10 +226,16 @@ def generate(
     ``workers > 1`` renders in spawned processes, each with its own pybullet client; the
     result does not depend on the worker count. Image ``file_name``s are relative to
     ``out_dir``; image ids are ``index + 1``. ``scenes="piles"`` renders bins filled by
-    physics (``piles``), ``VIEWS`` images of each pile, instead of the table scenes.
+    physics (``piles``), ``VIEWS`` images of each pile, instead of the table scenes;
+    ``scenes="work_table"`` bolts dropped on a work table under the hand camera
+    (``work_table``: classes bolt and bolt_head, 320x240 unless told; the held-out split
+    keeps each image's bare table under ``bare/``). Tables and piles are 640x480 unless told.
     """
-    if scenes not in ("tables", "piles"):
-        raise ValueError(f"scenes must be 'tables' or 'piles', not {scenes!r}")
+    if scenes not in SCENES:
+        raise ValueError(f"scenes must be one of {', '.join(SCENES)}, not {scenes!r}")
+    hand = scenes == "work_table"
+    width = width or (work_table.HAND_CAMERA.width if hand else 640)
+    height = height or (work_table.HAND_CAMERA.height if hand else 480)
     if images < 0 or workers < 1 or width < 16 or height < 16:
         raise ValueError("need images >= 0, workers >= 1 and an image of at least 16x16")
     image_seed(seed, 0, split)  # validates seed and split
@@ -213,6 +249,8 @@ def generate(
     try:
         if scenes == "piles":
             _generate_piles(results, seed, split, width, height, images_dir, workers, bar)
+        elif hand:
+            _generate_work_table(results, seed, split, width, height, out_dir, workers, bar)
         elif workers == 1 or images <= 1:
             renderer = SceneRenderer()
             try:
@@ -238,7 +276,8 @@ def generate(
         records.append({"id": index + 1, **record})
         annotations.extend({"image_id": index + 1, **a} for a in anns)
     info = {
-        "description": "TOP synthetic head-camera images (pybullet TinyRenderer)",
+        "description": f"TOP synthetic {'hand' if hand else 'head'}-camera images "
+        "(pybullet TinyRenderer)",
         "version": FORMAT_VERSION,
         "split": split,
         "scenes": scenes,
@@ -250,5 +289,5 @@ def generate(
         "min_visible_fraction": annotate.MIN_VISIBLE_FRACTION,
     }
     path = out_dir / "annotations.json"
-    coco.write_coco(path, info, records, annotations)
+    coco.write_coco(path, info, records, annotations, work_table.CATEGORIES if hand else None)
     return path

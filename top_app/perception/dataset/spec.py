@@ -18,6 +18,8 @@ RGBA = tuple[float, float, float, float]
 #: the detector classes, in category-id order: TOP's three, then seed 001's bin objects
 TARGET_KINDS = DETECTOR_CLASSES
 CATALOG_KINDS = (*TARGET_KINDS, "spam", "mustard")
+#: the work table's classes (seed 002's CNN: the whole bolt, and its head), in id order
+WORK_TABLE_KINDS = ("bolt", "bolt_head")
 
 
 @dataclass(frozen=True)

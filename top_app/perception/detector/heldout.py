@@ -12,6 +12,10 @@ HELDOUT_SEED = 1000
 #: objects among them, as the bin look sees them
 PILE_HELDOUT_IMAGES = 90
 PILE_HELDOUT_SEED = 2000
+#: the held-out work table (bolts under the hand camera, with each bare table): the bolt
+#: detector's evaluation and the bench beside the classical method
+BOLT_HELDOUT_IMAGES = 80
+BOLT_HELDOUT_SEED = 3000
 
 
 def default_heldout(cache: Path | None = None) -> Path:
@@ -34,6 +38,20 @@ def default_pile_heldout(cache: Path | None = None) -> Path:
         generate(
             root, PILE_HELDOUT_IMAGES, PILE_HELDOUT_SEED, split="heldout", workers=2,
             scenes="piles",
+        )  # fmt: skip
+    return root
+
+
+def default_bolt_heldout(cache: Path | None = None) -> Path:
+    """The shipped held-out work-table set, regenerated deterministically when not cached."""
+    from top_app.perception.dataset import generate
+
+    name = f"top-heldout-work-table-{BOLT_HELDOUT_SEED}-{BOLT_HELDOUT_IMAGES}"
+    root = cache or Path(tempfile.gettempdir()) / name
+    if not (root / "annotations.json").is_file():
+        generate(
+            root, BOLT_HELDOUT_IMAGES, BOLT_HELDOUT_SEED, split="heldout", workers=2,
+            scenes="work_table",
         )  # fmt: skip
     return root
 

@@ -45,8 +45,28 @@ class Sample:
     centres_px: np.ndarray  # (N, 2) instance centres, for crop sampling
 
 
+def data_classes(data: Path | Sequence[Path]) -> tuple[str, ...]:
+    """The classes a model trained on ``data`` learns: its data sets' categories in id order
+    (TOP's table and pile sets: the detector's eleven; a work-table set: bolt, bolt_head).
+    Sets that name different classes cannot be trained together: ValueError."""
+    folders = [data] if isinstance(data, Path) else list(data)
+    found: tuple[str, ...] | None = None
+    for folder in folders:
+        coco = json.loads((Path(folder) / "annotations.json").read_text(encoding="utf-8"))
+        names = tuple(c["name"] for c in sorted(coco["categories"], key=lambda c: c["id"]))
+        if found is not None and names != found:
+            raise ValueError(f"{folder}: classes {list(names)} differ from {list(found)}")
+        found = names
+    if not found:
+        raise ValueError("no data set, or one without categories")
+    return found
+
+
 def load_samples(data: Path, classes: tuple[str, ...] = CLASSES) -> list[Sample]:
     coco = json.loads((data / "annotations.json").read_text(encoding="utf-8"))
+    unknown = [c["name"] for c in coco["categories"] if c["name"] not in classes]
+    if unknown:
+        raise ValueError(f"{data}: classes {unknown} are not among {list(classes)}")
     cat_index = {c["id"]: classes.index(c["name"]) for c in coco["categories"]}
     by_image: dict[int, list[dict]] = {}
     for ann in coco["annotations"]:
@@ -163,10 +183,10 @@ def losses(
     }
 
 
-def load_all(data: Path | Sequence[Path]) -> list[Sample]:
+def load_all(data: Path | Sequence[Path], classes: tuple[str, ...] = CLASSES) -> list[Sample]:
     """The samples of one data set folder or of several (tables and piles), in order."""
     folders = [data] if isinstance(data, Path) else list(data)
-    return [s for folder in folders for s in load_samples(Path(folder))]
+    return [s for folder in folders for s in load_samples(Path(folder), classes)]
 
 
 def train(
@@ -176,6 +196,7 @@ def train(
     progress: Callable[[int, int, dict[str, float]], None] | None = None,
     good_enough: Callable[[Path], bool] | None = None,
     check_every: int = 10,
+    classes: Sequence[str] | None = None,
 ) -> dict:
     """Train from scratch; weights and ``config.json`` into ``out_dir``; the config returned.
 
@@ -186,23 +207,29 @@ def train(
     differs between CPU models. So a bar that must hold on any CPU is better a criterion:
     with ``good_enough``, the weights are saved every ``check_every`` epochs and the folder
     handed to it; training stops at the first check it passes (``stopped_at_epoch``), and
-    ``cfg.epochs`` is the cap."""
+    ``cfg.epochs`` is the cap. ``classes``: what the model learns, in its output order,
+    saved in ``config.json`` (which the detector reads back); by default the data sets'
+    categories (:func:`data_classes`)."""
     threads_before = torch.get_num_threads()
     deterministic_before = torch.are_deterministic_algorithms_enabled()
     torch.manual_seed(cfg.seed)
     torch.set_num_threads(cfg.threads)
     torch.use_deterministic_algorithms(True)
     try:
-        return _train(data, out_dir, cfg, progress, good_enough, max(1, check_every))
+        names = tuple(classes) if classes is not None else data_classes(data)
+        return _train(data, out_dir, cfg, progress, good_enough, max(1, check_every), names)
     finally:
         torch.use_deterministic_algorithms(deterministic_before)
         torch.set_num_threads(threads_before)
 
 
-def _train(data, out_dir, cfg: TrainConfig, progress, good_enough, check_every: int) -> dict:
+def _train(
+    data, out_dir, cfg: TrainConfig, progress, good_enough, check_every: int,
+    classes: tuple[str, ...],
+) -> dict:  # fmt: skip
     rng = np.random.default_rng(cfg.seed)
-    samples = load_all(data)
-    model = TinyTOP(cfg.width)
+    samples = load_all(data, classes)
+    model = TinyTOP(cfg.width, len(classes))
     opt = torch.optim.AdamW(model.parameters(), cfg.lr, weight_decay=cfg.weight_decay)
     steps_per_epoch = max(1, math.ceil(len(samples) / cfg.batch))
     total = cfg.epochs * steps_per_epoch
@@ -227,20 +254,23 @@ def _train(data, out_dir, cfg: TrainConfig, progress, good_enough, check_every: 
             progress(step + 1, total, running)
         epoch, end_of_epoch = divmod(step + 1, steps_per_epoch)
         if good_enough is not None and end_of_epoch == 0 and epoch % check_every == 0:
-            _save(model, out_dir, cfg, len(samples), step + 1, started, running, data, None)
+            _save(model, out_dir, cfg, len(samples), step + 1, started, running, data, None,
+                  classes)  # fmt: skip
             if good_enough(out_dir):
                 stopped_at = epoch
                 break
             model.train()
-    return _save(model, out_dir, cfg, len(samples), step + 1, started, running, data, stopped_at)
+    return _save(model, out_dir, cfg, len(samples), step + 1, started, running, data, stopped_at,
+                 classes)  # fmt: skip
 
 
 def _save(model, out_dir: Path, cfg: TrainConfig, images: int, steps: int, started: float,
-          running: dict[str, float], data, stopped_at: int | None) -> dict:  # fmt: skip
+          running: dict[str, float], data, stopped_at: int | None,
+          classes: tuple[str, ...] = CLASSES) -> dict:  # fmt: skip
     out_dir.mkdir(parents=True, exist_ok=True)
     torch.save(model.state_dict(), out_dir / WEIGHTS)
     summary = {
-        "classes": list(CLASSES),
+        "classes": list(classes),
         "width": cfg.width,
         "stride": STRIDE,
         "train": {
