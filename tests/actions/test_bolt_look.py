@@ -1,0 +1,100 @@
+"""Where the magnet goes for a bolt lying on the work table: the scan (1.4 mm pixels) puts the
+head within a few millimetres, and the closer look (0.8 mm pixels, the bare scan carried onto
+its view) within about one, the angle within 5 degrees either way."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pybullet as p
+import yaml
+from scipy.spatial.transform import Rotation
+
+from actions.bolt_look import BoltLookGoal, BoltLookWorker
+from actions.client import run_worker
+from actions.work_table import ScanGoal, TableScanWorker, regions_near, single_bolts
+from states.two_stage_states import SCAN_HEIGHT_M
+from top_app.missions.loader import load_mission
+from top_app.planning.scene import PlanningScene
+from top_app.robot.part_models import part_model
+from top_app.settings import Settings
+from top_app.sim.session import start_session
+
+BOLT = part_model("bolt")
+RELEASE = (0.62, -0.03)
+#: where the bolts lie (bench frame) and their yaw: apart, round the release point
+LAID = [((-0.13, -0.06), 35.0), ((-0.05, 0.02), -70.0), ((-0.02, -0.09), 160.0),
+        ((-0.12, 0.04), 100.0)]  # fmt: skip
+MISSION = {
+    "name": "bolt-look",
+    "seed": 5,
+    "tool": "magnet",
+    "map": {
+        "waypoints": {"stand": {"x": 0.15, "y": 0.0, "yaw_deg": 0, "gaze": [0.47, 0.0, 0.5]}},
+        "start": "stand",
+        "viewpoints": ["stand"],
+    },
+    "world": {
+        "tables": [{"name": "bench", "x": 0.7, "y": 0.0, "size": [0.5, 1.0, 0.48]}],
+        "objects": [{"type": "bolt", "on": "bench", "at": [0.2, y]} for y in (0.1, 0.2, 0.3, 0.4)],
+    },
+}  # fmt: skip
+
+
+def _lay_down(bodies: list[int], table_z: float) -> None:
+    """The bolts laid on their sides where ``LAID`` says (the test's setting of the scene)."""
+    for body, ((x, y), yaw) in zip(bodies, LAID, strict=True):
+        lying = Rotation.from_euler("z", yaw, degrees=True) * Rotation.from_euler(
+            "y", 90, degrees=True
+        )
+        p.resetBasePositionAndOrientation(body, [0.7 + x, y, table_z + 0.008], lying.as_quat())
+
+
+def _errors(head, yaw, body: int) -> tuple[float, float]:
+    """The head's distance from the true head's centre (m) and the angle's error (deg):
+    ground truth, to score the estimate."""
+    pos, quat = p.getBasePositionAndOrientation(body)
+    axis = Rotation.from_quat(quat).apply([0.0, 0.0, 1.0])[:2]  # shank to head
+    true_yaw = math.atan2(-axis[1], -axis[0])  # head to shank
+    turn = math.degrees(math.remainder(yaw - true_yaw, math.tau))
+    return float(np.hypot(*(np.asarray(head) - np.asarray(pos[:2])))), abs(turn)
+
+
+def test_the_closer_look_puts_the_head_within_about_a_millimetre(tmp_path: Path):
+    path = tmp_path / "m.yaml"
+    path.write_text(yaml.safe_dump(MISSION))
+    s = start_session(load_mission(path))
+    try:
+        robot, settings = s.robot, Settings()
+        scene = PlanningScene(settings.padding_m, robot.tool.urdf)
+        scan_worker = TableScanWorker(robot, scene, settings)
+        bodies = [b.id for b in s.sim.objects()]
+        bare = run_worker(scan_worker, ScanGoal(RELEASE, SCAN_HEIGHT_M)).value
+        assert bare.frame is not None, bare.reason
+        _lay_down(bodies, bare.table_z)
+        robot.wait(1.0)
+        scan = run_worker(scan_worker, ScanGoal(RELEASE, SCAN_HEIGHT_M, q=bare.q,
+                                                table_z=bare.table_z)).value  # fmt: skip
+        near = regions_near(scan.frame, bare.frame.rgb, bare.table_z, RELEASE)
+        bolts, _ = single_bolts(scan.frame, near, BOLT.single_area_m2, bare.table_z,
+                                BOLT.length_m, BOLT.head_h_m, BOLT.lying_height_m / 2)  # fmt: skip
+        assert len(bolts) == len(LAID)
+        look_worker = BoltLookWorker(robot, scene, settings)
+        scanned, closer = [], []
+        for bolt in bolts:
+            body = min(bodies, key=lambda b: np.hypot(*np.subtract(
+                p.getBasePositionAndOrientation(b)[0][:2], bolt["head"])))  # fmt: skip
+            scanned.append(_errors(bolt["head"], math.radians(bolt["yaw_deg"]), body))
+            goal = BoltLookGoal(tuple(bolt["head"]), bare.table_z, bare.frame, BOLT.length_m,
+                                BOLT.head_h_m, BOLT.lying_height_m / 2)  # fmt: skip
+            look = run_worker(look_worker, goal).value
+            assert look.head is not None, look.reason
+            closer.append(_errors(look.head, look.yaw, body))
+        scanned, closer = np.array(scanned), np.array(closer)
+        assert scanned[:, 0].max() < 0.004 and scanned[:, 1].max() < 5.0
+        assert closer[:, 0].max() < 0.0015 and closer[:, 1].max() < 5.0
+        assert np.sqrt(np.mean(closer[:, 0] ** 2)) < np.sqrt(np.mean(scanned[:, 0] ** 2))
+    finally:
+        s.close()
