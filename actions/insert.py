@@ -38,6 +38,8 @@ INSERT_TOUCH_N = 2.0  # the axial push that is a touch (steel on the block, a bo
 #: 1.5 mm under it, the round head sinking into the square hole's mouth); one higher is a bolt
 #: jammed across the hole's mouth or lying under the face (a try's "seat" 2.3 mm over it)
 SEATED_WITHIN_M = 0.0015
+#: a stop this far over the seated height, or less, is the bolt on something lying there
+ON_A_PART_M = 0.007
 #: the face this far under the seated height has met the block itself: the bolt is gone
 HEAD_BETWEEN_M = 0.002
 RETRY_RISE_M = 0.005  # after a touch beside the hole: up this much, over, and down again
@@ -84,6 +86,7 @@ class InsertResult:
     reason: str = ""
     seated: bool = False  # the head came down onto the block's top
     lost: bool = False  # the bolt came off the magnet during the search
+    blocked: bool = False  # something lies on the block at the hole
     released_kg: float = 0.0  # what the hand lost after it moved away
     left_kg: float = 0.0  # what still hung on it
     #: each descent: its offset from the hole (mm) and the face's height over the block
@@ -96,6 +99,7 @@ class InsertResult:
             "reason": self.reason,
             "seated": self.seated,
             "lost": self.lost,
+            "blocked": self.blocked,
             "released_kg": round(self.released_kg, 4),
             "left_kg": round(self.left_kg, 4),
             "descents": self.descents,
@@ -132,7 +136,11 @@ class InsertWorker(MovingWorker):
         if goal.hold_force_n is not None:
             robot.set_magnet_force(goal.hold_force_n)
         held = weigh(robot, empty)
+        if held <= LEFT_KG:  # it came off on the way, before any descent
+            return InsertResult(MotionOutcome.NO_PLAN, "no bolt on the magnet over the hole",
+                                lost=True)  # fmt: skip
         result = InsertResult(MotionOutcome.SUCCEEDED)
+        on_a_part = 0  # descents in a row that stopped on something lying on the block
         for offset in search_offsets():
             ctx.check_cancel()
             # each point from where the face is, not from where the last one meant it to be:
@@ -154,6 +162,15 @@ class InsertWorker(MovingWorker):
             if face_z <= seated_z + SEATED_WITHIN_M:
                 result.seated = True
                 break
+            # too high for a head on the block, too low for the tip on it: the bolt is on
+            # something lying on the block (a head lying is 8.5 mm high); twice, and the hole
+            # is left for the look to tell
+            on_a_part = on_a_part + 1 if face_z <= seated_z + ON_A_PART_M else 0
+            if on_a_part >= 2:
+                result.outcome, result.blocked = MotionOutcome.NO_PLAN, True
+                result.reason = "the bolt met something lying on the block at the hole"
+                self._up(goal.length_m, goal, ctx)
+                return result
             self._up(RETRY_RISE_M, goal, ctx)
         if not result.seated:
             result.outcome = MotionOutcome.NO_PLAN

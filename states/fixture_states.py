@@ -147,10 +147,10 @@ class InsertBolt(DrivingState):
 
     def __init__(self, ctx: TopContext) -> None:
         super().__init__(ctx, ("inserted", "lost", "missed_hole", "failed"),
-                         reads=("into", "holes_open", "inserts", "empty_force", "part_kg",
-                                "part_length_m", "head_h_m", "part_height_m", "table_stand",
-                                "held"),
-                         writes=("inserts", "held"))  # fmt: skip
+                         reads=("into", "holes_open", "holes_covered", "inserts", "empty_force",
+                                "part_kg", "part_length_m", "head_h_m", "part_height_m",
+                                "table_stand", "held"),
+                         writes=("inserts", "held", "holes_open", "holes_covered"))  # fmt: skip
 
     def step(self, ud: Any) -> str:
         model = self.ctx.fixtures[ud.into]
@@ -173,6 +173,9 @@ class InsertBolt(DrivingState):
         if result.lost:
             ud.held = 0
             return "lost"
+        if result.blocked:  # no bolt into that hole until a look sees it open again
+            ud.holes_open = tuple(k for k in ud.holes_open if k != hole)
+            ud.holes_covered = (*ud.holes_covered, hole)
         ud.held = parts_by_weight(result.left_kg, ud.part_kg) if result.seated else ud.held
         if not result.seated or ud.held:
             return "missed_hole"
