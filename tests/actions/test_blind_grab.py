@@ -15,6 +15,7 @@ from actions.blind_grab import BlindGrabGoal, BlindGrabWorker
 from actions.client import run_worker
 from actions.outcomes import MotionOutcome, PickOutcome
 from actions.release import ReleaseGoal, ReleaseWorker
+from tests.sim.worlds import bench_mission
 from top_app.mission_run.setup import bin_models
 from top_app.missions.loader import load_mission
 from top_app.planning.scene import PlanningScene
@@ -22,16 +23,10 @@ from top_app.settings import Settings
 from top_app.sim.session import start_session
 
 NUT_KG = 0.034
-MISSION = {
-    "name": "blind-grab",
-    "seed": 5,
-    "tool": "magnet",
-    "map": {
-        "waypoints": {"stand": {"x": 0.15, "y": 0.0, "yaw_deg": 0, "gaze": [0.47, 0.0, 0.5]}},
-        "start": "stand",
-        "viewpoints": ["stand"],
-    },
-    "world": {
+MISSION = bench_mission(
+    "blind-grab",
+    5,
+    {
         "tables": [{"name": "bench", "x": 0.7, "y": 0.0, "size": [0.5, 1.0, 0.5]}],
         "bins": [
             {
@@ -44,7 +39,7 @@ MISSION = {
             },
         ],
     },
-}
+)
 
 
 def test_a_blind_grab_comes_up_with_nuts_and_the_release_leaves_them_on_the_table(tmp_path):

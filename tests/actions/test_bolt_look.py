@@ -16,6 +16,7 @@ from actions.bolt_look import BoltLookGoal, BoltLookWorker
 from actions.client import run_worker
 from actions.work_table import ScanGoal, TableScanWorker, regions_near, single_bolts
 from states.two_stage_states import SCAN_HEIGHT_M
+from tests.sim.worlds import bench_mission
 from top_app.missions.loader import load_mission
 from top_app.planning.scene import PlanningScene
 from top_app.robot.part_models import part_model
@@ -27,20 +28,14 @@ RELEASE = (0.62, -0.03)
 #: where the bolts lie (bench frame) and their yaw: apart, round the release point
 LAID = [((-0.13, -0.06), 35.0), ((-0.05, 0.02), -70.0), ((-0.02, -0.09), 160.0),
         ((-0.12, 0.04), 100.0)]  # fmt: skip
-MISSION = {
-    "name": "bolt-look",
-    "seed": 5,
-    "tool": "magnet",
-    "map": {
-        "waypoints": {"stand": {"x": 0.15, "y": 0.0, "yaw_deg": 0, "gaze": [0.47, 0.0, 0.5]}},
-        "start": "stand",
-        "viewpoints": ["stand"],
-    },
-    "world": {
+MISSION = bench_mission(
+    "bolt-look",
+    5,
+    {
         "tables": [{"name": "bench", "x": 0.7, "y": 0.0, "size": [0.5, 1.0, 0.48]}],
         "objects": [{"type": "bolt", "on": "bench", "at": [0.2, y]} for y in (0.1, 0.2, 0.3, 0.4)],
     },
-}  # fmt: skip
+)  # fmt: skip
 
 
 def _lay_down(bodies: list[int], table_z: float) -> None:

@@ -19,6 +19,7 @@ from actions.insert import InsertGoal, InsertWorker, search_offsets
 from actions.outcomes import MotionOutcome
 from actions.work_table import MagnetPathWorker, PathGoal
 from states.fixture_states import bolt_force
+from tests.sim.worlds import bench_mission
 from top_app.mission_run.setup import fixture_models
 from top_app.missions.loader import load_mission
 from top_app.planning.scene import PlanningScene
@@ -29,16 +30,10 @@ from top_app.settings import Settings
 from top_app.sim.session import start_session
 
 BOLT = part_model("bolt")
-MISSION = {
-    "name": "fixture-insert",
-    "seed": 3,
-    "tool": "magnet",
-    "map": {
-        "waypoints": {"stand": {"x": 0.15, "y": 0.0, "yaw_deg": 0, "gaze": [0.47, 0.0, 0.5]}},
-        "start": "stand",
-        "viewpoints": ["stand"],
-    },
-    "world": {
+MISSION = bench_mission(
+    "fixture-insert",
+    3,
+    {
         "tables": [{"name": "bench", "x": 0.7, "y": 0.0, "size": [0.5, 1.0, 0.5]}],
         "objects": [
             {"type": "bolt", "on": "bench", "at": [-0.08, -0.02], "yaw_deg": 30},
@@ -46,7 +41,7 @@ MISSION = {
         ],
         "fixtures": [{"name": "fixture", "on": "bench", "at": [-0.1, -0.25], "holes": [2, 2]}],
     },
-}
+)
 
 
 def _head(body: int) -> np.ndarray:

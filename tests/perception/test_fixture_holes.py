@@ -16,6 +16,7 @@ from actions.box_search import locate_marked
 from actions.client import run_worker
 from actions.fixture_look import FixtureLookGoal, FixtureLookWorker
 from actions.outcomes import MotionOutcome
+from tests.sim.worlds import bench_mission
 from top_app.mission_run.setup import fixture_models
 from top_app.missions.loader import load_mission
 from top_app.planning.scene import PlanningScene
@@ -26,23 +27,17 @@ from top_app.settings import Settings
 from top_app.sim.session import start_session
 
 BOLT = part_model("bolt")
-MISSION = {
-    "name": "fixture-look",
-    "seed": 4,
-    "tool": "magnet",
-    "map": {
-        "waypoints": {"stand": {"x": 0.15, "y": 0.0, "yaw_deg": 0, "gaze": [0.47, 0.0, 0.5]}},
-        "start": "stand",
-        "viewpoints": ["stand"],
-    },
-    "world": {
+MISSION = bench_mission(
+    "fixture-look",
+    4,
+    {
         "tables": [{"name": "bench", "x": 0.7, "y": 0.0, "size": [0.5, 1.0, 0.5]}],
         "objects": [{"type": "bolt", "on": "bench", "at": [0.15, y]} for y in (0.2, 0.3, 0.4)],
         # turned, and not where the shipped mission has it
         "fixtures": [{"name": "fixture", "on": "bench", "at": [-0.08, -0.22], "yaw_deg": 12,
                       "holes": [4, 4]}],
     },
-}  # fmt: skip
+)  # fmt: skip
 
 
 def _true_holes(session) -> np.ndarray:

@@ -46,6 +46,25 @@ def mission(objects: list[dict[str, Any]], **extra: Any) -> dict[str, Any]:
     }
 
 
+#: the magnet's stand before a bench: the two-stage tests' robot, 0.55 m from its front
+BENCH_STAND = {"x": 0.15, "y": 0.0, "yaw_deg": 0, "gaze": [0.47, 0.0, 0.5]}
+
+
+def bench_mission(name: str, seed: int, world: dict[str, Any]) -> dict[str, Any]:
+    """A magnet mission of ``world`` with the robot at ``BENCH_STAND``."""
+    return {
+        "name": name,
+        "seed": seed,
+        "tool": "magnet",
+        "map": {
+            "waypoints": {"stand": dict(BENCH_STAND)},
+            "start": "stand",
+            "viewpoints": ["stand"],
+        },
+        "world": world,
+    }
+
+
 def session(tmp_path: Path, data: dict[str, Any]) -> SimSession:
     path = tmp_path / "mission.yaml"
     path.write_text(yaml.safe_dump(data, sort_keys=False))
