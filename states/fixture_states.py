@@ -5,10 +5,10 @@ the bounds are spent.
 
 FIND_BOLT takes the scan's single bolts (:func:`states.two_stage_states.single_bolts`: a
 region that is one bolt, its head told from its shank), the one farthest from the other parts
-first (the field draws near neighbours along); PICK_BOLT looks closer at it (the hand camera
-from a third of the scan's height) and puts the magnet's face on its head at a force for one
-bolt; the wrist's weighing says whether one came up; INSERT_BOLT lets it into
-the hole, searching round it by touch, and moves away at an angle.
+first (the field draws near neighbours along); PICK_BOLT (with ``settings: {bolt_close_look:
+true}`` after a closer look by the hand camera from a third of the scan's height) puts the
+magnet's face on its head at a force for one bolt; the wrist's weighing says whether one came
+up; INSERT_BOLT lets it into the hole, searching round it by touch, and moves away at an angle.
 """
 
 from __future__ import annotations
@@ -110,13 +110,15 @@ class PickBolt(DrivingState):
     def step(self, ud: Any) -> str:
         robot = self.ctx.tools.robot
         force = bolt_force(ud.part_kg, ud.part_height_m, ud.head_h_m, robot.tool.rim_radius_m)
-        look = BoltLookGoal(tuple(ud.bolt["head"]), ud.table_z, ud.bare_frame, ud.part_length_m,
-                            ud.head_h_m, ud.part_height_m / 2,
-                            stand=stand_of(self.ctx, ud.table_stand))  # fmt: skip
-        closer: BoltLookResult = self.call(self.ctx.tools.bolt_look, look)
-        self.ctx.note(self.label, {"closer": closer.summary()}, closer)
-        # the closer look's head where it saw one bolt there; the scan's where it did not
-        head = closer.head if closer.head is not None else ud.bolt["head"]
+        head = ud.bolt["head"]
+        if getattr(self.ctx.tools.settings, "bolt_close_look", False):
+            look = BoltLookGoal(tuple(head), ud.table_z, ud.bare_frame, ud.part_length_m,
+                                ud.head_h_m, ud.part_height_m / 2,
+                                stand=stand_of(self.ctx, ud.table_stand))  # fmt: skip
+            closer: BoltLookResult = self.call(self.ctx.tools.bolt_look, look)
+            self.ctx.note(self.label, {"closer": closer.summary()}, closer)
+            # the closer look's head where it saw one bolt there; the scan's where it did not
+            head = closer.head if closer.head is not None else head
         ended, held = take_up(self, ud, head, force, "bolt pick")
         if ended:
             return ended

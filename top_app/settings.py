@@ -44,6 +44,9 @@ class Settings:
     #: the work table, count, pick) or ``from_pile`` (the baseline: one at a time from the
     #: pile's depth, no work table)
     two_stage_pick: str = "two_stage"
+    #: a fixture's pick looks closer at its bolt first (the hand camera from 12 cm): off by
+    #: default, since the shipped mission filled fewer holes with it (docs/two-stage-picking.md)
+    bolt_close_look: bool = False
 
     def plan_kwargs(self) -> dict:
         return {

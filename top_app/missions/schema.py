@@ -286,6 +286,8 @@ class SettingsSpec(Spec):
     bin_tilts: bool = True
     #: how a two-stage task takes its parts (from_pile: the single-stage baseline)
     two_stage_pick: Literal["two_stage", "from_pile"] = "two_stage"
+    #: a fixture's pick looks closer at its bolt first
+    bolt_close_look: bool = False
 
     def settings(self, seed: int) -> Settings:
         """The robot's settings: these, the rest at their defaults."""
