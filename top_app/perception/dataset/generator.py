@@ -168,14 +168,21 @@ def _generate_work_table(
 ) -> None:  # fmt: skip
     """Fill ``results`` with work-table images (each in its own pybullet client)."""
     tasks = [(i, seed, split, width, height, str(out_dir)) for i in range(len(results))]
-    n = len(tasks)
-    pool = mp.get_context("spawn").Pool(min(workers, n)) if workers > 1 and n > 1 else None
+    for res in _each(_job_work_table, tasks, workers, chunksize=4):
+        results[res[0]] = res
+        bar.update()
+
+
+def _each(job, tasks: list, workers: int, chunksize: int):
+    """``job``'s result for each task, in any order: in a pool of spawned processes where
+    more than one worker and one task, here otherwise."""
+    many = workers > 1 and len(tasks) > 1
+    pool = mp.get_context("spawn").Pool(min(workers, len(tasks))) if many else None
     try:
-        jobs = _job_work_table
-        done = pool.imap_unordered(jobs, tasks, chunksize=4) if pool else map(jobs, tasks)
-        for res in done:
-            results[res[0]] = res
-            bar.update()
+        if pool is None:
+            yield from map(job, tasks)
+        else:
+            yield from pool.imap_unordered(job, tasks, chunksize=chunksize)
     finally:
         if pool is not None:
             pool.close()
@@ -197,17 +204,10 @@ def _generate_piles(
     images = len(results)
     count = -(-images // piles.VIEWS)
     tasks = [(i, seed, split, width, height, str(images_dir), images) for i in range(count)]
-    pool = mp.get_context("spawn").Pool(min(workers, count)) if workers > 1 and count > 1 else None
-    try:
-        done = pool.imap_unordered(_job_pile, tasks, chunksize=1) if pool else map(_job_pile, tasks)
-        for views in done:
-            for res in views:
-                results[res[0]] = res
-                bar.update()
-    finally:
-        if pool is not None:
-            pool.close()
-            pool.join()
+    for views in _each(_job_pile, tasks, workers, chunksize=1):
+        for res in views:
+            results[res[0]] = res
+            bar.update()
 
 
 def generate(
