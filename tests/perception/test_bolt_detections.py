@@ -98,7 +98,8 @@ def test_the_shipped_bolt_detector_finds_heads_and_angles_on_a_rendered_table(ta
         bolt = min(found, key=lambda b: math.dist(b.head, pos[:2]))
         if math.dist(bolt.head, pos[:2]) > 0.01:
             continue  # the one the detector may miss
-        assert math.dist(bolt.head, pos[:2]) < 0.004, bolt.summary()  # half the head
+        # within the head's radius: the magnet put there covers its head
+        assert math.dist(bolt.head, pos[:2]) < HEAD_R, bolt.summary()
         error = math.remainder(bolt.yaw - math.atan2(axis[1], axis[0]), 2 * math.pi)
         assert abs(math.degrees(error)) < 5.0, bolt.summary()
     for body in ids:

@@ -11,6 +11,7 @@ import cv2
 import numpy as np
 import pybullet as p
 import pytest
+from scipy.spatial.transform import Rotation
 
 from top_app.sim import textures
 from top_app.sim.object_catalog import CATALOG, MODELS_DIR, load_object, object_type
@@ -63,24 +64,65 @@ def test_object_loads_with_catalog_mass_inertia_friction_and_size(
 ) -> None:
     ot = object_type(name)
     body = load_object(client, name, (0, 0, 0.5), (0, 0, 0, 1), texture_dir=tex_dir)
-    info = p.getDynamicsInfo(body, -1, physicsClientId=client)
-    assert info[0] == pytest.approx(ot.mass_kg)
-    assert info[1] == pytest.approx(ot.lateral_friction)
-    assert np.allclose(info[2], ot.inertia_diagonal(), rtol=1e-4)
+    links = range(-1, p.getNumJoints(body, physicsClientId=client))
+    infos = [p.getDynamicsInfo(body, k, physicsClientId=client) for k in links]
+    assert sum(info[0] for info in infos) == pytest.approx(ot.mass_kg)
+    assert all(info[1] == pytest.approx(ot.lateral_friction) for info in infos)
+    if ot.links_by_part:  # each link its part's share, about its own centre
+        for k, info in enumerate(infos):
+            assert np.allclose(info[2], ot.part_inertia(k), rtol=1e-4)
+    else:
+        assert np.allclose(infos[0][2], ot.inertia_diagonal(), rtol=1e-4)
     yaw90 = p.getQuaternionFromEuler([0, 0, np.pi / 2])
     tilted = p.getQuaternionFromEuler([0.4, -0.3, 1.1])
     for quat in ((0, 0, 0, 1), yaw90, tilted):
         if ot.shape == "cylinder" and quat is tilted:
             continue  # a tilted cylinder's AABB is not the rotated extent box
         p.resetBasePositionAndOrientation(body, (0, 0, 0.5), quat, physicsClientId=client)
-        lo, hi = p.getAABB(body, -1, physicsClientId=client)
+        boxes = np.array([p.getAABB(body, k, physicsClientId=client) for k in links])
+        lo, hi = boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)
         rot = np.abs(np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3))
         # a compound shape's AABB is its bounding box's, padded by its 1 mm margin each side
         # (its contacts are not: the rest heights are exact)
         # a hex part's convex mesh, inset by its margin, is padded twice more (the AABB's 4 mm)
+        # (a link per part, as the bolt's, is one primitive each: no compound's margin)
         pad = 0.004 if any(q.shape == "hex" for q in ot.parts) else 0.002 if ot.parts else 0.0
+        pad = 0.0 if ot.links_by_part else pad
         expected = rot @ (np.array(ot.size_m) + pad)
         assert np.allclose(np.subtract(hi, lo), expected, atol=1e-3), (name, quat)
+
+
+def test_bolt_centre_of_mass_is_the_solids(client: int, tex_dir: Path) -> None:
+    """Its shank a link of its own: the mass centre 7.3 mm down the shank from the head's
+    centre (its base pose), so a bolt standing on its head tips over beyond some 23 degrees
+    and not before (all of the mass at the head's centre, it stood up to 60 degrees)."""
+    ot = object_type("bolt")
+    body = load_object(client, "bolt", (0, 0, 0.5), (0, 0, 0, 1), texture_dir=tex_dir)
+    links = range(-1, p.getNumJoints(body, physicsClientId=client))
+    masses = np.array([p.getDynamicsInfo(body, k, physicsClientId=client)[0] for k in links])
+    centres = [p.getBasePositionAndOrientation(body, physicsClientId=client)[0]]
+    centres += [p.getLinkState(body, k, physicsClientId=client)[0] for k in links[1:]]
+    com = masses @ np.array(centres) / masses.sum() - np.array([0, 0, 0.5])
+    assert np.allclose(com, ot.centre_of_mass_m(), atol=1e-6)
+    assert ot.centre_of_mass_m()[2] == pytest.approx(-0.00726, abs=1e-4)
+    p.removeBody(body, physicsClientId=client)
+    p.setGravity(0, 0, -9.81, physicsClientId=client)
+    plane = p.createMultiBody(0, p.createCollisionShape(p.GEOM_PLANE, physicsClientId=client),
+                              physicsClientId=client)  # fmt: skip
+    for tilt_deg, falls in ((12.0, False), (35.0, True)):
+        # on its head (its +z down), the head's rim on the floor, tilted about the rim
+        turn = Rotation.from_euler("x", 180 + tilt_deg, degrees=True)
+        rim = np.array([0.0, 0.00425, 0.0025])  # the head's top's lowest rim point then
+        origin = -turn.apply(rim)
+        bolt = load_object(client, "bolt", origin.tolist(), turn.as_quat().tolist(),
+                           texture_dir=tex_dir)  # fmt: skip
+        for _ in range(480):  # 2 s
+            p.stepSimulation(physicsClientId=client)
+        quat = p.getBasePositionAndOrientation(bolt, physicsClientId=client)[1]
+        up = Rotation.from_quat(quat).apply([0, 0, 1])[2]
+        assert (up > -0.5) == falls, (tilt_deg, up)  # standing: +z straight down (-1)
+        p.removeBody(bolt, physicsClientId=client)
+    p.removeBody(plane, physicsClientId=client)
 
 
 def test_alias_and_unknown_names() -> None:

@@ -94,7 +94,7 @@ def check_mission(spec: MissionSpec, path: Path) -> None:
                 f"{', '.join(_two_sided())} only",
                 f"{key}.side",
             )
-        sizes.append(kind.size_m)
+        sizes.append(kind.placed_size_m)
         if obj.on not in tables and obj.on not in by_name:
             raise MissionError(
                 path,

@@ -21,6 +21,7 @@ from top_app.missions.schema import BinSpec, MissionSpec
 from top_app.sim.body_parts import (
     Frame,
     Parts,
+    links_of,
     marker_plate,
     object_dynamics,
     static_compound,
@@ -126,7 +127,8 @@ def fill_bins(sim: Simulation, spec: MissionSpec, texture_dir: Path | None) -> l
         object_dynamics(sim, body, kind)
         # a coin dropped on its rim rolls on the bin's smooth floor for ever without it
         rolling = max(ROLLING_FRICTION, kind.rolling_friction)  # a bolt's own, where higher
-        p.changeDynamics(body, -1, rollingFriction=rolling, physicsClientId=sim.client)
+        for link in links_of(sim.client, body):
+            p.changeDynamics(body, link, rollingFriction=rolling, physicsClientId=sim.client)
         info = {"suction_surface": kind.suction_surface, "bin": bin_name, "side": side}
         bodies.append(sim.add_body(Body(name, body, BodyKind.OBJECT, kind.name, fill, info)))
         sim.settle(RELEASE_S)

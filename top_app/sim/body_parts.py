@@ -128,21 +128,35 @@ def marker_plate(
     return plate
 
 
+def links_of(client: int, body: int) -> range:
+    """The body's links: -1 (the base) and its joints' children (a bolt's shank)."""
+    return range(-1, p.getNumJoints(body, physicsClientId=client))
+
+
 def object_dynamics(sim: Simulation, body: int, kind: ObjectType) -> None:
     """An object's friction, sleep and contact settings, wherever it was put."""
     # resting objects may sleep (Bullet wakes them on contact): about twice the steps per second
     p.changeDynamics(
         body,
         -1,
-        lateralFriction=kind.lateral_friction,
         activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING,
         physicsClientId=sim.client,
     )
+    for link in links_of(sim.client, body):  # a bolt's shank is a link of its own
+        p.changeDynamics(body, link, lateralFriction=kind.lateral_friction,
+                         physicsClientId=sim.client)  # fmt: skip
     if kind.sleep_threshold is not None:
         p.changeDynamics(body, -1, sleepThreshold=kind.sleep_threshold, physicsClientId=sim.client)
     # a compound is never "thin" here: the pushpin's 3 mm head is, but with the stiff spring the
     # 0.6 g pin dropped on a plane was still turning at up to 1.7 rad/s after 4 s (default
     # contacts: under 0.4), and the 18 mm cup cannot seal its 10 mm head anyway
+    if kind.links_by_part:
+        # a bolt's head, a link of 1.8 g, pressed by the arm into the fixture's hole: with
+        # Bullet's default contacts it sank 4 mm into the hole's mouth (the coin's mass ratio)
+        for link in links_of(sim.client, body):
+            p.changeDynamics(body, link, contactStiffness=THIN_CONTACT_STIFFNESS,
+                             contactDamping=THIN_CONTACT_DAMPING,
+                             physicsClientId=sim.client)  # fmt: skip
     if not kind.parts and kind.shape == "cylinder" and kind.size_m[2] < THIN_M:
         # a coin: a few grams, 2 mm thick, between the heavy arm and the table; Bullet's default
         # contacts let the cup sink through it into the table (mass ratio, implicit cylinder); a

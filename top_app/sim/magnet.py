@@ -48,6 +48,8 @@ FACE_GRID = np.array([(x, y) for x in _GRID for y in _GRID if x * x + y * y <= 1
 FlatHalf = Callable[[int], "float | None"]
 FLAT_WITHIN_DEG = 80.0  # a flat side this near square to the face is drawn flat onto it
 SETTLE_S = 0.1  # the time it is given to get there before its drift counts
+#: a bolt hanging by its head this near square to the face is drawn flush onto it again
+HEAD_FLUSH_DEG = 30.0
 RAY_BACK_M = 0.002  # the rays start inside the magnet: a part pressed into the face is hit
 
 
@@ -110,7 +112,7 @@ class Electromagnet:
         self.remanent = False  # off with parts on the face: they hold ``residual_n`` each
         self.held: dict[int, Held] = {}
         self._gaps: dict[int, float] = {}  # how far each covering body was off the face
-        self._weights: dict[int, float] = {}
+        self._masses: dict[int, list[tuple[int, float]]] = {}
         # the face's rays pass through the tool (and the robot) as the cup's do
         p.setCollisionFilterGroupMask(
             body, link, ROBOT_COLLISION_GROUP, 0xFFFF, physicsClientId=client
@@ -206,13 +208,23 @@ class Electromagnet:
             if share <= 0.0:
                 continue
             pos = np.asarray(p.getBasePositionAndOrientation(body, physicsClientId=self.client)[0])
-            best, towards, at = 0.0, None, pos
-            nearest = self._nearest(body, centre, rot)
-            if nearest is not None and nearest[0] <= prm.reach_m:
-                best, towards = self.force_n * share * falloff(nearest[0]), centre - pos
-                if self.hang_of(body) is not None:  # a long part: pulled by its near end
-                    at = nearest[1]
-                    towards = centre - at
+            # (force, towards, at, link): a long part is pulled by each link's near end, with
+            # that link's share of the steel (a bolt's shank under the face rises though its
+            # head is nearer: the field acts on all of it, not on the nearest point only)
+            pulls: list[tuple[float, np.ndarray, np.ndarray, int]] = []
+            if self.hang_of(body) is not None:
+                for link, part in self._mass_shares(body):
+                    near = self._nearest(body, centre, rot, link)
+                    if near is not None and near[0] <= prm.reach_m:
+                        force = self.force_n * share * part * falloff(near[0])
+                        pulls.append((force, centre - near[1], near[1], link))
+            else:
+                nearest = self._nearest(body, centre, rot)
+                if nearest is not None and nearest[0] <= prm.reach_m:
+                    pulls.append(
+                        (self.force_n * share * falloff(nearest[0]), centre - pos, pos, -1)
+                    )
+            best = sum(pull[0] for pull in pulls)
             for held in self.held.values():
                 source = held.hold_n * prm.through_share * share
                 if source <= best:
@@ -224,25 +236,37 @@ class Electromagnet:
                 near = min(points, key=lambda q: q[8])
                 pull = source * falloff(near[8])
                 if pull > best:
-                    best, towards = pull, np.asarray(near[5]) - np.asarray(near[6])
-                    at = pos
-            if towards is None or best <= 0.0:
-                continue
-            length = float(np.linalg.norm(towards))
-            if length < 1e-9:
+                    best = pull
+                    pulls = [(pull, np.asarray(near[5]) - np.asarray(near[6]), pos, -1)]
+            if best <= 0.0:
                 continue
             if best > self._weight(body):  # a part asleep in a pile wakes only if it will move
                 p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_WAKE_UP,
                                  physicsClientId=self.client)  # fmt: skip
-            p.applyExternalForce(body, -1, (towards / length * best).tolist(),
-                                 np.asarray(at).tolist(), p.WORLD_FRAME,
-                                 physicsClientId=self.client)  # fmt: skip
+            for force, towards, at, link in pulls:
+                length = float(np.linalg.norm(towards))
+                if length < 1e-9 or force <= 0.0:
+                    continue
+                p.applyExternalForce(body, link, (towards / length * force).tolist(),
+                                     np.asarray(at).tolist(), p.WORLD_FRAME,
+                                     physicsClientId=self.client)  # fmt: skip
 
     def _weight(self, body: int) -> float:
-        if body not in self._weights:
-            mass = p.getDynamicsInfo(body, -1, physicsClientId=self.client)[0]
-            self._weights[body] = mass * 9.81
-        return self._weights[body]
+        return sum(m for _, m in self._link_masses(body)) * 9.81
+
+    def _link_masses(self, body: int) -> list[tuple[int, float]]:
+        """(link, mass) of each of the body's links (a bolt's shank is one of its own)."""
+        if body not in self._masses:
+            links = range(-1, p.getNumJoints(body, physicsClientId=self.client))
+            self._masses[body] = [
+                (k, p.getDynamicsInfo(body, k, physicsClientId=self.client)[0]) for k in links
+            ]
+        return self._masses[body]
+
+    def _mass_shares(self, body: int) -> list[tuple[int, float]]:
+        masses = self._link_masses(body)
+        total = sum(m for _, m in masses)
+        return [(k, m / total) for k, m in masses]
 
     def _near(self) -> list[int]:
         """The candidates whose bounding boxes reach into the field's (the face's reach round
@@ -252,17 +276,21 @@ class Electromagnet:
         reach = self.params.reach_m + self.params.face_radius_m
         lo, hi = centre - reach, centre + reach
         for held in self.held:
-            a, b = p.getAABB(held, physicsClientId=self.client)
-            lo, hi = np.minimum(lo, np.asarray(a) - reach), np.maximum(hi, np.asarray(b) + reach)
+            for link in range(-1, p.getNumJoints(held, physicsClientId=self.client)):
+                a, b = p.getAABB(held, link, physicsClientId=self.client)
+                lo = np.minimum(lo, np.asarray(a) - reach)
+                hi = np.maximum(hi, np.asarray(b) + reach)
         found = p.getOverlappingObjects(lo.tolist(), hi.tolist(), physicsClientId=self.client)
         inside = {body for body, _ in found or ()}
         return [b for b in self.candidates() if b in inside]
 
-    def _nearest(self, body: int, centre: np.ndarray, rot: np.ndarray):
-        """(gap, the point of ``body`` nearest the face's disc), or None beyond the reach."""
+    def _nearest(self, body: int, centre: np.ndarray, rot: np.ndarray, link: int | None = None):
+        """(gap, the point of ``body`` (of its ``link``; None: of any) nearest the face's
+        disc), or None beyond the reach."""
         reach = self.params.reach_m + self.params.face_radius_m
+        only = {} if link is None else {"linkIndexB": link}
         points = p.getClosestPoints(self.body, body, reach, linkIndexA=self.link,
-                                    physicsClientId=self.client)  # fmt: skip
+                                    physicsClientId=self.client, **only)  # fmt: skip
         best = None
         for pt in points:
             on_body = np.asarray(pt[6])  # the point on ``body``
@@ -309,6 +337,8 @@ class Electromagnet:
         obj_pos, obj_quat = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
         settling = 0.0
         flat = self._flat_pose(body, obj_pos, obj_quat) if depth == 0 else None
+        if flat is None and depth == 0:
+            flat = self._flush_head(body, obj_pos, obj_quat)
         if flat is not None:
             obj_pos, obj_quat = flat
             settling = SETTLE_S
@@ -334,6 +364,22 @@ class Electromagnet:
         if half is None:
             return None
         return flat_pose(*self.face_pose(), pos, quat, half, FLAT_WITHIN_DEG)
+
+    def _flush_head(self, body: int, pos, quat) -> tuple[tuple, tuple] | None:
+        """Where a bolt hanging by its head (axis within ``HEAD_FLUSH_DEG`` of the face's, its
+        head against it) comes onto the face again after it slid: flush, as a nut's flat
+        side is (the head's top is flat; the field's torque turns it so). Held as it was, the
+        tilt it slid in stayed, and with it the shank's end a millimetre or two off the axis
+        (a bolt's centre of mass under its head swings it as the hand stops)."""
+        hang = self.hang_of(body)
+        if hang is None:
+            return None
+        centre, rot = self.face_pose()
+        axis = Rotation.from_quat(quat).apply([0.0, 0.0, 1.0])
+        if float(axis @ -rot[:, 2]) < math.cos(math.radians(HEAD_FLUSH_DEG)):
+            return None
+        catch = caught_by_head(centre, rot, pos, quat, *hang)
+        return None if catch is None else hanging_pose(catch, centre, rot, quat)
 
     def _swing(self, held: Held) -> None:
         """A lone bolt caught by its head, lifted clear of the table: put hanging from the face

@@ -243,4 +243,8 @@ def load_object(
     p.changeVisualShape(
         body, -1, textureUniqueId=tex, rgbaColor=[1, 1, 1, 1], physicsClientId=client_id
     )
+    # a type with a link per part (a bolt's shank): the first link's mesh is the whole part,
+    # and pybullet draws the others' collision shapes (untextured, white) unless hidden
+    for link in range(p.getNumJoints(body, physicsClientId=client_id)):
+        p.changeVisualShape(body, link, rgbaColor=[1, 1, 1, 0], physicsClientId=client_id)
     return body

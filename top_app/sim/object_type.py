@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 MODELS_DIR = Path(__file__).resolve().parents[2] / "models" / "objects"
 Shape = Literal["box", "cylinder", "hex"]
@@ -123,6 +124,15 @@ class ObjectType:
     #: rolling and spinning friction (m): what keeps a round part on its side from rolling
     #: for ever on pybullet's ideal contact; 0 leaves pybullet's default
     rolling_friction: float = 0.0
+    #: each part its own link, with its share of the mass, fixed to the first (which must sit
+    #: at the origin): the centre of mass where the solid's is, the base pose still the first
+    #: part's frame. A bolt's is 7.3 mm down its shank from the head's centre; with all the
+    #: mass at the head's centre (one link), a bolt stood on its head up to 60 degrees off
+    #: upright and balanced on the head's rim after a push (a real one tips at 23 degrees)
+    links_by_part: bool = False
+    #: its body frame stands on end (a bolt's axis along z) where it lies on its side: a
+    #: mission's table placement lays it down, the axis along its yaw, the head at +x
+    placed_on_side: bool = False
 
     @property
     def solid_parts(self) -> tuple[Part, ...]:
@@ -144,6 +154,21 @@ class ObjectType:
         return table[variant]
 
     @property
+    def placed_rotation(self) -> Rotation:
+        """Body frame in a table placement's frame before its yaw: on its side, the body's +z
+        along +x, or as it is."""
+        return (
+            Rotation.from_euler("y", 90, degrees=True)
+            if self.placed_on_side
+            else Rotation.identity()
+        )
+
+    @property
+    def placed_size_m(self) -> Vec3:
+        """The bounding box's size as placed on a table (before the yaw)."""
+        return _vec(np.abs(self.placed_rotation.as_matrix()) @ np.asarray(self.size_m))
+
+    @property
     def bounds_centre_m(self) -> Vec3:
         """Centre of the bounding box in the body frame: the origin unless a compound's frame
         is elsewhere (its lowest point in the body frame is ``bounds_centre_m - size_m / 2``)."""
@@ -155,14 +180,25 @@ class ObjectType:
     def centre_of_mass_m(self) -> Vec3:
         """The solid's centre of mass (uniform density) in the body frame.
 
-        The simulator puts the centre of mass at the body origin regardless (see ``urdf`` in
-        build_models.py): for the workpiece that is 4.2 mm off along x and 1.6 mm along z.
+        The simulator puts the centre of mass at the body origin (see ``urdf`` in
+        build_models.py), except for a type with ``links_by_part``: for the workpiece that is
+        4.2 mm off along x and 1.6 mm along z.
         """
         if not self.parts:
             return (0.0, 0.0, 0.0)
         vols = np.array([q.volume for q in self.parts])
         centre = vols @ np.array([q.offset_m for q in self.parts]) / vols.sum()
         return _vec(centre)
+
+    def part_masses(self) -> tuple[float, ...]:
+        """Each part's share of the mass (uniform density: by volume)."""
+        vols = np.array([q.volume for q in self.parts])
+        return tuple(float(m) for m in self.mass_kg * vols / vols.sum())
+
+    def part_inertia(self, k: int) -> Vec3:
+        """Part ``k``'s principal moments about its own centre, with its share of the mass."""
+        q = self.parts[k]
+        return _primitive_inertia(q.shape, q.size_m, self.part_masses()[k])
 
     def inertia_diagonal(self) -> Vec3:
         """Principal moments about the centre for a solid of this shape and mass.

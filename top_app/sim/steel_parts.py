@@ -78,12 +78,16 @@ STEEL_PARTS: tuple[ObjectType, ...] = (
         parts=BOLT_PARTS,
         magnet_share=round(BOLT_HEAD_SHARE, 4),
         hang_top_m=BOLT_HEAD_H_MM / 2000,
+        links_by_part=True,
+        placed_on_side=True,
         shiny=True,
         lateral_friction=0.4,
         rolling_friction=0.002,
         restitution=STEEL_RESTITUTION,
         notes="ISO 4762 M5 x 20 steel cylinder-head bolt (seed 002): an 8.5 x 5 mm head and a "
         "5 x 20 mm shank along -z; origin at the HEAD's centre (the bounding box's is 10 mm "
-        "below it); on its side it rests on head and shank end and rolls in a circle",
+        "below it); the shank is a link of its own, so the centre of mass is the solid's, "
+        "7.3 mm down the shank; on its side it rests on head and shank end and rolls in a "
+        "circle; placed on a table it lies so, its axis along the yaw, the head at +x",
     ),
 )

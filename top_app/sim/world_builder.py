@@ -193,7 +193,7 @@ def _support_extent(sim: Simulation, on: str) -> tuple[float, float]:
     body = sim.bodies[on]
     if body.kind == BodyKind.TABLE:
         return body.spec.size[0], body.spec.size[1]
-    size = object_type(body.type).size_m
+    size = object_type(body.type).placed_size_m
     return size[0], size[1]
 
 
@@ -214,7 +214,7 @@ def place_object(
             candidate = (float(sim.rng.uniform(x0, x1)), float(sim.rng.uniform(y0, y1)))
             cand_yaw = yaw if yaw is not None else float(sim.rng.uniform(0, 360))
             trial = obj.model_copy(update={"at": candidate, "region": None, "yaw_deg": cand_yaw})
-            corners = footprint(trial, kind.size_m)
+            corners = footprint(trial, kind.placed_size_m)
             half = np.array(_support_extent(sim, obj.on)) / 2
             if (np.abs(corners) <= half).all() and not any(
                 overlaps(corners, c) for c in placed.get(obj.on, [])
@@ -230,11 +230,13 @@ def place_object(
             )
     assert at is not None
     fixed = obj.model_copy(update={"at": at, "region": None, "yaw_deg": yaw or 0.0})
-    placed.setdefault(obj.on, []).append(footprint(fixed, kind.size_m))
+    placed.setdefault(obj.on, []).append(footprint(fixed, kind.placed_size_m))
     frame = support_frame(sim, obj.on)
-    lift = kind.size_m[2] / 2 - kind.bounds_centre_m[2]  # origin over the underside
-    position = frame.apply(np.array([at[0], at[1], lift + 0.0005]))
-    rotation = frame.rotation * Rotation.from_euler("z", yaw or 0.0, degrees=True)
+    # the bounding box's centre at ``at``, its underside just over the support
+    turned = Rotation.from_euler("z", yaw or 0.0, degrees=True) * kind.placed_rotation
+    origin = np.array([at[0], at[1], kind.placed_size_m[2] / 2 + 0.0005])
+    position = frame.apply(origin - turned.apply(kind.bounds_centre_m))
+    rotation = frame.rotation * turned
     body = load_object(
         sim.client,
         kind.name,
