@@ -25,6 +25,7 @@ from actions.neutral import NeutralWorker
 from actions.pick import PickWorker
 from actions.place import PlaceWorker
 from actions.release import ReleaseWorker
+from actions.topple import ToppleWorker
 from actions.work_table import MagnetPathWorker, TableScanWorker
 from top_app.planning.scene import PlanningScene
 from top_app.robot.interface import Robot
@@ -56,6 +57,7 @@ class Toolbox:
     insert_bolt: InsertWorker = field(init=False)
     fixture_look: FixtureLookWorker = field(init=False)
     bolt_look: BoltLookWorker = field(init=False)
+    topple: ToppleWorker = field(init=False)
 
     def __post_init__(self) -> None:
         robot, settings = self.robot, self.settings
@@ -78,11 +80,12 @@ class Toolbox:
         self.insert_bolt = InsertWorker(robot, self.scene, settings)
         self.fixture_look = FixtureLookWorker(robot, self.scene, settings)
         self.bolt_look = BoltLookWorker(robot, self.scene, settings)
+        self.topple = ToppleWorker(robot, self.scene, settings)
 
     def movers(self):
         workers = (self.pick, self.neutral, self.base, self.lay_down, self.handover)
         two_stage = (self.blind_grab, self.release, self.table_scan, self.magnet_path,
-                     self.insert_bolt, self.fixture_look, self.bolt_look)  # fmt: skip
+                     self.insert_bolt, self.fixture_look, self.bolt_look, self.topple)  # fmt: skip
         return [w.mover for w in (*workers, self.bin_look, self.bin_pick, self.place, *two_stage)]
 
     def configure(self, settings: Settings) -> None:

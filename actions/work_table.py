@@ -29,6 +29,7 @@ from top_app.perception.work_table.bolts import bolt_on_table
 from top_app.perception.work_table.counting import SingleAreaModel
 from top_app.perception.work_table.on_table import TableRegion, on_table
 from top_app.perception.work_table.regions import table_regions
+from top_app.perception.work_table.standing import standing_bolts
 from top_app.planning.cartesian import CartesianFailure, by_arm_lift, descend, lift
 from top_app.planning.fixture_model import FixtureModel
 from top_app.planning.kinematics import solve_cup_pose
@@ -62,6 +63,17 @@ def regions_near(
     the work area, where the pile has moved since the bare scan)."""
     found = on_table(frame, table_regions(bare_rgb, frame.rgb), table_z)
     return [t for t in found if np.hypot(*np.subtract(t.centre, around)) <= WORK_RADIUS_M]
+
+
+def standing_near(
+    frame: CameraFrame,
+    bare_rgb: np.ndarray,
+    table_z: float,
+    around: tuple[float, float],
+    head_d_m: float,
+) -> tuple[dict, ...]:
+    """The bolts standing on their heads within ``WORK_RADIUS_M`` of the release point."""
+    return standing_bolts(frame, bare_rgb, table_z, head_d_m, around, WORK_RADIUS_M)
 
 
 def not_specks(near: list[TableRegion], single_area_m2: float) -> list[TableRegion]:

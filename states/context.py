@@ -64,6 +64,7 @@ class Bounds:
     fixture_grabs: int = 24
     fixture_picks: int = 40
     fixture_spreads: int = 12  # regions of bolts lying together swept off again
+    fixture_topples: int = 24  # bolts standing on their heads pushed over
 
 
 @dataclass

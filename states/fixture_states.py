@@ -21,6 +21,8 @@ import numpy as np
 from actions.bolt_look import BoltLookGoal, BoltLookResult
 from actions.insert import InsertGoal, InsertResult
 from actions.outcomes import MotionOutcome
+from actions.topple import ToppleGoal, ToppleResult
+from actions.work_table import WORK_RADIUS_M
 from states.base import TopState
 from states.context import TopContext
 from states.two_stage_states import (
@@ -55,25 +57,38 @@ def bolt_force(part_kg: float, lying_height_m: float, head_h_m: float, face_r_m:
 
 
 class FindBolt(TopState):
-    """bolt (the one to pick) | spread (no single bolt, but bolts lying together: the
-    smallest such region to take up and sweep off again) | more_parts (nothing on the table
-    to pick: another grab) | failed (the bounds).
+    """standing (a bolt standing on its head: to push over first) | bolt (the one to pick) |
+    spread (no single bolt, but bolts lying together: the smallest such region to take up
+    and sweep off again) | more_parts (nothing on the table to pick: another grab) | failed
+    (the bounds).
 
     Bolts lying together are seed 002's main failure: neither bolt nor head is told apart,
     and its robot grasped from the box again, so the table filled with pairs. Here such a
     region is taken up at the grab's force and released again with the sweep, which lays
-    the chain out along it, before another grab is spent."""
+    the chain out along it, before another grab is spent. A bolt standing on its head is
+    pushed over before any pick: the field draws it up by its shank's end (head down, for no
+    hole) as the face comes down on a neighbour."""
 
     def __init__(self, ctx: TopContext) -> None:
-        super().__init__(ctx, ("bolt", "spread", "more_parts", "failed"),
+        super().__init__(ctx, ("standing", "bolt", "spread", "more_parts", "failed"),
                          reads=("bolts", "regions", "grabs", "picks", "spreads", "unreachable",
-                                "delivered", "wanted"),
+                                "delivered", "wanted", "standing", "topples", "toppled_at",
+                                "release_at"),
                          writes=("bolt",))  # fmt: skip
 
     def step(self, ud: Any) -> str:
         bounds = self.ctx.bounds
         if ud.picks >= bounds.fixture_picks:
             return self.fail(ud, f"{ud.picks} picks, {ud.delivered}/{ud.wanted} bolts in")
+        standing = [b for b in reachable(ud.standing, ud.unreachable)
+                    if not pushed_twice(ud.toppled_at, b["centre"])]  # fmt: skip
+        if standing and ud.topples < bounds.fixture_topples:
+            others = [r["centre"] for r in ud.regions] + [b["centre"] for b in ud.standing]
+            bolt = standing[0]
+            push = push_direction(bolt["centre"], others, tuple(ud.release_at))
+            ud.bolt = bolt = {**bolt, "push": [round(v, 4) for v in push]}
+            self.ctx.note(self.label, {"standing": bolt, "of": len(standing)})
+            return "standing"
         heads = [{**b, "centre": b["head"]} for b in ud.bolts]
         bolts = reachable(tuple(heads), ud.unreachable)
         if not bolts:
@@ -87,6 +102,39 @@ class FindBolt(TopState):
         ud.bolt = bolt = max(bolts, key=lambda b: clearance(b["head"], ud.regions))
         self.ctx.note(self.label, {"bolt": bolt, "of": len(bolts)})
         return "bolt"
+
+
+#: a pushed-over bolt lands with its shank's middle about this far along the push
+LANDS_M = 0.015
+#: the push's far end (the face's centre) this far along it: kept within the work area
+PUSH_REACH_M = 0.035
+
+
+def push_direction(point, others, around: tuple[float, float]) -> tuple[float, float]:
+    """Which way to push a standing bolt over: of eight directions, the one whose landing
+    place is farthest from the other parts on the table (``others``: centres, its own among
+    them), its far end inside the work area round the release point ``around``."""
+    p0 = np.asarray(point, float)
+    rest = [np.asarray(o, float) for o in others if math.dist(o, point) > 1e-3]
+    best, best_d = None, -1.0
+    for k in range(8):
+        a = k * math.pi / 4
+        d = np.array([math.cos(a), math.sin(a)])
+        if math.dist(p0 + d * PUSH_REACH_M, around) > WORK_RADIUS_M:
+            continue
+        land = p0 + d * LANDS_M
+        score = min((float(np.hypot(*(land - o))) for o in rest), default=math.inf)
+        if score > best_d:
+            best, best_d = d, score
+    if best is None:  # at the work area's edge: towards its middle
+        best = np.asarray(around, float) - p0
+        best /= max(float(np.linalg.norm(best)), 1e-9)
+    return float(best[0]), float(best[1])
+
+
+def pushed_twice(toppled_at: tuple, centre) -> bool:
+    """Whether a bolt stood here after two pushes already (wedged: left alone)."""
+    return sum(math.dist(t, centre) <= UNREACHABLE_NEAR_M for t in toppled_at) >= 2
 
 
 def clearance(head: list[float], regions: tuple[dict, ...]) -> float:
@@ -182,6 +230,32 @@ class InsertBolt(DrivingState):
         if not result.seated or ud.held:
             return "missed_hole"
         return "inserted"
+
+
+class ToppleBolt(DrivingState):
+    """toppled (scan again: it lies now, to be picked by its head) | unreachable (no plan
+    beside it: left out) | failed."""
+
+    def __init__(self, ctx: TopContext) -> None:
+        super().__init__(ctx, ("toppled", "unreachable", "failed"),
+                         reads=("bolt", "table_z", "part_length_m", "table_stand", "topples",
+                                "toppled_at", "unreachable"),
+                         writes=("topples", "toppled_at", "unreachable"))  # fmt: skip
+
+    def step(self, ud: Any) -> str:
+        centre = tuple(float(v) for v in ud.bolt["centre"])
+        goal = ToppleGoal(centre, ud.table_z, ud.part_length_m, tuple(ud.bolt["push"]),
+                          stand=stand_of(self.ctx, ud.table_stand))  # fmt: skip
+        result: ToppleResult = self.call(self.ctx.tools.topple, goal)
+        self.ctx.note(self.label, result.summary(), result)
+        ud.topples = ud.topples + 1
+        ud.toppled_at = (*ud.toppled_at, centre)
+        if result.outcome == MotionOutcome.NO_PLAN:
+            ud.unreachable = (*ud.unreachable, centre)
+            return "unreachable"
+        if result.outcome != MotionOutcome.SUCCEEDED:
+            return self.fail(ud, f"topple: {result.outcome}: {result.reason}")
+        return "toppled"
 
 
 class SpreadBolts(DrivingState):

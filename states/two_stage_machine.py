@@ -9,7 +9,8 @@ the table, or none whose counts add up, is another grab; a load heavier than sti
 back onto the table (PUT_BACK) and is counted again; a load of fewer is dropped and the rest
 picked after a new scan (the seed's own remedy). A fixture's task (seed 002) goes from the
 scan (ROUTE) to FIND_BOLT -> PICK_BOLT -> INSERT_BOLT -> LOOK_AT_FIXTURE -> FILLED instead, a
-scan between bolts (:mod:`states.fixture_states`); its bare scan is followed by a first look at
+scan between bolts, a bolt standing on its head pushed over first (TOPPLE_BOLT)
+(:mod:`states.fixture_states`); its bare scan is followed by a first look at
 the fixture (:mod:`states.fixture_look`). It runs inside the mission's TASK machine
 beside TOP and BIN (:mod:`states.top_machine`), wired the same way.
 """
@@ -24,6 +25,7 @@ from states.fixture_states import (
     InsertBolt,
     PickBolt,
     SpreadBolts,
+    ToppleBolt,
     fixture_filled,
     route_scan,
 )
@@ -131,8 +133,11 @@ def _fixture_stage(sm: StateMachine, ctx: TopContext) -> None:
     """Seed 002's second stage (:mod:`states.fixture_states`): a bolt at a time off the table
     into the fixture's next free hole; a bolt that found no hole goes back onto the table."""
     ab = {"aborted": "aborted"}
-    found = {"bolt": "PICK_BOLT", "spread": "SPREAD", "more_parts": "MOVE_TO_BIN"}
+    found = {"bolt": "PICK_BOLT", "spread": "SPREAD", "more_parts": "MOVE_TO_BIN",
+             "standing": "TOPPLE_BOLT"}  # fmt: skip
     sm.add("FIND_BOLT", FindBolt(ctx), {**found, "failed": "failed", **ab})
+    toppled = {"toppled": "SCAN_TABLE", "unreachable": "FIND_BOLT", "failed": "failed"}
+    sm.add("TOPPLE_BOLT", ToppleBolt(ctx), {**toppled, **ab})
     sm.add("SPREAD", SpreadBolts(ctx),
            {"picked": "PUT_BACK", "missed": "SCAN_TABLE", "unreachable": "FIND_BOLT",
             "failed": "failed", **ab})  # fmt: skip

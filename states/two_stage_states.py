@@ -29,6 +29,7 @@ from actions.work_table import (
     path_through,
     regions_near,
     single_bolts,
+    standing_near,
 )
 from states.base import TopState
 from states.bin_states import MoveToStand
@@ -167,7 +168,7 @@ class ScanTable(DrivingState):
 
     def __init__(self, ctx: TopContext) -> None:
         keys = ("bare_q", "table_z", "bare_rgb", "bare_frame", "scans", "on_table", "regions",
-                "bolts", "not_one_bolt")  # fmt: skip
+                "bolts", "not_one_bolt", "standing")  # fmt: skip
         super().__init__(ctx, ("bare", "counted", "failed"),
                          reads=("release_at", "single_area_m2", "into", "table_stand", "fills",
                                 "part_length_m", "head_h_m", "part_height_m", *keys),
@@ -202,6 +203,9 @@ class ScanTable(DrivingState):
                 ud.head_h_m,
                 ud.part_height_m / 2,  # a lying bolt's axis, on its head's radius
             )
+            # a lying bolt's height is its head's diameter: a standing one shows that disc
+            ud.standing = standing_near(scan.frame, ud.bare_rgb, ud.table_z,
+                                        tuple(ud.release_at), ud.part_height_m)  # fmt: skip
         # each region's centre and count: what the scoring sets the parts truly there against
         counts = [[*r["centre"], r["count"]] for r in regions]
         outlines = [r["outline"] for r in regions]

@@ -66,6 +66,9 @@ class TwoStageRecord:
     grasped: int = 0  # of them, those that came up with exactly one (by weight)
     spreads: int = 0  # regions of bolts lying together taken up and swept off again
     missed_at: tuple[tuple[float, float], ...] = ()  # where single-bolt picks came up empty
+    standing: tuple[dict, ...] = ()  # the last scan's bolts standing on their heads
+    topples: int = 0  # standing bolts pushed over
+    toppled_at: tuple[tuple[float, float], ...] = ()  # where they stood
     fixture_q: tuple[float, ...] | None = None  # where the fixture's looks are taken from
     fixture_rgb: Any = None  # the bare fixture's picture (the first look)
     holes_unseen: tuple[int, ...] = ()  # holes the first look did not see open: never used
@@ -103,6 +106,7 @@ class TwoStageRecord:
             "last_path": self.path,
             **(
                 {"picks": self.picks, "grasped": self.grasped, "spreads": self.spreads,
+                 "topples": self.topples,
                  "holes": list(self.holes_done), "holes_covered": list(self.holes_covered),
                  "inserts": list(self.inserts)}
                 if self.fills == "fixture" else {}
