@@ -132,6 +132,7 @@ class InsertWorker(MovingWorker):
         motion = mover.execute(planned, cancel=ctx.cancel_event)
         if not motion.ok:
             return InsertResult(motion.status, motion.reason)
+        self.scene.detach()  # the bolt the way over was planned with goes into the hole now
         empty = np.asarray(goal.empty_force, float)
         if goal.hold_force_n is not None:
             robot.set_magnet_force(goal.hold_force_n)

@@ -34,6 +34,7 @@ from states.two_stage_states import (
     take_up,
 )
 from states.viewpoints import DrivingState
+from top_app.planning.scene import HeldObject
 
 #: the hanging bolt is let into its hole at this many times its weight over the face its head
 #: covers flush (0.7 N for an M5 bolt), not the pick's 2 N, whose field reaches the heads in
@@ -173,6 +174,13 @@ class PickBolt(DrivingState):
         ud.picks, ud.held = ud.picks + 1, held
         if held == 1:
             ud.grasped = ud.grasped + 1
+            # it hangs a bolt's length under the face: planned without it, the way over to the
+            # fixture swept its tip through the block's edge, and it was knocked across the
+            # face (then too near its rim to hold at the insertion's force, or too far off
+            # the axis for the search round the hole to find)
+            side = ud.part_height_m  # a head's diameter
+            self.ctx.tools.scene.attach(HeldObject(side, side, ud.part_length_m,
+                                                   mass_kg=ud.part_kg))  # fmt: skip
             return "picked"
         if held == 0:
             robot.set_magnet_force(0.0)
