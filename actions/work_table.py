@@ -307,8 +307,11 @@ class MagnetPathWorker(MovingWorker):
             path = descend(world, q, depth, ignore=BLIND, speed=DESCENT_SPEED, move_base=False)
             if path.reason is CartesianFailure.IK_FAILED:
                 path = by_arm_lift(world, q, -depth, ignore=BLIND, speed=DESCENT_SPEED)
-        motion = mover.straight(path, monitor=touch_monitor(self.robot, TOUCH_N),
-                                cancel=ctx.cancel_event)  # fmt: skip
+        # axial: the face meeting the parts pushes back along the cup's axis; the jolt as
+        # the descent starts does not (read as a touch, it stopped picks 7 mm into a 58 mm
+        # descent, the face 5 cm over the bolt: a third of a mission's single-bolt picks)
+        monitor = touch_monitor(self.robot, TOUCH_N, axial=True)
+        motion = mover.straight(path, monitor=monitor, cancel=ctx.cancel_event)
         self.robot.wait(DWELL_S)
         rise = hover_z - float(self.robot.link_pose(CUP_LINK).position[2])
         with world.touching(tables, HAND_LINKS):
