@@ -9,22 +9,16 @@ from pathlib import Path
 
 import numpy as np
 import pybullet as p
-import yaml
 from scipy.spatial.transform import Rotation
 
 from actions.bolt_look import BoltLookGoal, BoltLookWorker
 from actions.client import run_worker
-from actions.work_table import ScanGoal, TableScanWorker, regions_near, single_bolts
-from states.two_stage_states import SCAN_HEIGHT_M
-from tests.sim.worlds import bench_mission
-from top_app.missions.loader import load_mission
-from top_app.planning.scene import PlanningScene
+from actions.work_table import regions_near, single_bolts
+from tests.actions.work_table_rig import RELEASE, bare_scan
+from tests.sim.worlds import bench_mission, session
 from top_app.robot.part_models import part_model
-from top_app.settings import Settings
-from top_app.sim.session import start_session
 
 BOLT = part_model("bolt")
-RELEASE = (0.62, -0.03)
 #: where the bolts lie (bench frame) and their yaw: apart, round the release point
 LAID = [((-0.13, -0.06), 35.0), ((-0.05, 0.02), -70.0), ((-0.02, -0.09), 160.0),
         ((-0.12, 0.04), 100.0)]  # fmt: skip
@@ -58,20 +52,14 @@ def _errors(head, yaw, body: int) -> tuple[float, float]:
 
 
 def test_the_closer_look_puts_the_head_within_about_a_millimetre(tmp_path: Path):
-    path = tmp_path / "m.yaml"
-    path.write_text(yaml.safe_dump(MISSION))
-    s = start_session(load_mission(path))
+    s = session(tmp_path, MISSION)
     try:
-        robot, settings = s.robot, Settings()
-        scene = PlanningScene(settings.padding_m, robot.tool.urdf)
-        scan_worker = TableScanWorker(robot, scene, settings)
-        bodies = [b.id for b in s.sim.objects()]
-        bare = run_worker(scan_worker, ScanGoal(RELEASE, SCAN_HEIGHT_M)).value
-        assert bare.frame is not None, bare.reason
+        rig = bare_scan(s)
+        robot, settings, scene, bodies = rig.robot, rig.settings, rig.scene, rig.bodies
+        bare = rig.bare
         _lay_down(bodies, bare.table_z)
         robot.wait(1.0)
-        scan = run_worker(scan_worker, ScanGoal(RELEASE, SCAN_HEIGHT_M, q=bare.q,
-                                                table_z=bare.table_z)).value  # fmt: skip
+        scan = rig.scan()
         near = regions_near(scan.frame, bare.frame.rgb, bare.table_z, RELEASE)
         bolts, _ = single_bolts(scan.frame, near, BOLT.single_area_m2, bare.table_z,
                                 BOLT.length_m, BOLT.head_h_m, BOLT.lying_height_m / 2)  # fmt: skip

@@ -15,21 +15,16 @@ from actions.topple import ToppleGoal, ToppleWorker
 from actions.work_table import (
     MagnetPathWorker,
     PathGoal,
-    ScanGoal,
-    TableScanWorker,
     regions_near,
     single_bolts,
     standing_near,
 )
 from states.fixture_states import bolt_force, push_direction
-from states.two_stage_states import SCAN_HEIGHT_M
+from tests.actions.work_table_rig import RELEASE, bare_scan
 from tests.sim.worlds import bench_mission, session
-from top_app.planning.scene import PlanningScene
 from top_app.robot.part_models import part_model
-from top_app.settings import Settings
 
 BOLT = part_model("bolt")
-RELEASE = (0.62, -0.03)
 STOOD = [(-0.08, -0.05), (-0.02, 0.005)]  # bench frame: two standing bolts
 LAID = [((-0.01, -0.09), 40.0)]  # and one lying, near the second
 MISSION = bench_mission(
@@ -50,13 +45,10 @@ def _up(body: int) -> float:
 def test_a_standing_bolt_is_seen_pushed_over_and_then_taken_by_its_head(tmp_path: Path):
     s = session(tmp_path, MISSION)
     try:
-        robot, settings = s.robot, Settings()
-        scene = PlanningScene(settings.padding_m, robot.tool.urdf)
-        scan_worker = TableScanWorker(robot, scene, settings)
-        bodies = [b.id for b in s.sim.objects()]
-        bare = run_worker(scan_worker, ScanGoal(RELEASE, SCAN_HEIGHT_M)).value
-        assert bare.frame is not None, bare.reason
-        tz = bare.table_z
+        rig = bare_scan(s)
+        robot, settings, scene, bodies = rig.robot, rig.settings, rig.scene, rig.bodies
+        tz = rig.table_z
+        bare, scan = rig.bare, rig.scan
         upside_down = Rotation.from_euler("x", 180, degrees=True).as_quat()
         for body, (x, y) in zip(bodies, STOOD, strict=False):
             p.resetBasePositionAndOrientation(body, [0.7 + x, y, tz + 0.0026], upside_down)
@@ -67,10 +59,6 @@ def test_a_standing_bolt_is_seen_pushed_over_and_then_taken_by_its_head(tmp_path
         p.resetBasePositionAndOrientation(bodies[2], [0.7 + x, y, tz + 0.0045], lying.as_quat())
         robot.wait(1.0)
         assert [_up(b) < -0.99 for b in bodies] == [True, True, False]
-
-        def scan():
-            return run_worker(scan_worker, ScanGoal(RELEASE, SCAN_HEIGHT_M, q=bare.q,
-                                                    table_z=tz)).value  # fmt: skip
 
         frame = scan().frame
         standing = standing_near(frame, bare.frame.rgb, tz, RELEASE, BOLT.lying_height_m)
