@@ -20,7 +20,15 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from actions.blind_grab import DESCENT_SPEED, DOWN, DWELL_S, TOUCH_N, near_the_stand, weigh
+from actions.blind_grab import (
+    DESCENT_SPEED,
+    DOWN,
+    DWELL_S,
+    TOUCH_N,
+    WEIGH_S,
+    near_the_stand,
+    weigh,
+)
 from actions.box_search import locate_marked
 from actions.motion import Motion, MovingWorker, touch_monitor
 from actions.outcomes import MotionOutcome
@@ -251,7 +259,6 @@ class PathGoal:
     table_z: float
     part_height_m: float  # a part lying on the table: how low the face may go
     force_n: float
-    empty_force: tuple[float, float, float]  # the empty hand's wrist force, face down
     yaw: float = 0.0
     stand: tuple[float, float] | None = None  # the waypoint the base keeps near (map x, y)
 
@@ -277,7 +284,6 @@ class MagnetPathWorker(MovingWorker):
 
     def run(self, goal: PathGoal, ctx: GoalContext) -> PathResult:
         robot, mover = self.robot, self.mover
-        empty = np.asarray(goal.empty_force, float)
         result = PathResult(MotionOutcome.SUCCEEDED)
         hover_z = goal.table_z + goal.part_height_m + PATH_HOVER_M
         for k, (x, y) in enumerate(goal.stops):
@@ -291,10 +297,15 @@ class MagnetPathWorker(MovingWorker):
             if not motion.ok:
                 result.outcome, result.reason = motion.status, f"stop {k}: {motion.reason}"
                 break
+            # what each stop adds, weighed over it before and after: the hand's tare taken
+            # over the bin read up to two bolts (4.4 g each) too many or too few here, the
+            # wrist a degree differently tilted (the hand's 0.57 kg turned by 1 degree: 10 g)
+            robot.wait(WEIGH_S)
+            before = robot.wrist_wrench().force.copy()
             robot.set_magnet_force(goal.force_n)
             stop = self._down_and_up(goal, hover_z, ctx)
+            result.held_kg += weigh(robot, before)
             result.stops.append({"at": [round(x, 4), round(y, 4)], "descent": stop})
-        result.held_kg = weigh(robot, empty)
         return result
 
     def _down_and_up(self, goal: PathGoal, hover_z: float, ctx: GoalContext) -> str:

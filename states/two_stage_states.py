@@ -301,7 +301,7 @@ def take_up(state: DrivingState, ud: Any, xy, force: float, what: str) -> tuple[
     the state with (unreachable: no plan to it, left out of later picks; failed), or None,
     and what the magnet holds by the wrist's weighing."""
     x, y = float(xy[0]), float(xy[1])
-    goal = PathGoal(((x, y),), ud.table_z, ud.part_height_m, force, ud.empty_force,
+    goal = PathGoal(((x, y),), ud.table_z, ud.part_height_m, force,
                     stand=stand_of(state.ctx, ud.table_stand))  # fmt: skip
     result: PathResult = state.call(state.ctx.tools.magnet_path, goal)
     state.ctx.note(state.label, {**result.summary(), "force_n": round(force, 2)}, result)

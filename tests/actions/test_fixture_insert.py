@@ -19,6 +19,7 @@ from actions.insert import InsertGoal, InsertWorker, search_offsets
 from actions.outcomes import MotionOutcome
 from actions.work_table import MagnetPathWorker, PathGoal
 from states.fixture_states import bolt_force
+from states.two_stage_states import parts_by_weight
 from tests.sim.worlds import bench_mission
 from top_app.mission_run.setup import fixture_models
 from top_app.missions.loader import load_mission
@@ -68,10 +69,11 @@ def test_a_bolt_picked_by_its_head_hangs_and_goes_into_the_fixture(tmp_path: Pat
         empty = tuple(robot.wrist_wrench().force)  # the arm at rest, face down after the look
         # the first bolt by its head: it hangs, head up, under the face's centre
         head, _ = _head(bolts[0])
-        goal = PathGoal(((head[0], head[1]),), table_z, BOLT.lying_height_m, force, empty)
+        goal = PathGoal(((head[0], head[1]),), table_z, BOLT.lying_height_m, force)
         picked = run_worker(path_worker, goal).value
         assert picked.outcome == MotionOutcome.SUCCEEDED, picked.summary()
         assert robot.magnet.held_bodies == (bolts[0],)
+        assert parts_by_weight(picked.held_kg, BOLT.mass_kg) == 1  # weighed over the bolt
         at, axis = _head(bolts[0])
         face = robot.link_pose(CUP_LINK).position
         assert axis[2] > math.cos(math.radians(5))  # hanging, head up
@@ -94,9 +96,10 @@ def test_a_bolt_picked_by_its_head_hangs_and_goes_into_the_fixture(tmp_path: Pat
         # up lying across the face (seed 002's bolts that went next to the hole)
         head, axis = _head(bolts[1])
         tip = head - axis * (BOLT.length_m - BOLT.head_h_m / 2 - 0.002)
-        goal = PathGoal(((tip[0], tip[1]),), table_z, BOLT.lying_height_m, force, empty)
+        goal = PathGoal(((tip[0], tip[1]),), table_z, BOLT.lying_height_m, force)
         picked = run_worker(path_worker, goal).value
         assert robot.magnet.held_bodies == (bolts[1],), picked.summary()
+        assert parts_by_weight(picked.held_kg, BOLT.mass_kg) == 1
         assert abs(_head(bolts[1])[1][2]) < math.sin(math.radians(20))  # lying, not hanging
     finally:
         s.close()

@@ -89,12 +89,10 @@ def test_a_standing_bolt_is_seen_pushed_over_and_then_taken_by_its_head(tmp_path
         assert len(bolts) == 3
         # the one the first push laid down, taken by its head, hangs head up
         first = min(bolts, key=lambda b: np.hypot(*(np.asarray(b["head"]) - truth[0])))
-        empty = tuple(robot.wrist_wrench().force)
         force = bolt_force(BOLT.mass_kg, BOLT.lying_height_m, BOLT.head_h_m,
                            robot.tool.rim_radius_m)  # fmt: skip
-        picked = run_worker(MagnetPathWorker(robot, scene, settings),
-                            PathGoal((tuple(first["head"]),), tz, BOLT.lying_height_m, force,
-                                     empty)).value  # fmt: skip
+        goal = PathGoal((tuple(first["head"]),), tz, BOLT.lying_height_m, force)
+        picked = run_worker(MagnetPathWorker(robot, scene, settings), goal).value
         assert robot.magnet.held_bodies == (bodies[0],), picked.reason
         assert _up(bodies[0]) > 0.95
     finally:
