@@ -183,7 +183,14 @@ def build_parser() -> argparse.ArgumentParser:
         help="randomised tries per experiment (default 0)",
     )
     exp.add_argument("--seed", type=int, default=0, metavar="S", help="base seed (default 0)")
-    exp.add_argument("--workers", type=int, default=1, metavar="W", help="processes (default 1)")
+    exp.add_argument("--workers", type=int, default=1, metavar="W",
+                     help="processes, or a local Ray instance's CPUs (default 1)")  # fmt: skip
+    exp.add_argument("--backend", choices=("local", "ray"), default="local",
+                     help="local: this process or a pool of --workers; ray: every try a Ray "
+                     "task (default local)")  # fmt: skip
+    exp.add_argument("--address", metavar="auto|HOST:PORT",
+                     help="with --backend ray: join this Ray cluster (default: start a local "
+                     "instance of --workers CPUs)")  # fmt: skip
     exp.add_argument("--only", metavar="NAME", help="one experiment (or NAME,NAME,...)")
     exp.set_defaults(func=commands.experiments)
 

@@ -76,6 +76,7 @@ ROWS = [
         ["--out", "not a folder"],
     ),
     ("dataset out is a file", "dataset --out {tmp}/a_file --images 1", ["not a folder"]),
+    ("address without ray", "experiments --address auto", ["--address auto", "--backend ray"]),
     ("dataset no workers", "dataset --out {tmp}/d --images 1 --workers 0", ["--workers", "0"]),
     ("eval json is a folder", "eval-detector --json {tmp}/a_folder", ["--json", "is a folder"]),
     ("eval no model", "eval-detector --model {tmp}/nothing", ["--model", "no such folder"]),

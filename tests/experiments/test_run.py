@@ -1,10 +1,15 @@
 """``top experiments`` for real: one try per pattern position of experiment 1, the files it
-writes, and the same results from two worker processes as from one."""
+writes, and the same results from two worker processes, and from Ray tasks on a local Ray
+instance the test starts, as from one; a Ray task whose worker dies is run again."""
 
 from __future__ import annotations
 
+import functools
 import json
+import os
 import re
+import sys
+from pathlib import Path
 
 import pytest
 
@@ -62,3 +67,46 @@ def test_two_workers_give_the_results_of_one(run_dir):
     assert [(r["score"], r["failure"]) for r in two] == [(r["score"], r["failure"]) for r in one]
     for a, b in zip(one, two, strict=True):  # everything but the wall clock, as written
         assert first_difference(a, plain(b, DIGITS)) is None
+
+
+@pytest.fixture(scope="module")
+def local_ray():
+    """A local Ray instance of two CPUs, as the 2-core machines have; shut down after."""
+    ray = pytest.importorskip("ray")
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    # the dying runner below is this module's: shipped by value, not imported by the workers
+    ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
+    yield ray
+    ray.shutdown()
+
+
+def test_ray_tasks_give_the_results_of_one_process(run_dir, local_ray):
+    one = json.loads((run_dir / "results.json").read_text())["tries"][:1]
+    tries = build_tries(["exp1_card"], trials=1)[:1]
+    on_ray = run_tries(tries, workers=2, progress=False, backend="ray")
+    assert [r["seed"] for r in on_ray] == [r["seed"] for r in one]
+    for a, b in zip(one, on_ray, strict=True):
+        assert first_difference(a, plain(b, DIGITS)) is None
+
+
+def _dies_once(marks: Path, t) -> dict:
+    """A try's stand-in that kills its worker process the first time it runs (as an
+    out-of-memory kill would), and gives a result the second."""
+    mark = marks / f"{t.id}.ran"
+    if not mark.exists():
+        mark.write_text("1")
+        os._exit(1)
+    mark.write_text("2")
+    return {"id": t.id, "key": t.key, "failure": None}
+
+
+def test_a_try_whose_ray_worker_died_is_run_again(tmp_path, local_ray):
+    tries = build_tries(["exp1_card"], trials=1)[:2]
+    seen: list[list[dict]] = []
+    results = run_tries(tries, workers=2, progress=False, backend="ray",
+                        runner=functools.partial(_dies_once, tmp_path),
+                        on_result=seen.append)  # fmt: skip
+    assert [r["id"] for r in results] == [t.id for t in tries]
+    assert all(r["failure"] is None for r in results)
+    assert [(tmp_path / f"{t.id}.ran").read_text() for t in tries] == ["2"] * 2  # each twice
+    assert [len(s) for s in seen] == [1, 2]  # handed on as they came

@@ -43,11 +43,14 @@ def _check(args: argparse.Namespace) -> None:
         raise BadInput(f"--workers must be at least 1, got {args.workers}")
     if args.trials == 0 and args.random == 0:
         raise BadInput("nothing to run: --trials 0 and --random 0")
+    if args.address is not None and args.backend != "ray":
+        raise BadInput(f"--address {args.address} needs --backend ray")
 
 
 def experiments(args: argparse.Namespace) -> int:
     from top_app.experiments.catalog import build_tries
     from top_app.experiments.chart import draw_chart
+    from top_app.experiments.ray_backend import RayUnavailable
     from top_app.experiments.report_md import CHART, write_report
     from top_app.experiments.runner import run_tries
     from top_app.experiments.store import ResultsFile
@@ -57,7 +60,8 @@ def experiments(args: argparse.Namespace) -> int:
         output_dir(args.out, "--out")
     tries = build_tries(_names(args.only), args.trials, args.random, args.seed)
     out = make_run_dir("experiments", args.out)
-    options = {k: getattr(args, k) for k in ("trials", "random", "seed", "workers", "only")}
+    keys = ("trials", "random", "seed", "workers", "only", "backend", "address")
+    options = {k: getattr(args, k) for k in keys}
     store = ResultsFile(out / "results.json", options, len(tries))
     finished: list[dict] = []
 
@@ -66,12 +70,18 @@ def experiments(args: argparse.Namespace) -> int:
         store.write(results)
 
     wall0, complete = time.perf_counter(), False
-    print(f"{len(tries)} tries, {args.workers} worker(s); writing to {out}", file=sys.stderr)
+    where = f"ray at {args.address}" if args.address else f"{args.workers} worker(s)"
+    if args.backend == "ray" and not args.address:
+        where += " on a local ray instance"
+    print(f"{len(tries)} tries, {where}; writing to {out}", file=sys.stderr)
     try:
-        run_tries(tries, args.workers, on_result=keep)
+        run_tries(tries, args.workers, on_result=keep, backend=args.backend,
+                  address=args.address)  # fmt: skip
         complete = True
     except KeyboardInterrupt:
         print("interrupted: writing the report of the finished tries", file=sys.stderr)
+    except RayUnavailable as exc:
+        raise BadInput(str(exc)) from exc
     finally:
         with interrupts.winding_down():  # a second signal does not cut the files short
             store.write(finished, complete)

@@ -75,31 +75,47 @@ def _progress(total: int, enabled: bool):
     return tqdm(total=total, file=sys.stderr, unit="try", desc="experiments", disable=not enabled)
 
 
+BACKENDS = ("local", "ray")
+
+
 def run_tries(
     tries: Sequence[Try],
     workers: int = 1,
     on_result: OnResult | None = None,
     progress: bool = True,
     runner: Callable[[Try], Result] | None = None,
+    backend: str = "local",
+    address: str | None = None,
 ) -> list[Result]:
     """Run ``tries``; the results ordered by try id. ``on_result`` gets all results so far
     (ordered) after each try. On Ctrl-C it raises KeyboardInterrupt after handing on what
-    finished. ``runner`` (default :func:`run_try`) must be picklable for ``workers > 1``."""
+    finished. ``runner`` (default :func:`run_try`) must be picklable for ``workers > 1`` and
+    for Ray. ``backend``: ``local`` (this process, or a pool of ``workers``) or ``ray``
+    (:mod:`top_app.experiments.ray_backend`: a local instance of ``workers`` CPUs, or the
+    cluster at ``address``)."""
     runner = runner or run_try
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers}")
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
     done: dict[int, Result] = {}
     bar = _progress(len(tries), progress)
 
     def finished(result: Result) -> None:
         done[result["id"]] = result
-        bar.set_postfix_str(f"{result['key']}: {result['failure'] or 'ok'}", refresh=False)
+        failed = sum(r["failure"] is not None for r in done.values())  # errors among them
+        last = f"{result['key']}: {result['failure'] or 'ok'}"
+        bar.set_postfix_str(f"{failed} failed; {last}", refresh=False)
         bar.update()
         if on_result is not None:
             on_result([done[i] for i in sorted(done)])
 
     try:
-        if workers == 1 or len(tries) <= 1:
+        if backend == "ray":
+            from top_app.experiments.ray_backend import run_on_ray
+
+            run_on_ray(tries, runner, finished, workers, address, lost=_lost)
+        elif workers == 1 or len(tries) <= 1:
             for t in tries:
                 finished(runner(t))
         else:
@@ -107,6 +123,11 @@ def run_tries(
     finally:
         bar.close()
     return [done[i] for i in sorted(done)]
+
+
+def _lost(t: Try, exc: BaseException) -> Result:
+    """A try whose worker kept dying: a result with the error, as a crashed try's."""
+    return result_of(t, None, categories(t.experiment), 0.0, exc)
 
 
 def _run_pool(tries, workers: int, runner, finished: Callable[[Result], None]) -> None:
