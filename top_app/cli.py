@@ -185,6 +185,9 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument("--seed", type=int, default=0, metavar="S", help="base seed (default 0)")
     exp.add_argument("--workers", type=int, default=1, metavar="W",
                      help="processes, or a local Ray instance's CPUs (default 1)")  # fmt: skip
+    exp.add_argument("--variant", action="append", metavar="NAME=FILE.yaml",
+                     help="run every try again with FILE's settings over its own and compare "
+                     "them pair by pair (repeatable)")  # fmt: skip
     exp.add_argument("--backend", choices=("local", "ray"), default="local",
                      help="local: this process or a pool of --workers; ray: every try a Ray "
                      "task (default local)")  # fmt: skip

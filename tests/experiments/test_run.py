@@ -72,7 +72,8 @@ def test_two_workers_give_the_results_of_one(run_dir):
 @pytest.fixture(scope="module")
 def local_ray():
     """A local Ray instance of two CPUs, as the 2-core machines have; shut down after."""
-    ray = pytest.importorskip("ray")
+    import ray
+
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
     # the dying runner below is this module's: shipped by value, not imported by the workers
     ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])

@@ -54,14 +54,18 @@ def experiments(args: argparse.Namespace) -> int:
     from top_app.experiments.report_md import CHART, write_report
     from top_app.experiments.runner import run_tries
     from top_app.experiments.store import ResultsFile
+    from top_app.experiments.variants import with_variants
 
     _check(args)
     if args.out:
         output_dir(args.out, "--out")
-    tries = build_tries(_names(args.only), args.trials, args.random, args.seed)
+    variants = _variants(args.variant)
+    tries = with_variants(build_tries(_names(args.only), args.trials, args.random, args.seed),
+                          variants)  # fmt: skip
     out = make_run_dir("experiments", args.out)
     keys = ("trials", "random", "seed", "workers", "only", "backend", "address")
     options = {k: getattr(args, k) for k in keys}
+    options["variants"] = {v.name: {"file": str(v.path), "settings": v.settings} for v in variants}
     store = ResultsFile(out / "results.json", options, len(tries))
     finished: list[dict] = []
 
@@ -85,16 +89,31 @@ def experiments(args: argparse.Namespace) -> int:
     finally:
         with interrupts.winding_down():  # a second signal does not cut the files short
             store.write(finished, complete)
+            files = {v.name: f"{v.path}: {v.settings}" for v in variants}
             meta = {"options": options, "started": store.started, "planned_tries": len(tries),
-                    "complete": complete, "wall_s": time.perf_counter() - wall0}  # fmt: skip
+                    "complete": complete, "wall_s": time.perf_counter() - wall0,
+                    "variants": files}  # fmt: skip
             write_report(out / "report.md", finished, meta)
-            draw_chart(out / CHART, finished)
+            draw_chart(out / CHART, [r for r in finished if not r.get("variant")])
     _print_summary(out, finished)
     return 0 if complete else 130
 
 
-def _print_summary(out: Path, results: list[dict]) -> None:
+def _variants(args: list[str] | None):
+    from top_app.experiments.variants import BadVariant, parse_variants
+
+    try:
+        return parse_variants(args or [])
+    except BadVariant as exc:
+        raise BadInput(str(exc)) from exc
+
+
+def _print_summary(out: Path, every: list[dict]) -> None:
     from top_app.experiments.series import group
+    from top_app.experiments.variant_report import HEAD as VHEAD
+    from top_app.experiments.variant_report import variant_rows
+
+    results = [r for r in every if not r.get("variant")]
 
     for g in group(results):
         cells = " ".join(f"{c}={t.fraction()}" for c, t in g.totals.items())
@@ -113,4 +132,7 @@ def _print_summary(out: Path, results: list[dict]) -> None:
         row = ts.experiment_row(name, [r for r in two if r["experiment"] == name])
         cells = "  ".join(f"{h}={v}" for h, v in zip(ts.HEAD[2:], row[2:], strict=True))
         print(f"{name:18s} random {int(row[1]):3d} tries  {cells}")
+    for row in variant_rows(every):
+        cells = "  ".join(f"{h}={v}" for h, v in zip(VHEAD[2:], row[2:], strict=True))
+        print(f"{row[0]:18s} @{row[1]}  {cells}")
     print(f"report: {out / 'report.md'}\nresults: {out / 'results.json'}")

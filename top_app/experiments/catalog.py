@@ -142,10 +142,15 @@ class Try:
     #: how the layout was drawn, beside the mission (``TRY_NOTES``: the wild layouts'
     #: feasibility check, the thesis's pattern position)
     notes: dict[str, Any] = dataclasses.field(default_factory=dict)
+    #: the variant it runs under (:mod:`top_app.experiments.variants`; "": the run's own) and
+    #: the settings that variant overrides
+    variant: str = ""
+    overrides: dict[str, Any] = dataclasses.field(default_factory=dict)
 
     @property
     def key(self) -> str:
-        return f"{self.experiment}/{self.series}/{self.index + 1}"
+        key = f"{self.experiment}/{self.series}/{self.index + 1}"
+        return f"{key}@{self.variant}" if self.variant else key
 
 
 #: the keys of a layout's ``extra`` that go with its try into the results
@@ -350,6 +355,14 @@ def mission(exp: Experiment, layout: Layout, series: str, index: int, seed: int)
     )
 
 
+def with_overrides(spec: dict, t: Try) -> dict:
+    """The mission of ``t``'s variant: its name marked, its settings overridden."""
+    if not t.variant:
+        return spec
+    settings = {**spec.get("settings", {}), **t.overrides}
+    return {**spec, "name": f"{spec['name']}-{t.variant}", "settings": settings}
+
+
 def describe(layout: Layout) -> str:
     """A randomised layout in a few words: where the target lies."""
     for o in layout.world["objects"]:
@@ -397,7 +410,7 @@ def realise(t: Try) -> Try:
 
 
 def _with_layout(t: Try, exp: Experiment, layout: Layout) -> Try:
-    spec = mission(exp, layout, t.series, t.index, t.seed)
+    spec = with_overrides(mission(exp, layout, t.series, t.index, t.seed), t)
     notes = {k: v for k, v in layout.extra.items() if k in TRY_NOTES}
     return dataclasses.replace(t, label=layout.label, mission=spec, notes=notes)
 

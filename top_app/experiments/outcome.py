@@ -100,6 +100,7 @@ def result_of(
         "key": t.key,
         "experiment": t.experiment,
         "series": t.series,
+        "variant": t.variant,
         "index": t.index,
         "label": t.label,
         "seed": t.seed,

@@ -32,6 +32,7 @@ from top_app.experiments.thesis_results import EXP1_POSITIONS, EXP5_REPEAT, THES
 from top_app.experiments.throughput import HEAD as THROUGHPUT_HEAD
 from top_app.experiments.throughput import throughput_rows, throughput_text
 from top_app.experiments.two_stage_report import two_stage_section
+from top_app.experiments.variant_report import variant_section
 from top_app.experiments.wild_report import wild_section
 from top_app.output_files import write_text_atomic
 from top_app.planning.planner import CHECKS_PER_S
@@ -189,6 +190,8 @@ def timing_lines(results: Sequence[Result]) -> list[str]:
 
 
 def render(results: Sequence[Result], meta: dict[str, Any]) -> str:
+    every = results  # the variants' tries too: they have a section of their own
+    results = [r for r in results if not r.get("variant")]
     groups = group(results)
     o = meta.get("options", {})
     state = "complete" if meta.get("complete") else "INTERRUPTED: only the finished tries"
@@ -232,6 +235,7 @@ def render(results: Sequence[Result], meta: dict[str, Any]) -> str:
         *wild_section(results),
         *bin_section(results, {n: e.twin for n, e in EXPERIMENTS.items()}),
         *two_stage_section(results, {n: e.twin for n, e in EXPERIMENTS.items()}),
+        *variant_section(every, meta.get("variants")),
     ]
     for name, exp in EXPERIMENTS.items():
         mine = [g for g in groups if g.experiment == name]
