@@ -125,8 +125,18 @@ class InsertWorker(MovingWorker):
         away = hole[:2] - np.asarray(mover.q_now()[:2], float)
         away *= SEARCH_REACH_M / max(float(np.linalg.norm(away)), 1e-6)
         over = hole + np.array([*away, goal.length_m + APPROACH_M])
-        planned = mover.plan_to_cup(over, DOWN, goal.yaw, ignore=BLIND,
-                                    **near_the_stand(mover, goal.stand))  # fmt: skip
+
+        def plan():
+            return mover.plan_to_cup(over, DOWN, goal.yaw, ignore=BLIND,
+                                     **near_the_stand(mover, goal.stand))  # fmt: skip
+
+        planned = plan()
+        if not planned.ok and self.scene.held is not None:
+            # no way there with the hanging bolt in the scene (a random try: 26 bolts in a
+            # row went back to the table from one far hole): the way without it, which may
+            # knock it, rather than none
+            self.scene.detach()
+            planned = plan()
         if not planned.ok:
             return InsertResult(MotionOutcome.NO_PLAN, f"no plan over hole {goal.hole}")
         motion = mover.execute(planned, cancel=ctx.cancel_event)

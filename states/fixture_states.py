@@ -234,6 +234,8 @@ class InsertBolt(DrivingState):
         if result.blocked:  # no bolt into that hole until a look sees it open again
             ud.holes_open = tuple(k for k in ud.holes_open if k != hole)
             ud.holes_covered = (*ud.holes_covered, hole)
+        elif result.outcome == MotionOutcome.NO_PLAN:  # the next bolt tries the next hole
+            ud.holes_open = (*(k for k in ud.holes_open if k != hole), hole)
         ud.held = parts_by_weight(result.left_kg, ud.part_kg) if result.seated else ud.held
         if not result.seated or ud.held:
             return "missed_hole"

@@ -4,17 +4,20 @@ as before once nothing stands; TOPPLE_BOLT counts the push and marks a place wit
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 from scripted import Scripted, StubRobot, context
 
+from actions.insert import InsertResult
 from actions.outcomes import MotionOutcome
 from actions.topple import ToppleResult
 from actions.work_table import WORK_RADIUS_M
-from states.fixture_states import FindBolt, ToppleBolt, push_direction
+from states.fixture_states import FindBolt, InsertBolt, ToppleBolt, push_direction
 from states.two_stage_task import TwoStageRecord
 from top_app.engine import UserData
 from top_app.menu.runs import one_state_machine
+from top_app.robot.tools import MAGNET
 
 TASK = {
     "bin": "bin_a", "stand_at": "home", "table_stand": "home", "table": "bench",
@@ -73,3 +76,15 @@ def test_topple_counts_the_push_and_leaves_a_place_with_no_plan_out():
         assert ud.topples == 1 and ud.toppled_at == ((0.58, -0.03),)
         assert topple.goals[0].length_m == 0.025 and topple.goals[0].direction == (1.0, 0.0)
         assert (ud.unreachable == ((0.58, -0.03),)) == (outcome == MotionOutcome.NO_PLAN)
+
+
+def test_a_hole_with_no_way_over_it_goes_to_the_back_of_the_queue():
+    """A random try put 26 bolts in a row back onto the table, each sent to the same far hole
+    with no plan over it: the next bolt tries the next hole."""
+    insert = Scripted("insert", InsertResult(MotionOutcome.NO_PLAN, "no plan over hole 6"))
+    ctx = context(dataclasses.replace(StubRobot(), tool=MAGNET), insert_bolt=insert)
+    ctx.tools.scene.bins = {}
+    ctx.fixtures = {"fixture": object()}
+    ud = _ud(holes_open=(6, 7, 8), held=1, empty_force=(0.0, 0.0, -5.0))
+    assert one_state_machine("INSERT_BOLT", InsertBolt(ctx), None).execute(ud) == "missed_hole"
+    assert insert.goals[0].hole == 6 and ud.holes_open == (7, 8, 6)
