@@ -27,6 +27,7 @@ from actions.release import LEFT_KG, OFF_WAIT_S, away_at_angle
 from actions.worker import GoalContext
 from top_app.planning.cartesian import descend, lift, move_cup
 from top_app.planning.fixture_model import FixtureModel
+from top_app.planning.planner import PlanResult
 from top_app.planning.scene import BIN_PREFIX, HIDDEN, VOXELS
 from top_app.robot.description import CUP_LINK, HAND_LINKS
 
@@ -109,6 +110,25 @@ class InsertResult:
 class InsertWorker(MovingWorker):
     action = "insert_bolt"
 
+    def _way_over(self, goal: InsertGoal, hole: np.ndarray, away: np.ndarray) -> PlanResult:
+        """The plan to over the search's far side; where that is out of reach (a fixture's
+        far row at the bench's edge), straight over the hole (most bolts seat at the first
+        descent); where neither has a way with the hanging bolt in the scene, both without it
+        (which may knock it) rather than none (a random try sent 26 bolts in a row back to
+        the table from two far holes)."""
+        rise = np.array([0.0, 0.0, goal.length_m + APPROACH_M])
+        overs = (hole + rise + np.array([*away, 0.0]), hole + rise)
+        near = near_the_stand(self.mover, goal.stand)
+        for _ in range(2):  # with the hanging bolt in the scene, then without
+            for over in overs:
+                planned = self.mover.plan_to_cup(over, DOWN, goal.yaw, ignore=BLIND, **near)
+                if planned.ok:
+                    return planned
+            if self.scene.held is None:
+                break
+            self.scene.detach()
+        return planned
+
     def run(self, goal: InsertGoal, ctx: GoalContext) -> InsertResult:
         robot, mover = self.robot, self.mover
         located = self.scene.bins.get(goal.fixture)
@@ -124,19 +144,7 @@ class InsertWorker(MovingWorker):
         # the points beyond the hole need it to move into the table
         away = hole[:2] - np.asarray(mover.q_now()[:2], float)
         away *= SEARCH_REACH_M / max(float(np.linalg.norm(away)), 1e-6)
-        over = hole + np.array([*away, goal.length_m + APPROACH_M])
-
-        def plan():
-            return mover.plan_to_cup(over, DOWN, goal.yaw, ignore=BLIND,
-                                     **near_the_stand(mover, goal.stand))  # fmt: skip
-
-        planned = plan()
-        if not planned.ok and self.scene.held is not None:
-            # no way there with the hanging bolt in the scene (a random try: 26 bolts in a
-            # row went back to the table from one far hole): the way without it, which may
-            # knock it, rather than none
-            self.scene.detach()
-            planned = plan()
+        planned = self._way_over(goal, hole, away)
         if not planned.ok:
             return InsertResult(MotionOutcome.NO_PLAN, f"no plan over hole {goal.hole}")
         motion = mover.execute(planned, cancel=ctx.cancel_event)
