@@ -1,6 +1,7 @@
 """FIND_BOLT sends a bolt standing on its head to TOPPLE_BOLT before any pick (with a push
 towards open table, inside the work area), leaves a place alone after two pushes, and picks
-as before once nothing stands; TOPPLE_BOLT counts the push and marks a place with no plan."""
+as before once nothing stands; TOPPLE_BOLT counts the push and marks a place with no plan;
+INSERT_BOLT sends the next bolt to the next hole where no plan reached one."""
 
 from __future__ import annotations
 
