@@ -31,6 +31,7 @@ from actions.blind_grab import (
 )
 from actions.box_search import locate_marked
 from actions.motion import Motion, MovingWorker, touch_monitor
+from actions.neutral import UNSTICK_M
 from actions.outcomes import MotionOutcome
 from actions.worker import GoalContext
 from top_app.perception.work_table.bolts import bolt_on_table
@@ -41,6 +42,7 @@ from top_app.perception.work_table.standing import standing_bolts
 from top_app.planning.cartesian import CartesianFailure, by_arm_lift, descend, lift
 from top_app.planning.fixture_model import FixtureModel
 from top_app.planning.kinematics import solve_cup_pose
+from top_app.planning.planner import PlanFailure, PlanResult
 from top_app.planning.region_path import RegionGraph, plan_path
 from top_app.planning.scene import HIDDEN, TABLE, VOXELS, StorageBoxModel
 from top_app.robot.description import CUP_LINK, HAND_CAMERA_FRAME, HAND_LINKS, NEUTRAL
@@ -172,6 +174,22 @@ class ScanResult:
 class TableScanWorker(MovingWorker):
     action = "table_scan"
 
+    def _plan_scan(self, goal: ScanGoal, table_z: float) -> tuple[PlanResult, np.ndarray]:
+        """The plan to the scan's pose (the goal's joints, or the camera over the point) and
+        where the face is to be (None for the joints)."""
+        mover = self.mover
+        if goal.q is not None:
+            return mover.plan_to(goal.q, ignore=BLIND), None
+        # the camera, not the magnet, over the point: the camera's offset from the face in
+        # the map is the model's at the configuration the IK finds for the face there
+        at = np.array([*goal.point, table_z + goal.height_m])
+        for q in solve_cup_pose(mover.world, at, DOWN, goal.yaw, mover.q_now())[:1]:
+            mover.world.set_configuration(q)
+            at[:2] += np.asarray(goal.point) - self._seen_at(table_z, False)
+        planned = mover.plan_to_cup(at, DOWN, goal.yaw, ignore=BLIND,
+                                    **near_the_stand(mover, goal.stand))  # fmt: skip
+        return planned, at
+
     def run(self, goal: ScanGoal, ctx: GoalContext) -> ScanResult:
         mover = self.mover
         table_z = goal.table_z
@@ -184,17 +202,16 @@ class TableScanWorker(MovingWorker):
             if located is None:
                 return ScanResult(MotionOutcome.NO_PLAN, f"{name}: marker not seen")
             self.scene.set_bin(name, model, located)
-        if goal.q is not None:
-            planned = mover.plan_to(goal.q, ignore=BLIND)
-        else:
-            # the camera, not the magnet, over the point: the camera's offset from the face in
-            # the map is the model's at the configuration the IK finds for the face there
-            at = np.array([*goal.point, table_z + goal.height_m])
-            for q in solve_cup_pose(mover.world, at, DOWN, goal.yaw, mover.q_now())[:1]:
-                mover.world.set_configuration(q)
-                at[:2] += np.asarray(goal.point) - self._seen_at(table_z, False)
-            planned = mover.plan_to_cup(at, DOWN, goal.yaw, ignore=BLIND,
-                                        **near_the_stand(mover, goal.stand))  # fmt: skip
+        planned, at = self._plan_scan(goal, table_z)
+        if not planned.ok and planned.reason is PlanFailure.START_IN_COLLISION:
+            # the hand ended inside the padding of what it worked at (the fixture's block
+            # after an insertion, the bench after a put-back): straight up a little, unchecked
+            # but short, and again (a random try ended there, its fixture not yet full)
+            ctx.feedback({"phase": "unstick", "touching": list(planned.details)})
+            up = lift(mover.world, mover.q_now(), UNSTICK_M, check_collisions=False,
+                      move_base=False)  # fmt: skip
+            mover.straight(up, cancel=ctx.cancel_event)
+            planned, at = self._plan_scan(goal, table_z)
         if not planned.ok:
             return ScanResult(MotionOutcome.NO_PLAN, f"no scan pose: {planned.reason}")
         motion = mover.execute(planned, cancel=ctx.cancel_event)
