@@ -1,9 +1,6 @@
 """``top experiments`` for real: one try per pattern position of experiment 1, the files it
-writes, and the same results from two worker processes as from one; on a local Ray instance
-the test starts, a Ray task whose worker dies is run again. (Ray's results against one
-process's, try for try, are not in the suite: with five processes on the two cores one Ray
-try's planning hit the planner's wall-clock safety net, ``wall_cap``, and failed where the
-same try succeeded in one process; see docs/experiments-on-ray.md.)"""
+writes, and the same results from two worker processes, and from Ray tasks on a local Ray
+instance the test starts, as from one; a Ray task whose worker dies is run again."""
 
 from __future__ import annotations
 
@@ -82,6 +79,15 @@ def local_ray():
     ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
     yield ray
     ray.shutdown()
+
+
+def test_ray_tasks_give_the_results_of_one_process(run_dir, local_ray):
+    one = json.loads((run_dir / "results.json").read_text())["tries"][:1]
+    tries = build_tries(["exp1_card"], trials=1)[:1]
+    on_ray = run_tries(tries, workers=2, progress=False, backend="ray")
+    assert [r["seed"] for r in on_ray] == [r["seed"] for r in one]
+    for a, b in zip(one, on_ray, strict=True):
+        assert first_difference(a, plain(b, DIGITS)) is None
 
 
 def _dies_once(marks: Path, t) -> dict:

@@ -7,6 +7,7 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import time
 
 import numpy as np
 import pytest
@@ -185,6 +186,19 @@ def test_the_wall_clock_is_only_a_safety_net_with_its_own_reason(world, queries,
     for name in (planning.DEFAULT, "RRTConnect"):
         result = plan(world, a, b, planner=name, seed=0, try_straight=False)
         assert not result.ok and result.reason == "wall_cap", name
+
+
+def test_a_starved_solve_spends_none_of_the_safety_net(monkeypatch):
+    """The net is the planning thread's CPU time: a solve the machine's load holds off the
+    cores (here: asleep) is not ended by it; one that computes past it is."""
+    monkeypatch.setattr(budget_module, "wall_cap_s", lambda seconds: 0.02)
+    budget = budget_module.Budget(checks=10, seconds=1.0)
+    time.sleep(0.1)
+    assert not budget.spent() and not budget.capped
+    start = time.thread_time()
+    while time.thread_time() - start < 0.05:
+        sum(range(1000))
+    assert budget.spent() and budget.capped
 
 
 def test_the_thesis_preset_is_a_check_budget_too(world, queries, monkeypatch):

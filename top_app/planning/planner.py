@@ -8,12 +8,12 @@ checks: a 1 cm step does not tunnel through a 1 cm padding. The base yaw is unwr
 the start, so the short way round is a straight line in the space.
 
 Budgets are counted in collision checks (``CHECKS_PER_S`` per second of ``time_s``), with the
-wall clock only as a safety net far above any healthy solve (:mod:`top_app.planning.budget`;
-hitting it is the reason ``wall_cap``), so a seed gives the same path on a busy or slow machine
-as on an idle one. Collision checks run in Python (``top bench`` states the rate it measures;
-about 7,800 a second on an idle 2-core AMD EPYC, 3,600 on a 2-core 2.0 GHz Xeon), and that
-decides the default; ``top bench`` measures the planners side by side on the thesis's pick
-queries:
+planning thread's CPU time only as a safety net far above any healthy solve
+(:mod:`top_app.planning.budget`; hitting it is the reason ``wall_cap``), so a seed gives the
+same path on a busy or slow machine as on an idle one. Collision checks run in Python
+(``top bench`` states the rate it measures; about 7,800 a second on an idle 2-core AMD EPYC,
+3,600 on a 2-core 2.0 GHz Xeon), and that decides the default; ``top bench`` measures the
+planners side by side on the thesis's pick queries:
 
 * ``DEFAULT`` ("informed-RRTstar", see :mod:`top_app.planning.informed`): OMPL's RRT* grown
   from the goal inside the bounding box of the informed ellipsoid (``informed.BOX`` times the
@@ -93,7 +93,7 @@ class PlanFailure(StrEnum):
     START_IN_COLLISION = "start_in_collision"
     GOAL_IN_COLLISION = "goal_in_collision"
     TIMEOUT = "timeout"  # the checks are spent
-    WALL_CAP = "wall_cap"  # the wall-clock safety net ended a broken solve
+    WALL_CAP = "wall_cap"  # the CPU-time safety net ended a broken solve
 
 
 @dataclass(frozen=True)
@@ -302,7 +302,7 @@ def plan(
 
     ``planner``: one of ``PLANNERS`` (``DEFAULT`` unless told) or "thesis" (which overrides
     time, attempts and threshold). ``time_s`` is the budget of one attempt, counted as
-    ``CHECKS_PER_S`` collision checks per second (deterministic), with a wall-clock safety
+    ``CHECKS_PER_S`` collision checks per second (deterministic), with a CPU-time safety
     net far above it (reason ``wall_cap``). The informed planners (the default) restart
     within ``attempts * time_s``; the others run ``attempts`` times (seeds ``seed``,
     ``seed + 1``, ...) and the cheapest path wins. ``cost_threshold``: None stops at
