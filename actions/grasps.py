@@ -15,11 +15,12 @@ every plan.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from top_app.perception.localize import DIAMETER, FOOTPRINT, ObjectEstimate
+from top_app.plugins.loading import BUILTIN, PluginError, instance
 from top_app.robot.seal_loads import CUP_RIM_RADIUS_M
 
 RIM_MARGIN_M = 0.008  # the rim this far inside the face's edge, at least
@@ -128,4 +129,26 @@ def candidates(est: ObjectEstimate, robot_xy: np.ndarray | None = None) -> list[
             yaw = est.yaw + math.radians(a)
             out.append(Grasp(centre, axis, yaw, TILT_COST + (a > 0) * YAW_COST, label))
     out.sort(key=lambda g: g.cost)
+    return out
+
+
+def chosen(chooser: str, est: ObjectEstimate, robot_xy: np.ndarray) -> list[Grasp]:
+    """The grasps the pick tries, in order: :func:`candidates`, or those of the grasp chooser
+    plug-in ``chooser`` (``module:Class``), checked to be grasps with a finite point and a
+    finite, non-zero axis (made a unit vector)."""
+    if chooser == BUILTIN:
+        return candidates(est, robot_xy)
+    out = []
+    found = instance("grasp_chooser", chooser).candidates(est, np.asarray(robot_xy, float))
+    for k, g in enumerate(found):
+        if not isinstance(g, Grasp):
+            what = f"a {type(g).__name__}, not an actions.grasps.Grasp"
+        else:
+            point, axis = np.asarray(g.point, float), np.asarray(g.axis, float)
+            norm = float(np.linalg.norm(axis))
+            if point.shape == axis.shape == (3,) and np.all(np.isfinite(point)) and norm > 1e-9:
+                out.append(replace(g, point=point, axis=axis / norm))
+                continue
+            what = f"one with point {g.point} and axis {g.axis} (three finite values, axis not 0)"
+        raise PluginError(f"grasp chooser {chooser}: candidate {k} is {what}")
     return out

@@ -164,7 +164,7 @@ class PickWorker(MovingWorker):
         seen_at = self.mover.q_now()  # where the robot stands as the frame was taken
         self._perceive(goal, est, seen_at)
         result = PickResult(PickOutcome.NO_PLAN)
-        candidates = grasps.candidates(est, seen_at[:2])
+        candidates = grasps.chosen(self.settings.grasp_chooser, est, seen_at[:2])
         motion, grasp = self._approach(candidates, result, ctx)
         if motion is None and self._looked_under_edge(goal, est, seen_at, result, ctx):
             motion, grasp = self._approach(candidates, result, ctx)

@@ -47,6 +47,11 @@ class Settings:
     #: a fixture's pick looks closer at its bolt first (the hand camera from 12 cm): off by
     #: default, since the shipped mission filled fewer holes with it (docs/two-stage-picking.md)
     bolt_close_look: bool = False
+    #: the head camera's detector: the shipped one (``builtin``) or the user's ``module:Class``
+    #: (``top_app.plugins.protocols``); ``planner`` may name one the same way
+    detector: str = "builtin"
+    #: the pick's grasp candidates: ``actions.grasps`` (``builtin``) or the user's
+    grasp_chooser: str = "builtin"
 
     def plan_kwargs(self) -> dict:
         return {

@@ -21,6 +21,7 @@ from top_app.mission_run.setup import (
     robot_map,
 )
 from top_app.missions.loader import Mission
+from top_app.plugins import loading as plugins
 from top_app.settings import Settings
 from top_app.sim.session import SimSession, start_session
 
@@ -52,12 +53,16 @@ def build_app(
     """Start the world of ``mission`` and the robot's software on it (``gui``: pybullet's
     window too)."""
     from top_app.perception.detector.infer import BIN_MODEL_DIR, Detector
+    from top_app.plugins.checked import CheckedDetector
 
     spec = mission.spec
     seed = spec.seed if seed is None else seed
+    plugins.new_run()  # this run's plug-ins are its own: built afresh, as the world is
     session = start_session(mission, seed, gui=gui)
     bins = Detector(BIN_MODEL_DIR) if spec.world.bins else None
-    tools = Toolbox(session.robot, Detector(), motion_settings(spec, seed), bins)
+    settings = motion_settings(spec, seed)
+    detector = Detector() if settings.detector == plugins.BUILTIN else None
+    tools = Toolbox(session.robot, detector or CheckedDetector(settings.detector), settings, bins)
     ctx = TopContext(
         tools,
         robot_map(spec),

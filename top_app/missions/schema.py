@@ -7,11 +7,12 @@ of silently defaulted.
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
 
 from top_app.planning import planners
+from top_app.plugins import loading as plugins
 from top_app.settings import DEFAULTS, Settings
 
 #: the world's extent: every position lies within this many metres of the map's origin
@@ -261,7 +262,27 @@ class SimSpec(Spec):
 
 #: the planners there are (``top_app.planning.planners``), the default first
 PLANNER_NAMES = planners.CHOICES
-PlannerName = Literal[PLANNER_NAMES]  # type: ignore[valid-type]
+
+
+def _planner(name: str) -> str:
+    if name in PLANNER_NAMES:
+        return name
+    if not plugins.is_plugin(name):
+        raise ValueError(f"unknown planner {name!r}: one of {', '.join(PLANNER_NAMES)}, or "
+                         "your own as module:Class")  # fmt: skip
+    return plugins.check("planner", name)
+
+
+#: a built-in planner's name, or a planner plug-in (``module:Class``)
+PlannerName = Annotated[str, AfterValidator(_planner)]
+
+
+def _plugin(kind: str) -> Any:
+    """A plug-in setting of ``kind``: ``builtin`` or ``module:Class``, loaded and checked."""
+    return Annotated[str, AfterValidator(lambda ref: plugins.check(kind, ref))]
+
+
+DetectorRef, GraspChooserRef = _plugin("detector"), _plugin("grasp_chooser")
 
 
 class SettingsSpec(Spec):
@@ -288,6 +309,10 @@ class SettingsSpec(Spec):
     two_stage_pick: Literal["two_stage", "from_pile"] = "two_stage"
     #: a fixture's pick looks closer at its bolt first
     bolt_close_look: bool = False
+    #: the head camera's detector, ``builtin`` or the user's ``module:Class``
+    detector: DetectorRef = DEFAULTS.detector  # type: ignore[valid-type]
+    #: the pick's grasp candidates, ``builtin`` or the user's ``module:Class``
+    grasp_chooser: GraspChooserRef = DEFAULTS.grasp_chooser  # type: ignore[valid-type]
 
     def settings(self, seed: int) -> Settings:
         """The robot's settings: these, the rest at their defaults."""

@@ -62,8 +62,10 @@ from top_app.planning.collision import CollisionWorld, Contact
 from top_app.planning.kinematics import solve_cup_pose
 from top_app.planning.planners import CHOICES, DEFAULT, PLANNERS
 from top_app.planning.planners import THESIS as THESIS_NAME
+from top_app.planning.plugin_planner import checked, plugin_path
 from top_app.planning.robot_model import WEIGHTS, YAW, path_cost, weighted_distance, wrap_near
 from top_app.planning.work import CHECKS_PER_S  # the check budget per second of ``time_s``
+from top_app.plugins.loading import is_plugin
 from top_app.robot.description import CONTROLLED, MOVING
 
 N = len(MOVING)
@@ -93,6 +95,7 @@ class PlanFailure(StrEnum):
     START_IN_COLLISION = "start_in_collision"
     GOAL_IN_COLLISION = "goal_in_collision"
     TIMEOUT = "timeout"  # the checks are spent
+    PLUGIN_PATH = "plugin_path"  # a planner plug-in's path collides or misses its ends
     WALL_CAP = "wall_cap"  # the CPU-time safety net ended a broken solve
 
 
@@ -120,8 +123,8 @@ def _resolve(
 ) -> tuple[str, float, int, float | None]:
     if planner == THESIS_NAME:
         return (THESIS["planner"], THESIS["time_s"], THESIS["attempts"], THESIS["cost_threshold"])
-    if planner not in PLANNERS:
-        raise ValueError(f"unknown planner {planner!r}; choose from {CHOICES}")
+    if planner not in PLANNERS and not is_plugin(planner):
+        raise ValueError(f"unknown planner {planner!r}; choose from {CHOICES} or module:Class")
     return planner, time_s, attempts, cost_threshold
 
 
@@ -350,9 +353,11 @@ def plan(
         reason: PlanFailure = PlanFailure.NONE,
         cost=math.inf,
         contacts: Sequence[Contact] = (),
+        checks: int | None = None,
     ) -> PlanResult:
         elapsed = time.perf_counter() - t0
-        return PlanResult(ok, list(path), reason, elapsed, cost, name, used[0], tuple(contacts))
+        spent = used[0] if checks is None else checks
+        return PlanResult(ok, list(path), reason, elapsed, cost, name, spent, tuple(contacts))
 
     bad = world.contacts(q_start, ignore)
     if bad:
@@ -402,6 +407,9 @@ def plan(
         path[0], path[-1] = q_start.copy(), q_goal.copy()  # exact ends, not float-rounded
         return path
 
+    if is_plugin(name):
+        return _by_plugin(name, world, q_start, q_goal, budget_of(attempts * time_s), common,
+                          seed, result)  # fmt: skip
     candidates: list[list[np.ndarray]] = []
     if restarting:
         budget = budget_of(attempts * time_s)
@@ -424,6 +432,42 @@ def plan(
         return result(False, reason=PlanFailure.TIMEOUT)
     best = min(candidates, key=lambda p: path_cost([q[:N] for q in p]))
     return result(True, best, cost=path_cost([q[:N] for q in best]))
+
+
+def _by_plugin(
+    ref: str,
+    world: CollisionWorld,
+    q_start: np.ndarray,
+    q_goal: np.ndarray,
+    budget: Budget,
+    common: dict,
+    seed: int,
+    result: Callable[..., PlanResult],
+) -> PlanResult:
+    """:func:`plan` by the planner plug-in ``ref`` (:mod:`top_app.planning.plugin_planner`)."""
+    start, goal, head = common["start"], common["goal"], common["head"]
+    ignore, keep, base_only = common["ignore"], common["keep"], common["base_only"]
+    lo, hi = _bounds(world, start, goal, None, common["base_margin"], base_only)
+
+    def free(q: np.ndarray) -> bool:
+        full = np.concatenate([q, head])
+        return not world.in_collision(full, ignore) and _kept(keep, full)
+
+    path = plugin_path(ref, start, goal, (lo / WEIGHTS, hi / WEIGHTS), WEIGHTS,
+                       common["resolution"], seed, budget, free)  # fmt: skip
+    used = budget.used
+    if budget.capped:
+        return result(False, reason=PlanFailure.WALL_CAP, checks=used)
+    if path is None:
+        return result(False, reason=PlanFailure.TIMEOUT, checks=used)
+    full = [np.concatenate([q, head]) for q in path]
+    if base_only:  # the arm held, as the built-in planners hold it
+        for q in full:
+            q[3:N] = q_start[3:N]
+    res = common["resolution"]
+    if not checked(full, q_start, q_goal, lambda a, b: motion_free(world, a, b, res, ignore, keep)):
+        return result(False, reason=PlanFailure.PLUGIN_PATH, checks=used)
+    return result(True, full, cost=path_cost([q[:N] for q in full]), checks=used)
 
 
 def plan_to_cup_pose(
