@@ -10,6 +10,7 @@ import yaml
 
 from top_app.experiments.catalog import EXPERIMENTS, build_tries, try_seed
 from top_app.experiments.layouts import CROSSING, DESK, THESIS_POSITIONS
+from top_app.experiments.variants import BadVariant, Variant, parse_variant, with_variants
 from top_app.missions.checks import footprint
 from top_app.missions.loader import load_mission
 from top_app.missions.schema import ObjectSpec
@@ -23,9 +24,7 @@ THE_NAMES = [
     "coin",
     "coin_smooth",
     "edge_card",
-    "edge_card_look",
     "edge_box",
-    "edge_box_look",
     "card_on_box",
     "crowded",
     "person_crossing",
@@ -60,7 +59,8 @@ def test_the_experiment_names():
 @pytest.mark.parametrize("name", THE_NAMES)
 def test_every_try_is_a_valid_mission(tmp_path, name):
     tries = build_tries([name], trials=2, random=6, base_seed=7)
-    assert [t.series for t in tries].count("random") == 6
+    copies = 1 + len(EXPERIMENTS[name].variants)  # each built-in variant runs them again
+    assert [t.series for t in tries].count("random") == 6 * copies
     for t in tries:
         mission = load(tmp_path, t.mission)
         spec = mission.spec
@@ -121,7 +121,7 @@ def test_seeds_depend_on_the_try_not_on_what_runs_beside_it():
     assert [(t.seed, t.mission) for t in alone] == [(t.seed, t.mission) for t in same]
     assert [t.id for t in everything] == list(range(len(everything)))
     # distinct, except that a twin repeats its base experiment's seeds
-    own = [t for t in everything if not EXPERIMENTS[t.experiment].twin]
+    own = [t for t in everything if not (EXPERIMENTS[t.experiment].twin or t.variant)]
     assert len({t.seed for t in own}) == len(own)
     assert try_seed(5, "exp3_spam_front", "fixed", 0) != try_seed(6, "exp3_spam_front", "fixed", 0)
     # the randomised layouts differ from try to try
@@ -160,15 +160,17 @@ def test_the_fixed_layouts_are_those_of_the_thesis_missions(tmp_path):
         assert ours.map == theirs.map and ours.tasks == theirs.tasks, name
 
 
-@pytest.mark.parametrize(
-    ("base", "twin"), [("edge_card", "edge_card_look"), ("edge_box", "edge_box_look")]
-)
-def test_a_twin_repeats_its_base_tries_with_the_close_look_only(base, twin):
-    """Same layouts, same seeds, try by try; the settings differ in close_look_below_m alone."""
-    ours, theirs = (build_tries([n], trials=5, random=8, base_seed=3) for n in (base, twin))
-    assert len(ours) == len(theirs) == 13
+@pytest.mark.parametrize("base", ["edge_card", "edge_box"])
+def test_the_close_look_variant_repeats_its_base_tries_with_the_close_look_only(base):
+    """Same layouts, same seeds, try by try; the settings differ in close_look_below_m alone;
+    a --variant of the run's own does not copy the built-in variant's tries."""
+    tries = build_tries([base], trials=5, random=8, base_seed=3)
+    ours, theirs = tries[:13], tries[13:]
+    assert len(theirs) == 13 and {t.variant for t in theirs} == {"look"}
+    assert not any(t.variant for t in ours) and [t.id for t in tries] == list(range(26))
     for a, b in zip(ours, theirs, strict=True):
         assert a.seed == b.seed and a.mission["world"] == b.mission["world"]
+        assert b.key == a.key + "@look" and b.mission["name"] == a.mission["name"] + "-look"
         changed = {
             k
             for k in a.mission["settings"]
@@ -178,6 +180,11 @@ def test_a_twin_repeats_its_base_tries_with_the_close_look_only(base, twin):
             "close_look_below_m"
         }
         assert b.mission["settings"]["close_look_below_m"] > 0.086  # over a card's or a box's size
+    mine = Variant("fast", {"planning_time_s": 0.5}, Path("fast.yaml"))
+    run = with_variants(tries, [mine])
+    assert [t.variant for t in run[26:]] == ["fast"] * 13
+    with pytest.raises(BadVariant, match="built-in variant"):
+        parse_variant("look=whatever.yaml")
 
 
 @pytest.mark.parametrize("kind", ["card", "box"])

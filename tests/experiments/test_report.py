@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-from top_app.experiments.catalog import build_tries
+from top_app.experiments.catalog import build_tries, builtin_variants
 from top_app.experiments.chart import draw_chart
 from top_app.experiments.outcome import failure_reason, result_of
 from top_app.experiments.report_md import render
@@ -100,25 +100,31 @@ def test_report_tables_totals_and_the_thesis_beside_them(tmp_path):
     assert png.read_bytes()[:8] == PNG
 
 
-def test_twins_are_compared_try_by_try():
-    """The close-look twin loses try 2 and wins try 3 of its base, and takes 10 % longer on
-    the tries both finish whole; the table says so."""
+def test_the_close_look_is_a_variant_compared_try_by_try():
+    """edge_card's built-in variant look loses try 2 and wins try 3 of its base, takes 1.2 s
+    more on each try both finish, and puts the cup nearer the centre; the Variants section
+    says so, and no twin table is left for it."""
 
     def runner(t):
-        twin = t.experiment.endswith("_look")
-        fails = t.index == (1 if twin else 2)
+        look = t.variant == "look"
+        fails = t.index == (1 if look else 2)
         report = fake_report(MISSED if fails else ALL, "no_seal" if fails else None)
-        report["sim_time_s"] = 13.2 if twin else 12.0
+        report["sim_time_s"] = 13.2 if look else 12.0
+        report["tasks"][0]["truth"]["cup_offset_m"] = 0.004 if look else 0.011
         return result_of(t, report, categories(t.experiment), 1.0)
 
-    tries = build_tries(["edge_card", "edge_card_look"], trials=4)
+    tries = build_tries(["edge_card"], trials=4)
+    assert [t.variant for t in tries] == [""] * 4 + ["look"] * 4
     results = run_tries(tries, 1, progress=False, runner=runner)
-    text = render(results, {"options": {"seed": 0}, "planned_tries": len(tries), "complete": True})
-    section = text.split("## Twin experiments")[1].split("\n## ")[0]
-    row = "| edge_card / edge_card_look | fixed | 4 | 3 / 3 | 1 / 1 | 12.0 / 13.2 s (+10.0 %) |"
-    assert row in section
-    assert "+1.20 s" in section
-    assert "## Twin experiments" not in render(results[:4], {"options": {}})  # no twin, no table
+    meta = {"options": {"seed": 0}, "planned_tries": len(tries), "complete": True,
+            "variants": builtin_variants(tries)}  # fmt: skip
+    text = render(results, meta)
+    section = text.split("## Variants")[1].split("\n## ")[0]
+    row = "| edge_card | look | 4 | 3/4 [30, 95] | 3/4 [30, 95] | 1 | 1 | 1 | no significant"
+    assert row in section, section
+    assert "| +1.2 s | 11.0 / 4.0 |" in section
+    assert "look: built in: {'close_look_below_m': 0.12} over the tries of edge_card" in section
+    assert "## Twin experiments" not in text
 
 
 def test_results_file_keeps_every_finished_try(tmp_path):

@@ -23,20 +23,20 @@ def _file(tmp_path, text: str, name: str = "v.yaml"):
 
 
 def test_a_variant_repeats_every_try_with_its_settings_over_theirs(tmp_path):
-    look = parse_variant(f"look={_file(tmp_path, 'settings: {close_look_below_m: 0.12}')}")
+    look = parse_variant(f"near={_file(tmp_path, 'settings: {close_look_below_m: 0.12}')}")
     assert look.settings == {"close_look_below_m": 0.12}
     two = build_tries(["exp1_card"], trials=1)[:2] + build_tries(["wild"], trials=0, random=1)
     base = [dataclasses.replace(t, id=i) for i, t in enumerate(two)]
     tries = with_variants(base, [look])
     assert [t.id for t in tries] == list(range(6))
     for b, v in zip(tries[:3], tries[3:], strict=True):
-        assert (v.variant, v.seed, v.experiment, v.index) == ("look", b.seed, b.experiment, b.index)
-        assert v.key == f"{b.key}@look"
+        assert (v.variant, v.seed, v.experiment, v.index) == ("near", b.seed, b.experiment, b.index)
+        assert v.key == f"{b.key}@near"
     drawn = [realise(t) for t in tries]  # the wild try's room is drawn where it runs
     for b, v in zip(drawn[:3], drawn[3:], strict=True):
         assert v.mission["world"] == b.mission["world"]  # the same layout
         assert v.mission["settings"] == {**b.mission["settings"], "close_look_below_m": 0.12}
-        assert v.mission["name"] == f"{b.mission['name']}-look"
+        assert v.mission["name"] == f"{b.mission['name']}-near"
 
 
 def test_a_bad_variant_is_refused_naming_the_file_the_key_and_the_value(tmp_path, capsys):

@@ -48,7 +48,7 @@ def _check(args: argparse.Namespace) -> None:
 
 
 def experiments(args: argparse.Namespace) -> int:
-    from top_app.experiments.catalog import build_tries
+    from top_app.experiments.catalog import build_tries, builtin_variants
     from top_app.experiments.chart import draw_chart
     from top_app.experiments.ray_backend import RayUnavailable
     from top_app.experiments.report_md import CHART, write_report
@@ -89,7 +89,8 @@ def experiments(args: argparse.Namespace) -> int:
     finally:
         with interrupts.winding_down():  # a second signal does not cut the files short
             store.write(finished, complete)
-            files = {v.name: f"{v.path}: {v.settings}" for v in variants}
+            files = {**builtin_variants(tries), **{v.name: f"{v.path}: {v.settings}"
+                                                    for v in variants}}  # fmt: skip
             meta = {"options": options, "started": store.started, "planned_tries": len(tries),
                     "complete": complete, "wall_s": time.perf_counter() - wall0,
                     "variants": files}  # fmt: skip

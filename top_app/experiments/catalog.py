@@ -50,6 +50,9 @@ class Experiment:
     #: the experiment whose layouts and seeds this one repeats with other settings: the
     #: pair differs in nothing else, try by try
     twin: str = ""
+    #: built-in variants (name -> settings over the try's): each of its tries runs again
+    #: under each, as ``--variant`` runs them, and report.md compares them pair by pair
+    variants: dict[str, dict[str, Any]] = dataclasses.field(default_factory=dict)
     #: its randomised layouts are drawn where the try runs (a feasibility check per draw
     #: takes seconds: the pool's workers share that work)
     lazy: bool = False
@@ -83,13 +86,11 @@ NOTES = {
     "while the arm moves to the pre-grasp; they stop while the robot is within 0.3 m "
     "ahead of them and walk on once it is clear.",
     "edge_card": "The card's nearest side 8 mm over to 15 mm inside an edge, where the head "
-    "camera's depth of it breaks up; the robot's default settings (no close look for cards).",
-    "edge_card_look": "The same tries as edge_card (layouts and seeds), with the hand "
-    "camera's close look before the descent (close_look_below_m 0.12).",
+    "camera's depth of it breaks up; the robot's default settings (no close look for cards). "
+    "Its variant look runs the same tries with the hand camera's close look before the "
+    "descent (close_look_below_m 0.12): see Variants.",
     "edge_box": "The box's nearest side 8 mm over to 15 mm inside an edge; the default "
-    "settings (no close look for boxes).",
-    "edge_box_look": "The same tries as edge_box (layouts and seeds), with the close look "
-    "(close_look_below_m 0.12).",
+    "settings (no close look for boxes), and the variant look as edge_card's.",
     "wild": "Random rooms from top_app/experiments/wild.py (tables of every size, height, "
     "yaw and tilt, one to three viewpoints, clutter, several objects of a class, the box at "
     "any yaw, people, faults, one to three tasks), each checked for feasibility first "
@@ -243,15 +244,9 @@ EXPERIMENTS: dict[str, Experiment] = {
                    _coins("smooth", **BOX_WORLD),
                    _rand(_random_coin("smooth"), "coin", **BOX_WORLD), then="lay_down"),
         Experiment("edge_card", "card near the desk's edges", _edges("card"),
-                   _rand(L.random_at_edge("card"))),
-        Experiment("edge_card_look", "card near the desk's edges, with the close look",
-                   _edges("card"), _rand(L.random_at_edge("card")), settings=LOOK_AT_ALL,
-                   twin="edge_card"),
+                   _rand(L.random_at_edge("card")), variants={"look": LOOK_AT_ALL}),
         Experiment("edge_box", "gelatin box near the desk's edges", _edges("box"),
-                   _rand(L.random_at_edge("box"), "box")),
-        Experiment("edge_box_look", "gelatin box near the desk's edges, with the close look",
-                   _edges("box"), _rand(L.random_at_edge("box"), "box"), settings=LOOK_AT_ALL,
-                   twin="edge_box"),
+                   _rand(L.random_at_edge("box"), "box"), variants={"look": LOOK_AT_ALL}),
         Experiment("card_on_box", "card lying on the gelatin box", _card_on_box,
                    _rand(L.random_card_on_box)),
         Experiment("crowded", "crowded desk: card, two boxes, coin, spam, mustard",
@@ -395,7 +390,41 @@ def build_tries(
                 if layout is not None:
                     t = _with_layout(t, exp, layout)
                 tries.append(t if exp.lazy and layout is None else realise(t))
-    return tries
+    return with_builtin_variants(tries)
+
+
+#: the built-in variants' names (a ``--variant`` may not take one)
+BUILTIN_VARIANTS = frozenset(v for e in EXPERIMENTS.values() for v in e.variants)
+
+
+def builtin_variants(tries: Sequence[Try]) -> dict[str, str]:
+    """The built-in variants among ``tries``, each said in words (for report.md)."""
+    used: dict[str, dict[str, None]] = {}
+    for t in tries:
+        if t.variant in BUILTIN_VARIANTS:
+            used.setdefault(t.variant, {})[t.experiment] = None
+    return {
+        name: f"built in: {EXPERIMENTS[next(iter(exps))].variants[name]} over the tries of "
+        + ", ".join(exps)
+        for name, exps in used.items()
+    }
+
+
+def with_builtin_variants(tries: Sequence[Try]) -> list[Try]:
+    """The tries, then a copy of each under each of its experiment's built-in variants (the
+    same layout and seed, the variant's settings over its own; ids after the rest)."""
+    out = list(tries)
+    names = dict.fromkeys(v for t in tries for v in EXPERIMENTS[t.experiment].variants)
+    for name in names:
+        for t in tries:
+            settings = EXPERIMENTS[t.experiment].variants.get(name)
+            if settings is None:
+                continue
+            copy = dataclasses.replace(t, id=len(out), variant=name, overrides=dict(settings))
+            if copy.mission is not None:
+                copy = dataclasses.replace(copy, mission=with_overrides(copy.mission, copy))
+            out.append(copy)
+    return out
 
 
 def realise(t: Try) -> Try:

@@ -1,11 +1,12 @@
-"""The report's comparison of twin experiments: the same tries (layouts and seeds) run under
-two settings, so a difference in success or robot time is the settings' alone, try by try.
+"""The report's comparison of twin experiments: the same tries (seeds) run under two set-ups,
+so a difference in success or robot time is the set-up's alone, try by try.
 
-The issue's question for the close look on cards and boxes is of this kind: does it cost
-success, and how much robot time does it add. Five or twenty tries are too few for rates to
-differ significantly, so the table also counts the tries whose outcome changed, in each
-direction, and gives the per-try time difference, whose spread is far smaller than the
-spread of times over layouts.
+Twins are experiments whose layouts, not only settings, differ from their base's (the
+two-stage release from 20 cm) or whose report is their own (the bin twins); a difference in
+settings alone is a variant (the close look: ``Experiment.variants``). Five or twenty tries are
+too few for rates to differ significantly, so the table also counts the tries whose outcome
+changed, in each direction, and gives the per-try time difference, whose spread is far
+smaller than the spread of times over layouts.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from collections.abc import Sequence
 from top_app.experiments.catalog import EXPERIMENTS
 from top_app.experiments.series import Result, Series
 from top_app.experiments.tally import no_deduction
+from top_app.experiments.variant_report import cup_mm
 
 
 def twins(groups: Sequence[Series]) -> list[tuple[Series, Series]]:
@@ -31,12 +33,6 @@ def twins(groups: Sequence[Series]) -> list[tuple[Series, Series]]:
 
 def _ok(r: Result, categories: Sequence[str]) -> bool:
     return no_deduction([r["score"]], categories).score == 1
-
-
-def _cup_mm(results: Sequence[Result]) -> str:
-    offsets = [1000 * r["truth"]["cup_offset_m"] for r in results
-               if (r.get("truth") or {}).get("cup_offset_m") is not None]  # fmt: skip
-    return f"{statistics.median(offsets):.1f}" if offsets else "-"
 
 
 def pair_row(base: Series, twin: Series) -> list[str]:
@@ -66,7 +62,7 @@ def pair_row(base: Series, twin: Series) -> list[str]:
         f"{lost} / {won}",
         time,
         change,
-        f"{_cup_mm([b for b, _ in pairs])} / {_cup_mm([t for _, t in pairs])}",
+        f"{cup_mm([b for b, _ in pairs])} / {cup_mm([t for _, t in pairs])}",
     ]
 
 

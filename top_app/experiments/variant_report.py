@@ -23,7 +23,8 @@ Result = dict[str, Any]
 Pair = tuple[Result, Result]
 SIGNIFICANCE = 0.05
 HEAD = ("experiment", "variant", "pairs", "succeeded (95 % Wilson)", "base on the same tries",
-        "won", "lost", "p (McNemar, exact)", "verdict", "robot time change")  # fmt: skip
+        "won", "lost", "p (McNemar, exact)", "verdict", "robot time change",
+        "cup to centre, median mm (base / variant)")  # fmt: skip
 
 
 def _key(r: Result) -> tuple[str, str, int]:
@@ -52,6 +53,13 @@ def pair_up(results: Sequence[Result], variant: str, experiment: str) -> list[Pa
     return [(base[_key(r)], r) for r in mine if _key(r) in base]
 
 
+def cup_mm(results: Sequence[Result]) -> str:
+    """The median distance of the cup from the object's centre at the grasp (scoring's)."""
+    mm = [1000 * r["truth"]["cup_offset_m"] for r in results
+          if (r.get("truth") or {}).get("cup_offset_m") is not None]  # fmt: skip
+    return f"{statistics.median(mm):.1f}" if mm else "-"
+
+
 def variant_row(pairs: Sequence[Pair], experiment: str, variant: str) -> list[str]:
     won = sum(_ok(v) and not _ok(b) for b, v in pairs)
     lost = sum(_ok(b) and not _ok(v) for b, v in pairs)
@@ -65,9 +73,10 @@ def variant_row(pairs: Sequence[Pair], experiment: str, variant: str) -> list[st
     both = [(b["sim_time_s"], v["sim_time_s"]) for b, v in pairs if _ok(b) and _ok(v)]
     change = f"{statistics.median(v - b for b, v in both):+.1f} s" if both else "-"
     n = len(pairs)
+    cup = f"{cup_mm([b for b, _ in pairs])} / {cup_mm([v for _, v in pairs])}"
     return [experiment, variant, str(n), _rate(sum(_ok(v) for _, v in pairs), n),
             _rate(sum(_ok(b) for b, _ in pairs), n), str(won), str(lost), f"{p:.3g}", verdict,
-            change]  # fmt: skip
+            change, cup]  # fmt: skip
 
 
 def variant_rows(results: Sequence[Result]) -> list[list[str]]:

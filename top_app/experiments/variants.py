@@ -24,7 +24,7 @@ from typing import Any
 
 from pydantic import Field
 
-from top_app.experiments.catalog import Try, with_overrides
+from top_app.experiments.catalog import BUILTIN_VARIANTS, Try, with_overrides
 from top_app.missions.errors import MissionError
 from top_app.missions.loader import load_yaml, validate
 from top_app.missions.schema import SettingsSpec, Spec
@@ -59,6 +59,8 @@ def parse_variant(arg: str) -> Variant:
         )
     if name == "base":
         raise BadVariant(f"--variant {arg!r}: 'base' is the run's own tries")
+    if name in BUILTIN_VARIANTS:
+        raise BadVariant(f"--variant {arg!r}: {name!r} is a built-in variant's name")
     path = Path(file)
     spec = validate(load_yaml(path), VariantSpec, path)
     overrides = spec.settings.model_dump(exclude_unset=True)
@@ -77,10 +79,11 @@ def parse_variants(args: Sequence[str]) -> list[Variant]:
 
 
 def with_variants(tries: Sequence[Try], variants: Sequence[Variant]) -> list[Try]:
-    """The run's tries, then each variant's copy of them (ids after the base's, in order)."""
+    """The run's tries, then each variant's copy of its own tries (not of the built-in
+    variants' copies; ids after the rest, in order)."""
     out = list(tries)
     for v in variants:
-        for t in tries:
+        for t in [t for t in tries if not t.variant]:
             copy = dataclasses.replace(t, id=len(out), variant=v.name, overrides=v.settings)
             if copy.mission is not None:  # drawn already: its settings overridden here
                 copy = dataclasses.replace(copy, mission=with_overrides(copy.mission, copy))
