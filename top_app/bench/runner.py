@@ -12,7 +12,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from top_app.bench import bolts, detector, engine, mission, planning, sim
+from top_app.bench import bolts, detector, engine, experiments, mission, planning, sim
 
 NOT_BUILT_YET: dict[str, str] = {}
 
@@ -28,6 +28,7 @@ def run_bench(out: Path, quick: bool) -> dict[str, Any]:
         "bolts": bolts.measure(quick),
         "planning": planning.measure(quick),
         "mission": mission.measure(quick),
+        "experiments": experiments.measure(quick),
         "missing": NOT_BUILT_YET,
     }
     results["bench_wall_s"] = round(time.perf_counter() - started, 2)
@@ -85,6 +86,7 @@ def to_markdown(results: dict[str, Any]) -> str:
         *bolts.markdown(results["bolts"]),
         *planning.markdown(results["planning"]),
         *mission.markdown(results["mission"]),
+        *experiments.markdown(results["experiments"]),
     ]
     if results["missing"]:
         lines += ["## Not measured yet", ""]
