@@ -8,6 +8,7 @@ import functools
 import json
 import os
 import re
+import socket
 import sys
 from pathlib import Path
 
@@ -111,3 +112,17 @@ def test_a_try_whose_ray_worker_died_is_run_again(tmp_path, local_ray):
     assert all(r["failure"] is None for r in results)
     assert [(tmp_path / f"{t.id}.ran").read_text() for t in tries] == ["2"] * 2  # each twice
     assert [len(s) for s in seen] == [1, 2]  # handed on as they came
+
+
+def test_an_unreachable_ray_address_is_exit_2_and_said_at_once(tmp_path, capsys):
+    """Ray itself retries a dead address for minutes; the run asks the port first."""
+    with socket.socket() as s:  # a port nothing listens on: bound, never listening
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+        address = f"127.0.0.1:{port}"
+        args = ["experiments", "--only", "exp1_card", "--trials", "1", "--backend", "ray"]
+        assert main([*args, "--address", address, "--out", str(tmp_path / "x")]) == 2
+    err = capsys.readouterr().err
+    assert f"no Ray head answers at '{address}'" in err and "ray start --head" in err
+    assert main([*args, "--address", "nowhere", "--out", str(tmp_path / "y")]) == 2
+    assert "is not auto or HOST:PORT" in capsys.readouterr().err

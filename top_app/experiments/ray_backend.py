@@ -19,6 +19,7 @@ dependencies and the shipped detector weights under ``models/``).
 from __future__ import annotations
 
 import logging
+import socket
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -27,8 +28,30 @@ MAX_RETRIES = 3  # a try's task re-run after its worker died, at most this many 
 WAIT_S = 0.5  # how often the driver looks up from waiting (Ctrl-C is seen between waits)
 
 
+#: how long the head node's port may take to answer before the run gives up (Ray itself
+#: retries an unreachable address for minutes, printing warnings)
+CONNECT_TIMEOUT_S = 10.0
+
+
 class RayUnavailable(RuntimeError):
     """Ray could not start or reach the cluster: a setup problem, said plainly."""
+
+
+def check_reachable(address: str, timeout_s: float = CONNECT_TIMEOUT_S) -> None:
+    """Raise :class:`RayUnavailable` unless ``HOST:PORT`` accepts a connection within
+    ``timeout_s`` (``auto`` and ``ray://`` addresses are left to Ray, which fails fast)."""
+    if address == "auto" or "://" in address:
+        return
+    host, sep, port = address.rpartition(":")
+    if not sep or not host or not port.isdigit():
+        raise RayUnavailable(f"ray: --address {address!r} is not auto or HOST:PORT")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=timeout_s).close()
+    except OSError as exc:
+        raise RayUnavailable(
+            f"ray: no Ray head answers at {address!r} within {timeout_s:.0f} s ({exc}); "
+            "start one there with `ray start --head --port PORT`, or check the address"
+        ) from exc
 
 
 def _run_one(runner: Callable[[Any], Result], t: Any) -> Result:
@@ -51,6 +74,8 @@ def run_on_ray(
 
     started_here = not ray.is_initialized()
     if started_here:
+        if address is not None:
+            check_reachable(address)
         try:
             if address is None:
                 ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False,
