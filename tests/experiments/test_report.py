@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import json
 
+from top_app.experiments import store as store_module
 from top_app.experiments.catalog import build_tries, builtin_variants
 from top_app.experiments.chart import draw_chart
 from top_app.experiments.outcome import failure_reason, result_of
 from top_app.experiments.report_md import render
 from top_app.experiments.runner import categories, run_tries
-from top_app.experiments.store import ResultsFile, read_results
+from top_app.experiments.store import ResultsFile, read_results, read_streamed
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
@@ -137,7 +138,10 @@ def test_results_file_keeps_every_finished_try(tmp_path):
         seen.append(read_results(tmp_path / "results.json")["finished_tries"])
 
     results = run_tries(tries, 1, on_result=on_result, progress=False, runner=fake_runner)
-    assert seen == [1, 2, 3, 4, 5]  # written after every try
+    assert seen == [1, 2, 3, 4, 5]  # a small file: written after every try
+    assert [t["key"] for t in read_streamed(tmp_path / "results.jsonl")] == [
+        r["key"] for r in results
+    ]
     store.write(results, complete=True)
     data = read_results(tmp_path / "results.json")
     assert data["complete"] and data["planned_tries"] == 5
@@ -147,6 +151,33 @@ def test_results_file_keeps_every_finished_try(tmp_path):
     assert entry["failure"].startswith("no_seal")
     for key in ("sim_time_s", "wall_time_s", "planning_wall_s", "detection_wall_s", "score"):
         assert key in entry
+
+
+def test_a_large_results_file_is_rewritten_less_often_and_the_stream_keeps_every_try(
+    tmp_path, monkeypatch
+):
+    """A rewrite that costs 1 s waits 10 s of the run; every try is in results.jsonl at once,
+    and the run's end writes results.json whatever the clock says."""
+    clock = [100.0]
+    monkeypatch.setattr(store_module.time, "monotonic", lambda: clock[0])
+    real = store_module.write_json
+
+    def slow(*args, **kwargs):  # one rewrite: 1 s on the clock
+        real(*args, **kwargs)
+        clock[0] += 1.0
+
+    monkeypatch.setattr(store_module, "write_json", slow)
+    store = ResultsFile(tmp_path / "results.json", {}, 30)
+    results = [{"id": i, "key": f"k/{i}"} for i in range(30)]
+    for n in range(1, 30):
+        store.write(results[:n])
+        clock[0] += 0.5  # a try every half second
+    written = read_results(tmp_path / "results.json")["finished_tries"]
+    assert 1 < written < 29
+    assert len(read_streamed(tmp_path / "results.jsonl")) == 29
+    store.write(results, complete=True)
+    assert read_results(tmp_path / "results.json")["finished_tries"] == 30
+    assert len(read_streamed(tmp_path / "results.jsonl")) == 30
 
 
 def test_an_empty_run_still_renders(tmp_path):

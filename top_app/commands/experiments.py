@@ -88,7 +88,7 @@ def experiments(args: argparse.Namespace) -> int:
         raise BadInput(str(exc)) from exc
     finally:
         with interrupts.winding_down():  # a second signal does not cut the files short
-            store.write(finished, complete)
+            store.write(finished, complete, last=True)
             files = {**builtin_variants(tries), **{v.name: f"{v.path}: {v.settings}"
                                                     for v in variants}}  # fmt: skip
             meta = {"options": options, "started": store.started, "planned_tries": len(tries),
