@@ -16,6 +16,7 @@ import pytest
 
 from top_app.cli import main
 from top_app.experiments.catalog import build_tries
+from top_app.experiments.ray_backend import start_local
 from top_app.experiments.runner import run_tries
 from top_app.experiments.store import DIGITS
 from top_app.mission_run.compare import first_difference
@@ -72,10 +73,12 @@ def test_two_workers_give_the_results_of_one(run_dir):
 
 @pytest.fixture(scope="module")
 def local_ray():
-    """A local Ray instance of two CPUs, as the 2-core machines have; shut down after."""
+    """A local Ray instance of two CPUs, as the 2-core machines have, started as
+    ``--backend ray`` starts one; shut down after."""
     import ray
 
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    start_local(2)
+    assert ray.get(ray.remote(lambda: os.nice(0)).remote()) == 0  # not Ray's nice 15
     # the dying runner below is this module's: shipped by value, not imported by the workers
     ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
     yield ray

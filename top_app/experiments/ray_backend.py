@@ -54,6 +54,17 @@ def check_reachable(address: str, timeout_s: float = CONNECT_TIMEOUT_S) -> None:
         ) from exc
 
 
+def start_local(workers: int) -> None:
+    """A local Ray instance of ``workers`` CPUs whose workers run at the machine's normal
+    priority: Ray starts them at nice 15 by default, and beside any other load on the machine
+    (a second run, the test suite) they then got far less than their share of the cores: two
+    tries of experiment 1 ran 39 % slower than in the local pool beside one busy process."""
+    import ray
+
+    ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False,
+             logging_level=logging.WARNING, _system_config={"worker_niceness": 0})  # fmt: skip
+
+
 def _run_one(runner: Callable[[Any], Result], t: Any) -> Result:
     return runner(t)
 
@@ -72,14 +83,13 @@ def run_on_ray(
     import ray
     from ray.exceptions import RayError
 
+    if address is not None:
+        check_reachable(address)
     started_here = not ray.is_initialized()
     if started_here:
-        if address is not None:
-            check_reachable(address)
         try:
             if address is None:
-                ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False,
-                         logging_level=logging.WARNING)  # fmt: skip
+                start_local(workers)
             else:
                 ray.init(address=address, log_to_driver=False, logging_level=logging.WARNING)
         except (ConnectionError, RuntimeError, ValueError) as exc:
