@@ -25,7 +25,7 @@ from actions.thinking import charge_perception, charge_planning
 from actions.worker import Worker
 from top_app.perception.obstacles import ExcludeBox
 from top_app.perception.scene import perceive_scene
-from top_app.planning.cartesian import CartesianResult
+from top_app.planning.cartesian import CartesianResult, back_off, lift
 from top_app.planning.kinematics import solve_cup_pose
 from top_app.planning.planner import Keep, PlanFailure, PlanResult, plan, plan_to_cup_pose
 from top_app.planning.scene import PlanningScene
@@ -39,6 +39,7 @@ from top_app.settings import Settings
 N = len(MOVING)
 FAULT_RESUMES = 1  # a controller fault's trajectory followed on from where it stopped
 LIMIT_SLACK = 3e-3  # rad or m
+UNSTICK_M = 0.03  # a plan's start inside the padding: the hand moved out this far first
 CARRY_SPEED_SCALE = 0.5
 NOISE_K = 5.0  # a touch departs from the rest force by this many times its noise at least
 Listener = Callable[[Robot], None]
@@ -307,6 +308,19 @@ class Mover:
         cancel: threading.Event | None = None,
     ) -> Motion:
         return self.execute(self.plan_to(q_goal, ignore), cancel=cancel)
+
+    def unstick(self, planned: PlanResult, ctx, up: bool = False) -> Motion:
+        """A plan whose start lies inside the padding (a collision stop; the hand left close
+        to what it worked at): ``UNSTICK_M`` out, back along the cup's axis or (``up``)
+        straight up, unchecked because it starts in contact, but short. The caller plans
+        again from where it ends."""
+        ctx.feedback({"phase": "unstick", "touching": list(planned.details)})
+        q = self.q_now()
+        if up:
+            move = lift(self.world, q, UNSTICK_M, check_collisions=False, move_base=False)
+        else:
+            move = back_off(self.world, q, UNSTICK_M, check_collisions=False)
+        return self.straight(move, cancel=ctx.cancel_event)
 
     def straight(
         self,

@@ -29,11 +29,10 @@ from top_app.planning.carry import (
     transport_configuration,
     with_arm,
 )
-from top_app.planning.cartesian import back_off, lift
+from top_app.planning.cartesian import lift
 from top_app.planning.planner import Keep, PlanFailure, PlanResult, motion_free
 from top_app.robot.description import ARM_JOINTS, BASE_JOINTS, BASE_LINK, CUP_LINK, NEUTRAL_ARM
 
-UNSTICK_M = 0.03  # after a collision stop, back the cup off this far before planning
 CLEAR_TRIES, CLEAR_WAIT_S = 5, 1.0  # folding waits this often, this long, for a clear path
 FOLD_LOOK_AHEAD_M, FOLD_LOOK_Z_M = 0.5, 0.5  # where the head looks before folding the arm
 BACK_AWAY_M = (0.1, 0.2, 0.3)  # the base backs off this far when the folded arm would collide
@@ -196,10 +195,7 @@ class NeutralWorker(MovingWorker):
                 return way
         planned = mover.plan_to(self._folded(q))
         if not planned.ok and planned.reason is PlanFailure.START_IN_COLLISION:
-            # stopped against something: back the cup straight off first, unchecked but short
-            ctx.feedback({"phase": "unstick", "touching": list(planned.details)})
-            unstick = back_off(mover.world, q, UNSTICK_M, check_collisions=False)
-            mover.straight(unstick, cancel=ctx.cancel_event)
+            mover.unstick(planned, ctx)  # stopped against something: the cup backed off
             q = mover.q_now()
             planned = mover.plan_to(self._folded(q))
             if not planned.ok and any(c.part == BASE_LINK for c in planned.contacts):

@@ -31,7 +31,6 @@ from actions.blind_grab import (
 )
 from actions.box_search import locate_marked
 from actions.motion import Motion, MovingWorker, touch_monitor
-from actions.neutral import UNSTICK_M
 from actions.outcomes import MotionOutcome
 from actions.worker import GoalContext
 from top_app.perception.work_table.bolts import bolt_on_table
@@ -205,12 +204,9 @@ class TableScanWorker(MovingWorker):
         planned, at = self._plan_scan(goal, table_z)
         if not planned.ok and planned.reason is PlanFailure.START_IN_COLLISION:
             # the hand ended inside the padding of what it worked at (the fixture's block
-            # after an insertion, the bench after a put-back): straight up a little, unchecked
-            # but short, and again (a random try ended there, its fixture not yet full)
-            ctx.feedback({"phase": "unstick", "touching": list(planned.details)})
-            up = lift(mover.world, mover.q_now(), UNSTICK_M, check_collisions=False,
-                      move_base=False)  # fmt: skip
-            mover.straight(up, cancel=ctx.cancel_event)
+            # after an insertion, the bench after a put-back): straight up, and again (a
+            # random try ended there, its fixture not yet full)
+            mover.unstick(planned, ctx, up=True)
             planned, at = self._plan_scan(goal, table_z)
         if not planned.ok:
             return ScanResult(MotionOutcome.NO_PLAN, f"no scan pose: {planned.reason}")
