@@ -33,6 +33,7 @@ from actions.outcomes import MotionOutcome, PickOutcome
 from actions.pick import PEEL_M, held_object
 from actions.place import let_go
 from actions.thinking import charge_perception
+from actions.weighing import weigh
 from actions.worker import GoalContext
 from top_app.perception.localize import ObjectEstimate
 from top_app.perception.obstacles import ExcludeBox
@@ -63,7 +64,6 @@ MAX_BASE_SHIFT_M = 1.0
 #: until it meets the table), at most this
 MAX_THICKNESS_M = 0.15
 WEIGH_S = 0.3  # the arm rests this long before the wrist's force is read for a weight
-GRAVITY_M_S2 = 9.81
 MIN_TIP = 0.5  # the share of a tip's turn that must be free for it to be made
 SLIDE_SPEED = 0.03  # m/s of the cup in a slide: slow, the object dragged over what it lies on
 SLIDE_RISE_M = 0.03  # the cup raised this far off a slid object once it let go
@@ -369,9 +369,7 @@ class BinPickWorker(MovingWorker):
         at the hover (a straight move keeps the orientation). The fold's transport pose is
         chosen for that weight: a box carried as if weightless, cup up, peeled off in the
         fold (random bin tries)."""
-        self.robot.wait(WEIGH_S)
-        weight = float(np.linalg.norm(self.robot.wrist_wrench().force - empty))
-        mass = min(MAX_MASS_KG, weight / GRAVITY_M_S2)
+        mass = min(MAX_MASS_KG, max(0.0, weigh(self.robot, empty, WEIGH_S)))
         held = replace(self.scene.held, mass_kg=mass)
         self.scene.detach()
         self.scene.attach(held)

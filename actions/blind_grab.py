@@ -19,6 +19,7 @@ import numpy as np
 from actions.box_search import locate_box
 from actions.motion import Motion, MovingWorker, ended_by, touch_monitor
 from actions.outcomes import MotionOutcome, PickOutcome
+from actions.weighing import WEIGH_S, weigh
 from actions.worker import GoalContext
 from top_app.planning.cartesian import CartesianFailure, by_arm_lift, descend, lift, move_cup
 from top_app.planning.scene import (
@@ -31,7 +32,6 @@ from top_app.planning.scene import (
 )
 from top_app.robot.description import CUP_LINK, HAND_LINKS
 
-GRAVITY_M_S2 = 9.81
 DOWN = np.array([0.0, 0.0, -1.0])
 HOVER_OVER_RIM_M = 0.04  # the face over the rim before the blind descent
 FLOOR_MARGIN_M = 0.01  # the descent may end this far above the bin's floor at the most
@@ -40,7 +40,6 @@ TOUCH_N = 4.0  # the wrist's change that is the pile's touch
 DWELL_S = 0.4  # the face rests on the pile for the field to draw parts on
 CLUSTER_M = (0.07, 0.07, 0.05)  # what hangs under the face, as the planner sees it
 RIM_CLEAR_M = 0.06  # the face this far over the rim when it has risen (a cluster hangs below)
-WEIGH_S = 0.4
 TARGET_BELOW_M = 0.01  # a targeted descent ends this far under the point the depth gave
 #: the aim's spread over the bin's floor (a share of its inner half size): grabs go where
 #: the pile is, not at the walls
@@ -110,12 +109,6 @@ class BlindGrabResult:
             "descent_stop": self.descent_stop,
             "bin_pose": None if self.bin_pose is None else [round(v, 3) for v in self.bin_pose],
         }
-
-
-def weigh(robot, empty: np.ndarray) -> float:
-    """What hangs on the hand (kg): the wrist's force at rest less the empty hand's."""
-    robot.wait(WEIGH_S)
-    return float(np.linalg.norm(robot.wrist_wrench().force - empty)) / GRAVITY_M_S2
 
 
 class BlindGrabWorker(MovingWorker):

@@ -20,10 +20,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from actions.blind_grab import DOWN, near_the_stand, weigh
+from actions.blind_grab import DOWN, near_the_stand
 from actions.motion import MovingWorker, touch_monitor
 from actions.outcomes import MotionOutcome
 from actions.release import LEFT_KG, OFF_WAIT_S, away_at_angle
+from actions.weighing import weigh
 from actions.worker import GoalContext
 from top_app.planning.cartesian import descend, lift, move_cup
 from top_app.planning.fixture_model import FixtureModel

@@ -15,10 +15,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from actions.blind_grab import DESCENT_SPEED, DOWN, TOUCH_N, near_the_stand, weigh
+from actions.blind_grab import DESCENT_SPEED, DOWN, TOUCH_N, near_the_stand
 from actions.box_search import locate_box
 from actions.motion import MovingWorker, touch_monitor
 from actions.outcomes import MotionOutcome
+from actions.weighing import weigh
 from actions.worker import GoalContext
 from top_app.planning.cartesian import descend, move_cup
 from top_app.planning.scene import HIDDEN, TABLE, VOXELS, StorageBoxModel

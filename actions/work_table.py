@@ -25,13 +25,12 @@ from actions.blind_grab import (
     DOWN,
     DWELL_S,
     TOUCH_N,
-    WEIGH_S,
     near_the_stand,
-    weigh,
 )
 from actions.box_search import locate_marked
 from actions.motion import Motion, MovingWorker, touch_monitor
 from actions.outcomes import MotionOutcome
+from actions.weighing import WEIGH_S, weigh
 from actions.worker import GoalContext
 from top_app.perception.work_table.bolts import bolt_on_table
 from top_app.perception.work_table.counting import SingleAreaModel
