@@ -23,6 +23,7 @@ import time
 WALL_CAP_FACTOR, MIN_WALL_CAP_S = 30.0, 10.0
 #: past its check budget by this much (1.5 times it, plus this many) a solve is broken off
 OVERRUN_FACTOR, OVERRUN_CHECKS = 1.5, 2000
+CLOCK_EVERY = 32  # collision checks between two reads of the clock in a solve
 
 
 class Overrun(Exception):
@@ -61,9 +62,10 @@ class Budget:
 
     def count(self) -> None:
         """One collision check (in a solve, or in shortcutting a path, which OMPL does not
-        stop: a cap hit there is recorded, and the plan reports it)."""
+        stop: a cap hit there is recorded, and the plan reports it). The clock is read every
+        ``CLOCK_EVERY`` checks: a thread's CPU time costs 2 us to read, 1.5 % of a check."""
         self.used += 1
-        capped = self._past_cap()
+        capped = self.capped or (self.used % CLOCK_EVERY == 1 and self._past_cap())
         if self.solving and (
             capped or self.used > OVERRUN_FACTOR * self.max_checks + OVERRUN_CHECKS
         ):
