@@ -9,6 +9,7 @@ through the rim radius) against H; and a shear along the lip against its frictio
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -53,13 +54,19 @@ def seal_loads(
 ) -> SealLoads:
     """The loads of the cup supplying ``force`` and ``torque`` to the object at ``lever`` (the
     object's centre of mass from the cup's centre), ``axis`` out of the cup; all in one frame.
-    A push along the axis (compression) is no pull."""
-    force, axis = np.asarray(force, float), np.asarray(axis, float)
-    moment = np.asarray(torque, float) + np.cross(np.asarray(lever, float), force)
-    moment_perp = moment - (moment @ axis) * axis
-    along = float(force @ axis)  # > 0: the cup pushes the object
-    peel = float(np.linalg.norm(moment_perp)) / rim_radius_m
-    return SealLoads(along, peel, float(np.linalg.norm(force - along * axis)))
+    A push along the axis (compression) is no pull. In plain float arithmetic: the simulated
+    cup asks at every physics step, and numpy's small-array calls took 0.1 ms a step."""
+    fx, fy, fz = map(float, force)
+    tx, ty, tz = map(float, torque)
+    lx, ly, lz = map(float, lever)
+    ax, ay, az = map(float, axis)
+    mx, my, mz = tx + ly * fz - lz * fy, ty + lz * fx - lx * fz, tz + lx * fy - ly * fx
+    m_along = mx * ax + my * ay + mz * az
+    along = fx * ax + fy * ay + fz * az  # > 0: the cup pushes the object
+    peel = math.sqrt((mx - m_along * ax) ** 2 + (my - m_along * ay) ** 2
+                     + (mz - m_along * az) ** 2) / rim_radius_m  # fmt: skip
+    shear = math.sqrt((fx - along * ax) ** 2 + (fy - along * ay) ** 2 + (fz - along * az) ** 2)
+    return SealLoads(along, peel, shear)
 
 
 def static_loads(mass_kg: float, lever: np.ndarray, axis: np.ndarray) -> SealLoads:

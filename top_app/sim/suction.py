@@ -238,16 +238,21 @@ class SuctionCup:
         p.changeConstraint(att.constraint, maxForce=max(hold, 1e-6), physicsClientId=self.client)
         cup_pos, cup_quat = self.cup_pose()
         obj_pos, _ = p.getBasePositionAndOrientation(att.body, physicsClientId=self.client)
-        rot = Rotation.from_quat(cup_quat)
-        drift = np.linalg.norm(rot.inv().apply(np.array(obj_pos) - cup_pos) - att.com_in_cup)
+        # the cup's rotation, row-major, and plain floats: this runs at every physics step,
+        # where scipy's rotations and numpy's small arrays took most of a step's time
+        r = p.getMatrixFromQuaternion(cup_quat)
+        d = [float(o - c) for o, c in zip(obj_pos, cup_pos, strict=True)]
+        c = [float(v) for v in att.com_in_cup]
+        local = [r[j] * d[0] + r[3 + j] * d[1] + r[6 + j] * d[2] for j in range(3)]
+        drift = math.dist(local, c)
+        lever = [r[3 * i] * c[0] + r[3 * i + 1] * c[1] + r[3 * i + 2] * c[2] for i in range(3)]
         # What the cup supplies to the object (force and torque at the object's centre of
         # mass); torque about the rim levers it open, so it counts through the rim radius.
         # (pybullet reports the constraint's force and torque on the parent, the cup: a hanging
         # card gives +0.049 N along the cup's axis, down; on the object they are the opposite)
         applied = p.getConstraintState(att.constraint, physicsClientId=self.client)
-        force, torque = -np.array(applied[:3]), -np.array(applied[3:6])
-        loads = seal_loads(force, torque, rot.apply(att.com_in_cup), rot.as_matrix()[:, 2],
-                           self.params.cup_radius_m)  # fmt: skip
+        force, torque = [-v for v in applied[:3]], [-v for v in applied[3:6]]
+        loads = seal_loads(force, torque, lever, (r[2], r[5], r[8]), self.params.cup_radius_m)
         peel = loads.peel
         if loads.along > 0 and self._on_support(att.body):
             peel = 0.0  # pressed onto a support (the table), the object cannot turn into it
