@@ -14,7 +14,7 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-from top_app.perception.dataset.spec import TARGET_KINDS
+from top_app.robot.object_classes import DETECTOR_CLASSES as TARGET_KINDS
 
 CLASSES = TARGET_KINDS  # what a model trained by TOP tells apart (its config says its own)
 STRIDE = 4
