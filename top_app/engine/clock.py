@@ -7,6 +7,7 @@ of "5 s" means five simulated seconds and runs as fast as the simulation can ste
 
 from __future__ import annotations
 
+import heapq
 import threading
 import time
 from abc import ABC, abstractmethod
@@ -52,10 +53,12 @@ class SystemClock(Clock):
 class ManualClock(Clock):
     """Time that moves only when :meth:`advance` or :meth:`set` is called.
 
-    Waiters block on a condition variable and re-check their deadline whenever time moves, so a
-    thread waiting for 2 s wakes exactly when its owner (a test or the physics loop) has advanced
-    the clock by 2 s. Setting the awaited event also wakes it, through a short real-time poll, so
-    nothing can hang on an event set by another thread.
+    Waiters block on a condition variable, woken when time reaches the earliest of their
+    deadlines, so a thread waiting for 2 s wakes exactly when its owner (a test or the physics
+    loop) has advanced the clock by 2 s. Setting the awaited event also wakes it, through a short
+    real-time poll, so nothing can hang on an event set by another thread. (Waking every waiter
+    at every advance, 240 times a simulated second, cost a tenth of a mission's time in context
+    switches for threads with no deadline due.)
     """
 
     _POLL_S = 0.005
@@ -63,6 +66,7 @@ class ManualClock(Clock):
     def __init__(self, start: float = 0.0) -> None:
         self._now = float(start)
         self._cond = threading.Condition()
+        self._deadlines: list[float] = []  # a heap of the waiters' deadlines
 
     def now(self) -> float:
         with self._cond:
@@ -74,7 +78,8 @@ class ManualClock(Clock):
             raise ValueError(f"ManualClock.advance: seconds must be >= 0, got {seconds!r}")
         with self._cond:
             self._now += seconds
-            self._cond.notify_all()
+            if self._deadlines and self._deadlines[0] <= self._now:
+                self._cond.notify_all()
             return self._now
 
     def set(self, t: float) -> None:
@@ -92,8 +97,15 @@ class ManualClock(Clock):
 
     def wait_until(self, event: threading.Event, deadline: float | None) -> bool:
         with self._cond:
-            while not event.is_set():
-                if deadline is not None and self._now >= deadline:
-                    return False
-                self._cond.wait(self._POLL_S)
-            return True
+            if deadline is not None:
+                heapq.heappush(self._deadlines, deadline)
+            try:
+                while not event.is_set():
+                    if deadline is not None and self._now >= deadline:
+                        return False
+                    self._cond.wait(self._POLL_S)
+                return True
+            finally:
+                if deadline is not None:
+                    self._deadlines.remove(deadline)
+                    heapq.heapify(self._deadlines)
