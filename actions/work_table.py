@@ -90,9 +90,12 @@ def not_specks(near: list[TableRegion], single_area_m2: float) -> list[TableRegi
     return [t for t in near if model.ratio(t.area_m2) >= SPECK_SHARE]
 
 
-def counted(near: list[TableRegion], single_area_m2: float) -> tuple[dict, ...]:
+def counted(
+    near: list[TableRegion], single_area_m2: float, heap_factor: float = 1.0
+) -> tuple[dict, ...]:
     """The regions' summaries with their counts, specks left out."""
-    model = SingleAreaModel.from_samples([single_area_m2], unit="m2")
+    model = SingleAreaModel(single_area_m2, 0.0, 1, (single_area_m2, single_area_m2), (1,),
+                            "m2", heap_factor)  # fmt: skip
     parts = not_specks(near, single_area_m2)
     return tuple({**t.summary(), "count": model.count(t.area_m2)} for t in parts)
 

@@ -170,7 +170,8 @@ class ScanTable(DrivingState):
         keys = ("bare_q", "table_z", "bare_rgb", "bare_frame", "scans", "on_table", "regions",
                 "bolts", "not_one_bolt", "standing")  # fmt: skip
         super().__init__(ctx, ("bare", "counted", "failed"),
-                         reads=("release_at", "single_area_m2", "into", "table_stand", "fills",
+                         reads=("release_at", "single_area_m2", "heap_factor", "into",
+                                "table_stand", "fills",
                                 "part_length_m", "head_h_m", "part_height_m", *keys),
                          writes=keys)  # fmt: skip
 
@@ -191,7 +192,7 @@ class ScanTable(DrivingState):
             self.ctx.note(self.label, {"bare": True}, scan)
             return "bare"
         near = regions_near(scan.frame, ud.bare_rgb, ud.table_z, tuple(ud.release_at))
-        regions = counted(near, ud.single_area_m2)
+        regions = counted(near, ud.single_area_m2, ud.heap_factor)
         ud.regions, ud.on_table = regions, sum(r["count"] for r in regions)
         if ud.fills == "fixture":
             ud.bolts, ud.not_one_bolt = single_bolts(

@@ -33,6 +33,7 @@ class TwoStageRecord:
     #: what ``into`` is: a returnable box (seed 000) or a fixture a bolt a hole (seed 002)
     fills: str = "box"
     part_length_m: float = 0.0  # a bolt's, head's top to tip: how high it hangs
+    heap_factor: float = 1.0  # a several-part region's area per part over the single area
     head_h_m: float = 0.0  # its head's height: the face's over the block when seated
     # -- written during the task
     bare_q: tuple[float, ...] | None = None  # the scan pose, from the first scan

@@ -9,6 +9,7 @@ nut:
     std: 6.229844042199073e-05
     n_samples: 20
     unit: m2
+    heap_factor: 1.0281103591879257
     histogram:
       edges:
       - 0.00044722222222222206
@@ -43,6 +44,7 @@ bolt:
     std: 6.192344615364579e-06
     n_samples: 19
     unit: m2
+    heap_factor: 1.195546950629238
     histogram:
       edges:
       - 0.00013888888888888954

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 
 import cv2
 import numpy as np
@@ -21,6 +22,7 @@ from top_app.perception.work_table.counting import (
     single_part_areas,
 )
 from top_app.perception.work_table.regions import Region, table_mask, table_regions
+from top_app.robot.part_models import part_model
 
 H, W = 240, 320
 R = 14.0  # the nut's circumradius (px)
@@ -195,3 +197,27 @@ def test_the_model_counts_by_rounding_and_survives_a_round_trip(model):
         SingleAreaModel.from_dict({"mean": 500.0})
     with pytest.raises(ValueError):
         SingleAreaModel.from_dict({**m.to_dict(), "mean": -1.0})
+
+
+def test_a_heap_is_counted_by_its_area_per_part_and_a_single_part_as_before():
+    """Touching parts fill the gaps between them: with a heap factor of 1.2, five parts'
+    region of 6 single areas is five, not six; under 1.5 single areas a region is one part,
+    over it at least two; an old model without the factor reads as 1."""
+    plain = SingleAreaModel.from_samples([500.0])
+    heaps = replace(plain, heap_factor=1.2)
+    assert [heaps.count(a) for a in (400, 740, 760, 1250, 1550, 3000)] == [1, 1, 2, 2, 3, 5]
+    assert [plain.count(a) for a in (740, 760, 1250, 3000)] == [1, 2, 3, 6]
+    back = SingleAreaModel.from_dict(json.loads(json.dumps(heaps.to_dict())))
+    assert back == heaps
+    old = {k: v for k, v in plain.to_dict().items() if k != "heap_factor"}
+    assert SingleAreaModel.from_dict(old).heap_factor == 1.0
+    with pytest.raises(ValueError, match="heap factor"):
+        replace(plain, heap_factor=0.8)
+
+
+def test_the_shipped_parts_know_their_heap_factors():
+    """Learnt by `top calibrate-parts` from drops of 2 to 8 parts: bolts cross and fill the
+    gaps between them (each takes more than its single area in a heap), nuts hardly."""
+    bolt, nut = part_model("bolt"), part_model("nut")
+    assert 1.1 < bolt.heap_factor < 1.4
+    assert 1.0 <= nut.heap_factor < bolt.heap_factor

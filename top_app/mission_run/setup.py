@@ -136,6 +136,7 @@ def two_stage_plan(spec: MissionSpec, task) -> TaskPlan:
         "part_kg": model.mass_kg,
         "part_height_m": model.lying_height_m,
         "single_area_m2": model.single_area_m2,
+        "heap_factor": model.heap_factor,
         "wanted": int(task.count),
         "grab_force_n": two.grab_force_n,
         "release_height_m": two.release_height_m,

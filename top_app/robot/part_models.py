@@ -23,6 +23,8 @@ class PartModel:
     single_area: dict[str, Any]  # the learnt model as written (its spread and histogram)
     length_m: float = 0.0  # along its axis (a bolt's, head's top to the shank's tip)
     head_h_m: float = 0.0  # a head's height, by which it hangs from the magnet (0: none)
+    #: a several-part region's area per part over the single area (learnt, as the area is)
+    heap_factor: float = 1.0
 
 
 @functools.cache
@@ -37,6 +39,7 @@ def part_models(path: Path = PARTS_FILE) -> dict[str, PartModel]:
             entry["single_area"],
             float(entry.get("length_m", 0.0)),
             float(entry.get("head_h_m", 0.0)),
+            float(entry["single_area"].get("heap_factor", 1.0)),
         )
         for name, entry in data.items()
     }

@@ -5,6 +5,13 @@ is measured the way ``regions`` measures a released pile; their mean is the sing
 area. A region then holds ``max(1, round(area / mean))`` parts. The samples' histogram is kept
 for the report (the seed's Fig. 8): a wide one warns that a part projects onto the table in
 more than one shape, and then counts of several-part regions are unreliable (insight 3).
+
+Parts that touch or cross fill the gaps between them once the mask is closed and its holes
+filled, so a region of several parts is larger than their single areas added up: M5 bolts in
+heaps took 1.2 to 1.5 times as much each, and every heap of five and more was counted one or
+two too many. ``heap_factor`` (each several-part region's area over its parts' single areas,
+learnt from drops of several parts as the single area is from drops of one) divides the
+ratio of a region that is plainly more than one part (``SEVERAL_FROM`` single areas or more).
 """
 
 from __future__ import annotations
@@ -20,6 +27,8 @@ from top_app.perception.work_table.regions import Region, table_regions
 
 #: the histogram's bins when ``from_samples`` is not told
 HISTOGRAM_BINS = 10
+#: a region of this many single areas or more holds several parts (under it, one)
+SEVERAL_FROM = 1.5
 
 
 @dataclass(frozen=True)
@@ -34,12 +43,16 @@ class SingleAreaModel:
     histogram_edges: tuple[float, ...]  # numpy.histogram's bin edges, len(counts) + 1
     histogram_counts: tuple[int, ...]
     unit: str = "px"
+    #: a several-part region's area per part over the single area (1: parts add up exactly)
+    heap_factor: float = 1.0
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.mean) and self.mean > 0):
             raise ValueError(f"single-part mean area must be finite and > 0, got {self.mean}")
         if not (math.isfinite(self.std) and self.std >= 0):
             raise ValueError(f"single-part area std must be finite and >= 0, got {self.std}")
+        if not (math.isfinite(self.heap_factor) and self.heap_factor >= 1.0):
+            raise ValueError(f"heap factor must be finite and >= 1, got {self.heap_factor}")
         if self.n_samples < 1:
             raise ValueError(f"n_samples must be >= 1, got {self.n_samples}")
         if len(self.histogram_edges) != len(self.histogram_counts) + 1:
@@ -81,8 +94,12 @@ class SingleAreaModel:
 
     def count(self, area: float) -> int:
         """Parts in a region of ``area``: the seed's rounding, at least one (a region is
-        there because something is); halves round up, not to even."""
-        return max(1, math.floor(self.ratio(area) + 0.5))
+        there because something is); halves round up, not to even. A region of several
+        parts is counted by its ratio over ``heap_factor``, and at least two."""
+        ratio = self.ratio(area)
+        if ratio < SEVERAL_FROM:
+            return 1
+        return max(2, math.floor(ratio / self.heap_factor + 0.5))
 
     def to_dict(self) -> dict[str, Any]:
         """Plain numbers, for YAML or JSON."""
@@ -91,6 +108,7 @@ class SingleAreaModel:
             "std": self.std,
             "n_samples": self.n_samples,
             "unit": self.unit,
+            "heap_factor": self.heap_factor,
             "histogram": {
                 "edges": list(self.histogram_edges),
                 "counts": list(self.histogram_counts),
@@ -109,6 +127,7 @@ class SingleAreaModel:
                 histogram_edges=tuple(float(e) for e in hist["edges"]),
                 histogram_counts=tuple(int(c) for c in hist["counts"]),
                 unit=str(data.get("unit", "px")),
+                heap_factor=float(data.get("heap_factor", 1.0)),
             )
         except KeyError as e:
             raise ValueError(f"single-area model is missing key {e}") from None
