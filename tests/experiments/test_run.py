@@ -86,8 +86,8 @@ def local_ray():
 
 
 def test_ray_tasks_give_the_results_of_one_process(run_dir, local_ray):
-    one = json.loads((run_dir / "results.json").read_text())["tries"][:1]
-    tries = build_tries(["exp1_card"], trials=1)[:1]
+    one = json.loads((run_dir / "results.json").read_text())["tries"][:2]
+    tries = build_tries(["exp1_card"], trials=1)[:2]  # two at once, on the two CPUs
     on_ray = run_tries(tries, workers=2, progress=False, backend="ray")
     assert [r["seed"] for r in on_ray] == [r["seed"] for r in one]
     for a, b in zip(one, on_ray, strict=True):
