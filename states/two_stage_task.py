@@ -119,5 +119,6 @@ TWO_STAGE_KEYS = tuple(f.name for f in fields(TwoStageRecord))
 #: what a two-stage task is given (its plan's ``for_machine``): the fields before the first
 #: one its states write
 TASK_FIELDS = TWO_STAGE_KEYS[: TWO_STAGE_KEYS.index("bare_q")]
-#: the fields a box's task may leave out (a fixture's task gives them)
-TASK_DEFAULTS = ("fills", "part_length_m", "head_h_m")
+#: the fields a task may leave out: a box's task the fixture's, any task the heap factor (a
+#: part model learnt without it counts heaps as the single area does)
+TASK_DEFAULTS = ("fills", "part_length_m", "head_h_m", "heap_factor")
