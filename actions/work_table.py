@@ -15,7 +15,7 @@ field draws nothing else in on the way).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -94,8 +94,8 @@ def counted(
     near: list[TableRegion], single_area_m2: float, heap_factor: float = 1.0
 ) -> tuple[dict, ...]:
     """The regions' summaries with their counts, specks left out."""
-    model = SingleAreaModel(single_area_m2, 0.0, 1, (single_area_m2, single_area_m2), (1,),
-                            "m2", heap_factor)  # fmt: skip
+    model = replace(SingleAreaModel.from_samples([single_area_m2], unit="m2"),
+                    heap_factor=heap_factor)  # fmt: skip
     parts = not_specks(near, single_area_m2)
     return tuple({**t.summary(), "count": model.count(t.area_m2)} for t in parts)
 

@@ -420,11 +420,17 @@ def with_builtin_variants(tries: Sequence[Try]) -> list[Try]:
             settings = EXPERIMENTS[t.experiment].variants.get(name)
             if settings is None:
                 continue
-            copy = dataclasses.replace(t, id=len(out), variant=name, overrides=dict(settings))
-            if copy.mission is not None:
-                copy = dataclasses.replace(copy, mission=with_overrides(copy.mission, copy))
-            out.append(copy)
+            out.append(variant_copy(t, len(out), name, settings))
     return out
+
+
+def variant_copy(t: Try, id: int, variant: str, settings: dict[str, Any]) -> Try:
+    """``t`` again as try ``id`` of ``variant``: the same layout and seed, ``settings`` over
+    its own (a mission drawn already gets them here, a lazy one where it is drawn)."""
+    copy = dataclasses.replace(t, id=id, variant=variant, overrides=dict(settings))
+    if copy.mission is not None:
+        copy = dataclasses.replace(copy, mission=with_overrides(copy.mission, copy))
+    return copy
 
 
 def realise(t: Try) -> Try:

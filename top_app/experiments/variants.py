@@ -15,7 +15,6 @@ A file::
 
 from __future__ import annotations
 
-import dataclasses
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -24,7 +23,7 @@ from typing import Any
 
 from pydantic import Field
 
-from top_app.experiments.catalog import BUILTIN_VARIANTS, Try, with_overrides
+from top_app.experiments.catalog import BUILTIN_VARIANTS, Try, variant_copy
 from top_app.missions.errors import MissionError
 from top_app.missions.loader import load_yaml, validate
 from top_app.missions.schema import SettingsSpec, Spec
@@ -84,8 +83,5 @@ def with_variants(tries: Sequence[Try], variants: Sequence[Variant]) -> list[Try
     out = list(tries)
     for v in variants:
         for t in [t for t in tries if not t.variant]:
-            copy = dataclasses.replace(t, id=len(out), variant=v.name, overrides=v.settings)
-            if copy.mission is not None:  # drawn already: its settings overridden here
-                copy = dataclasses.replace(copy, mission=with_overrides(copy.mission, copy))
-            out.append(copy)
+            out.append(variant_copy(t, len(out), v.name, v.settings))
     return out
