@@ -108,21 +108,23 @@ def test_decode_turns_peaks_into_boxes_and_suppresses_duplicates():
     """Two neighbouring peaks of one object give one detection with the encoded box."""
     gh, gw = H // STRIDE, W // STRIDE
     out = {
-        "heatmap": torch.full((1, 3, gh, gw), -9.0),
-        "size": torch.zeros(1, 2, gh, gw),
-        "offset": torch.zeros(1, 2, gh, gw),
-        "mask": torch.zeros(1, 4, gh, gw),
+        "heatmap": np.full((1, 3, gh, gw), -9.0, np.float32),
+        "size": np.zeros((1, 2, gh, gw), np.float32),
+        "offset": np.zeros((1, 2, gh, gw), np.float32),
+        "mask": np.zeros((1, 4, gh, gw), np.float32),
     }
     out["heatmap"][0, 1, 20, 30] = 4.0
     out["heatmap"][0, 1, 20, 32] = 3.0  # same object, weaker duplicate
-    out["size"][0, :, 20, 30] = torch.log(torch.tensor([40.0, 32.0]))
-    out["size"][0, :, 20, 32] = torch.log(torch.tensor([40.0, 32.0]))
+    out["size"][0, :, 20, 30] = np.log([40.0, 32.0])
+    out["size"][0, :, 20, 32] = np.log([40.0, 32.0])
     out["offset"][0, :, 20, 30] = 0.5
     out["mask"][0, 2, 16:25, 25:36] = 5.0
     (det,) = decode(out, H, W, ("card", "box", "coin"), threshold=0.3)
-    assert det.label == "box" and det.score == pytest.approx(torch.sigmoid(torch.tensor(4.0)))
+    assert det.label == "box" and det.score == pytest.approx(1 / (1 + np.exp(-4.0)))
     assert det.box == pytest.approx((122 - 20, 82 - 16, 122 + 20, 82 + 16))
     assert det.mask.any() and not det.mask[0, 0]
+    # the class's cells upsampled: row 16 starts near pixel 64, and row 15 is not the box's
+    assert det.mask[66, 110] and not det.mask[60, 110]
 
 
 def test_evaluation_scores_perfect_and_empty_detectors(tmp_path):
@@ -236,7 +238,7 @@ def test_the_same_seed_trains_the_same_weights_whatever_the_thread_count_around(
 
 def test_folding_batch_norms_keeps_the_outputs():
     """Inference folds each batch norm into its convolution: same outputs, fewer layers."""
-    from top_app.perception.detector.infer import fold_batch_norms
+    from top_app.perception.detector.model import fold_batch_norms
 
     torch.manual_seed(0)
     model = TinyTOP(16)

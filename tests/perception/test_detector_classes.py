@@ -44,7 +44,9 @@ def test_the_shipped_detectors_load_with_their_own_classes(folder):
     detector = Detector(folder)
     assert detector.classes == tuple(config["classes"])
     assert detector.classes[:3] == ("card", "box", "coin")
-    assert detector.model.num_classes == len(detector.classes)
+    out = detector.raw(np.zeros((64, 64, 3), np.uint8))
+    assert out["heatmap"].shape[1] == len(detector.classes)
+    assert out["mask"].shape[1] == len(detector.classes) + 1
 
 
 def test_the_shipped_bolt_detector_names_the_bolt_and_its_head():

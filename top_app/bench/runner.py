@@ -81,7 +81,9 @@ def to_markdown(results: dict[str, Any]) -> str:
         f"{d['baseline_map50_per_class']['box']} | {d['baseline_map50_per_class']['coin']} "
         f"| {d['baseline_ms_per_frame']} |",
         "",
-        f"{d['images']} held-out images.",
+        f"{d['images']} held-out images. The robot's forward pass is ONNX Runtime's; side by "
+        f"side on the same frames: ONNX Runtime {d['ms_per_frame_by_backend']['onnx']} ms, "
+        f"torch {d['ms_per_frame_by_backend']['torch']} ms per frame.",
         "",
         *bolts.markdown(results["bolts"]),
         *planning.markdown(results["planning"]),

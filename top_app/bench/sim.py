@@ -22,7 +22,7 @@ from typing import Any
 import yaml
 
 TARGET_STEPS_PER_S = 10_000
-TARGET_RENDER_MS = {"640x480": 120.0, "320x240": 30.0}
+TARGET_RENDER_MS = {"640x480": 60.0, "320x240": 30.0}
 
 _TEN_OBJECTS = [
     {"type": "card", "on": "desk", "at": [-0.1, 0.25]},

@@ -9,7 +9,6 @@ from pathlib import Path
 from top_app.commands.common import BadInput, check_seed
 from top_app.commands.paths import output_dir, output_file
 from top_app.output_files import write_text_atomic
-from top_app.perception.dataset.spec import TARGET_KINDS, WORK_TABLE_KINDS
 from top_app.perception.detector.heldout import (
     HELDOUT_IMAGES,
     HELDOUT_SEED,
@@ -19,6 +18,8 @@ from top_app.perception.detector.heldout import (
     default_pile_heldout,
     evaluate_both,
 )
+from top_app.robot.object_classes import DETECTOR_CLASSES as TARGET_KINDS
+from top_app.robot.object_classes import WORK_TABLE_CLASSES as WORK_TABLE_KINDS
 
 
 def dataset(args: argparse.Namespace) -> int:

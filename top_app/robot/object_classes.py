@@ -17,3 +17,6 @@ DETECTOR_CLASSES = (
     "workpiece",
     "pushpin",
 )
+#: the bolt detector's classes on the work table (seed 002's CNN: the whole bolt, and its
+#: head), in class-id order
+WORK_TABLE_CLASSES = ("bolt", "bolt_head")

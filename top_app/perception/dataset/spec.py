@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from top_app.robot.object_classes import DETECTOR_CLASSES
+from top_app.robot.object_classes import DETECTOR_CLASSES, WORK_TABLE_CLASSES
 
 Vec3 = tuple[float, float, float]
 Quat = tuple[float, float, float, float]
@@ -19,7 +19,7 @@ RGBA = tuple[float, float, float, float]
 TARGET_KINDS = DETECTOR_CLASSES
 CATALOG_KINDS = (*TARGET_KINDS, "spam", "mustard")
 #: the work table's classes (seed 002's CNN: the whole bolt, and its head), in id order
-WORK_TABLE_KINDS = ("bolt", "bolt_head")
+WORK_TABLE_KINDS = WORK_TABLE_CLASSES
 
 
 @dataclass(frozen=True)

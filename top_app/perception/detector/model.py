@@ -13,11 +13,13 @@ from __future__ import annotations
 import torch
 from torch import nn
 from torch.nn import functional as F
+from torch.nn.utils.fusion import fuse_conv_bn_eval
 
+from top_app.perception.detector.infer import STRIDE
 from top_app.robot.object_classes import DETECTOR_CLASSES as TARGET_KINDS
 
 CLASSES = TARGET_KINDS  # what a model trained by TOP tells apart (its config says its own)
-STRIDE = 4
+__all__ = ["CLASSES", "STRIDE", "TinyTOP", "fold_batch_norms"]
 
 
 def conv_bn(cin: int, cout: int, stride: int = 1, groups: int = 1, k: int = 3) -> nn.Sequential:
@@ -88,3 +90,15 @@ class TinyTOP(nn.Module):
             "offset": out[:, c + 2 : c + 4],  # sub-cell centre offset, in cells
             "mask": out[:, c + 4 :],  # logits: background, then the classes
         }
+
+
+def fold_batch_norms(module: nn.Module) -> None:
+    """Replace every Conv2d-then-BatchNorm2d pair of a Sequential with one convolution."""
+    for child in module.children():
+        fold_batch_norms(child)
+    if isinstance(module, nn.Sequential):
+        for k in range(len(module) - 1):
+            conv, bn = module[k], module[k + 1]
+            if isinstance(conv, nn.Conv2d) and isinstance(bn, nn.BatchNorm2d):
+                module[k] = fuse_conv_bn_eval(conv, bn)
+                module[k + 1] = nn.Identity()

@@ -7,6 +7,7 @@ offset with L1 at instance centres, and the semantic mask with cross-entropy.
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 import time
@@ -20,9 +21,10 @@ import torch
 from pycocotools import mask as mask_utils
 from torch.nn import functional as F
 
+from top_app.perception.detector import onnx_model
 from top_app.perception.detector.evaluate import image_path
 from top_app.perception.detector.infer import CONFIG, WEIGHTS
-from top_app.perception.detector.model import CLASSES, STRIDE, TinyTOP
+from top_app.perception.detector.model import CLASSES, STRIDE, TinyTOP, fold_batch_norms
 from top_app.perception.detector.targets import IGNORE, Instance, Targets, make_targets
 
 
@@ -269,6 +271,9 @@ def _save(model, out_dir: Path, cfg: TrainConfig, images: int, steps: int, start
           classes: tuple[str, ...] = CLASSES) -> dict:  # fmt: skip
     out_dir.mkdir(parents=True, exist_ok=True)
     torch.save(model.state_dict(), out_dir / WEIGHTS)
+    inference = copy.deepcopy(model).eval()
+    fold_batch_norms(inference)
+    onnx_model.export(inference, out_dir / WEIGHTS, out_dir / onnx_model.ONNX)
     summary = {
         "classes": list(classes),
         "width": cfg.width,
