@@ -257,6 +257,7 @@ def test_the_bench_section_reports_every_variant_on_the_same_queries(tiny_bench)
     assert set(section["meets_targets"]) == {
         "success_rate",
         "median_planning_s",
+        "p95_planning_s",
         "cost_vs_thesis",
         "ruckig_ms_per_segment",
     }

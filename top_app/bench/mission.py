@@ -31,7 +31,9 @@ from top_app.robot.description import ARM_LIFT, CONTROLLED
 from top_app.robot.thinking import Thought
 
 DEMO = Path(__file__).resolve().parents[2] / "missions" / "demo.yaml"
-TARGET_WALL_S, TARGET_ROBOT_S = 15.0, 45.0
+#: the speed issue's: the mission in 8 s of wall time, and robot time (thinking included) at
+#: most 1.5 times its lower bound
+TARGET_WALL_S, TARGET_OVER_BOUND = 8.0, 1.5
 
 
 class _Observer:
@@ -130,10 +132,11 @@ def measure(quick: bool = False) -> dict[str, Any]:
         "lower_bound_s": None if bound is None else round(bound, 2),
         "lower_bound_thinking_s": None if parts is None else round(parts[1], 3),
         "robot_over_lower_bound": None if not bound else round(robot / bound, 2),
-        "targets": {"wall_s": TARGET_WALL_S, "robot_s": TARGET_ROBOT_S},
+        "targets": {"wall_s": TARGET_WALL_S, "robot_over_lower_bound": TARGET_OVER_BOUND},
         "meets_targets": report["outcome"] == "succeeded"
         and wall <= TARGET_WALL_S
-        and robot <= TARGET_ROBOT_S,
+        and bool(bound)
+        and robot / bound <= TARGET_OVER_BOUND,
     }
 
 
@@ -146,11 +149,12 @@ def markdown(m: dict[str, Any]) -> list[str]:
         "| measure | value | target |",
         "|---|---:|---:|",
         f"| wall time, headless (s) | {m['wall_s']} | <= {t['wall_s']} |",
-        f"| robot (simulated) time, thinking included (s) | {m['robot_s']} | <= {t['robot_s']} |",
+        f"| robot (simulated) time, thinking included (s) | {m['robot_s']} | |",
         f"| of it thinking (s) | {m['robot_thinking_s']} | |",
         f"| lower bound on robot time, thinking included (s) | {m['lower_bound_s']} | |",
         f"| of it thinking (s) | {m['lower_bound_thinking_s']} | |",
-        f"| robot time / lower bound | {m['robot_over_lower_bound']} | |",
+        f"| robot time / lower bound | {m['robot_over_lower_bound']} "
+        f"| <= {t['robot_over_lower_bound']} |",
         "",
         "The lower bound: straight joint-space lines between the configurations the run "
         "reached, at the joint speed limits, with no acceleration; and the least thinking any "

@@ -46,7 +46,14 @@ BESIDE = (0.10, 0.16)  # m from the card's centre to an obstacle's
 VOXEL = 0.015
 BUDGET_S = 1.0
 MAX_DRAWS = 100  # card places drawn for one query before giving up
-TARGETS = {"success_rate": 1.0, "median_planning_s": 0.3, "cost_vs_thesis": 1.10}
+#: the speed issue's: every query within its budget, median 50 ms, p95 300 ms, cost within
+#: 5 % of the thesis preset's on the queries both solve
+TARGETS = {
+    "success_rate": 1.0,
+    "median_planning_s": 0.05,
+    "p95_planning_s": 0.3,
+    "cost_vs_thesis": 1.05,
+}
 
 
 @dataclass(frozen=True)
@@ -315,6 +322,7 @@ def measure(quick: bool = False, progress: Callable[[str], None] | None = None) 
     checks = {
         "success_rate": default["success_within_budget"] >= TARGETS["success_rate"],
         "median_planning_s": (default["median_planning_s"] or 0) <= TARGETS["median_planning_s"],
+        "p95_planning_s": (default["p95_planning_s"] or 0) <= TARGETS["p95_planning_s"],
         "cost_vs_thesis": (default["cost_vs_thesis_max"] or 0) <= TARGETS["cost_vs_thesis"],
         "ruckig_ms_per_segment": ruckig_ms < 1.0,
     }
@@ -382,7 +390,9 @@ def markdown(section: dict[str, Any]) -> list[str]:
         f"Default ({section['default']}): success {d['success_within_budget']:.0%} within "
         f"{BUDGET_S:g} s (target {t['success_rate']:.0%}: {verdict('success_rate')}); median "
         f"{d['median_planning_s']} s (target <= {t['median_planning_s']}: "
-        f"{verdict('median_planning_s')}); cost at most {_cell(d['cost_vs_thesis_max'])} of "
+        f"{verdict('median_planning_s')}); p95 {d['p95_planning_s']} s (target <= "
+        f"{t['p95_planning_s']}: {verdict('p95_planning_s')}); cost at most "
+        f"{_cell(d['cost_vs_thesis_max'])} of "
         f"the thesis preset's (target <= {t['cost_vs_thesis']}: {verdict('cost_vs_thesis')}). "
         f"ruckig: {section['ruckig_ms_per_segment']} ms per segment (target < "
         f"{t['ruckig_ms_per_segment']} ms: {verdict('ruckig_ms_per_segment')}). Section "

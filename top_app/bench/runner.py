@@ -7,12 +7,11 @@ being given made-up numbers; today every section is measured.
 from __future__ import annotations
 
 import json
-import platform
 import time
 from pathlib import Path
 from typing import Any
 
-from top_app.bench import bolts, detector, engine, experiments, mission, planning, sim
+from top_app.bench import bolts, detector, engine, experiments, mission, planning, sim, summary
 
 NOT_BUILT_YET: dict[str, str] = {}
 
@@ -21,7 +20,8 @@ def run_bench(out: Path, quick: bool) -> dict[str, Any]:
     started = time.perf_counter()
     results: dict[str, Any] = {
         "quick": quick,
-        "machine": {"python": platform.python_version(), "processor": platform.machine()},
+        "machine": summary.machine(),
+        "commit": summary.commit(),
         "engine": engine.measure(quick),
         "sim": sim.measure(quick),
         "detector": detector.measure(quick),
@@ -32,6 +32,7 @@ def run_bench(out: Path, quick: bool) -> dict[str, Any]:
         "missing": NOT_BUILT_YET,
     }
     results["bench_wall_s"] = round(time.perf_counter() - started, 2)
+    results["previous"] = summary.previous(out.parent, out, results["commit"])
     (out / "bench.json").write_text(json.dumps(results, indent=2) + "\n", encoding="utf-8")
     (out / "bench.md").write_text(to_markdown(results), encoding="utf-8")
     return results
@@ -43,6 +44,7 @@ def to_markdown(results: dict[str, Any]) -> str:
     lines = [
         "# TOP bench" + (" (quick)" if results["quick"] else ""),
         "",
+        *summary.markdown(results),
         "## Engine: trivial-state transitions per second, three-level machine",
         "",
         "| variant | transitions/s |",
