@@ -1,12 +1,15 @@
-"""Planning bench: seeded pick queries on the thesis's desk, every planner on the same queries.
+"""Planning bench: seeded pick queries on desks 0.4 to 0.8 m deep, every planner on the same ones.
 
-A query is the thesis's experiment (``shared/notes/hsr-facts.md``, chapter 5): the robot at its
-start pose in the neutral configuration, the goal the pre-grasp 10 cm above a card lying at a
-random place and yaw on the 0.4 x 0.8 m desk, with nothing, a spam can, or a spam can and a
-mustard bottle beside the card. Obstacles reach the planner as perception gives them: the desk
-as a ``TablePlane`` collision box and the objects as 1.5 cm voxels of their visible surfaces.
-The goal is solved once per query (the nearest whole-body IK solution), so every planner sees
-exactly the same start, goal and scene; queries depend only on their seed.
+A query is the thesis's experiment (``shared/notes/hsr-facts.md``, chapter 5) on deeper desks
+too, as users write them: the robot at its start pose in the neutral configuration, the goal
+the pre-grasp 10 cm above a card lying at a random place and yaw anywhere on the reachable top
+of a desk 0.8 m long and 0.4, 0.6 or 0.8 m deep (its front edge 0.61 m in front of the base,
+as the thesis's), with nothing, a spam can, or a spam can and a mustard bottle beside the
+card; places the arm cannot reach are drawn again. Obstacles reach the planner as perception
+gives them: the desk as a ``TablePlane`` collision box and the objects as 1.5 cm voxels of
+their visible surfaces. The goal is solved once per query (the nearest whole-body IK
+solution), so every planner sees exactly the same start, goal and scene; queries depend only
+on their seed.
 
 The straight move is not tried (``try_straight=False``): it would hide the planners behind a
 shortcut that most queries need no planner for; how many queries it would have solved is
@@ -35,13 +38,15 @@ from top_app.planning.timing import time_segments
 from top_app.robot.description import CONTROLLED, NEUTRAL
 from top_app.sim.object_catalog import object_type
 
-DESK_X, DESK_SIZE = 0.81, np.array([0.4, 0.8, 0.72])  # the desk 40 cm in front of the robot
+DESK_X, DESK_SIZE = 0.81, np.array([0.4, 0.8, 0.72])  # the thesis's desk
 DESK_TOP = float(DESK_SIZE[2])
+DESK_FRONT = DESK_X - DESK_SIZE[0] / 2
+DEPTHS = (0.4, 0.6, 0.8)  # desk depths, in turn (seed // 3): each with every scene
 START = np.array([NEUTRAL.get(j, 0.0) for j in CONTROLLED])  # the start pose, neutral
 PRE_GRASP = 0.10  # m above the card
 DOWN = np.array([0.0, 0.0, -1.0])
 SCENES = ("desk", "spam", "spam+mustard")
-CARD_X, CARD_Y = (0.66, 0.86), (-0.28, 0.28)  # where a card may lie: on the desk, in reach
+EDGE_M = 0.05  # a card's centre at least this far inside the desk's edges
 BESIDE = (0.10, 0.16)  # m from the card's centre to an obstacle's
 VOXEL = 0.015
 BUDGET_S = 1.0
@@ -62,25 +67,37 @@ class Query:
 
     seed: int
     scene: str
+    depth: float  # the desk's, m
     card: tuple[float, float, float]  # x, y, yaw
     obstacles: tuple[tuple[str, tuple[float, float, float], float], ...]  # kind, centre, yaw
     goal: np.ndarray
 
 
-def desk_plane() -> TablePlane:
-    """The desk top as ``find_table`` reports it."""
-    centre = np.array([DESK_X, 0.0, DESK_TOP])
-    hx, hy = DESK_SIZE[:2] / 2
+def desk_size(depth: float = DESK_SIZE[0]) -> np.ndarray:
+    return np.array([depth, DESK_SIZE[1], DESK_TOP])
+
+
+def desk_plane(depth: float = DESK_SIZE[0]) -> TablePlane:
+    """The desk top, ``depth`` deep from the thesis desk's front edge, as ``find_table``
+    reports it."""
+    size = desk_size(depth)
+    centre = np.array([DESK_FRONT + depth / 2, 0.0, DESK_TOP])
+    hx, hy = size[:2] / 2
     hull = np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
-    return TablePlane(UP, DESK_TOP, plane_frame(UP, centre), DESK_SIZE[:2].copy(), hull, 1000, 0.0)
+    return TablePlane(UP, DESK_TOP, plane_frame(UP, centre), size[:2].copy(), hull, 1000, 0.0)
 
 
 def desk_world(padding: float = 0.01) -> CollisionWorld:
-    """Floor and desk; the objects' voxels are added per query."""
+    """Floor and the thesis's desk; each query puts its own desk and voxels in."""
     world = CollisionWorld(padding=padding)
     world.add_floor()
     world.add_table("table", desk_plane())
     return world
+
+
+def _set_desk(world: CollisionWorld, depth: float) -> None:
+    world.remove("table")
+    world.add_table("table", desk_plane(depth))
 
 
 def _box_points(centre: np.ndarray, half: np.ndarray, yaw: float, step: float) -> np.ndarray:
@@ -109,9 +126,10 @@ def _footprint_radius(kind: str) -> float:
 
 
 def _place_obstacles(
-    rng: np.random.Generator, scene: str, card: tuple[float, float, float]
+    rng: np.random.Generator, scene: str, card: tuple[float, float, float], depth: float
 ) -> tuple[tuple[str, tuple[float, float, float], float], ...] | None:
     """Spam (and mustard) beside the card, on the desk, clear of the card and of each other."""
+    centre_x = DESK_FRONT + depth / 2
     kinds = {"desk": (), "spam": ("spam",), "spam+mustard": ("spam", "mustard")}[scene]
     placed: list[tuple[str, tuple[float, float, float], float]] = []
     card_r = float(np.hypot(*object_type("card").size_m[:2])) / 2
@@ -121,7 +139,7 @@ def _place_obstacles(
             angle = rng.uniform(-math.pi, math.pi)
             d = rng.uniform(*BESIDE) + (r - 0.05)
             x, y = card[0] + d * math.cos(angle), card[1] + d * math.sin(angle)
-            on_desk = abs(x - DESK_X) < DESK_SIZE[0] / 2 - r and abs(y) < DESK_SIZE[1] / 2 - r
+            on_desk = abs(x - centre_x) < depth / 2 - r and abs(y) < DESK_SIZE[1] / 2 - r
             clear = math.hypot(x - card[0], y - card[1]) > r + card_r * 0.7
             clear &= all(
                 math.hypot(x - c[0], y - c[1]) > r + _footprint_radius(k) for k, c, _ in placed
@@ -136,38 +154,43 @@ def _place_obstacles(
 
 
 def make_query(world: CollisionWorld, seed: int) -> Query:
-    """The query of ``seed``: scenes cycle desk, spam, spam+mustard; places are drawn until
-    the obstacles fit and IK reaches the pre-grasp (deterministic for the seed)."""
+    """The query of ``seed``: scenes cycle desk, spam, spam+mustard, and each round of three
+    takes the next desk depth; places anywhere on the top are drawn until the obstacles fit
+    and IK reaches the pre-grasp (deterministic for the seed)."""
     rng = np.random.default_rng(1000 + seed)
     scene = SCENES[seed % len(SCENES)]
+    depth = DEPTHS[(seed // len(SCENES)) % len(DEPTHS)]
+    half_y = DESK_SIZE[1] / 2 - EDGE_M
     for _ in range(MAX_DRAWS):
         card = (
-            float(rng.uniform(*CARD_X)),
-            float(rng.uniform(*CARD_Y)),
+            float(rng.uniform(DESK_FRONT + EDGE_M, DESK_FRONT + depth - EDGE_M)),
+            float(rng.uniform(-half_y, half_y)),
             float(rng.uniform(0.0, math.pi)),
         )
-        obstacles = _place_obstacles(rng, scene, card)
+        obstacles = _place_obstacles(rng, scene, card, depth)
         if obstacles is None:
             continue
-        query = Query(seed, scene, card, obstacles, np.zeros(0))
+        query = Query(seed, scene, depth, card, obstacles, np.zeros(0))
         with _scene(world, query):
             top = DESK_TOP + object_type("card").size_m[2]
             goals = solve_cup_pose(
                 world, (card[0], card[1], top + PRE_GRASP), DOWN, card[2], START, seed=seed
             )
         if goals:
-            return Query(seed, scene, card, obstacles, goals[0])
+            return Query(seed, scene, depth, card, obstacles, goals[0])
     raise RuntimeError(f"no reachable pick query for seed {seed} in {MAX_DRAWS} draws")
 
 
 @contextmanager
 def _scene(world: CollisionWorld, query: Query) -> Iterator[CollisionWorld]:
-    """The query's voxels in the world for a while (one world serves every query)."""
+    """The query's desk and voxels in the world for a while (one world serves every query)."""
+    _set_desk(world, query.depth)
     world.add_voxel_map("voxels", obstacle_voxels(query))
     try:
         yield world
     finally:
         world.remove("voxels")
+        _set_desk(world, DESK_SIZE[0])
 
 
 #: what each planner name stands for, for reports
@@ -330,6 +353,7 @@ def measure(quick: bool = False, progress: Callable[[str], None] | None = None) 
         "default": planning.DEFAULT,
         "queries": len(queries),
         "scenes": {s: sum(q.scene == s for q in queries) for s in SCENES},
+        "desk_depths": {f"{d:g}": sum(q.depth == d for q in queries) for d in DEPTHS},
         "straight_move_free": len(queries) - len(blocked),
         "thesis_subset": [q.seed for q in subset],
         "checks_per_s_budget": planning.CHECKS_PER_S,
@@ -354,11 +378,13 @@ def markdown(section: dict[str, Any]) -> list[str]:
     d = v[section["default"]]
     met = section["meets_targets"]
     scenes = ", ".join(f"{n} {s}" for s, n in section["scenes"].items())
+    depths = ", ".join(f"{n} {d}" for d, n in section["desk_depths"].items())
     lines = [
-        "## Planning: seeded pick queries on the thesis's desk (neutral to pre-grasp)",
+        "## Planning: seeded pick queries on desks 0.4 to 0.8 m deep (neutral to pre-grasp)",
         "",
-        f"{section['queries']} queries ({scenes}); the straight move, not tried, would have "
-        f"been free in {section['straight_move_free']}. Budget {BUDGET_S:g} s = "
+        f"{section['queries']} queries ({scenes}; desks {depths} m deep); the straight move, "
+        f"not tried, would have been free in {section['straight_move_free']}. Budget "
+        f"{BUDGET_S:g} s = "
         f"{section['checks_per_s_budget']:,} collision checks (budgets count checks; the "
         f"wall clock is only a safety net); this machine checked "
         f"{section['checks_per_s_measured']:,} times a second while planning; "
