@@ -179,7 +179,8 @@ class Mover:
         max_base_travel: float | None = None,
     ) -> PlanResult:
         """Plan to a cup pose. ``goal_ok`` screens the IK solutions first (the pick keeps only
-        those from which the straight descent is free); ``no_ik`` says none was left.
+        those from which the straight descent is free); ``no_ik`` says the IK found none,
+        ``goal_rejected`` that ``goal_ok`` refused every one.
         ``prefer``: the solutions are planned to in its ascending order (else the IK's).
         ``max_base_travel``: the IK's base stays this near where it stands (with ``goal_ok``)."""
         if goal_ok is None:
@@ -203,7 +204,8 @@ class Mover:
         goals = [g for g in solutions if goal_ok(g)]
         if prefer is not None:
             goals.sort(key=prefer)
-        last = PlanResult(False, reason=PlanFailure.NO_IK)
+        why = PlanFailure.GOAL_REJECTED if solutions else PlanFailure.NO_IK
+        last = PlanResult(False, reason=why)
         checks = 0
         for goal in goals[:max_goals]:
             last = plan(self.world, q0, goal, ignore=ignore, **self.settings.plan_kwargs())

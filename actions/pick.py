@@ -37,7 +37,7 @@ from top_app.perception.seen_well import seen_in_part, smeared
 from top_app.perception.table_plane import TablePlane
 from top_app.planning.cartesian import CartesianFailure, back_off
 from top_app.planning.kinematics import target_rotation
-from top_app.planning.planner import CHECKS_PER_S, PlanFailure, motion_free
+from top_app.planning.planner import CHECKS_PER_S, UNREACHABLE, PlanFailure, motion_free
 from top_app.planning.scene import HIDDEN, TABLE, VOXELS, HeldObject
 from top_app.robot.description import CUP_LINK, HAND_LINKS, HEAD_CAMERA_LINK
 from top_app.robot.thinking import Thought
@@ -282,7 +282,7 @@ class PickWorker(MovingWorker):
             if planned.reason is PlanFailure.WALL_CAP:
                 break  # a broken solve: no more tries on the clock's word
             first_pass_done = k == len(candidates) - 1
-            if first_pass_done and all(a["reason"] == PlanFailure.NO_IK for a in result.attempts):
+            if first_pass_done and all(a["reason"] in UNREACHABLE for a in result.attempts):
                 tries += [(g, offset * LOW_HOVER) for g in candidates]
         return None, None
 
@@ -298,7 +298,7 @@ class PickWorker(MovingWorker):
         knee space (:mod:`actions.knee_look`); True if it showed more, so the search is worth
         repeating."""
         table = self.scene.table
-        if not result.attempts or any(a["reason"] != PlanFailure.NO_IK for a in result.attempts):
+        if not result.attempts or any(a["reason"] not in UNREACHABLE for a in result.attempts):
             return False
         if not worth_a_look(table):
             return False

@@ -92,11 +92,19 @@ class PlanFailure(StrEnum):
 
     NONE = ""
     NO_IK = "no_ik"  # no collision-free configuration reaches the cup pose
+    #: configurations reach the cup pose, and the caller's test refused every one (a pick's:
+    #: the descent from it is blocked, or the lift after it)
+    GOAL_REJECTED = "goal_rejected"
     START_IN_COLLISION = "start_in_collision"
     GOAL_IN_COLLISION = "goal_in_collision"
     TIMEOUT = "timeout"  # the checks are spent
     PLUGIN_PATH = "plugin_path"  # a planner plug-in's path collides or misses its ends
     WALL_CAP = "wall_cap"  # the CPU-time safety net ended a broken solve
+
+
+#: the cup pose is out of the robot's reach, as far as a worker deciding what to try next can
+#: tell: no configuration at all, or none its own test kept
+UNREACHABLE = frozenset({PlanFailure.NO_IK, PlanFailure.GOAL_REJECTED})
 
 
 @dataclass(frozen=True)
