@@ -83,6 +83,6 @@ def test_the_bench_lower_bound_includes_the_least_thinking_a_run_needs():
     m = {"mission": "demo", "outcome": "succeeded", "meets_targets": True, "wall_s": 10.0,
          "robot_s": 43.5, "robot_thinking_s": 3.4, "lower_bound_s": 20.0,
          "lower_bound_thinking_s": 0.1, "robot_over_lower_bound": 2.2,
-         "targets": {"wall_s": 15.0, "robot_s": 45.0}}  # fmt: skip
+         "targets": {"wall_s": 8.0, "robot_over_lower_bound": 1.5}}  # fmt: skip
     text = "\n".join(markdown(m))
     assert "thinking included" in text and "| of it thinking (s) | 3.4 |" in text
