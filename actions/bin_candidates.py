@@ -28,6 +28,8 @@ ORDERS = ("highest_first", "random")
 MAX_SEAL_LOAD = 0.8
 #: a candidate whose object's top centre lies this near one whose pick missed is that object
 AVOID_M = 0.03
+#: a pick point this near a missed pick's point is the same place for the cup (its 18 mm lip)
+POINT_MISSED_M = 0.015
 
 
 @dataclass(frozen=True)
@@ -83,7 +85,11 @@ class Candidate:
 
 
 def ordered(
-    cands: list[Candidate], order: str, seed: int = 0, avoid: Sequence[Sequence[float]] = ()
+    cands: list[Candidate],
+    order: str,
+    seed: int = 0,
+    avoid: Sequence[Sequence[float]] = (),
+    missed_points: Sequence[Sequence[float]] = (),
 ) -> list[Candidate]:
     """``highest_first``: by layer from the top, then by score; ``random``: objects in a
     seeded random order. Either way each object's best point before any object's second
@@ -93,7 +99,8 @@ def ordered(
     is left: a look of nothing but those ended the task, random bin_d try 5), before them the
     objects a higher one touches (seed 001's least covered first: lifted first, they carry
     their neighbour), then narrow tops, and before those the objects whose picks missed
-    (their centres in ``avoid``)."""
+    (their centres in ``avoid``). Among an object's points, those near a missed pick's point
+    (``missed_points``) come after its others."""
     if not cands:
         return []
     nth: dict[int, int] = {}  # each candidate's place among its object's points, by score
@@ -104,6 +111,9 @@ def ordered(
 
     def tried(c: Candidate) -> bool:
         return missed_before(c, avoid)
+
+    def point_missed(c: Candidate) -> bool:
+        return near_any(c.point, missed_points, POINT_MISSED_M)
 
     if order == "random":
         labels = sorted({c.blob.label for c in cands})
@@ -116,6 +126,7 @@ def ordered(
                 bool(c.covered_by),
                 narrow(c),
                 tried(c),
+                point_missed(c),
                 nth[id(c)],
                 at[c.blob.label],
             ),
@@ -130,6 +141,7 @@ def ordered(
             narrow(c),
             tried(c),
             layer,
+            point_missed(c),
             nth[id(c)],
             -c.pick.score,
         )
@@ -144,12 +156,16 @@ def narrow(c: Candidate) -> bool:
     return min(c.size[:2]) < NARROW_M
 
 
+def near_any(point: Sequence[float], points: Sequence[Sequence[float]], within: float) -> bool:
+    near = np.asarray(points, float).reshape(-1, 3)
+    if not len(near):
+        return False
+    return bool(np.linalg.norm(near - np.asarray(point, float), axis=1).min() < within)
+
+
 def missed_before(c: Candidate, avoid: Sequence[Sequence[float]]) -> bool:
     """Whether ``c`` lies on an object whose pick missed (its top's centre in ``avoid``)."""
-    missed = np.asarray(avoid, float).reshape(-1, 3)
-    if not len(missed):
-        return False
-    return bool(np.linalg.norm(missed - np.asarray(c.centre), axis=1).min() < AVOID_M)
+    return near_any(c.centre, avoid, AVOID_M)
 
 
 def first_rate(c: Candidate, avoid: Sequence[Sequence[float]] = ()) -> bool:

@@ -80,6 +80,8 @@ class BinLookGoal:
     seed: int = 0  # the random order's
     #: the top centres (map frame) of objects whose picks missed: tried after all others
     avoid: tuple[tuple[float, float, float], ...] = ()
+    #: the points (map frame) of picks that missed: an object's other points first
+    missed_points: tuple[tuple[float, float, float], ...] = ()
 
 
 @dataclass
@@ -364,7 +366,7 @@ class BinLookWorker(MovingWorker):
             )
             for pp in points
         ]
-        result.candidates = ordered(cands, goal.order, goal.seed, goal.avoid)
+        result.candidates = ordered(cands, goal.order, goal.seed, goal.avoid, goal.missed_points)
         if found:
             result.outcome = BinLookOutcome.SEEN
             if not cands:

@@ -50,7 +50,11 @@ HOVER_M = 0.08  # the pre-grasp above the pick point, along the approach, at lea
 HOVER_OVER_RIM_M = 0.03
 TILT_STEP_DEG = 5.0  # seed 001's step
 TILT_LIMIT_DEG = 10.0  # tests/sim/test_suction_physics.py: sealed at 10, not at 12 or 15
-HAND_TURNS_DEG = (0.0, 90.0, 45.0, 135.0)  # the hand's long side from the object's major axis
+#: the hand's long side from the object's major axis, all round: the cup sits on one finger,
+#: 29 mm off the palm's middle, so a half turn puts the palm on the other side of the point
+#: (a box leaning into a corner met the wall with the palm at every one of the first four:
+#: fresh seed 83's random bin_c try 2)
+HAND_TURNS_DEG = (0.0, 90.0, 45.0, 135.0, 180.0, 270.0, 225.0, 315.0)
 RIM_CLEAR_M = 0.04  # the held object's bottom this far over the rim at the end of the lift
 SEARCH_PLANS = 8  # the search's bounded work, in plans' worth of collision checks
 #: a pick's base pose stays this near the stand the bin was seen from, the nearest planned

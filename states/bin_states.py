@@ -88,7 +88,7 @@ class LookIntoBin(DrivingState):
         super().__init__(
             ctx,
             ("seen", "empty", "failed"),
-            reads=("bin", "stand_at", "order", "avoid", *keys),
+            reads=("bin", "stand_at", "order", "avoid", "missed_points", *keys),
             writes=("look", *keys),
         )
 
@@ -96,7 +96,7 @@ class LookIntoBin(DrivingState):
         self.call(self.ctx.tools.neutral, NeutralGoal())  # the arm out of the head's view
         model = self.ctx.bins[ud.bin]
         gaze = self.ctx.map.waypoints[ud.stand_at].gaze_in_map()
-        goal = BinLookGoal(ud.bin, model, gaze, ud.order, ud.looks, ud.avoid)
+        goal = BinLookGoal(ud.bin, model, gaze, ud.order, ud.looks, ud.avoid, ud.missed_points)
         look: BinLookResult = self.call(self.ctx.tools.bin_look, goal)
         look = self._behind_the_wall(look, goal, ud.bin)
         ud.look, ud.looks, ud.tried, ud.far_stand = look, ud.looks + 1, 0, None
@@ -154,12 +154,15 @@ class PickFromBin(TopState):
     of this look tried, or a stop: look again) | failed (too many missed in a row)."""
 
     def __init__(self, ctx: TopContext) -> None:
-        keys = ("tried", "picks", "missed", "planning_wall_s", "avoid", "far_stand", "slides")
+        keys = (
+            "tried", "picks", "missed", "planning_wall_s", "avoid", "missed_points", "far_stand",
+            "slides",
+        )  # fmt: skip
         super().__init__(
             ctx,
             ("picked", "next", "step_round", "slid", "look_again", "failed"),
-            reads=("bin", "look", "held_at", *keys),
-            writes=("pick", "held_turn", "held_class", "held_at", *keys),
+            reads=("bin", "look", "held_at", "held_point", *keys),
+            writes=("pick", "held_turn", "held_class", "held_at", "held_point", *keys),
         )
 
     def step(self, ud: Any) -> str:
@@ -174,7 +177,9 @@ class PickFromBin(TopState):
                     return self.fail(ud, f"{why} ({ud.missed} missed in a row)")
                 ud.failure = why
                 return "step_round"
-            ud.held_at = tuple(float(v) for v in look.candidates[0].centre)  # the first choice
+            first = look.candidates[0]  # the first choice
+            ud.held_at = tuple(float(v) for v in first.centre)
+            ud.held_point = tuple(float(v) for v in first.point)
             return missed(self, ud, why)
         cand = look.candidates[ud.tried]
         ud.tried += 1
@@ -196,6 +201,7 @@ class PickFromBin(TopState):
             return "slid"
         ud.picks += 1
         ud.held_at = tuple(float(v) for v in cand.centre)
+        ud.held_point = tuple(float(v) for v in cand.point)
         if result.outcome != PickOutcome.PICKED:
             return missed(self, ud, f"pick {result.outcome}: {result.reason}")
         ud.held_turn = float(math.remainder(cand.yaw - result.cup_yaw, math.pi))
@@ -236,6 +242,8 @@ def missed(state: TopState, ud: Any, why: str, outcome: str = "look_again") -> s
     ud.missed += 1
     if ud.held_at is not None:
         ud.avoid = (*ud.avoid, ud.held_at)
+    if ud.held_point is not None:
+        ud.missed_points = (*ud.missed_points, ud.held_point)
     if ud.missed >= state.ctx.bounds.bin_misses:
         return state.fail(ud, f"{why} ({ud.missed} missed in a row)")
     ud.failure = why
@@ -246,8 +254,8 @@ class CheckBinPick(TopState):
     """holding | lost (the pressure sensor reads false: suction off, look again)."""
 
     def __init__(self, ctx: TopContext) -> None:
-        keys = ("missed", "avoid")
-        super().__init__(ctx, ("holding", "lost", "failed"), (*keys, "held_at"), keys)
+        keys = ("missed", "avoid", "missed_points")
+        super().__init__(ctx, ("holding", "lost", "failed"), (*keys, "held_at", "held_point"), keys)
 
     def step(self, ud: Any) -> str:
         if self.ctx.tools.robot.suction().sucked:
@@ -261,9 +269,13 @@ class FoldHolding(GoToNeutral):
     failed elsewhere, or too many misses in a row)."""
 
     def __init__(self, ctx: TopContext) -> None:
-        keys = ("missed", "dropped", "avoid")
+        keys = ("missed", "dropped", "avoid", "missed_points")
         TopState.__init__(
-            self, ctx, ("done", "dropped", "failed"), (*keys, "held_at", "bin", "failure"), keys
+            self,
+            ctx,
+            ("done", "dropped", "failed"),
+            (*keys, "held_at", "held_point", "bin", "failure"),
+            keys,
         )
 
     def step(self, ud: Any) -> str:
@@ -314,9 +326,12 @@ class PlaceOnTable(TopState):
             ("placed", "dropped", "failed"),
             reads=(
                 "cells", "next_cell", "placed", "grid_yaw", "orientation", "held_turn",
-                "place_stand", "held_class", "held_at", "missed", "dropped", "avoid",
+                "place_stand", "held_class", "held_at", "held_point", "missed", "dropped",
+                "avoid", "missed_points",
             ),
-            writes=("placed", "next_cell", "missed", "dropped", "avoid", "slides"),
+            writes=(
+                "placed", "next_cell", "missed", "dropped", "avoid", "missed_points", "slides",
+            ),
         )  # fmt: skip
 
     def step(self, ud: Any) -> str:

@@ -34,6 +34,7 @@ class BinRecord:
     held_turn: float | None = None  # the held object's major axis from the hand's long side
     held_class: str | None = None  # the detector's class of the region it was picked from
     held_at: tuple[float, float, float] | None = None  # the picked object's top centre, map
+    held_point: tuple[float, float, float] | None = None  # the last pick's point, map
     failure: str | None = None
     tried: int = 0  # candidates of the last look tried so far
     looks: int = 0
@@ -44,6 +45,10 @@ class BinRecord:
     #: the objects (their tops' centres, map frame) of the picks that missed: a new look
     #: tries every other object before these again
     avoid: tuple[tuple[float, float, float], ...] = ()
+    #: the points (map frame) of the picks that missed: an object's other points are tried
+    #: before these (a pick point between two touching workpieces, one region to the look,
+    #: touched and sealed nothing three times in a row: fresh seed 83's random bin_d try 1)
+    missed_points: tuple[tuple[float, float, float], ...] = ()
     #: a base pose (x, y, yaw) beyond the pick's reach from the stand from which the last
     #: look's points are reached (the bench's far side): where STEP_ROUND drives
     far_stand: tuple[float, float, float] | None = None

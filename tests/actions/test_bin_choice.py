@@ -359,3 +359,22 @@ def test_an_object_standing_on_a_narrow_top_is_tipped_over_across_it_towards_the
     assert tip_for(low, look, missed) == ()
     light = replace(standing, model=ModelPose("sauce_ketchup", True, "", np.zeros(2)))
     assert tip_for(light, look, missed) == ()
+
+
+def test_an_object_s_points_near_a_missed_pick_come_after_its_other_points():
+    """The object's best point missed (it touched and sealed nothing): the next look tries
+    its other points first, whatever the order, and the missed one last of them."""
+    a1, a2, a3 = (_cand(1, 0.05, s, xy=(0.0, 0.02 * k)) for k, s in enumerate((0.9, 0.85, 0.8)))
+    missed = [tuple(a1.point + np.array([0.005, 0.0, 0.0]))]  # within the cup's lip of a1
+    for order in ("highest_first", "random"):
+        assert ordered([a1, a2, a3], order, seed=1)[0] is a1
+        got = ordered([a1, a2, a3], order, seed=1, missed_points=missed)
+        assert [c.pick.score for c in got] == [0.85, 0.8, 0.9]
+
+
+def test_the_hand_is_turned_all_round_since_the_cup_sits_off_the_palm_s_middle():
+    cand = _cand(1, 0.03, 0.9, xy=(0.8, 0.0))
+    straight = [g for g, tilt in grasps(cand, np.array([0.6, 0.0, 0.0])) if tilt == 0.0]
+    turns = sorted(round(math.degrees(g.yaw - cand.yaw)) % 360 for g in straight)
+    assert turns == [0, 45, 90, 135, 180, 225, 270, 315]
+    assert [g.label for g in straight[:4]] == [f"turned {t}" for t in (0, 90, 45, 135)]
