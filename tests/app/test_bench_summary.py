@@ -53,6 +53,7 @@ def test_the_headline_gives_each_figure_its_target_verdict_and_previous_value(tm
     assert "Test CPU, 2 logical cores" in text and "commit ccc" in text
     assert "| physics steps/s, robot + 10 objects | 10,500 | >= 10,000 | meets | 9,000 |" in text
     assert "| head render 640x480 | 75 ms | <= 60 ms | MISSES | - |" in text
+    assert "| planning: success within budget | - | >= 100 % | - | - |" in text
     results["previous"] = None
     assert "No earlier bench run" in "\n".join(summary.markdown(results))
 

@@ -24,6 +24,7 @@ class Figure:
     target: float
     higher_is_better: bool
     unit: str = ""
+    percent: bool = False  # a share, shown as a percentage
 
     def value(self, results: dict[str, Any]) -> float | None:
         node: Any = results
@@ -51,6 +52,7 @@ FIGURES = (
         ("planning", "variants", "informed-RRTstar", "success_within_budget"),
         1.0,
         True,
+        percent=True,
     ),
     Figure(
         "planning: median",
@@ -133,9 +135,11 @@ def previous(runs_root: Path, out: Path, this_commit: str | None) -> dict[str, A
     }
 
 
-def _fmt(value: float | None, unit: str) -> str:
+def _fmt(value: float | None, unit: str, percent: bool = False) -> str:
     if value is None:
         return "-"
+    if percent:
+        return f"{100 * value:.0f} %"
     if abs(value) >= 1000:
         return f"{value:,.0f}{unit}"
     return f"{value:g}{unit}"
@@ -166,8 +170,9 @@ def markdown(results: dict[str, Any]) -> list[str]:
         value = f.value(results)
         verdict = {True: "meets", False: "MISSES", None: "-"}[f.meets(value)]
         sign = ">=" if f.higher_is_better else "<="
-        row = f"| {f.label} | {_fmt(value, f.unit)} | {sign} {_fmt(f.target, f.unit)} | {verdict} |"
+        shown, target = _fmt(value, f.unit, f.percent), _fmt(f.target, f.unit, f.percent)
+        row = f"| {f.label} | {shown} | {sign} {target} | {verdict} |"
         if before is not None:
-            row += f" {_fmt(before['figures'].get(f.label), f.unit)} |"
+            row += f" {_fmt(before['figures'].get(f.label), f.unit, f.percent)} |"
         lines.append(row)
     return [*lines, ""]
