@@ -43,14 +43,9 @@ def evaluate_bolts(model_dir: Path, data: Path) -> dict[str, Any]:
 
 def machine() -> str:
     """This machine in words, for the card: CPU model and core count."""
-    name = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text(encoding="utf-8").splitlines():
-            if line.startswith("model name"):
-                name = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    from top_app.bench.summary import cpu_model
+
+    name = cpu_model() or platform.processor() or platform.machine()
     return f"{name}, {os.cpu_count()} cores"
 
 

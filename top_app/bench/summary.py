@@ -91,15 +91,19 @@ def commit() -> str | None:
     return head + ("+changes" if _git("status", "--porcelain", "--untracked-files=no") else "")
 
 
-def machine() -> dict[str, Any]:
-    model = None
+def cpu_model() -> str | None:
+    """The CPU's model name, where the system says it (Linux's /proc/cpuinfo)."""
     try:
         for line in Path("/proc/cpuinfo").read_text(encoding="utf-8").splitlines():
             if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
+                return line.split(":", 1)[1].strip()
     except OSError:
         pass
+    return None
+
+
+def machine() -> dict[str, Any]:
+    model = cpu_model()
     load = os.getloadavg() if hasattr(os, "getloadavg") else None
     return {
         "python": platform.python_version(),
